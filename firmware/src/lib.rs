@@ -1,0 +1,2 @@
+//! The winch / actuator controller.
+#![no_std]

@@ -1,0 +1,10 @@
+//! formwork: from a target shape to the fabric panels, the hanging orientation,
+//! the supports and the rig plan of a fabric-formwork cast.
+//!
+//! Data flows one way (see `../shared/design.md` §1):
+//! `mesh` → `panels` → `physics` → `solve` → `design` → `supports` → `export`, and
+//! `rig` drives the support rig from the exported plan.
+//!
+//! All quantities are SI (m, N, Pa, kg, s) unless a name says otherwise.
+
+pub mod mesh;

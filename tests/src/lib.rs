@@ -1,0 +1,1 @@
+//! Cross-crate end-to-end and hardware-in-the-loop tests live in `tests/tests/`.
