@@ -4,6 +4,17 @@
 //! Coordinates are metres once a mesh has passed intake; faces are counter-clockwise
 //! seen from outside, so face normals point out of the enclosed solid.
 
+pub mod bvh;
+pub mod error;
+mod geometry;
+pub mod primitives;
+pub mod topology;
+
+pub use bvh::{Bvh, Closest};
+pub use error::MeshError;
+pub use geometry::angle;
+pub use topology::Topology;
+
 use nalgebra::{Point3, Vector3};
 
 /// An indexed triangle mesh. Positions in metres; each face lists three vertex
