@@ -8,3 +8,4 @@
 //! All quantities are SI (m, N, Pa, kg, s) unless a name says otherwise.
 
 pub mod mesh;
+pub mod rig;

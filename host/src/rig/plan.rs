@@ -1,0 +1,551 @@
+//! The rig plan (`plan.json`): everything the workshop sets up and the rig executes
+//! for one cast — one set of types shared by export (which writes it), the rig client
+//! (which validates and applies it), `hil_sim` (whose loads follow it) and the tests.
+//!
+//! Units: every length is metres, every force newtons, mass kilograms, volume m³,
+//! density kg/m³ (field names carry the unit as a suffix). Positions are in the **rig
+//! frame**: the design frame rotated so that z is the hanging direction `d` (up,
+//! opposite gravity during the cast) and translated so that z = 0 is the suspension
+//! height (the frame plane).
+//!
+//! Integrity: `checksum` is `fnv1a64:<16 hex digits>`, the 64-bit FNV-1a hash of the
+//! canonical serialization of the content — compact `serde_json` of the plan with
+//! `checksum` set to the empty string. Floats are written shortest-round-trip and read
+//! back exactly (`serde_json`'s `float_roundtrip`), so formatting changes (indentation,
+//! `1.0` vs `1`) keep the checksum while any change of a value breaks it.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use super::atomic::write_atomic;
+
+/// The schema version this build reads and writes.
+pub const PLAN_SCHEMA_VERSION: u32 = 1;
+
+/// The fill fractions (of the full fill volume) at which each string's expected
+/// tension is given in [`StringSupport::tension_by_fill_n`]: 10 %, 20 %, …, 100 %.
+pub const FILL_FRACTIONS: [f64; 10] = [0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0];
+
+/// One cast's rig plan. Build it with all fields, then [`RigPlan::seal`] it (or save
+/// it with [`RigPlan::save`], which seals a copy).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RigPlan {
+    /// Must equal [`PLAN_SCHEMA_VERSION`].
+    pub schema_version: u32,
+    /// `fnv1a64:<hex>` over the content (see the module docs); empty before sealing.
+    pub checksum: String,
+    /// What is being cast.
+    pub model: ModelInfo,
+    /// The unit system of every number in the plan.
+    pub units: PlanUnits,
+    /// Where the rig frame sits in the design frame.
+    pub frame: RigFrame,
+    /// The fixed suspension of the fabric rim.
+    pub suspension: Suspension,
+    /// The pour.
+    pub fill: Fill,
+    /// String supports, each set by one winch.
+    pub strings: Vec<StringSupport>,
+    /// Plane supports, each positioned by one actuator.
+    pub planes: Vec<PlaneSupport>,
+    /// Cables sewn along loops on the panels (passive, not driven by the rig).
+    pub cables: Vec<CableSupport>,
+}
+
+/// The unit system of a plan. Only SI exists; the field makes the choice explicit in
+/// the file so that a reader never guesses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum PlanUnits {
+    /// Metres, newtons, kilograms, seconds (m³ for volumes, kg/m³ for density).
+    #[serde(rename = "m-N-kg-s")]
+    Si,
+}
+
+/// The model the plan was computed for.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelInfo {
+    /// Model name (usually the target mesh's file stem).
+    pub name: String,
+    /// The unit the target mesh was given in (e.g. `"mm"`); informational, the plan
+    /// itself is SI.
+    pub source_units: String,
+}
+
+/// The rig frame in design coordinates: origin, x axis and z axis (= `d`); y = z × x.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RigFrame {
+    /// The hanging direction `d` (unit vector, design frame): up during the cast.
+    pub d: [f64; 3],
+    /// The rig frame's x axis in the design frame (unit, orthogonal to `d`).
+    pub x_axis: [f64; 3],
+    /// The rig origin in design coordinates, m: a point at the suspension height.
+    pub origin_design_m: [f64; 3],
+    /// z of the frame base (the floor the posts and actuators stand on) in the rig
+    /// frame, m; negative, since the base is below the suspension.
+    pub base_z_m: f64,
+}
+
+/// The fixed suspension of the fabric rim.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Suspension {
+    /// Suspension points on the rim, rig frame, m (z ≈ 0).
+    pub points_m: Vec<[f64; 3]>,
+    /// The suspension polygon seen from above: (x, y) in the rig frame, m,
+    /// counter-clockwise, at least three corners.
+    pub polygon_m: Vec<[f64; 2]>,
+}
+
+/// The pour.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Fill {
+    /// Height of the plaster surface at full fill, rig-frame z, m.
+    pub level_m: f64,
+    /// Plaster volume at full fill, m³.
+    pub volume_m3: f64,
+    /// Plaster density, kg/m³.
+    pub density_kg_m3: f64,
+    /// Plaster mass at full fill, kg (= density · volume).
+    pub mass_kg: f64,
+}
+
+/// A point on the fabric: where to sew it (panel coordinates) and where it ends up
+/// (rig frame, predicted at full fill).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Attachment {
+    /// Panel id (index into the design's panels).
+    pub panel: usize,
+    /// Position on the flat panel, m; x = warp, y = weft.
+    pub panel_point_m: [f64; 2],
+    /// Predicted position at full fill, rig frame, m.
+    pub point_m: [f64; 3],
+}
+
+/// A string from a frame anchor (a winch) to a point on the fabric.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StringSupport {
+    /// Unique string id, e.g. `"S1"`.
+    pub id: String,
+    /// Frame anchor (where the cord leaves the winch), rig frame, m.
+    pub anchor_m: [f64; 3],
+    /// Where the string is sewn on.
+    pub attachment: Attachment,
+    /// Unloaded (rest) length of the cord between anchor and attachment, m: the
+    /// length the winch pays out.
+    pub unloaded_length_m: f64,
+    /// Expected tension at full fill, N.
+    pub tension_full_n: f64,
+    /// Expected tension at the fill fractions [`FILL_FRACTIONS`], N.
+    pub tension_by_fill_n: [f64; 10],
+}
+
+impl StringSupport {
+    /// Expected tension at fill fraction `fill` ∈ [0, 1], N: piecewise linear through
+    /// (0, 0) and the ten tabulated points (an empty bag's weight is neglected);
+    /// clamped outside [0, 1].
+    pub fn expected_tension_n(&self, fill: f64) -> f64 {
+        let f = fill.clamp(0.0, 1.0);
+        let mut prev = (0.0, 0.0);
+        for (&x, &t) in FILL_FRACTIONS.iter().zip(&self.tension_by_fill_n) {
+            if f <= x {
+                return prev.1 + (t - prev.1) * (f - prev.0) / (x - prev.0);
+            }
+            prev = (x, t);
+        }
+        prev.1
+    }
+}
+
+/// A rigid plane the fabric rests on, set to height by an actuator.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlaneSupport {
+    /// Unique plane id, e.g. `"P1"`.
+    pub id: String,
+    /// A point on the plane, rig frame, m.
+    pub origin_m: [f64; 3],
+    /// Unit normal, pointing to the side the fabric is on.
+    pub normal: [f64; 3],
+    /// Unit in-plane axis u; v = normal × u.
+    pub u_axis: [f64; 3],
+    /// The plate's outline in (u, v) plane coordinates about `origin_m`, m, at least
+    /// three corners.
+    pub extent_m: Vec<[f64; 2]>,
+    /// Height of `origin_m` above the frame base, m: the actuator's set length.
+    pub height_above_base_m: f64,
+    /// Expected normal load on the plane at full fill, N.
+    pub load_full_n: f64,
+}
+
+/// A cable sewn along a closed loop on the panels.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CableSupport {
+    /// Unique cable id, e.g. `"C1"`.
+    pub id: String,
+    /// The loop's points in order (closed: the last joins the first).
+    pub loop_points: Vec<Attachment>,
+    /// Rest length of the cable, m.
+    pub rest_length_m: f64,
+    /// Expected tension at full fill, N.
+    pub tension_full_n: f64,
+}
+
+/// One thing wrong with a plan's content, named by its JSON path.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlanIssue {
+    /// JSON path of the offending field, e.g. `strings[2].unloaded_length_m`.
+    pub field: String,
+    /// What is wrong with it.
+    pub problem: String,
+}
+
+impl std::fmt::Display for PlanIssue {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}: {}", self.field, self.problem)
+    }
+}
+
+/// Why a plan was refused.
+#[derive(Debug, thiserror::Error)]
+pub enum PlanError {
+    /// Reading or writing the file failed.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// The error happened in this file.
+    #[error("{}: {source}", path.display())]
+    InFile {
+        /// The plan file.
+        path: PathBuf,
+        /// What was wrong with it.
+        source: Box<PlanError>,
+    },
+    /// Not JSON, or not shaped like a plan (serde's message names line and column).
+    #[error("not a valid rig plan: {0}")]
+    Syntax(#[from] serde_json::Error),
+    /// A schema version this build does not read.
+    #[error("unsupported plan schema version {found} (this formwork reads version {supported})")]
+    UnknownVersion {
+        /// The version in the file.
+        found: u64,
+        /// [`PLAN_SCHEMA_VERSION`].
+        supported: u32,
+    },
+    /// The stored checksum does not match the content.
+    #[error("checksum mismatch: the file says {stored:?} but its content hashes to {computed:?} (edited or corrupted)")]
+    Checksum {
+        /// The checksum in the file.
+        stored: String,
+        /// The checksum of the content.
+        computed: String,
+    },
+    /// The content is well-formed but wrong; every issue found is listed.
+    #[error("invalid plan: {}", join_issues(.0))]
+    Invalid(Vec<PlanIssue>),
+}
+
+fn join_issues(issues: &[PlanIssue]) -> String {
+    issues
+        .iter()
+        .map(ToString::to_string)
+        .collect::<Vec<_>>()
+        .join("; ")
+}
+
+/// Only the version, read before anything else so that a future layout gets a
+/// version error rather than a confusing field error.
+#[derive(Deserialize)]
+struct VersionProbe {
+    schema_version: Option<u64>,
+}
+
+/// 64-bit FNV-1a: h ← (h ⊕ byte) · 0x100000001b3, from the offset basis 0xcbf29ce484222325.
+fn fnv1a64(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325_u64, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
+    })
+}
+
+impl RigPlan {
+    /// FNV-1a 64 of the canonical serialization with an empty `checksum`.
+    fn content_hash(&self) -> u64 {
+        let mut unsealed = self.clone();
+        unsealed.checksum.clear();
+        // Serializing plain data with string keys cannot fail.
+        let canonical = serde_json::to_vec(&unsealed).unwrap_or_default();
+        fnv1a64(&canonical)
+    }
+
+    /// The checksum of the content (independent of the stored `checksum` field).
+    pub fn content_checksum(&self) -> String {
+        format!("fnv1a64:{:016x}", self.content_hash())
+    }
+
+    /// This plan with `schema_version` and `checksum` set.
+    pub fn seal(mut self) -> Self {
+        self.schema_version = PLAN_SCHEMA_VERSION;
+        self.checksum = self.content_checksum();
+        self
+    }
+
+    /// The plan id the host writes to every controller and reads back to confirm the
+    /// loaded plan: the low 32 bits of the content checksum (never 0, which the
+    /// firmware uses for "no plan").
+    pub fn plan_id(&self) -> u32 {
+        match self.content_hash() as u32 {
+            0 => 1,
+            id => id,
+        }
+    }
+
+    /// The sealed plan as pretty JSON (what [`RigPlan::save`] writes).
+    pub fn to_json(&self) -> String {
+        let sealed = self.clone().seal();
+        serde_json::to_string_pretty(&sealed).unwrap_or_default() + "\n"
+    }
+
+    /// Parse, verify version and checksum, and check the content.
+    pub fn from_json(text: &str) -> Result<Self, PlanError> {
+        let probe: VersionProbe = serde_json::from_str(text)?;
+        match probe.schema_version {
+            Some(v) if v == u64::from(PLAN_SCHEMA_VERSION) => {}
+            Some(found) => {
+                return Err(PlanError::UnknownVersion {
+                    found,
+                    supported: PLAN_SCHEMA_VERSION,
+                })
+            }
+            None => {
+                return Err(PlanError::Invalid(vec![PlanIssue {
+                    field: "schema_version".into(),
+                    problem: "missing".into(),
+                }]))
+            }
+        }
+        let plan: RigPlan = serde_json::from_str(text)?;
+        let computed = plan.content_checksum();
+        if plan.checksum != computed {
+            return Err(PlanError::Checksum {
+                stored: plan.checksum,
+                computed,
+            });
+        }
+        let issues = plan.check();
+        if issues.is_empty() {
+            Ok(plan)
+        } else {
+            Err(PlanError::Invalid(issues))
+        }
+    }
+
+    /// Read a plan file ([`RigPlan::from_json`] with the path in every error).
+    pub fn load(path: &Path) -> Result<Self, PlanError> {
+        let text = std::fs::read_to_string(path).map_err(|source| PlanError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::from_json(&text).map_err(|e| PlanError::InFile {
+            path: path.to_path_buf(),
+            source: Box::new(e),
+        })
+    }
+
+    /// Check the content, then write the sealed plan atomically (temporary file in
+    /// the same directory, then rename).
+    pub fn save(&self, path: &Path) -> Result<(), PlanError> {
+        let issues = self.check();
+        if !issues.is_empty() {
+            return Err(PlanError::Invalid(issues));
+        }
+        write_atomic(path, self.to_json().as_bytes()).map_err(|source| PlanError::Io {
+            path: path.to_path_buf(),
+            source,
+        })
+    }
+
+    /// Every problem with the content: non-finite numbers, non-unit directions,
+    /// degenerate polygons, non-positive lengths, negative tensions, duplicate ids.
+    pub fn check(&self) -> Vec<PlanIssue> {
+        let mut c = Checker::default();
+        c.unit("frame.d", self.frame.d);
+        c.unit("frame.x_axis", self.frame.x_axis);
+        c.orthogonal("frame.x_axis", self.frame.x_axis, self.frame.d);
+        c.finite3("frame.origin_design_m", self.frame.origin_design_m);
+        c.finite("frame.base_z_m", self.frame.base_z_m);
+        if self.frame.base_z_m >= 0.0 {
+            c.issue("frame.base_z_m", "must be below the suspension (negative)");
+        }
+        for (i, p) in self.suspension.points_m.iter().enumerate() {
+            c.finite3(&format!("suspension.points_m[{i}]"), *p);
+        }
+        c.polygon("suspension.polygon_m", &self.suspension.polygon_m);
+        c.finite("fill.level_m", self.fill.level_m);
+        c.non_negative("fill.volume_m3", self.fill.volume_m3);
+        c.positive("fill.density_kg_m3", self.fill.density_kg_m3);
+        c.non_negative("fill.mass_kg", self.fill.mass_kg);
+        let mut ids = std::collections::BTreeSet::new();
+        for (i, s) in self.strings.iter().enumerate() {
+            let at = format!("strings[{i}]");
+            c.id(&at, &s.id, &mut ids);
+            c.finite3(&format!("{at}.anchor_m"), s.anchor_m);
+            c.attachment(&format!("{at}.attachment"), &s.attachment);
+            c.positive(&format!("{at}.unloaded_length_m"), s.unloaded_length_m);
+            c.non_negative(&format!("{at}.tension_full_n"), s.tension_full_n);
+            for (k, t) in s.tension_by_fill_n.iter().enumerate() {
+                c.non_negative(&format!("{at}.tension_by_fill_n[{k}]"), *t);
+            }
+        }
+        for (i, p) in self.planes.iter().enumerate() {
+            let at = format!("planes[{i}]");
+            c.id(&at, &p.id, &mut ids);
+            c.finite3(&format!("{at}.origin_m"), p.origin_m);
+            c.unit(&format!("{at}.normal"), p.normal);
+            c.unit(&format!("{at}.u_axis"), p.u_axis);
+            c.orthogonal(&format!("{at}.u_axis"), p.u_axis, p.normal);
+            c.polygon(&format!("{at}.extent_m"), &p.extent_m);
+            c.positive(&format!("{at}.height_above_base_m"), p.height_above_base_m);
+            c.non_negative(&format!("{at}.load_full_n"), p.load_full_n);
+        }
+        for (i, k) in self.cables.iter().enumerate() {
+            let at = format!("cables[{i}]");
+            c.id(&at, &k.id, &mut ids);
+            if k.loop_points.len() < 3 {
+                c.issue(
+                    &format!("{at}.loop_points"),
+                    "a loop needs at least 3 points",
+                );
+            }
+            for (j, a) in k.loop_points.iter().enumerate() {
+                c.attachment(&format!("{at}.loop_points[{j}]"), a);
+            }
+            c.positive(&format!("{at}.rest_length_m"), k.rest_length_m);
+            c.non_negative(&format!("{at}.tension_full_n"), k.tension_full_n);
+        }
+        c.issues
+    }
+
+    /// The string with this id.
+    pub fn string(&self, id: &str) -> Option<&StringSupport> {
+        self.strings.iter().find(|s| s.id == id)
+    }
+
+    /// The plane with this id.
+    pub fn plane(&self, id: &str) -> Option<&PlaneSupport> {
+        self.planes.iter().find(|p| p.id == id)
+    }
+}
+
+/// Collects [`PlanIssue`]s.
+#[derive(Default)]
+struct Checker {
+    issues: Vec<PlanIssue>,
+}
+
+impl Checker {
+    fn issue(&mut self, field: &str, problem: &str) {
+        self.issues.push(PlanIssue {
+            field: field.to_string(),
+            problem: problem.to_string(),
+        });
+    }
+
+    fn finite(&mut self, field: &str, v: f64) -> bool {
+        if v.is_finite() {
+            true
+        } else {
+            self.issue(field, &format!("{v} is not a finite number"));
+            false
+        }
+    }
+
+    fn finite3(&mut self, field: &str, v: [f64; 3]) -> bool {
+        v.iter().all(|x| x.is_finite()) || {
+            self.issue(field, &format!("{v:?} has a non-finite component"));
+            false
+        }
+    }
+
+    fn positive(&mut self, field: &str, v: f64) {
+        if self.finite(field, v) && v <= 0.0 {
+            self.issue(field, &format!("{v} must be positive"));
+        }
+    }
+
+    fn non_negative(&mut self, field: &str, v: f64) {
+        if self.finite(field, v) && v < 0.0 {
+            self.issue(field, &format!("{v} must not be negative"));
+        }
+    }
+
+    fn unit(&mut self, field: &str, v: [f64; 3]) {
+        if self.finite3(field, v) {
+            let n = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+            if (n - 1.0).abs() > 1e-6 {
+                self.issue(field, &format!("must be a unit vector (length {n})"));
+            }
+        }
+    }
+
+    fn orthogonal(&mut self, field: &str, a: [f64; 3], b: [f64; 3]) {
+        let dot: f64 = a.iter().zip(&b).map(|(x, y)| x * y).sum();
+        if dot.abs() > 1e-6 {
+            self.issue(field, &format!("must be orthogonal (dot product {dot})"));
+        }
+    }
+
+    fn polygon(&mut self, field: &str, pts: &[[f64; 2]]) {
+        if pts.len() < 3 {
+            self.issue(field, "a polygon needs at least 3 corners");
+            return;
+        }
+        if pts.iter().flatten().any(|x| !x.is_finite()) {
+            self.issue(field, "has a non-finite coordinate");
+            return;
+        }
+        let twice_area: f64 = (0..pts.len())
+            .map(|i| {
+                let (a, b) = (pts[i], pts[(i + 1) % pts.len()]);
+                a[0] * b[1] - b[0] * a[1]
+            })
+            .sum();
+        if twice_area <= 0.0 {
+            self.issue(
+                field,
+                "must be counter-clockwise with positive area (seen from above / along the normal)",
+            );
+        }
+    }
+
+    fn attachment(&mut self, field: &str, a: &Attachment) {
+        if a.panel_point_m.iter().any(|x| !x.is_finite()) {
+            self.issue(
+                &format!("{field}.panel_point_m"),
+                "has a non-finite coordinate",
+            );
+        }
+        self.finite3(&format!("{field}.point_m"), a.point_m);
+    }
+
+    fn id(&mut self, at: &str, id: &str, seen: &mut std::collections::BTreeSet<String>) {
+        if id.trim().is_empty() {
+            self.issue(&format!("{at}.id"), "must not be empty");
+        } else if !seen.insert(id.to_string()) {
+            self.issue(&format!("{at}.id"), &format!("duplicate id {id:?}"));
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,223 @@
+use super::*;
+
+/// A small but complete plan: two strings, one plane, one cable.
+fn fixture() -> RigPlan {
+    let attachment = |panel, u: f64, z: f64| Attachment {
+        panel,
+        panel_point_m: [u, 0.1],
+        point_m: [u, 0.2, z],
+    };
+    let string = |id: &str, x: f64, full: f64| StringSupport {
+        id: id.into(),
+        anchor_m: [x, 0.0, 0.4],
+        attachment: attachment(0, x, -0.3),
+        unloaded_length_m: 0.55 + x,
+        tension_full_n: full,
+        tension_by_fill_n: FILL_FRACTIONS.map(|f| full * f * f),
+    };
+    RigPlan {
+        schema_version: PLAN_SCHEMA_VERSION,
+        checksum: String::new(),
+        model: ModelInfo {
+            name: "bunny".into(),
+            source_units: "mm".into(),
+        },
+        units: PlanUnits::Si,
+        frame: RigFrame {
+            d: [0.0, 0.0, 1.0],
+            x_axis: [1.0, 0.0, 0.0],
+            origin_design_m: [0.0, 0.0, 0.5],
+            base_z_m: -1.2,
+        },
+        suspension: Suspension {
+            points_m: vec![[0.0, 0.0, 0.0], [0.3, 0.0, 0.0], [0.3, 0.3, 0.0]],
+            polygon_m: vec![[0.0, 0.0], [0.3, 0.0], [0.3, 0.3]],
+        },
+        fill: Fill {
+            level_m: 0.0,
+            volume_m3: 0.01,
+            density_kg_m3: 1800.0,
+            mass_kg: 18.0,
+        },
+        strings: vec![string("S1", 0.1, 12.0), string("S2", 0.2, 7.5)],
+        planes: vec![PlaneSupport {
+            id: "P1".into(),
+            origin_m: [0.1, 0.1, -0.6],
+            normal: [0.0, 0.0, 1.0],
+            u_axis: [1.0, 0.0, 0.0],
+            extent_m: vec![[-0.1, -0.1], [0.1, -0.1], [0.1, 0.1], [-0.1, 0.1]],
+            height_above_base_m: 0.6,
+            load_full_n: 40.0,
+        }],
+        cables: vec![CableSupport {
+            id: "C1".into(),
+            loop_points: vec![
+                attachment(1, 0.0, -0.2),
+                attachment(1, 0.1, -0.2),
+                attachment(2, 0.05, -0.25),
+            ],
+            rest_length_m: 0.3,
+            tension_full_n: 3.0,
+        }],
+    }
+}
+
+#[test]
+fn plan_round_trips_through_json_exactly() {
+    let plan = fixture().seal();
+    let back = RigPlan::from_json(&plan.to_json()).unwrap();
+    assert_eq!(back, plan);
+    assert!(plan.checksum.starts_with("fnv1a64:") && plan.checksum.len() == 24);
+}
+
+#[test]
+fn awkward_floats_survive_the_round_trip_and_keep_the_checksum() {
+    // Values whose shortest decimal form needs 17 digits would break the checksum if
+    // parsing were off by one ulp.
+    let mut plan = fixture();
+    plan.strings[0].unloaded_length_m = 0.1 + 0.2;
+    plan.strings[1].tension_by_fill_n[3] = std::f64::consts::PI * 1e-7;
+    let plan = plan.seal();
+    assert_eq!(RigPlan::from_json(&plan.to_json()).unwrap(), plan);
+}
+
+#[test]
+fn reformatting_keeps_the_checksum() {
+    let plan = fixture().seal();
+    let compact = serde_json::to_string(&plan).unwrap();
+    assert_eq!(RigPlan::from_json(&compact).unwrap(), plan);
+}
+
+#[test]
+fn changed_value_is_refused_with_a_checksum_error() {
+    let text = fixture().seal().to_json();
+    let edited = text.replacen("\"tension_full_n\": 12.0", "\"tension_full_n\": 13.0", 1);
+    assert_ne!(edited, text, "the edit must hit");
+    let err = RigPlan::from_json(&edited).unwrap_err();
+    assert!(matches!(err, PlanError::Checksum { .. }), "{err}");
+    assert!(err.to_string().contains("checksum mismatch"));
+}
+
+#[test]
+fn unknown_schema_version_is_refused_before_field_errors() {
+    let mut value: serde_json::Value = serde_json::from_str(&fixture().seal().to_json()).unwrap();
+    value["schema_version"] = 7.into();
+    value["some_future_field"] = true.into();
+    let err = RigPlan::from_json(&value.to_string()).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            PlanError::UnknownVersion {
+                found: 7,
+                supported: 1
+            }
+        ),
+        "{err}"
+    );
+    assert!(err.to_string().contains("schema version 7"));
+}
+
+#[test]
+fn missing_version_and_malformed_json_are_refused() {
+    let err = RigPlan::from_json("{\"model\": {}}").unwrap_err();
+    assert!(err.to_string().contains("schema_version: missing"), "{err}");
+    let err = RigPlan::from_json("{\"schema_version\": 1,").unwrap_err();
+    assert!(matches!(err, PlanError::Syntax(_)), "{err}");
+}
+
+#[test]
+fn unknown_field_is_refused() {
+    let mut value: serde_json::Value = serde_json::from_str(&fixture().seal().to_json()).unwrap();
+    value["strings"][0]["colour"] = "red".into();
+    let err = RigPlan::from_json(&value.to_string()).unwrap_err();
+    assert!(err.to_string().contains("colour"), "{err}");
+}
+
+#[test]
+fn content_problems_are_all_named_by_path() {
+    let mut plan = fixture();
+    plan.strings[1].id = "S1".into();
+    plan.strings[0].unloaded_length_m = -0.1;
+    plan.strings[0].tension_by_fill_n[2] = -1.0;
+    plan.frame.d = [0.0, 0.0, 2.0];
+    plan.planes[0].extent_m.reverse();
+    let err = RigPlan::from_json(&plan.seal().to_json()).unwrap_err();
+    let PlanError::Invalid(issues) = &err else {
+        panic!("expected Invalid, got {err}");
+    };
+    let fields: Vec<&str> = issues.iter().map(|i| i.field.as_str()).collect();
+    for f in [
+        "strings[1].id",
+        "strings[0].unloaded_length_m",
+        "strings[0].tension_by_fill_n[2]",
+        "frame.d",
+        "planes[0].extent_m",
+    ] {
+        assert!(fields.contains(&f), "{f} not in {fields:?}");
+    }
+}
+
+#[test]
+fn non_finite_values_are_caught_before_they_reach_a_file() {
+    // JSON has no NaN: serde would write `null`, which no reader accepts.
+    let mut plan = fixture();
+    plan.strings[0].tension_by_fill_n[2] = f64::NAN;
+    plan.suspension.points_m[1][2] = f64::INFINITY;
+    let fields: Vec<String> = plan.check().into_iter().map(|i| i.field).collect();
+    assert_eq!(
+        fields,
+        ["suspension.points_m[1]", "strings[0].tension_by_fill_n[2]"]
+    );
+    let dir = tempfile::tempdir().unwrap();
+    assert!(plan.save(&dir.path().join("p.json")).is_err());
+}
+
+#[test]
+fn save_writes_a_loadable_sealed_plan_and_refuses_bad_content() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("plan.json");
+    fixture().save(&path).unwrap();
+    let loaded = RigPlan::load(&path).unwrap();
+    assert_eq!(loaded, fixture().seal());
+
+    let mut bad = fixture();
+    bad.fill.density_kg_m3 = 0.0;
+    let other = dir.path().join("bad.json");
+    assert!(matches!(bad.save(&other), Err(PlanError::Invalid(_))));
+    assert!(!other.exists());
+}
+
+#[test]
+fn load_errors_name_the_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("plan.json");
+    std::fs::write(&path, "[]").unwrap();
+    let msg = RigPlan::load(&path).unwrap_err().to_string();
+    assert!(msg.contains("plan.json"), "{msg}");
+    let msg = RigPlan::load(&dir.path().join("absent.json"))
+        .unwrap_err()
+        .to_string();
+    assert!(msg.contains("absent.json"), "{msg}");
+}
+
+#[test]
+fn expected_tension_interpolates_the_fill_table() {
+    let s = &fixture().strings[0];
+    assert_eq!(s.expected_tension_n(0.0), 0.0);
+    assert!((s.expected_tension_n(0.05) - 0.5 * s.tension_by_fill_n[0]).abs() < 1e-12);
+    let mid = 0.5 * (s.tension_by_fill_n[3] + s.tension_by_fill_n[4]);
+    assert!((s.expected_tension_n(0.45) - mid).abs() < 1e-12);
+    assert_eq!(s.expected_tension_n(1.0), s.tension_by_fill_n[9]);
+    assert_eq!(s.expected_tension_n(3.0), s.tension_by_fill_n[9]);
+}
+
+#[test]
+fn plan_id_follows_the_content() {
+    let a = fixture().seal();
+    let mut b = fixture();
+    b.strings[0].unloaded_length_m += 1e-6;
+    let b = b.seal();
+    assert_ne!(a.plan_id(), 0);
+    assert_ne!(a.plan_id(), b.plan_id());
+    assert_eq!(a.plan_id(), fixture().plan_id());
+}
