@@ -1,0 +1,7 @@
+//! Controller tests on a mock HAL with a simulated clock.
+
+mod mock;
+
+mod framing;
+mod functions;
+mod states;
