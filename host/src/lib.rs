@@ -9,3 +9,4 @@
 
 pub mod mesh;
 pub mod rig;
+pub mod export;

@@ -1,0 +1,111 @@
+//! Atomic output: every file is written to a temporary file in its target
+//! directory, flushed to disk, then renamed over the target, so a reader (or a
+//! crash) never sees half a file. An [`OutputLog`] records what a run has
+//! written, so a failure part-way can say which files are complete.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// A write that failed, with the files the run had completed before it.
+#[derive(Debug, thiserror::Error)]
+#[error("cannot write {path}: {source}{}", written_note(.written))]
+pub struct WriteError {
+    /// The file that could not be written (it is left untouched).
+    pub path: PathBuf,
+    /// The I/O cause.
+    #[source]
+    pub source: std::io::Error,
+    /// Files this run wrote completely before the failure.
+    pub written: Vec<PathBuf>,
+}
+
+fn written_note(written: &[PathBuf]) -> String {
+    if written.is_empty() {
+        " (nothing was written)".to_owned()
+    } else {
+        let list: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
+        format!(" (already written: {})", list.join(", "))
+    }
+}
+
+/// Writes `bytes` to `path` atomically: a temporary file beside it, `fsync`,
+/// then rename. On error the target is unchanged and no temporary file remains.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let name = path.file_name().ok_or_else(|| {
+        std::io::Error::new(std::io::ErrorKind::InvalidInput, "path has no file name")
+    })?;
+    let mut tmp = tempfile::Builder::new()
+        .prefix(&format!(".{}.", name.to_string_lossy()))
+        .suffix(".tmp")
+        .tempfile_in(dir)?;
+    tmp.write_all(bytes)?;
+    tmp.as_file().sync_all()?;
+    tmp.persist(path).map_err(|e| e.error)?;
+    Ok(())
+}
+
+/// The files one run has written, in order.
+#[derive(Debug, Default, Clone, PartialEq)]
+pub struct OutputLog {
+    written: Vec<PathBuf>,
+}
+
+impl OutputLog {
+    /// An empty log.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Writes one file atomically and records it; on failure the error lists
+    /// what the run had written so far.
+    pub fn write(&mut self, path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
+        write_atomic(path, bytes).map_err(|source| WriteError {
+            path: path.to_owned(),
+            source,
+            written: self.written.clone(),
+        })?;
+        self.written.push(path.to_owned());
+        Ok(())
+    }
+
+    /// The files written so far.
+    pub fn written(&self) -> &[PathBuf] {
+        &self.written
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn write_replaces_the_file_and_leaves_no_temporary() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("a.txt");
+        std::fs::write(&path, "old").unwrap();
+        let mut log = OutputLog::new();
+        log.write(&path, b"new").unwrap();
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "new");
+        assert_eq!(log.written(), &[path.clone()]);
+        let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
+        assert_eq!(names.len(), 1, "only the target remains");
+    }
+
+    #[test]
+    fn failed_write_names_the_files_already_written() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut log = OutputLog::new();
+        let good = dir.path().join("good.txt");
+        log.write(&good, b"ok").unwrap();
+        let bad = dir.path().join("missing-dir").join("bad.txt");
+        let err = log.write(&bad, b"x").unwrap_err();
+        assert_eq!(err.written, vec![good.clone()]);
+        let msg = err.to_string();
+        assert!(msg.contains("bad.txt") && msg.contains("good.txt"), "{msg}");
+        assert!(!bad.exists());
+    }
+}

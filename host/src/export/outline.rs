@@ -1,0 +1,411 @@
+//! The cut line: the sew line offset outward by the seam allowance.
+//!
+//! Each edge of the (counter-clockwise) sew polygon is moved outward along its
+//! right-hand normal n = (e_y, −e_x) by the allowance a. At a convex corner with
+//! turning angle θ the two offset edges meet at the mitre point
+//! v + a·b/cos(θ/2) (b the unit bisector of the two normals); when that point is
+//! farther than `miter_limit`·a from v the mitre is clipped by the line
+//! (p − v)·b = `miter_limit`·a, leaving a short straight corner instead of a
+//! spike. At a concave corner the raw offset is v + a·n₁, v, v + a·n₂: a small
+//! inverted loop that the clean-up removes — this stays correct when the edges
+//! are shorter than the allowance, where intersecting neighbouring offset lines
+//! would not.
+//!
+//! Clean-up: the raw offset curve may cross itself (concave corners, short
+//! edges, narrow slots closing up). The cut line is the outer boundary of the
+//! region the raw curve winds around, traced from its leftmost vertex and, at
+//! every crossing, leaving along the branch that turns most to the right (the
+//! exterior stays on the right of a counter-clockwise walk). A cavity that the
+//! offset closes off (a C-shape with a mouth narrower than 2a) is therefore
+//! left inside the cut line.
+
+use super::polygon::{contains, cross, is_simple, segment_intersection, signed_area};
+use nalgebra::{Point2, Vector2};
+
+/// Why an outline could not be offset.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum OutlineError {
+    /// Fewer than three distinct vertices.
+    #[error("outline has {0} distinct vertices, needs at least 3")]
+    TooFewVertices(usize),
+    /// The sew line crosses itself.
+    #[error("outline crosses itself")]
+    NotSimple,
+    /// A non-finite coordinate or a non-positive allowance.
+    #[error("invalid input: {0}")]
+    Invalid(&'static str),
+    /// The clean-up walk did not close into a simple loop around the outline.
+    #[error("offset clean-up failed: {0}")]
+    CleanupFailed(&'static str),
+}
+
+/// Drops consecutive duplicate vertices (closer than `tol`), including the
+/// closing pair.
+pub fn dedup_loop(poly: &[Point2<f64>], tol: f64) -> Vec<Point2<f64>> {
+    let mut out: Vec<Point2<f64>> = Vec::with_capacity(poly.len());
+    for p in poly {
+        if out.last().is_none_or(|q| (p - q).norm() > tol) {
+            out.push(*p);
+        }
+    }
+    while out.len() > 1 && (out[0] - out[out.len() - 1]).norm() <= tol {
+        out.pop();
+    }
+    out
+}
+
+fn right_normal(e: &Vector2<f64>) -> Vector2<f64> {
+    Vector2::new(e.y, -e.x)
+}
+
+/// The raw (uncleaned) offset of a counter-clockwise loop.
+fn raw_offset(poly: &[Point2<f64>], a: f64, miter_limit: f64) -> Vec<Point2<f64>> {
+    let n = poly.len();
+    let mut out = Vec::with_capacity(3 * n);
+    for i in 0..n {
+        let v = poly[i];
+        let e1 = (v - poly[(i + n - 1) % n]).normalize();
+        let e2 = (poly[(i + 1) % n] - v).normalize();
+        let (n1, n2) = (right_normal(&e1), right_normal(&e2));
+        let c = cross(&e1, &e2);
+        let d = e1.dot(&e2);
+        if c.abs() < 1e-12 && d > 0.0 {
+            out.push(v + n1 * a);
+        } else if c > 0.0 || c.abs() < 1e-12 {
+            let b = (n1 + n2).try_normalize(1e-9).unwrap_or(e1);
+            let cos_half = n1.dot(&b);
+            if cos_half * miter_limit > 1.0 {
+                out.push(v + b * (a / cos_half));
+            } else {
+                let clip = miter_limit * a;
+                let t1 = (clip - a * n1.dot(&b)) / e1.dot(&b);
+                let t2 = (clip - a * n2.dot(&b)) / (-e2.dot(&b));
+                out.push(v + n1 * a + e1 * t1);
+                out.push(v + n2 * a - e2 * t2);
+            }
+        } else {
+            out.push(v + n1 * a);
+            out.push(v);
+            out.push(v + n2 * a);
+        }
+    }
+    out
+}
+
+/// A vertex of the subdivided raw curve: a raw vertex or one side of a crossing.
+struct Node {
+    p: Point2<f64>,
+    twin: Option<usize>,
+    next: usize,
+}
+
+/// Splits the raw curve at its self-crossings.
+fn subdivide(raw: &[Point2<f64>]) -> Vec<Node> {
+    let m = raw.len();
+    let mut on_segment: Vec<Vec<(f64, usize)>> = vec![Vec::new(); m];
+    let mut crossings: Vec<Point2<f64>> = Vec::new();
+    for j in 0..m {
+        let (a, b) = (raw[j], raw[(j + 1) % m]);
+        for k in j + 2..m {
+            if j == 0 && k == m - 1 {
+                continue;
+            }
+            let (c, d) = (raw[k], raw[(k + 1) % m]);
+            if let Some((t, u)) = segment_intersection(&a, &b, &c, &d) {
+                if t < 1.0 && u < 1.0 {
+                    let id = crossings.len();
+                    crossings.push(a + (b - a) * t);
+                    on_segment[j].push((t, 2 * id));
+                    on_segment[k].push((u, 2 * id + 1));
+                }
+            }
+        }
+    }
+    // Node ids: crossing sides first (2·id, 2·id+1), raw vertices after.
+    let base = 2 * crossings.len();
+    let mut nodes: Vec<Node> = (0..base)
+        .map(|s| Node {
+            p: crossings[s / 2],
+            twin: Some(s ^ 1),
+            next: usize::MAX,
+        })
+        .chain(raw.iter().map(|p| Node {
+            p: *p,
+            twin: None,
+            next: usize::MAX,
+        }))
+        .collect();
+    let mut order = Vec::with_capacity(nodes.len());
+    for (j, list) in on_segment.iter_mut().enumerate() {
+        list.sort_by(|x, y| x.0.total_cmp(&y.0));
+        order.push(base + j);
+        order.extend(list.iter().map(|&(_, s)| s));
+    }
+    for w in 0..order.len() {
+        nodes[order[w]].next = order[(w + 1) % order.len()];
+    }
+    nodes
+}
+
+/// Direction from node `from` to the first later node at a distinct position.
+fn leaving_direction(nodes: &[Node], from: usize) -> Option<Vector2<f64>> {
+    let mut k = nodes[from].next;
+    for _ in 0..nodes.len() {
+        let d = nodes[k].p - nodes[from].p;
+        if d.norm_squared() > 0.0 {
+            return Some(d);
+        }
+        k = nodes[k].next;
+    }
+    None
+}
+
+/// Traces the outer boundary of the subdivided curve (see the module doc).
+fn outer_boundary(nodes: &[Node], raw_count: usize) -> Result<Vec<Point2<f64>>, OutlineError> {
+    let base = nodes.len() - raw_count;
+    let start = (base..nodes.len())
+        .min_by(|&i, &j| {
+            (nodes[i].p.x, nodes[i].p.y)
+                .partial_cmp(&(nodes[j].p.x, nodes[j].p.y))
+                .unwrap_or(std::cmp::Ordering::Equal)
+        })
+        .ok_or(OutlineError::CleanupFailed("empty curve"))?;
+    let mut out = vec![nodes[start].p];
+    let mut incoming = leaving_direction(nodes, start)
+        .ok_or(OutlineError::CleanupFailed("degenerate curve"))?;
+    let mut current = nodes[start].next;
+    for _ in 0..2 * nodes.len() + 2 {
+        if current == start {
+            return Ok(out);
+        }
+        let node = &nodes[current];
+        let mut choice = current;
+        if let Some(twin) = node.twin {
+            let turn = |from: usize| {
+                leaving_direction(nodes, from)
+                    .map(|d| cross(&incoming, &d).atan2(incoming.dot(&d)))
+                    .unwrap_or(f64::INFINITY)
+            };
+            if turn(twin) < turn(current) {
+                choice = twin;
+            }
+        }
+        if (node.p - out[out.len() - 1]).norm_squared() > 0.0 {
+            out.push(node.p);
+        }
+        incoming = leaving_direction(nodes, choice)
+            .ok_or(OutlineError::CleanupFailed("degenerate curve"))?;
+        current = nodes[choice].next;
+    }
+    Err(OutlineError::CleanupFailed("walk did not return to its start"))
+}
+
+/// Removes vertices whose two edges are collinear and point the same way.
+fn drop_collinear(poly: Vec<Point2<f64>>, tol: f64) -> Vec<Point2<f64>> {
+    let n = poly.len();
+    if n < 4 {
+        return poly;
+    }
+    let keep: Vec<bool> = (0..n)
+        .map(|i| {
+            let (p, v, q) = (poly[(i + n - 1) % n], poly[i], poly[(i + 1) % n]);
+            let (e1, e2) = (v - p, q - v);
+            cross(&e1, &e2).abs() > tol * e1.norm().max(e2.norm()) || e1.dot(&e2) < 0.0
+        })
+        .collect();
+    poly.into_iter()
+        .zip(keep)
+        .filter_map(|(p, k)| k.then_some(p))
+        .collect()
+}
+
+/// The cut line around the sew polygon `sew` at `allowance` (same unit as the
+/// coordinates), with mitres longer than `miter_limit`·allowance clipped.
+/// Returns a simple counter-clockwise polygon whatever the orientation of `sew`.
+pub fn offset_outward(
+    sew: &[Point2<f64>],
+    allowance: f64,
+    miter_limit: f64,
+) -> Result<Vec<Point2<f64>>, OutlineError> {
+    if !(allowance > 0.0 && allowance.is_finite()) {
+        return Err(OutlineError::Invalid("seam allowance must be positive"));
+    }
+    if !(miter_limit >= 1.0 && miter_limit.is_finite()) {
+        return Err(OutlineError::Invalid("mitre limit must be at least 1"));
+    }
+    if sew.iter().any(|p| !(p.x.is_finite() && p.y.is_finite())) {
+        return Err(OutlineError::Invalid("non-finite coordinate"));
+    }
+    let scale = sew
+        .iter()
+        .map(|p| p.coords.amax())
+        .fold(allowance, f64::max);
+    let mut poly = dedup_loop(sew, 1e-12 * scale);
+    if poly.len() < 3 {
+        return Err(OutlineError::TooFewVertices(poly.len()));
+    }
+    if !is_simple(&poly) {
+        return Err(OutlineError::NotSimple);
+    }
+    if signed_area(&poly) < 0.0 {
+        poly.reverse();
+    }
+    let raw = raw_offset(&poly, allowance, miter_limit);
+    let nodes = subdivide(&raw);
+    let cut = outer_boundary(&nodes, raw.len())?;
+    let cut = drop_collinear(dedup_loop(&cut, 1e-12 * scale), 1e-12);
+    if cut.len() < 3 || signed_area(&cut) <= signed_area(&poly) {
+        return Err(OutlineError::CleanupFailed("result does not enclose the outline"));
+    }
+    if !poly.iter().all(|p| contains(&cut, p)) {
+        return Err(OutlineError::CleanupFailed("outline pokes through the cut line"));
+    }
+    Ok(cut)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::polygon::distance_to_boundary;
+    use super::*;
+    use proptest::prelude::*;
+
+    const A: f64 = 0.01;
+    const LIMIT: f64 = 2.0;
+
+    /// Every point of the cut line keeps at least the allowance from the sew line
+    /// and no more than the clipped mitre allows (a sew vertex deep in a narrow
+    /// notch may be farther from the cut line: the notch is bridged).
+    fn check_offset(sew: &[Point2<f64>], cut: &[Point2<f64>]) {
+        assert!(is_simple(cut), "cut line crosses itself");
+        assert!(signed_area(cut) > 0.0);
+        for p in sew {
+            assert!(contains(cut, p));
+        }
+        let n = cut.len();
+        for i in 0..n {
+            let (a, b) = (cut[i], cut[(i + 1) % n]);
+            for k in 0..=8 {
+                let q = a + (b - a) * (k as f64 / 8.0);
+                let d = distance_to_boundary(sew, &q);
+                assert!(d >= A * (1.0 - 1e-7), "cut point {q} only {d} from sew line");
+                assert!(d <= (LIMIT + 1.0) * A, "cut point {q} {d} from sew line");
+            }
+        }
+    }
+
+    #[test]
+    fn square_grows_by_the_allowance_with_square_corners() {
+        let sq = vec![
+            Point2::new(0.0, 0.0),
+            Point2::new(0.2, 0.0),
+            Point2::new(0.2, 0.1),
+            Point2::new(0.0, 0.1),
+        ];
+        let cut = offset_outward(&sq, A, LIMIT).unwrap();
+        assert_eq!(cut.len(), 4);
+        assert!((signed_area(&cut) - 0.22 * 0.12).abs() < 1e-12);
+        check_offset(&sq, &cut);
+    }
+
+    #[test]
+    fn clockwise_input_gives_the_same_cut_line() {
+        let mut sq = vec![
+            Point2::new(0.0, 0.0),
+            Point2::new(0.2, 0.0),
+            Point2::new(0.2, 0.1),
+            Point2::new(0.0, 0.1),
+        ];
+        let ccw = offset_outward(&sq, A, LIMIT).unwrap();
+        sq.reverse();
+        let cw = offset_outward(&sq, A, LIMIT).unwrap();
+        assert!((signed_area(&ccw) - signed_area(&cw)).abs() < 1e-15);
+    }
+
+    #[test]
+    fn sharp_corner_is_clipped_not_spiked() {
+        let tri = vec![
+            Point2::new(0.0, 0.0),
+            Point2::new(0.3, 0.02),
+            Point2::new(0.0, 0.04),
+        ];
+        let cut = offset_outward(&tri, A, LIMIT).unwrap();
+        assert_eq!(cut.len(), 4, "the sharp tip becomes two clipped corners");
+        check_offset(&tri, &cut);
+    }
+
+    #[test]
+    fn narrow_slot_closes_without_loops() {
+        // A U whose slot (4 mm) is narrower than twice the allowance.
+        let u = vec![
+            Point2::new(0.0, 0.0),
+            Point2::new(0.1, 0.0),
+            Point2::new(0.1, 0.1),
+            Point2::new(0.052, 0.1),
+            Point2::new(0.052, 0.02),
+            Point2::new(0.048, 0.02),
+            Point2::new(0.048, 0.1),
+            Point2::new(0.0, 0.1),
+        ];
+        let cut = offset_outward(&u, A, LIMIT).unwrap();
+        check_offset(&u, &cut);
+        assert!(cut.iter().all(|p| p.y <= 0.1 + A + 1e-12 && p.y >= -A - 1e-12));
+    }
+
+    #[test]
+    fn concave_arc_of_short_edges_stays_clean() {
+        // A disc with a circular bite whose edges (≈ 1.6 mm) are far shorter
+        // than the allowance.
+        let mut poly = Vec::new();
+        for k in 0..120 {
+            let t = std::f64::consts::TAU * k as f64 / 120.0;
+            let r = if t > 0.5 && t < 1.5 { 0.06 } else { 0.1 };
+            poly.push(Point2::new(r * t.cos(), r * t.sin()));
+        }
+        let cut = offset_outward(&poly, A, LIMIT).unwrap();
+        check_offset(&poly, &cut);
+    }
+
+    #[test]
+    fn self_crossing_outline_is_refused() {
+        let bow = vec![
+            Point2::new(0.0, 0.0),
+            Point2::new(0.1, 0.1),
+            Point2::new(0.1, 0.0),
+            Point2::new(0.0, 0.1),
+        ];
+        assert_eq!(offset_outward(&bow, A, LIMIT), Err(OutlineError::NotSimple));
+        let line = vec![Point2::new(0.0, 0.0), Point2::new(0.1, 0.0)];
+        assert_eq!(
+            offset_outward(&line, A, LIMIT),
+            Err(OutlineError::TooFewVertices(2))
+        );
+        assert!(matches!(
+            offset_outward(&bow, f64::NAN, LIMIT),
+            Err(OutlineError::Invalid(_))
+        ));
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+        /// Random star-shaped outlines (deeply concave, uneven edge lengths) give a
+        /// simple cut line at the allowance.
+        #[test]
+        fn random_star_outlines_offset_cleanly(
+            radii in proptest::collection::vec(0.02f64..0.15, 5..60),
+            jitter in proptest::collection::vec(0.0f64..0.9, 60),
+        ) {
+            let n = radii.len();
+            let poly: Vec<Point2<f64>> = radii
+                .iter()
+                .enumerate()
+                .map(|(k, r)| {
+                    let t = std::f64::consts::TAU * (k as f64 + jitter[k]) / n as f64;
+                    Point2::new(r * t.cos(), r * t.sin())
+                })
+                .collect();
+            prop_assume!(is_simple(&poly));
+            let cut = offset_outward(&poly, A, LIMIT).unwrap();
+            check_offset(&poly, &cut);
+        }
+    }
+}
