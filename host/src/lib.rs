@@ -7,6 +7,6 @@
 //!
 //! All quantities are SI (m, N, Pa, kg, s) unless a name says otherwise.
 
+pub mod export;
 pub mod mesh;
 pub mod rig;
-pub mod export;

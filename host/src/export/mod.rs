@@ -2,5 +2,8 @@
 //! report and the rig plan, each written atomically.
 
 pub mod atomic;
+pub mod layout;
+pub mod notches;
 pub mod outline;
+pub mod pattern;
 pub mod polygon;

@@ -171,8 +171,8 @@ fn outer_boundary(nodes: &[Node], raw_count: usize) -> Result<Vec<Point2<f64>>, 
         })
         .ok_or(OutlineError::CleanupFailed("empty curve"))?;
     let mut out = vec![nodes[start].p];
-    let mut incoming = leaving_direction(nodes, start)
-        .ok_or(OutlineError::CleanupFailed("degenerate curve"))?;
+    let mut incoming =
+        leaving_direction(nodes, start).ok_or(OutlineError::CleanupFailed("degenerate curve"))?;
     let mut current = nodes[start].next;
     for _ in 0..2 * nodes.len() + 2 {
         if current == start {
@@ -197,7 +197,9 @@ fn outer_boundary(nodes: &[Node], raw_count: usize) -> Result<Vec<Point2<f64>>, 
             .ok_or(OutlineError::CleanupFailed("degenerate curve"))?;
         current = nodes[choice].next;
     }
-    Err(OutlineError::CleanupFailed("walk did not return to its start"))
+    Err(OutlineError::CleanupFailed(
+        "walk did not return to its start",
+    ))
 }
 
 /// Removes vertices whose two edges are collinear and point the same way.
@@ -255,10 +257,14 @@ pub fn offset_outward(
     let cut = outer_boundary(&nodes, raw.len())?;
     let cut = drop_collinear(dedup_loop(&cut, 1e-12 * scale), 1e-12);
     if cut.len() < 3 || signed_area(&cut) <= signed_area(&poly) {
-        return Err(OutlineError::CleanupFailed("result does not enclose the outline"));
+        return Err(OutlineError::CleanupFailed(
+            "result does not enclose the outline",
+        ));
     }
     if !poly.iter().all(|p| contains(&cut, p)) {
-        return Err(OutlineError::CleanupFailed("outline pokes through the cut line"));
+        return Err(OutlineError::CleanupFailed(
+            "outline pokes through the cut line",
+        ));
     }
     Ok(cut)
 }
@@ -287,7 +293,10 @@ mod tests {
             for k in 0..=8 {
                 let q = a + (b - a) * (k as f64 / 8.0);
                 let d = distance_to_boundary(sew, &q);
-                assert!(d >= A * (1.0 - 1e-7), "cut point {q} only {d} from sew line");
+                assert!(
+                    d >= A * (1.0 - 1e-7),
+                    "cut point {q} only {d} from sew line"
+                );
                 assert!(d <= (LIMIT + 1.0) * A, "cut point {q} {d} from sew line");
             }
         }
@@ -348,7 +357,9 @@ mod tests {
         ];
         let cut = offset_outward(&u, A, LIMIT).unwrap();
         check_offset(&u, &cut);
-        assert!(cut.iter().all(|p| p.y <= 0.1 + A + 1e-12 && p.y >= -A - 1e-12));
+        assert!(cut
+            .iter()
+            .all(|p| p.y <= 0.1 + A + 1e-12 && p.y >= -A - 1e-12));
     }
 
     #[test]

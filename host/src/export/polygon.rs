@@ -54,11 +54,7 @@ pub fn cumulative_length(line: &[Point2<f64>]) -> Vec<f64> {
 /// The point at arc length `s` along an open polyline with cumulative lengths
 /// `cum` (from [`cumulative_length`]), and the unit tangent there. `s` is
 /// clamped to the polyline.
-pub fn point_at_length(
-    line: &[Point2<f64>],
-    cum: &[f64],
-    s: f64,
-) -> (Point2<f64>, Vector2<f64>) {
+pub fn point_at_length(line: &[Point2<f64>], cum: &[f64], s: f64) -> (Point2<f64>, Vector2<f64>) {
     let total = *cum.last().unwrap_or(&0.0);
     let s = s.clamp(0.0, total);
     let mut i = cum.partition_point(|&c| c <= s).saturating_sub(1);
