@@ -2,8 +2,11 @@
 //! report and the rig plan, each written atomically.
 
 pub mod atomic;
+pub mod drawing;
+pub mod dxf;
 pub mod layout;
 pub mod notches;
 pub mod outline;
 pub mod pattern;
 pub mod polygon;
+pub mod svg;
