@@ -90,7 +90,7 @@ mod tests {
         let mut log = OutputLog::new();
         log.write(&path, b"new").unwrap();
         assert_eq!(std::fs::read_to_string(&path).unwrap(), "new");
-        assert_eq!(log.written(), &[path.clone()]);
+        assert_eq!(log.written(), std::slice::from_ref(&path));
         let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
         assert_eq!(names.len(), 1, "only the target remains");
     }
