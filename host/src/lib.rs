@@ -9,4 +9,6 @@
 
 pub mod export;
 pub mod mesh;
+pub mod physics;
 pub mod rig;
+pub mod solve;

@@ -1,0 +1,221 @@
+//! The total energy Π(x̄) = Σ membrane + load + strings + cables + planes, its
+//! gradient over all vertices and its sparse Hessian over the free vertices.
+//!
+//! Only the load (hydrostatic fill or pressure) is scaled by the continuation
+//! factor `load`; supports and membrane are always at full strength.
+
+use nalgebra::{Point3, Vector3};
+
+use super::model::{Load, Model};
+use super::sparse::{element_pairs, element_slots, scatter, SymmetricCsc};
+
+/// Which Hessian to assemble.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum HessianKind {
+    /// The exact second derivative of Π.
+    Exact,
+    /// Membrane geometric stiffness from tensile stress only (positive
+    /// semi-definite membrane part), for Newton steps.
+    Projected,
+}
+
+/// Π split by term, J.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct EnergyTerms {
+    /// Membrane strain energy.
+    pub membrane: f64,
+    /// Load potential (hydrostatic or pressure), at the given load factor.
+    pub load: f64,
+    /// Strings.
+    pub strings: f64,
+    /// Cables.
+    pub cables: f64,
+    /// Planes.
+    pub planes: f64,
+}
+
+impl EnergyTerms {
+    /// Total Π, J.
+    pub fn total(&self) -> f64 {
+        self.membrane + self.load + self.strings + self.cables + self.planes
+    }
+}
+
+/// Energy and per-vertex gradient of one state.
+#[derive(Clone, Debug)]
+pub struct Evaluation {
+    /// Energy by term, J.
+    pub terms: EnergyTerms,
+    /// ∂Π/∂x̄ᵥ for every vertex (fixed ones included: there it is the reaction
+    /// the suspension exerts), N.
+    pub gradient: Vec<Vector3<f64>>,
+    /// Σᵥ |external force on v| (load and supports), N: the scale of the residual.
+    pub external_force: f64,
+}
+
+/// Sparsity pattern and assembly tables of one model (built once).
+#[derive(Clone, Debug)]
+pub struct Assembler {
+    /// `block[v]`: index of vertex v among the free vertices.
+    pub block: Vec<Option<usize>>,
+    /// The Hessian over the free degrees of freedom (3 per free vertex).
+    pub hessian: SymmetricCsc,
+    tri_slots: Vec<u32>,
+    string_slots: Vec<Vec<u32>>,
+    cable_slots: Vec<Vec<u32>>,
+    vertex_slots: Vec<u32>,
+}
+
+fn corners(x: &[Point3<f64>], f: &[usize; 3]) -> [Vector3<f64>; 3] {
+    f.map(|v| x[v].coords)
+}
+
+impl Assembler {
+    /// Builds the pattern of `model`'s Hessian and its element slot tables.
+    pub fn new(model: &Model) -> Self {
+        let mut block = vec![None; model.n_vertices];
+        let mut free = 0;
+        for (v, b) in block.iter_mut().enumerate() {
+            if !model.fixed[v] {
+                *b = Some(free);
+                free += 1;
+            }
+        }
+        let mut pairs = Vec::with_capacity(3 * model.faces.len());
+        for f in &model.faces {
+            element_pairs(&block, f, &mut pairs);
+        }
+        let string_vertices: Vec<Vec<usize>> =
+            model.strings.iter().map(|s| s.attachment.iter().map(|a| a.0).collect()).collect();
+        for vs in string_vertices.iter().chain(model.cables.iter().map(|c| &c.vertices)) {
+            element_pairs(&block, vs, &mut pairs);
+        }
+        let hessian = SymmetricCsc::from_block_pattern(free, &mut pairs);
+        let tri_slots = model.faces.iter().flat_map(|f| element_slots(&hessian, &block, f)).collect();
+        let string_slots = string_vertices.iter().map(|vs| element_slots(&hessian, &block, vs)).collect();
+        let cable_slots = model.cables.iter().map(|c| element_slots(&hessian, &block, &c.vertices)).collect();
+        let vertex_slots = (0..model.n_vertices).flat_map(|v| element_slots(&hessian, &block, &[v])).collect();
+        Self { block, hessian, tri_slots, string_slots, cable_slots, vertex_slots }
+    }
+
+    /// Number of free degrees of freedom.
+    pub fn n_free(&self) -> usize {
+        self.hessian.n
+    }
+
+    /// The free components of a per-vertex field, in Hessian order.
+    pub fn gather(&self, field: &[Vector3<f64>]) -> Vec<f64> {
+        let mut out = vec![0.0; self.n_free()];
+        for (v, b) in self.block.iter().enumerate() {
+            if let Some(b) = b {
+                out[3 * b..3 * b + 3].copy_from_slice(field[v].as_slice());
+            }
+        }
+        out
+    }
+
+    /// x̄ + α·Δ, with Δ over the free degrees of freedom.
+    pub fn step(&self, x: &[Point3<f64>], delta: &[f64], alpha: f64) -> Vec<Point3<f64>> {
+        let mut out = x.to_vec();
+        for (v, b) in self.block.iter().enumerate() {
+            if let Some(b) = b {
+                out[v] += Vector3::new(delta[3 * b], delta[3 * b + 1], delta[3 * b + 2]) * alpha;
+            }
+        }
+        out
+    }
+
+    /// Energy terms only (for the line search), J.
+    pub fn energy(&self, model: &Model, x: &[Point3<f64>], load: f64) -> EnergyTerms {
+        let mut t = EnergyTerms::default();
+        for (f, e) in model.faces.iter().zip(&model.membrane) {
+            let c = corners(x, f);
+            t.membrane += e.energy(&c);
+            t.load += match &model.load {
+                Load::None => 0.0,
+                Load::Hydrostatic(h) => h.energy(&c, load),
+                Load::Pressure(p) => -p.pressure_pa * load * super::hydrostatic::Pressure::cone_volume(&c),
+            };
+        }
+        t.strings = model.strings.iter().map(|s| s.evaluate(x).0 .0).sum();
+        t.cables = model.cables.iter().map(|c| c.evaluate(x).0 .0).sum();
+        t.planes = model.planes.iter().map(|p| x.iter().map(|xi| p.vertex(&xi.coords).0).sum::<f64>()).sum();
+        t
+    }
+
+    /// Energy, gradient and (when `hessian` is given) the Hessian into
+    /// `self.hessian`, at load factor `load`.
+    pub fn evaluate(&mut self, model: &Model, x: &[Point3<f64>], load: f64, hessian: Option<HessianKind>) -> Evaluation {
+        let n = model.n_vertices;
+        let mut grad = vec![Vector3::zeros(); n];
+        let mut ext = vec![Vector3::zeros(); n];
+        let mut terms = EnergyTerms::default();
+        let values = &mut self.hessian.values;
+        values.iter_mut().for_each(|v| *v = 0.0);
+        let projected = hessian == Some(HessianKind::Projected);
+        for (t, (f, e)) in model.faces.iter().zip(&model.membrane).enumerate() {
+            let c = corners(x, f);
+            let (we, g, mut h) = e.energy_gradient_hessian(&c, projected);
+            terms.membrane += we;
+            for (i, &v) in f.iter().enumerate() {
+                grad[v] += g.fixed_rows::<3>(3 * i);
+            }
+            let lg = match &model.load {
+                Load::None => None,
+                Load::Hydrostatic(hy) => Some(hy.energy_gradient_hessian(&c, load)),
+                Load::Pressure(p) => Some(p.energy_gradient_hessian(&c, load)),
+            };
+            if let Some((wl, gl, hl)) = lg {
+                terms.load += wl;
+                for (i, &v) in f.iter().enumerate() {
+                    ext[v] += gl.fixed_rows::<3>(3 * i);
+                }
+                h += hl;
+            }
+            if hessian.is_some() {
+                let slots = &self.tri_slots[81 * t..81 * t + 81];
+                scatter(values, slots, |i, j| h[(i, j)], 9);
+            }
+        }
+        for (s, slots) in model.strings.iter().zip(&self.string_slots) {
+            let ((we, g, h), _) = s.evaluate(x);
+            terms.strings += we;
+            for (a, &(v, _)) in s.attachment.iter().enumerate() {
+                ext[v] += g.fixed_rows::<3>(3 * a);
+            }
+            if hessian.is_some() {
+                scatter(values, slots, |i, j| h[(i, j)], h.nrows());
+            }
+        }
+        for (c, slots) in model.cables.iter().zip(&self.cable_slots) {
+            let ((we, g, h), _) = c.evaluate(x);
+            terms.cables += we;
+            for (a, &v) in c.vertices.iter().enumerate() {
+                ext[v] += g.fixed_rows::<3>(3 * a);
+            }
+            if hessian.is_some() {
+                scatter(values, slots, |i, j| h[(i, j)], h.nrows());
+            }
+        }
+        for p in &model.planes {
+            for (v, xv) in x.iter().enumerate() {
+                let (we, g, h) = p.vertex(&xv.coords);
+                if we == 0.0 {
+                    continue;
+                }
+                terms.planes += we;
+                ext[v] += g;
+                if hessian.is_some() {
+                    let slots = &self.vertex_slots[9 * v..9 * v + 9];
+                    scatter(values, slots, |i, j| h[(i, j)], 3);
+                }
+            }
+        }
+        let mut external_force = 0.0;
+        for (g, e) in grad.iter_mut().zip(&ext) {
+            *g += e;
+            external_force += e.norm();
+        }
+        Evaluation { terms, gradient: grad, external_force }
+    }
+}

@@ -1,0 +1,187 @@
+//! Orthotropic St. Venant–Kirchhoff membrane on constant-strain triangles.
+//!
+//! Per triangle with rest corners X₁, X₂, X₃ in its panel (m, x = warp) and
+//! deformed corners x̄₁, x̄₂, x̄₃ (m):
+//!
+//! * Dm = [X₂−X₁, X₃−X₁], F = [x̄₂−x̄₁, x̄₃−x̄₁]·Dm⁻¹ = Σᵢ x̄ᵢ gᵢᵀ, where gᵢ are the
+//!   corner shape gradients (g₂, g₃ the rows of Dm⁻¹, g₁ = −g₂−g₃), 1/m;
+//! * E = ½(FᵀF − I), ε = [E₁₁, E₂₂, 2E₁₂];
+//! * W = h·A·½ εᵀ C ε (J), with A the rest area and C the plane-stress stiffness;
+//! * S = ∂W/∂E (second Piola–Kirchhoff force resultant times area, N·m);
+//! * ∂W/∂x̄ᵢ = F S gᵢ;
+//! * ∂²W/∂x̄ᵢ∂x̄ⱼ = h·A·BᵢᵀCBⱼ + (gᵢᵀ S gⱼ)·I₃, with Bⱼ the 3×3 strain derivative
+//!   rows [gⱼ₁f₁ᵀ; gⱼ₂f₂ᵀ; gⱼ₂f₁ᵀ + gⱼ₁f₂ᵀ] and f₁, f₂ the columns of F.
+//!
+//! The first Hessian term is positive semi-definite; the second (geometric)
+//! one is indefinite exactly when a principal stress is compressive. The
+//! projected Hessian used for Newton steps replaces S by its positive part S₊ in
+//! the geometric term — a membrane carries no compression, so that is the
+//! stiffness it really has, and the result is positive semi-definite by
+//! construction without a 9×9 eigen-decomposition.
+
+use nalgebra::{Matrix2, Matrix3, SMatrix, SVector, Vector2, Vector3};
+
+use super::PhysicsError;
+
+/// 9×9 element matrix over (x̄₁, x̄₂, x̄₃).
+pub type Mat9 = SMatrix<f64, 9, 9>;
+/// 9-vector over (x̄₁, x̄₂, x̄₃).
+pub type Vec9 = SVector<f64, 9>;
+
+/// The rest data of one membrane triangle.
+#[derive(Clone, Debug)]
+pub struct MembraneElement {
+    /// Corner shape gradients gᵢ, 1/m.
+    pub grads: [Vector2<f64>; 3],
+    /// h·A: thickness times rest area, m³.
+    pub volume: f64,
+    /// Plane-stress stiffness (Voigt), Pa.
+    pub c: Matrix3<f64>,
+}
+
+/// Strain state of one triangle at a deformed configuration.
+struct Kinematics {
+    f1: Vector3<f64>,
+    f2: Vector3<f64>,
+    eps: Vector3<f64>,
+}
+
+impl MembraneElement {
+    /// Precomputes an element from its rest corners (m, panel frame) and stiffness
+    /// (Pa) and thickness (m). Errors on a degenerate or clockwise rest triangle.
+    pub fn new(
+        triangle: usize,
+        rest: [Vector2<f64>; 3],
+        c: Matrix3<f64>,
+        thickness_m: f64,
+    ) -> Result<Self, PhysicsError> {
+        let dm = Matrix2::from_columns(&[rest[1] - rest[0], rest[2] - rest[0]]);
+        let det = dm.determinant();
+        let scale = (rest[1] - rest[0]).norm_squared() + (rest[2] - rest[0]).norm_squared();
+        if !(det.is_finite() && det > 1e-12 * scale) {
+            return Err(PhysicsError::DegenerateRest { triangle, twice_area: det });
+        }
+        let inv = dm.try_inverse().ok_or(PhysicsError::DegenerateRest { triangle, twice_area: det })?;
+        let g2 = Vector2::new(inv[(0, 0)], inv[(0, 1)]);
+        let g3 = Vector2::new(inv[(1, 0)], inv[(1, 1)]);
+        Ok(Self {
+            grads: [-g2 - g3, g2, g3],
+            volume: 0.5 * det * thickness_m,
+            c,
+        })
+    }
+
+    fn kinematics(&self, x: &[Vector3<f64>; 3]) -> Kinematics {
+        let mut f1 = Vector3::zeros();
+        let mut f2 = Vector3::zeros();
+        for (xi, g) in x.iter().zip(&self.grads) {
+            f1 += xi * g.x;
+            f2 += xi * g.y;
+        }
+        let eps = Vector3::new(
+            0.5 * (f1.dot(&f1) - 1.0),
+            0.5 * (f2.dot(&f2) - 1.0),
+            f1.dot(&f2),
+        );
+        Kinematics { f1, f2, eps }
+    }
+
+    /// Elastic energy W, J.
+    pub fn energy(&self, x: &[Vector3<f64>; 3]) -> f64 {
+        let k = self.kinematics(x);
+        0.5 * self.volume * k.eps.dot(&(self.c * k.eps))
+    }
+
+    /// Energy (J), gradient (N) and Hessian (N/m); `projected` selects the
+    /// positive semi-definite Newton Hessian (see the module doc).
+    pub fn energy_gradient_hessian(
+        &self,
+        x: &[Vector3<f64>; 3],
+        projected: bool,
+    ) -> (f64, Vec9, Mat9) {
+        let k = self.kinematics(x);
+        let sig = self.c * k.eps * self.volume;
+        let energy = 0.5 * k.eps.dot(&sig);
+        let s = Matrix2::new(sig.x, sig.z, sig.z, sig.y);
+        let mut b = [Matrix3::zeros(); 3];
+        let mut grad = Vec9::zeros();
+        for (i, g) in self.grads.iter().enumerate() {
+            let sg = s * g;
+            let fi = k.f1 * sg.x + k.f2 * sg.y;
+            grad.fixed_rows_mut::<3>(3 * i).copy_from(&fi);
+            b[i] = Matrix3::from_rows(&[
+                (k.f1 * g.x).transpose(),
+                (k.f2 * g.y).transpose(),
+                (k.f1 * g.y + k.f2 * g.x).transpose(),
+            ]);
+        }
+        let s_geo = if projected { positive_part(&s) } else { s };
+        let cv = self.c * self.volume;
+        let mut hess = Mat9::zeros();
+        for i in 0..3 {
+            let cbi = cv * b[i];
+            for j in i..3 {
+                let geo = self.grads[i].dot(&(s_geo * self.grads[j]));
+                let blk = b[j].transpose() * cbi + Matrix3::identity() * geo;
+                hess.fixed_view_mut::<3, 3>(3 * j, 3 * i).copy_from(&blk);
+                if i != j {
+                    hess.fixed_view_mut::<3, 3>(3 * i, 3 * j).copy_from(&blk.transpose());
+                }
+            }
+        }
+        (energy, grad, hess)
+    }
+
+    /// Principal stretches λ₁ ≥ λ₂ (dimensionless): square roots of the
+    /// eigenvalues of the right Cauchy–Green tensor FᵀF. Paper §8.6 predicts
+    /// wrinkles where λ₁ ≥ 1 and λ₂ < 1/√λ₁.
+    pub fn principal_stretches(&self, x: &[Vector3<f64>; 3]) -> [f64; 2] {
+        let k = self.kinematics(x);
+        let (a, d, b) = (k.f1.dot(&k.f1), k.f2.dot(&k.f2), k.f1.dot(&k.f2));
+        let mean = 0.5 * (a + d);
+        let r = (0.25 * (a - d) * (a - d) + b * b).sqrt();
+        [(mean + r).max(0.0).sqrt(), (mean - r).max(0.0).sqrt()]
+    }
+}
+
+/// The positive semi-definite part of a symmetric 2×2 matrix (negative
+/// eigenvalues set to zero).
+fn positive_part(s: &Matrix2<f64>) -> Matrix2<f64> {
+    let (a, d, b) = (s[(0, 0)], s[(1, 1)], s[(0, 1)]);
+    let mean = 0.5 * (a + d);
+    let r = (0.25 * (a - d) * (a - d) + b * b).sqrt();
+    let (l1, l2) = (mean + r, mean - r);
+    if l2 >= 0.0 {
+        return *s;
+    }
+    if l1 <= 0.0 {
+        return Matrix2::zeros();
+    }
+    // Eigenvector of l1: (b, l1 − a) or (l1 − d, b), whichever is better conditioned.
+    let v = if (l1 - a).abs() + b.abs() > (l1 - d).abs() + b.abs() {
+        Vector2::new(b, l1 - a)
+    } else {
+        Vector2::new(l1 - d, b)
+    };
+    let n = v.norm_squared();
+    if n == 0.0 {
+        return Matrix2::new(a.max(0.0), 0.0, 0.0, d.max(0.0));
+    }
+    v * v.transpose() * (l1 / n)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn positive_part_drops_only_the_negative_eigenvalue() {
+        let s = Matrix2::new(1.0, 2.0, 2.0, -1.0);
+        let p = positive_part(&s);
+        let e = p.symmetric_eigenvalues();
+        let l = 5f64.sqrt();
+        assert!((e.max() - l).abs() < 1e-12 && e.min().abs() < 1e-12);
+        assert_eq!(positive_part(&Matrix2::new(-1.0, 0.0, 0.0, -2.0)), Matrix2::zeros());
+        assert_eq!(positive_part(&Matrix2::new(2.0, 0.0, 0.0, -2.0)), Matrix2::new(2.0, 0.0, 0.0, 0.0));
+    }
+}

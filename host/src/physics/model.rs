@@ -1,0 +1,259 @@
+//! The physical model of one cast: membrane triangles with their rest shapes,
+//! the load, the supports and the suspension (fixed vertices), validated once.
+
+use nalgebra::{Point3, Vector2, Vector3};
+
+use super::hydrostatic::{Hydrostatic, Pressure};
+use super::material::Material;
+use super::membrane::MembraneElement;
+use super::supports::{Cable, PlaneSupport, StringSupport};
+use super::PhysicsError;
+
+/// The load acting on the membrane.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Load {
+    /// No load (supports only).
+    None,
+    /// Uniform pressure on the outward side.
+    Pressure(Pressure),
+    /// Hydrostatic fill.
+    Hydrostatic(Hydrostatic),
+}
+
+/// Everything the total energy Π(x̄) depends on except the deformed positions.
+#[derive(Clone, Debug)]
+pub struct Model {
+    /// Number of vertices of the deformed mesh.
+    pub n_vertices: usize,
+    /// Triangles (vertex indices), counter-clockwise seen from outside.
+    pub faces: Vec<[usize; 3]>,
+    /// Per-triangle rest data, aligned with `faces`.
+    pub membrane: Vec<MembraneElement>,
+    /// Per-triangle rest corners in the panel frame (m, x = warp).
+    pub rest: Vec<[Vector2<f64>; 3]>,
+    /// The material every triangle is made of.
+    pub material: Material,
+    /// The load.
+    pub load: Load,
+    /// Strings from the frame.
+    pub strings: Vec<StringSupport>,
+    /// Cables along vertex loops.
+    pub cables: Vec<Cable>,
+    /// One-sided planes.
+    pub planes: Vec<PlaneSupport>,
+    /// `fixed[v]`: vertex v is held at its given position (suspension).
+    pub fixed: Vec<bool>,
+}
+
+fn finite(v: &Vector3<f64>) -> bool {
+    v.iter().all(|c| c.is_finite())
+}
+
+impl Model {
+    /// A model with the membrane only, no load, no supports, and `fixed` held.
+    ///
+    /// `rest[t]` are triangle t's corners in its panel (m, x = warp). Errors on
+    /// out-of-range indices, degenerate or non-finite rest triangles, and on a
+    /// fixed set that leaves a rigid motion free (fewer than three non-collinear
+    /// vertices, checked against `positions`).
+    pub fn new(
+        positions: &[Point3<f64>],
+        faces: Vec<[usize; 3]>,
+        rest: Vec<[Vector2<f64>; 3]>,
+        material: &Material,
+        fixed: &[usize],
+    ) -> Result<Self, PhysicsError> {
+        material.validate()?;
+        let n = positions.len();
+        check_positions(positions, n)?;
+        if rest.len() != faces.len() {
+            return Err(PhysicsError::RestCount { faces: faces.len(), rest: rest.len() });
+        }
+        let c = material.stiffness();
+        let mut membrane = Vec::with_capacity(faces.len());
+        for (t, (f, r)) in faces.iter().zip(&rest).enumerate() {
+            for &v in f {
+                if v >= n {
+                    return Err(PhysicsError::VertexIndex { what: format!("face {t}"), index: v, n });
+                }
+            }
+            membrane.push(MembraneElement::new(t, *r, c, material.thickness_m)?);
+        }
+        let mut fix = vec![false; n];
+        for &v in fixed {
+            if v >= n {
+                return Err(PhysicsError::VertexIndex { what: "fixed set".into(), index: v, n });
+            }
+            fix[v] = true;
+        }
+        let held: Vec<Vector3<f64>> = (0..n).filter(|&v| fix[v]).map(|v| positions[v].coords).collect();
+        if !spans_a_plane(&held) {
+            return Err(PhysicsError::RigidMotionFree { fixed: held.len() });
+        }
+        Ok(Self {
+            n_vertices: n,
+            faces,
+            membrane,
+            rest,
+            material: material.clone(),
+            load: Load::None,
+            strings: Vec::new(),
+            cables: Vec::new(),
+            planes: Vec::new(),
+            fixed: fix,
+        })
+    }
+
+    /// Sets the load after checking its constants.
+    pub fn set_load(&mut self, load: Load) -> Result<(), PhysicsError> {
+        match load {
+            Load::None => {}
+            Load::Pressure(p) => {
+                if !p.pressure_pa.is_finite() {
+                    return Err(PhysicsError::NonFinite { what: "pressure_pa".into() });
+                }
+            }
+            Load::Hydrostatic(h) => {
+                let ok = h.density.is_finite() && h.density > 0.0 && h.gravity.is_finite() && h.gravity > 0.0;
+                if !ok || !h.fill_level.is_finite() || !finite(&h.up) || (h.up.norm() - 1.0).abs() > 1e-9 {
+                    return Err(PhysicsError::BadLoad(format!(
+                        "hydrostatic load needs density > 0, gravity > 0, a finite fill level and a unit up vector (got {h:?})"
+                    )));
+                }
+            }
+        }
+        self.load = load;
+        Ok(())
+    }
+
+    /// Adds a string after checking its vertices, weights and cord constants.
+    pub fn add_string(&mut self, s: StringSupport) -> Result<(), PhysicsError> {
+        let what = format!("string {}", self.strings.len());
+        let wsum: f64 = s.attachment.iter().map(|a| a.1).sum();
+        for &(v, w) in &s.attachment {
+            self.check_vertex(&what, v)?;
+            if !w.is_finite() {
+                return Err(PhysicsError::NonFinite { what });
+            }
+        }
+        if s.attachment.is_empty() || (wsum - 1.0).abs() > 1e-9 || !finite(&s.anchor) {
+            return Err(PhysicsError::BadSupport(format!("{what}: attachment weights must sum to 1 and the anchor be finite")));
+        }
+        cord(&what, s.rest_length_m, s.ea_n)?;
+        self.strings.push(s);
+        Ok(())
+    }
+
+    /// Adds a cable after checking its loop and cord constants.
+    pub fn add_cable(&mut self, c: Cable) -> Result<(), PhysicsError> {
+        let what = format!("cable {}", self.cables.len());
+        if c.vertices.len() < 3 {
+            return Err(PhysicsError::BadSupport(format!("{what}: a loop needs at least 3 vertices")));
+        }
+        for &v in &c.vertices {
+            self.check_vertex(&what, v)?;
+        }
+        cord(&what, c.rest_length_m, c.ea_n)?;
+        self.cables.push(c);
+        Ok(())
+    }
+
+    /// Adds a plane after checking its point, unit normal and stiffness.
+    pub fn add_plane(&mut self, p: PlaneSupport) -> Result<(), PhysicsError> {
+        let what = format!("plane {}", self.planes.len());
+        let ok = finite(&p.origin) && finite(&p.normal) && (p.normal.norm() - 1.0).abs() < 1e-9;
+        if !ok || !(p.stiffness_n_per_m.is_finite() && p.stiffness_n_per_m > 0.0) {
+            return Err(PhysicsError::BadSupport(format!("{what}: needs a finite point, a unit normal and a positive stiffness")));
+        }
+        self.planes.push(p);
+        Ok(())
+    }
+
+    fn check_vertex(&self, what: &str, v: usize) -> Result<(), PhysicsError> {
+        if v >= self.n_vertices {
+            return Err(PhysicsError::VertexIndex { what: what.to_string(), index: v, n: self.n_vertices });
+        }
+        Ok(())
+    }
+
+    /// Checks a deformed state: one finite position per vertex.
+    pub fn check_state(&self, x: &[Point3<f64>]) -> Result<(), PhysicsError> {
+        check_positions(x, self.n_vertices)
+    }
+
+    /// Enclosed volume Σ x̄₁·(x̄₂×x̄₃)/6 of the (closed, outward) mesh, m³.
+    pub fn volume(&self, x: &[Point3<f64>]) -> f64 {
+        self.faces
+            .iter()
+            .map(|f| Pressure::cone_volume(&f.map(|v| x[v].coords)))
+            .sum()
+    }
+
+    /// Principal stretches (λ₁ ≥ λ₂) of every triangle, dimensionless.
+    pub fn principal_stretches(&self, x: &[Point3<f64>]) -> Vec<[f64; 2]> {
+        self.faces
+            .iter()
+            .zip(&self.membrane)
+            .map(|(f, e)| e.principal_stretches(&f.map(|v| x[v].coords)))
+            .collect()
+    }
+}
+
+fn cord(what: &str, rest: f64, ea: f64) -> Result<(), PhysicsError> {
+    if rest.is_finite() && rest > 0.0 && ea.is_finite() && ea > 0.0 {
+        Ok(())
+    } else {
+        Err(PhysicsError::BadSupport(format!(
+            "{what}: rest length ({rest} m) and EA ({ea} N) must be positive"
+        )))
+    }
+}
+
+fn check_positions(x: &[Point3<f64>], n: usize) -> Result<(), PhysicsError> {
+    if x.len() != n {
+        return Err(PhysicsError::StateLength { expected: n, got: x.len() });
+    }
+    if let Some(v) = x.iter().position(|p| !finite(&p.coords)) {
+        return Err(PhysicsError::NonFinite { what: format!("position of vertex {v}") });
+    }
+    Ok(())
+}
+
+/// Whether the points contain three that are not collinear (relative to their
+/// spread), i.e. holding them removes every rigid motion.
+fn spans_a_plane(p: &[Vector3<f64>]) -> bool {
+    let Some(a) = p.first() else { return false };
+    let Some(b) = p.iter().max_by(|u, v| (*u - a).norm().total_cmp(&(*v - a).norm())) else { return false };
+    let ab = b - a;
+    let scale = ab.norm_squared();
+    scale > 0.0 && p.iter().any(|c| ab.cross(&(c - a)).norm() > 1e-9 * scale)
+}
+
+/// Vertices on the mesh boundary (on an edge used by exactly one face).
+pub fn boundary_vertices(n_vertices: usize, faces: &[[usize; 3]]) -> Vec<usize> {
+    let mut edges: Vec<(usize, usize)> = faces
+        .iter()
+        .flat_map(|f| (0..3).map(move |i| (f[i].min(f[(i + 1) % 3]), f[i].max(f[(i + 1) % 3]))))
+        .collect();
+    edges.sort_unstable();
+    let mut on = vec![false; n_vertices];
+    let mut i = 0;
+    while i < edges.len() {
+        let mut j = i;
+        while j < edges.len() && edges[j] == edges[i] {
+            j += 1;
+        }
+        if j - i == 1 {
+            on[edges[i].0] = true;
+            on[edges[i].1] = true;
+        }
+        i = j;
+    }
+    (0..n_vertices).filter(|&v| on[v]).collect()
+}
+
+/// The paper's suspension set: vertices within `eps` (m) of the topmost one along `up`.
+pub fn top_vertices(x: &[Point3<f64>], up: &Vector3<f64>, eps: f64) -> Vec<usize> {
+    let top = x.iter().map(|p| p.coords.dot(up)).fold(f64::NEG_INFINITY, f64::max);
+    (0..x.len()).filter(|&v| x[v].coords.dot(up) >= top - eps).collect()
+}

@@ -1,0 +1,332 @@
+//! Newton's method on the total energy Π with backtracking line search, a
+//! diagonal shift when the Cholesky fails, and load continuation when a load
+//! level cannot be reached.
+//!
+//! Convergence is measured by the force residual relative to the external load:
+//! r = Σ_free |∂Π/∂x̄ᵥ| / Σ_all |f_ext,ᵥ| (sums of per-vertex force norms; f_ext is
+//! the load plus the supports), so it does not depend on units or mesh size.
+
+use nalgebra::{Point3, Vector3};
+
+use super::factor::{Factor, FactorError, SymbolicFactor};
+use super::SolveError;
+use crate::physics::{Assembler, EnergyTerms, Evaluation, HessianKind, Model};
+
+/// Every tunable of the forward solve.
+#[derive(Clone, Debug)]
+pub struct NewtonParams {
+    /// Relative force residual for convergence (default 1e-8).
+    pub tolerance: f64,
+    /// Relative residual accepted at intermediate load levels (default 1e-4).
+    pub stage_tolerance: f64,
+    /// Newton iterations over all load levels (default 200).
+    pub max_iterations: usize,
+    /// Newton iterations at one load level before it is declared failed (default 40).
+    pub stage_iterations: usize,
+    /// Armijo sufficient-decrease constant (default 1e-4).
+    pub armijo: f64,
+    /// Step halvings before a line search fails (default 40).
+    pub max_backtracks: usize,
+    /// Largest vertex move per step as a fraction of the rest bounding-box
+    /// diagonal (default 0.1).
+    pub max_step_fraction: f64,
+    /// Smallest load-factor increment before continuation gives up (default 1e-3).
+    pub min_load_increment: f64,
+    /// Diagonal shifts tried per step, growing ×10 (default 16).
+    pub max_shifts: usize,
+    /// Relative residual a Newton-step linear solve must meet (default 1e-8).
+    pub step_solve_tolerance: f64,
+}
+
+impl Default for NewtonParams {
+    fn default() -> Self {
+        Self {
+            tolerance: 1e-8,
+            stage_tolerance: 1e-4,
+            max_iterations: 200,
+            stage_iterations: 40,
+            armijo: 1e-4,
+            max_backtracks: 40,
+            max_step_fraction: 0.1,
+            min_load_increment: 1e-3,
+            max_shifts: 16,
+            step_solve_tolerance: 1e-8,
+        }
+    }
+}
+
+/// Counters of one solve.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SolveStats {
+    /// Newton iterations (all load levels).
+    pub iterations: usize,
+    /// Numeric factorizations (failed ones included).
+    pub factorizations: usize,
+    /// Load levels attempted.
+    pub load_levels: usize,
+    /// Largest diagonal shift used, N/m.
+    pub max_shift: f64,
+}
+
+/// The result of a forward solve. When `converged`, `positions` is an
+/// equilibrium and the exact Hessian there is factorized for adjoint solves.
+#[derive(Clone, Debug)]
+pub struct Equilibrium {
+    /// Deformed positions, m.
+    pub positions: Vec<Point3<f64>>,
+    /// Whether the residual reached the tolerance at full load.
+    pub converged: bool,
+    /// Final relative force residual.
+    pub residual_rel: f64,
+    /// Load factor reached (1 = full load).
+    pub load_factor: f64,
+    /// Energy by term at `positions`, J.
+    pub terms: EnergyTerms,
+    /// ∂Π/∂x̄ per vertex at `positions`, N (at fixed vertices: their reaction).
+    pub gradient: Vec<Vector3<f64>>,
+    /// Counters.
+    pub stats: SolveStats,
+    /// Free-vertex numbering of the Hessian.
+    pub block: Vec<Option<usize>>,
+    /// Factorization of the exact Hessian at `positions` (None when it is not
+    /// positive definite, i.e. the equilibrium is not strictly stable).
+    pub factor: Option<Factor>,
+}
+
+impl Equilibrium {
+    /// Summed force the suspension exerts on the fabric, Σ_fixed ∂Π/∂x̄ᵥ, N.
+    pub fn reaction(&self) -> Vector3<f64> {
+        self.block
+            .iter()
+            .zip(&self.gradient)
+            .filter(|(b, _)| b.is_none())
+            .map(|(_, g)| *g)
+            .sum()
+    }
+
+    /// Solves H·λ = b with the exact Hessian at equilibrium (b over the free
+    /// degrees of freedom in Hessian order); returns λ and the relative residual,
+    /// which must be ≤ `tolerance`.
+    pub fn solve_adjoint(&self, b: &[f64], tolerance: f64) -> Result<(Vec<f64>, f64), SolveError> {
+        let f = self.factor.as_ref().ok_or(SolveError::NoFactorization)?;
+        Ok(f.solve(b, tolerance)?)
+    }
+}
+
+/// A forward solver for one model topology: the Hessian pattern, its symbolic
+/// factorization and the last diagonal shift are kept between solves.
+#[derive(Clone, Debug)]
+pub struct Solver {
+    /// Assembly tables and the Hessian of the last evaluation.
+    pub assembler: Assembler,
+    symbolic: SymbolicFactor,
+    last_shift: f64,
+}
+
+enum Stage {
+    Converged(Vec<Point3<f64>>, Evaluation),
+    Failed,
+}
+
+fn residual_rel(asm: &Assembler, ev: &Evaluation) -> f64 {
+    let free: f64 = asm
+        .block
+        .iter()
+        .zip(&ev.gradient)
+        .filter(|(b, _)| b.is_some())
+        .map(|(_, g)| g.norm())
+        .sum();
+    if ev.external_force > 0.0 {
+        free / ev.external_force
+    } else if free == 0.0 {
+        0.0
+    } else {
+        f64::INFINITY
+    }
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+impl Solver {
+    /// Builds the pattern and its symbolic factorization for `model`.
+    pub fn new(model: &Model) -> Result<Self, SolveError> {
+        faer::set_global_parallelism(faer::Par::Seq);
+        let assembler = Assembler::new(model);
+        let symbolic = SymbolicFactor::new(&assembler.hessian)?;
+        Ok(Self { assembler, symbolic, last_shift: 0.0 })
+    }
+
+    /// Equilibrium of `model` starting from `x0` (a rest, flat or warm start;
+    /// fixed vertices stay where `x0` puts them). Never hangs: gives up after
+    /// `params.max_iterations` and reports `converged = false`.
+    pub fn solve(&mut self, model: &Model, x0: &[Point3<f64>], params: &NewtonParams) -> Result<Equilibrium, SolveError> {
+        faer::set_global_parallelism(faer::Par::Seq);
+        model.check_state(x0)?;
+        if model.n_vertices != self.assembler.block.len() {
+            return Err(SolveError::TopologyChanged);
+        }
+        let diag = bbox_diagonal(x0);
+        let max_step = params.max_step_fraction * diag;
+        let mut stats = SolveStats::default();
+        let (mut done, mut target) = (0.0, 1.0);
+        let mut x = x0.to_vec();
+        loop {
+            stats.load_levels += 1;
+            let tol = if target >= 1.0 { params.tolerance } else { params.stage_tolerance };
+            match self.stage(model, &x, target, tol, max_step, params, &mut stats) {
+                Stage::Converged(xn, ev) => {
+                    x = xn;
+                    if target >= 1.0 {
+                        return self.finish(model, x, ev, 1.0, true, stats);
+                    }
+                    let inc = 2.0 * (target - done);
+                    done = target;
+                    target = (done + inc).min(1.0);
+                }
+                Stage::Failed => {
+                    let inc = 0.5 * (target - done);
+                    if inc < params.min_load_increment || stats.iterations >= params.max_iterations {
+                        let ev = self.assembler.evaluate(model, &x, done, None);
+                        return self.finish(model, x, ev, done, false, stats);
+                    }
+                    target = done + inc;
+                }
+            }
+        }
+    }
+
+    fn finish(
+        &mut self,
+        model: &Model,
+        x: Vec<Point3<f64>>,
+        ev: Evaluation,
+        load: f64,
+        converged: bool,
+        mut stats: SolveStats,
+    ) -> Result<Equilibrium, SolveError> {
+        let residual = residual_rel(&self.assembler, &ev);
+        let factor = if converged {
+            self.assembler.evaluate(model, &x, load, Some(HessianKind::Exact));
+            stats.factorizations += 1;
+            self.symbolic.factor(&self.assembler.hessian, 0.0).ok()
+        } else {
+            None
+        };
+        Ok(Equilibrium {
+            positions: x,
+            converged,
+            residual_rel: residual,
+            load_factor: load,
+            terms: ev.terms,
+            gradient: ev.gradient,
+            stats,
+            block: self.assembler.block.clone(),
+            factor,
+        })
+    }
+
+    /// Newton iterations at one load level.
+    #[allow(clippy::too_many_arguments)]
+    fn stage(
+        &mut self,
+        model: &Model,
+        x0: &[Point3<f64>],
+        load: f64,
+        tol: f64,
+        max_step: f64,
+        p: &NewtonParams,
+        stats: &mut SolveStats,
+    ) -> Stage {
+        let mut x = x0.to_vec();
+        let mut kind = HessianKind::Projected;
+        let mut stage_iters = 0;
+        loop {
+            let ev = self.assembler.evaluate(model, &x, load, Some(kind));
+            let r = residual_rel(&self.assembler, &ev);
+            tracing::debug!(load, residual = r, energy = ev.terms.total(), "newton");
+            if r <= tol {
+                return Stage::Converged(x, ev);
+            }
+            if stage_iters >= p.stage_iterations || stats.iterations >= p.max_iterations || !r.is_finite() {
+                return Stage::Failed;
+            }
+            stage_iters += 1;
+            stats.iterations += 1;
+            let g = self.assembler.gather(&ev.gradient);
+            let Some(mut dx) = self.direction(&g, p, stats) else {
+                return Stage::Failed;
+            };
+            let biggest = dx.chunks(3).map(|c| (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt()).fold(0.0, f64::max);
+            if biggest > max_step {
+                dx.iter_mut().for_each(|v| *v *= max_step / biggest);
+            }
+            let slope = dot(&g, &dx);
+            let e0 = ev.terms.total();
+            let noise = 1e-12
+                * (ev.terms.membrane.abs() + ev.terms.load.abs() + ev.terms.strings + ev.terms.cables + ev.terms.planes);
+            let mut alpha = 1.0;
+            let mut accepted = None;
+            for _ in 0..=p.max_backtracks {
+                let xt = self.assembler.step(&x, &dx, alpha);
+                let e = self.assembler.energy(model, &xt, load).total();
+                if e.is_finite() && e - e0 <= p.armijo * alpha * slope + noise {
+                    accepted = Some(xt);
+                    break;
+                }
+                alpha *= 0.5;
+            }
+            let Some(xn) = accepted else {
+                return Stage::Failed;
+            };
+            x = xn;
+            kind = if alpha == 1.0 && self.last_shift == 0.0 { HessianKind::Exact } else { HessianKind::Projected };
+        }
+    }
+
+    /// Newton direction −(H + σI)⁻¹g, raising σ until the Cholesky succeeds,
+    /// the solve's residual passes and the direction descends.
+    fn direction(&mut self, g: &[f64], p: &NewtonParams, stats: &mut SolveStats) -> Option<Vec<f64>> {
+        let h = &self.assembler.hessian;
+        let base = 1e-8 * h.mean_abs_diagonal().max(f64::MIN_POSITIVE);
+        let mut shift = if self.last_shift > 10.0 * base { 0.1 * self.last_shift } else { 0.0 };
+        let rhs: Vec<f64> = g.iter().map(|v| -v).collect();
+        for _ in 0..p.max_shifts {
+            stats.factorizations += 1;
+            let ok = self
+                .symbolic
+                .factor(h, shift)
+                .and_then(|f| f.solve(&rhs, p.step_solve_tolerance))
+                .and_then(|(dx, _)| {
+                    if dot(&dx, g) < 0.0 {
+                        Ok(dx)
+                    } else {
+                        Err(FactorError::NotPositiveDefinite { shift })
+                    }
+                });
+            match ok {
+                Ok(dx) => {
+                    self.last_shift = shift;
+                    stats.max_shift = stats.max_shift.max(shift);
+                    return Some(dx);
+                }
+                Err(e) => {
+                    tracing::debug!(%e, "newton step rejected, raising the diagonal shift");
+                    shift = if shift == 0.0 { base } else { 10.0 * shift };
+                }
+            }
+        }
+        None
+    }
+}
+
+fn bbox_diagonal(x: &[Point3<f64>]) -> f64 {
+    let mut lo = Vector3::repeat(f64::INFINITY);
+    let mut hi = Vector3::repeat(f64::NEG_INFINITY);
+    for p in x {
+        lo = lo.inf(&p.coords);
+        hi = hi.sup(&p.coords);
+    }
+    (hi - lo).norm()
+}

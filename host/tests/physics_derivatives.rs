@@ -1,0 +1,215 @@
+//! Every energy term's gradient and Hessian against central finite differences
+//! on random deformed states (relative error < 1e-6), and the assembled total.
+
+mod physics_support;
+
+use formwork::physics::membrane::{Mat9, MembraneElement, Vec9};
+use formwork::physics::{
+    Assembler, Cable, HessianKind, Hydrostatic, Load, Material, Model, PlaneSupport, Pressure, StringSupport,
+};
+use nalgebra::{DMatrix, DVector, Point3, Vector2, Vector3};
+use physics_support::{grid_square, rel, Rng};
+
+const TOL: f64 = 1e-6;
+
+/// Central differences of a scalar function of 9 variables, and of its gradient.
+fn fd_check9(
+    x: [Vector3<f64>; 3],
+    h: f64,
+    energy: impl Fn(&[Vector3<f64>; 3]) -> f64,
+    grad: impl Fn(&[Vector3<f64>; 3]) -> Vec9,
+) -> (Vec9, Mat9) {
+    let mut g = Vec9::zeros();
+    let mut hm = Mat9::zeros();
+    for k in 0..9 {
+        let mut xp = x;
+        let mut xm = x;
+        xp[k / 3][k % 3] += h;
+        xm[k / 3][k % 3] -= h;
+        g[k] = (energy(&xp) - energy(&xm)) / (2.0 * h);
+        hm.set_column(k, &((grad(&xp) - grad(&xm)) / (2.0 * h)));
+    }
+    (g, hm)
+}
+
+fn random_triangle(rng: &mut Rng, scale: f64) -> [Vector2<f64>; 3] {
+    loop {
+        let t = [0; 3].map(|_| Vector2::new(rng.range(0.0, scale), rng.range(0.0, scale)));
+        let d = (t[1] - t[0]).perp(&(t[2] - t[0]));
+        if d > 0.2 * scale * scale {
+            return t;
+        }
+    }
+}
+
+fn deform(rng: &mut Rng, rest: &[Vector2<f64>; 3], stretch: f64) -> [Vector3<f64>; 3] {
+    let rot = nalgebra::Rotation3::new(rng.vec3(3.0));
+    let a = nalgebra::Matrix3x2::new(
+        stretch * rng.range(0.8, 1.2),
+        rng.range(-0.2, 0.2),
+        rng.range(-0.2, 0.2),
+        stretch * rng.range(0.8, 1.2),
+        rng.range(-0.2, 0.2),
+        rng.range(-0.2, 0.2),
+    );
+    let off = rng.vec3(1.0);
+    rest.map(|r| rot * (a * r) + off)
+}
+
+#[test]
+fn membrane_gradient_and_hessian_match_finite_differences() {
+    let mut rng = Rng::new(1);
+    let mats = [Material::cotton(), Material::isotropic("iso", 1e9, 0.3, 1e-3).unwrap()];
+    for trial in 0..40 {
+        let m = &mats[trial % 2];
+        let rest = random_triangle(&mut rng, 0.05);
+        let e = MembraneElement::new(0, rest, m.stiffness(), m.thickness_m).unwrap();
+        // Stretched, compressed and mixed states.
+        let x = deform(&mut rng, &rest, [1.1, 0.9, 1.0, 1.3][trial % 4]);
+        let (_, g, h) = e.energy_gradient_hessian(&x, false);
+        let (gf, hf) = fd_check9(x, 1e-7 * 0.05, |y| e.energy(y), |y| e.energy_gradient_hessian(y, false).1);
+        assert!(rel(gf.as_slice(), g.as_slice()) < TOL, "trial {trial}: gradient {}", rel(gf.as_slice(), g.as_slice()));
+        assert!(rel(hf.as_slice(), h.as_slice()) < TOL, "trial {trial}: hessian {}", rel(hf.as_slice(), h.as_slice()));
+        let (_, _, hp) = e.energy_gradient_hessian(&x, true);
+        let ev = hp.symmetric_eigenvalues();
+        assert!(ev.min() > -1e-9 * ev.max(), "projected Hessian not PSD: {}", ev.min());
+    }
+}
+
+#[test]
+fn hydrostatic_gradient_and_hessian_match_finite_differences() {
+    let mut rng = Rng::new(2);
+    for trial in 0..40 {
+        let up = rng.vec3(1.0).normalize();
+        let hy = Hydrostatic { density: 1130.0, gravity: 9.81, up, fill_level: rng.range(-0.2, 0.6) };
+        let x = [0; 3].map(|_| rng.vec3(0.5));
+        // Stay away from the clamp kink fᵢ = 0, where the Hessian jumps.
+        if x.iter().any(|xi| (hy.fill_level - xi.dot(&up)).abs() < 1e-3) {
+            continue;
+        }
+        let load = rng.range(0.2, 1.0);
+        let (e, g, h) = hy.energy_gradient_hessian(&x, load);
+        assert!((e - hy.energy(&x, load)).abs() <= 1e-12 * e.abs().max(1e-30));
+        let (gf, hf) = fd_check9(x, 1e-6, |y| hy.energy(y, load), |y| hy.energy_gradient_hessian(y, load).1);
+        if g.norm() > 0.0 {
+            assert!(rel(gf.as_slice(), g.as_slice()) < TOL, "trial {trial}: {}", rel(gf.as_slice(), g.as_slice()));
+            assert!(rel(hf.as_slice(), h.as_slice()) < TOL, "trial {trial}: {}", rel(hf.as_slice(), h.as_slice()));
+        } else {
+            assert_eq!(gf.norm(), 0.0);
+        }
+    }
+}
+
+#[test]
+fn pressure_gradient_and_hessian_match_finite_differences() {
+    let mut rng = Rng::new(3);
+    let pr = Pressure { pressure_pa: 1234.0 };
+    for trial in 0..20 {
+        let x = [0; 3].map(|_| rng.vec3(0.5));
+        let e = |y: &[Vector3<f64>; 3]| pr.energy_gradient_hessian(y, 0.7).0;
+        let (_, g, h) = pr.energy_gradient_hessian(&x, 0.7);
+        let (gf, hf) = fd_check9(x, 1e-6, e, |y| pr.energy_gradient_hessian(y, 0.7).1);
+        assert!(rel(gf.as_slice(), g.as_slice()) < TOL, "trial {trial}");
+        assert!(rel(hf.as_slice(), h.as_slice()) < TOL, "trial {trial}");
+    }
+}
+
+/// A small perturbed grid with every term active: membrane, a given load,
+/// a vertex string, a barycentric string, a taut cable and a penetrated plane.
+fn full_model(load: Load, rng: &mut Rng) -> (Model, Vec<Point3<f64>>) {
+    let (p, f) = grid_square(4, 0.4);
+    let rest = formwork::physics::rest::rest_from_flat(&p, &f).unwrap();
+    let fixed = [0, 1, 2, 3, 4, 5];
+    let mut m = Model::new(&p, f, rest, &Material::cotton(), &fixed).unwrap();
+    m.set_load(load).unwrap();
+    let x: Vec<Point3<f64>> = p.iter().map(|q| Point3::new(q.x * 1.02, q.y * 1.01, 0.0) + rng.vec3(0.01)).collect();
+    m.add_string(StringSupport { anchor: Vector3::new(0.2, 0.2, 1.0), attachment: vec![(12, 1.0)], rest_length_m: 0.9, ea_n: 5e3 })
+        .unwrap();
+    m.add_string(StringSupport {
+        anchor: Vector3::new(0.3, 0.1, 0.8),
+        attachment: vec![(16, 0.2), (17, 0.5), (22, 0.3)],
+        rest_length_m: 0.6,
+        ea_n: 2e3,
+    })
+    .unwrap();
+    m.add_cable(Cable { vertices: vec![6, 7, 8, 13, 18, 17, 16, 11], rest_length_m: 0.75, ea_n: 1e4 }).unwrap();
+    m.add_plane(PlaneSupport { origin: Point3::new(0.0, 0.0, 0.004).coords, normal: Vector3::z(), stiffness_n_per_m: 1e5 })
+        .unwrap();
+    (m, x)
+}
+
+#[test]
+fn assembled_total_energy_derivatives_match_finite_differences() {
+    let mut rng = Rng::new(4);
+    let loads = [
+        Load::Hydrostatic(Hydrostatic { density: 1130.0, gravity: 9.81, up: Vector3::new(0.1, -0.2, 1.0).normalize(), fill_level: 0.3 }),
+        Load::Pressure(Pressure { pressure_pa: 500.0 }),
+    ];
+    for load in loads {
+        let (m, x) = full_model(load, &mut rng);
+        let mut asm = Assembler::new(&m);
+        let ev = asm.evaluate(&m, &x, 0.8, Some(HessianKind::Exact));
+        assert!(ev.terms.strings > 0.0 && ev.terms.cables > 0.0 && ev.terms.planes > 0.0 && ev.terms.load != 0.0);
+        assert!((ev.terms.total() - asm.energy(&m, &x, 0.8).total()).abs() < 1e-12 * ev.terms.membrane.abs());
+        let h = asm.hessian.to_dense();
+        let g = DVector::from_vec(asm.gather(&ev.gradient));
+        let n = asm.n_free();
+        let mut gf = DVector::zeros(n);
+        let mut hf = DMatrix::zeros(n, n);
+        let step = 1e-7;
+        for k in 0..n {
+            let mut e = [0.0; 2];
+            let mut gr = Vec::new();
+            for (s, sign) in [1.0, -1.0].iter().enumerate() {
+                let mut d = vec![0.0; n];
+                d[k] = *sign;
+                let xs = asm.step(&x, &d, step);
+                e[s] = asm.energy(&m, &xs, 0.8).total();
+                let evs = asm.evaluate(&m, &xs, 0.8, None);
+                gr.push(DVector::from_vec(asm.gather(&evs.gradient)));
+            }
+            gf[k] = (e[0] - e[1]) / (2.0 * step);
+            hf.set_column(k, &((&gr[0] - &gr[1]) / (2.0 * step)));
+        }
+        assert!(rel(gf.as_slice(), g.as_slice()) < TOL, "gradient {}", rel(gf.as_slice(), g.as_slice()));
+        assert!(rel(hf.as_slice(), h.as_slice()) < TOL, "hessian {}", rel(hf.as_slice(), h.as_slice()));
+    }
+}
+
+#[test]
+fn support_terms_alone_match_finite_differences() {
+    let mut rng = Rng::new(5);
+    let (m, x) = full_model(Load::None, &mut rng);
+    let parts: Vec<Box<dyn Fn(&[Point3<f64>]) -> (f64, DVector<f64>, DMatrix<f64>, Vec<usize>)>> = vec![
+        Box::new(|y| {
+            let s = &m.strings[1];
+            let (l, _) = s.evaluate(y);
+            (l.0, l.1, l.2, s.attachment.iter().map(|a| a.0).collect())
+        }),
+        Box::new(|y| {
+            let c = &m.cables[0];
+            let (l, _) = c.evaluate(y);
+            (l.0, l.1, l.2, c.vertices.clone())
+        }),
+    ];
+    for part in &parts {
+        let (e0, g, h, vs) = part(&x);
+        assert!(e0 > 0.0);
+        let n = 3 * vs.len();
+        let mut gf = DVector::zeros(n);
+        let mut hf = DMatrix::zeros(n, n);
+        let step = 1e-7;
+        for k in 0..n {
+            let mut xp = x.clone();
+            let mut xm = x.clone();
+            xp[vs[k / 3]][k % 3] += step;
+            xm[vs[k / 3]][k % 3] -= step;
+            let (ep, gp, _, _) = part(&xp);
+            let (em, gm, _, _) = part(&xm);
+            gf[k] = (ep - em) / (2.0 * step);
+            hf.set_column(k, &((gp - gm) / (2.0 * step)));
+        }
+        assert!(rel(gf.as_slice(), g.as_slice()) < TOL);
+        assert!(rel(hf.as_slice(), h.as_slice()) < TOL);
+    }
+}
