@@ -10,7 +10,7 @@
 //!   Q_t = f₁²+f₂²+f₃²+f₁f₂+f₂f₃+f₃f₁,  fᵢ = max(0, h₀ − x̄ᵢ·d)  (m).
 //!
 //! With aᵢ = ∂(d·a)/∂x̄ᵢ = (x̄ᵢ₊₁ − x̄ᵢ₊₂)×d and qᵢ = ∂Q/∂x̄ᵢ = −χᵢ(fᵢ + Σf)·d
-//! (χᵢ = 1 where fᵢ > 0):
+//! (χᵢ = 1 where h₀ − x̄ᵢ·d ≥ 0):
 //!
 //!   ∂Π/∂x̄ᵢ = c·(Q aᵢ + (d·a) qᵢ),
 //!   ∂²Π/∂x̄ᵢ∂x̄ⱼ = c·(Q Dᵢⱼ + aᵢqⱼᵀ + qᵢaⱼᵀ + (d·a)(1+δᵢⱼ)χᵢχⱼ ddᵀ),
@@ -62,8 +62,11 @@ impl Hydrostatic {
     pub fn energy_gradient_hessian(&self, x: &[Vector3<f64>; 3], load: f64) -> (f64, Vec9, Mat9) {
         let d = self.up;
         let c = load * self.density * self.gravity / 24.0;
-        let f = x.map(|xi| (self.fill_level - xi.dot(&d)).max(0.0));
-        let chi = f.map(|fi| if fi > 0.0 { 1.0 } else { 0.0 });
+        let raw = x.map(|xi| self.fill_level - xi.dot(&d));
+        let f = raw.map(|r| r.max(0.0));
+        // A vertex exactly at the fill level (the fixed rim) takes the wetted
+        // side's derivative, so the rim's reaction carries its full share.
+        let chi = raw.map(|r| if r >= 0.0 { 1.0 } else { 0.0 });
         let sum: f64 = f.iter().sum();
         let q = f[0] * f[0] + f[1] * f[1] + f[2] * f[2] + f[0] * f[1] + f[1] * f[2] + f[2] * f[0];
         let da = d.dot(&(x[1] - x[0]).cross(&(x[2] - x[0])));

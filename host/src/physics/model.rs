@@ -63,6 +63,35 @@ impl Model {
         material: &Material,
         fixed: &[usize],
     ) -> Result<Self, PhysicsError> {
+        let m = Self::build(positions, faces, rest, material, fixed)?;
+        let held: Vec<Vector3<f64>> = (0..m.n_vertices).filter(|&v| m.fixed[v]).map(|v| positions[v].coords).collect();
+        if !spans_a_plane(&held) {
+            return Err(PhysicsError::RigidMotionFree { fixed: held.len() });
+        }
+        Ok(m)
+    }
+
+    /// A free-floating closed membrane (an inflatable under pressure) with no
+    /// fixed vertex. Its energy is invariant to the six rigid motions, so the
+    /// Hessian is singular along them: the solver's diagonal shift regularizes
+    /// those modes (the gradient has no component along them), and no
+    /// factorization is kept for adjoint solves.
+    pub fn new_floating(
+        positions: &[Point3<f64>],
+        faces: Vec<[usize; 3]>,
+        rest: Vec<[Vector2<f64>; 3]>,
+        material: &Material,
+    ) -> Result<Self, PhysicsError> {
+        Self::build(positions, faces, rest, material, &[])
+    }
+
+    fn build(
+        positions: &[Point3<f64>],
+        faces: Vec<[usize; 3]>,
+        rest: Vec<[Vector2<f64>; 3]>,
+        material: &Material,
+        fixed: &[usize],
+    ) -> Result<Self, PhysicsError> {
         material.validate()?;
         let n = positions.len();
         check_positions(positions, n)?;
@@ -85,10 +114,6 @@ impl Model {
                 return Err(PhysicsError::VertexIndex { what: "fixed set".into(), index: v, n });
             }
             fix[v] = true;
-        }
-        let held: Vec<Vector3<f64>> = (0..n).filter(|&v| fix[v]).map(|v| positions[v].coords).collect();
-        if !spans_a_plane(&held) {
-            return Err(PhysicsError::RigidMotionFree { fixed: held.len() });
         }
         Ok(Self {
             n_vertices: n,

@@ -93,19 +93,29 @@ pub fn icosphere(levels: usize, r: f64) -> (Vec<Point3<f64>>, Vec<[usize; 3]>) {
 }
 
 /// A cylinder of radius r and height h along +z from z = 0: `na` segments
-/// around, `nh` rings up, a closed bottom disk (centre vertex) and an open top.
-pub fn cup(r: f64, h: f64, na: usize, nh: usize) -> (Vec<Point3<f64>>, Vec<[usize; 3]>) {
+/// around, `nh` rings up, a closed bottom disk of `nr` rings (plus a centre
+/// vertex) and an open top rim. Returns positions, faces and the rim vertices.
+pub fn cup(r: f64, h: f64, na: usize, nh: usize, nr: usize) -> (Vec<Point3<f64>>, Vec<[usize; 3]>, Vec<usize>) {
     let mut p = Vec::new();
-    for j in 0..=nh {
+    let ring = |p: &mut Vec<Point3<f64>>, rad: f64, z: f64| {
         for i in 0..na {
             let a = std::f64::consts::TAU * i as f64 / na as f64;
-            p.push(Point3::new(r * a.cos(), r * a.sin(), h * j as f64 / nh as f64));
+            p.push(Point3::new(rad * a.cos(), rad * a.sin(), z));
         }
+    };
+    // Rings from the disk's innermost (k = 1) out to the wall's top.
+    for k in 1..nr {
+        ring(&mut p, r * k as f64 / nr as f64, 0.0);
+    }
+    for j in 0..=nh {
+        ring(&mut p, r, h * j as f64 / nh as f64);
     }
     let id = |i: usize, j: usize| j * na + i % na;
     let mut f = Vec::new();
-    for j in 0..nh {
+    let rings = nr - 1 + nh + 1;
+    for j in 0..rings - 1 {
         for i in 0..na {
+            // The same winding is outward (−z) on the disk and radial on the wall.
             f.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
             f.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
         }
@@ -115,7 +125,8 @@ pub fn cup(r: f64, h: f64, na: usize, nh: usize) -> (Vec<Point3<f64>>, Vec<[usiz
     for i in 0..na {
         f.push([c, id(i + 1, 0), id(i, 0)]);
     }
-    (p, f)
+    let rim = (0..na).map(|i| id(i, rings - 1)).collect();
+    (p, f, rim)
 }
 
 /// Relative difference ‖a − b‖ / ‖b‖.
