@@ -36,7 +36,9 @@ fn pressurized_isotropic_sphere_matches_the_stvk_closed_form() {
     let r0 = mean_radius(&p0);
     for target in [1.05, 1.2, 1.5] {
         let p = h * e * (target * target - 1.0) / ((1.0 - nu) * r * target);
-        model.set_load(Load::Pressure(Pressure { pressure_pa: p })).unwrap();
+        model
+            .set_load(Load::Pressure(Pressure { pressure_pa: p }))
+            .unwrap();
         let eq = solver.solve(&model, &x, &NewtonParams::default()).unwrap();
         assert!(eq.converged, "p = {p}: residual {}", eq.residual_rel);
         assert!(eq.residual_rel <= 1e-8);
@@ -57,21 +59,30 @@ fn wet_volume(x: &[Point3<f64>], faces: &[[usize; 3]], up: &Vector3<f64>, h0: f6
         .iter()
         .map(|f| {
             let [a, b, c] = f.map(|v| x[v].coords);
-            up.dot(&(b - a).cross(&(c - a))) / 6.0 * [a, b, c].iter().map(|p| p.dot(up) - h0).sum::<f64>()
+            up.dot(&(b - a).cross(&(c - a))) / 6.0
+                * [a, b, c].iter().map(|p| p.dot(up) - h0).sum::<f64>()
         })
         .sum()
 }
 
 /// The cup, moved rigidly (rotation then translation), hung from its rim and
 /// filled with plaster to the rim.
-fn filled_cup(rot: nalgebra::Rotation3<f64>, shift: Vector3<f64>) -> (Model, Vec<Point3<f64>>, Hydrostatic) {
+fn filled_cup(
+    rot: nalgebra::Rotation3<f64>,
+    shift: Vector3<f64>,
+) -> (Model, Vec<Point3<f64>>, Hydrostatic) {
     let (p, f, rim) = cup(0.042, 0.21, 32, 16, 6);
     let p: Vec<Point3<f64>> = p.iter().map(|q| rot * q + shift).collect();
     let up = rot * Vector3::z();
     let rest = rest_from_surface(&p, &f, &(rot * Vector3::z()));
     let mut m = Model::new(&p, f, rest, &Material::cotton(), &rim).unwrap();
     let fill_level = p[rim[0]].coords.dot(&up);
-    let hy = Hydrostatic { density: 1130.0, gravity: 9.81, up, fill_level };
+    let hy = Hydrostatic {
+        density: 1130.0,
+        gravity: 9.81,
+        up,
+        fill_level,
+    };
     m.set_load(Load::Hydrostatic(hy)).unwrap();
     (m, p, hy)
 }
@@ -79,15 +90,29 @@ fn filled_cup(rot: nalgebra::Rotation3<f64>, shift: Vector3<f64>) -> (Model, Vec
 #[test]
 fn hydrostatic_reaction_is_the_fluid_weight_and_has_no_horizontal_part() {
     let (m, p, hy) = filled_cup(nalgebra::Rotation3::identity(), Vector3::zeros());
-    let eq = Solver::new(&m).unwrap().solve(&m, &p, &NewtonParams::default()).unwrap();
-    assert!(eq.converged && eq.residual_rel <= 1e-8, "residual {}", eq.residual_rel);
+    let eq = Solver::new(&m)
+        .unwrap()
+        .solve(&m, &p, &NewtonParams::default())
+        .unwrap();
+    assert!(
+        eq.converged && eq.residual_rel <= 1e-8,
+        "residual {}",
+        eq.residual_rel
+    );
     let v = wet_volume(&eq.positions, &m.faces, &hy.up, hy.fill_level);
     let weight = hy.fluid_weight(v);
     let r = eq.reaction();
     eprintln!("cup: V = {v:.6e} m³, ρgV = {weight:.6} N, reaction = {r:?}, {} iterations, {} factorizations", eq.stats.iterations, eq.stats.factorizations);
-    assert!((r.dot(&hy.up) - weight).abs() <= 1e-6 * weight, "vertical reaction {} vs ρgV {weight}", r.dot(&hy.up));
+    assert!(
+        (r.dot(&hy.up) - weight).abs() <= 1e-6 * weight,
+        "vertical reaction {} vs ρgV {weight}",
+        r.dot(&hy.up)
+    );
     let horizontal = (r - hy.up * r.dot(&hy.up)).norm();
-    assert!(horizontal <= 1e-8 * weight, "horizontal reaction {horizontal} N");
+    assert!(
+        horizontal <= 1e-8 * weight,
+        "horizontal reaction {horizontal} N"
+    );
 }
 
 #[test]
@@ -96,10 +121,21 @@ fn hydrostatic_equilibrium_does_not_depend_on_where_the_model_sits() {
     let rot = nalgebra::Rotation3::new(Vector3::new(0.3, -0.5, 0.2));
     let shift = Vector3::new(12.0, -3.0, 4.5);
     let (m1, p1, _) = filled_cup(rot, shift);
-    let e0 = Solver::new(&m0).unwrap().solve(&m0, &p0, &NewtonParams::default()).unwrap();
-    let e1 = Solver::new(&m1).unwrap().solve(&m1, &p1, &NewtonParams::default()).unwrap();
+    let e0 = Solver::new(&m0)
+        .unwrap()
+        .solve(&m0, &p0, &NewtonParams::default())
+        .unwrap();
+    let e1 = Solver::new(&m1)
+        .unwrap()
+        .solve(&m1, &p1, &NewtonParams::default())
+        .unwrap();
     assert!(e0.converged && e0.residual_rel <= 1e-8 && e1.converged && e1.residual_rel <= 1e-8);
-    let umax = e0.positions.iter().zip(&p0).map(|(a, b)| (a - b).norm()).fold(0.0, f64::max);
+    let umax = e0
+        .positions
+        .iter()
+        .zip(&p0)
+        .map(|(a, b)| (a - b).norm())
+        .fold(0.0, f64::max);
     let diff = e0
         .positions
         .iter()
@@ -107,6 +143,9 @@ fn hydrostatic_equilibrium_does_not_depend_on_where_the_model_sits() {
         .map(|(a, b)| (rot * a + shift - b).norm())
         .fold(0.0, f64::max);
     eprintln!("moved cup: max displacement {umax:.3e} m, max difference {diff:.3e} m");
-    assert!(diff <= 1e-6 * umax, "difference {diff} vs displacement {umax}");
+    assert!(
+        diff <= 1e-6 * umax,
+        "difference {diff} vs displacement {umax}"
+    );
     assert!((e0.terms.total() - e1.terms.total()).abs() <= 1e-8 * e0.terms.membrane.abs());
 }

@@ -5,7 +5,8 @@ mod physics_support;
 
 use formwork::physics::membrane::{Mat9, MembraneElement, Vec9};
 use formwork::physics::{
-    Assembler, Cable, HessianKind, Hydrostatic, Load, Material, Model, PlaneSupport, Pressure, StringSupport,
+    Assembler, Cable, HessianKind, Hydrostatic, Load, Material, Model, PlaneSupport, Pressure,
+    StringSupport,
 };
 use nalgebra::{DMatrix, DVector, Point3, Vector2, Vector3};
 use physics_support::{grid_square, rel, Rng};
@@ -59,7 +60,10 @@ fn deform(rng: &mut Rng, rest: &[Vector2<f64>; 3], stretch: f64) -> [Vector3<f64
 #[test]
 fn membrane_gradient_and_hessian_match_finite_differences() {
     let mut rng = Rng::new(1);
-    let mats = [Material::cotton(), Material::isotropic("iso", 1e9, 0.3, 1e-3).unwrap()];
+    let mats = [
+        Material::cotton(),
+        Material::isotropic("iso", 1e9, 0.3, 1e-3).unwrap(),
+    ];
     for trial in 0..40 {
         let m = &mats[trial % 2];
         let rest = random_triangle(&mut rng, 0.05);
@@ -67,12 +71,29 @@ fn membrane_gradient_and_hessian_match_finite_differences() {
         // Stretched, compressed and mixed states.
         let x = deform(&mut rng, &rest, [1.1, 0.9, 1.0, 1.3][trial % 4]);
         let (_, g, h) = e.energy_gradient_hessian(&x, false);
-        let (gf, hf) = fd_check9(x, 1e-7 * 0.05, |y| e.energy(y), |y| e.energy_gradient_hessian(y, false).1);
-        assert!(rel(gf.as_slice(), g.as_slice()) < TOL, "trial {trial}: gradient {}", rel(gf.as_slice(), g.as_slice()));
-        assert!(rel(hf.as_slice(), h.as_slice()) < TOL, "trial {trial}: hessian {}", rel(hf.as_slice(), h.as_slice()));
+        let (gf, hf) = fd_check9(
+            x,
+            1e-7 * 0.05,
+            |y| e.energy(y),
+            |y| e.energy_gradient_hessian(y, false).1,
+        );
+        assert!(
+            rel(gf.as_slice(), g.as_slice()) < TOL,
+            "trial {trial}: gradient {}",
+            rel(gf.as_slice(), g.as_slice())
+        );
+        assert!(
+            rel(hf.as_slice(), h.as_slice()) < TOL,
+            "trial {trial}: hessian {}",
+            rel(hf.as_slice(), h.as_slice())
+        );
         let (_, _, hp) = e.energy_gradient_hessian(&x, true);
         let ev = hp.symmetric_eigenvalues();
-        assert!(ev.min() > -1e-9 * ev.max(), "projected Hessian not PSD: {}", ev.min());
+        assert!(
+            ev.min() > -1e-9 * ev.max(),
+            "projected Hessian not PSD: {}",
+            ev.min()
+        );
     }
 }
 
@@ -81,19 +102,39 @@ fn hydrostatic_gradient_and_hessian_match_finite_differences() {
     let mut rng = Rng::new(2);
     for trial in 0..40 {
         let up = rng.vec3(1.0).normalize();
-        let hy = Hydrostatic { density: 1130.0, gravity: 9.81, up, fill_level: rng.range(-0.2, 0.6) };
+        let hy = Hydrostatic {
+            density: 1130.0,
+            gravity: 9.81,
+            up,
+            fill_level: rng.range(-0.2, 0.6),
+        };
         let x = [0; 3].map(|_| rng.vec3(0.5));
         // Stay away from the clamp kink fᵢ = 0, where the Hessian jumps.
-        if x.iter().any(|xi| (hy.fill_level - xi.dot(&up)).abs() < 1e-3) {
+        if x.iter()
+            .any(|xi| (hy.fill_level - xi.dot(&up)).abs() < 1e-3)
+        {
             continue;
         }
         let load = rng.range(0.2, 1.0);
         let (e, g, h) = hy.energy_gradient_hessian(&x, load);
         assert!((e - hy.energy(&x, load)).abs() <= 1e-12 * e.abs().max(1e-30));
-        let (gf, hf) = fd_check9(x, 1e-6, |y| hy.energy(y, load), |y| hy.energy_gradient_hessian(y, load).1);
+        let (gf, hf) = fd_check9(
+            x,
+            1e-6,
+            |y| hy.energy(y, load),
+            |y| hy.energy_gradient_hessian(y, load).1,
+        );
         if g.norm() > 0.0 {
-            assert!(rel(gf.as_slice(), g.as_slice()) < TOL, "trial {trial}: {}", rel(gf.as_slice(), g.as_slice()));
-            assert!(rel(hf.as_slice(), h.as_slice()) < TOL, "trial {trial}: {}", rel(hf.as_slice(), h.as_slice()));
+            assert!(
+                rel(gf.as_slice(), g.as_slice()) < TOL,
+                "trial {trial}: {}",
+                rel(gf.as_slice(), g.as_slice())
+            );
+            assert!(
+                rel(hf.as_slice(), h.as_slice()) < TOL,
+                "trial {trial}: {}",
+                rel(hf.as_slice(), h.as_slice())
+            );
         } else {
             assert_eq!(gf.norm(), 0.0);
         }
@@ -103,7 +144,9 @@ fn hydrostatic_gradient_and_hessian_match_finite_differences() {
 #[test]
 fn pressure_gradient_and_hessian_match_finite_differences() {
     let mut rng = Rng::new(3);
-    let pr = Pressure { pressure_pa: 1234.0 };
+    let pr = Pressure {
+        pressure_pa: 1234.0,
+    };
     for trial in 0..20 {
         let x = [0; 3].map(|_| rng.vec3(0.5));
         let e = |y: &[Vector3<f64>; 3]| pr.energy_gradient_hessian(y, 0.7).0;
@@ -122,9 +165,17 @@ fn full_model(load: Load, rng: &mut Rng) -> (Model, Vec<Point3<f64>>) {
     let fixed = [0, 1, 2, 3, 4, 5];
     let mut m = Model::new(&p, f, rest, &Material::cotton(), &fixed).unwrap();
     m.set_load(load).unwrap();
-    let x: Vec<Point3<f64>> = p.iter().map(|q| Point3::new(q.x * 1.02, q.y * 1.01, 0.0) + rng.vec3(0.01)).collect();
-    m.add_string(StringSupport { anchor: Vector3::new(0.2, 0.2, 1.0), attachment: vec![(12, 1.0)], rest_length_m: 0.9, ea_n: 5e3 })
-        .unwrap();
+    let x: Vec<Point3<f64>> = p
+        .iter()
+        .map(|q| Point3::new(q.x * 1.02, q.y * 1.01, 0.0) + rng.vec3(0.01))
+        .collect();
+    m.add_string(StringSupport {
+        anchor: Vector3::new(0.2, 0.2, 1.0),
+        attachment: vec![(12, 1.0)],
+        rest_length_m: 0.9,
+        ea_n: 5e3,
+    })
+    .unwrap();
     m.add_string(StringSupport {
         anchor: Vector3::new(0.3, 0.1, 0.8),
         attachment: vec![(16, 0.2), (17, 0.5), (22, 0.3)],
@@ -132,9 +183,18 @@ fn full_model(load: Load, rng: &mut Rng) -> (Model, Vec<Point3<f64>>) {
         ea_n: 2e3,
     })
     .unwrap();
-    m.add_cable(Cable { vertices: vec![6, 7, 8, 13, 18, 17, 16, 11], rest_length_m: 0.75, ea_n: 1e4 }).unwrap();
-    m.add_plane(PlaneSupport { origin: Point3::new(0.0, 0.0, 0.004).coords, normal: Vector3::z(), stiffness_n_per_m: 1e5 })
-        .unwrap();
+    m.add_cable(Cable {
+        vertices: vec![6, 7, 8, 13, 18, 17, 16, 11],
+        rest_length_m: 0.75,
+        ea_n: 1e4,
+    })
+    .unwrap();
+    m.add_plane(PlaneSupport {
+        origin: Point3::new(0.0, 0.0, 0.004).coords,
+        normal: Vector3::z(),
+        stiffness_n_per_m: 1e5,
+    })
+    .unwrap();
     (m, x)
 }
 
@@ -142,15 +202,28 @@ fn full_model(load: Load, rng: &mut Rng) -> (Model, Vec<Point3<f64>>) {
 fn assembled_total_energy_derivatives_match_finite_differences() {
     let mut rng = Rng::new(4);
     let loads = [
-        Load::Hydrostatic(Hydrostatic { density: 1130.0, gravity: 9.81, up: Vector3::new(0.1, -0.2, 1.0).normalize(), fill_level: 0.3 }),
+        Load::Hydrostatic(Hydrostatic {
+            density: 1130.0,
+            gravity: 9.81,
+            up: Vector3::new(0.1, -0.2, 1.0).normalize(),
+            fill_level: 0.3,
+        }),
         Load::Pressure(Pressure { pressure_pa: 500.0 }),
     ];
     for load in loads {
         let (m, x) = full_model(load, &mut rng);
         let mut asm = Assembler::new(&m);
         let ev = asm.evaluate(&m, &x, 0.8, Some(HessianKind::Exact));
-        assert!(ev.terms.strings > 0.0 && ev.terms.cables > 0.0 && ev.terms.planes > 0.0 && ev.terms.load != 0.0);
-        assert!((ev.terms.total() - asm.energy(&m, &x, 0.8).total()).abs() < 1e-12 * ev.terms.membrane.abs());
+        assert!(
+            ev.terms.strings > 0.0
+                && ev.terms.cables > 0.0
+                && ev.terms.planes > 0.0
+                && ev.terms.load != 0.0
+        );
+        assert!(
+            (ev.terms.total() - asm.energy(&m, &x, 0.8).total()).abs()
+                < 1e-12 * ev.terms.membrane.abs()
+        );
         let h = asm.hessian.to_dense();
         let g = DVector::from_vec(asm.gather(&ev.gradient));
         let n = asm.n_free();
@@ -171,16 +244,27 @@ fn assembled_total_energy_derivatives_match_finite_differences() {
             gf[k] = (e[0] - e[1]) / (2.0 * step);
             hf.set_column(k, &((&gr[0] - &gr[1]) / (2.0 * step)));
         }
-        assert!(rel(gf.as_slice(), g.as_slice()) < TOL, "gradient {}", rel(gf.as_slice(), g.as_slice()));
-        assert!(rel(hf.as_slice(), h.as_slice()) < TOL, "hessian {}", rel(hf.as_slice(), h.as_slice()));
+        assert!(
+            rel(gf.as_slice(), g.as_slice()) < TOL,
+            "gradient {}",
+            rel(gf.as_slice(), g.as_slice())
+        );
+        assert!(
+            rel(hf.as_slice(), h.as_slice()) < TOL,
+            "hessian {}",
+            rel(hf.as_slice(), h.as_slice())
+        );
     }
 }
+
+/// A support's energy, gradient and Hessian over its vertices.
+type SupportTerm<'a> = dyn Fn(&[Point3<f64>]) -> (f64, DVector<f64>, DMatrix<f64>, Vec<usize>) + 'a;
 
 #[test]
 fn support_terms_alone_match_finite_differences() {
     let mut rng = Rng::new(5);
     let (m, x) = full_model(Load::None, &mut rng);
-    let parts: Vec<Box<dyn Fn(&[Point3<f64>]) -> (f64, DVector<f64>, DMatrix<f64>, Vec<usize>)>> = vec![
+    let parts: Vec<Box<SupportTerm>> = vec![
         Box::new(|y| {
             let s = &m.strings[1];
             let (l, _) = s.evaluate(y);

@@ -85,17 +85,43 @@ impl Assembler {
         for f in &model.faces {
             element_pairs(&block, f, &mut pairs);
         }
-        let string_vertices: Vec<Vec<usize>> =
-            model.strings.iter().map(|s| s.attachment.iter().map(|a| a.0).collect()).collect();
-        for vs in string_vertices.iter().chain(model.cables.iter().map(|c| &c.vertices)) {
+        let string_vertices: Vec<Vec<usize>> = model
+            .strings
+            .iter()
+            .map(|s| s.attachment.iter().map(|a| a.0).collect())
+            .collect();
+        for vs in string_vertices
+            .iter()
+            .chain(model.cables.iter().map(|c| &c.vertices))
+        {
             element_pairs(&block, vs, &mut pairs);
         }
         let hessian = SymmetricCsc::from_block_pattern(free, &mut pairs);
-        let tri_slots = model.faces.iter().flat_map(|f| element_slots(&hessian, &block, f)).collect();
-        let string_slots = string_vertices.iter().map(|vs| element_slots(&hessian, &block, vs)).collect();
-        let cable_slots = model.cables.iter().map(|c| element_slots(&hessian, &block, &c.vertices)).collect();
-        let vertex_slots = (0..model.n_vertices).flat_map(|v| element_slots(&hessian, &block, &[v])).collect();
-        Self { block, hessian, tri_slots, string_slots, cable_slots, vertex_slots }
+        let tri_slots = model
+            .faces
+            .iter()
+            .flat_map(|f| element_slots(&hessian, &block, f))
+            .collect();
+        let string_slots = string_vertices
+            .iter()
+            .map(|vs| element_slots(&hessian, &block, vs))
+            .collect();
+        let cable_slots = model
+            .cables
+            .iter()
+            .map(|c| element_slots(&hessian, &block, &c.vertices))
+            .collect();
+        let vertex_slots = (0..model.n_vertices)
+            .flat_map(|v| element_slots(&hessian, &block, &[v]))
+            .collect();
+        Self {
+            block,
+            hessian,
+            tri_slots,
+            string_slots,
+            cable_slots,
+            vertex_slots,
+        }
     }
 
     /// Number of free degrees of freedom.
@@ -134,18 +160,30 @@ impl Assembler {
             t.load += match &model.load {
                 Load::None => 0.0,
                 Load::Hydrostatic(h) => h.energy(&c, load),
-                Load::Pressure(p) => -p.pressure_pa * load * super::hydrostatic::Pressure::cone_volume(&c),
+                Load::Pressure(p) => {
+                    -p.pressure_pa * load * super::hydrostatic::Pressure::cone_volume(&c)
+                }
             };
         }
         t.strings = model.strings.iter().map(|s| s.evaluate(x).0 .0).sum();
         t.cables = model.cables.iter().map(|c| c.evaluate(x).0 .0).sum();
-        t.planes = model.planes.iter().map(|p| x.iter().map(|xi| p.vertex(&xi.coords).0).sum::<f64>()).sum();
+        t.planes = model
+            .planes
+            .iter()
+            .map(|p| x.iter().map(|xi| p.vertex(&xi.coords).0).sum::<f64>())
+            .sum();
         t
     }
 
     /// Energy, gradient and (when `hessian` is given) the Hessian into
     /// `self.hessian`, at load factor `load`.
-    pub fn evaluate(&mut self, model: &Model, x: &[Point3<f64>], load: f64, hessian: Option<HessianKind>) -> Evaluation {
+    pub fn evaluate(
+        &mut self,
+        model: &Model,
+        x: &[Point3<f64>],
+        load: f64,
+        hessian: Option<HessianKind>,
+    ) -> Evaluation {
         let n = model.n_vertices;
         let mut grad = vec![Vector3::zeros(); n];
         let mut ext = vec![Vector3::zeros(); n];
@@ -216,6 +254,10 @@ impl Assembler {
             *g += e;
             external_force += e.norm();
         }
-        Evaluation { terms, gradient: grad, external_force }
+        Evaluation {
+            terms,
+            gradient: grad,
+            external_force,
+        }
     }
 }

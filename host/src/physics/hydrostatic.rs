@@ -70,11 +70,13 @@ impl Hydrostatic {
         let sum: f64 = f.iter().sum();
         let q = f[0] * f[0] + f[1] * f[1] + f[2] * f[2] + f[0] * f[1] + f[1] * f[2] + f[2] * f[0];
         let da = d.dot(&(x[1] - x[0]).cross(&(x[2] - x[0])));
-        let ai: [Vector3<f64>; 3] = std::array::from_fn(|i| (x[(i + 1) % 3] - x[(i + 2) % 3]).cross(&d));
+        let ai: [Vector3<f64>; 3] =
+            std::array::from_fn(|i| (x[(i + 1) % 3] - x[(i + 2) % 3]).cross(&d));
         let qi: [Vector3<f64>; 3] = std::array::from_fn(|i| -d * (chi[i] * (f[i] + sum)));
         let mut grad = Vec9::zeros();
         for i in 0..3 {
-            grad.fixed_rows_mut::<3>(3 * i).copy_from(&((ai[i] * q + qi[i] * da) * c));
+            grad.fixed_rows_mut::<3>(3 * i)
+                .copy_from(&((ai[i] * q + qi[i] * da) * c));
         }
         let dd = d * d.transpose();
         let sk = skew(&d);
@@ -93,7 +95,8 @@ impl Hydrostatic {
                     + ai[i] * qi[j].transpose()
                     + qi[i] * ai[j].transpose()
                     + dd * (da * kron * chi[i] * chi[j]);
-                hess.fixed_view_mut::<3, 3>(3 * i, 3 * j).copy_from(&(blk * c));
+                hess.fixed_view_mut::<3, 3>(3 * i, 3 * j)
+                    .copy_from(&(blk * c));
             }
         }
         (c * da * q, grad, hess)
@@ -126,10 +129,13 @@ impl Pressure {
         let mut hess = Mat9::zeros();
         for i in 0..3 {
             let (j, l) = ((i + 1) % 3, (i + 2) % 3);
-            grad.fixed_rows_mut::<3>(3 * i).copy_from(&(x[j].cross(&x[l]) * k));
+            grad.fixed_rows_mut::<3>(3 * i)
+                .copy_from(&(x[j].cross(&x[l]) * k));
             // ∂(x̄ⱼ×x̄ₗ)/∂x̄ⱼ = −[x̄ₗ]×, ∂(x̄ⱼ×x̄ₗ)/∂x̄ₗ = [x̄ⱼ]×.
-            hess.fixed_view_mut::<3, 3>(3 * i, 3 * j).copy_from(&(-skew(&x[l]) * k));
-            hess.fixed_view_mut::<3, 3>(3 * i, 3 * l).copy_from(&(skew(&x[j]) * k));
+            hess.fixed_view_mut::<3, 3>(3 * i, 3 * j)
+                .copy_from(&(-skew(&x[l]) * k));
+            hess.fixed_view_mut::<3, 3>(3 * i, 3 * l)
+                .copy_from(&(skew(&x[j]) * k));
         }
         (k * 6.0 * Self::cone_volume(x), grad, hess)
     }

@@ -83,7 +83,12 @@ impl MaterialSpec {
         let nu_xy = match self.nu_weft_warp {
             Some(nu_yx) => {
                 check(name, "nu_weft_warp", nu_yx, nu_yx >= 0.0)?;
-                check(name, "nu_warp_weft", self.nu_warp_weft, self.nu_warp_weft >= 0.0)?;
+                check(
+                    name,
+                    "nu_warp_weft",
+                    self.nu_warp_weft,
+                    self.nu_warp_weft >= 0.0,
+                )?;
                 symmetrized_poisson(e_x, e_y, self.nu_warp_weft, nu_yx)
             }
             None => self.nu_warp_weft,
@@ -93,7 +98,9 @@ impl MaterialSpec {
             e_warp_pa: e_x,
             e_weft_pa: e_y,
             nu_warp_weft: nu_xy,
-            g_pa: self.g_pa.unwrap_or_else(|| huber_shear_modulus(e_x, e_y, nu_xy)),
+            g_pa: self
+                .g_pa
+                .unwrap_or_else(|| huber_shear_modulus(e_x, e_y, nu_xy)),
             thickness_m: self.thickness_m,
         };
         m.validate()?;
@@ -131,7 +138,12 @@ impl Material {
     }
 
     /// An isotropic membrane: E (Pa), ν, thickness (m); G = E/(2(1+ν)).
-    pub fn isotropic(name: &str, e_pa: f64, nu: f64, thickness_m: f64) -> Result<Material, PhysicsError> {
+    pub fn isotropic(
+        name: &str,
+        e_pa: f64,
+        nu: f64,
+        thickness_m: f64,
+    ) -> Result<Material, PhysicsError> {
         MaterialSpec {
             e_warp_pa: e_pa,
             e_weft_pa: None,
@@ -156,7 +168,12 @@ impl Material {
         check(n, "g_pa", self.g_pa, self.g_pa > 0.0)?;
         check(n, "thickness_m", self.thickness_m, self.thickness_m > 0.0)?;
         let nn = self.nu_warp_weft * self.nu_weft_warp();
-        check(n, "nu_warp_weft", self.nu_warp_weft, nn < 1.0 && self.nu_warp_weft > -1.0)
+        check(
+            n,
+            "nu_warp_weft",
+            self.nu_warp_weft,
+            nn < 1.0 && self.nu_warp_weft > -1.0,
+        )
     }
 
     /// Plane-stress stiffness in Voigt form (ε = [E₁₁, E₂₂, 2E₁₂]), Pa:
@@ -195,10 +212,12 @@ struct MaterialFile {
 impl MaterialTable {
     /// The material called `name`.
     pub fn get(&self, name: &str) -> Result<&Material, PhysicsError> {
-        self.entries.get(name).ok_or_else(|| PhysicsError::UnknownMaterial {
-            name: name.to_string(),
-            known: self.entries.keys().cloned().collect::<Vec<_>>().join(", "),
-        })
+        self.entries
+            .get(name)
+            .ok_or_else(|| PhysicsError::UnknownMaterial {
+                name: name.to_string(),
+                known: self.entries.keys().cloned().collect::<Vec<_>>().join(", "),
+            })
     }
 
     /// Adds (or replaces) the materials of a TOML document of the form
@@ -252,7 +271,9 @@ mod tests {
         let e = t.get("silk").unwrap_err().to_string();
         assert!(e.contains("silk") && e.contains("cotton"), "{e}");
         let e = t
-            .extend_from_toml("[material.bad]\ne_warp_pa = 2e8\nnu_warp_weft = 0.3\nthickness_m = -1e-3\n")
+            .extend_from_toml(
+                "[material.bad]\ne_warp_pa = 2e8\nnu_warp_weft = 0.3\nthickness_m = -1e-3\n",
+            )
             .unwrap_err()
             .to_string();
         assert!(e.contains("bad") && e.contains("thickness_m"), "{e}");

@@ -59,9 +59,15 @@ impl MembraneElement {
         let det = dm.determinant();
         let scale = (rest[1] - rest[0]).norm_squared() + (rest[2] - rest[0]).norm_squared();
         if !(det.is_finite() && det > 1e-12 * scale) {
-            return Err(PhysicsError::DegenerateRest { triangle, twice_area: det });
+            return Err(PhysicsError::DegenerateRest {
+                triangle,
+                twice_area: det,
+            });
         }
-        let inv = dm.try_inverse().ok_or(PhysicsError::DegenerateRest { triangle, twice_area: det })?;
+        let inv = dm.try_inverse().ok_or(PhysicsError::DegenerateRest {
+            triangle,
+            twice_area: det,
+        })?;
         let g2 = Vector2::new(inv[(0, 0)], inv[(0, 1)]);
         let g3 = Vector2::new(inv[(1, 0)], inv[(1, 1)]);
         Ok(Self {
@@ -120,12 +126,13 @@ impl MembraneElement {
         let mut hess = Mat9::zeros();
         for i in 0..3 {
             let cbi = cv * b[i];
-            for j in i..3 {
+            for (j, bj) in b.iter().enumerate().skip(i) {
                 let geo = self.grads[i].dot(&(s_geo * self.grads[j]));
-                let blk = b[j].transpose() * cbi + Matrix3::identity() * geo;
+                let blk = bj.transpose() * cbi + Matrix3::identity() * geo;
                 hess.fixed_view_mut::<3, 3>(3 * j, 3 * i).copy_from(&blk);
                 if i != j {
-                    hess.fixed_view_mut::<3, 3>(3 * i, 3 * j).copy_from(&blk.transpose());
+                    hess.fixed_view_mut::<3, 3>(3 * i, 3 * j)
+                        .copy_from(&blk.transpose());
                 }
             }
         }
@@ -181,7 +188,13 @@ mod tests {
         let e = p.symmetric_eigenvalues();
         let l = 5f64.sqrt();
         assert!((e.max() - l).abs() < 1e-12 && e.min().abs() < 1e-12);
-        assert_eq!(positive_part(&Matrix2::new(-1.0, 0.0, 0.0, -2.0)), Matrix2::zeros());
-        assert_eq!(positive_part(&Matrix2::new(2.0, 0.0, 0.0, -2.0)), Matrix2::new(2.0, 0.0, 0.0, 0.0));
+        assert_eq!(
+            positive_part(&Matrix2::new(-1.0, 0.0, 0.0, -2.0)),
+            Matrix2::zeros()
+        );
+        assert_eq!(
+            positive_part(&Matrix2::new(2.0, 0.0, 0.0, -2.0)),
+            Matrix2::new(2.0, 0.0, 0.0, 0.0)
+        );
     }
 }

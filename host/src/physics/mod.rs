@@ -47,7 +47,9 @@ pub enum PhysicsError {
         value: f64,
     },
     /// A rest triangle with (near) zero or negative area.
-    #[error("triangle {triangle}: degenerate or clockwise rest shape (2·area = {twice_area:e} m²)")]
+    #[error(
+        "triangle {triangle}: degenerate or clockwise rest shape (2·area = {twice_area:e} m²)"
+    )]
     DegenerateRest {
         /// Triangle index.
         triangle: usize,

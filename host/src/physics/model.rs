@@ -64,7 +64,10 @@ impl Model {
         fixed: &[usize],
     ) -> Result<Self, PhysicsError> {
         let m = Self::build(positions, faces, rest, material, fixed)?;
-        let held: Vec<Vector3<f64>> = (0..m.n_vertices).filter(|&v| m.fixed[v]).map(|v| positions[v].coords).collect();
+        let held: Vec<Vector3<f64>> = (0..m.n_vertices)
+            .filter(|&v| m.fixed[v])
+            .map(|v| positions[v].coords)
+            .collect();
         if !spans_a_plane(&held) {
             return Err(PhysicsError::RigidMotionFree { fixed: held.len() });
         }
@@ -96,14 +99,21 @@ impl Model {
         let n = positions.len();
         check_positions(positions, n)?;
         if rest.len() != faces.len() {
-            return Err(PhysicsError::RestCount { faces: faces.len(), rest: rest.len() });
+            return Err(PhysicsError::RestCount {
+                faces: faces.len(),
+                rest: rest.len(),
+            });
         }
         let c = material.stiffness();
         let mut membrane = Vec::with_capacity(faces.len());
         for (t, (f, r)) in faces.iter().zip(&rest).enumerate() {
             for &v in f {
                 if v >= n {
-                    return Err(PhysicsError::VertexIndex { what: format!("face {t}"), index: v, n });
+                    return Err(PhysicsError::VertexIndex {
+                        what: format!("face {t}"),
+                        index: v,
+                        n,
+                    });
                 }
             }
             membrane.push(MembraneElement::new(t, *r, c, material.thickness_m)?);
@@ -111,7 +121,11 @@ impl Model {
         let mut fix = vec![false; n];
         for &v in fixed {
             if v >= n {
-                return Err(PhysicsError::VertexIndex { what: "fixed set".into(), index: v, n });
+                return Err(PhysicsError::VertexIndex {
+                    what: "fixed set".into(),
+                    index: v,
+                    n,
+                });
             }
             fix[v] = true;
         }
@@ -135,12 +149,21 @@ impl Model {
             Load::None => {}
             Load::Pressure(p) => {
                 if !p.pressure_pa.is_finite() {
-                    return Err(PhysicsError::NonFinite { what: "pressure_pa".into() });
+                    return Err(PhysicsError::NonFinite {
+                        what: "pressure_pa".into(),
+                    });
                 }
             }
             Load::Hydrostatic(h) => {
-                let ok = h.density.is_finite() && h.density > 0.0 && h.gravity.is_finite() && h.gravity > 0.0;
-                if !ok || !h.fill_level.is_finite() || !finite(&h.up) || (h.up.norm() - 1.0).abs() > 1e-9 {
+                let ok = h.density.is_finite()
+                    && h.density > 0.0
+                    && h.gravity.is_finite()
+                    && h.gravity > 0.0;
+                if !ok
+                    || !h.fill_level.is_finite()
+                    || !finite(&h.up)
+                    || (h.up.norm() - 1.0).abs() > 1e-9
+                {
                     return Err(PhysicsError::BadLoad(format!(
                         "hydrostatic load needs density > 0, gravity > 0, a finite fill level and a unit up vector (got {h:?})"
                     )));
@@ -162,7 +185,9 @@ impl Model {
             }
         }
         if s.attachment.is_empty() || (wsum - 1.0).abs() > 1e-9 || !finite(&s.anchor) {
-            return Err(PhysicsError::BadSupport(format!("{what}: attachment weights must sum to 1 and the anchor be finite")));
+            return Err(PhysicsError::BadSupport(format!(
+                "{what}: attachment weights must sum to 1 and the anchor be finite"
+            )));
         }
         cord(&what, s.rest_length_m, s.ea_n)?;
         self.strings.push(s);
@@ -173,7 +198,9 @@ impl Model {
     pub fn add_cable(&mut self, c: Cable) -> Result<(), PhysicsError> {
         let what = format!("cable {}", self.cables.len());
         if c.vertices.len() < 3 {
-            return Err(PhysicsError::BadSupport(format!("{what}: a loop needs at least 3 vertices")));
+            return Err(PhysicsError::BadSupport(format!(
+                "{what}: a loop needs at least 3 vertices"
+            )));
         }
         for &v in &c.vertices {
             self.check_vertex(&what, v)?;
@@ -187,8 +214,10 @@ impl Model {
     pub fn add_plane(&mut self, p: PlaneSupport) -> Result<(), PhysicsError> {
         let what = format!("plane {}", self.planes.len());
         let ok = finite(&p.origin) && finite(&p.normal) && (p.normal.norm() - 1.0).abs() < 1e-9;
-        if !ok || !(p.stiffness_n_per_m.is_finite() && p.stiffness_n_per_m > 0.0) {
-            return Err(PhysicsError::BadSupport(format!("{what}: needs a finite point, a unit normal and a positive stiffness")));
+        if !(ok && p.stiffness_n_per_m.is_finite() && p.stiffness_n_per_m > 0.0) {
+            return Err(PhysicsError::BadSupport(format!(
+                "{what}: needs a finite point, a unit normal and a positive stiffness"
+            )));
         }
         self.planes.push(p);
         Ok(())
@@ -196,7 +225,11 @@ impl Model {
 
     fn check_vertex(&self, what: &str, v: usize) -> Result<(), PhysicsError> {
         if v >= self.n_vertices {
-            return Err(PhysicsError::VertexIndex { what: what.to_string(), index: v, n: self.n_vertices });
+            return Err(PhysicsError::VertexIndex {
+                what: what.to_string(),
+                index: v,
+                n: self.n_vertices,
+            });
         }
         Ok(())
     }
@@ -236,10 +269,15 @@ fn cord(what: &str, rest: f64, ea: f64) -> Result<(), PhysicsError> {
 
 fn check_positions(x: &[Point3<f64>], n: usize) -> Result<(), PhysicsError> {
     if x.len() != n {
-        return Err(PhysicsError::StateLength { expected: n, got: x.len() });
+        return Err(PhysicsError::StateLength {
+            expected: n,
+            got: x.len(),
+        });
     }
     if let Some(v) = x.iter().position(|p| !finite(&p.coords)) {
-        return Err(PhysicsError::NonFinite { what: format!("position of vertex {v}") });
+        return Err(PhysicsError::NonFinite {
+            what: format!("position of vertex {v}"),
+        });
     }
     Ok(())
 }
@@ -248,7 +286,12 @@ fn check_positions(x: &[Point3<f64>], n: usize) -> Result<(), PhysicsError> {
 /// spread), i.e. holding them removes every rigid motion.
 fn spans_a_plane(p: &[Vector3<f64>]) -> bool {
     let Some(a) = p.first() else { return false };
-    let Some(b) = p.iter().max_by(|u, v| (*u - a).norm().total_cmp(&(*v - a).norm())) else { return false };
+    let Some(b) = p
+        .iter()
+        .max_by(|u, v| (*u - a).norm().total_cmp(&(*v - a).norm()))
+    else {
+        return false;
+    };
     let ab = b - a;
     let scale = ab.norm_squared();
     scale > 0.0 && p.iter().any(|c| ab.cross(&(c - a)).norm() > 1e-9 * scale)
@@ -279,6 +322,11 @@ pub fn boundary_vertices(n_vertices: usize, faces: &[[usize; 3]]) -> Vec<usize> 
 
 /// The paper's suspension set: vertices within `eps` (m) of the topmost one along `up`.
 pub fn top_vertices(x: &[Point3<f64>], up: &Vector3<f64>, eps: f64) -> Vec<usize> {
-    let top = x.iter().map(|p| p.coords.dot(up)).fold(f64::NEG_INFINITY, f64::max);
-    (0..x.len()).filter(|&v| x[v].coords.dot(up) >= top - eps).collect()
+    let top = x
+        .iter()
+        .map(|p| p.coords.dot(up))
+        .fold(f64::NEG_INFINITY, f64::max);
+    (0..x.len())
+        .filter(|&v| x[v].coords.dot(up) >= top - eps)
+        .collect()
 }

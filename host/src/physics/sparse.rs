@@ -56,7 +56,13 @@ impl SymmetricCsc {
             start = end;
         }
         let nnz = row_idx.len();
-        Self { n, col_ptr, row_idx, values: vec![0.0; nnz], diag }
+        Self {
+            n,
+            col_ptr,
+            row_idx,
+            values: vec![0.0; nnz],
+            diag,
+        }
     }
 
     /// Slot of entry (r, c) with r ≥ c, if stored.
@@ -114,7 +120,9 @@ pub fn element_slots(h: &SymmetricCsc, block: &[Option<usize>], vertices: &[usiz
     let mut slots = vec![NO_SLOT; m * m];
     for (a, &va) in vertices.iter().enumerate() {
         for (b, &vb) in vertices.iter().enumerate() {
-            let (Some(ka), Some(kb)) = (block[va], block[vb]) else { continue };
+            let (Some(ka), Some(kb)) = (block[va], block[vb]) else {
+                continue;
+            };
             let (da, db) = (3 * ka, 3 * kb);
             for p in 0..3 {
                 for q in 0..3 {

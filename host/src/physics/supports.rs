@@ -53,7 +53,11 @@ pub struct PlaneSupport {
 
 /// Energy, gradient and Hessian of ½κ·max(0, |r| − ℓ)² with respect to r, and
 /// the derivative of the gradient with respect to ℓ (κ = EA/ℓ included).
-fn taut_segment(r: &Vector3<f64>, rest: f64, ea: f64) -> (f64, Vector3<f64>, Matrix3<f64>, Vector3<f64>) {
+fn taut_segment(
+    r: &Vector3<f64>,
+    rest: f64,
+    ea: f64,
+) -> (f64, Vector3<f64>, Matrix3<f64>, Vector3<f64>) {
     let len = r.norm();
     let stretch = len - rest;
     if stretch <= 0.0 || len == 0.0 {
@@ -65,7 +69,12 @@ fn taut_segment(r: &Vector3<f64>, rest: f64, ea: f64) -> (f64, Vector3<f64>, Mat
     let hess = (uu + (Matrix3::identity() - uu) * (stretch / len)) * kappa;
     // ∂/∂ℓ of κ(ℓ)·(L − ℓ)·u with κ = EA/ℓ: −EA·L/ℓ²·u.
     let dgrad_drest = -u * (ea * len / (rest * rest));
-    (0.5 * kappa * stretch * stretch, u * (kappa * stretch), hess, dgrad_drest)
+    (
+        0.5 * kappa * stretch * stretch,
+        u * (kappa * stretch),
+        hess,
+        dgrad_drest,
+    )
 }
 
 impl StringSupport {
@@ -92,7 +101,8 @@ impl StringSupport {
             grad.fixed_rows_mut::<3>(3 * a).copy_from(&(g * wa));
             dgrad.fixed_rows_mut::<3>(3 * a).copy_from(&(dg * wa));
             for (b, &(_, wb)) in self.attachment.iter().enumerate() {
-                hess.fixed_view_mut::<3, 3>(3 * a, 3 * b).copy_from(&(h * (wa * wb)));
+                hess.fixed_view_mut::<3, 3>(3 * a, 3 * b)
+                    .copy_from(&(h * (wa * wb)));
             }
         }
         ((e, grad, hess), dgrad)
@@ -103,7 +113,9 @@ impl Cable {
     /// Current loop length L, m.
     pub fn length(&self, x: &[Point3<f64>]) -> f64 {
         let n = self.vertices.len();
-        (0..n).map(|i| (x[self.vertices[(i + 1) % n]] - x[self.vertices[i]]).norm()).sum()
+        (0..n)
+            .map(|i| (x[self.vertices[(i + 1) % n]] - x[self.vertices[i]]).norm())
+            .sum()
     }
 
     /// Cable tension, N (zero when slack).
@@ -145,7 +157,14 @@ impl Cable {
         }
         hess += &dl * dl.transpose() * kappa;
         let dgrad = &dl * (-self.ea_n * len / (self.rest_length_m * self.rest_length_m));
-        ((0.5 * kappa * stretch * stretch, dl * (kappa * stretch), hess), dgrad)
+        (
+            (
+                0.5 * kappa * stretch * stretch,
+                dl * (kappa * stretch),
+                hess,
+            ),
+            dgrad,
+        )
     }
 }
 

@@ -57,8 +57,10 @@ fn norm(v: &[f64]) -> f64 {
 impl SymbolicFactor {
     /// Analyses `a`'s lower-triangle pattern (fill-reducing ordering included).
     pub fn new(a: &SymmetricCsc) -> Result<Self, FactorError> {
-        let pattern = SymbolicSparseColMat::new_checked(a.n, a.n, a.col_ptr.clone(), None, a.row_idx.clone());
-        let symbolic = SymbolicLlt::try_new(pattern.as_ref(), Side::Lower).map_err(|e| FactorError::Faer(format!("{e:?}")))?;
+        let pattern =
+            SymbolicSparseColMat::new_checked(a.n, a.n, a.col_ptr.clone(), None, a.row_idx.clone());
+        let symbolic = SymbolicLlt::try_new(pattern.as_ref(), Side::Lower)
+            .map_err(|e| FactorError::Faer(format!("{e:?}")))?;
         Ok(Self { pattern, symbolic })
     }
 
@@ -70,8 +72,14 @@ impl SymbolicFactor {
         }
         let mat = SparseColMatRef::new(self.pattern.as_ref(), &values);
         match Llt::try_new_with_symbolic(self.symbolic.clone(), mat, Side::Lower) {
-            Ok(llt) => Ok(Factor { llt, matrix: a.clone(), shift }),
-            Err(faer::sparse::linalg::LltError::Numeric(_)) => Err(FactorError::NotPositiveDefinite { shift }),
+            Ok(llt) => Ok(Factor {
+                llt,
+                matrix: a.clone(),
+                shift,
+            }),
+            Err(faer::sparse::linalg::LltError::Numeric(_)) => {
+                Err(FactorError::NotPositiveDefinite { shift })
+            }
             Err(e) => Err(FactorError::Faer(format!("{e:?}"))),
         }
     }
@@ -83,7 +91,10 @@ impl Factor {
     pub fn solve(&self, b: &[f64], tolerance: f64) -> Result<(Vec<f64>, f64), FactorError> {
         let n = self.matrix.n;
         if b.len() != n {
-            return Err(FactorError::BadRhs(format!("length {} for a {n}×{n} system", b.len())));
+            return Err(FactorError::BadRhs(format!(
+                "length {} for a {n}×{n} system",
+                b.len()
+            )));
         }
         if b.iter().any(|v| !v.is_finite()) {
             return Err(FactorError::BadRhs("not finite".into()));
@@ -102,8 +113,11 @@ impl Factor {
                 (x, rel) = (refined, rel2);
             }
         }
-        if !(rel <= tolerance) {
-            return Err(FactorError::Residual { residual: rel, tolerance });
+        if rel.is_nan() || rel > tolerance {
+            return Err(FactorError::Residual {
+                residual: rel,
+                tolerance,
+            });
         }
         Ok((x, rel))
     }

@@ -155,13 +155,22 @@ impl Solver {
         faer::set_global_parallelism(faer::Par::Seq);
         let assembler = Assembler::new(model);
         let symbolic = SymbolicFactor::new(&assembler.hessian)?;
-        Ok(Self { assembler, symbolic, last_shift: 0.0 })
+        Ok(Self {
+            assembler,
+            symbolic,
+            last_shift: 0.0,
+        })
     }
 
     /// Equilibrium of `model` starting from `x0` (a rest, flat or warm start;
     /// fixed vertices stay where `x0` puts them). Never hangs: gives up after
     /// `params.max_iterations` and reports `converged = false`.
-    pub fn solve(&mut self, model: &Model, x0: &[Point3<f64>], params: &NewtonParams) -> Result<Equilibrium, SolveError> {
+    pub fn solve(
+        &mut self,
+        model: &Model,
+        x0: &[Point3<f64>],
+        params: &NewtonParams,
+    ) -> Result<Equilibrium, SolveError> {
         faer::set_global_parallelism(faer::Par::Seq);
         model.check_state(x0)?;
         if model.n_vertices != self.assembler.block.len() {
@@ -174,7 +183,11 @@ impl Solver {
         let mut x = x0.to_vec();
         loop {
             stats.load_levels += 1;
-            let tol = if target >= 1.0 { params.tolerance } else { params.stage_tolerance };
+            let tol = if target >= 1.0 {
+                params.tolerance
+            } else {
+                params.stage_tolerance
+            };
             match self.stage(model, &x, target, tol, max_step, params, &mut stats) {
                 Stage::Converged(xn, ev) => {
                     x = xn;
@@ -187,7 +200,8 @@ impl Solver {
                 }
                 Stage::Failed => {
                     let inc = 0.5 * (target - done);
-                    if inc < params.min_load_increment || stats.iterations >= params.max_iterations {
+                    if inc < params.min_load_increment || stats.iterations >= params.max_iterations
+                    {
                         let ev = self.assembler.evaluate(model, &x, done, None);
                         return self.finish(model, x, ev, done, false, stats);
                     }
@@ -208,7 +222,8 @@ impl Solver {
     ) -> Result<Equilibrium, SolveError> {
         let residual = residual_rel(&self.assembler, &ev);
         let factor = if converged {
-            self.assembler.evaluate(model, &x, load, Some(HessianKind::Exact));
+            self.assembler
+                .evaluate(model, &x, load, Some(HessianKind::Exact));
             stats.factorizations += 1;
             self.symbolic.factor(&self.assembler.hessian, 0.0).ok()
         } else {
@@ -249,7 +264,10 @@ impl Solver {
             if r <= tol {
                 return Stage::Converged(x, ev);
             }
-            if stage_iters >= p.stage_iterations || stats.iterations >= p.max_iterations || !r.is_finite() {
+            if stage_iters >= p.stage_iterations
+                || stats.iterations >= p.max_iterations
+                || !r.is_finite()
+            {
                 return Stage::Failed;
             }
             stage_iters += 1;
@@ -258,14 +276,21 @@ impl Solver {
             let Some(mut dx) = self.direction(&g, p, stats) else {
                 return Stage::Failed;
             };
-            let biggest = dx.chunks(3).map(|c| (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt()).fold(0.0, f64::max);
+            let biggest = dx
+                .chunks(3)
+                .map(|c| (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt())
+                .fold(0.0, f64::max);
             if biggest > max_step {
                 dx.iter_mut().for_each(|v| *v *= max_step / biggest);
             }
             let slope = dot(&g, &dx);
             let e0 = ev.terms.total();
             let noise = 1e-12
-                * (ev.terms.membrane.abs() + ev.terms.load.abs() + ev.terms.strings + ev.terms.cables + ev.terms.planes);
+                * (ev.terms.membrane.abs()
+                    + ev.terms.load.abs()
+                    + ev.terms.strings
+                    + ev.terms.cables
+                    + ev.terms.planes);
             let mut alpha = 1.0;
             let mut accepted = None;
             for _ in 0..=p.max_backtracks {
@@ -281,16 +306,29 @@ impl Solver {
                 return Stage::Failed;
             };
             x = xn;
-            kind = if alpha == 1.0 && self.last_shift == 0.0 { HessianKind::Exact } else { HessianKind::Projected };
+            kind = if alpha == 1.0 && self.last_shift == 0.0 {
+                HessianKind::Exact
+            } else {
+                HessianKind::Projected
+            };
         }
     }
 
     /// Newton direction −(H + σI)⁻¹g, raising σ until the Cholesky succeeds,
     /// the solve's residual passes and the direction descends.
-    fn direction(&mut self, g: &[f64], p: &NewtonParams, stats: &mut SolveStats) -> Option<Vec<f64>> {
+    fn direction(
+        &mut self,
+        g: &[f64],
+        p: &NewtonParams,
+        stats: &mut SolveStats,
+    ) -> Option<Vec<f64>> {
         let h = &self.assembler.hessian;
         let base = 1e-8 * h.mean_abs_diagonal().max(f64::MIN_POSITIVE);
-        let mut shift = if self.last_shift > 10.0 * base { 0.1 * self.last_shift } else { 0.0 };
+        let mut shift = if self.last_shift > 10.0 * base {
+            0.1 * self.last_shift
+        } else {
+            0.0
+        };
         let rhs: Vec<f64> = g.iter().map(|v| -v).collect();
         for _ in 0..p.max_shifts {
             stats.factorizations += 1;

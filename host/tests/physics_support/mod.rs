@@ -32,7 +32,11 @@ pub fn grid_square(n: usize, size: f64) -> (Vec<Point3<f64>>, Vec<[usize; 3]>) {
     let mut p = Vec::new();
     for j in 0..=n {
         for i in 0..=n {
-            p.push(Point3::new(size * i as f64 / n as f64, size * j as f64 / n as f64, 0.0));
+            p.push(Point3::new(
+                size * i as f64 / n as f64,
+                size * j as f64 / n as f64,
+                0.0,
+            ));
         }
     }
     let id = |i: usize, j: usize| j * (n + 1) + i;
@@ -56,18 +60,43 @@ pub fn grid_square(n: usize, size: f64) -> (Vec<Point3<f64>>, Vec<[usize; 3]>) {
 pub fn icosphere(levels: usize, r: f64) -> (Vec<Point3<f64>>, Vec<[usize; 3]>) {
     let t = (1.0 + 5f64.sqrt()) / 2.0;
     let mut v: Vec<Vector3<f64>> = [
-        (-1.0, t, 0.0), (1.0, t, 0.0), (-1.0, -t, 0.0), (1.0, -t, 0.0),
-        (0.0, -1.0, t), (0.0, 1.0, t), (0.0, -1.0, -t), (0.0, 1.0, -t),
-        (t, 0.0, -1.0), (t, 0.0, 1.0), (-t, 0.0, -1.0), (-t, 0.0, 1.0),
+        (-1.0, t, 0.0),
+        (1.0, t, 0.0),
+        (-1.0, -t, 0.0),
+        (1.0, -t, 0.0),
+        (0.0, -1.0, t),
+        (0.0, 1.0, t),
+        (0.0, -1.0, -t),
+        (0.0, 1.0, -t),
+        (t, 0.0, -1.0),
+        (t, 0.0, 1.0),
+        (-t, 0.0, -1.0),
+        (-t, 0.0, 1.0),
     ]
     .iter()
     .map(|&(x, y, z)| Vector3::new(x, y, z).normalize())
     .collect();
     let mut f: Vec<[usize; 3]> = vec![
-        [0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11],
-        [1, 5, 9], [5, 11, 4], [11, 10, 2], [10, 7, 6], [7, 1, 8],
-        [3, 9, 4], [3, 4, 2], [3, 2, 6], [3, 6, 8], [3, 8, 9],
-        [4, 9, 5], [2, 4, 11], [6, 2, 10], [8, 6, 7], [9, 8, 1],
+        [0, 11, 5],
+        [0, 5, 1],
+        [0, 1, 7],
+        [0, 7, 10],
+        [0, 10, 11],
+        [1, 5, 9],
+        [5, 11, 4],
+        [11, 10, 2],
+        [10, 7, 6],
+        [7, 1, 8],
+        [3, 9, 4],
+        [3, 4, 2],
+        [3, 2, 6],
+        [3, 6, 8],
+        [3, 8, 9],
+        [4, 9, 5],
+        [2, 4, 11],
+        [6, 2, 10],
+        [8, 6, 7],
+        [9, 8, 1],
     ];
     for _ in 0..levels {
         let mut mid = std::collections::HashMap::new();
@@ -95,7 +124,13 @@ pub fn icosphere(levels: usize, r: f64) -> (Vec<Point3<f64>>, Vec<[usize; 3]>) {
 /// A cylinder of radius r and height h along +z from z = 0: `na` segments
 /// around, `nh` rings up, a closed bottom disk of `nr` rings (plus a centre
 /// vertex) and an open top rim. Returns positions, faces and the rim vertices.
-pub fn cup(r: f64, h: f64, na: usize, nh: usize, nr: usize) -> (Vec<Point3<f64>>, Vec<[usize; 3]>, Vec<usize>) {
+pub fn cup(
+    r: f64,
+    h: f64,
+    na: usize,
+    nh: usize,
+    nr: usize,
+) -> (Vec<Point3<f64>>, Vec<[usize; 3]>, Vec<usize>) {
     let mut p = Vec::new();
     let ring = |p: &mut Vec<Point3<f64>>, rad: f64, z: f64| {
         for i in 0..na {
@@ -131,7 +166,12 @@ pub fn cup(r: f64, h: f64, na: usize, nh: usize, nr: usize) -> (Vec<Point3<f64>>
 
 /// Relative difference ‖a − b‖ / ‖b‖.
 pub fn rel(a: &[f64], b: &[f64]) -> f64 {
-    let d: f64 = a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>().sqrt();
+    let d: f64 = a
+        .iter()
+        .zip(b)
+        .map(|(x, y)| (x - y) * (x - y))
+        .sum::<f64>()
+        .sqrt();
     let n: f64 = b.iter().map(|y| y * y).sum::<f64>().sqrt();
     d / n
 }
