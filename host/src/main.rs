@@ -1,3 +1,42 @@
-//! The `formwork` command line.
+//! The `formwork` command line: argument parsing, logging, error printing and exit
+//! codes. Every subcommand lives in its own file under `cli/` and calls library code.
 
-fn main() {}
+mod cli;
+
+use clap::{CommandFactory, FromArgMatches, Subcommand};
+use std::process::ExitCode;
+
+/// Fabric-formwork casting: from a target mesh to cutting patterns, predicted shape
+/// and rig plan.
+///
+/// Logs go to stderr; set RUST_LOG (e.g. RUST_LOG=debug) for more.
+#[derive(Debug, clap::Parser)]
+#[command(name = "formwork", version, propagate_version = true)]
+struct Cli {
+    /// Print one JSON object on stdout instead of the human-readable summary.
+    #[arg(long, global = true)]
+    json: bool,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    Inspect(cli::inspect::Args),
+}
+
+fn main() -> ExitCode {
+    cli::init_logging();
+    let matches = Cli::command()
+        .after_help(cli::exit::Exit::help())
+        .get_matches();
+    let args = match Cli::from_arg_matches(&matches) {
+        Ok(a) => a,
+        Err(e) => e.exit(),
+    };
+    let ctx = cli::Ctx { json: args.json };
+    let result = match &args.command {
+        Command::Inspect(a) => cli::inspect::run(a, &ctx),
+    };
+    cli::exit::finish(result)
+}

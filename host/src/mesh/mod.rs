@@ -5,13 +5,18 @@
 //! seen from outside, so face normals point out of the enclosed solid.
 
 pub mod bvh;
+pub mod default_model;
 pub mod error;
+pub mod figures;
 mod geometry;
+pub mod intake;
 pub mod primitives;
 pub mod topology;
+pub mod write;
 
 pub use bvh::{Bvh, Closest};
 pub use error::MeshError;
+pub use figures::MeshFigures;
 pub use geometry::angle;
 pub use topology::Topology;
 

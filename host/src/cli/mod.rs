@@ -1,0 +1,26 @@
+//! Shared pieces of the subcommands: context, logging, the intake flags, output,
+//! progress and exit codes.
+
+pub mod exit;
+pub mod inspect;
+pub mod intake_args;
+pub mod output;
+pub mod progress;
+
+/// What every subcommand gets besides its own arguments.
+#[derive(Clone, Copy, Debug)]
+pub struct Ctx {
+    /// `--json`: one JSON object on stdout, nothing else there.
+    pub json: bool,
+}
+
+/// Logs to stderr through `tracing`, filtered by `RUST_LOG` (default: warnings).
+pub fn init_logging() {
+    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("warn"));
+    tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr)
+        .with_target(false)
+        .init();
+}

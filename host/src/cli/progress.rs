@@ -1,0 +1,16 @@
+//! Progress display on stderr, drawn only when stderr is a terminal (indicatif hides
+//! itself otherwise, so CI logs and pipes stay clean).
+
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::time::Duration;
+
+/// A spinner labelled `msg` for work without a known length; ticks by itself.
+pub fn spinner(msg: &'static str) -> ProgressBar {
+    let pb = ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr());
+    if let Ok(style) = ProgressStyle::with_template("{spinner} {msg} {elapsed}") {
+        pb.set_style(style);
+    }
+    pb.set_message(msg);
+    pb.enable_steady_tick(Duration::from_millis(120));
+    pb
+}
