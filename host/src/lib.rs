@@ -12,3 +12,4 @@ pub mod mesh;
 pub mod physics;
 pub mod rig;
 pub mod solve;
+pub mod model;

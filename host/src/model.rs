@@ -1,0 +1,501 @@
+//! The design data model: what every stage after segmentation reads and writes.
+//!
+//! A [`Design`] is the sewn container. Its [`SewnMesh`] is the closed 3-D surface
+//! (N vertices, metres); every sewn face belongs to exactly one [`Panel`], a flat piece
+//! of fabric with its own 2-D vertices (metres, x = warp, y = weft). A sewn vertex on a
+//! seam appears once in the sewn mesh and once in each panel that meets there. The
+//! [`Seam`]s say which panel boundary vertices are sewn together. Orientation and
+//! supports are slots that later stages fill.
+//!
+//! The serialized form (`design.json`) is versioned by [`SCHEMA_VERSION`]; a reader
+//! rejects any other version with [`ModelError::UnsupportedVersion`], and saving is
+//! atomic (temporary file in the same directory, then rename).
+
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// Version of the `design.json` layout this build reads and writes.
+pub const SCHEMA_VERSION: u32 = 1;
+
+/// Tag in the `format` field that marks a file as a formwork design.
+pub const FORMAT_TAG: &str = "formwork-design";
+
+/// A design file that was rejected, or could not be read or written.
+#[derive(Debug, thiserror::Error)]
+pub enum ModelError {
+    /// Reading or writing the file failed.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The underlying error.
+        source: std::io::Error,
+    },
+    /// The file is not JSON or does not have the design layout.
+    #[error("{path}: not a design file: {cause}")]
+    Parse {
+        /// The file.
+        path: PathBuf,
+        /// What the parser said.
+        cause: String,
+    },
+    /// The file declares a schema version this build does not read.
+    #[error("{path}: design schema version {found} is not supported (this build reads version {SCHEMA_VERSION})")]
+    UnsupportedVersion {
+        /// The file.
+        path: PathBuf,
+        /// The version in the file.
+        found: u64,
+    },
+    /// The design is structurally inconsistent.
+    #[error("invalid design: {what} (at {at})")]
+    Invalid {
+        /// What is wrong.
+        what: String,
+        /// Where (panel, seam, face or vertex index).
+        at: String,
+    },
+}
+
+/// The sewn 3-D surface: the union of all panel triangles with seam vertices shared.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct SewnMesh {
+    /// Vertex positions, m (design frame).
+    pub positions: Vec<[f64; 3]>,
+    /// Triangles as indices into `positions`, counter-clockwise seen from outside.
+    pub faces: Vec<[usize; 3]>,
+}
+
+/// One flat fabric panel.
+///
+/// Invariant: for every panel triangle `t`,
+/// `mesh.faces[sewn_faces[t]] == triangles[t].map(|k| sewn_vertices[k])`, so the
+/// 2-D triangle is the rest (material) shape of that sewn face, with the same corner
+/// order. Triangles are counter-clockwise in the panel plane.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Panel {
+    /// Panel id: its index in [`Design::panels`].
+    pub id: usize,
+    /// Flat vertex coordinates, m; x is the warp direction of the fabric, y the weft.
+    pub vertices_2d: Vec<[f64; 2]>,
+    /// Triangles as indices into `vertices_2d`, counter-clockwise.
+    pub triangles: Vec<[usize; 3]>,
+    /// For each panel vertex, the sewn vertex it becomes.
+    pub sewn_vertices: Vec<usize>,
+    /// For each panel triangle, the sewn face it becomes.
+    pub sewn_faces: Vec<usize>,
+}
+
+/// Two boundary polylines, one in each of two panels, sewn together point by point.
+///
+/// `sides[0][i]` (a vertex of panel `panels[0]`) is sewn to `sides[1][i]` (a vertex of
+/// panel `panels[1]`); both become sewn vertex `sewn_vertices[i]`. The order follows
+/// the boundary of `panels[0]` counter-clockwise (so it runs clockwise on `panels[1]`).
+/// A closed seam (the whole boundary of both panels) does not repeat its first vertex.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Seam {
+    /// Seam id: its index in [`Design::seams`].
+    pub id: usize,
+    /// The two panel ids, `panels[0] < panels[1]`.
+    pub panels: [usize; 2],
+    /// Panel-local vertex indices of the two sides, equal lengths, in correspondence.
+    pub sides: [Vec<usize>; 2],
+    /// The sewn vertex of each seam point.
+    pub sewn_vertices: Vec<usize>,
+    /// True when the seam is a closed loop (last point joins the first).
+    pub closed: bool,
+}
+
+/// The hanging orientation, filled by the orientation stage.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Orientation {
+    /// Unit vector `d`, pointing up (against gravity) during the cast, design frame.
+    pub up: [f64; 3],
+    /// Normalized suspension stability Φ̂(d) in [0, 1], if computed.
+    pub stability: Option<f64>,
+}
+
+/// A string from a frame anchor to a sewn vertex (one-sided spring, design.md §3).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct StringSupport {
+    /// Anchor point on the frame, m (design frame).
+    pub anchor: [f64; 3],
+    /// Attachment sewn vertex.
+    pub vertex: usize,
+    /// Unloaded length, m.
+    pub rest_length: f64,
+    /// Axial stiffness EA/ℓ, N/m.
+    pub stiffness: f64,
+}
+
+/// A tension-only cable along a closed loop of sewn vertices.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CableSupport {
+    /// The loop of sewn vertices (the last joins the first).
+    pub vertices: Vec<usize>,
+    /// Unloaded loop length, m.
+    pub rest_length: f64,
+    /// Penalty stiffness, N/m.
+    pub stiffness: f64,
+}
+
+/// A rigid one-sided plane the fabric rests on.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PlaneSupport {
+    /// A point of the plane, m.
+    pub point: [f64; 3],
+    /// Unit normal pointing to the allowed side.
+    pub normal: [f64; 3],
+    /// Penalty stiffness per vertex, N/m.
+    pub stiffness: f64,
+}
+
+/// External supports, filled by the supports stage (empty before it).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Supports {
+    /// Strings from the frame.
+    #[serde(default)]
+    pub strings: Vec<StringSupport>,
+    /// Cables around the fabric.
+    #[serde(default)]
+    pub cables: Vec<CableSupport>,
+    /// Rigid planes.
+    #[serde(default)]
+    pub planes: Vec<PlaneSupport>,
+}
+
+/// The whole design: sewn mesh, panels, seams, orientation and supports.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Design {
+    /// The sewn 3-D surface, m.
+    pub mesh: SewnMesh,
+    /// The flat panels; `panels[i].id == i`.
+    pub panels: Vec<Panel>,
+    /// The seams; `seams[i].id == i`.
+    pub seams: Vec<Seam>,
+    /// Hanging orientation, once chosen.
+    pub orientation: Option<Orientation>,
+    /// External supports.
+    pub supports: Supports,
+}
+
+/// The on-disk layout: the design plus the format tag and schema version.
+#[derive(Serialize, Deserialize)]
+struct DesignFile {
+    format: String,
+    schema_version: u32,
+    mesh: SewnMesh,
+    panels: Vec<Panel>,
+    seams: Vec<Seam>,
+    orientation: Option<Orientation>,
+    #[serde(default)]
+    supports: Supports,
+}
+
+fn invalid(what: impl Into<String>, at: impl Into<String>) -> ModelError {
+    ModelError::Invalid {
+        what: what.into(),
+        at: at.into(),
+    }
+}
+
+impl Design {
+    /// For each sewn face, the panel and panel triangle it comes from.
+    ///
+    /// Assumes a valid design (see [`Design::validate`]).
+    pub fn face_owners(&self) -> Vec<(usize, usize)> {
+        let mut owner = vec![(usize::MAX, usize::MAX); self.mesh.faces.len()];
+        for p in &self.panels {
+            for (t, &f) in p.sewn_faces.iter().enumerate() {
+                owner[f] = (p.id, t);
+            }
+        }
+        owner
+    }
+
+    /// Rest (material) corner coordinates of every sewn face, m, indexed by sewn face,
+    /// corners in the order of `mesh.faces[f]`; x = warp. This is the membrane's `X`.
+    pub fn rest_triangles(&self) -> Vec<[[f64; 2]; 3]> {
+        self.face_owners()
+            .into_iter()
+            .map(|(p, t)| {
+                let panel = &self.panels[p];
+                panel.triangles[t].map(|k| panel.vertices_2d[k])
+            })
+            .collect()
+    }
+
+    /// Checks every structural invariant: indices in range, finite coordinates, each
+    /// sewn face owned by exactly one panel triangle with matching corners, ids equal
+    /// to positions, seam sides of equal length that map to the same sewn vertices.
+    pub fn validate(&self) -> Result<(), ModelError> {
+        let nv = self.mesh.positions.len();
+        let nf = self.mesh.faces.len();
+        for (v, p) in self.mesh.positions.iter().enumerate() {
+            if p.iter().any(|c| !c.is_finite()) {
+                return Err(invalid("non-finite position", format!("sewn vertex {v}")));
+            }
+        }
+        for (f, face) in self.mesh.faces.iter().enumerate() {
+            if face.iter().any(|&v| v >= nv) {
+                return Err(invalid("vertex index out of range", format!("sewn face {f}")));
+            }
+        }
+        let mut owned = vec![false; nf];
+        for (i, p) in self.panels.iter().enumerate() {
+            let at = |what: &str| format!("panel {i} {what}");
+            if p.id != i {
+                return Err(invalid(format!("panel id {} at position {i}", p.id), at("")));
+            }
+            if p.sewn_vertices.len() != p.vertices_2d.len() {
+                return Err(invalid("sewn_vertices and vertices_2d differ in length", at("")));
+            }
+            if p.sewn_faces.len() != p.triangles.len() {
+                return Err(invalid("sewn_faces and triangles differ in length", at("")));
+            }
+            for (k, q) in p.vertices_2d.iter().enumerate() {
+                if q.iter().any(|c| !c.is_finite()) {
+                    return Err(invalid("non-finite 2-D coordinate", at(&format!("vertex {k}"))));
+                }
+                if p.sewn_vertices[k] >= nv {
+                    return Err(invalid("sewn vertex out of range", at(&format!("vertex {k}"))));
+                }
+            }
+            for (t, tri) in p.triangles.iter().enumerate() {
+                let f = p.sewn_faces[t];
+                if tri.iter().any(|&k| k >= p.vertices_2d.len()) || f >= nf {
+                    return Err(invalid("index out of range", at(&format!("triangle {t}"))));
+                }
+                if owned[f] {
+                    return Err(invalid("sewn face owned twice", format!("sewn face {f}")));
+                }
+                owned[f] = true;
+                if tri.map(|k| p.sewn_vertices[k]) != self.mesh.faces[f] {
+                    return Err(invalid(
+                        "corners differ from the sewn face",
+                        at(&format!("triangle {t}")),
+                    ));
+                }
+            }
+        }
+        if let Some(f) = owned.iter().position(|o| !o) {
+            return Err(invalid("sewn face in no panel", format!("sewn face {f}")));
+        }
+        for (i, s) in self.seams.iter().enumerate() {
+            let at = |what: &str| format!("seam {i} {what}");
+            if s.id != i {
+                return Err(invalid(format!("seam id {} at position {i}", s.id), at("")));
+            }
+            let np = self.panels.len();
+            if s.panels[0] >= np || s.panels[1] >= np {
+                return Err(invalid("panel index out of range", at("")));
+            }
+            let n = s.sewn_vertices.len();
+            if s.sides[0].len() != n || s.sides[1].len() != n || n < 2 {
+                return Err(invalid("sides differ in length or have < 2 points", at("")));
+            }
+            for side in 0..2 {
+                let panel = &self.panels[s.panels[side]];
+                for (j, &k) in s.sides[side].iter().enumerate() {
+                    if k >= panel.sewn_vertices.len() || panel.sewn_vertices[k] != s.sewn_vertices[j]
+                    {
+                        return Err(invalid(
+                            "side vertex does not map to the seam's sewn vertex",
+                            at(&format!("side {side} point {j}")),
+                        ));
+                    }
+                }
+            }
+        }
+        if let Some(o) = &self.orientation {
+            let n = o.up.iter().map(|c| c * c).sum::<f64>().sqrt();
+            if !n.is_finite() || (n - 1.0).abs() > 1e-6 {
+                return Err(invalid("orientation is not a unit vector", "orientation"));
+            }
+        }
+        Ok(())
+    }
+
+    /// Serializes to the versioned JSON form.
+    pub fn to_json(&self) -> String {
+        let file = DesignFile {
+            format: FORMAT_TAG.to_string(),
+            schema_version: SCHEMA_VERSION,
+            mesh: self.mesh.clone(),
+            panels: self.panels.clone(),
+            seams: self.seams.clone(),
+            orientation: self.orientation.clone(),
+            supports: self.supports.clone(),
+        };
+        serde_json::to_string(&file).expect("a design of plain numbers always serializes")
+    }
+
+    /// Parses and validates the JSON form; `path` only names the source in errors.
+    pub fn from_json(text: &str, path: &Path) -> Result<Self, ModelError> {
+        let parse = |cause: String| ModelError::Parse {
+            path: path.to_path_buf(),
+            cause,
+        };
+        let value: serde_json::Value = serde_json::from_str(text).map_err(|e| parse(e.to_string()))?;
+        match value.get("format").and_then(|f| f.as_str()) {
+            Some(FORMAT_TAG) => {}
+            _ => return Err(parse(format!("missing \"format\": \"{FORMAT_TAG}\""))),
+        }
+        let version = value
+            .get("schema_version")
+            .and_then(|v| v.as_u64())
+            .ok_or_else(|| parse("missing integer \"schema_version\"".into()))?;
+        if version != u64::from(SCHEMA_VERSION) {
+            return Err(ModelError::UnsupportedVersion {
+                path: path.to_path_buf(),
+                found: version,
+            });
+        }
+        let file: DesignFile = serde_json::from_value(value).map_err(|e| parse(e.to_string()))?;
+        let design = Design {
+            mesh: file.mesh,
+            panels: file.panels,
+            seams: file.seams,
+            orientation: file.orientation,
+            supports: file.supports,
+        };
+        design.validate()?;
+        Ok(design)
+    }
+
+    /// Reads and validates `design.json`.
+    pub fn load(path: &Path) -> Result<Self, ModelError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ModelError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::from_json(&text, path)
+    }
+
+    /// Writes `design.json` atomically: a temporary file in the same directory, then a
+    /// rename, so a reader never sees a half-written design.
+    pub fn save(&self, path: &Path) -> Result<(), ModelError> {
+        write_atomic(path, self.to_json().as_bytes())
+    }
+}
+
+/// Writes `bytes` to `path` through a temporary file in the same directory and a rename.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ModelError> {
+    use std::io::Write;
+    let io = |source| ModelError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let mut tmp = tempfile::NamedTempFile::new_in(dir).map_err(io)?;
+    tmp.write_all(bytes).map_err(io)?;
+    tmp.as_file().sync_all().map_err(io)?;
+    tmp.persist(path).map_err(|e| io(e.error))?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two triangles forming a unit square, each its own panel, sewn along the diagonal.
+    fn two_panel_square() -> Design {
+        let mesh = SewnMesh {
+            positions: vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]],
+            faces: vec![[0, 1, 2], [0, 2, 3]],
+        };
+        let panels = vec![
+            Panel {
+                id: 0,
+                vertices_2d: vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]],
+                triangles: vec![[0, 1, 2]],
+                sewn_vertices: vec![0, 1, 2],
+                sewn_faces: vec![0],
+            },
+            Panel {
+                id: 1,
+                vertices_2d: vec![[0.0, 0.0], [1.0, 1.0], [0.0, 1.0]],
+                triangles: vec![[0, 1, 2]],
+                sewn_vertices: vec![0, 2, 3],
+                sewn_faces: vec![1],
+            },
+        ];
+        let seams = vec![Seam {
+            id: 0,
+            panels: [0, 1],
+            sides: [vec![2, 0], vec![1, 0]],
+            sewn_vertices: vec![2, 0],
+            closed: false,
+        }];
+        Design {
+            mesh,
+            panels,
+            seams,
+            orientation: Some(Orientation {
+                up: [0.0, 0.0, 1.0],
+                stability: None,
+            }),
+            supports: Supports::default(),
+        }
+    }
+
+    #[test]
+    fn json_round_trip_is_identity() {
+        let d = two_panel_square();
+        d.validate().unwrap();
+        let back = Design::from_json(&d.to_json(), Path::new("mem")).unwrap();
+        assert_eq!(back, d);
+    }
+
+    #[test]
+    fn unknown_schema_version_is_rejected_by_name() {
+        let text = two_panel_square()
+            .to_json()
+            .replace("\"schema_version\":1", "\"schema_version\":7");
+        let err = Design::from_json(&text, Path::new("d.json")).unwrap_err();
+        assert!(matches!(err, ModelError::UnsupportedVersion { found: 7, .. }));
+        assert!(err.to_string().contains("version 7 is not supported"), "{err}");
+    }
+
+    #[test]
+    fn file_without_format_tag_is_rejected() {
+        let err = Design::from_json("{\"schema_version\":1}", Path::new("x.json")).unwrap_err();
+        assert!(matches!(err, ModelError::Parse { .. }), "{err}");
+    }
+
+    #[test]
+    fn inconsistent_panel_corner_is_rejected() {
+        let mut d = two_panel_square();
+        d.panels[1].sewn_vertices[2] = 1;
+        let err = d.validate().unwrap_err();
+        assert!(err.to_string().contains("panel 1"), "{err}");
+    }
+
+    #[test]
+    fn seam_side_must_map_to_its_sewn_vertex() {
+        let mut d = two_panel_square();
+        d.seams[0].sides[1] = vec![2, 0];
+        assert!(d.validate().unwrap_err().to_string().contains("seam 0"));
+    }
+
+    #[test]
+    fn rest_triangles_follow_sewn_face_order() {
+        let d = two_panel_square();
+        let rest = d.rest_triangles();
+        assert_eq!(rest[1], [[0.0, 0.0], [1.0, 1.0], [0.0, 1.0]]);
+    }
+
+    #[test]
+    fn save_is_atomic_and_loads_back() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("design.json");
+        let d = two_panel_square();
+        d.save(&path).unwrap();
+        assert_eq!(Design::load(&path).unwrap(), d);
+        let leftovers = std::fs::read_dir(dir.path()).unwrap().count();
+        assert_eq!(leftovers, 1, "temporary file left behind");
+    }
+}
