@@ -13,3 +13,4 @@ pub mod physics;
 pub mod rig;
 pub mod solve;
 pub mod model;
+pub mod panels;

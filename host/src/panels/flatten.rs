@@ -1,0 +1,297 @@
+//! Flattening of a disk patch: least-squares conformal start, then ARAP.
+//!
+//! Every triangle t gets a local isometric frame in which its rest corners are
+//! p₁ = (0,0), p₂ = (|e₁|,0), p₃; with D = [p₂−p₁, p₃−p₁] the Jacobian of the flat map
+//! is J = [u₂−u₁, u₃−u₁]·D⁻¹ = Σₖ uₖ gₖᵀ, where g₂, g₃ are the rows of D⁻¹ and
+//! g₁ = −g₂−g₃ (gradients of the barycentric hat functions).
+//!
+//! * LSCM: minimize Σₜ Aₜ·½[(J₁₁−J₂₂)² + (J₁₂+J₂₁)²] (distance from a similarity)
+//!   with two boundary vertices pinned at their 3-D distance; a sum of squares of
+//!   linear forms, so one SPD solve.
+//! * ARAP: minimize Σₜ Aₜ‖Jₜ − Rₜ‖²_F alternating the local step (Rₜ the rotation
+//!   closest to Jₜ: angle atan2(J₂₁−J₁₂, J₁₁+J₂₂)) and the global step
+//!   K·u = b, K_kl = Σₜ Aₜ gₖ·g_l (the cotangent Laplacian), b_k = Σₜ Aₜ Rₜ gₖ,
+//!   factorized once. ARAP preserves lengths where the patch is developable and
+//!   spreads the unavoidable stretch otherwise, which keeps boundary lengths close.
+
+use super::spd::{SpdError, SpdSolver};
+use nalgebra::{Matrix2, Point3, Vector2};
+
+/// A patch of the working mesh with its own vertex numbering.
+#[derive(Clone, Debug)]
+pub struct Patch {
+    /// Vertex positions, m.
+    pub positions: Vec<Point3<f64>>,
+    /// Triangles as local vertex indices, counter-clockwise seen from outside.
+    pub faces: Vec<[usize; 3]>,
+    /// The boundary loop as local vertex indices, in the direction of the faces' edges
+    /// (counter-clockwise around the patch seen from outside).
+    pub boundary: Vec<usize>,
+}
+
+/// Tunables of the flattening.
+#[derive(Clone, Debug)]
+pub struct FlattenParams {
+    /// Maximum ARAP local/global iterations (default 200).
+    pub max_iterations: usize,
+    /// Stop when the relative ARAP energy decrease falls below this (default 1e-9).
+    pub tolerance: f64,
+}
+
+impl Default for FlattenParams {
+    fn default() -> Self {
+        Self {
+            max_iterations: 200,
+            tolerance: 1e-9,
+        }
+    }
+}
+
+/// Why a patch could not be flattened.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FlattenError {
+    /// The patch has a triangle of zero area.
+    #[error("degenerate triangle {0}")]
+    Degenerate(usize),
+    /// The patch has fewer than three boundary vertices.
+    #[error("patch boundary has fewer than 3 vertices")]
+    NoBoundary,
+    /// A linear solve failed.
+    #[error("{0}")]
+    Solve(#[from] SpdError),
+}
+
+/// Per-triangle rest data: area (m²) and barycentric gradients g₁, g₂, g₃ (1/m).
+pub(crate) struct RestTriangle {
+    pub area: f64,
+    pub grad: [Vector2<f64>; 3],
+}
+
+/// Rest data of triangle `(a, b, c)` in its own isometric 2-D frame.
+pub(crate) fn rest_triangle(a: &Point3<f64>, b: &Point3<f64>, c: &Point3<f64>) -> Option<RestTriangle> {
+    let e1 = b - a;
+    let e2 = c - a;
+    let l1 = e1.norm();
+    let cross = e1.cross(&e2).norm();
+    if l1 <= 0.0 || cross <= 1e-300 {
+        return None;
+    }
+    let d = Matrix2::new(l1, e2.dot(&e1) / l1, 0.0, cross / l1);
+    let inv = d.try_inverse()?;
+    let g2 = Vector2::new(inv[(0, 0)], inv[(0, 1)]);
+    let g3 = Vector2::new(inv[(1, 0)], inv[(1, 1)]);
+    Some(RestTriangle {
+        area: 0.5 * cross,
+        grad: [-g2 - g3, g2, g3],
+    })
+}
+
+/// Jacobian J = Σₖ uₖ gₖᵀ of the flat map on one triangle.
+pub(crate) fn jacobian(rest: &RestTriangle, uv: [Vector2<f64>; 3]) -> Matrix2<f64> {
+    let mut j = Matrix2::zeros();
+    for k in 0..3 {
+        j += uv[k] * rest.grad[k].transpose();
+    }
+    j
+}
+
+fn rest_data(patch: &Patch) -> Result<Vec<RestTriangle>, FlattenError> {
+    patch
+        .faces
+        .iter()
+        .enumerate()
+        .map(|(t, f)| {
+            let p = &patch.positions;
+            rest_triangle(&p[f[0]], &p[f[1]], &p[f[2]]).ok_or(FlattenError::Degenerate(t))
+        })
+        .collect()
+}
+
+/// Two boundary vertices far apart (a double sweep), used as LSCM pins.
+fn pins(patch: &Patch) -> (usize, usize) {
+    let far_from = |v: usize| {
+        let p = patch.positions[v];
+        *patch
+            .boundary
+            .iter()
+            .max_by(|&&a, &&b| {
+                let da = (patch.positions[a] - p).norm_squared();
+                let db = (patch.positions[b] - p).norm_squared();
+                da.total_cmp(&db).then(b.cmp(&a))
+            })
+            .expect("boundary is non-empty")
+    };
+    let a = far_from(patch.boundary[0]);
+    (a, far_from(a))
+}
+
+/// Least-squares conformal map with two pinned boundary vertices.
+pub fn lscm(patch: &Patch) -> Result<Vec<Vector2<f64>>, FlattenError> {
+    if patch.boundary.len() < 3 {
+        return Err(FlattenError::NoBoundary);
+    }
+    let rest = rest_data(patch)?;
+    let n = patch.positions.len();
+    let (pa, pb) = pins(patch);
+    let dist = (patch.positions[pb] - patch.positions[pa]).norm();
+    let mut fixed: Vec<Option<f64>> = vec![None; 2 * n];
+    fixed[2 * pa] = Some(0.0);
+    fixed[2 * pa + 1] = Some(0.0);
+    fixed[2 * pb] = Some(dist);
+    fixed[2 * pb + 1] = Some(0.0);
+    let mut index = vec![usize::MAX; 2 * n];
+    let mut nfree = 0;
+    for (i, f) in fixed.iter().enumerate() {
+        if f.is_none() {
+            index[i] = nfree;
+            nfree += 1;
+        }
+    }
+    let mut entries = Vec::with_capacity(patch.faces.len() * 72);
+    let mut rhs = vec![0.0; nfree];
+    for (face, r) in patch.faces.iter().zip(&rest) {
+        // r₁ = Σ gₖₓuₖ − gₖᵧvₖ, r₂ = Σ gₖᵧuₖ + gₖₓvₖ over dofs (uₖ, vₖ) = (2k, 2k+1).
+        let mut dofs = [0usize; 6];
+        let mut a = [0.0; 6];
+        let mut b = [0.0; 6];
+        for k in 0..3 {
+            let g = r.grad[k];
+            dofs[2 * k] = 2 * face[k];
+            dofs[2 * k + 1] = 2 * face[k] + 1;
+            a[2 * k] = g.x;
+            a[2 * k + 1] = -g.y;
+            b[2 * k] = g.y;
+            b[2 * k + 1] = g.x;
+        }
+        for i in 0..6 {
+            let fi = index[dofs[i]];
+            if fi == usize::MAX {
+                continue;
+            }
+            for j in 0..6 {
+                let h = r.area * (a[i] * a[j] + b[i] * b[j]);
+                match fixed[dofs[j]] {
+                    Some(value) => rhs[fi] -= h * value,
+                    None => entries.push((fi, index[dofs[j]], h)),
+                }
+            }
+        }
+    }
+    let x = SpdSolver::new(nfree, &entries)?.solve(&rhs)?;
+    Ok((0..n)
+        .map(|v| {
+            let get = |d: usize| fixed[d].unwrap_or_else(|| x[index[d]]);
+            Vector2::new(get(2 * v), get(2 * v + 1))
+        })
+        .collect())
+}
+
+/// The rotation closest to J in the Frobenius norm.
+fn closest_rotation(j: &Matrix2<f64>) -> Matrix2<f64> {
+    let theta = (j[(1, 0)] - j[(0, 1)]).atan2(j[(0, 0)] + j[(1, 1)]);
+    let (s, c) = theta.sin_cos();
+    Matrix2::new(c, -s, s, c)
+}
+
+/// ARAP energy Σₜ Aₜ‖Jₜ − Rₜ‖², m².
+fn arap_energy(patch: &Patch, rest: &[RestTriangle], uv: &[Vector2<f64>]) -> f64 {
+    patch
+        .faces
+        .iter()
+        .zip(rest)
+        .map(|(f, r)| {
+            let j = jacobian(r, f.map(|v| uv[v]));
+            r.area * (j - closest_rotation(&j)).norm_squared()
+        })
+        .sum()
+}
+
+/// ARAP local/global iterations from `start`; vertex 0 stays where it is (the
+/// translation gauge).
+pub fn arap(
+    patch: &Patch,
+    start: Vec<Vector2<f64>>,
+    params: &FlattenParams,
+) -> Result<Vec<Vector2<f64>>, FlattenError> {
+    let rest = rest_data(patch)?;
+    let n = patch.positions.len();
+    let pinned = 0usize;
+    let idx = |v: usize| if v < pinned { v } else { v - 1 };
+    let mut entries = Vec::with_capacity(patch.faces.len() * 9);
+    for (f, r) in patch.faces.iter().zip(&rest) {
+        for k in 0..3 {
+            for l in 0..3 {
+                if f[k] != pinned && f[l] != pinned {
+                    entries.push((idx(f[k]), idx(f[l]), r.area * r.grad[k].dot(&r.grad[l])));
+                }
+            }
+        }
+    }
+    let solver = SpdSolver::new(n - 1, &entries)?;
+    let mut uv = start;
+    let mut energy = arap_energy(patch, &rest, &uv);
+    for _ in 0..params.max_iterations {
+        let mut bx = vec![0.0; n - 1];
+        let mut by = vec![0.0; n - 1];
+        let anchor = uv[pinned];
+        for (f, r) in patch.faces.iter().zip(&rest) {
+            let rot = closest_rotation(&jacobian(r, f.map(|v| uv[v])));
+            for k in 0..3 {
+                if f[k] == pinned {
+                    continue;
+                }
+                let rg = r.area * (rot * r.grad[k]);
+                let mut b = rg;
+                for l in 0..3 {
+                    if f[l] == pinned {
+                        b -= r.area * r.grad[k].dot(&r.grad[l]) * anchor;
+                    }
+                }
+                bx[idx(f[k])] += b.x;
+                by[idx(f[k])] += b.y;
+            }
+        }
+        let x = solver.solve(&bx)?;
+        let y = solver.solve(&by)?;
+        let next: Vec<Vector2<f64>> = (0..n)
+            .map(|v| {
+                if v == pinned {
+                    anchor
+                } else {
+                    Vector2::new(x[idx(v)], y[idx(v)])
+                }
+            })
+            .collect();
+        let e = arap_energy(patch, &rest, &next);
+        let decrease = energy - e;
+        uv = next;
+        energy = e;
+        if decrease <= params.tolerance * energy.max(1e-300) {
+            break;
+        }
+    }
+    Ok(uv)
+}
+
+/// Flattens a disk patch: LSCM start, ARAP refinement, then a rigid placement with
+/// the panel's centroid at the origin and its longest principal axis along x (warp).
+pub fn flatten(patch: &Patch, params: &FlattenParams) -> Result<Vec<Vector2<f64>>, FlattenError> {
+    let start = lscm(patch)?;
+    let uv = arap(patch, start, params)?;
+    Ok(place(&uv))
+}
+
+/// Rigid placement: centroid to the origin, principal axis of largest spread along x.
+pub fn place(uv: &[Vector2<f64>]) -> Vec<Vector2<f64>> {
+    let n = uv.len().max(1) as f64;
+    let c = uv.iter().fold(Vector2::zeros(), |s, p| s + p) / n;
+    let mut cov = Matrix2::zeros();
+    for p in uv {
+        let d = p - c;
+        cov += d * d.transpose();
+    }
+    let theta = 0.5 * (2.0 * cov[(0, 1)]).atan2(cov[(0, 0)] - cov[(1, 1)]);
+    let (s, co) = theta.sin_cos();
+    let rot = Matrix2::new(co, s, -s, co);
+    uv.iter().map(|p| rot * (p - c)).collect()
+}
