@@ -2,6 +2,8 @@
 //! mesh into near-planar disk patches, their flattening, the seams between them, and
 //! the remeshing of flat panels.
 
+pub mod disk;
 pub mod flatten;
 pub mod metrics;
 pub mod spd;
+pub mod vsa;
