@@ -238,27 +238,42 @@ impl Design {
         }
         for (f, face) in self.mesh.faces.iter().enumerate() {
             if face.iter().any(|&v| v >= nv) {
-                return Err(invalid("vertex index out of range", format!("sewn face {f}")));
+                return Err(invalid(
+                    "vertex index out of range",
+                    format!("sewn face {f}"),
+                ));
             }
         }
         let mut owned = vec![false; nf];
         for (i, p) in self.panels.iter().enumerate() {
             let at = |what: &str| format!("panel {i} {what}");
             if p.id != i {
-                return Err(invalid(format!("panel id {} at position {i}", p.id), at("")));
+                return Err(invalid(
+                    format!("panel id {} at position {i}", p.id),
+                    at(""),
+                ));
             }
             if p.sewn_vertices.len() != p.vertices_2d.len() {
-                return Err(invalid("sewn_vertices and vertices_2d differ in length", at("")));
+                return Err(invalid(
+                    "sewn_vertices and vertices_2d differ in length",
+                    at(""),
+                ));
             }
             if p.sewn_faces.len() != p.triangles.len() {
                 return Err(invalid("sewn_faces and triangles differ in length", at("")));
             }
             for (k, q) in p.vertices_2d.iter().enumerate() {
                 if q.iter().any(|c| !c.is_finite()) {
-                    return Err(invalid("non-finite 2-D coordinate", at(&format!("vertex {k}"))));
+                    return Err(invalid(
+                        "non-finite 2-D coordinate",
+                        at(&format!("vertex {k}")),
+                    ));
                 }
                 if p.sewn_vertices[k] >= nv {
-                    return Err(invalid("sewn vertex out of range", at(&format!("vertex {k}"))));
+                    return Err(invalid(
+                        "sewn vertex out of range",
+                        at(&format!("vertex {k}")),
+                    ));
                 }
             }
             for (t, tri) in p.triangles.iter().enumerate() {
@@ -297,7 +312,8 @@ impl Design {
             for side in 0..2 {
                 let panel = &self.panels[s.panels[side]];
                 for (j, &k) in s.sides[side].iter().enumerate() {
-                    if k >= panel.sewn_vertices.len() || panel.sewn_vertices[k] != s.sewn_vertices[j]
+                    if k >= panel.sewn_vertices.len()
+                        || panel.sewn_vertices[k] != s.sewn_vertices[j]
                     {
                         return Err(invalid(
                             "side vertex does not map to the seam's sewn vertex",
@@ -336,7 +352,8 @@ impl Design {
             path: path.to_path_buf(),
             cause,
         };
-        let value: serde_json::Value = serde_json::from_str(text).map_err(|e| parse(e.to_string()))?;
+        let value: serde_json::Value =
+            serde_json::from_str(text).map_err(|e| parse(e.to_string()))?;
         match value.get("format").and_then(|f| f.as_str()) {
             Some(FORMAT_TAG) => {}
             _ => return Err(parse(format!("missing \"format\": \"{FORMAT_TAG}\""))),
@@ -404,7 +421,12 @@ mod tests {
     /// Two triangles forming a unit square, each its own panel, sewn along the diagonal.
     fn two_panel_square() -> Design {
         let mesh = SewnMesh {
-            positions: vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]],
+            positions: vec![
+                [0.0, 0.0, 0.0],
+                [1.0, 0.0, 0.0],
+                [1.0, 1.0, 0.0],
+                [0.0, 1.0, 0.0],
+            ],
             faces: vec![[0, 1, 2], [0, 2, 3]],
         };
         let panels = vec![
@@ -456,8 +478,14 @@ mod tests {
             .to_json()
             .replace("\"schema_version\":1", "\"schema_version\":7");
         let err = Design::from_json(&text, Path::new("d.json")).unwrap_err();
-        assert!(matches!(err, ModelError::UnsupportedVersion { found: 7, .. }));
-        assert!(err.to_string().contains("version 7 is not supported"), "{err}");
+        assert!(matches!(
+            err,
+            ModelError::UnsupportedVersion { found: 7, .. }
+        ));
+        assert!(
+            err.to_string().contains("version 7 is not supported"),
+            "{err}"
+        );
     }
 
     #[test]

@@ -39,8 +39,16 @@ fn assert_isometric(patch: &Patch, what: &str) {
     eprintln!("{what}: {m:?}");
     assert_eq!(m.flipped_triangles, 0, "{what}");
     assert!(!m.boundary_overlap, "{what}");
-    assert!((m.max_stretch - 1.0).abs() < 1e-3, "{what}: max stretch {}", m.max_stretch);
-    assert!((m.min_stretch - 1.0).abs() < 1e-3, "{what}: min stretch {}", m.min_stretch);
+    assert!(
+        (m.max_stretch - 1.0).abs() < 1e-3,
+        "{what}: max stretch {}",
+        m.max_stretch
+    );
+    assert!(
+        (m.min_stretch - 1.0).abs() < 1e-3,
+        "{what}: min stretch {}",
+        m.min_stretch
+    );
     assert!(m.boundary_length_error_rel.abs() < 1e-3, "{what}");
 }
 
@@ -72,8 +80,15 @@ fn spherical_cap_flattens_without_flips_and_bounded_stretch() {
     // A 60° × 60° patch of a 0.25 m sphere cannot flatten isometrically; ARAP must
     // keep it injective with stretch within 10 %.
     let patch = grid_patch(16, 16, |s, t| {
-        let (lon, lat) = ((s - 0.5) * 60f64.to_radians(), (t - 0.5) * 60f64.to_radians());
-        Point3::new(0.25 * lat.cos() * lon.cos(), 0.25 * lat.cos() * lon.sin(), 0.25 * lat.sin())
+        let (lon, lat) = (
+            (s - 0.5) * 60f64.to_radians(),
+            (t - 0.5) * 60f64.to_radians(),
+        );
+        Point3::new(
+            0.25 * lat.cos() * lon.cos(),
+            0.25 * lat.cos() * lon.sin(),
+            0.25 * lat.sin(),
+        )
     });
     let uv = flatten(&patch, &FlattenParams::default()).unwrap();
     let m = measure(&patch, &uv);

@@ -66,7 +66,12 @@ pub fn region_topologies(
         .collect()
 }
 
-fn region_topology(mesh: &TriMesh, topo: &Topology, labels: &[usize], faces: Vec<usize>) -> RegionTopology {
+fn region_topology(
+    mesh: &TriMesh,
+    topo: &Topology,
+    labels: &[usize],
+    faces: Vec<usize>,
+) -> RegionTopology {
     let mut vertices: Vec<usize> = faces.iter().flat_map(|&f| mesh.faces[f]).collect();
     vertices.sort_unstable();
     vertices.dedup();
@@ -107,7 +112,8 @@ fn region_topology(mesh: &TriMesh, topo: &Topology, labels: &[usize], faces: Vec
             loops.push(lp);
         }
     }
-    let euler = vertices.len() as i64 - ((3 * faces.len() + boundary) / 2) as i64 + faces.len() as i64;
+    let euler =
+        vertices.len() as i64 - ((3 * faces.len() + boundary) / 2) as i64 + faces.len() as i64;
     let components = count_components(topo, labels, &faces);
     RegionTopology {
         faces,
@@ -192,7 +198,13 @@ fn region_distances(
 /// (a double sweep); the new part gets label `new_label`. Both parts are connected
 /// (every face joins its seed through its shortest-path parent, which has its label).
 /// Returns false when the region has a single face.
-pub fn split_region(mesh: &TriMesh, topo: &Topology, labels: &mut [usize], region: usize, new_label: usize) -> bool {
+pub fn split_region(
+    mesh: &TriMesh,
+    topo: &Topology,
+    labels: &mut [usize],
+    region: usize,
+    new_label: usize,
+) -> bool {
     let Some(first) = labels.iter().position(|&l| l == region) else {
         return false;
     };
@@ -224,7 +236,12 @@ pub fn split_region(mesh: &TriMesh, topo: &Topology, labels: &mut [usize], regio
 ///
 /// Each split removes at least one face from a region, so this terminates; a region of
 /// one triangle is always a disk.
-pub fn enforce_disks(mesh: &TriMesh, topo: &Topology, labels: &mut [usize], mut count: usize) -> usize {
+pub fn enforce_disks(
+    mesh: &TriMesh,
+    topo: &Topology,
+    labels: &mut [usize],
+    mut count: usize,
+) -> usize {
     loop {
         let tops = region_topologies(mesh, topo, labels, count);
         let bad: Vec<usize> = (0..count).filter(|&r| !tops[r].is_disk()).collect();

@@ -68,7 +68,11 @@ pub(crate) struct RestTriangle {
 }
 
 /// Rest data of triangle `(a, b, c)` in its own isometric 2-D frame.
-pub(crate) fn rest_triangle(a: &Point3<f64>, b: &Point3<f64>, c: &Point3<f64>) -> Option<RestTriangle> {
+pub(crate) fn rest_triangle(
+    a: &Point3<f64>,
+    b: &Point3<f64>,
+    c: &Point3<f64>,
+) -> Option<RestTriangle> {
     let e1 = b - a;
     let e2 = c - a;
     let l1 = e1.norm();

@@ -131,7 +131,11 @@ pub fn is_simple_ccw_polygon(poly: &[Vector2<f64>]) -> bool {
             if adjacent {
                 // Adjacent edges share one vertex; they overlap only when collinear and
                 // folding back onto each other.
-                let (p, q, r) = if (i + 1) % n == j { (a, b, d) } else { (c, d, b) };
+                let (p, q, r) = if (i + 1) % n == j {
+                    (a, b, d)
+                } else {
+                    (c, d, b)
+                };
                 if orient(p, q, r) == 0.0 && (r - q).dot(&(p - q)) > 0.0 {
                     return false;
                 }
@@ -163,7 +167,14 @@ mod tests {
 
     #[test]
     fn polygon_touching_itself_at_a_vertex_is_not_simple() {
-        let p = [v(0.0, 0.0), v(2.0, 0.0), v(1.0, 1.0), v(2.0, 2.0), v(0.0, 2.0), v(1.0, 1.0)];
+        let p = [
+            v(0.0, 0.0),
+            v(2.0, 0.0),
+            v(1.0, 1.0),
+            v(2.0, 2.0),
+            v(0.0, 2.0),
+            v(1.0, 1.0),
+        ];
         assert!(!is_simple_ccw_polygon(&p));
     }
 

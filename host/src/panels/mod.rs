@@ -1,9 +1,266 @@
 //! Panel initialization (paper §6.4–6.5, design.md §4): segmentation of the working
 //! mesh into near-planar disk patches, their flattening, the seams between them, and
 //! the remeshing of flat panels.
+//!
+//! [`make_panels`] runs the whole stage: VSA ([`vsa`]) to a count or an error bound,
+//! label clean-up and disk enforcement ([`disk`]), seam straightening ([`smooth`]),
+//! flattening ([`flatten`]) with every panel checked for flips, boundary overlap and
+//! stretch ([`metrics`]) — a panel that fails is split and flattened again — and seam
+//! extraction ([`seams`]). The result is a [`Design`] and a [`PanelReport`].
 
 pub mod disk;
 pub mod flatten;
 pub mod metrics;
+pub mod report;
+pub mod seams;
+pub mod smooth;
 pub mod spd;
 pub mod vsa;
+
+use crate::mesh::{MeshError, Topology, TriMesh};
+use crate::model::{Design, Panel, SewnMesh};
+use disk::{enforce_disks, region_topologies, split_region, RegionTopology};
+use flatten::{FlattenError, FlattenParams, Patch};
+use metrics::FlatMetrics;
+pub use report::{PanelInfo, PanelReport, SeamSummary};
+use smooth::SmoothParams;
+use std::collections::HashMap;
+use vsa::{Target, VsaParams};
+
+/// Every tunable of the panel stage.
+#[derive(Clone, Debug)]
+pub struct PanelParams {
+    /// Segmentation target and VSA iterations.
+    pub vsa: VsaParams,
+    /// Flattening iterations.
+    pub flatten: FlattenParams,
+    /// Boundary smoothing.
+    pub smooth: SmoothParams,
+    /// A panel whose principal stretches leave [1/s, s] is split (default 1.2).
+    pub max_stretch: f64,
+}
+
+impl Default for PanelParams {
+    fn default() -> Self {
+        Self {
+            vsa: VsaParams::default(),
+            flatten: FlattenParams::default(),
+            smooth: SmoothParams::default(),
+            max_stretch: 1.2,
+        }
+    }
+}
+
+/// Why the panel stage failed.
+#[derive(Debug, thiserror::Error)]
+pub enum PanelError {
+    /// The mesh is not an oriented 2-manifold.
+    #[error("{0}")]
+    Mesh(#[from] MeshError),
+    /// The mesh has no faces.
+    #[error("the mesh has no faces")]
+    Empty,
+    /// A single triangle could not be flattened (it is degenerate).
+    #[error("face {face} could not be flattened: {cause}")]
+    Unflattenable {
+        /// A face of the offending patch.
+        face: usize,
+        /// The flattening error.
+        cause: FlattenError,
+    },
+}
+
+/// The local patch of a region: its vertices renumbered in ascending global order.
+fn patch_of(mesh: &TriMesh, top: &RegionTopology) -> Patch {
+    let local = |v: usize| seams::local_index(top, v);
+    Patch {
+        positions: top.vertices.iter().map(|&v| mesh.positions[v]).collect(),
+        faces: top
+            .faces
+            .iter()
+            .map(|&f| mesh.faces[f].map(local))
+            .collect(),
+        boundary: top.loops[0].iter().map(|e| local(e.from)).collect(),
+    }
+}
+
+/// True when a flattening is acceptable: no flips, no overlap, stretch in bounds.
+fn acceptable(m: &FlatMetrics, max_stretch: f64) -> bool {
+    m.flipped_triangles == 0
+        && !m.boundary_overlap
+        && m.max_stretch <= max_stretch
+        && m.min_stretch >= 1.0 / max_stretch
+}
+
+/// Flattens every region, splitting those that fail until all pass. Flattenings are
+/// cached by face set, so only the regions a split touched are redone.
+fn flatten_all(
+    mesh: &TriMesh,
+    topo: &Topology,
+    labels: &mut [usize],
+    mut count: usize,
+    params: &PanelParams,
+) -> Result<
+    (
+        usize,
+        Vec<RegionTopology>,
+        Vec<(Vec<[f64; 2]>, FlatMetrics)>,
+    ),
+    PanelError,
+> {
+    let mut cache: HashMap<Vec<usize>, (Vec<[f64; 2]>, FlatMetrics)> = HashMap::new();
+    loop {
+        let tops = region_topologies(mesh, topo, labels, count);
+        let mut failed = Vec::new();
+        for (r, top) in tops.iter().enumerate() {
+            if cache.contains_key(&top.faces) {
+                continue;
+            }
+            let patch = patch_of(mesh, top);
+            let result = flatten::flatten(&patch, &params.flatten);
+            let flat = match result {
+                Ok(uv) => {
+                    let m = metrics::measure(&patch, &uv);
+                    Some((uv.iter().map(|p| [p.x, p.y]).collect::<Vec<_>>(), m))
+                }
+                Err(cause) if top.faces.len() == 1 => {
+                    return Err(PanelError::Unflattenable {
+                        face: top.faces[0],
+                        cause,
+                    })
+                }
+                Err(_) => None,
+            };
+            match flat {
+                Some((uv, m)) if acceptable(&m, params.max_stretch) || top.faces.len() == 1 => {
+                    cache.insert(top.faces.clone(), (uv, m));
+                }
+                _ => failed.push(r),
+            }
+        }
+        if failed.is_empty() {
+            let flats = tops.iter().map(|t| cache[&t.faces].clone()).collect();
+            return Ok((count, tops, flats));
+        }
+        for r in failed {
+            tracing::debug!(
+                region = r,
+                "panel fails the flattening checks; splitting it"
+            );
+            if split_region(mesh, topo, labels, r, count) {
+                count += 1;
+            }
+        }
+        count = enforce_disks(mesh, topo, labels, count);
+    }
+}
+
+/// Renumbers regions by their smallest face, so panel ids do not depend on the order
+/// in which splits happened; returns the new label of every old one.
+fn canonical_labels(labels: &mut [usize], count: usize) -> Vec<usize> {
+    let mut first = vec![usize::MAX; count];
+    for (f, &l) in labels.iter().enumerate() {
+        first[l] = first[l].min(f);
+    }
+    let mut order: Vec<usize> = (0..count).collect();
+    order.sort_by_key(|&r| first[r]);
+    let mut rank = vec![0; count];
+    for (i, &r) in order.iter().enumerate() {
+        rank[r] = i;
+    }
+    for l in labels.iter_mut() {
+        *l = rank[*l];
+    }
+    rank
+}
+
+/// Segments, flattens and sews `mesh` (a closed or open oriented 2-manifold, m).
+///
+/// The returned design's sewn mesh has the faces of `mesh` in the same order and its
+/// vertices with seam vertices slid along the surface (see [`smooth`]).
+pub fn make_panels(
+    mesh: &TriMesh,
+    params: &PanelParams,
+) -> Result<(Design, PanelReport), PanelError> {
+    if mesh.faces.is_empty() {
+        return Err(PanelError::Empty);
+    }
+    let topo = Topology::new(mesh)?;
+    let partition = vsa::segment(mesh, &topo, &params.vsa);
+    let vsa_error = vsa::normalized_error(mesh, &partition);
+    let segmented = partition.proxies.len();
+    let mut labels = partition.labels;
+    let mut count = segmented;
+    smooth::smooth_labels(&topo, &mut labels, count, params.smooth.label_passes);
+    count = enforce_disks(mesh, &topo, &mut labels, count);
+    let turning_before = smooth::mean_seam_turning(mesh, &topo, &labels);
+    let sewn = smooth::straighten_seams(mesh, &topo, &labels, &params.smooth);
+    let (count, tops, flats) = flatten_all(&sewn, &topo, &mut labels, count, params)?;
+    let rank = canonical_labels(&mut labels, count);
+    let mut flats_by_rank = vec![None; count];
+    for (r, flat) in flats.into_iter().enumerate() {
+        flats_by_rank[rank[r]] = Some(flat);
+    }
+    let flats: Vec<(Vec<[f64; 2]>, FlatMetrics)> = flats_by_rank.into_iter().flatten().collect();
+    drop(tops);
+    let tops = region_topologies(&sewn, &topo, &labels, count);
+    let turning_after = smooth::mean_seam_turning(&sewn, &topo, &labels);
+
+    let panels: Vec<Panel> = tops
+        .iter()
+        .zip(&flats)
+        .enumerate()
+        .map(|(id, (top, (uv, _)))| Panel {
+            id,
+            vertices_2d: uv.clone(),
+            triangles: top
+                .faces
+                .iter()
+                .map(|&f| sewn.faces[f].map(|v| seams::local_index(top, v)))
+                .collect(),
+            sewn_vertices: top.vertices.clone(),
+            sewn_faces: top.faces.clone(),
+        })
+        .collect();
+    let design = Design {
+        mesh: SewnMesh {
+            positions: sewn.positions.iter().map(|p| [p.x, p.y, p.z]).collect(),
+            faces: sewn.faces.clone(),
+        },
+        panels,
+        seams: seams::extract_seams(&tops),
+        orientation: None,
+        supports: Default::default(),
+    };
+    let mut notes = Vec::new();
+    if let Target::Count(n) = params.vsa.target {
+        if count > n {
+            let note = format!(
+                "requested {n} panels; raised to {count} so that every panel is a disk that flattens without flips within stretch {}",
+                params.max_stretch
+            );
+            tracing::warn!("{note}");
+            notes.push(note);
+        }
+    }
+    let infos = flats
+        .iter()
+        .zip(&tops)
+        .enumerate()
+        .map(|(id, ((_, m), t))| PanelInfo::new(id, t.faces.len(), t.is_disk(), m))
+        .collect();
+    let report = PanelReport {
+        requested_panels: match params.vsa.target {
+            Target::Count(n) => Some(n),
+            Target::Error(_) => None,
+        },
+        segmented_panels: segmented,
+        vsa_error,
+        seam_turning_before_rad: turning_before,
+        seam_turning_after_rad: turning_after,
+        panels: infos,
+        seams: SeamSummary::of(&design),
+        notes,
+    };
+    Ok((design, report))
+}

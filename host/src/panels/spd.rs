@@ -58,7 +58,11 @@ impl SpdSolver {
             r2 += (ax[i] - b[i]).powi(2);
             b2 += b[i] * b[i];
         }
-        let rel = if b2 > 0.0 { (r2 / b2).sqrt() } else { r2.sqrt() };
+        let rel = if b2 > 0.0 {
+            (r2 / b2).sqrt()
+        } else {
+            r2.sqrt()
+        };
         if !rel.is_finite() || rel > RESIDUAL_TOL {
             return Err(SpdError::Residual(rel));
         }
@@ -72,7 +76,13 @@ mod tests {
 
     #[test]
     fn solves_a_small_spd_system_with_summed_duplicates() {
-        let entries = [(0, 0, 2.0), (0, 0, 2.0), (0, 1, 1.0), (1, 0, 1.0), (1, 1, 3.0)];
+        let entries = [
+            (0, 0, 2.0),
+            (0, 0, 2.0),
+            (0, 1, 1.0),
+            (1, 0, 1.0),
+            (1, 1, 3.0),
+        ];
         let s = SpdSolver::new(2, &entries).unwrap();
         let x = s.solve(&[1.0, 2.0]).unwrap();
         assert!((4.0 * x[0] + x[1] - 1.0).abs() < 1e-12);

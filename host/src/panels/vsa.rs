@@ -139,7 +139,13 @@ fn fit(data: &FaceData, labels: &[usize], old: &[Vector3<f64>]) -> Vec<Vector3<f
     sum.iter()
         .zip(&area)
         .zip(old)
-        .map(|((s, &a), o)| if s.norm() > 1e-6 * a { s.normalize() } else { *o })
+        .map(|((s, &a), o)| {
+            if s.norm() > 1e-6 * a {
+                s.normalize()
+            } else {
+                *o
+            }
+        })
         .collect()
 }
 
@@ -171,9 +177,7 @@ fn extreme_faces(data: &FaceData, p: &Partition, best: bool) -> Vec<usize> {
             pick[r] = Some((e, f));
         }
     }
-    pick.into_iter()
-        .map(|x| x.map_or(0, |(_, f)| f))
-        .collect()
+    pick.into_iter().map(|x| x.map_or(0, |(_, f)| f)).collect()
 }
 
 /// Lloyd iterations from the given seeds and proxies until the partition repeats.
@@ -314,7 +318,12 @@ fn cheapest_merge(topo: &Topology, data: &FaceData, p: &Partition) -> Option<(us
 }
 
 /// Tries to move the proxy of a cheaply mergeable pair into the worst region.
-fn teleport(topo: &Topology, data: &FaceData, p: &Partition, iterations: usize) -> Option<Partition> {
+fn teleport(
+    topo: &Topology,
+    data: &FaceData,
+    p: &Partition,
+    iterations: usize,
+) -> Option<Partition> {
     let (i, j, cost) = cheapest_merge(topo, data, p)?;
     let errors = region_errors(data, p);
     let worst = argmax(&errors);
@@ -350,7 +359,8 @@ fn teleport(topo: &Topology, data: &FaceData, p: &Partition, iterations: usize) 
     let candidate = insert_proxy(topo, data, &merged, iterations);
     let before: f64 = errors.iter().sum();
     let after: f64 = region_errors(data, &candidate).iter().sum();
-    (after < before * (1.0 - 1e-9) && candidate.proxies.len() == p.proxies.len()).then_some(candidate)
+    (after < before * (1.0 - 1e-9) && candidate.proxies.len() == p.proxies.len())
+        .then_some(candidate)
 }
 
 /// Segments `mesh` into near-planar regions (each connected: flooding grows from a
