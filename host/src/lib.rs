@@ -9,8 +9,8 @@
 
 pub mod export;
 pub mod mesh;
+pub mod model;
+pub mod panels;
 pub mod physics;
 pub mod rig;
 pub mod solve;
-pub mod model;
-pub mod panels;

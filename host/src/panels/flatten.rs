@@ -92,11 +92,9 @@ pub(crate) fn rest_triangle(
 
 /// Jacobian J = Σₖ uₖ gₖᵀ of the flat map on one triangle.
 pub(crate) fn jacobian(rest: &RestTriangle, uv: [Vector2<f64>; 3]) -> Matrix2<f64> {
-    let mut j = Matrix2::zeros();
-    for k in 0..3 {
-        j += uv[k] * rest.grad[k].transpose();
-    }
-    j
+    uv.iter()
+        .zip(&rest.grad)
+        .fold(Matrix2::zeros(), |j, (u, g)| j + u * g.transpose())
 }
 
 fn rest_data(patch: &Patch) -> Result<Vec<RestTriangle>, FlattenError> {
@@ -246,8 +244,8 @@ pub fn arap(
                 }
                 let rg = r.area * (rot * r.grad[k]);
                 let mut b = rg;
-                for l in 0..3 {
-                    if f[l] == pinned {
+                for (l, &vl) in f.iter().enumerate() {
+                    if vl == pinned {
                         b -= r.area * r.grad[k].dot(&r.grad[l]) * anchor;
                     }
                 }

@@ -70,6 +70,9 @@ pub enum PanelError {
     },
 }
 
+/// A region's flat coordinates (m) and their metrics.
+type Flat = (Vec<[f64; 2]>, FlatMetrics);
+
 /// The local patch of a region: its vertices renumbered in ascending global order.
 fn patch_of(mesh: &TriMesh, top: &RegionTopology) -> Patch {
     let local = |v: usize| seams::local_index(top, v);
@@ -100,15 +103,8 @@ fn flatten_all(
     labels: &mut [usize],
     mut count: usize,
     params: &PanelParams,
-) -> Result<
-    (
-        usize,
-        Vec<RegionTopology>,
-        Vec<(Vec<[f64; 2]>, FlatMetrics)>,
-    ),
-    PanelError,
-> {
-    let mut cache: HashMap<Vec<usize>, (Vec<[f64; 2]>, FlatMetrics)> = HashMap::new();
+) -> Result<(usize, Vec<RegionTopology>, Vec<Flat>), PanelError> {
+    let mut cache: HashMap<Vec<usize>, Flat> = HashMap::new();
     loop {
         let tops = region_topologies(mesh, topo, labels, count);
         let mut failed = Vec::new();
@@ -201,7 +197,7 @@ pub fn make_panels(
     for (r, flat) in flats.into_iter().enumerate() {
         flats_by_rank[rank[r]] = Some(flat);
     }
-    let flats: Vec<(Vec<[f64; 2]>, FlatMetrics)> = flats_by_rank.into_iter().flatten().collect();
+    let flats: Vec<Flat> = flats_by_rank.into_iter().flatten().collect();
     drop(tops);
     let tops = region_topologies(&sewn, &topo, &labels, count);
     let turning_after = smooth::mean_seam_turning(&sewn, &topo, &labels);

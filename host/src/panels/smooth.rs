@@ -176,7 +176,7 @@ pub fn straighten_seams(
 pub fn mean_seam_turning(mesh: &TriMesh, topo: &Topology, labels: &[usize]) -> f64 {
     let normals = mesh.vertex_normals();
     let (mut sum, mut n) = (0.0, 0usize);
-    for v in 0..mesh.positions.len() {
+    for (v, nv) in normals.iter().enumerate() {
         let fan = topo.vertex_faces(v);
         if fan.is_empty() || fan.iter().all(|&f| labels[f] == labels[fan[0]]) {
             continue;
@@ -197,10 +197,9 @@ pub fn mean_seam_turning(mesh: &TriMesh, topo: &Topology, labels: &[usize]) -> f
         if ends.len() != 2 {
             continue;
         }
-        let nv = normals[v];
         let tangent = |w: usize| {
             let d = mesh.positions[w] - mesh.positions[v];
-            d - nv * d.dot(&nv)
+            d - nv * d.dot(nv)
         };
         let (d1, d2) = (tangent(ends[0]), tangent(ends[1]));
         let cos = (-d1.dot(&d2) / (d1.norm() * d2.norm())).clamp(-1.0, 1.0);
