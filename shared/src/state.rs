@@ -74,7 +74,8 @@ pub enum FaultCode {
     EStop = 1,
     /// No valid frame for this unit within the watchdog timeout while the motor could move.
     CommLoss = 2,
-    /// The measured length left the travel limits in the direction of motion.
+    /// The measured length left the travel limits (by more than the stall tolerance)
+    /// while the commanded length is inside them.
     TravelLimit = 3,
     /// The home end stop closed outside homing.
     EndStop = 4,

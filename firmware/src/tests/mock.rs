@@ -72,6 +72,7 @@ pub struct MockHal {
     /// Physical paid-out length at which the home switch closes (m).
     pub switch_length: f64,
     pub switch_stuck_open: bool,
+    pub switch_forced_closed: bool,
     pub tension_n: f64,
     pub estop: bool,
     pub flash: Option<[u8; RECORD_LEN]>,
@@ -92,6 +93,7 @@ impl MockHal {
             encoder_offset: 12_345,
             switch_length: 0.05,
             switch_stuck_open: false,
+            switch_forced_closed: false,
             tension_n: 50.0,
             estop: false,
             flash: None,
@@ -153,13 +155,14 @@ impl hal::Stepper for MockHal {
 impl hal::Encoder for MockHal {
     fn count(&mut self) -> i64 {
         let counts = self.motor_steps as f64 * f64::from(COUNTS_PER_REV) / f64::from(STEPS_PER_REV);
-        self.encoder_offset + counts.round() as i64
+        self.encoder_offset.wrapping_add(counts.round() as i64)
     }
 }
 
 impl hal::EndStop for MockHal {
     fn home_closed(&mut self) -> bool {
-        !self.switch_stuck_open && self.length() <= self.switch_length
+        self.switch_forced_closed
+            || (!self.switch_stuck_open && self.length() <= self.switch_length)
     }
 }
 
@@ -353,6 +356,28 @@ impl Rig {
         rig.home();
         rig.arm();
         rig
+    }
+
+    /// Homed, armed, watchdog at its longest, cruising toward 1 m at 20 mm/s.
+    pub fn cruising() -> Rig {
+        let mut rig = Rig::new(115_200);
+        rig.write(&reg::WATCHDOG_TIMEOUT, 60_000).unwrap();
+        rig.home();
+        rig.arm();
+        rig.write(&reg::TARGET_LENGTH, 1_000_000).unwrap();
+        rig.run_polled(3_000_000, 500_000);
+        assert_eq!(rig.read(&reg::CURRENT_VELOCITY), 20_000);
+        rig
+    }
+
+    /// Poll tick by tick until a fault latches (at most `limit_us`); returns the time.
+    pub fn run_until_fault(&mut self, limit_us: u64) -> u64 {
+        let end = self.now() + limit_us;
+        while self.ctl.fault() == formwork_shared::state::FaultCode::None && self.now() < end {
+            self.hal().now_us += self.tick_us;
+            self.ctl.poll();
+        }
+        self.now()
     }
 
     /// Let time pass while the host keeps polling STATE every `period_us`.

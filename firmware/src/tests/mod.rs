@@ -4,4 +4,6 @@ mod mock;
 
 mod framing;
 mod functions;
+mod random;
+mod safety;
 mod states;
