@@ -212,7 +212,9 @@ impl Machine {
         if cause_present || s.estop {
             return Err(Exception::ServerDeviceFailure);
         }
-        if self.fault.loses_position() {
+        // A released driver (e-stop, even after another fault) may have let the spool
+        // move under its brake: re-home rather than trust the old reference.
+        if self.fault.loses_position() || !self.driver_enabled {
             self.homed = false;
         }
         self.driver_enabled = true;

@@ -226,3 +226,20 @@ fn the_first_fault_stays_latched_and_history_keeps_eight() {
     assert_eq!(rig.read(&reg::FAULT_HISTORY_7), FaultCode::EStop as i32);
     assert!(rig.hal().stores >= 9);
 }
+
+#[test]
+fn an_estop_during_another_fault_releases_the_driver_and_forces_rehoming() {
+    let mut rig = Rig::cruising();
+    rig.hal().tension_n = 1e6;
+    rig.run(1_000);
+    assert_eq!(rig.ctl.fault(), FaultCode::OverTension);
+    rig.hal().estop = true;
+    rig.run(rig.tick_us);
+    assert!(!rig.hal().enabled);
+    assert_immediate_stop(&mut rig);
+    rig.hal().estop = false;
+    rig.hal().tension_n = 50.0;
+    rig.command(Command::ClearFault).unwrap();
+    assert_eq!(rig.ctl.fault(), FaultCode::None);
+    assert_eq!(rig.state(), State::NeedsHoming);
+}
