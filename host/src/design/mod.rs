@@ -1,0 +1,18 @@
+//! Inverse design: the objective of paper §5 and the search over hanging
+//! orientations of §6.2–6.3.
+//!
+//! - [`sphere`]: Fibonacci sampling of directions, spherical angles, tangent frames.
+//! - [`hull2d`]: planar convex hulls and support functions.
+//! - [`centroid`]: volume and centre of mass of the filled solid, with derivatives.
+//! - [`stability`]: suspension set, suspension polygon and Φ(d) of Eq. 10.
+//! - [`stability_map`]: Φ and Φ̂ on the sphere, the compactness filter, the peaks.
+//! - [`sampling`]: the sampling loop that turns the map into ranked orientations.
+//! - [`render`]: the map as an equirectangular PNG.
+
+pub mod centroid;
+pub mod hull2d;
+pub mod render;
+pub mod sampling;
+pub mod sphere;
+pub mod stability;
+pub mod stability_map;

@@ -1,0 +1,248 @@
+//! The sampling loop over hanging orientations (paper §6.3).
+//!
+//! 1. Start at d_s = argmax Φ̂ (the prior).
+//! 2. Run a local search from d_s (the gradient-based optimization of Eq. 9 in the full
+//!    design; any [`LocalSearch`]).
+//! 3. Fit a 2-D normal distribution to the orientations D_p it visited. Orientations
+//!    live on the sphere, so the fit is done in the tangent plane at their mean
+//!    direction m (logarithmic map: a tangent vector whose length is the angle from
+//!    m), which has no pole or azimuth wrap-around, unlike raw spherical angles.
+//!    Its covariance is Σ = cov(D_p) + σ_min² I: σ_min (default: two lattice spacings)
+//!    keeps a single visited orientation or a straight path from giving a singular Σ.
+//! 4. Damp the prior: Φ̂(d) ← (1 − pdf(d)) Φ̂(d) with pdf(d) = exp(−½ vᵀ Σ⁻¹ v),
+//!    v = log_m(d): the normal density scaled to peak 1, because a density's own value
+//!    depends on the angle unit and 1 − pdf must stay in [0, 1].
+//! 5. Repeat while max Φ̂ ≥ τ (default 0.3).
+//! 6. Rank all runs by their objective, best (smallest) first.
+//!
+//! Parallelism: runs are launched in batches of `batch` starts (default: the rayon
+//! thread count) run concurrently. Within a batch, each next start is the argmax after
+//! a provisional isotropic damping (σ = the map's peak radius) around the starts
+//! already chosen; after the batch, the prior is damped with the fitted normals of the
+//! runs themselves. With `batch` = 1 this is exactly the paper's sequential loop; the
+//! result depends on `batch` but not on scheduling, so it is deterministic for given
+//! options and thread count. A sample that has started a run is never started again
+//! (the run would repeat), and `max_runs` bounds the loop.
+
+use super::sphere::{log_map, tangent_frame};
+use super::stability_map::StabilityMap;
+use nalgebra::{Matrix2, Unit, Vector3};
+use rayon::prelude::*;
+use std::collections::VecDeque;
+
+/// One local search from a starting orientation.
+pub trait LocalSearch: Sync {
+    /// What a run produces besides its objective and path (a design, for example).
+    type Outcome: Send;
+    /// Runs from the unit vector `start` and reports what it visited.
+    fn run(&self, start: &Vector3<f64>) -> LocalRun<Self::Outcome>;
+}
+
+/// The result of one local search.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LocalRun<T> {
+    /// Orientations visited (unit vectors), the start included.
+    pub visited: Vec<Vector3<f64>>,
+    /// Final objective, smaller is better.
+    pub objective: f64,
+    /// The run's product.
+    pub outcome: T,
+}
+
+/// Parameters of the sampling loop.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SamplingParams {
+    /// Stop when the damped prior's maximum falls below τ. Default 0.3 (the paper's).
+    pub tau: f64,
+    /// Starts run concurrently per batch. Default: rayon's current thread count.
+    pub batch: usize,
+    /// Upper bound on the number of runs. Default 16.
+    pub max_runs: usize,
+    /// Floor σ_min of the fitted normal's standard deviation, rad; `None`: two lattice
+    /// spacings of the map.
+    pub sigma_min: Option<f64>,
+}
+
+impl Default for SamplingParams {
+    fn default() -> Self {
+        Self {
+            tau: 0.3,
+            batch: rayon::current_num_threads().max(1),
+            max_runs: 16,
+            sigma_min: None,
+        }
+    }
+}
+
+/// A finished run of the loop.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Candidate<T> {
+    /// Order in which the run was started (0 = the map's peak).
+    pub order: usize,
+    /// Lattice index of the start.
+    pub start_index: usize,
+    /// Φ̂ of the start in the prior as damped when it was chosen.
+    pub prior: f64,
+    /// The run.
+    pub run: LocalRun<T>,
+}
+
+/// A normal distribution on the sphere, in the tangent plane at its mean direction.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SphericalNormal {
+    mean: Unit<Vector3<f64>>,
+    frame: (Vector3<f64>, Vector3<f64>),
+    precision: Matrix2<f64>,
+}
+
+impl SphericalNormal {
+    /// Fits `points` (unit vectors, at least one, not summing to zero) with the
+    /// covariance floor σ_min (rad); `None` when the points have no mean direction.
+    pub fn fit(points: &[Vector3<f64>], sigma_min: f64) -> Option<Self> {
+        let mean = Unit::try_new(points.iter().sum::<Vector3<f64>>(), 1e-12)?;
+        let frame = tangent_frame(&mean);
+        let logs: Vec<_> = points.iter().map(|p| log_map(&mean, &frame, p)).collect();
+        let centre = logs.iter().sum::<nalgebra::Vector2<f64>>() / logs.len() as f64;
+        let mut cov = Matrix2::identity() * sigma_min * sigma_min;
+        for v in &logs {
+            let r = v - centre;
+            cov += r * r.transpose() / logs.len() as f64;
+        }
+        Some(Self {
+            mean,
+            frame,
+            precision: cov.try_inverse()?,
+        })
+    }
+
+    /// An isotropic normal of standard deviation σ (rad) about `mean`.
+    pub fn isotropic(mean: &Vector3<f64>, sigma: f64) -> Self {
+        let mean = Unit::new_normalize(*mean);
+        Self {
+            frame: tangent_frame(&mean),
+            mean,
+            precision: Matrix2::identity() / (sigma * sigma),
+        }
+    }
+
+    /// exp(−½ vᵀ Σ⁻¹ v) at the unit vector `d`, in [0, 1] (1 at the mean).
+    pub fn weight(&self, d: &Vector3<f64>) -> f64 {
+        let v = log_map(&self.mean, &self.frame, d);
+        (-0.5 * (v.transpose() * self.precision * v)[(0, 0)]).exp()
+    }
+
+    /// Multiplies `prior[i]` by 1 − weight(direction i).
+    pub fn damp(&self, map: &StabilityMap, prior: &mut [f64]) {
+        prior
+            .par_iter_mut()
+            .zip(map.samples().par_iter())
+            .for_each(|(p, s)| *p *= 1.0 - self.weight(&s.direction));
+    }
+}
+
+fn argmax(values: &[f64]) -> usize {
+    (0..values.len())
+        .max_by(|&a, &b| values[a].total_cmp(&values[b]).then(b.cmp(&a)))
+        .unwrap_or(0)
+}
+
+/// Runs the sampling loop on `map` with `local` and returns every run, best first
+/// (smallest objective; ties by start order).
+pub fn sample_orientations<L: LocalSearch>(
+    map: &StabilityMap,
+    local: &L,
+    params: &SamplingParams,
+) -> Vec<Candidate<L::Outcome>> {
+    let sigma_min = params.sigma_min.unwrap_or(2.0 * map.sphere().spacing());
+    let batch = params.batch.max(1);
+    let mut prior = map.phi_hat();
+    let mut started = vec![false; prior.len()];
+    let mut candidates: Vec<Candidate<L::Outcome>> = Vec::new();
+    while candidates.len() < params.max_runs {
+        let mut provisional = prior.clone();
+        let mut starts = Vec::new();
+        while starts.len() < batch && candidates.len() + starts.len() < params.max_runs {
+            let i = argmax(&provisional);
+            if provisional[i] < params.tau {
+                break;
+            }
+            starts.push((i, prior[i]));
+            started[i] = true;
+            provisional[i] = 0.0;
+            SphericalNormal::isotropic(&map.samples()[i].direction, map.params().peak_radius)
+                .damp(map, &mut provisional);
+        }
+        if starts.is_empty() {
+            break;
+        }
+        let runs: Vec<LocalRun<L::Outcome>> = starts
+            .par_iter()
+            .map(|&(i, _)| local.run(&map.samples()[i].direction))
+            .collect();
+        for ((i, p), run) in starts.into_iter().zip(runs) {
+            let mut visited = run.visited.clone();
+            visited.push(map.samples()[i].direction);
+            let normal = SphericalNormal::fit(&visited, sigma_min)
+                .unwrap_or_else(|| SphericalNormal::isotropic(&map.samples()[i].direction, sigma_min));
+            normal.damp(map, &mut prior);
+            candidates.push(Candidate {
+                order: candidates.len(),
+                start_index: i,
+                prior: p,
+                run,
+            });
+        }
+        for (p, s) in prior.iter_mut().zip(&started) {
+            if *s {
+                *p = 0.0;
+            }
+        }
+    }
+    candidates.sort_by(|a, b| a.run.objective.total_cmp(&b.run.objective).then(a.order.cmp(&b.order)));
+    candidates
+}
+
+/// The prior-only local search, used where no forward simulation is available (the
+/// `orient` command): a run "visits" the basin of its start on the map — the samples
+/// reached from it by steps to a neighbour of smaller or equal Φ̂ that stay at or above
+/// half the start's Φ̂ — and its objective is −Φ(start), so the most stable starts rank
+/// first. Its outcome is the stability of the start.
+#[derive(Clone, Copy, Debug)]
+pub struct MapBasin<'a> {
+    map: &'a StabilityMap,
+}
+
+impl<'a> MapBasin<'a> {
+    /// The basin search on `map`.
+    pub fn new(map: &'a StabilityMap) -> Self {
+        Self { map }
+    }
+}
+
+impl LocalSearch for MapBasin<'_> {
+    type Outcome = f64;
+
+    fn run(&self, start: &Vector3<f64>) -> LocalRun<f64> {
+        let samples = self.map.samples();
+        let s0 = self.map.sphere().nearest(start);
+        let floor = 0.5 * samples[s0].phi_hat;
+        let mut seen = vec![false; samples.len()];
+        let mut queue = VecDeque::from([s0]);
+        seen[s0] = true;
+        let mut visited = Vec::new();
+        while let Some(i) = queue.pop_front() {
+            visited.push(samples[i].direction);
+            for &j in self.map.neighbours(i) {
+                if !seen[j] && samples[j].phi_hat <= samples[i].phi_hat && samples[j].phi_hat >= floor {
+                    seen[j] = true;
+                    queue.push_back(j);
+                }
+            }
+        }
+        LocalRun {
+            visited,
+            objective: -samples[s0].stability.phi,
+            outcome: samples[s0].stability.phi,
+        }
+    }
+}
