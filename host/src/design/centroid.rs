@@ -12,12 +12,13 @@
 
 use nalgebra::{Point3, Vector3};
 
-/// Volume (m³) and first moment S = ∫ x dV (m⁴) of a closed, outward-oriented surface.
-pub fn volume_moment(positions: &[Point3<f64>], faces: &[[usize; 3]]) -> (f64, Vector3<f64>) {
+/// Volume (m³) and first moment S = ∫ (x − o) dV (m⁴) about the point `o` of a
+/// closed, outward-oriented surface.
+pub fn volume_moment(positions: &[Point3<f64>], faces: &[[usize; 3]], o: &Point3<f64>) -> (f64, Vector3<f64>) {
     let mut volume = 0.0;
     let mut moment = Vector3::zeros();
     for f in faces {
-        let [a, b, c] = f.map(|i| positions[i].coords);
+        let [a, b, c] = f.map(|i| positions[i] - o);
         let n = (b - a).cross(&(c - a));
         volume += a.dot(&b.cross(&c)) / 6.0;
         for k in 0..3 {
@@ -28,13 +29,6 @@ pub fn volume_moment(positions: &[Point3<f64>], faces: &[[usize; 3]]) -> (f64, V
     (volume, moment)
 }
 
-/// Centre of mass of the enclosed solid, m; `None` when the enclosed volume is not
-/// positive (open, inverted or flat surface).
-pub fn solid_centroid(positions: &[Point3<f64>], faces: &[[usize; 3]]) -> Option<Point3<f64>> {
-    let (v, s) = volume_moment(positions, faces);
-    (v > 0.0 && v.is_finite()).then(|| Point3::from(s / v))
-}
-
 /// Adds to `grad` the gradient with respect to every vertex position of g · c(x), the
 /// solid centroid c = S/V contracted with a fixed vector `g` (units of g per m):
 ///
@@ -43,20 +37,25 @@ pub fn solid_centroid(positions: &[Point3<f64>], faces: &[[usize; 3]]) -> Option
 /// Per triangle ∂V/∂a = (b × c)/6 (cyclically), and g·S_t = u · n_t with
 /// u_k = g_k q_k / 24, whose derivative through n_t = e₁ × e₂ (e₁ = b − a, e₂ = c − a) is
 /// ∂/∂b = e₂ × u, ∂/∂c = u × e₁, ∂/∂a = −(∂/∂b + ∂/∂c), plus the direct term
-/// g_k n_{t,k} (2a_k + b_k + c_k)/24 on corner a (cyclically).
+/// g_k n_{t,k} (2a_k + b_k + c_k)/24 on corner a (cyclically). The sums are taken
+/// about the first vertex, which leaves the derivative unchanged (c(x + t) = c(x) + t)
+/// and keeps them well conditioned far from the origin.
 pub fn centroid_vjp(
     positions: &[Point3<f64>],
     faces: &[[usize; 3]],
     g: &Vector3<f64>,
     grad: &mut [Vector3<f64>],
 ) {
-    let (v, s) = volume_moment(positions, faces);
+    let Some(o) = positions.first().copied() else {
+        return;
+    };
+    let (v, s) = volume_moment(positions, faces, &o);
     if v.abs() <= f64::MIN_POSITIVE {
         return;
     }
     let gc = g.dot(&s) / v;
     for f in faces {
-        let corners = f.map(|i| positions[i].coords);
+        let corners = f.map(|i| positions[i] - o);
         let [a, b, c] = corners;
         let e1 = b - a;
         let e2 = c - a;
@@ -83,53 +82,37 @@ pub fn centroid_vjp(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// A closed, outward-oriented box [0,a]×[0,b]×[0,c] as 12 triangles.
-    pub(crate) fn block(a: f64, b: f64, c: f64) -> (Vec<Point3<f64>>, Vec<[usize; 3]>) {
-        let p = (0..8)
-            .map(|i| {
-                Point3::new(
-                    if i & 1 == 1 { a } else { 0.0 },
-                    if i & 2 == 2 { b } else { 0.0 },
-                    if i & 4 == 4 { c } else { 0.0 },
-                )
-            })
-            .collect();
-        let f = vec![
-            [0, 2, 1], [1, 2, 3], [4, 5, 6], [5, 7, 6], [0, 1, 4], [1, 5, 4],
-            [2, 6, 3], [3, 6, 7], [0, 4, 2], [2, 4, 6], [1, 3, 5], [3, 7, 5],
-        ];
-        (p, f)
-    }
+    use crate::mesh::{primitives, TriMesh};
 
     #[test]
-    fn box_volume_and_centroid() {
-        let (p, f) = block(2.0, 3.0, 0.5);
-        let (v, _) = volume_moment(&p, &f);
+    fn box_volume_and_moment() {
+        let m = primitives::cuboid(Vector3::new(2.0, 3.0, 0.5));
+        let o = Point3::new(-1.0, -1.5, -0.25);
+        let (v, s) = volume_moment(&m.positions, &m.faces, &o);
         assert!((v - 3.0).abs() < 1e-12);
-        let c = solid_centroid(&p, &f).unwrap();
-        assert!((c - Point3::new(1.0, 1.5, 0.25)).norm() < 1e-12);
+        assert!((s / v - Vector3::new(1.0, 1.5, 0.25)).norm() < 1e-12);
     }
 
     #[test]
     fn centroid_gradient_matches_central_differences() {
-        let (mut p, f) = block(1.0, 0.7, 0.4);
-        // Break the symmetry so every derivative is exercised.
-        p[7] += Vector3::new(0.13, -0.05, 0.21);
-        p[2] += Vector3::new(-0.04, 0.09, 0.02);
+        let mut m = primitives::cuboid(Vector3::new(1.0, 0.7, 0.4));
+        // Break the symmetry (and move far from the origin) so every term is exercised.
+        m.positions[7] += Vector3::new(0.13, -0.05, 0.21);
+        m.positions[2] += Vector3::new(-0.04, 0.09, 0.02);
+        m.translate(&Vector3::new(30.0, -12.0, 5.0));
         let g = Vector3::new(0.3, -1.1, 0.7);
-        let mut grad = vec![Vector3::zeros(); p.len()];
-        centroid_vjp(&p, &f, &g, &mut grad);
+        let mut grad = vec![Vector3::zeros(); m.positions.len()];
+        centroid_vjp(&m.positions, &m.faces, &g, &mut grad);
         let h = 1e-6;
-        for i in 0..p.len() {
+        for i in 0..m.positions.len() {
             for k in 0..3 {
-                let mut q = p.clone();
-                q[i][k] += h;
-                let up = g.dot(&solid_centroid(&q, &f).unwrap().coords);
-                q[i][k] -= 2.0 * h;
-                let down = g.dot(&solid_centroid(&q, &f).unwrap().coords);
+                let mut q: TriMesh = m.clone();
+                q.positions[i][k] += h;
+                let up = g.dot(&q.centroid().coords);
+                q.positions[i][k] -= 2.0 * h;
+                let down = g.dot(&q.centroid().coords);
                 let fd = (up - down) / (2.0 * h);
-                assert!((fd - grad[i][k]).abs() < 1e-7, "vertex {i} axis {k}: {fd} vs {}", grad[i][k]);
+                assert!((fd - grad[i][k]).abs() < 1e-6 * (1.0 + fd.abs()), "vertex {i} axis {k}: {fd} vs {}", grad[i][k]);
             }
         }
     }

@@ -94,6 +94,69 @@ pub fn hull_candidates(points: &[Point2<f64>]) -> Vec<usize> {
         .collect()
 }
 
+/// A convex polygon (counter-clockwise, as [`convex_hull`] returns it) prepared for
+/// support-function queries in O(log n).
+///
+/// Edge k runs from vertex k to vertex k+1 and has outward normal angle α_k; the
+/// α_k increase (cyclically) around the polygon, and vertex k+1 is the support point
+/// for every direction between α_k and α_{k+1}.
+#[derive(Clone, Debug)]
+pub struct ConvexPolygon {
+    vertices: Vec<Point2<f64>>,
+    normals: Vec<Vector2<f64>>,
+    /// α_k − α_0 wrapped into [0, 2π), increasing.
+    offsets: Vec<f64>,
+}
+
+impl ConvexPolygon {
+    /// Wraps the counter-clockwise convex `vertices` (a point or a segment allowed).
+    pub fn new(vertices: Vec<Point2<f64>>) -> Self {
+        let normals = edge_normals(&vertices);
+        let offsets = if vertices.len() >= 3 && normals.len() == vertices.len() {
+            let a0 = normals[0].y.atan2(normals[0].x);
+            normals
+                .iter()
+                .map(|n| (n.y.atan2(n.x) - a0).rem_euclid(std::f64::consts::TAU))
+                .collect()
+        } else {
+            Vec::new()
+        };
+        Self {
+            vertices,
+            normals,
+            offsets,
+        }
+    }
+
+    /// The vertices, counter-clockwise.
+    pub fn vertices(&self) -> &[Point2<f64>] {
+        &self.vertices
+    }
+
+    /// Outward unit edge normals (both normals for a segment, none for a point).
+    pub fn normals(&self) -> &[Vector2<f64>] {
+        &self.normals
+    }
+
+    /// Support function about `c` along the unit vector `u`: max over the vertices p
+    /// of (p − c)·u, m; −∞ for an empty polygon.
+    pub fn support(&self, c: &Point2<f64>, u: &Vector2<f64>) -> f64 {
+        if self.offsets.is_empty() || self.vertices.len() <= 8 {
+            return support(&self.vertices, c, u);
+        }
+        let a0 = self.normals[0].y.atan2(self.normals[0].x);
+        let b = (u.y.atan2(u.x) - a0).rem_euclid(std::f64::consts::TAU);
+        let k = self.offsets.partition_point(|&a| a <= b).saturating_sub(1);
+        let n = self.vertices.len();
+        // Rounding in the angles can put u on the wrong side of a vertex's cone edge:
+        // looking at the neighbours as well makes the answer exact.
+        [k, k + 1, k + 2]
+            .iter()
+            .map(|&i| (self.vertices[i % n] - c).dot(u))
+            .fold(f64::NEG_INFINITY, f64::max)
+    }
+}
+
 /// Support function of a point set about `c` along the unit vector `u`:
 /// max over the points p of (p − c)·u, m. Its sign says on which side of the set's
 /// supporting line with outward normal u the point c lies.
@@ -172,6 +235,27 @@ mod tests {
         assert_eq!(convex_hull(&line), vec![0, 1]);
         assert_eq!(edge_normals(&[line[0], line[1]]).len(), 2);
         assert!(convex_hull(&[]).is_empty());
+    }
+
+    #[test]
+    fn fast_support_matches_brute_force() {
+        let ring: Vec<Point2<f64>> = (0..40)
+            .map(|i| {
+                let t = i as f64 / 40.0 * std::f64::consts::TAU;
+                Point2::new(2.0 * t.cos() + 0.3, t.sin() - 0.1)
+            })
+            .collect();
+        let poly = ConvexPolygon::new(convex_hull(&ring).iter().map(|&i| ring[i]).collect());
+        assert_eq!(poly.vertices().len(), 40);
+        let c = Point2::new(0.1, 0.2);
+        for k in 0..720 {
+            let t = k as f64 / 720.0 * std::f64::consts::TAU;
+            let u = Vector2::new(t.cos(), t.sin());
+            assert_eq!(poly.support(&c, &u), support(poly.vertices(), &c, &u), "direction {k}");
+        }
+        for &n in poly.normals() {
+            assert_eq!(poly.support(&c, &n), support(poly.vertices(), &c, &n));
+        }
     }
 
     #[test]

@@ -18,15 +18,14 @@
 //! ε is scale-free: ε = `epsilon_rel` × the bounding-box diagonal (default 2 %: 10 mm
 //! on a 0.5 m model), so the map of a model does not depend on its units or size.
 
-use super::centroid::solid_centroid;
-use super::hull2d::{area_perimeter, convex_hull, edge_normals, hull_candidates, support};
-use super::sphere::tangent_frame;
-use crate::mesh::TriMesh;
+use super::hull2d::{area_perimeter, convex_hull, hull_candidates, ConvexPolygon};
+use super::sphere::{tangent_frame, FibonacciSphere};
+use crate::mesh::{MeshError, Topology, TriMesh};
 use nalgebra::{Point2, Point3, Unit, Vector3};
 use std::f64::consts::PI;
 
 /// Why a mesh cannot be given a stability map.
-#[derive(Debug, thiserror::Error, PartialEq)]
+#[derive(Debug, thiserror::Error)]
 pub enum StabilityError {
     /// The mesh has no vertices or no faces.
     #[error("the mesh is empty ({vertices} vertices, {faces} faces)")]
@@ -39,9 +38,15 @@ pub enum StabilityError {
     /// A vertex coordinate is NaN or infinite.
     #[error("vertex {0} has a non-finite coordinate")]
     NonFinite(usize),
+    /// The mesh is not an oriented manifold.
+    #[error(transparent)]
+    Mesh(#[from] MeshError),
     /// The surface encloses no positive volume (open, inverted or flat).
-    #[error("the surface encloses no positive volume (is it closed and outward-oriented?)")]
-    NoVolume,
+    #[error("the surface encloses no positive volume ({volume:e} m³): is it closed and outward-oriented?")]
+    NoVolume {
+        /// The signed enclosed volume found, m³.
+        volume: f64,
+    },
     /// A parameter is outside its documented range.
     #[error("parameter {name} = {value} is out of range ({range})")]
     Parameter {
@@ -73,12 +78,15 @@ pub struct Stability {
     pub weakest: Vector3<f64>,
 }
 
-/// A model prepared for stability evaluation: positions, faces, centre of mass and ε.
+/// A model prepared for stability evaluation: mesh, adjacency, centre of mass, ε and
+/// the vertices that can appear on a silhouette.
 #[derive(Clone, Debug)]
 pub struct StabilityModel<'a> {
     mesh: &'a TriMesh,
+    topology: Topology,
     centroid: Point3<f64>,
     epsilon: f64,
+    hull_vertices: Vec<usize>,
 }
 
 impl<'a> StabilityModel<'a> {
@@ -90,7 +98,11 @@ impl<'a> StabilityModel<'a> {
                 faces: mesh.faces.len(),
             });
         }
-        if let Some(i) = mesh.positions.iter().position(|p| !p.coords.iter().all(|c| c.is_finite())) {
+        if let Some(i) = mesh
+            .positions
+            .iter()
+            .position(|p| !p.coords.iter().all(|c| c.is_finite()))
+        {
             return Err(StabilityError::NonFinite(i));
         }
         if !(epsilon_rel > 0.0 && epsilon_rel < 1.0) {
@@ -100,11 +112,17 @@ impl<'a> StabilityModel<'a> {
                 range: "0 < ε_rel < 1",
             });
         }
-        let centroid = solid_centroid(&mesh.positions, &mesh.faces).ok_or(StabilityError::NoVolume)?;
+        let topology = Topology::new(mesh)?;
+        let volume = mesh.volume();
+        if !(volume > 1e-12 * mesh.diag().powi(3)) {
+            return Err(StabilityError::NoVolume { volume });
+        }
         Ok(Self {
             mesh,
-            centroid,
-            epsilon: epsilon_rel * bbox_diagonal(&mesh.positions),
+            topology,
+            centroid: mesh.centroid(),
+            epsilon: epsilon_rel * mesh.diag(),
+            hull_vertices: hull_vertex_candidates(&mesh.positions, mesh.diag()),
         })
     }
 
@@ -130,24 +148,24 @@ impl<'a> StabilityModel<'a> {
         let project = |p: &Point3<f64>| Point2::new(p.coords.dot(&frame.0), p.coords.dot(&frame.1));
         let suspended = self.suspension_set(d);
         let sus_pts: Vec<Point2<f64>> = suspended.iter().map(|&i| project(&positions[i])).collect();
-        let polygon: Vec<Point2<f64>> = convex_hull(&sus_pts).into_iter().map(|k| sus_pts[k]).collect();
-        let all: Vec<Point2<f64>> = positions.iter().map(project).collect();
-        let candidates: Vec<Point2<f64>> = hull_candidates(&all).into_iter().map(|i| all[i]).collect();
-        let silhouette: Vec<Point2<f64>> =
-            convex_hull(&candidates).into_iter().map(|k| candidates[k]).collect();
+        let polygon = ConvexPolygon::new(convex_hull(&sus_pts).into_iter().map(|k| sus_pts[k]).collect());
+        let outline: Vec<Point2<f64>> = self.hull_vertices.iter().map(|&i| project(&positions[i])).collect();
+        let candidates: Vec<Point2<f64>> = hull_candidates(&outline).into_iter().map(|i| outline[i]).collect();
+        let silhouette =
+            ConvexPolygon::new(convex_hull(&candidates).into_iter().map(|k| candidates[k]).collect());
         let c = project(&self.centroid);
 
         let mut phi = f64::INFINITY;
         let mut weakest = nalgebra::Vector2::zeros();
-        for u in edge_normals(&polygon).into_iter().chain(edge_normals(&silhouette)) {
-            let d_out = support(&silhouette, &c, &u);
+        for u in polygon.normals().iter().chain(silhouette.normals()) {
+            let d_out = silhouette.support(&c, u);
             if d_out <= 0.0 {
                 continue;
             }
-            let ratio = support(&polygon, &c, &u) / d_out;
+            let ratio = polygon.support(&c, u) / d_out;
             if ratio < phi {
                 phi = ratio;
-                weakest = u;
+                weakest = *u;
             }
         }
         if !phi.is_finite() {
@@ -157,35 +175,45 @@ impl<'a> StabilityModel<'a> {
         Stability {
             phi,
             suspended: suspended.len(),
-            polygon_area: area_perimeter(&polygon).0,
+            polygon_area: area_perimeter(polygon.vertices()).0,
             compactness: self.compactness(&suspended),
             weakest: frame.0 * weakest.x + frame.1 * weakest.y,
         }
     }
 
-    /// L²/(4πA) of the surface region made of faces whose corners are all in
-    /// `suspended` (sorted); a boundary edge is a region edge whose reverse is not one.
+    /// L²/(4πA) of the surface region made of the faces whose corners are all in
+    /// `suspended` (sorted); its boundary is every region edge whose neighbouring face
+    /// is outside the region (or missing).
     fn compactness(&self, suspended: &[usize]) -> f64 {
-        let inside = |i: usize| suspended.binary_search(&i).is_ok();
-        let mut area = 0.0;
-        let mut edges = Vec::new();
-        for (f, face) in self.mesh.faces.iter().enumerate() {
-            if face.iter().all(|&i| inside(i)) {
-                area += self.mesh.face_area(f);
-                for k in 0..3 {
-                    edges.push((face[k], face[(k + 1) % 3]));
-                }
-            }
+        let mut mask = vec![false; self.mesh.positions.len()];
+        for &v in suspended {
+            mask[v] = true;
         }
+        let inside = |i: usize| mask[i];
+        let mut region: Vec<usize> = suspended
+            .iter()
+            .flat_map(|&v| self.topology.vertex_faces(v).iter().copied())
+            .filter(|&f| self.mesh.faces[f].iter().all(|&i| inside(i)))
+            .collect();
+        region.sort_unstable();
+        region.dedup();
+        let area: f64 = region.iter().map(|&f| self.mesh.face_area(f)).sum();
         if area <= 0.0 {
             return 1.0;
         }
-        edges.sort_unstable();
-        let boundary: f64 = edges
-            .iter()
-            .filter(|&&(a, b)| edges.binary_search(&(b, a)).is_err())
-            .map(|&(a, b)| (self.mesh.positions[a] - self.mesh.positions[b]).norm())
-            .sum();
+        let mut boundary = 0.0;
+        for &f in &region {
+            let face = self.mesh.faces[f];
+            for k in 0..3 {
+                let open = match self.topology.face_neighbor(f, k) {
+                    Some(g) => region.binary_search(&g).is_err(),
+                    None => true,
+                };
+                if open {
+                    boundary += (self.mesh.positions[face[k]] - self.mesh.positions[face[(k + 1) % 3]]).norm();
+                }
+            }
+        }
         boundary * boundary / (4.0 * PI * area)
     }
 }
@@ -202,37 +230,71 @@ pub fn suspension_set(positions: &[Point3<f64>], d: &Unit<Vector3<f64>>, epsilon
         .collect()
 }
 
-/// Length of the bounding-box diagonal, m (0 for no points).
-pub fn bbox_diagonal(positions: &[Point3<f64>]) -> f64 {
-    let Some(first) = positions.first() else {
-        return 0.0;
-    };
-    let (lo, hi) = positions.iter().fold((*first, *first), |(lo, hi), p| {
-        (lo.inf(p), hi.sup(p))
-    });
-    (hi - lo).norm()
+/// Directions whose extreme vertices span the inscribed polytope of
+/// [`hull_vertex_candidates`]; its facets are found among all triples, O(m⁴).
+const EXTREME_DIRECTIONS: usize = 96;
+
+/// The vertices that may lie on the 3-D convex hull (a superset, computed once per
+/// mesh): Q is the polytope spanned by the extreme vertices along [`EXTREME_DIRECTIONS`] Fibonacci
+/// directions, Q ⊂ conv(all); its facets are the triples of those vertices with every
+/// other one on one side. A vertex strictly inside every facet plane is interior to
+/// the hull, so it is never a vertex of any projected silhouette (a convex body's
+/// interior projects into the interior of its shadow) and is dropped.
+fn hull_vertex_candidates(positions: &[Point3<f64>], diag: f64) -> Vec<usize> {
+    let mut extreme: Vec<usize> = FibonacciSphere::new(EXTREME_DIRECTIONS)
+        .directions()
+        .iter()
+        .map(|d| {
+            (0..positions.len())
+                .max_by(|&a, &b| positions[a].coords.dot(d).total_cmp(&positions[b].coords.dot(d)))
+                .unwrap_or(0)
+        })
+        .collect();
+    extreme.sort_unstable();
+    extreme.dedup();
+    let tol = 1e-9 * diag;
+    let q: Vec<Point3<f64>> = extreme.iter().map(|&i| positions[i]).collect();
+    let mut planes: Vec<(Vector3<f64>, f64)> = Vec::new();
+    for i in 0..q.len() {
+        for j in i + 1..q.len() {
+            for k in j + 1..q.len() {
+                let Some(n) = (q[j] - q[i]).cross(&(q[k] - q[i])).try_normalize(1e-12 * diag * diag) else {
+                    continue;
+                };
+                let side = |p: &Point3<f64>| n.dot(&(p - q[i]));
+                let n = if q.iter().all(|p| side(p) <= tol) {
+                    n
+                } else if q.iter().all(|p| side(p) >= -tol) {
+                    -n
+                } else {
+                    continue;
+                };
+                planes.push((n, n.dot(&q[i].coords)));
+            }
+        }
+    }
+    if planes.len() < 4 {
+        return (0..positions.len()).collect();
+    }
+    (0..positions.len())
+        .filter(|&v| !planes.iter().all(|(n, off)| n.dot(&positions[v].coords) - off < -tol))
+        .collect()
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::mesh::primitives;
 
-    /// The closed box [0,a]×[0,b]×[0,c], outward, 12 triangles.
+    /// The closed box [0,a]×[0,b]×[0,c], outward.
     fn block(a: f64, b: f64, c: f64) -> TriMesh {
-        let p = (0..8)
-            .map(|i| {
-                Point3::new(
-                    if i & 1 == 1 { a } else { 0.0 },
-                    if i & 2 == 2 { b } else { 0.0 },
-                    if i & 4 == 4 { c } else { 0.0 },
-                )
-            })
-            .collect();
-        let f = vec![
-            [0, 2, 1], [1, 2, 3], [4, 5, 6], [5, 7, 6], [0, 1, 4], [1, 5, 4],
-            [2, 6, 3], [3, 6, 7], [0, 4, 2], [2, 4, 6], [1, 3, 5], [3, 7, 5],
-        ];
-        TriMesh::new(p, f)
+        let mut m = primitives::cuboid(Vector3::new(a, b, c));
+        m.translate(&Vector3::new(a, b, c).scale(0.5));
+        m
+    }
+
+    fn where_(mesh: &TriMesh, keep: impl Fn(&Point3<f64>) -> bool) -> Vec<usize> {
+        (0..mesh.positions.len()).filter(|&i| keep(&mesh.positions[i])).collect()
     }
 
     #[test]
@@ -240,7 +302,7 @@ mod tests {
         let mesh = block(0.4, 0.2, 0.3);
         let model = StabilityModel::new(&mesh, 0.02).unwrap();
         let s = model.evaluate(&Vector3::z_axis());
-        assert_eq!(model.suspension_set(&Vector3::z_axis()), vec![4, 5, 6, 7]);
+        assert_eq!(model.suspension_set(&Vector3::z_axis()), where_(&mesh, |p| p.z == 0.3));
         assert!((s.phi - 1.0).abs() < 1e-12, "Φ = {}", s.phi);
         assert!((s.polygon_area - 0.08).abs() < 1e-12);
         let expect = (2.0f64 * 0.6).powi(2) / (4.0 * PI * 0.08);
@@ -255,7 +317,7 @@ mod tests {
         let (s3, c3) = 3f64.to_radians().sin_cos();
         let d = Unit::new_normalize(Vector3::new(s3, 0.0, c3));
         let model = StabilityModel::new(&mesh, 0.02).unwrap();
-        assert_eq!(model.suspension_set(&d), vec![5, 7]);
+        assert_eq!(model.suspension_set(&d), where_(&mesh, |p| p.x == 1.0 && p.z == 1.0));
         let s = model.evaluate(&d);
         // Along the tilt axis t = (cos 3°, 0, −sin 3°) the edge sits at cos 3° − sin 3°,
         // the centre of mass at half that, the silhouette's far side at −sin 3°.
@@ -266,12 +328,43 @@ mod tests {
     }
 
     #[test]
+    fn sphere_is_equally_stable_every_way_up() {
+        // A cap of height ε on a sphere of radius R has radius √(2Rε − ε²); the
+        // silhouette is the great circle, so Φ ≈ √(2ε/R) (less the facets' error).
+        let mesh = primitives::icosphere(1.0, 4);
+        let model = StabilityModel::new(&mesh, 0.02).unwrap();
+        let eps = model.epsilon() / 1.0;
+        let expect = (2.0 * eps - eps * eps).sqrt();
+        for d in FibonacciSphere::new(40).directions() {
+            let s = model.evaluate(&Unit::new_unchecked(*d));
+            assert!((s.phi - expect).abs() < 0.25 * expect, "Φ({d}) = {} vs {expect}", s.phi);
+            assert!(s.compactness < 1.6, "cap compactness {}", s.compactness);
+        }
+    }
+
+    #[test]
+    fn silhouette_filter_changes_nothing() {
+        let mut mesh = primitives::icosphere(0.3, 3);
+        for (i, p) in mesh.positions.iter_mut().enumerate() {
+            let w = 1.0 + 0.3 * ((i * 37 % 11) as f64 / 11.0);
+            p.coords.component_mul_assign(&Vector3::new(w, 0.6, 1.0));
+        }
+        let model = StabilityModel::new(&mesh, 0.03).unwrap();
+        assert!(model.hull_vertices.len() < mesh.positions.len());
+        let mut full = model.clone();
+        full.hull_vertices = (0..mesh.positions.len()).collect();
+        for d in FibonacciSphere::new(200).directions() {
+            let d = Unit::new_unchecked(*d);
+            assert_eq!(model.evaluate(&d), full.evaluate(&d));
+        }
+    }
+
+    #[test]
     fn stability_does_not_depend_on_units_or_position() {
         let mesh = block(0.3, 0.5, 0.2);
         let mut moved = mesh.clone();
-        for p in &mut moved.positions {
-            *p = Point3::from(p.coords * 1000.0 + Vector3::new(5.0, -2.0, 40.0));
-        }
+        moved.scale(1000.0);
+        moved.translate(&Vector3::new(5.0, -2.0, 40.0));
         let d = Unit::new_normalize(Vector3::new(0.3, -0.1, 0.9));
         let a = StabilityModel::new(&mesh, 0.05).unwrap().evaluate(&d);
         let b = StabilityModel::new(&moved, 0.05).unwrap().evaluate(&d);
@@ -285,12 +378,10 @@ mod tests {
         assert!(matches!(StabilityModel::new(&empty, 0.02), Err(StabilityError::Empty { .. })));
         let mut nan = block(1.0, 1.0, 1.0);
         nan.positions[3].y = f64::NAN;
-        assert_eq!(StabilityModel::new(&nan, 0.02).unwrap_err(), StabilityError::NonFinite(3));
+        assert!(matches!(StabilityModel::new(&nan, 0.02), Err(StabilityError::NonFinite(3))));
         let mut inverted = block(1.0, 1.0, 1.0);
-        for f in &mut inverted.faces {
-            f.swap(1, 2);
-        }
-        assert_eq!(StabilityModel::new(&inverted, 0.02).unwrap_err(), StabilityError::NoVolume);
+        inverted.flip();
+        assert!(matches!(StabilityModel::new(&inverted, 0.02), Err(StabilityError::NoVolume { .. })));
         let good = block(1.0, 1.0, 1.0);
         assert!(matches!(StabilityModel::new(&good, 0.0), Err(StabilityError::Parameter { .. })));
     }
