@@ -14,7 +14,11 @@ use nalgebra::{Point3, Vector3};
 
 /// Volume (m³) and first moment S = ∫ (x − o) dV (m⁴) about the point `o` of a
 /// closed, outward-oriented surface.
-pub fn volume_moment(positions: &[Point3<f64>], faces: &[[usize; 3]], o: &Point3<f64>) -> (f64, Vector3<f64>) {
+pub fn volume_moment(
+    positions: &[Point3<f64>],
+    faces: &[[usize; 3]],
+    o: &Point3<f64>,
+) -> (f64, Vector3<f64>) {
     let mut volume = 0.0;
     let mut moment = Vector3::zeros();
     for f in faces {
@@ -22,7 +26,8 @@ pub fn volume_moment(positions: &[Point3<f64>], faces: &[[usize; 3]], o: &Point3
         let n = (b - a).cross(&(c - a));
         volume += a.dot(&b.cross(&c)) / 6.0;
         for k in 0..3 {
-            let q = a[k] * a[k] + b[k] * b[k] + c[k] * c[k] + a[k] * b[k] + b[k] * c[k] + c[k] * a[k];
+            let q =
+                a[k] * a[k] + b[k] * b[k] + c[k] * c[k] + a[k] * b[k] + b[k] * c[k] + c[k] * a[k];
             moment[k] += n[k] * q / 24.0;
         }
     }
@@ -62,7 +67,8 @@ pub fn centroid_vjp(
         let n = e1.cross(&e2);
         let mut u = Vector3::zeros();
         for k in 0..3 {
-            let q = a[k] * a[k] + b[k] * b[k] + c[k] * c[k] + a[k] * b[k] + b[k] * c[k] + c[k] * a[k];
+            let q =
+                a[k] * a[k] + b[k] * b[k] + c[k] * c[k] + a[k] * b[k] + b[k] * c[k] + c[k] * a[k];
             u[k] = g[k] * q / 24.0;
         }
         let db = e2.cross(&u);
@@ -73,7 +79,8 @@ pub fn centroid_vjp(
             let me = corners[corner];
             let o1 = corners[(corner + 1) % 3];
             let o2 = corners[(corner + 2) % 3];
-            let direct = Vector3::from_fn(|k, _| g[k] * n[k] * (2.0 * me[k] + o1[k] + o2[k]) / 24.0);
+            let direct =
+                Vector3::from_fn(|k, _| g[k] * n[k] * (2.0 * me[k] + o1[k] + o2[k]) / 24.0);
             grad[f[corner]] += (through_n[corner] + direct - dv[corner] * gc) / v;
         }
     }
@@ -104,7 +111,7 @@ mod tests {
         let mut grad = vec![Vector3::zeros(); m.positions.len()];
         centroid_vjp(&m.positions, &m.faces, &g, &mut grad);
         let h = 1e-6;
-        for i in 0..m.positions.len() {
+        for (i, gi) in grad.iter().enumerate() {
             for k in 0..3 {
                 let mut q: TriMesh = m.clone();
                 q.positions[i][k] += h;
@@ -112,7 +119,11 @@ mod tests {
                 q.positions[i][k] -= 2.0 * h;
                 let down = g.dot(&q.centroid().coords);
                 let fd = (up - down) / (2.0 * h);
-                assert!((fd - grad[i][k]).abs() < 1e-6 * (1.0 + fd.abs()), "vertex {i} axis {k}: {fd} vs {}", grad[i][k]);
+                assert!(
+                    (fd - gi[k]).abs() < 1e-6 * (1.0 + fd.abs()),
+                    "vertex {i} axis {k}: {fd} vs {}",
+                    gi[k]
+                );
             }
         }
     }

@@ -15,15 +15,16 @@ pub fn convex_hull(points: &[Point2<f64>]) -> Vec<usize> {
     let mut order: Vec<usize> = (0..points.len()).collect();
     order.sort_by(|&a, &b| {
         let (p, q) = (points[a], points[b]);
-        p.x.total_cmp(&q.x).then(p.y.total_cmp(&q.y)).then(a.cmp(&b))
+        p.x.total_cmp(&q.x)
+            .then(p.y.total_cmp(&q.y))
+            .then(a.cmp(&b))
     });
     order.dedup_by(|a, b| points[*a] == points[*b]);
     if order.len() <= 2 {
         return order;
     }
-    let cross = |o: usize, a: usize, b: usize| {
-        (points[a] - points[o]).perp(&(points[b] - points[o]))
-    };
+    let cross =
+        |o: usize, a: usize, b: usize| (points[a] - points[o]).perp(&(points[b] - points[o]));
     let mut hull: Vec<usize> = Vec::with_capacity(2 * order.len());
     for &i in &order {
         while hull.len() >= 2 && cross(hull[hull.len() - 2], hull[hull.len() - 1], i) <= 0.0 {
@@ -55,12 +56,7 @@ pub fn hull_candidates(points: &[Point2<f64>]) -> Vec<usize> {
     if points.len() <= 8 {
         return (0..points.len()).collect();
     }
-    let keys: [fn(&Point2<f64>) -> f64; 4] = [
-        |p| p.x,
-        |p| p.x + p.y,
-        |p| p.y,
-        |p| p.y - p.x,
-    ];
+    let keys: [fn(&Point2<f64>) -> f64; 4] = [|p| p.x, |p| p.x + p.y, |p| p.y, |p| p.y - p.x];
     let mut extremes = Vec::with_capacity(8);
     for key in keys {
         let (mut lo, mut hi) = (0, 0);
@@ -231,7 +227,11 @@ mod tests {
     fn degenerate_hulls() {
         let p = Point2::new(0.2, 0.3);
         assert_eq!(convex_hull(&[p, p]), vec![0]);
-        let line = [Point2::new(0.0, 0.0), Point2::new(2.0, 2.0), Point2::new(1.0, 1.0)];
+        let line = [
+            Point2::new(0.0, 0.0),
+            Point2::new(2.0, 2.0),
+            Point2::new(1.0, 1.0),
+        ];
         assert_eq!(convex_hull(&line), vec![0, 1]);
         assert_eq!(edge_normals(&[line[0], line[1]]).len(), 2);
         assert!(convex_hull(&[]).is_empty());
@@ -251,7 +251,11 @@ mod tests {
         for k in 0..720 {
             let t = k as f64 / 720.0 * std::f64::consts::TAU;
             let u = Vector2::new(t.cos(), t.sin());
-            assert_eq!(poly.support(&c, &u), support(poly.vertices(), &c, &u), "direction {k}");
+            assert_eq!(
+                poly.support(&c, &u),
+                support(poly.vertices(), &c, &u),
+                "direction {k}"
+            );
         }
         for &n in poly.normals() {
             assert_eq!(poly.support(&c, &n), support(poly.vertices(), &c, &n));
@@ -270,7 +274,11 @@ mod tests {
             .collect();
         let full = convex_hull(&pts);
         let cand = hull_candidates(&pts);
-        assert!(cand.len() < pts.len() / 2, "filter dropped too little: {}", cand.len());
+        assert!(
+            cand.len() < pts.len() / 2,
+            "filter dropped too little: {}",
+            cand.len()
+        );
         let sub: Vec<Point2<f64>> = cand.iter().map(|&i| pts[i]).collect();
         let mut via: Vec<usize> = convex_hull(&sub).into_iter().map(|k| cand[k]).collect();
         let mut expect = full.clone();

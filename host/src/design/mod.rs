@@ -8,9 +8,11 @@
 //! - [`stability_map`]: Φ and Φ̂ on the sphere, the compactness filter, the peaks.
 //! - [`sampling`]: the sampling loop that turns the map into ranked orientations.
 //! - [`render`]: the map as an equirectangular PNG.
+//! - [`objective`]: the terms of Eq. 9 with their gradients, scale-free weights.
 
 pub mod centroid;
 pub mod hull2d;
+pub mod objective;
 pub mod render;
 pub mod sampling;
 pub mod sphere;

@@ -53,7 +53,13 @@ pub fn pixel_of(d: &nalgebra::Vector3<f64>, width: u32, height: u32) -> (i64, i6
 }
 
 /// Renders `map` with the samples `peaks` marked by crosses and `chosen` by rings.
-pub fn render_map(map: &StabilityMap, width: u32, height: u32, peaks: &[usize], chosen: &[usize]) -> RgbImage {
+pub fn render_map(
+    map: &StabilityMap,
+    width: u32,
+    height: u32,
+    peaks: &[usize],
+    chosen: &[usize],
+) -> RgbImage {
     let samples = map.samples();
     let mut data: Vec<u8> = (0..height)
         .into_par_iter()
@@ -92,23 +98,40 @@ pub fn render_map(map: &StabilityMap, width: u32, height: u32, peaks: &[usize], 
         let r = (2 * size) as f64;
         for step in 0..64 {
             let a = step as f64 / 64.0 * 2.0 * PI;
-            put(x + (r * a.cos()).round() as i64, y + (r * a.sin()).round() as i64, [230, 30, 30]);
+            put(
+                x + (r * a.cos()).round() as i64,
+                y + (r * a.sin()).round() as i64,
+                [230, 30, 30],
+            );
         }
     }
-    RgbImage { width, height, data }
+    RgbImage {
+        width,
+        height,
+        data,
+    }
 }
 
 /// Encodes `image` as PNG into `path`, atomically (a temporary file in the same
 /// directory, renamed over `path` once complete).
 pub fn write_png(image: &RgbImage, path: &Path) -> std::io::Result<()> {
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
     let mut tmp = tempfile::NamedTempFile::new_in(dir)?;
     {
-        let mut encoder = png::Encoder::new(std::io::BufWriter::new(tmp.as_file_mut()), image.width, image.height);
+        let mut encoder = png::Encoder::new(
+            std::io::BufWriter::new(tmp.as_file_mut()),
+            image.width,
+            image.height,
+        );
         encoder.set_color(png::ColorType::Rgb);
         encoder.set_depth(png::BitDepth::Eight);
         let mut writer = encoder.write_header().map_err(std::io::Error::other)?;
-        writer.write_image_data(&image.data).map_err(std::io::Error::other)?;
+        writer
+            .write_image_data(&image.data)
+            .map_err(std::io::Error::other)?;
         writer.finish().map_err(std::io::Error::other)?;
     }
     tmp.as_file_mut().flush()?;

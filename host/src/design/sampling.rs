@@ -182,8 +182,9 @@ pub fn sample_orientations<L: LocalSearch>(
         for ((i, p), run) in starts.into_iter().zip(runs) {
             let mut visited = run.visited.clone();
             visited.push(map.samples()[i].direction);
-            let normal = SphericalNormal::fit(&visited, sigma_min)
-                .unwrap_or_else(|| SphericalNormal::isotropic(&map.samples()[i].direction, sigma_min));
+            let normal = SphericalNormal::fit(&visited, sigma_min).unwrap_or_else(|| {
+                SphericalNormal::isotropic(&map.samples()[i].direction, sigma_min)
+            });
             normal.damp(map, &mut prior);
             candidates.push(Candidate {
                 order: candidates.len(),
@@ -198,7 +199,12 @@ pub fn sample_orientations<L: LocalSearch>(
             }
         }
     }
-    candidates.sort_by(|a, b| a.run.objective.total_cmp(&b.run.objective).then(a.order.cmp(&b.order)));
+    candidates.sort_by(|a, b| {
+        a.run
+            .objective
+            .total_cmp(&b.run.objective)
+            .then(a.order.cmp(&b.order))
+    });
     candidates
 }
 
@@ -233,7 +239,10 @@ impl LocalSearch for MapBasin<'_> {
         while let Some(i) = queue.pop_front() {
             visited.push(samples[i].direction);
             for &j in self.map.neighbours(i) {
-                if !seen[j] && samples[j].phi_hat <= samples[i].phi_hat && samples[j].phi_hat >= floor {
+                if !seen[j]
+                    && samples[j].phi_hat <= samples[i].phi_hat
+                    && samples[j].phi_hat >= floor
+                {
                     seen[j] = true;
                     queue.push_back(j);
                 }

@@ -65,8 +65,8 @@ impl FibonacciSphere {
         let cos_r = radius.cos();
         let index_of_z = |z: f64| ((1.0 - z) * n - 1.0) / 2.0;
         let lo = index_of_z((d.z + radius).min(1.0)).floor().max(0.0) as usize;
-        let hi = (index_of_z((d.z - radius).max(-1.0)).ceil().max(0.0) as usize)
-            .min(self.len() - 1);
+        let hi =
+            (index_of_z((d.z - radius).max(-1.0)).ceil().max(0.0) as usize).min(self.len() - 1);
         (lo..=hi)
             .filter(|&j| self.directions[j].dot(d) >= cos_r)
             .collect()
@@ -126,7 +126,11 @@ pub fn tangent_frame(d: &Unit<Vector3<f64>>) -> (Vector3<f64>, Vector3<f64>) {
 /// The logarithmic map of the sphere at `m`: the tangent vector (in the frame
 /// [`tangent_frame`]`(m)`) whose length is the angle from m to `d` and whose direction
 /// points along the great circle towards d. Undefined (returns zero) at the antipode.
-pub fn log_map(m: &Unit<Vector3<f64>>, frame: &(Vector3<f64>, Vector3<f64>), d: &Vector3<f64>) -> Vector2<f64> {
+pub fn log_map(
+    m: &Unit<Vector3<f64>>,
+    frame: &(Vector3<f64>, Vector3<f64>),
+    d: &Vector3<f64>,
+) -> Vector2<f64> {
     let c = m.dot(d).clamp(-1.0, 1.0);
     let t = Vector2::new(frame.0.dot(d), frame.1.dot(d));
     let s = t.norm();
@@ -165,7 +169,11 @@ mod tests {
                 .collect();
             assert_eq!(s.near(&probe, r), brute);
             let nearest = (0..s.len())
-                .max_by(|&a, &b| s.directions()[a].dot(&probe).total_cmp(&s.directions()[b].dot(&probe)))
+                .max_by(|&a, &b| {
+                    s.directions()[a]
+                        .dot(&probe)
+                        .total_cmp(&s.directions()[b].dot(&probe))
+                })
                 .unwrap();
             assert_eq!(s.nearest(&probe), nearest);
         }

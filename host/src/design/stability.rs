@@ -114,7 +114,7 @@ impl<'a> StabilityModel<'a> {
         }
         let topology = Topology::new(mesh)?;
         let volume = mesh.volume();
-        if !(volume > 1e-12 * mesh.diag().powi(3)) {
+        if volume.is_nan() || volume <= 1e-12 * mesh.diag().powi(3) {
             return Err(StabilityError::NoVolume { volume });
         }
         Ok(Self {
@@ -148,11 +148,27 @@ impl<'a> StabilityModel<'a> {
         let project = |p: &Point3<f64>| Point2::new(p.coords.dot(&frame.0), p.coords.dot(&frame.1));
         let suspended = self.suspension_set(d);
         let sus_pts: Vec<Point2<f64>> = suspended.iter().map(|&i| project(&positions[i])).collect();
-        let polygon = ConvexPolygon::new(convex_hull(&sus_pts).into_iter().map(|k| sus_pts[k]).collect());
-        let outline: Vec<Point2<f64>> = self.hull_vertices.iter().map(|&i| project(&positions[i])).collect();
-        let candidates: Vec<Point2<f64>> = hull_candidates(&outline).into_iter().map(|i| outline[i]).collect();
-        let silhouette =
-            ConvexPolygon::new(convex_hull(&candidates).into_iter().map(|k| candidates[k]).collect());
+        let polygon = ConvexPolygon::new(
+            convex_hull(&sus_pts)
+                .into_iter()
+                .map(|k| sus_pts[k])
+                .collect(),
+        );
+        let outline: Vec<Point2<f64>> = self
+            .hull_vertices
+            .iter()
+            .map(|&i| project(&positions[i]))
+            .collect();
+        let candidates: Vec<Point2<f64>> = hull_candidates(&outline)
+            .into_iter()
+            .map(|i| outline[i])
+            .collect();
+        let silhouette = ConvexPolygon::new(
+            convex_hull(&candidates)
+                .into_iter()
+                .map(|k| candidates[k])
+                .collect(),
+        );
         let c = project(&self.centroid);
 
         let mut phi = f64::INFINITY;
@@ -210,7 +226,9 @@ impl<'a> StabilityModel<'a> {
                     None => true,
                 };
                 if open {
-                    boundary += (self.mesh.positions[face[k]] - self.mesh.positions[face[(k + 1) % 3]]).norm();
+                    boundary += (self.mesh.positions[face[k]]
+                        - self.mesh.positions[face[(k + 1) % 3]])
+                        .norm();
                 }
             }
         }
@@ -220,7 +238,11 @@ impl<'a> StabilityModel<'a> {
 
 /// The suspension set {i : x_i·d > h_max − ε}, increasing indices (never empty for a
 /// non-empty `positions` and ε > 0).
-pub fn suspension_set(positions: &[Point3<f64>], d: &Unit<Vector3<f64>>, epsilon: f64) -> Vec<usize> {
+pub fn suspension_set(
+    positions: &[Point3<f64>],
+    d: &Unit<Vector3<f64>>,
+    epsilon: f64,
+) -> Vec<usize> {
     let h_max = positions
         .iter()
         .map(|p| p.coords.dot(d))
@@ -246,7 +268,12 @@ fn hull_vertex_candidates(positions: &[Point3<f64>], diag: f64) -> Vec<usize> {
         .iter()
         .map(|d| {
             (0..positions.len())
-                .max_by(|&a, &b| positions[a].coords.dot(d).total_cmp(&positions[b].coords.dot(d)))
+                .max_by(|&a, &b| {
+                    positions[a]
+                        .coords
+                        .dot(d)
+                        .total_cmp(&positions[b].coords.dot(d))
+                })
                 .unwrap_or(0)
         })
         .collect();
@@ -258,7 +285,10 @@ fn hull_vertex_candidates(positions: &[Point3<f64>], diag: f64) -> Vec<usize> {
     for i in 0..q.len() {
         for j in i + 1..q.len() {
             for k in j + 1..q.len() {
-                let Some(n) = (q[j] - q[i]).cross(&(q[k] - q[i])).try_normalize(1e-12 * diag * diag) else {
+                let Some(n) = (q[j] - q[i])
+                    .cross(&(q[k] - q[i]))
+                    .try_normalize(1e-12 * diag * diag)
+                else {
                     continue;
                 };
                 let side = |p: &Point3<f64>| n.dot(&(p - q[i]));
@@ -277,7 +307,11 @@ fn hull_vertex_candidates(positions: &[Point3<f64>], diag: f64) -> Vec<usize> {
         return (0..positions.len()).collect();
     }
     (0..positions.len())
-        .filter(|&v| !planes.iter().all(|(n, off)| n.dot(&positions[v].coords) - off < -tol))
+        .filter(|&v| {
+            !planes
+                .iter()
+                .all(|(n, off)| n.dot(&positions[v].coords) - off < -tol)
+        })
         .collect()
 }
 
@@ -294,7 +328,9 @@ mod tests {
     }
 
     fn where_(mesh: &TriMesh, keep: impl Fn(&Point3<f64>) -> bool) -> Vec<usize> {
-        (0..mesh.positions.len()).filter(|&i| keep(&mesh.positions[i])).collect()
+        (0..mesh.positions.len())
+            .filter(|&i| keep(&mesh.positions[i]))
+            .collect()
     }
 
     #[test]
@@ -302,7 +338,10 @@ mod tests {
         let mesh = block(0.4, 0.2, 0.3);
         let model = StabilityModel::new(&mesh, 0.02).unwrap();
         let s = model.evaluate(&Vector3::z_axis());
-        assert_eq!(model.suspension_set(&Vector3::z_axis()), where_(&mesh, |p| p.z == 0.3));
+        assert_eq!(
+            model.suspension_set(&Vector3::z_axis()),
+            where_(&mesh, |p| p.z == 0.3)
+        );
         assert!((s.phi - 1.0).abs() < 1e-12, "Φ = {}", s.phi);
         assert!((s.polygon_area - 0.08).abs() < 1e-12);
         let expect = (2.0f64 * 0.6).powi(2) / (4.0 * PI * 0.08);
@@ -317,7 +356,10 @@ mod tests {
         let (s3, c3) = 3f64.to_radians().sin_cos();
         let d = Unit::new_normalize(Vector3::new(s3, 0.0, c3));
         let model = StabilityModel::new(&mesh, 0.02).unwrap();
-        assert_eq!(model.suspension_set(&d), where_(&mesh, |p| p.x == 1.0 && p.z == 1.0));
+        assert_eq!(
+            model.suspension_set(&d),
+            where_(&mesh, |p| p.x == 1.0 && p.z == 1.0)
+        );
         let s = model.evaluate(&d);
         // Along the tilt axis t = (cos 3°, 0, −sin 3°) the edge sits at cos 3° − sin 3°,
         // the centre of mass at half that, the silhouette's far side at −sin 3°.
@@ -337,7 +379,11 @@ mod tests {
         let expect = (2.0 * eps - eps * eps).sqrt();
         for d in FibonacciSphere::new(40).directions() {
             let s = model.evaluate(&Unit::new_unchecked(*d));
-            assert!((s.phi - expect).abs() < 0.25 * expect, "Φ({d}) = {} vs {expect}", s.phi);
+            assert!(
+                (s.phi - expect).abs() < 0.25 * expect,
+                "Φ({d}) = {} vs {expect}",
+                s.phi
+            );
             assert!(s.compactness < 1.6, "cap compactness {}", s.compactness);
         }
     }
@@ -375,14 +421,26 @@ mod tests {
     #[test]
     fn rejects_bad_meshes_and_parameters() {
         let empty = TriMesh::default();
-        assert!(matches!(StabilityModel::new(&empty, 0.02), Err(StabilityError::Empty { .. })));
+        assert!(matches!(
+            StabilityModel::new(&empty, 0.02),
+            Err(StabilityError::Empty { .. })
+        ));
         let mut nan = block(1.0, 1.0, 1.0);
         nan.positions[3].y = f64::NAN;
-        assert!(matches!(StabilityModel::new(&nan, 0.02), Err(StabilityError::NonFinite(3))));
+        assert!(matches!(
+            StabilityModel::new(&nan, 0.02),
+            Err(StabilityError::NonFinite(3))
+        ));
         let mut inverted = block(1.0, 1.0, 1.0);
         inverted.flip();
-        assert!(matches!(StabilityModel::new(&inverted, 0.02), Err(StabilityError::NoVolume { .. })));
+        assert!(matches!(
+            StabilityModel::new(&inverted, 0.02),
+            Err(StabilityError::NoVolume { .. })
+        ));
         let good = block(1.0, 1.0, 1.0);
-        assert!(matches!(StabilityModel::new(&good, 0.0), Err(StabilityError::Parameter { .. })));
+        assert!(matches!(
+            StabilityModel::new(&good, 0.0),
+            Err(StabilityError::Parameter { .. })
+        ));
     }
 }

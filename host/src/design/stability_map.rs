@@ -76,7 +76,7 @@ impl StabilityMap {
                 range: "≥ 12",
             });
         }
-        if !(params.max_compactness >= 1.0) {
+        if params.max_compactness.is_nan() || params.max_compactness < 1.0 {
             return Err(StabilityError::Parameter {
                 name: "max_compactness",
                 value: params.max_compactness,
@@ -96,14 +96,24 @@ impl StabilityMap {
             .into_par_iter()
             .map(|i| {
                 let d = sphere.directions()[i];
-                sphere.near(&d, ring).into_iter().filter(|&j| j != i).collect()
+                sphere
+                    .near(&d, ring)
+                    .into_iter()
+                    .filter(|&j| j != i)
+                    .collect()
             })
             .collect();
         let filtered: Vec<bool> = stabilities
             .iter()
             .map(|s| s.compactness > params.max_compactness)
             .collect();
-        let kept = || stabilities.iter().zip(&filtered).filter(|(_, f)| !**f).map(|(s, _)| s.phi);
+        let kept = || {
+            stabilities
+                .iter()
+                .zip(&filtered)
+                .filter(|(_, f)| !**f)
+                .map(|(s, _)| s.phi)
+        };
         let max = kept().fold(f64::NEG_INFINITY, f64::max);
         let min = kept().fold(f64::INFINITY, f64::min);
         let stable = max > 0.0;
@@ -123,7 +133,11 @@ impl StabilityMap {
             .zip(filtered)
             .map(|((d, stability), filtered)| MapSample {
                 direction: *d,
-                phi_hat: if filtered { 0.0 } else { normalize(stability.phi) },
+                phi_hat: if filtered {
+                    0.0
+                } else {
+                    normalize(stability.phi)
+                },
                 stability,
                 filtered,
             })

@@ -1,0 +1,132 @@
+//! Shape deviation (paper Eq. 4): M_d = Σ_i |x̄_i − x̂_c(x̄_i)|², m².
+//!
+//! x̂_c(x̄_i) is the closest point of the target surface (through the BVH), unless it is
+//! farther than the target's mean edge length ℓ̄: then it is the corresponding target
+//! vertex x̂_i (the paper's guard against closest points on the wrong part of the model
+//! while the shapes are still far apart).
+//!
+//! Gradient: where the closest point is used, |x − c(x)|² is the squared distance to
+//! the surface, whose gradient is 2 (x − c(x)) (the closest point moves only along the
+//! surface, orthogonally to x − c); where the fallback is used, c is fixed. Both give
+//! ∂M_d/∂x̄_i = 2 (x̄_i − x̂_c). M_d jumps where a vertex crosses the ℓ̄ threshold.
+
+use crate::mesh::{Bvh, TriMesh};
+use nalgebra::{Point3, Vector3};
+use rayon::prelude::*;
+
+/// The target surface with its BVH and the fallback threshold.
+#[derive(Clone, Debug)]
+pub struct DeviationTarget {
+    mesh: TriMesh,
+    bvh: Bvh,
+    threshold: f64,
+}
+
+impl DeviationTarget {
+    /// Prepares `mesh` (the target; vertex i corresponds to x̄_i) with the fallback
+    /// threshold at its mean edge length.
+    pub fn new(mesh: TriMesh) -> Self {
+        let bvh = Bvh::new(&mesh);
+        let threshold = mesh.mean_edge_length();
+        Self {
+            mesh,
+            bvh,
+            threshold,
+        }
+    }
+
+    /// The target mesh.
+    pub fn mesh(&self) -> &TriMesh {
+        &self.mesh
+    }
+
+    /// The fallback threshold ℓ̄, m.
+    pub fn threshold(&self) -> f64 {
+        self.threshold
+    }
+
+    /// The corresponding target point x̂_c of the deformed vertex `i` at `x`, m.
+    pub fn corresponding(&self, i: usize, x: &Point3<f64>) -> Point3<f64> {
+        match self.bvh.closest_point(&self.mesh, x) {
+            Some(c) if c.distance <= self.threshold => c.point,
+            _ => self.mesh.positions[i],
+        }
+    }
+
+    /// M_d (m²) at `x` (one point per target vertex); adds ∂M_d/∂x̄ to `grad`.
+    pub fn deviation(&self, x: &[Point3<f64>], grad: &mut [Vector3<f64>]) -> f64 {
+        let residuals: Vec<Vector3<f64>> = x
+            .par_iter()
+            .enumerate()
+            .map(|(i, p)| p - self.corresponding(i, p))
+            .collect();
+        let mut total = 0.0;
+        for (g, r) in grad.iter_mut().zip(&residuals) {
+            total += r.norm_squared();
+            *g += r * 2.0;
+        }
+        total
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::design::objective::fd::check_gradient;
+    use crate::mesh::primitives;
+
+    #[test]
+    fn deviation_uses_the_surface_near_and_the_vertex_far() {
+        let target = DeviationTarget::new(primitives::icosphere(1.0, 2));
+        let l = target.threshold();
+        // Pushed out radially by ¼ ℓ̄: the closest point is on the sphere's facets.
+        let near: Vec<Point3<f64>> = target
+            .mesh()
+            .positions
+            .iter()
+            .map(|p| p * (1.0 + 0.25 * l))
+            .collect();
+        let mut g = vec![Vector3::zeros(); near.len()];
+        let v = target.deviation(&near, &mut g);
+        let n = near.len() as f64;
+        assert!((v - n * (0.25 * l).powi(2)).abs() < 1e-9 * v, "M_d = {v}");
+        // Shifted by 3 ℓ̄ sideways: the closest point is farther than ℓ̄ for many
+        // vertices, whose residual is then the shift itself.
+        let shift = Vector3::new(3.0 * l, 0.0, 0.0);
+        let far: Vec<Point3<f64>> = target.mesh().positions.iter().map(|p| p + shift).collect();
+        for (i, p) in far.iter().enumerate() {
+            let c = target.corresponding(i, p);
+            let to_surface = target.bvh.closest_point(target.mesh(), p).unwrap().distance;
+            if to_surface > l {
+                assert_eq!(c, target.mesh().positions[i]);
+            } else {
+                assert!((p - c).norm() <= l);
+            }
+        }
+    }
+
+    #[test]
+    fn deviation_gradient_matches_central_differences() {
+        let target = DeviationTarget::new(primitives::icosphere(0.5, 2));
+        let l = target.threshold();
+        // Half the vertices within ℓ̄ of the surface, half far beyond it (fallback);
+        // none near the threshold, where M_d jumps.
+        let x: Vec<Point3<f64>> = target
+            .mesh()
+            .positions
+            .iter()
+            .enumerate()
+            .map(|(i, p)| {
+                let t = i as f64;
+                let wobble =
+                    Vector3::new((1.3 * t).sin(), (0.7 * t).cos(), (2.1 * t).sin()) * (0.2 * l);
+                if i % 2 == 0 {
+                    p + wobble
+                } else {
+                    p * 1.6 + wobble
+                }
+            })
+            .collect();
+        check_gradient(&x, |x, g| target.deviation(x, g), 1e-6);
+    }
+}
