@@ -3,11 +3,12 @@
 
 mod physics_support;
 
+use formwork::mesh::primitives::icosphere;
 use formwork::physics::rest::rest_from_surface;
 use formwork::physics::{Hydrostatic, Load, Material, Model, Pressure};
 use formwork::solve::{NewtonParams, Solver};
 use nalgebra::{Point3, Vector3};
-use physics_support::{cup, icosphere};
+use physics_support::cup;
 
 /// Radius ratio λ = r/R of an isotropic StVK spherical membrane under pressure p.
 ///
@@ -27,7 +28,8 @@ fn mean_radius(x: &[Point3<f64>]) -> f64 {
 #[test]
 fn pressurized_isotropic_sphere_matches_the_stvk_closed_form() {
     let (r, e, nu, h) = (0.1, 1e6, 0.3, 1e-3);
-    let (p0, f) = icosphere(3, r);
+    let mesh = icosphere(r, 3);
+    let (p0, f) = (mesh.positions, mesh.faces);
     let rest = rest_from_surface(&p0, &f, &Vector3::x());
     let mat = Material::isotropic("iso", e, nu, h).unwrap();
     let mut model = Model::new_floating(&p0, f, rest, &mat).unwrap();

@@ -3,13 +3,14 @@
 
 mod physics_support;
 
+use formwork::mesh::primitives::grid_square;
 use formwork::physics::membrane::{Mat9, MembraneElement, Vec9};
 use formwork::physics::{
     Assembler, Cable, HessianKind, Hydrostatic, Load, Material, Model, PlaneSupport, Pressure,
     StringSupport,
 };
 use nalgebra::{DMatrix, DVector, Point3, Vector2, Vector3};
-use physics_support::{grid_square, rel, Rng};
+use physics_support::{rel, Rng};
 
 const TOL: f64 = 1e-6;
 
@@ -160,7 +161,8 @@ fn pressure_gradient_and_hessian_match_finite_differences() {
 /// A small perturbed grid with every term active: membrane, a given load,
 /// a vertex string, a barycentric string, a taut cable and a penetrated plane.
 fn full_model(load: Load, rng: &mut Rng) -> (Model, Vec<Point3<f64>>) {
-    let (p, f) = grid_square(4, 0.4);
+    let mesh = grid_square(0.4, 4);
+    let (p, f) = (mesh.positions, mesh.faces);
     let rest = formwork::physics::rest::rest_from_flat(&p, &f).unwrap();
     let fixed = [0, 1, 2, 3, 4, 5];
     let mut m = Model::new(&p, f, rest, &Material::cotton(), &fixed).unwrap();

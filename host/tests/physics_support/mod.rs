@@ -1,5 +1,9 @@
-//! Shared helpers of the physics tests: a seeded generator and small meshes.
+//! Shared helpers of the physics tests: a seeded generator, the cup mesh (a
+//! cylinder with a ringed bottom disk and an open rim, which `mesh::primitives`
+//! does not make) and the CalculiX runner.
 #![allow(dead_code)]
+
+pub mod calculix;
 
 use nalgebra::{Point3, Vector3};
 
@@ -24,101 +28,6 @@ impl Rng {
     pub fn vec3(&mut self, s: f64) -> Vector3<f64> {
         Vector3::new(self.range(-s, s), self.range(-s, s), self.range(-s, s))
     }
-}
-
-/// An n×n-cell grid on [0, size]² in z = 0, split along alternating diagonals so
-/// that it is symmetric under the square's reflections; counter-clockwise from +z.
-pub fn grid_square(n: usize, size: f64) -> (Vec<Point3<f64>>, Vec<[usize; 3]>) {
-    let mut p = Vec::new();
-    for j in 0..=n {
-        for i in 0..=n {
-            p.push(Point3::new(
-                size * i as f64 / n as f64,
-                size * j as f64 / n as f64,
-                0.0,
-            ));
-        }
-    }
-    let id = |i: usize, j: usize| j * (n + 1) + i;
-    let mut f = Vec::new();
-    for j in 0..n {
-        for i in 0..n {
-            let (a, b, c, d) = (id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1));
-            if (i < n / 2) == (j < n / 2) {
-                f.push([a, b, c]);
-                f.push([a, c, d]);
-            } else {
-                f.push([a, b, d]);
-                f.push([b, c, d]);
-            }
-        }
-    }
-    (p, f)
-}
-
-/// An icosphere of radius r with `levels` subdivisions, outward-oriented.
-pub fn icosphere(levels: usize, r: f64) -> (Vec<Point3<f64>>, Vec<[usize; 3]>) {
-    let t = (1.0 + 5f64.sqrt()) / 2.0;
-    let mut v: Vec<Vector3<f64>> = [
-        (-1.0, t, 0.0),
-        (1.0, t, 0.0),
-        (-1.0, -t, 0.0),
-        (1.0, -t, 0.0),
-        (0.0, -1.0, t),
-        (0.0, 1.0, t),
-        (0.0, -1.0, -t),
-        (0.0, 1.0, -t),
-        (t, 0.0, -1.0),
-        (t, 0.0, 1.0),
-        (-t, 0.0, -1.0),
-        (-t, 0.0, 1.0),
-    ]
-    .iter()
-    .map(|&(x, y, z)| Vector3::new(x, y, z).normalize())
-    .collect();
-    let mut f: Vec<[usize; 3]> = vec![
-        [0, 11, 5],
-        [0, 5, 1],
-        [0, 1, 7],
-        [0, 7, 10],
-        [0, 10, 11],
-        [1, 5, 9],
-        [5, 11, 4],
-        [11, 10, 2],
-        [10, 7, 6],
-        [7, 1, 8],
-        [3, 9, 4],
-        [3, 4, 2],
-        [3, 2, 6],
-        [3, 6, 8],
-        [3, 8, 9],
-        [4, 9, 5],
-        [2, 4, 11],
-        [6, 2, 10],
-        [8, 6, 7],
-        [9, 8, 1],
-    ];
-    for _ in 0..levels {
-        let mut mid = std::collections::HashMap::new();
-        let mut nf = Vec::new();
-        for tri in &f {
-            let m: Vec<usize> = (0..3)
-                .map(|k| {
-                    let (a, b) = (tri[k], tri[(k + 1) % 3]);
-                    *mid.entry((a.min(b), a.max(b))).or_insert_with(|| {
-                        v.push((v[a] + v[b]).normalize());
-                        v.len() - 1
-                    })
-                })
-                .collect();
-            nf.push([tri[0], m[0], m[2]]);
-            nf.push([tri[1], m[1], m[0]]);
-            nf.push([tri[2], m[2], m[1]]);
-            nf.push([m[0], m[1], m[2]]);
-        }
-        f = nf;
-    }
-    (v.iter().map(|p| Point3::from(p * r)).collect(), f)
 }
 
 /// A cylinder of radius r and height h along +z from z = 0: `na` segments
