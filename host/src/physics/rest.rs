@@ -39,15 +39,26 @@ pub fn rest_from_surface(
     faces: &[[usize; 3]],
     warp: &Vector3<f64>,
 ) -> Vec<[Vector2<f64>; 3]> {
+    rest_from_surface_field(positions, faces, |_| *warp)
+}
+
+/// As [`rest_from_surface`], with the warp direction a function of the
+/// triangle's centroid (m) — e.g. circumferential on a cylinder.
+pub fn rest_from_surface_field(
+    positions: &[Point3<f64>],
+    faces: &[[usize; 3]],
+    warp_at: impl Fn(&Point3<f64>) -> Vector3<f64>,
+) -> Vec<[Vector2<f64>; 3]> {
     faces
         .iter()
         .map(|f| {
             let [a, b, c] = f.map(|v| positions[v].coords);
+            let warp = warp_at(&Point3::from((a + b + c) / 3.0));
             let n = (b - a)
                 .cross(&(c - a))
                 .try_normalize(0.0)
                 .unwrap_or_else(Vector3::z);
-            let e1 = (warp - n * n.dot(warp))
+            let e1 = (warp - n * n.dot(&warp))
                 .try_normalize(1e-9)
                 .or_else(|| (b - a).try_normalize(0.0))
                 .unwrap_or_else(Vector3::x);

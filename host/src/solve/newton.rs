@@ -76,11 +76,12 @@ pub struct Equilibrium {
     pub positions: Vec<Point3<f64>>,
     /// Whether the residual reached the tolerance at full load.
     pub converged: bool,
-    /// Final relative force residual.
+    /// Relative force residual of `positions` under the full load.
     pub residual_rel: f64,
-    /// Load factor reached (1 = full load).
+    /// Highest load factor at which an equilibrium was reached (1 = full load;
+    /// `positions` is that equilibrium when not converged).
     pub load_factor: f64,
-    /// Energy by term at `positions`, J.
+    /// Energy by term at `positions` under the full load, J.
     pub terms: EnergyTerms,
     /// ∂Π/∂x̄ per vertex at `positions`, N (at fixed vertices: their reaction).
     pub gradient: Vec<Vector3<f64>>,
@@ -202,7 +203,8 @@ impl Solver {
                     let inc = 0.5 * (target - done);
                     if inc < params.min_load_increment || stats.iterations >= params.max_iterations
                     {
-                        let ev = self.assembler.evaluate(model, &x, done, None);
+                        // Report the last reached state against the full load.
+                        let ev = self.assembler.evaluate(model, &x, 1.0, None);
                         return self.finish(model, x, ev, done, false, stats);
                     }
                     target = done + inc;
