@@ -25,7 +25,7 @@ fn clamped_square_matches_calculix() {
     let border = boundary_vertices(x0.len(), &faces);
     let dir = tempfile::tempdir().unwrap();
     let deck = calculix::square_deck(&x0, &faces, &border, centre, e, nu, h, p, PRESTRETCH);
-    let u_ccx = calculix::run(dir.path(), &deck).unwrap();
+    let (u_ccx, _) = calculix::run(dir.path(), &deck).unwrap();
 
     let rest = rest_from_flat(&x0, &faces).unwrap();
     let mat = Material::isotropic("iso", e, nu, h).unwrap();

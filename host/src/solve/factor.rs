@@ -86,7 +86,8 @@ impl SymbolicFactor {
 }
 
 impl Factor {
-    /// Solves (A + σI)·x = b, refines once, and returns x with its relative
+    /// Solves (A + σI)·x = b (refined once when the first residual is above
+    /// `tolerance`), and returns x with its relative
     /// residual ‖(A + σI)x − b‖/‖b‖; errors when that exceeds `tolerance`.
     pub fn solve(&self, b: &[f64], tolerance: f64) -> Result<(Vec<f64>, f64), FactorError> {
         let n = self.matrix.n;
@@ -105,7 +106,7 @@ impl Factor {
         }
         let mut x = self.raw_solve(b);
         let mut rel = norm(&self.residual(&x, b)) / bn;
-        if rel > 1e-14 {
+        if rel > tolerance {
             let dx = self.raw_solve(&self.residual(&x, b));
             let refined: Vec<f64> = x.iter().zip(&dx).map(|(a, d)| a - d).collect();
             let rel2 = norm(&self.residual(&refined, b)) / bn;

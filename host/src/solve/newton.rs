@@ -122,6 +122,8 @@ pub struct Solver {
     pub assembler: Assembler,
     symbolic: SymbolicFactor,
     last_shift: f64,
+    /// Last non-zero shift that worked: where to restart when σ = 0 fails again.
+    remembered_shift: f64,
 }
 
 enum Stage {
@@ -160,6 +162,7 @@ impl Solver {
             assembler,
             symbolic,
             last_shift: 0.0,
+            remembered_shift: 0.0,
         })
     }
 
@@ -318,6 +321,11 @@ impl Solver {
 
     /// Newton direction −(H + σI)⁻¹g, raising σ until the Cholesky succeeds,
     /// the solve's residual passes and the direction descends.
+    ///
+    /// σ starts at a tenth of the last step's shift (or 0), and after a failure
+    /// jumps to the last shift that worked (at least 10⁻⁴ of the mean diagonal:
+    /// the out-of-plane stiffness an unstressed membrane lacks is of the order
+    /// of the load's own stiffness, far below the in-plane one), then grows ×10.
     fn direction(
         &mut self,
         g: &[f64],
@@ -325,7 +333,7 @@ impl Solver {
         stats: &mut SolveStats,
     ) -> Option<Vec<f64>> {
         let h = &self.assembler.hessian;
-        let base = 1e-8 * h.mean_abs_diagonal().max(f64::MIN_POSITIVE);
+        let base = 1e-4 * h.mean_abs_diagonal().max(f64::MIN_POSITIVE);
         let mut shift = if self.last_shift > 10.0 * base {
             0.1 * self.last_shift
         } else {
@@ -348,12 +356,19 @@ impl Solver {
             match ok {
                 Ok(dx) => {
                     self.last_shift = shift;
+                    if shift > 0.0 {
+                        self.remembered_shift = shift;
+                    }
                     stats.max_shift = stats.max_shift.max(shift);
                     return Some(dx);
                 }
                 Err(e) => {
                     tracing::debug!(%e, "newton step rejected, raising the diagonal shift");
-                    shift = if shift == 0.0 { base } else { 10.0 * shift };
+                    shift = if shift == 0.0 {
+                        base.max(self.remembered_shift)
+                    } else {
+                        10.0 * shift
+                    };
                 }
             }
         }

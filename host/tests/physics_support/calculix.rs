@@ -59,23 +59,34 @@ pub fn square_deck(
     d
 }
 
-/// Runs `ccx` on `deck` in `dir` and returns the last printed displacement of
-/// the CENTER node, m.
-pub fn run(dir: &Path, deck: &str) -> Result<[f64; 3], String> {
+/// Runs `ccx` on `deck` in `dir` (one thread) and returns the last printed
+/// displacement of the CENTER node (m) and the CPU time ccx used (s, sampled
+/// from /proc every 10 ms while it runs).
+pub fn run(dir: &Path, deck: &str) -> Result<([f64; 3], f64), String> {
     std::fs::write(dir.join("square.inp"), deck).map_err(|e| e.to_string())?;
-    let out = Command::new("ccx")
+    let log = std::fs::File::create(dir.join("ccx.log")).map_err(|e| e.to_string())?;
+    let mut child = Command::new("ccx")
         .arg("-i")
         .arg("square")
         .current_dir(dir)
         .env("OMP_NUM_THREADS", "1")
-        .output()
+        .stdout(log.try_clone().map_err(|e| e.to_string())?)
+        .stderr(log)
+        .spawn()
         .map_err(|e| e.to_string())?;
-    let dat = std::fs::read_to_string(dir.join("square.dat")).map_err(|e| {
-        format!(
-            "no .dat ({e}); ccx said: {}",
-            String::from_utf8_lossy(&out.stdout)
-        )
-    })?;
+    let mut cpu = 0.0;
+    loop {
+        if let Some(c) = process_cpu_seconds(child.id()) {
+            cpu = c;
+        }
+        if child.try_wait().map_err(|e| e.to_string())?.is_some() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    let said = || std::fs::read_to_string(dir.join("ccx.log")).unwrap_or_default();
+    let dat = std::fs::read_to_string(dir.join("square.dat"))
+        .map_err(|e| format!("no .dat ({e}); ccx said: {}", said()))?;
     let mut last = None;
     let mut lines = dat.lines();
     while let Some(l) = lines.next() {
@@ -92,10 +103,14 @@ pub fn run(dir: &Path, deck: &str) -> Result<[f64; 3], String> {
             }
         }
     }
-    last.ok_or_else(|| {
-        format!(
-            "no displacement in square.dat; ccx said: {}",
-            String::from_utf8_lossy(&out.stdout)
-        )
-    })
+    last.map(|u| (u, cpu))
+        .ok_or_else(|| format!("no displacement in square.dat; ccx said: {}", said()))
+}
+
+/// utime + stime of a running process, s, from /proc/PID/stat (10 ms ticks).
+pub fn process_cpu_seconds(pid: u32) -> Option<f64> {
+    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
+    let fields: Vec<&str> = stat.rsplit_once(')')?.1.split_whitespace().collect();
+    let ticks: f64 = fields.get(11)?.parse::<f64>().ok()? + fields.get(12)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
 }
