@@ -13,6 +13,7 @@ use crate::machine::{Machine, Sensors};
 use crate::persist::Record;
 use crate::rtu::{Counters, Received, Receiver, Timing};
 use crate::server;
+use crate::settings::Settings;
 use formwork_shared::frame::{parse_adu, Exception, Request, Response, BROADCAST, MAX_ADU};
 use formwork_shared::registers::Register;
 use formwork_shared::spool::Drive;
@@ -40,6 +41,8 @@ pub enum ConfigError {
     Baud,
     /// Encoder resolution 0.
     EncoderResolution,
+    /// The cord is too short for any travel above the default `TRAVEL_MIN`.
+    CordTooShort,
 }
 
 /// The winch / actuator controller on a HAL `H`.
@@ -70,6 +73,8 @@ impl<H: Hal> Controller<H> {
         if config.encoder_counts_per_rev == 0 {
             return Err(ConfigError::EncoderResolution);
         }
+        let cord_um = libm::round(config.drive.spool.cord_length() * 1e6) as i64;
+        let settings = Settings::for_cord(cord_um).ok_or(ConfigError::CordTooShort)?;
         let mut bytes = [0u8; RECORD_LEN];
         let record = if hal.load(&mut bytes) {
             Record::from_bytes(&bytes).unwrap_or_default()
@@ -82,6 +87,7 @@ impl<H: Hal> Controller<H> {
             machine: Machine::new(
                 config.drive,
                 f64::from(config.encoder_counts_per_rev),
+                settings,
                 record,
                 now,
             ),

@@ -124,12 +124,19 @@ fn to_raw(si: f64, per_count: f64) -> i32 {
 }
 
 impl Machine {
-    /// A machine in `Boot` for `drive` with an encoder of `counts_per_rev`, at `now_us`.
-    pub fn new(drive: Drive, counts_per_rev: f64, record: Record, now_us: u64) -> Machine {
+    /// A machine in `Boot` for `drive` with an encoder of `counts_per_rev` and the boot
+    /// `settings`, at `now_us`.
+    pub fn new(
+        drive: Drive,
+        counts_per_rev: f64,
+        settings: Settings,
+        record: Record,
+        now_us: u64,
+    ) -> Machine {
         Machine {
             drive,
             counts_per_rev,
-            settings: Settings::default(),
+            settings,
             record,
             state: State::Boot,
             fault: FaultCode::None,

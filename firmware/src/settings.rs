@@ -53,6 +53,16 @@ impl Default for Settings {
 }
 
 impl Settings {
+    /// The boot settings for a spool holding `cord_length_um` µm of cord: the table's
+    /// defaults with `TRAVEL_MAX` cut to the cord length if that is shorter; `None` when
+    /// even that leaves no travel above `TRAVEL_MIN`.
+    pub fn for_cord(cord_length_um: i64) -> Option<Settings> {
+        let mut s = Settings::default();
+        let cord = i32::try_from(cord_length_um).unwrap_or(i32::MAX);
+        s.travel_max = s.travel_max.min(cord);
+        s.validate(cord_length_um).ok().map(|()| s)
+    }
+
     fn slot(&mut self, r: &Register) -> Option<&mut i32> {
         let a = r.addr;
         Some(if a == reg::PLAN_ID.addr {
@@ -180,6 +190,16 @@ mod tests {
             Settings::default().validate(1_000_000),
             Err(Exception::IllegalDataValue)
         );
+    }
+
+    #[test]
+    fn a_short_cord_cuts_the_default_travel() {
+        assert_eq!(Settings::for_cord(10_000_000), Some(Settings::default()));
+        assert_eq!(
+            Settings::for_cord(1_500_000).map(|s| s.travel_max),
+            Some(1_500_000)
+        );
+        assert_eq!(Settings::for_cord(100_000), None);
     }
 
     #[test]

@@ -158,3 +158,45 @@ fn power_cycle_counts_the_boot_and_forgets_the_homing() {
     assert_eq!(rig.read(&reg::UPTIME), 0);
     rig.home();
 }
+
+#[test]
+fn a_short_cord_boots_with_the_travel_cut_to_it_and_a_too_short_one_is_refused() {
+    use super::mock::{config, STEPS_PER_REV};
+    use crate::{ConfigError, Controller};
+    use formwork_shared::spool::{Drive, Spool};
+    let drive =
+        |cord| Drive::new(Spool::new(0.02, 0.03, 0.002, cord).unwrap(), STEPS_PER_REV).unwrap();
+    let mut short = config(115_200);
+    short.drive = drive(1.5);
+    let mut ctl = Controller::new(MockHal::new(), short).unwrap();
+    ctl.poll();
+    assert_eq!(ctl.register(&reg::TRAVEL_MAX), 1_500_000);
+    let mut tiny = config(115_200);
+    tiny.drive = drive(0.1);
+    assert!(matches!(
+        Controller::new(MockHal::new(), tiny),
+        Err(ConfigError::CordTooShort)
+    ));
+    let mut bad = config(115_200);
+    bad.unit_id = 0;
+    assert!(matches!(
+        Controller::new(MockHal::new(), bad),
+        Err(ConfigError::UnitId(0))
+    ));
+    bad.unit_id = 248;
+    assert!(matches!(
+        Controller::new(MockHal::new(), bad),
+        Err(ConfigError::UnitId(248))
+    ));
+    let mut bad = config(0);
+    assert!(matches!(
+        Controller::new(MockHal::new(), bad),
+        Err(ConfigError::Baud)
+    ));
+    bad.baud = 9_600;
+    bad.encoder_counts_per_rev = 0;
+    assert!(matches!(
+        Controller::new(MockHal::new(), bad),
+        Err(ConfigError::EncoderResolution)
+    ));
+}

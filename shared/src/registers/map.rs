@@ -248,7 +248,7 @@ pub const TRAVEL_MAX: Register = rw(
     0,
     i32::MAX,
     2_000_000,
-    "Longest allowed target; must exceed TRAVEL_MIN and fit the cord on the spool.",
+    "Longest allowed target; must exceed TRAVEL_MIN and fit the cord on the spool (boots as 2 m or the cord length if shorter).",
 );
 /// Length at the home switch.
 pub const HOME_LENGTH: Register = rw(
