@@ -2,6 +2,11 @@
 //! that commands its winches and actuators (design.md §5).
 
 mod atomic;
+pub mod description;
+pub mod layout;
 pub mod plan;
+#[cfg(test)]
+mod testkit;
+pub mod validate;
 
 pub use atomic::write_atomic;

@@ -1,0 +1,149 @@
+use super::*;
+use crate::rig::layout::{layout, LayoutDefaults};
+use crate::rig::testkit::ring_plan;
+use crate::rig::validate::{validate, Violation};
+
+const EXAMPLE: &str = r#"
+[bus]
+baud = 115200
+parity = "none"
+
+[[device]]
+id = "W1"
+unit = 1
+kind = "winch"
+serves = "S1"
+mount_m = [0.4, 0.0, 0.5]
+spool_radius_m = 0.02
+cord_diameter_m = 0.0015
+steps_per_rev = 3200
+travel_m = 1.5
+tension_rating_n = 200.0
+"#;
+
+#[test]
+fn example_parses_with_modbus_character_timing() {
+    let rig = RigDescription::from_toml(EXAMPLE, Path::new("rig.toml")).unwrap();
+    assert_eq!(rig.devices.len(), 1);
+    assert_eq!(rig.devices[0].kind, DeviceKind::Winch);
+    // No parity means two stop bits: 11 bits a character, 95.5 µs at 115200 baud.
+    assert_eq!(rig.bus.bits_per_char(), 11);
+    assert!((rig.bus.char_time_s() - 11.0 / 115_200.0).abs() < 1e-15);
+    assert_eq!(rig.bus.t35_s(), 1.75e-3);
+    let slow = BusConfig {
+        baud: 9600,
+        parity: Parity::Even,
+        stop_bits: None,
+    };
+    assert!((slow.t35_s() - 3.5 * 11.0 / 9600.0).abs() < 1e-15);
+    let ten = BusConfig {
+        stop_bits: Some(1),
+        ..rig.bus.clone()
+    };
+    assert_eq!(ten.bits_per_char(), 10);
+}
+
+#[test]
+fn syntax_errors_name_the_file_and_line() {
+    let text = EXAMPLE.replace("kind = \"winch\"", "kind = \"crane\"");
+    let msg = RigDescription::from_toml(&text, Path::new("my/rig.toml"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        msg.contains("my/rig.toml") && msg.contains("crane"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn every_description_problem_is_named() {
+    let text = EXAMPLE
+        .replace("unit = 1", "unit = 0")
+        .replace("travel_m = 1.5", "travel_m = -1.0")
+        + "\n[[device]]\nid = \"W1\"\nunit = 0\nkind = \"actuator\"\nmount_m = [0.0, 0.0, 0.0]\n\
+           spool_radius_m = 0.001\nsteps_per_rev = 0\ntravel_m = 1.0\ntension_rating_n = 10.0\n";
+    let err = RigDescription::from_toml(&text, Path::new("rig.toml")).unwrap_err();
+    let RigDescriptionError::Invalid { problems, .. } = err else {
+        panic!("expected Invalid");
+    };
+    let joined = problems.join("\n");
+    for needle in [
+        "device W1: unit id 0 is outside 1..=247",
+        "device W1: travel_m -1 must be positive",
+        "device W1: duplicate id",
+        "device W1: steps_per_rev must be positive",
+    ] {
+        assert!(joined.contains(needle), "{needle:?} missing from\n{joined}");
+    }
+}
+
+#[test]
+fn layout_of_a_plan_validates_and_round_trips_through_toml() {
+    let plan = ring_plan(4);
+    let rig = layout(&plan, &LayoutDefaults::default());
+    assert_eq!(rig.devices.len(), 5);
+    assert_eq!(rig.devices[4].kind, DeviceKind::Actuator);
+    assert_eq!(rig.devices[4].mount_m, [0.0, 0.0, -1.0]);
+    let units: Vec<u8> = rig.devices.iter().map(|d| d.unit).collect();
+    assert_eq!(units, [1, 2, 3, 4, 5]);
+    let assignments = validate(&plan, &rig).unwrap();
+    assert_eq!(assignments.len(), 5);
+    assert_eq!(assignments[2].support, "S3");
+    assert_eq!(assignments[2].target_m, plan.strings[2].unloaded_length_m);
+
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("rig.toml");
+    rig.save(&path).unwrap();
+    assert_eq!(RigDescription::load(&path).unwrap(), rig);
+}
+
+#[test]
+fn validation_names_each_violation() {
+    let plan = ring_plan(4);
+    let mut rig = layout(&plan, &LayoutDefaults::default());
+    rig.devices[0].serves = Some("S9".into()); // S1 unassigned, S9 unknown
+    rig.devices[1].mount_m[0] += 0.05; // misplaced by 50 mm
+    rig.devices[2].travel_m = 0.5; // S3 needs 0.7 m
+    rig.devices[3].tension_rating_n = 30.0; // S4 peaks at 35 N
+    rig.devices[4].serves = Some("S2".into()); // an actuator cannot serve a string
+    let violations = validate(&plan, &rig).unwrap_err();
+    let text: Vec<String> = violations.iter().map(ToString::to_string).collect();
+    assert!(violations.contains(&Violation::Unassigned {
+        what: "string",
+        id: "S1".into()
+    }));
+    assert!(violations.contains(&Violation::Unassigned {
+        what: "plane",
+        id: "P1".into()
+    }));
+    for needle in [
+        "device W1 serves \"S9\"",
+        "device A1 serves \"S2\"",
+        "device W2 is mounted 50.0 mm from where S2 needs it",
+        "device W3: length 0.7000 m is outside its travel",
+        "device W4: expected 35.0 N is not below its rating 30.0 N",
+    ] {
+        assert!(
+            text.iter().any(|t| t.contains(needle)),
+            "{needle:?} missing from {text:#?}"
+        );
+    }
+    assert_eq!(violations.len(), 7, "{text:#?}");
+}
+
+#[test]
+fn two_winches_on_one_string_are_refused() {
+    let plan = ring_plan(2);
+    let mut rig = layout(&plan, &LayoutDefaults::default());
+    rig.devices[1].serves = Some("S1".into());
+    rig.devices[1].mount_m = rig.devices[0].mount_m;
+    let violations = validate(&plan, &rig).unwrap_err();
+    assert!(violations.contains(&Violation::DoubleAssigned {
+        id: "S1".into(),
+        devices: vec!["W1".into(), "W2".into()]
+    }));
+    assert!(violations.contains(&Violation::Unassigned {
+        what: "string",
+        id: "S2".into()
+    }));
+}
