@@ -27,6 +27,8 @@
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
+use formwork_shared::registers as reg;
+use formwork_shared::spool::{Drive, Spool, SpoolError};
 use serde::{Deserialize, Serialize};
 
 /// A whole rig: one RS-485 bus and its devices.
@@ -35,9 +37,123 @@ use serde::{Deserialize, Serialize};
 pub struct RigDescription {
     /// The serial line.
     pub bus: BusConfig,
+    /// Motion and safety settings written to every controller.
+    #[serde(default)]
+    pub motion: MotionConfig,
+    /// How the host talks to the bus.
+    #[serde(default)]
+    pub client: ClientConfig,
     /// Winches and actuators (`[[device]]` tables).
     #[serde(rename = "device", default)]
     pub devices: Vec<Device>,
+}
+
+fn reg_si(r: &reg::Register) -> f64 {
+    r.to_si(r.default)
+}
+
+/// Motion and safety settings, written to every controller before it moves (SI; the
+/// defaults are the register defaults of the firmware).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MotionConfig {
+    /// Cruise speed, m/s.
+    pub max_velocity_m_s: f64,
+    /// Acceleration and deceleration of moves, m/s².
+    pub max_accel_m_s2: f64,
+    /// Deceleration of safety stops, m/s².
+    pub stop_decel_m_s2: f64,
+    /// Reel-in speed while homing, m/s.
+    pub homing_velocity_m_s: f64,
+    /// Largest commanded-vs-encoder difference before a Stall fault, m.
+    pub stall_tolerance_m: f64,
+    /// Comm-loss watchdog: without a valid frame for this long a moving, armed or
+    /// holding controller stops and faults, s.
+    pub watchdog_s: f64,
+    /// How long an arming (and a finished move) stays valid, s.
+    pub arm_timeout_s: f64,
+    /// Largest |measured − planned| length accepted when verifying a plan, m.
+    pub verify_tolerance_m: f64,
+}
+
+impl Default for MotionConfig {
+    fn default() -> Self {
+        Self {
+            max_velocity_m_s: reg_si(&reg::MAX_VELOCITY),
+            max_accel_m_s2: reg_si(&reg::MAX_ACCEL),
+            stop_decel_m_s2: reg_si(&reg::STOP_DECEL),
+            homing_velocity_m_s: reg_si(&reg::HOMING_VELOCITY),
+            stall_tolerance_m: reg_si(&reg::STALL_TOLERANCE),
+            watchdog_s: reg::WATCHDOG_TIMEOUT.to_si(reg::WATCHDOG_TIMEOUT.default),
+            arm_timeout_s: reg::ARM_TIMEOUT.to_si(reg::ARM_TIMEOUT.max),
+            verify_tolerance_m: 0.5e-3,
+        }
+    }
+}
+
+/// Request timing of the host.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ClientConfig {
+    /// How long to wait for a reply beyond its wire time, s (default 0.05).
+    pub reply_timeout_s: f64,
+    /// Further attempts after a failed request (default 6).
+    pub retries: u32,
+    /// Wait before the first retry, doubled for each next one, s (default 0.002).
+    pub backoff_s: f64,
+    /// How long a whole homing or move may take before the host gives up, s
+    /// (default 120).
+    pub operation_timeout_s: f64,
+    /// How many times a device that rebooted during an operation is re-homed and
+    /// re-applied before the host gives up (default 2).
+    pub reboot_recoveries: u32,
+}
+
+impl Default for ClientConfig {
+    fn default() -> Self {
+        Self {
+            reply_timeout_s: 0.05,
+            retries: 6,
+            backoff_s: 0.002,
+            operation_timeout_s: 120.0,
+            reboot_recoveries: 2,
+        }
+    }
+}
+
+impl MotionConfig {
+    fn check(&self) -> Vec<String> {
+        let fields = [
+            ("max_velocity_m_s", self.max_velocity_m_s),
+            ("max_accel_m_s2", self.max_accel_m_s2),
+            ("stop_decel_m_s2", self.stop_decel_m_s2),
+            ("homing_velocity_m_s", self.homing_velocity_m_s),
+            ("stall_tolerance_m", self.stall_tolerance_m),
+            ("watchdog_s", self.watchdog_s),
+            ("arm_timeout_s", self.arm_timeout_s),
+            ("verify_tolerance_m", self.verify_tolerance_m),
+        ];
+        fields
+            .iter()
+            .filter(|(_, v)| !(v.is_finite() && *v > 0.0))
+            .map(|(f, v)| format!("motion.{f} {v} must be positive"))
+            .collect()
+    }
+}
+
+impl ClientConfig {
+    fn check(&self) -> Vec<String> {
+        let fields = [
+            ("reply_timeout_s", self.reply_timeout_s),
+            ("backoff_s", self.backoff_s),
+            ("operation_timeout_s", self.operation_timeout_s),
+        ];
+        fields
+            .iter()
+            .filter(|(_, v)| !(v.is_finite() && *v > 0.0))
+            .map(|(f, v)| format!("client.{f} {v} must be positive"))
+            .collect()
+    }
 }
 
 /// Serial line settings.
@@ -145,8 +261,72 @@ pub struct Device {
     pub steps_per_rev: u32,
     /// Usable travel from home, m: the longest length it can set.
     pub travel_m: f64,
-    /// Rated tension (winch) or load (actuator), N.
+    /// Rated tension (winch) or load (actuator), N; the controller's tension limit.
     pub tension_rating_n: f64,
+    /// Drum width between the flanges, m (winch; default 0.04).
+    #[serde(default = "default_drum_width")]
+    pub drum_width_m: f64,
+    /// Cord on the spool, m (default: travel + 0.25 m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cord_length_m: Option<f64>,
+    /// Encoder counts per drum revolution (default: `steps_per_rev`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub encoder_counts_per_rev: Option<u32>,
+    /// Paid-out length at which the home end stop closes, m (default 0.05).
+    #[serde(default = "default_home_length")]
+    pub home_length_m: f64,
+    /// Shortest length the device may be set to, m (default 0.1); above
+    /// `home_length_m`.
+    #[serde(default = "default_min_length")]
+    pub min_length_m: f64,
+}
+
+pub(super) fn default_drum_width() -> f64 {
+    0.04
+}
+
+pub(super) fn default_home_length() -> f64 {
+    reg_si(&reg::HOME_LENGTH)
+}
+
+pub(super) fn default_min_length() -> f64 {
+    reg_si(&reg::TRAVEL_MIN)
+}
+
+/// Cord diameter and drum width that make a lead screw a one-layer "spool": the
+/// radius never grows over the travel, so length is linear in turns.
+const ACTUATOR_CORD_M: f64 = 1e-6;
+const ACTUATOR_WIDTH_M: f64 = 1e3;
+
+impl Device {
+    /// Cord on the spool, m.
+    pub fn cord_length(&self) -> f64 {
+        self.cord_length_m.unwrap_or(self.travel_m + 0.25)
+    }
+
+    /// Encoder counts per revolution.
+    pub fn counts_per_rev(&self) -> u32 {
+        self.encoder_counts_per_rev.unwrap_or(self.steps_per_rev)
+    }
+
+    /// The length ↔ microstep kinematics of this device (the one the firmware runs).
+    pub fn drive(&self) -> Result<Drive, SpoolError> {
+        let spool = match self.kind {
+            DeviceKind::Winch => Spool::new(
+                self.spool_radius_m,
+                self.drum_width_m,
+                self.cord_diameter_m,
+                self.cord_length(),
+            )?,
+            DeviceKind::Actuator => Spool::new(
+                self.spool_radius_m - ACTUATOR_CORD_M / 2.0,
+                ACTUATOR_WIDTH_M,
+                ACTUATOR_CORD_M,
+                self.cord_length(),
+            )?,
+        };
+        Drive::new(spool, self.steps_per_rev)
+    }
 }
 
 /// Why a rig description was refused.
@@ -242,6 +422,8 @@ impl RigDescription {
                 p.push(format!("bus.stop_bits {s} must be 1 or 2"));
             }
         }
+        p.extend(self.motion.check());
+        p.extend(self.client.check());
         if self.devices.is_empty() {
             p.push("no [[device]] on the bus".into());
         }
@@ -282,8 +464,69 @@ impl RigDescription {
             if d.steps_per_rev == 0 {
                 p.push(format!("device {name}: steps_per_rev must be positive"));
             }
+            if !(d.home_length_m > 0.0 && d.home_length_m < d.min_length_m) {
+                p.push(format!(
+                    "device {name}: home_length_m {} must be positive and below min_length_m {}",
+                    d.home_length_m, d.min_length_m
+                ));
+            }
+            if !(d.min_length_m < d.travel_m && d.travel_m <= d.cord_length()) {
+                p.push(format!(
+                    "device {name}: needs min_length_m {} < travel_m {} <= cord length {}",
+                    d.min_length_m,
+                    d.travel_m,
+                    d.cord_length()
+                ));
+            }
+            if d.kind == DeviceKind::Winch && d.cord_diameter_m <= 0.0 {
+                p.push(format!(
+                    "device {name}: a winch needs a positive cord_diameter_m"
+                ));
+            }
+            if let Err(e) = d.drive() {
+                p.push(format!("device {name}: spool rejected: {e:?}"));
+            }
         }
         p
+    }
+
+    /// The raw configuration register values for `device` (settings from
+    /// `[motion]`, its own travel and rating, and `plan_id`), in register order
+    /// `PLAN_ID..=ARM_TIMEOUT`; the error names the first value out of its range.
+    pub fn config_words(&self, device: &Device, plan_id: i32) -> Result<Vec<u16>, String> {
+        let m = &self.motion;
+        let values: [(&reg::Register, f64); 12] = [
+            (&reg::PLAN_ID, f64::from(plan_id)),
+            (&reg::MAX_VELOCITY, m.max_velocity_m_s),
+            (&reg::MAX_ACCEL, m.max_accel_m_s2),
+            (&reg::STOP_DECEL, m.stop_decel_m_s2),
+            (&reg::TENSION_LIMIT, device.tension_rating_n),
+            (&reg::TRAVEL_MIN, device.min_length_m),
+            (&reg::TRAVEL_MAX, device.travel_m),
+            (&reg::HOME_LENGTH, device.home_length_m),
+            (&reg::HOMING_VELOCITY, m.homing_velocity_m_s),
+            (&reg::STALL_TOLERANCE, m.stall_tolerance_m),
+            (&reg::WATCHDOG_TIMEOUT, m.watchdog_s),
+            (&reg::ARM_TIMEOUT, m.arm_timeout_s),
+        ];
+        let mut words = Vec::new();
+        for (r, si) in values {
+            let raw = r.from_si(si).ok_or_else(|| {
+                format!(
+                    "device {}: {} = {si} is outside {}..={} ({})",
+                    device.id,
+                    r.name,
+                    r.to_si(r.min),
+                    r.to_si(r.max),
+                    r.unit.symbol()
+                )
+            })?;
+            match r.kind {
+                reg::Kind::U16 => words.push(raw as u16),
+                reg::Kind::I32 => words.extend(reg::i32_to_words(raw)),
+            }
+        }
+        Ok(words)
     }
 
     /// The device with this unit id.

@@ -1,7 +1,10 @@
 //! From a plan to the rig that can execute it: where each winch and actuator goes,
 //! and a starting `rig.toml` to edit to the workshop's real hardware.
 
-use super::description::{BusConfig, Device, DeviceKind, Parity, RigDescription};
+use super::description::{
+    default_drum_width, default_home_length, default_min_length, BusConfig, ClientConfig, Device,
+    DeviceKind, MotionConfig, Parity, RigDescription,
+};
 use super::plan::RigPlan;
 
 /// Hardware assumed for a starting description (edit the written file to match the
@@ -54,6 +57,27 @@ fn round_up(x: f64, step: f64) -> f64 {
     (x / step).ceil() * step
 }
 
+/// The optional device fields at their documented defaults.
+fn device_defaults() -> Device {
+    Device {
+        id: String::new(),
+        unit: 0,
+        kind: DeviceKind::Winch,
+        serves: None,
+        mount_m: [0.0; 3],
+        spool_radius_m: 0.0,
+        cord_diameter_m: 0.0,
+        steps_per_rev: 0,
+        travel_m: 0.0,
+        tension_rating_n: 0.0,
+        drum_width_m: default_drum_width(),
+        cord_length_m: None,
+        encoder_counts_per_rev: None,
+        home_length_m: default_home_length(),
+        min_length_m: default_min_length(),
+    }
+}
+
 /// A starting rig for `plan`: one winch per string at its anchor, one actuator per
 /// plane on the frame base below the plane's origin, unit ids 1, 2, … in plan order;
 /// travel is the set length × margin rounded up to 0.25 m, the rating the highest
@@ -76,6 +100,7 @@ pub fn layout(plan: &RigPlan, defaults: &LayoutDefaults) -> RigDescription {
             steps_per_rev: defaults.steps_per_rev,
             travel_m: round_up(s.unloaded_length_m * defaults.travel_margin, 0.25),
             tension_rating_n: round_up_125((peak * defaults.rating_margin).max(10.0)),
+            ..device_defaults()
         });
     }
     for (i, p) in plan.planes.iter().enumerate() {
@@ -90,6 +115,7 @@ pub fn layout(plan: &RigPlan, defaults: &LayoutDefaults) -> RigDescription {
             steps_per_rev: defaults.steps_per_rev,
             travel_m: round_up(p.height_above_base_m * defaults.travel_margin, 0.25),
             tension_rating_n: round_up_125((p.load_full_n * defaults.rating_margin).max(10.0)),
+            ..device_defaults()
         });
     }
     for (unit, d) in (1u8..).zip(devices.iter_mut()) {
@@ -101,6 +127,8 @@ pub fn layout(plan: &RigPlan, defaults: &LayoutDefaults) -> RigDescription {
             parity: Parity::None,
             stop_bits: None,
         },
+        motion: MotionConfig::default(),
+        client: ClientConfig::default(),
         devices,
     }
 }

@@ -2,9 +2,12 @@
 //! that commands its winches and actuators (design.md §5).
 
 mod atomic;
+pub mod bus;
+pub mod client;
 pub mod description;
 pub mod layout;
 pub mod plan;
+pub mod status;
 #[cfg(test)]
 mod testkit;
 pub mod validate;

@@ -47,6 +47,8 @@ pub enum Violation {
         device: String,
         /// The length the plan needs, m.
         length_m: f64,
+        /// The device's shortest length, m.
+        min_m: f64,
         /// The device's travel, m.
         travel_m: f64,
     },
@@ -77,9 +79,9 @@ impl std::fmt::Display for Violation {
                 offset_m * 1e3,
                 MOUNT_TOLERANCE_M * 1e3
             ),
-            Violation::BeyondTravel { device, length_m, travel_m } => write!(
+            Violation::BeyondTravel { device, length_m, min_m, travel_m } => write!(
                 f,
-                "device {device}: length {length_m:.4} m is outside its travel 0..{travel_m:.4} m"
+                "device {device}: length {length_m:.4} m is outside its travel {min_m:.4}..{travel_m:.4} m"
             ),
             Violation::OverRating { device, expected_n, rating_n } => write!(
                 f,
@@ -187,10 +189,11 @@ pub fn validate(plan: &RigPlan, rig: &RigDescription) -> Result<Vec<Assignment>,
                 offset_m,
             });
         }
-        if !(need.length_m > 0.0 && need.length_m <= device.travel_m) {
+        if !(need.length_m >= device.min_length_m && need.length_m <= device.travel_m) {
             violations.push(Violation::BeyondTravel {
                 device: device.id.clone(),
                 length_m: need.length_m,
+                min_m: device.min_length_m,
                 travel_m: device.travel_m,
             });
         }

@@ -1,0 +1,270 @@
+//! One RS-485 bus as the host sees it: Modbus RTU requests through tokio-modbus, each
+//! with a timeout sized from its wire time, bounded retries with exponential backoff,
+//! and registers addressed only through the shared register map.
+//!
+//! Retries cover what a bus loses: a reply that never comes (dropped, or the request
+//! was corrupted and the server stayed silent) and a reply that does not decode
+//! (corrupted: tokio-modbus resynchronises and finally times out). An exception reply
+//! is an answer, never retried here: the caller decides what it means.
+
+use std::time::Duration;
+
+use formwork_shared::frame::Exception;
+use formwork_shared::registers::{self as reg, Kind, Register};
+use tokio_modbus::client::{Context, Reader, Writer};
+use tokio_modbus::prelude::SlaveContext;
+use tokio_modbus::Slave;
+use tokio_serial::SerialPortBuilderExt;
+
+use super::description::{BusConfig, ClientConfig, Parity};
+
+/// What went wrong with one request.
+#[derive(Debug, thiserror::Error)]
+pub enum BusError {
+    /// The serial port could not be opened.
+    #[error("cannot open serial port {port}: {source}")]
+    Open {
+        /// The port path.
+        port: String,
+        /// The cause.
+        source: tokio_serial::Error,
+    },
+    /// No valid reply within every attempt.
+    #[error("unit {unit}: no valid reply to {what} in {attempts} attempts (last: {last})")]
+    NoReply {
+        /// The unit id.
+        unit: u8,
+        /// The request.
+        what: String,
+        /// Attempts made.
+        attempts: u32,
+        /// The last failure.
+        last: String,
+    },
+    /// The device answered with an exception.
+    #[error("unit {unit}: {what} refused with exception {code:02}{}", exception_name(*.code))]
+    Exception {
+        /// The unit id.
+        unit: u8,
+        /// The request.
+        what: String,
+        /// The exception code.
+        code: u8,
+    },
+}
+
+fn exception_name(code: u8) -> &'static str {
+    match Exception::from_code(code) {
+        Some(Exception::IllegalFunction) => " (illegal function)",
+        Some(Exception::IllegalDataAddress) => " (illegal data address)",
+        Some(Exception::IllegalDataValue) => " (illegal data value)",
+        Some(Exception::ServerDeviceFailure) => " (refused in this state)",
+        Some(Exception::ServerDeviceBusy) => " (busy: motion in progress)",
+        None => "",
+    }
+}
+
+impl BusError {
+    /// The exception, when the device answered with one of ours.
+    pub fn exception(&self) -> Option<Exception> {
+        match self {
+            BusError::Exception { code, .. } => Exception::from_code(*code),
+            _ => None,
+        }
+    }
+}
+
+/// Counters of the traffic so far.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+pub struct BusStats {
+    /// Requests asked for by callers.
+    pub requests: u64,
+    /// Attempts on the wire (requests + retries).
+    pub attempts: u64,
+    /// Attempts that got no valid reply in time.
+    pub timeouts: u64,
+    /// Attempts that got an undecodable or mismatched reply.
+    pub bad_replies: u64,
+    /// Exception replies.
+    pub exceptions: u64,
+}
+
+/// The host's end of the bus.
+pub struct Bus {
+    ctx: Context,
+    line: BusConfig,
+    cfg: ClientConfig,
+    stats: BusStats,
+}
+
+/// Longest wait between retries, s.
+const MAX_BACKOFF_S: f64 = 0.1;
+
+impl Bus {
+    /// Open the serial port `port` with the line settings of `line`.
+    pub fn open(port: &str, line: &BusConfig, cfg: &ClientConfig) -> Result<Bus, BusError> {
+        let parity = match line.parity {
+            Parity::None => tokio_serial::Parity::None,
+            Parity::Even => tokio_serial::Parity::Even,
+            Parity::Odd => tokio_serial::Parity::Odd,
+        };
+        let stop = match line.effective_stop_bits() {
+            1 => tokio_serial::StopBits::One,
+            _ => tokio_serial::StopBits::Two,
+        };
+        let stream = tokio_serial::new(port, line.baud)
+            .data_bits(tokio_serial::DataBits::Eight)
+            .parity(parity)
+            .stop_bits(stop)
+            .open_native_async()
+            .map_err(|source| BusError::Open {
+                port: port.to_string(),
+                source,
+            })?;
+        Ok(Bus {
+            ctx: tokio_modbus::client::rtu::attach_slave(stream, Slave(1)),
+            line: line.clone(),
+            cfg: cfg.clone(),
+            stats: BusStats::default(),
+        })
+    }
+
+    /// Traffic counters so far.
+    pub fn stats(&self) -> BusStats {
+        self.stats
+    }
+
+    /// Per-attempt timeout: the wire time of request and reply plus the configured
+    /// reply timeout.
+    fn attempt_timeout(&self, req_bytes: usize, resp_bytes: usize) -> Duration {
+        Duration::from_secs_f64(
+            self.line.round_trip_wire_s(req_bytes, resp_bytes) + self.cfg.reply_timeout_s,
+        )
+    }
+
+    /// Run one request with timeout and retries. `op` issues it on the context.
+    async fn call<T, F>(
+        &mut self,
+        unit: u8,
+        what: &str,
+        sizes: (usize, usize),
+        mut op: F,
+    ) -> Result<T, BusError>
+    where
+        F: for<'c> FnMut(
+            &'c mut Context,
+        ) -> std::pin::Pin<
+            Box<dyn std::future::Future<Output = tokio_modbus::Result<T>> + Send + 'c>,
+        >,
+    {
+        self.stats.requests += 1;
+        self.ctx.set_slave(Slave(unit));
+        let timeout = self.attempt_timeout(sizes.0, sizes.1);
+        let attempts = 1 + self.cfg.retries;
+        let mut last = String::new();
+        for attempt in 0..attempts {
+            if attempt > 0 {
+                let backoff = (self.cfg.backoff_s * f64::from(1u32 << (attempt - 1).min(16)))
+                    .min(MAX_BACKOFF_S);
+                tokio::time::sleep(Duration::from_secs_f64(backoff)).await;
+            }
+            self.stats.attempts += 1;
+            match tokio::time::timeout(timeout, op(&mut self.ctx)).await {
+                Err(_) => {
+                    self.stats.timeouts += 1;
+                    last = format!("timed out after {:.1} ms", timeout.as_secs_f64() * 1e3);
+                }
+                Ok(Err(e)) => {
+                    self.stats.bad_replies += 1;
+                    last = e.to_string();
+                }
+                Ok(Ok(Err(code))) => {
+                    self.stats.exceptions += 1;
+                    return Err(BusError::Exception {
+                        unit,
+                        what: what.to_string(),
+                        code: u8::from(code),
+                    });
+                }
+                Ok(Ok(Ok(v))) => return Ok(v),
+            }
+            tracing::debug!(unit, what, attempt, %last, "request failed");
+        }
+        Err(BusError::NoReply {
+            unit,
+            what: what.to_string(),
+            attempts,
+            last,
+        })
+    }
+
+    /// Read the registers `first..=last` (whole registers, address order) with FC 03.
+    pub async fn read_range(
+        &mut self,
+        unit: u8,
+        first: &Register,
+        last: &Register,
+    ) -> Result<Vec<u16>, BusError> {
+        let (addr, count) = (first.addr, last.last_addr() - first.addr + 1);
+        let what = format!("read {}..={}", first.name, last.name);
+        let words = self
+            .call(unit, &what, (8, 5 + 2 * usize::from(count)), |ctx| {
+                Box::pin(ctx.read_holding_registers(addr, count))
+            })
+            .await?;
+        if words.len() == usize::from(count) {
+            Ok(words)
+        } else {
+            Err(BusError::NoReply {
+                unit,
+                what,
+                attempts: 1,
+                last: format!("{} registers instead of {count}", words.len()),
+            })
+        }
+    }
+
+    /// Write consecutive registers starting at `first` with FC 16.
+    pub async fn write_words(
+        &mut self,
+        unit: u8,
+        first: &Register,
+        words: &[u16],
+    ) -> Result<(), BusError> {
+        let what = format!("write {} (+{} words)", first.name, words.len());
+        let addr = first.addr;
+        let data = words.to_vec();
+        self.call(unit, &what, (9 + 2 * words.len(), 8), move |ctx| {
+            let data = data.clone();
+            Box::pin(async move { ctx.write_multiple_registers(addr, &data).await })
+        })
+        .await
+    }
+
+    /// Write one register (FC 06 for a `u16`, FC 16 for an `i32`).
+    pub async fn write(&mut self, unit: u8, r: &Register, raw: i32) -> Result<(), BusError> {
+        match r.kind {
+            Kind::I32 => self.write_words(unit, r, &reg::i32_to_words(raw)).await,
+            Kind::U16 => {
+                let (addr, v) = (r.addr, raw as u16);
+                let what = format!("write {} = {raw}", r.name);
+                self.call(unit, &what, (8, 8), move |ctx| {
+                    Box::pin(ctx.write_single_register(addr, v))
+                })
+                .await
+            }
+        }
+    }
+
+    /// Write a `u16` register on every device at once (unit 0). Broadcasts get no
+    /// reply, so this only waits for the frame to leave and the bus to fall silent.
+    pub async fn broadcast(&mut self, r: &Register, raw: u16) {
+        self.stats.requests += 1;
+        self.stats.attempts += 1;
+        self.ctx.set_slave(Slave(0));
+        let addr = r.addr;
+        let wire = Duration::from_secs_f64(self.line.round_trip_wire_s(8, 0) + 0.002);
+        // The wait for a reply that a broadcast never gets ends with the timeout.
+        let _ = tokio::time::timeout(wire, self.ctx.write_single_register(addr, raw)).await;
+    }
+}

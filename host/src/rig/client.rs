@@ -1,0 +1,625 @@
+//! The rig client: configure, home, arm, move, verify and stop the controllers on one
+//! bus, every device driven by its own small stage machine so that all of them move
+//! at once while the host polls them in turn.
+//!
+//! Each round reads every device's status block — that also feeds the controllers'
+//! comm-loss watchdogs — and then advances that device one stage. Decisions are made
+//! only on a fresh status, so a lost acknowledgement (the write took effect, its reply
+//! did not arrive) is recognised in the next round instead of being repeated blindly.
+//! A changed boot counter means the controller rebooted and lost homing and settings:
+//! it is configured, homed and moved again (a bounded number of times). A device in
+//! Fault is never sent anything but status reads; the others carry on and hold.
+
+use std::time::{Duration, Instant};
+
+use formwork_shared::registers as reg;
+use formwork_shared::state::{Command, State, ARM_KEY_VALUE};
+use serde::Serialize;
+
+use super::bus::{Bus, BusError, BusStats};
+use super::description::{Device, RigDescription};
+use super::status::{Block, DeviceStatus, CONFIG_FIRST, CONFIG_LAST, STATUS_FIRST, STATUS_LAST};
+use super::validate::Assignment;
+
+/// Why an operation could not start or had to stop.
+#[derive(Debug, thiserror::Error)]
+pub enum RigError {
+    /// A bus failure before anything moved.
+    #[error(transparent)]
+    Bus(#[from] BusError),
+    /// A controller speaks another register map; nothing was sent to any device.
+    #[error("device {device} speaks register-map revision {found}, this host speaks {expected}")]
+    Protocol {
+        /// The device.
+        device: String,
+        /// Its revision.
+        found: u16,
+        /// Ours.
+        expected: u16,
+    },
+    /// A controller is in Fault before the operation; nothing was moved.
+    #[error("device {device} is in Fault ({fault}); nothing moved — remove the cause, then `formwork rig clear`")]
+    Faulted {
+        /// The device.
+        device: String,
+        /// The latched fault.
+        fault: String,
+    },
+    /// A setting the controller cannot hold.
+    #[error("{0}")]
+    Setting(String),
+}
+
+impl RigError {
+    /// Whether nothing was moved and the rig refused the request as such (exit 6)
+    /// rather than failing during it (exit 7).
+    pub fn is_refusal(&self) -> bool {
+        matches!(self, RigError::Protocol { .. } | RigError::Setting(_))
+    }
+}
+
+/// What an operation ends in for one device.
+#[derive(Clone, Debug, Serialize)]
+pub struct DeviceReport {
+    /// Device id.
+    pub device: String,
+    /// Unit id.
+    pub unit: u8,
+    /// The support it sets, if any.
+    pub support: Option<String>,
+    /// The length it was to reach, m.
+    pub target_m: Option<f64>,
+    /// The last status read.
+    pub status: Option<DeviceStatus>,
+    /// Measured − target, m.
+    pub error_m: Option<f64>,
+    /// Times it rebooted and was recovered.
+    pub recoveries: u32,
+    /// `None` when it succeeded, else what went wrong.
+    pub failure: Option<String>,
+}
+
+/// The result of an operation over the whole bus.
+#[derive(Clone, Debug, Serialize)]
+pub struct OpReport {
+    /// Per device, in the order asked for.
+    pub devices: Vec<DeviceReport>,
+    /// Wall time of the operation, s.
+    pub elapsed_s: f64,
+    /// Bus traffic of the operation.
+    pub bus: BusStats,
+}
+
+impl OpReport {
+    /// Whether every device succeeded.
+    pub fn ok(&self) -> bool {
+        self.devices.iter().all(|d| d.failure.is_none())
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Stage {
+    Configure,
+    StartHoming,
+    Homing,
+    Arm,
+    Target,
+    Moving,
+    Done,
+    Failed,
+}
+
+/// Where an operation is to take a device.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Goal {
+    /// Homed and Ready.
+    Home,
+    /// Holding at its target.
+    Apply,
+}
+
+struct Track {
+    dev: Device,
+    support: Option<String>,
+    target_m: Option<f64>,
+    plan_id: i32,
+    stage: Stage,
+    boot: Option<u16>,
+    recoveries: u32,
+    misses: u32,
+    tries: u32,
+    status: Option<DeviceStatus>,
+    failure: Option<String>,
+}
+
+/// Consecutive unanswered status reads after which a device counts as lost.
+const MAX_MISSES: u32 = 3;
+/// Attempts at one stage before the device is given up.
+const MAX_STAGE_TRIES: u32 = 8;
+
+impl Track {
+    fn fail(&mut self, why: String) {
+        tracing::warn!(device = %self.dev.id, "{why}");
+        self.stage = Stage::Failed;
+        self.failure = Some(why);
+    }
+
+    fn enter(&mut self, stage: Stage) {
+        tracing::debug!(device = %self.dev.id, ?stage, "stage");
+        self.stage = stage;
+        self.tries = 0;
+    }
+
+    fn report(&self) -> DeviceReport {
+        let error_m = match (&self.status, self.target_m) {
+            (Some(s), Some(t)) => Some(s.measured_length_m - t),
+            _ => None,
+        };
+        DeviceReport {
+            device: self.dev.id.clone(),
+            unit: self.dev.unit,
+            support: self.support.clone(),
+            target_m: self.target_m,
+            status: self.status.clone(),
+            error_m,
+            recoveries: self.recoveries,
+            failure: self.failure.clone(),
+        }
+    }
+}
+
+/// The host's client of one rig.
+pub struct RigClient {
+    bus: Bus,
+    rig: RigDescription,
+}
+
+impl RigClient {
+    /// Open `port` for `rig`.
+    pub fn open(rig: &RigDescription, port: &str) -> Result<Self, RigError> {
+        Ok(Self {
+            bus: Bus::open(port, &rig.bus, &rig.client)?,
+            rig: rig.clone(),
+        })
+    }
+
+    /// Traffic counters so far.
+    pub fn stats(&self) -> BusStats {
+        self.bus.stats()
+    }
+
+    /// The rig description in use.
+    pub fn rig(&self) -> &RigDescription {
+        &self.rig
+    }
+
+    /// Read one device's status block.
+    pub async fn status(&mut self, unit: u8) -> Result<DeviceStatus, BusError> {
+        let words = self
+            .bus
+            .read_range(unit, &STATUS_FIRST, &STATUS_LAST)
+            .await?;
+        Ok(DeviceStatus::decode(&words))
+    }
+
+    /// The plan id a device holds.
+    pub async fn plan_id(&mut self, unit: u8) -> Result<i32, BusError> {
+        let words = self
+            .bus
+            .read_range(unit, &reg::PLAN_ID, &reg::PLAN_ID)
+            .await?;
+        Ok(Block::new(&reg::PLAN_ID, &words).raw(&reg::PLAN_ID))
+    }
+
+    /// Status of every device, in description order.
+    pub async fn status_all(&mut self) -> Vec<(Device, Result<DeviceStatus, BusError>)> {
+        let mut out = Vec::new();
+        for d in self.rig.devices.clone() {
+            let s = self.status(d.unit).await;
+            out.push((d, s));
+        }
+        out
+    }
+
+    /// Check that every device answers, speaks our map and is not in Fault — the
+    /// precondition of any motion.
+    async fn survey(&mut self, tracks: &mut [Track]) -> Result<(), RigError> {
+        for t in tracks.iter_mut() {
+            let s = self.status(t.dev.unit).await?;
+            if s.protocol != reg::PROTOCOL_REVISION {
+                return Err(RigError::Protocol {
+                    device: t.dev.id.clone(),
+                    found: s.protocol,
+                    expected: reg::PROTOCOL_REVISION,
+                });
+            }
+            if s.is_faulted() {
+                return Err(RigError::Faulted {
+                    device: t.dev.id.clone(),
+                    fault: s.fault.clone(),
+                });
+            }
+            t.boot = Some(s.boot_count);
+            t.status = Some(s);
+        }
+        Ok(())
+    }
+
+    fn tracks(&self, jobs: Vec<(Device, Option<String>, Option<f64>)>, plan_id: i32) -> Vec<Track> {
+        jobs.into_iter()
+            .map(|(dev, support, target_m)| Track {
+                dev,
+                support,
+                target_m,
+                plan_id,
+                stage: Stage::Configure,
+                boot: None,
+                recoveries: 0,
+                misses: 0,
+                tries: 0,
+                status: None,
+                failure: None,
+            })
+            .collect()
+    }
+
+    /// Home, arm and move every assigned device to its target, then verify lengths and
+    /// plan id. `assignments` come from [`validate`](super::validate::validate).
+    pub async fn apply(
+        &mut self,
+        assignments: &[Assignment],
+        plan_id: u32,
+    ) -> Result<OpReport, RigError> {
+        let jobs = assignments
+            .iter()
+            .map(|a| (a.device.clone(), Some(a.support.clone()), Some(a.target_m)))
+            .collect();
+        // The register holds the id's bits as a signed 32-bit value.
+        let mut tracks = self.tracks(jobs, plan_id as i32);
+        self.check_settings(&tracks)?;
+        self.run(&mut tracks, Goal::Apply).await
+    }
+
+    /// Home `devices` (all when empty) and leave them Ready; keeps each device's plan id.
+    pub async fn home(&mut self, units: &[u8]) -> Result<OpReport, RigError> {
+        let mut jobs = Vec::new();
+        for d in self.rig.devices.clone() {
+            if units.is_empty() || units.contains(&d.unit) {
+                jobs.push((d, None, None));
+            }
+        }
+        let mut tracks = self.tracks(jobs, 0);
+        for t in &mut tracks {
+            t.plan_id = self.plan_id(t.dev.unit).await?;
+        }
+        self.check_settings(&tracks)?;
+        self.run(&mut tracks, Goal::Home).await
+    }
+
+    fn check_settings(&self, tracks: &[Track]) -> Result<(), RigError> {
+        for t in tracks {
+            self.rig
+                .config_words(&t.dev, t.plan_id)
+                .map_err(RigError::Setting)?;
+            if let Some(target) = t.target_m {
+                if reg::TARGET_LENGTH.from_si(target).is_none() {
+                    return Err(RigError::Setting(format!(
+                        "device {}: target {target} m cannot be written",
+                        t.dev.id
+                    )));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    async fn run(&mut self, tracks: &mut [Track], goal: Goal) -> Result<OpReport, RigError> {
+        let start = Instant::now();
+        let before = self.bus.stats();
+        self.survey(tracks).await?;
+        let deadline = start + Duration::from_secs_f64(self.rig.client.operation_timeout_s);
+        while tracks
+            .iter()
+            .any(|t| !matches!(t.stage, Stage::Done | Stage::Failed))
+        {
+            if Instant::now() > deadline {
+                for t in tracks.iter_mut().filter(|t| t.stage != Stage::Done) {
+                    if t.stage != Stage::Failed {
+                        let stage = t.stage;
+                        t.fail(format!("timed out in stage {stage:?}"));
+                    }
+                }
+                break;
+            }
+            for t in tracks.iter_mut() {
+                self.advance(t, goal).await;
+            }
+        }
+        if goal == Goal::Apply {
+            for t in tracks.iter_mut().filter(|t| t.stage == Stage::Done) {
+                match self.plan_id(t.dev.unit).await {
+                    Ok(id) if id == t.plan_id => {}
+                    Ok(id) => t.fail(format!("holds plan id {id:#x}, expected {:#x}", t.plan_id)),
+                    Err(e) => t.fail(format!("plan id not confirmed: {e}")),
+                }
+            }
+        }
+        let after = self.bus.stats();
+        Ok(OpReport {
+            devices: tracks.iter().map(Track::report).collect(),
+            elapsed_s: start.elapsed().as_secs_f64(),
+            bus: BusStats {
+                requests: after.requests - before.requests,
+                attempts: after.attempts - before.attempts,
+                timeouts: after.timeouts - before.timeouts,
+                bad_replies: after.bad_replies - before.bad_replies,
+                exceptions: after.exceptions - before.exceptions,
+            },
+        })
+    }
+
+    /// One round for one device: read its status, then take one step toward `goal`.
+    async fn advance(&mut self, t: &mut Track, goal: Goal) {
+        let st = match self.status(t.dev.unit).await {
+            Ok(s) => {
+                t.misses = 0;
+                s
+            }
+            Err(e) => {
+                t.misses += 1;
+                if t.misses >= MAX_MISSES && t.stage != Stage::Failed {
+                    t.fail(format!("lost: {e}"));
+                }
+                return;
+            }
+        };
+        let state = st.state();
+        let booted = t.boot.is_some_and(|b| b != st.boot_count);
+        t.boot = Some(st.boot_count);
+        t.status = Some(st.clone());
+        if t.stage == Stage::Failed {
+            return;
+        }
+        if state == Some(State::Fault) {
+            t.fail(format!("Fault {} (state {})", st.fault, st.state));
+            return;
+        }
+        if booted {
+            if t.recoveries >= self.rig.client.reboot_recoveries {
+                t.fail(format!("rebooted again after {} recoveries", t.recoveries));
+                return;
+            }
+            t.recoveries += 1;
+            tracing::warn!(device = %t.dev.id, boot = st.boot_count, "controller rebooted; re-homing and re-applying");
+            t.enter(Stage::Configure);
+        }
+        t.tries += 1;
+        if t.tries > MAX_STAGE_TRIES
+            && !matches!(t.stage, Stage::Homing | Stage::Moving | Stage::Done)
+        {
+            let stage = t.stage;
+            t.fail(format!(
+                "stage {stage:?} did not complete (state {})",
+                st.state
+            ));
+            return;
+        }
+        let unit = t.dev.unit;
+        match (t.stage, state) {
+            (Stage::Configure, Some(State::Armed | State::Holding)) => {
+                self.command(unit, Command::Disarm).await;
+            }
+            (Stage::Configure, Some(State::Moving | State::Homing)) => {
+                self.command(unit, Command::Stop).await;
+            }
+            (Stage::Configure, _) => match self.configure(t).await {
+                Ok(true) => t.enter(Stage::StartHoming),
+                Ok(false) => {}
+                Err(e)
+                    if e.exception()
+                        == Some(formwork_shared::frame::Exception::IllegalDataValue) =>
+                {
+                    t.fail(format!("settings refused: {e}"));
+                }
+                Err(e) => tracing::debug!(device = %t.dev.id, "configure: {e}"),
+            },
+            (Stage::StartHoming, Some(State::Homing)) => t.enter(Stage::Homing),
+            (Stage::StartHoming, _) => {
+                if self.command(unit, Command::Home).await {
+                    t.enter(Stage::Homing);
+                }
+            }
+            (Stage::Homing, Some(State::Ready)) if st.homed() => match goal {
+                Goal::Home => t.enter(Stage::Done),
+                Goal::Apply => t.enter(Stage::Arm),
+            },
+            (Stage::Homing, Some(State::NeedsHoming)) => t.enter(Stage::StartHoming),
+            (Stage::Homing, _) => {}
+            (Stage::Arm, Some(State::Armed)) => t.enter(Stage::Target),
+            (Stage::Arm, _) => {
+                if self
+                    .write(unit, &reg::ARM_KEY, i32::from(ARM_KEY_VALUE))
+                    .await
+                {
+                    t.enter(Stage::Target);
+                }
+            }
+            (Stage::Target, Some(State::Ready)) => t.enter(Stage::Arm),
+            (Stage::Target, Some(State::Moving | State::Holding)) => {
+                // A write whose reply was lost may already have started the move.
+                let raw = self.target_raw(t);
+                match self
+                    .bus
+                    .read_range(unit, &reg::TARGET_LENGTH, &reg::TARGET_LENGTH)
+                    .await
+                {
+                    Ok(w)
+                        if Block::new(&reg::TARGET_LENGTH, &w).raw(&reg::TARGET_LENGTH) == raw =>
+                    {
+                        t.enter(Stage::Moving)
+                    }
+                    _ if state == Some(State::Holding) => {
+                        if self.write(unit, &reg::TARGET_LENGTH, raw).await {
+                            t.enter(Stage::Moving);
+                        }
+                    }
+                    _ => {}
+                }
+            }
+            (Stage::Target, _) => {
+                let raw = self.target_raw(t);
+                if self.write(unit, &reg::TARGET_LENGTH, raw).await {
+                    t.enter(Stage::Moving);
+                }
+            }
+            (Stage::Moving, Some(State::Holding | State::Ready)) => {
+                let target = t.target_m.unwrap_or(st.measured_length_m);
+                let err = st.measured_length_m - target;
+                if err.abs() <= self.rig.motion.verify_tolerance_m {
+                    t.enter(Stage::Done);
+                } else if state == Some(State::Ready) {
+                    t.enter(Stage::Arm);
+                } else {
+                    t.fail(format!(
+                        "holds {:.4} m, {:.2} mm from its target",
+                        st.measured_length_m,
+                        err * 1e3
+                    ));
+                }
+            }
+            (Stage::Moving, Some(State::Armed)) => t.enter(Stage::Target),
+            (Stage::Moving, Some(State::NeedsHoming)) => t.enter(Stage::Configure),
+            (Stage::Moving | Stage::Done | Stage::Failed, _) => {}
+        }
+    }
+
+    fn target_raw(&self, t: &Track) -> i32 {
+        // Checked representable by `check_settings` before anything was sent.
+        t.target_m
+            .and_then(|m| reg::TARGET_LENGTH.from_si(m))
+            .unwrap_or(reg::TARGET_LENGTH.default)
+    }
+
+    /// Write the configuration block and read it back; true when it holds our values.
+    async fn configure(&mut self, t: &Track) -> Result<bool, BusError> {
+        let words = self
+            .rig
+            .config_words(&t.dev, t.plan_id)
+            .map_err(|message| BusError::NoReply {
+                unit: t.dev.unit,
+                what: "settings".into(),
+                attempts: 0,
+                last: message,
+            })?;
+        self.bus
+            .write_words(t.dev.unit, &CONFIG_FIRST, &words)
+            .await?;
+        let back = self
+            .bus
+            .read_range(t.dev.unit, &CONFIG_FIRST, &CONFIG_LAST)
+            .await?;
+        Ok(back == words)
+    }
+
+    async fn write(&mut self, unit: u8, r: &reg::Register, raw: i32) -> bool {
+        match self.bus.write(unit, r, raw).await {
+            Ok(()) => true,
+            Err(e) => {
+                tracing::debug!(unit, "{e}");
+                false
+            }
+        }
+    }
+
+    async fn command(&mut self, unit: u8, c: Command) -> bool {
+        self.write(unit, &reg::COMMAND, i32::from(c.as_u16())).await
+    }
+
+    /// Stop every device: a broadcast Stop, then each device confirmed at rest (a
+    /// unicast Stop is repeated to any still moving) within `deadline_s`.
+    pub async fn stop_all(&mut self, deadline_s: f64) -> OpReport {
+        let start = Instant::now();
+        let before = self.bus.stats();
+        self.bus
+            .broadcast(&reg::COMMAND, Command::Stop.as_u16())
+            .await;
+        let mut tracks = self.tracks(
+            self.rig
+                .devices
+                .iter()
+                .map(|d| (d.clone(), None, None))
+                .collect(),
+            0,
+        );
+        let deadline = start + Duration::from_secs_f64(deadline_s);
+        loop {
+            let mut pending = false;
+            for t in tracks.iter_mut().filter(|t| t.stage != Stage::Done) {
+                match self.status(t.dev.unit).await {
+                    Ok(s) if !s.in_motion() => {
+                        t.status = Some(s);
+                        t.failure = None;
+                        t.stage = Stage::Done;
+                    }
+                    Ok(s) => {
+                        t.status = Some(s);
+                        t.failure = Some("still moving".into());
+                        self.command(t.dev.unit, Command::Stop).await;
+                        pending = true;
+                    }
+                    Err(e) => {
+                        t.failure = Some(format!("not confirmed: {e}"));
+                        pending = true;
+                    }
+                }
+            }
+            if !pending || Instant::now() > deadline {
+                break;
+            }
+            tokio::time::sleep(Duration::from_millis(20)).await;
+        }
+        let after = self.bus.stats();
+        OpReport {
+            devices: tracks.iter().map(Track::report).collect(),
+            elapsed_s: start.elapsed().as_secs_f64(),
+            bus: BusStats {
+                requests: after.requests - before.requests,
+                attempts: after.attempts - before.attempts,
+                timeouts: after.timeouts - before.timeouts,
+                bad_replies: after.bad_replies - before.bad_replies,
+                exceptions: after.exceptions - before.exceptions,
+            },
+        }
+    }
+
+    /// Clear the latched fault of every device in Fault (the cause must be gone; the
+    /// controller refuses otherwise). Returns per device what happened.
+    pub async fn clear_faults(&mut self) -> Vec<(String, Result<String, BusError>)> {
+        let mut out = Vec::new();
+        for d in self.rig.devices.clone() {
+            let r = match self.status(d.unit).await {
+                Ok(s) if s.is_faulted() => {
+                    match self
+                        .bus
+                        .write(
+                            d.unit,
+                            &reg::COMMAND,
+                            i32::from(Command::ClearFault.as_u16()),
+                        )
+                        .await
+                    {
+                        Ok(()) => self
+                            .status(d.unit)
+                            .await
+                            .map(|n| format!("{} cleared → {}", s.fault, n.state)),
+                        Err(e) => Err(e),
+                    }
+                }
+                Ok(s) => Ok(format!("no fault ({})", s.state)),
+                Err(e) => Err(e),
+            };
+            out.push((d.id.clone(), r));
+        }
+        out
+    }
+}
