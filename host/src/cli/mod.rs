@@ -6,6 +6,7 @@ pub mod inspect;
 pub mod intake_args;
 pub mod output;
 pub mod progress;
+pub mod rig;
 
 /// What every subcommand gets besides its own arguments.
 #[derive(Clone, Copy, Debug)]

@@ -121,6 +121,13 @@ impl Bus {
                 port: port.to_string(),
                 source,
             })?;
+        // Bytes left in the port by an earlier session are no reply to us.
+        tokio_serial::SerialPort::clear(&stream, tokio_serial::ClearBuffer::All).map_err(
+            |source| BusError::Open {
+                port: port.to_string(),
+                source,
+            },
+        )?;
         Ok(Bus {
             ctx: tokio_modbus::client::rtu::attach_slave(stream, Slave(1)),
             line: line.clone(),

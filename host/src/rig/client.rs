@@ -448,22 +448,17 @@ impl RigClient {
             (Stage::Target, Some(State::Moving | State::Holding)) => {
                 // A write whose reply was lost may already have started the move.
                 let raw = self.target_raw(t);
-                match self
+                let read = self
                     .bus
                     .read_range(unit, &reg::TARGET_LENGTH, &reg::TARGET_LENGTH)
-                    .await
+                    .await;
+                let ours = matches!(&read, Ok(w)
+                    if Block::new(&reg::TARGET_LENGTH, w).raw(&reg::TARGET_LENGTH) == raw);
+                if ours
+                    || (state == Some(State::Holding)
+                        && self.write(unit, &reg::TARGET_LENGTH, raw).await)
                 {
-                    Ok(w)
-                        if Block::new(&reg::TARGET_LENGTH, &w).raw(&reg::TARGET_LENGTH) == raw =>
-                    {
-                        t.enter(Stage::Moving)
-                    }
-                    _ if state == Some(State::Holding) => {
-                        if self.write(unit, &reg::TARGET_LENGTH, raw).await {
-                            t.enter(Stage::Moving);
-                        }
-                    }
-                    _ => {}
+                    t.enter(Stage::Moving);
                 }
             }
             (Stage::Target, _) => {

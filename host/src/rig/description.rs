@@ -68,7 +68,8 @@ pub struct MotionConfig {
     /// Largest commanded-vs-encoder difference before a Stall fault, m.
     pub stall_tolerance_m: f64,
     /// Comm-loss watchdog: without a valid frame for this long a moving, armed or
-    /// holding controller stops and faults, s.
+    /// holding controller stops and faults, s (default 5: time to start `rig status`
+    /// or `rig monitor` after `rig apply`; keep it short where motion is dangerous).
     pub watchdog_s: f64,
     /// How long an arming (and a finished move) stays valid, s.
     pub arm_timeout_s: f64,
@@ -84,7 +85,7 @@ impl Default for MotionConfig {
             stop_decel_m_s2: reg_si(&reg::STOP_DECEL),
             homing_velocity_m_s: reg_si(&reg::HOMING_VELOCITY),
             stall_tolerance_m: reg_si(&reg::STALL_TOLERANCE),
-            watchdog_s: reg::WATCHDOG_TIMEOUT.to_si(reg::WATCHDOG_TIMEOUT.default),
+            watchdog_s: 5.0,
             arm_timeout_s: reg::ARM_TIMEOUT.to_si(reg::ARM_TIMEOUT.max),
             verify_tolerance_m: 0.5e-3,
         }

@@ -6,6 +6,7 @@ pub mod bus;
 pub mod client;
 pub mod description;
 pub mod layout;
+pub mod monitor;
 pub mod plan;
 pub mod status;
 #[cfg(test)]

@@ -1,0 +1,392 @@
+//! The simulation loop: controllers, plants and the wire, advanced event by event in
+//! real time.
+//!
+//! Time is virtual but paced by the wall clock: each event (a byte arriving, a frame's
+//! t3.5 silence elapsing, the periodic control tick) is processed with its own exact
+//! time stamp once the wall clock has reached it, so the firmware sees the line timing
+//! of the configured baud rate even when the operating system wakes us late.
+
+use std::io::Write;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::{Receiver, RecvTimeoutError};
+use std::time::{Duration, Instant};
+
+use formwork_firmware::{Config, Controller};
+use formwork_shared::registers as reg;
+use formwork_shared::state::State;
+
+use crate::events::EventLog;
+use crate::faults::{FaultPlan, SPIKE_US};
+use crate::plant::{Rng, SimHal};
+use crate::wire::{Source, Wire};
+
+/// One device on the bus.
+pub struct Node {
+    /// Device id from the rig description.
+    pub id: String,
+    /// Firmware configuration (unit id, baud, drive).
+    pub config: Config,
+    /// Whether the plan gives this device something to set (it counts for the pour).
+    pub in_plan: bool,
+    /// Tension rating, N (the default spike is twice it).
+    pub rating_n: f64,
+    /// The controller; `None` only while it is being power-cycled.
+    ctl: Option<Controller<SimHal>>,
+    state: State,
+    first_move_us: Option<u64>,
+    last_frame_us: u64,
+    frames_seen: u16,
+    fault_us: Option<u64>,
+}
+
+impl Node {
+    /// A device running `ctl`.
+    pub fn new(id: String, ctl: Controller<SimHal>, in_plan: bool, rating_n: f64) -> Self {
+        Self {
+            id,
+            config: *ctl.config(),
+            in_plan,
+            rating_n,
+            ctl: Some(ctl),
+            state: State::Boot,
+            first_move_us: None,
+            last_frame_us: 0,
+            frames_seen: 0,
+            fault_us: None,
+        }
+    }
+}
+
+/// Simulator settings besides the devices.
+pub struct SimOptions {
+    /// Character time, s.
+    pub char_s: f64,
+    /// t3.5 silence, µs.
+    pub t35_us: u64,
+    /// Control tick, µs.
+    pub tick_us: u64,
+    /// Pour duration, s (`None`: no pour).
+    pub fill_seconds: Option<f64>,
+    /// What to inject.
+    pub faults: FaultPlan,
+    /// Seed of the fault generator.
+    pub seed: u64,
+}
+
+/// The running simulation.
+pub struct Sim {
+    nodes: Vec<Node>,
+    wire: Wire,
+    opts: SimOptions,
+    rng: Rng,
+    clock_us: u64,
+    next_tick_us: u64,
+    frame_end_us: Option<u64>,
+    held: Vec<(u64, usize, Vec<u8>)>,
+    applied: Vec<bool>,
+    fill_start_us: Option<u64>,
+    to_host: Vec<u8>,
+    events: EventLog,
+}
+
+impl Sim {
+    /// A simulation of `nodes`.
+    pub fn new(nodes: Vec<Node>, opts: SimOptions, events: EventLog) -> Self {
+        let n_faults = opts.faults.reboots.len() + opts.faults.stalls.len() + 1;
+        Self {
+            nodes,
+            wire: Wire::new(opts.char_s),
+            rng: Rng::new(opts.seed ^ 0x5EED),
+            clock_us: 0,
+            next_tick_us: 0,
+            frame_end_us: None,
+            held: Vec::new(),
+            applied: vec![false; n_faults],
+            fill_start_us: None,
+            to_host: Vec::new(),
+            events,
+            opts,
+        }
+    }
+
+    /// Run until `stop` is set or the host side closes. `host_rx` yields (arrival µs,
+    /// bytes) read from the pseudo-terminal; replies are written to `host_tx`.
+    pub fn run(
+        &mut self,
+        start: Instant,
+        host_rx: &Receiver<(u64, Vec<u8>)>,
+        host_tx: &mut dyn Write,
+        stop: &AtomicBool,
+    ) -> std::io::Result<()> {
+        while !stop.load(Ordering::Relaxed) {
+            while let Ok((t, bytes)) = host_rx.try_recv() {
+                self.host_sent(t, bytes);
+            }
+            let next = self.next_event_us();
+            let wall = start.elapsed().as_micros() as u64;
+            if next > wall {
+                if !self.to_host.is_empty() {
+                    host_tx.write_all(&self.to_host)?;
+                    host_tx.flush()?;
+                    self.to_host.clear();
+                }
+                match host_rx.recv_timeout(Duration::from_micros(next - wall)) {
+                    Ok((t, bytes)) => self.host_sent(t, bytes),
+                    Err(RecvTimeoutError::Timeout) => {}
+                    Err(RecvTimeoutError::Disconnected) => break,
+                }
+                continue;
+            }
+            self.process(next);
+        }
+        Ok(())
+    }
+
+    fn host_sent(&mut self, arrival_us: u64, bytes: Vec<u8>) {
+        let bytes = self.corrupt(bytes);
+        self.wire.send(Source::Host, arrival_us, bytes);
+    }
+
+    fn corrupt(&mut self, mut bytes: Vec<u8>) -> Vec<u8> {
+        for b in &mut bytes {
+            if self.rng.chance(self.opts.faults.corrupt_rate) {
+                *b ^= 1 << (self.rng.uniform() * 8.0) as u32;
+            }
+        }
+        bytes
+    }
+
+    fn next_event_us(&self) -> u64 {
+        let mut next = self.next_tick_us;
+        if let Some(t) = self.wire.next_us() {
+            next = next.min(t);
+        }
+        if let Some(t) = self.frame_end_us {
+            next = next.min(t);
+        }
+        if let Some(t) = self.held.iter().map(|h| h.0).min() {
+            next = next.min(t);
+        }
+        next
+    }
+
+    /// Process everything due at `t` (µs), then poll every controller at `t`.
+    fn process(&mut self, t: u64) {
+        let t = t.max(self.clock_us);
+        self.clock_us = t;
+        while let Some(b) = self.wire.pop_due(t) {
+            for (i, node) in self.nodes.iter_mut().enumerate() {
+                if b.from != Source::Node(i) {
+                    if let Some(ctl) = node.ctl.as_mut() {
+                        ctl.hal_mut().uart.rx.push_back(b.byte);
+                    }
+                }
+            }
+            if b.from != Source::Host {
+                self.to_host.push(b.byte);
+            }
+            self.frame_end_us = Some(t + self.opts.t35_us + 1);
+        }
+        if self.frame_end_us.is_some_and(|f| f <= t) {
+            self.frame_end_us = None;
+        }
+        let due: Vec<(u64, usize, Vec<u8>)> = {
+            let (due, keep) = std::mem::take(&mut self.held)
+                .into_iter()
+                .partition(|h| h.0 <= t);
+            self.held = keep;
+            due
+        };
+        for (_, i, bytes) in due {
+            let bytes = self.corrupt(bytes);
+            self.wire.send(Source::Node(i), t, bytes);
+        }
+        if self.next_tick_us <= t {
+            self.tick(t);
+            self.next_tick_us = t + self.opts.tick_us;
+        }
+        self.poll_all(t);
+    }
+
+    fn fill(&self, t: u64) -> f64 {
+        match (self.opts.fill_seconds, self.fill_start_us) {
+            (Some(secs), Some(start)) if secs > 0.0 => {
+                ((t.saturating_sub(start)) as f64 * 1e-6 / secs).min(1.0)
+            }
+            (Some(_), Some(_)) => 1.0,
+            _ => 0.0,
+        }
+    }
+
+    /// Faults and the pour, at the control tick.
+    fn tick(&mut self, t: u64) {
+        let any_move = self.nodes.iter().filter_map(|n| n.first_move_us).min();
+        let faults = self.opts.faults.clone();
+        let mut slot = 0;
+        for f in &faults.reboots {
+            if let Some(i) = self.node_index(f.unit) {
+                if !self.applied[slot]
+                    && f.when
+                        .resolve(self.nodes[i].first_move_us)
+                        .is_some_and(|at| at <= t)
+                {
+                    self.applied[slot] = true;
+                    self.power_cycle(i, t);
+                }
+            }
+            slot += 1;
+        }
+        for f in &faults.stalls {
+            if let Some(i) = self.node_index(f.unit) {
+                if !self.applied[slot]
+                    && f.when
+                        .resolve(self.nodes[i].first_move_us)
+                        .is_some_and(|at| at <= t)
+                {
+                    self.applied[slot] = true;
+                    self.events
+                        .log(t, Some(&self.nodes[i]), "stall_injected", &[]);
+                    self.hal(i, |h| h.stalled = true);
+                }
+            }
+            slot += 1;
+        }
+        if let Some(w) = faults.estop {
+            if !self.applied[slot] && w.resolve(any_move).is_some_and(|at| at <= t) {
+                self.applied[slot] = true;
+                self.events.log(t, None, "estop_injected", &[]);
+                for i in 0..self.nodes.len() {
+                    self.hal(i, |h| h.estop = true);
+                }
+            }
+        }
+        for i in 0..self.nodes.len() {
+            let rating = self.nodes[i].rating_n;
+            let first_move = self.nodes[i].first_move_us;
+            let unit = self.nodes[i].config.unit_id;
+            let spike: f64 = faults
+                .spikes
+                .iter()
+                .filter(|f| f.unit == unit)
+                .filter_map(|f| {
+                    let at = f.when.resolve(first_move)?;
+                    (at <= t && t < at + SPIKE_US).then(|| f.value.unwrap_or(2.0 * rating))
+                })
+                .sum();
+            self.hal(i, |h| h.spike_n = spike);
+        }
+        if self.fill_start_us.is_none()
+            && self.opts.fill_seconds.is_some()
+            && self.nodes.iter().any(|n| n.in_plan)
+            && self
+                .nodes
+                .iter()
+                .filter(|n| n.in_plan)
+                .all(|n| n.state == State::Holding)
+        {
+            self.fill_start_us = Some(t);
+            self.events.log(t, None, "pour_started", &[]);
+        }
+        let fill = self.fill(t);
+        for i in 0..self.nodes.len() {
+            self.hal(i, |h| h.fill = fill);
+        }
+    }
+
+    fn node_index(&self, unit: u8) -> Option<usize> {
+        self.nodes.iter().position(|n| n.config.unit_id == unit)
+    }
+
+    fn hal(&mut self, i: usize, f: impl FnOnce(&mut SimHal)) {
+        if let Some(ctl) = self.nodes[i].ctl.as_mut() {
+            f(ctl.hal_mut());
+        }
+    }
+
+    /// Power off and on: the drum stays where it is, the controller boots afresh.
+    fn power_cycle(&mut self, i: usize, t: u64) {
+        let node = &mut self.nodes[i];
+        if let Some(ctl) = node.ctl.take() {
+            let mut hal = ctl.into_hal();
+            hal.power_cycle();
+            hal.now_us = t;
+            node.ctl = Controller::new(hal, node.config).ok();
+            node.state = State::Boot;
+        }
+        self.events
+            .log(t, Some(&self.nodes[i]), "reboot_injected", &[]);
+    }
+
+    fn poll_all(&mut self, t: u64) {
+        for i in 0..self.nodes.len() {
+            let Some(ctl) = self.nodes[i].ctl.as_mut() else {
+                continue;
+            };
+            ctl.hal_mut().now_us = t;
+            ctl.poll();
+            let tx = std::mem::take(&mut ctl.hal_mut().uart.tx);
+            let state = ctl.state();
+            let fault = ctl.fault();
+            let frames = ctl.counters().server_message;
+            let velocity = ctl.register(&reg::CURRENT_VELOCITY);
+            let length = ctl.hal().length_m();
+            let node = &mut self.nodes[i];
+            if frames != node.frames_seen {
+                node.frames_seen = frames;
+                node.last_frame_us = t;
+            }
+            if state != node.state {
+                let from = node.state;
+                node.state = state;
+                if state == State::Moving && node.first_move_us.is_none() {
+                    node.first_move_us = Some(t);
+                }
+                node.fault_us = (state == State::Fault).then_some(t);
+                let last_frame = node.last_frame_us as f64 * 1e-6;
+                self.events.log(
+                    t,
+                    Some(&self.nodes[i]),
+                    "state",
+                    &[
+                        ("from", from.name().into()),
+                        ("to", state.name().into()),
+                        ("fault", fault.name().into()),
+                        ("length_m", length.into()),
+                        ("last_frame_s", last_frame.into()),
+                    ],
+                );
+            }
+            let node = &mut self.nodes[i];
+            if node.fault_us.is_some() && velocity == 0 {
+                node.fault_us = None;
+                self.events.log(
+                    t,
+                    Some(&self.nodes[i]),
+                    "at_rest",
+                    &[("length_m", length.into())],
+                );
+            }
+            if !tx.is_empty() {
+                let drop = self.rng.chance(self.opts.faults.drop_rate);
+                let delay = !drop && self.rng.chance(self.opts.faults.delay_rate);
+                if drop {
+                    self.events
+                        .log(t, Some(&self.nodes[i]), "reply_dropped", &[]);
+                } else if delay {
+                    self.held.push((t + self.opts.faults.delay_us, i, tx));
+                } else {
+                    let tx = self.corrupt(tx);
+                    self.wire.send(Source::Node(i), t, tx);
+                }
+            }
+        }
+    }
+
+    /// Devices and their last states (for the exit summary).
+    pub fn summary(&self) -> Vec<(String, u8, &'static str)> {
+        self.nodes
+            .iter()
+            .map(|n| (n.id.clone(), n.config.unit_id, n.state.name()))
+            .collect()
+    }
+}

@@ -1,0 +1,586 @@
+//! `formwork rig …`: lay out, apply, inspect, home, stop and monitor the support rig.
+
+use std::io::Write;
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use formwork::rig::client::{OpReport, RigClient, RigError};
+use formwork::rig::description::RigDescription;
+use formwork::rig::layout::{layout, layout_table, LayoutDefaults};
+use formwork::rig::monitor::{snapshot, Snapshot};
+use formwork::rig::plan::RigPlan;
+use formwork::rig::validate::{validate, Assignment};
+use serde::Serialize;
+
+use super::exit::{Exit, Failure};
+use super::output::emit;
+use super::Ctx;
+
+/// Drive the support rig (winches and actuators on one Modbus RTU bus).
+#[derive(Clone, Debug, clap::Args)]
+pub struct Args {
+    #[command(subcommand)]
+    command: RigCommand,
+}
+
+/// The bus to talk to.
+#[derive(Clone, Debug, clap::Args)]
+struct BusArgs {
+    /// Rig description (rig.toml).
+    #[arg(long)]
+    rig: PathBuf,
+    /// Serial port of the RS-485 adapter (or hil_sim's pseudo-terminal).
+    #[arg(long)]
+    port: String,
+}
+
+#[derive(Clone, Debug, clap::Subcommand)]
+enum RigCommand {
+    /// Validate PLAN against the rig, then home, arm, move every device and verify.
+    Apply {
+        /// The rig plan (plan.json).
+        plan: PathBuf,
+        #[command(flatten)]
+        bus: BusArgs,
+    },
+    /// Read every device's state, length and tension.
+    Status {
+        #[command(flatten)]
+        bus: BusArgs,
+        /// Compare lengths with this plan.
+        #[arg(long)]
+        plan: Option<PathBuf>,
+    },
+    /// Home devices (all, or those given by --unit) and leave them Ready.
+    Home {
+        #[command(flatten)]
+        bus: BusArgs,
+        /// Unit id to home (repeatable; default all).
+        #[arg(long)]
+        unit: Vec<u8>,
+    },
+    /// Stop every device (broadcast), then confirm each is at rest.
+    Stop {
+        #[command(flatten)]
+        bus: BusArgs,
+    },
+    /// Clear the latched fault of every faulted device whose cause is gone.
+    Clear {
+        #[command(flatten)]
+        bus: BusArgs,
+    },
+    /// Watch the pour: tension per string against expected, fill progress, alarms.
+    Monitor {
+        #[command(flatten)]
+        bus: BusArgs,
+        /// The applied plan.
+        #[arg(long)]
+        plan: PathBuf,
+        /// Stop after this many seconds (default: until Ctrl-C).
+        #[arg(long)]
+        duration: Option<f64>,
+        /// Seconds between snapshots.
+        #[arg(long, default_value_t = 0.5)]
+        interval: f64,
+    },
+    /// Print where to mount each winch and actuator for PLAN; optionally write a
+    /// starting rig description.
+    Layout {
+        /// The rig plan (plan.json).
+        plan: PathBuf,
+        /// Write a starting rig.toml here.
+        #[arg(long)]
+        write: Option<PathBuf>,
+    },
+}
+
+/// Run `rig`.
+pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
+    match &args.command {
+        RigCommand::Layout { plan, write } => run_layout(plan, write.as_ref(), ctx),
+        RigCommand::Apply { plan, bus } => {
+            let plan = load_plan(plan)?;
+            let rig = load_rig(bus)?;
+            let assignments = validate(&plan, &rig).map_err(|violations| {
+                let list: Vec<String> = violations.iter().map(|v| format!("  - {v}")).collect();
+                Failure {
+                    exit: Exit::RigRefused,
+                    message: format!(
+                        "rig apply: the rig cannot execute this plan; nothing moved:\n{}",
+                        list.join("\n")
+                    ),
+                }
+            })?;
+            block_on(run_apply(&plan, &rig, &assignments, &bus.port, ctx))
+        }
+        RigCommand::Status { bus, plan } => {
+            let rig = load_rig(bus)?;
+            let plan = plan.as_deref().map(load_plan).transpose()?;
+            block_on(run_status(&rig, plan.as_ref(), &bus.port, ctx))
+        }
+        RigCommand::Home { bus, unit } => {
+            let rig = load_rig(bus)?;
+            block_on(async {
+                let mut client = open(&rig, &bus.port)?;
+                let report = client
+                    .home(unit)
+                    .await
+                    .map_err(|e| rig_failure("rig home", e))?;
+                finish_op("rig home", &report, ctx)
+            })
+        }
+        RigCommand::Stop { bus } => {
+            let rig = load_rig(bus)?;
+            block_on(async {
+                let mut client = open(&rig, &bus.port)?;
+                let report = client
+                    .stop_all(2.0 + rig.motion.max_velocity_m_s / rig.motion.stop_decel_m_s2)
+                    .await;
+                finish_op("rig stop", &report, ctx)
+            })
+        }
+        RigCommand::Clear { bus } => {
+            let rig = load_rig(bus)?;
+            block_on(run_clear(&rig, &bus.port, ctx))
+        }
+        RigCommand::Monitor {
+            bus,
+            plan,
+            duration,
+            interval,
+        } => {
+            let plan = load_plan(plan)?;
+            let rig = load_rig(bus)?;
+            let assignments = validate(&plan, &rig).map_err(|v| {
+                Failure::new(
+                    Exit::RigRefused,
+                    "rig monitor",
+                    format!("plan does not fit the rig: {}", v[0]),
+                )
+            })?;
+            block_on(run_monitor(
+                &plan,
+                &rig,
+                &assignments,
+                &bus.port,
+                *duration,
+                *interval,
+                ctx,
+            ))
+        }
+    }
+}
+
+fn load_plan(path: &std::path::Path) -> Result<RigPlan, Failure> {
+    RigPlan::load(path).map_err(|e| Failure {
+        exit: Exit::Invalid,
+        message: e.to_string(),
+    })
+}
+
+fn load_rig(bus: &BusArgs) -> Result<RigDescription, Failure> {
+    RigDescription::load(&bus.rig).map_err(|e| Failure {
+        exit: Exit::Invalid,
+        message: e.to_string(),
+    })
+}
+
+fn block_on<F: std::future::Future<Output = Result<(), Failure>>>(f: F) -> Result<(), Failure> {
+    tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()
+        .map_err(|e| Failure::new(Exit::Io, "starting the async runtime", e))?
+        .block_on(f)
+}
+
+fn open(rig: &RigDescription, port: &str) -> Result<RigClient, Failure> {
+    RigClient::open(rig, port).map_err(|e| Failure::new(Exit::RigFault, "rig", e))
+}
+
+fn rig_failure(what: &str, e: RigError) -> Failure {
+    let exit = if e.is_refusal() {
+        Exit::RigRefused
+    } else {
+        Exit::RigFault
+    };
+    Failure::new(exit, what, e)
+}
+
+fn mm(v: Option<f64>) -> String {
+    v.map_or("-".into(), |v| format!("{:.2}", v * 1e3))
+}
+
+fn write_report(w: &mut dyn Write, report: &OpReport) -> std::io::Result<()> {
+    writeln!(
+        w,
+        "{:<6} {:>4} {:<7} {:>10} {:>11} {:>8} {:>9} {:<12} result",
+        "device", "unit", "support", "target mm", "measured mm", "error mm", "tension N", "state"
+    )?;
+    for d in &report.devices {
+        let s = d.status.as_ref();
+        writeln!(
+            w,
+            "{:<6} {:>4} {:<7} {:>10} {:>11} {:>8} {:>9} {:<12} {}",
+            d.device,
+            d.unit,
+            d.support.as_deref().unwrap_or("-"),
+            mm(d.target_m),
+            mm(s.map(|s| s.measured_length_m)),
+            mm(d.error_m),
+            s.map_or("-".into(), |s| format!("{:.2}", s.tension_n)),
+            s.map_or("-", |s| s.state.as_str()),
+            match (&d.failure, d.recoveries) {
+                (Some(f), _) => format!("FAILED: {f}"),
+                (None, 0) => "ok".into(),
+                (None, n) => format!("ok after {n} reboot recovery(ies)"),
+            }
+        )?;
+    }
+    writeln!(
+        w,
+        "{:.2} s, {} requests, {} retries ({} timeouts, {} bad replies)",
+        report.elapsed_s,
+        report.bus.requests,
+        report.bus.attempts - report.bus.requests,
+        report.bus.timeouts,
+        report.bus.bad_replies
+    )
+}
+
+/// `Err` naming every failed device, when any failed.
+fn check_op(what: &str, report: &OpReport) -> Result<(), Failure> {
+    if report.ok() {
+        return Ok(());
+    }
+    let failed: Vec<String> = report
+        .devices
+        .iter()
+        .filter_map(|d| Some(format!("{} ({})", d.device, d.failure.as_ref()?)))
+        .collect();
+    Err(Failure::new(
+        Exit::RigFault,
+        what,
+        format!("failed on {}", failed.join(", ")),
+    ))
+}
+
+fn finish_op(what: &str, report: &OpReport, ctx: &Ctx) -> Result<(), Failure> {
+    emit(ctx, report, |w| write_report(w, report))?;
+    check_op(what, report)
+}
+
+#[derive(Serialize)]
+struct ApplyOutput<'a> {
+    plan_id: String,
+    #[serde(flatten)]
+    report: &'a OpReport,
+}
+
+async fn run_apply(
+    plan: &RigPlan,
+    rig: &RigDescription,
+    assignments: &[Assignment],
+    port: &str,
+    ctx: &Ctx,
+) -> Result<(), Failure> {
+    let mut client = open(rig, port)?;
+    let report = client
+        .apply(assignments, plan.plan_id())
+        .await
+        .map_err(|e| rig_failure("rig apply", e))?;
+    let out = ApplyOutput {
+        plan_id: format!("{:#010x}", plan.plan_id()),
+        report: &report,
+    };
+    emit(ctx, &out, |w| {
+        writeln!(w, "plan {} ({})", out.plan_id, plan.model.name)?;
+        write_report(w, &report)
+    })?;
+    check_op("rig apply", &report)
+}
+
+#[derive(Serialize)]
+struct StatusRow {
+    device: String,
+    unit: u8,
+    support: Option<String>,
+    planned_m: Option<f64>,
+    plan_id: Option<String>,
+    status: Option<formwork::rig::status::DeviceStatus>,
+    error: Option<String>,
+}
+
+async fn run_status(
+    rig: &RigDescription,
+    plan: Option<&RigPlan>,
+    port: &str,
+    ctx: &Ctx,
+) -> Result<(), Failure> {
+    let mut client = open(rig, port)?;
+    let mut rows = Vec::new();
+    for (d, s) in client.status_all().await {
+        let planned_m = plan.zip(d.serves.as_deref()).and_then(|(p, id)| {
+            p.string(id)
+                .map(|s| s.unloaded_length_m)
+                .or_else(|| p.plane(id).map(|pl| pl.height_above_base_m))
+        });
+        let plan_id = match &s {
+            Ok(_) => client
+                .plan_id(d.unit)
+                .await
+                .ok()
+                .map(|id| format!("{:#010x}", id as u32)),
+            Err(_) => None,
+        };
+        let (status, error) = match s {
+            Ok(s) => (Some(s), None),
+            Err(e) => (None, Some(e.to_string())),
+        };
+        rows.push(StatusRow {
+            device: d.id.clone(),
+            unit: d.unit,
+            support: d.serves.clone(),
+            planned_m,
+            plan_id,
+            status,
+            error,
+        });
+    }
+    #[derive(Serialize)]
+    struct Out<'a> {
+        devices: &'a [StatusRow],
+    }
+    emit(ctx, &Out { devices: &rows }, |w| {
+        writeln!(
+            w,
+            "{:<6} {:>4} {:<7} {:<12} {:<11} {:>10} {:>11} {:>9} {:>5} {:<10} faults",
+            "device",
+            "unit",
+            "support",
+            "state",
+            "fault",
+            "planned mm",
+            "measured mm",
+            "tension N",
+            "boots",
+            "plan id"
+        )?;
+        for r in &rows {
+            match &r.status {
+                Some(s) => writeln!(
+                    w,
+                    "{:<6} {:>4} {:<7} {:<12} {:<11} {:>10} {:>11.2} {:>9.2} {:>5} {:<10} {}",
+                    r.device,
+                    r.unit,
+                    r.support.as_deref().unwrap_or("-"),
+                    s.state,
+                    s.fault,
+                    mm(r.planned_m),
+                    s.measured_length_m * 1e3,
+                    s.tension_n,
+                    s.boot_count,
+                    r.plan_id.as_deref().unwrap_or("-"),
+                    s.fault_history.join(" ")
+                )?,
+                None => writeln!(
+                    w,
+                    "{:<6} {:>4} {:<7} no reply: {}",
+                    r.device,
+                    r.unit,
+                    r.support.as_deref().unwrap_or("-"),
+                    r.error.as_deref().unwrap_or("")
+                )?,
+            }
+        }
+        Ok(())
+    })?;
+    let missing: Vec<&str> = rows
+        .iter()
+        .filter(|r| r.status.is_none())
+        .map(|r| r.device.as_str())
+        .collect();
+    if missing.is_empty() {
+        Ok(())
+    } else {
+        Err(Failure::new(
+            Exit::RigFault,
+            "rig status",
+            format!("no reply from {}", missing.join(", ")),
+        ))
+    }
+}
+
+async fn run_clear(rig: &RigDescription, port: &str, ctx: &Ctx) -> Result<(), Failure> {
+    let mut client = open(rig, port)?;
+    let results = client.clear_faults().await;
+    #[derive(Serialize)]
+    struct Row {
+        device: String,
+        result: String,
+        ok: bool,
+    }
+    let rows: Vec<Row> = results
+        .into_iter()
+        .map(|(device, r)| match r {
+            Ok(result) => Row {
+                device,
+                result,
+                ok: true,
+            },
+            Err(e) => Row {
+                device,
+                result: e.to_string(),
+                ok: false,
+            },
+        })
+        .collect();
+    emit(
+        ctx,
+        &serde_json::json!({ "devices": rows.iter().map(|r| serde_json::json!({"device": r.device, "result": r.result, "ok": r.ok})).collect::<Vec<_>>() }),
+        |w| {
+            for r in &rows {
+                writeln!(w, "{:<6} {}", r.device, r.result)?;
+            }
+            Ok(())
+        },
+    )?;
+    if rows.iter().all(|r| r.ok) {
+        Ok(())
+    } else {
+        Err(Failure::new(
+            Exit::RigFault,
+            "rig clear",
+            "some devices could not be cleared",
+        ))
+    }
+}
+
+async fn run_monitor(
+    plan: &RigPlan,
+    rig: &RigDescription,
+    assignments: &[Assignment],
+    port: &str,
+    duration: Option<f64>,
+    interval: f64,
+    ctx: &Ctx,
+) -> Result<(), Failure> {
+    let mut client = open(rig, port)?;
+    let start = Instant::now();
+    let period = Duration::from_secs_f64(interval.max(0.05));
+    let mut alarms_seen: Vec<String> = Vec::new();
+    let ctrl_c = tokio::signal::ctrl_c();
+    tokio::pin!(ctrl_c);
+    let last: Snapshot = loop {
+        let mut statuses = Vec::new();
+        for a in assignments {
+            statuses.push(client.status(a.device.unit).await.ok());
+        }
+        let snap = snapshot(plan, assignments, &statuses);
+        if !ctx.json {
+            let strings: Vec<String> = snap
+                .strings
+                .iter()
+                .map(|s| {
+                    format!(
+                        "{} {}/{:.1} N",
+                        s.string,
+                        s.tension_n.map_or("-".into(), |t| format!("{t:.1}")),
+                        s.expected_n
+                    )
+                })
+                .collect();
+            println!(
+                "t={:>6.1} s  fill {:>5.1} %  {}{}",
+                start.elapsed().as_secs_f64(),
+                snap.fill * 100.0,
+                strings.join("  "),
+                if snap.alarms.is_empty() {
+                    String::new()
+                } else {
+                    format!("  ALARM: {}", snap.alarms.join("; "))
+                }
+            );
+        }
+        for a in &snap.alarms {
+            if !alarms_seen.contains(a) {
+                tracing::warn!("{a}");
+                alarms_seen.push(a.clone());
+            }
+        }
+        if duration.is_some_and(|d| start.elapsed().as_secs_f64() >= d) {
+            break snap;
+        }
+        tokio::select! {
+            _ = tokio::time::sleep(period) => {}
+            _ = &mut ctrl_c => break snap,
+        }
+    };
+    if ctx.json {
+        #[derive(Serialize)]
+        struct Out<'a> {
+            elapsed_s: f64,
+            last: &'a Snapshot,
+            alarms: &'a [String],
+        }
+        emit(
+            ctx,
+            &Out {
+                elapsed_s: start.elapsed().as_secs_f64(),
+                last: &last,
+                alarms: &alarms_seen,
+            },
+            |_| Ok(()),
+        )?;
+    }
+    let faulted = last
+        .alarms
+        .iter()
+        .any(|a| a.contains("Fault") || a.contains("no reply"));
+    if faulted {
+        Err(Failure::new(
+            Exit::RigFault,
+            "rig monitor",
+            "a device faulted or stopped answering",
+        ))
+    } else {
+        Ok(())
+    }
+}
+
+fn run_layout(plan: &std::path::Path, write: Option<&PathBuf>, ctx: &Ctx) -> Result<(), Failure> {
+    let plan = load_plan(plan)?;
+    let rig = layout(&plan, &LayoutDefaults::default());
+    if let Some(path) = write {
+        rig.save(path)
+            .map_err(|e| Failure::new(Exit::Io, "rig layout", e))?;
+    }
+    #[derive(Serialize)]
+    struct Out<'a> {
+        model: &'a str,
+        devices: &'a [formwork::rig::description::Device],
+        written: Option<String>,
+    }
+    let out = Out {
+        model: &plan.model.name,
+        devices: &rig.devices,
+        written: write.map(|p| p.display().to_string()),
+    };
+    emit(ctx, &out, |w| {
+        writeln!(
+            w,
+            "{}: {} winches, {} actuators (rig frame: z up, origin at the suspension height)",
+            plan.model.name,
+            plan.strings.len(),
+            plan.planes.len()
+        )?;
+        write!(w, "{}", layout_table(&rig))?;
+        if let Some(p) = write {
+            writeln!(
+                w,
+                "wrote {} (edit spool, travel and ratings to match your hardware)",
+                p.display()
+            )?;
+        }
+        Ok(())
+    })
+}
