@@ -212,3 +212,50 @@ proptest! {
         prop_assert_eq!(parse_adu(&buf[..n]), Err(FrameError::BadCrc));
     }
 }
+
+/// Published example frames (the Simply Modbus reference pages), byte for byte,
+/// as an independent check of field order and CRC byte order.
+#[test]
+fn published_example_frames_encode_identically() {
+    let values = [0x000A, 0x0102];
+    let cases: [(Request<'_>, &[u8]); 3] = [
+        (
+            Request::ReadHolding {
+                addr: 0x006B,
+                count: 3,
+            },
+            &[0x11, 0x03, 0x00, 0x6B, 0x00, 0x03, 0x76, 0x87],
+        ),
+        (
+            Request::WriteSingle {
+                addr: 0x0001,
+                value: 0x0003,
+            },
+            &[0x11, 0x06, 0x00, 0x01, 0x00, 0x03, 0x9A, 0x9B],
+        ),
+        (
+            Request::WriteMultiple {
+                addr: 0x0001,
+                values: Words::Values(&values),
+            },
+            &[
+                0x11, 0x10, 0x00, 0x01, 0x00, 0x02, 0x04, 0x00, 0x0A, 0x01, 0x02, 0xC6, 0xF0,
+            ],
+        ),
+    ];
+    for (req, bytes) in cases {
+        let (buf, n) = encode_req(0x11, &req);
+        assert_eq!(&buf[..n], bytes, "{req:?}");
+    }
+    let words = [0xAE41, 0x5652, 0x4340];
+    let resp = Response::Registers {
+        function: 0x03,
+        words: Words::Values(&words),
+    };
+    let mut buf = [0u8; MAX_ADU];
+    let n = resp.encode(0x11, &mut buf).unwrap();
+    assert_eq!(
+        &buf[..n],
+        &[0x11, 0x03, 0x06, 0xAE, 0x41, 0x56, 0x52, 0x43, 0x40, 0x49, 0xAD]
+    );
+}
