@@ -203,12 +203,13 @@ proptest! {
         at in 0usize..64, burst in 1u16..=u16::MAX,
     ) {
         let (mut buf, n) = encode_req(unit, &Request::ReadHolding { addr, count });
-        let bit = at % (8 * (n - 1));
+        // The 24-bit window that holds the shifted burst lies inside the frame.
+        let bit = at % (8 * (n - 2));
         let (byte, shift) = (bit / 8, bit % 8);
         let flip = u32::from(burst) << shift;
         buf[byte] ^= flip as u8;
         buf[byte + 1] ^= (flip >> 8) as u8;
-        if byte + 2 < n { buf[byte + 2] ^= (flip >> 16) as u8; }
+        buf[byte + 2] ^= (flip >> 16) as u8;
         prop_assert_eq!(parse_adu(&buf[..n]), Err(FrameError::BadCrc));
     }
 }
