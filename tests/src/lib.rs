@@ -93,7 +93,7 @@ pub fn fast_rig(plan: &RigPlan) -> RigDescription {
     rig.motion.max_accel_m_s2 = 2.0;
     rig.motion.stop_decel_m_s2 = 5.0;
     rig.motion.homing_velocity_m_s = 0.1;
-    rig.motion.watchdog_s = 0.5;
+    rig.motion.watchdog_s = 1.0;
     rig.motion.arm_timeout_s = 30.0;
     rig.client.operation_timeout_s = 30.0;
     rig
@@ -189,4 +189,46 @@ pub fn formwork(args: &[&str]) -> Output {
 /// A state-change event of `unit` into `to`.
 pub fn is_state(e: &serde_json::Value, unit: u8, to: &str) -> bool {
     e["event"] == "state" && e["unit"] == unit && e["to"] == to
+}
+
+/// Save `plan` and `rig` into `dir` as plan.json and rig.toml; their paths.
+pub fn save_fixture(dir: &Path, plan: &RigPlan, rig: &RigDescription) -> (PathBuf, PathBuf) {
+    let (p, r) = (dir.join("plan.json"), dir.join("rig.toml"));
+    plan.save(&p).expect("save plan.json");
+    rig.save(&r).expect("save rig.toml");
+    (p, r)
+}
+
+/// `formwork rig apply PLAN --rig RIG --port PORT --json`, its exit code and JSON.
+pub fn apply_json(plan: &Path, rig: &Path, port: &str) -> (Option<i32>, serde_json::Value, String) {
+    let out = formwork(&[
+        "rig",
+        "apply",
+        plan.to_str().expect("utf-8 path"),
+        "--rig",
+        rig.to_str().expect("utf-8 path"),
+        "--port",
+        port,
+        "--json",
+    ]);
+    let json = serde_json::from_slice(&out.stdout).unwrap_or(serde_json::Value::Null);
+    (
+        out.status.code(),
+        json,
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+/// `formwork rig status --rig RIG --port PORT --json`.
+pub fn status_json(rig: &Path, port: &str) -> serde_json::Value {
+    let out = formwork(&[
+        "rig",
+        "status",
+        "--rig",
+        rig.to_str().expect("utf-8 path"),
+        "--port",
+        port,
+        "--json",
+    ]);
+    serde_json::from_slice(&out.stdout).unwrap_or(serde_json::Value::Null)
 }

@@ -91,7 +91,9 @@ pub struct BusStats {
 
 /// The host's end of the bus.
 pub struct Bus {
-    ctx: Context,
+    /// `None` after a transport error closed it; reopened before the next attempt.
+    ctx: Option<Context>,
+    port: String,
     line: BusConfig,
     cfg: ClientConfig,
     stats: BusStats,
@@ -103,6 +105,18 @@ const MAX_BACKOFF_S: f64 = 0.1;
 impl Bus {
     /// Open the serial port `port` with the line settings of `line`.
     pub fn open(port: &str, line: &BusConfig, cfg: &ClientConfig) -> Result<Bus, BusError> {
+        Ok(Bus {
+            ctx: Some(Self::connect(port, line)?),
+            port: port.to_string(),
+            line: line.clone(),
+            cfg: cfg.clone(),
+            stats: BusStats::default(),
+        })
+    }
+
+    /// A fresh Modbus context on the port: also the way back after a transport error,
+    /// after which tokio-modbus's framed stream stays closed.
+    fn connect(port: &str, line: &BusConfig) -> Result<Context, BusError> {
         let parity = match line.parity {
             Parity::None => tokio_serial::Parity::None,
             Parity::Even => tokio_serial::Parity::Even,
@@ -128,12 +142,7 @@ impl Bus {
                 source,
             },
         )?;
-        Ok(Bus {
-            ctx: tokio_modbus::client::rtu::attach_slave(stream, Slave(1)),
-            line: line.clone(),
-            cfg: cfg.clone(),
-            stats: BusStats::default(),
-        })
+        Ok(tokio_modbus::client::rtu::attach_slave(stream, Slave(1)))
     }
 
     /// Traffic counters so far.
@@ -165,7 +174,6 @@ impl Bus {
         >,
     {
         self.stats.requests += 1;
-        self.ctx.set_slave(Slave(unit));
         let timeout = self.attempt_timeout(sizes.0, sizes.1);
         let attempts = 1 + self.cfg.retries;
         let mut last = String::new();
@@ -176,7 +184,18 @@ impl Bus {
                 tokio::time::sleep(Duration::from_secs_f64(backoff)).await;
             }
             self.stats.attempts += 1;
-            match tokio::time::timeout(timeout, op(&mut self.ctx)).await {
+            let ctx = match self.ctx.as_mut() {
+                Some(ctx) => ctx,
+                None => match Self::connect(&self.port, &self.line) {
+                    Ok(ctx) => self.ctx.insert(ctx),
+                    Err(e) => {
+                        last = e.to_string();
+                        continue;
+                    }
+                },
+            };
+            ctx.set_slave(Slave(unit));
+            match tokio::time::timeout(timeout, op(ctx)).await {
                 Err(_) => {
                     self.stats.timeouts += 1;
                     last = format!("timed out after {:.1} ms", timeout.as_secs_f64() * 1e3);
@@ -184,6 +203,9 @@ impl Bus {
                 Ok(Err(e)) => {
                     self.stats.bad_replies += 1;
                     last = e.to_string();
+                    if matches!(e, tokio_modbus::Error::Transport(_)) {
+                        self.ctx = None;
+                    }
                 }
                 Ok(Ok(Err(code))) => {
                     self.stats.exceptions += 1;
@@ -268,10 +290,16 @@ impl Bus {
     pub async fn broadcast(&mut self, r: &Register, raw: u16) {
         self.stats.requests += 1;
         self.stats.attempts += 1;
-        self.ctx.set_slave(Slave(0));
+        if self.ctx.is_none() {
+            self.ctx = Self::connect(&self.port, &self.line).ok();
+        }
+        let Some(ctx) = self.ctx.as_mut() else {
+            return;
+        };
+        ctx.set_slave(Slave(0));
         let addr = r.addr;
         let wire = Duration::from_secs_f64(self.line.round_trip_wire_s(8, 0) + 0.002);
         // The wait for a reply that a broadcast never gets ends with the timeout.
-        let _ = tokio::time::timeout(wire, self.ctx.write_single_register(addr, raw)).await;
+        let _ = tokio::time::timeout(wire, ctx.write_single_register(addr, raw)).await;
     }
 }

@@ -96,7 +96,8 @@ impl Default for MotionConfig {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ClientConfig {
-    /// How long to wait for a reply beyond its wire time, s (default 0.05).
+    /// How long to wait for a reply beyond its wire time, s (default 0.02: a
+    /// controller answers within a poll period after the request's t3.5 silence).
     pub reply_timeout_s: f64,
     /// Further attempts after a failed request (default 6).
     pub retries: u32,
@@ -113,7 +114,7 @@ pub struct ClientConfig {
 impl Default for ClientConfig {
     fn default() -> Self {
         Self {
-            reply_timeout_s: 0.05,
+            reply_timeout_s: 0.02,
             retries: 6,
             backoff_s: 0.002,
             operation_timeout_s: 120.0,
