@@ -23,6 +23,7 @@ struct Cli {
 #[derive(Debug, Subcommand)]
 enum Command {
     Inspect(cli::inspect::Args),
+    Orient(cli::orient::Args),
     Rig(cli::rig::Args),
 }
 
@@ -38,6 +39,7 @@ fn main() -> ExitCode {
     let ctx = cli::Ctx { json: args.json };
     let result = match &args.command {
         Command::Inspect(a) => cli::inspect::run(a, &ctx),
+        Command::Orient(a) => cli::orient::run(a, &ctx),
         Command::Rig(a) => cli::rig::run(a, &ctx),
     };
     cli::exit::finish(result)

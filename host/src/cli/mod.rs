@@ -4,6 +4,7 @@
 pub mod exit;
 pub mod inspect;
 pub mod intake_args;
+pub mod orient;
 pub mod output;
 pub mod progress;
 pub mod rig;

@@ -3,8 +3,8 @@
 //! Pixel (x, y) of a W × H image shows the orientation with azimuth
 //! φ = −π + 2π (x + ½)/W (left to right) and polar angle θ = π (y + ½)/H (top row = +z,
 //! the model's own up), coloured by the Φ̂ of the nearest lattice sample: a dark-blue →
-//! green → yellow ramp for Φ̂ from 0 to 1, grey where the compactness filter rejected
-//! the orientation, near-black where it is unstable (Φ ≤ 0). Peaks are white crosses,
+//! green → yellow ramp for Φ̂ from 0 to 1, near-black where it is unstable (Φ ≤ 0),
+//! grey where it is stable but the compactness filter rejected it. Peaks are white crosses,
 //! chosen orientations red rings.
 
 use super::sphere::{from_angles, to_angles};
@@ -68,10 +68,10 @@ pub fn render_map(
             (0..width).flat_map(move |x| {
                 let phi = -PI + 2.0 * PI * (x as f64 + 0.5) / width as f64;
                 let s = &samples[map.sphere().nearest(&from_angles(theta, phi))];
-                if s.filtered {
-                    [150, 150, 150]
-                } else if s.stability.phi <= 0.0 && map.stable() {
+                if s.stability.phi <= 0.0 && map.stable() {
                     [25, 25, 25]
+                } else if s.filtered {
+                    [150, 150, 150]
                 } else {
                     ramp(s.phi_hat)
                 }

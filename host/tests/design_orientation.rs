@@ -1,0 +1,227 @@
+//! Orientation search on real models: the stability map, its peaks, the compactness
+//! filter and the sampling loop; and `formwork orient` through the real binary.
+
+use formwork::design::sampling::{
+    sample_orientations, LocalRun, LocalSearch, MapBasin, SamplingParams,
+};
+use formwork::design::stability_map::{MapParams, StabilityMap};
+use formwork::mesh::default_model::bean;
+use formwork::mesh::intake::{self, LoadOptions, Units};
+use formwork::mesh::TriMesh;
+use nalgebra::Vector3;
+use std::path::PathBuf;
+use std::process::Command;
+use std::sync::Mutex;
+
+fn meshes() -> Option<PathBuf> {
+    let dir = std::env::var_os("FORMWORK_MESHES")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| {
+            PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/meshes"))
+        });
+    if dir.is_dir() {
+        return Some(dir);
+    }
+    assert!(
+        std::env::var("CI").as_deref() != Ok("true"),
+        "test meshes not found at {}",
+        dir.display()
+    );
+    eprintln!("SKIP: test meshes not found at {}", dir.display());
+    None
+}
+
+fn load(name: &str, units: Units) -> Option<TriMesh> {
+    let path = meshes()?.join(name);
+    let opts = LoadOptions {
+        units,
+        ..LoadOptions::default()
+    };
+    Some(intake::load(&path, &opts).expect("test mesh loads").mesh)
+}
+
+/// The S letter hangs best from one of its sides (paper Fig. 6: "left-side up"), and
+/// its face-on orientations — an S-shaped frame — are removed by the filter.
+#[test]
+fn letter_s_hangs_from_its_side_and_not_face_on() {
+    let Some(mesh) = load("S_round.stl", Units::Mm) else {
+        return;
+    };
+    let map = StabilityMap::compute(&mesh, &MapParams::default()).unwrap();
+    assert!(map.stable());
+    let peaks = map.peaks();
+    let best = map.samples()[peaks[0]].direction;
+    assert!(
+        best.x.abs() > 0.99,
+        "best orientation {best} is not a side of the S"
+    );
+    let face_on = map.sphere().nearest(&Vector3::z());
+    let s = &map.samples()[face_on];
+    assert!(
+        s.filtered,
+        "face-on S not filtered: compactness {}",
+        s.stability.compactness
+    );
+    assert!(
+        s.stability.phi > map.samples()[peaks[0]].stability.phi,
+        "face-on is the raw maximum"
+    );
+    for w in peaks.windows(2) {
+        assert!(map.samples()[w[0]].phi_hat >= map.samples()[w[1]].phi_hat);
+    }
+}
+
+/// Φ̂ is normalized to [0, 1], its maximum is 1, and the map does not depend on the
+/// model's size or position (ε is relative to the diagonal).
+#[test]
+fn map_is_normalized_and_scale_free() {
+    let params = MapParams {
+        samples: 2000,
+        ..MapParams::default()
+    };
+    let small = bean();
+    let mut large = small.clone();
+    large.scale(10.0);
+    large.translate(&Vector3::new(3.0, -4.0, 12.0));
+    let a = StabilityMap::compute(&small, &params).unwrap();
+    let b = StabilityMap::compute(&large, &params).unwrap();
+    let max = a.phi_hat().into_iter().fold(0.0, f64::max);
+    assert_eq!(max, 1.0);
+    assert!(a.phi_hat().iter().all(|v| (0.0..=1.0).contains(v)));
+    for (s, t) in a.samples().iter().zip(b.samples()) {
+        assert!((s.stability.phi - t.stability.phi).abs() < 1e-9);
+        assert_eq!(s.stability.suspended, t.stability.suspended);
+    }
+    assert_eq!(a.peaks(), b.peaks());
+}
+
+/// A local search that only records where it was started and reports a path of
+/// three orientations around the start.
+struct Recorder(Mutex<Vec<Vector3<f64>>>);
+
+impl LocalSearch for Recorder {
+    type Outcome = ();
+    fn run(&self, start: &Vector3<f64>) -> LocalRun<()> {
+        self.0.lock().unwrap().push(*start);
+        let side = start.cross(&Vector3::new(0.3, 0.5, 0.8)).normalize();
+        LocalRun {
+            visited: vec![
+                *start,
+                (start + side * 0.05).normalize(),
+                (start - side * 0.05).normalize(),
+            ],
+            objective: start.z,
+            outcome: (),
+        }
+    }
+}
+
+/// The loop starts at the map's peak, only starts where the damped prior is ≥ τ,
+/// stops below τ, ranks by objective and is deterministic.
+#[test]
+fn sampling_loop_follows_the_prior() {
+    let map = StabilityMap::compute(
+        &bean(),
+        &MapParams {
+            samples: 3000,
+            ..MapParams::default()
+        },
+    )
+    .unwrap();
+    let params = SamplingParams {
+        batch: 1,
+        ..SamplingParams::default()
+    };
+    let rec = Recorder(Mutex::new(Vec::new()));
+    let runs = sample_orientations(&map, &rec, &params);
+    let starts = rec.0.lock().unwrap().clone();
+    assert!(!runs.is_empty() && runs.len() <= params.max_runs);
+    assert_eq!(starts[0], map.samples()[map.peaks()[0]].direction);
+    assert!(runs.iter().all(|c| c.prior >= params.tau));
+    for w in runs.windows(2) {
+        assert!(w[0].run.objective <= w[1].run.objective);
+    }
+    let again = sample_orientations(&map, &Recorder(Mutex::new(Vec::new())), &params);
+    let key = |r: &[formwork::design::sampling::Candidate<()>]| {
+        r.iter().map(|c| c.start_index).collect::<Vec<_>>()
+    };
+    assert_eq!(key(&runs), key(&again));
+    // Batched runs (2 at a time) obey the same rules.
+    let batched = sample_orientations(
+        &map,
+        &MapBasin::new(&map),
+        &SamplingParams { batch: 2, ..params },
+    );
+    assert!(batched.iter().all(|c| c.prior >= params.tau));
+    assert_eq!(batched[0].start_index, map.peaks()[0]);
+}
+
+fn formwork(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_formwork"))
+        .args(args)
+        .env_remove("RUST_LOG")
+        .output()
+        .expect("run formwork")
+}
+
+/// `formwork orient --json` prints one JSON object with the peaks and writes the PNG.
+#[test]
+fn orient_command_reports_peaks_and_writes_the_map() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("maps");
+    let o = formwork(&[
+        "orient",
+        "--json",
+        "--samples",
+        "3000",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("one JSON object");
+    let peaks = v["peaks"].as_array().unwrap();
+    assert!(!peaks.is_empty());
+    for p in peaks {
+        let d: Vec<f64> = p["direction"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
+        assert!((d.iter().map(|x| x * x).sum::<f64>() - 1.0).abs() < 1e-9);
+        let (t, f) = (
+            p["polar_rad"].as_f64().unwrap(),
+            p["azimuth_rad"].as_f64().unwrap(),
+        );
+        assert!((t.sin() * f.cos() - d[0]).abs() < 1e-9 && (t.cos() - d[2]).abs() < 1e-9);
+    }
+    assert_eq!(peaks[0]["phi_hat"].as_f64(), Some(1.0));
+    assert!(!v["candidates"].as_array().unwrap().is_empty());
+    let png = std::fs::read(out.join("stability_map.png")).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+}
+
+/// Bad input: an open mesh is refused with exit 3 naming the file; a bad option is a
+/// usage error (exit 2); nothing is printed on stdout.
+#[test]
+fn orient_command_refuses_bad_input() {
+    let o = formwork(&["orient", "--epsilon", "2"]);
+    assert_eq!(o.status.code(), Some(2));
+    let Some(dir) = meshes() else { return };
+    let path = dir.join("mushroom.off");
+    let tmp = tempfile::tempdir().unwrap();
+    let o = formwork(&[
+        "orient",
+        path.to_str().unwrap(),
+        "--out",
+        tmp.path().to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(3), "{err}");
+    assert!(
+        err.starts_with("formwork: ") && err.contains("mushroom.off"),
+        "{err}"
+    );
+    assert!(o.stdout.is_empty());
+    assert!(!tmp.path().join("stability_map.png").exists());
+}
