@@ -105,6 +105,31 @@ impl Equilibrium {
             .sum()
     }
 
+    /// The free components of a per-vertex field, in Hessian order (for
+    /// right-hand sides such as ∂O/∂x̄).
+    pub fn gather(&self, field: &[Vector3<f64>]) -> Vec<f64> {
+        let mut out = vec![0.0; 3 * self.block.iter().flatten().count()];
+        for (v, b) in self.block.iter().enumerate() {
+            if let Some(b) = b {
+                out[3 * b..3 * b + 3].copy_from_slice(field[v].as_slice());
+            }
+        }
+        out
+    }
+
+    /// A per-vertex field from free components in Hessian order (zero at the
+    /// fixed vertices), e.g. the adjoint λ.
+    pub fn scatter(&self, free: &[f64]) -> Vec<Vector3<f64>> {
+        self.block
+            .iter()
+            .map(|b| {
+                b.map_or_else(Vector3::zeros, |b| {
+                    Vector3::new(free[3 * b], free[3 * b + 1], free[3 * b + 2])
+                })
+            })
+            .collect()
+    }
+
     /// Solves H·λ = b with the exact Hessian at equilibrium (b over the free
     /// degrees of freedom in Hessian order); returns λ and the relative residual,
     /// which must be ≤ `tolerance`.
