@@ -97,7 +97,14 @@ pub struct Bus {
     line: BusConfig,
     cfg: ClientConfig,
     stats: BusStats,
+    /// Earliest start of the next request: the t3.5 silence after the last frame,
+    /// without which every station would read the last reply and the next request
+    /// as one (bad) frame.
+    quiet_until: tokio::time::Instant,
 }
+
+/// Time every controller gets to execute a broadcast before the next request, s.
+const BROADCAST_TURNAROUND_S: f64 = 0.005;
 
 /// Longest wait between retries, s.
 const MAX_BACKOFF_S: f64 = 0.1;
@@ -111,6 +118,7 @@ impl Bus {
             line: line.clone(),
             cfg: cfg.clone(),
             stats: BusStats::default(),
+            quiet_until: tokio::time::Instant::now(),
         })
     }
 
@@ -148,6 +156,10 @@ impl Bus {
     /// Traffic counters so far.
     pub fn stats(&self) -> BusStats {
         self.stats
+    }
+
+    fn t35(&self) -> Duration {
+        Duration::from_secs_f64(self.line.t35_s())
     }
 
     /// Per-attempt timeout: the wire time of request and reply plus the configured
@@ -195,7 +207,10 @@ impl Bus {
                 },
             };
             ctx.set_slave(Slave(unit));
-            match tokio::time::timeout(timeout, op(ctx)).await {
+            tokio::time::sleep_until(self.quiet_until).await;
+            let outcome = tokio::time::timeout(timeout, op(ctx)).await;
+            self.quiet_until = tokio::time::Instant::now() + self.t35();
+            match outcome {
                 Err(_) => {
                     self.stats.timeouts += 1;
                     last = format!("timed out after {:.1} ms", timeout.as_secs_f64() * 1e3);
@@ -298,8 +313,13 @@ impl Bus {
         };
         ctx.set_slave(Slave(0));
         let addr = r.addr;
-        let wire = Duration::from_secs_f64(self.line.round_trip_wire_s(8, 0) + 0.002);
+        tokio::time::sleep_until(self.quiet_until).await;
+        let wire = Duration::from_secs_f64(8.0 * self.line.char_time_s() + 0.001);
         // The wait for a reply that a broadcast never gets ends with the timeout.
         let _ = tokio::time::timeout(wire, ctx.write_single_register(addr, raw)).await;
+        // Every controller executes it at its t3.5; then the line is free again.
+        self.quiet_until = tokio::time::Instant::now()
+            + self.t35()
+            + Duration::from_secs_f64(BROADCAST_TURNAROUND_S);
     }
 }

@@ -213,8 +213,9 @@ impl BusConfig {
         }
     }
 
-    /// Wire time of a request of `req` bytes and its reply of `resp` bytes, each
-    /// followed by a t3.5 silence, s: the floor any round trip on this bus has.
+    /// Wire time of a request of `req` bytes and its reply of `resp` bytes: both
+    /// frames, the t3.5 silence after which the server may answer, and the t3.5
+    /// before the next request, s — the floor of one request cycle on this bus.
     pub fn round_trip_wire_s(&self, req: usize, resp: usize) -> f64 {
         (req + resp) as f64 * self.char_time_s() + 2.0 * self.t35_s()
     }
