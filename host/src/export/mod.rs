@@ -9,4 +9,7 @@ pub mod notches;
 pub mod outline;
 pub mod pattern;
 pub mod polygon;
+pub mod render;
+pub mod report;
+pub mod shape;
 pub mod svg;
