@@ -11,5 +11,6 @@ pub mod pattern;
 pub mod polygon;
 pub mod render;
 pub mod report;
+pub mod run;
 pub mod shape;
 pub mod svg;

@@ -3,14 +3,12 @@
 //!
 //! Deviation of a vertex is its distance to the other surface (closest point,
 //! not the same-index vertex), m. A face is flagged as wrinkled when its
-//! smaller principal stretch is below 1 − `tolerance`: with the deformation
-//! gradient F = [x₂−x₁, x₃−x₁]·Dm⁻¹ (Dm the 2×2 rest edge matrix from the panel),
-//! the principal stretches are the square roots of the eigenvalues of C = FᵀF;
-//! a membrane cannot carry compression, so a compressed direction buckles into
+//! smaller principal stretch (square root of the smaller eigenvalue of C = FᵀF,
+//! F the deformation gradient from the flat panel) is below 1 − `tolerance`: a
+//! membrane cannot carry compression, so a compressed direction buckles into
 //! wrinkles (the paper's Fig. 16 predicts wrinkles the same way).
 
 use crate::mesh::{Bvh, TriMesh};
-use nalgebra::{Matrix2, Matrix3x2};
 use std::fmt::Write;
 
 /// Inputs that do not describe one shape.
@@ -84,51 +82,13 @@ pub fn surface_deviation(from: &TriMesh, to: &TriMesh) -> Vec<f64> {
         .collect()
 }
 
-/// Principal stretches (λ_min, λ_max) of one triangle from its rest corners
-/// (panel coordinates, m) to its deformed corners (m); `None` when the rest
-/// triangle is degenerate.
-pub fn principal_stretches(
-    rest: &[[f64; 2]; 3],
-    x: &[nalgebra::Point3<f64>; 3],
-) -> Option<(f64, f64)> {
-    let dm = Matrix2::new(
-        rest[1][0] - rest[0][0],
-        rest[2][0] - rest[0][0],
-        rest[1][1] - rest[0][1],
-        rest[2][1] - rest[0][1],
-    );
-    let dm_inv = dm.try_inverse()?;
-    let ds = Matrix3x2::from_columns(&[x[1] - x[0], x[2] - x[0]]);
-    let f = ds * dm_inv;
-    let c = f.transpose() * f;
-    let (a, b, d) = (c[(0, 0)], c[(0, 1)], c[(1, 1)]);
-    let mean = 0.5 * (a + d);
-    let disc = (0.25 * (a - d) * (a - d) + b * b).sqrt();
-    Some(((mean - disc).max(0.0).sqrt(), (mean + disc).max(0.0).sqrt()))
-}
-
-/// Wrinkle flag per face: the smaller principal stretch below 1 − `tolerance`.
-/// `rest[f]` are face f's rest corners in the order of `predicted.faces[f]`.
-pub fn wrinkle_flags(
-    rest: &[[[f64; 2]; 3]],
-    predicted: &TriMesh,
-    tolerance: f64,
-) -> Result<Vec<bool>, ShapeError> {
-    if rest.len() != predicted.faces.len() {
-        return Err(ShapeError::Length {
-            what: "rest triangles",
-            found: rest.len(),
-            expected: predicted.faces.len(),
-            of: "faces",
-        });
-    }
-    check_mesh(predicted)?;
-    Ok((0..rest.len())
-        .map(|f| {
-            principal_stretches(&rest[f], &predicted.corners(f))
-                .is_some_and(|(lo, _)| lo < 1.0 - tolerance)
-        })
-        .collect())
+/// Wrinkle flag per face from its principal stretches `[λ₁ ≥ λ₂]` (as
+/// [`crate::physics::Model::principal_stretches`] gives them): λ₂ < 1 − `tolerance`.
+pub fn wrinkle_flags(stretches: &[[f64; 2]], tolerance: f64) -> Vec<bool> {
+    stretches
+        .iter()
+        .map(|s| s[0].min(s[1]) < 1.0 - tolerance)
+        .collect()
 }
 
 /// The predicted shape as ASCII PLY: vertices with `deviation` (m), faces with
@@ -214,19 +174,9 @@ mod tests {
     }
 
     #[test]
-    fn stretches_of_a_uniaxial_stretch_and_a_compression() {
-        let rest = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]];
-        let x = [
-            Point3::new(0.0, 0.0, 0.0),
-            Point3::new(1.2, 0.0, 0.0),
-            Point3::new(0.0, 0.9, 0.0),
-        ];
-        let (lo, hi) = principal_stretches(&rest, &x).unwrap();
-        assert!((lo - 0.9).abs() < 1e-12 && (hi - 1.2).abs() < 1e-12);
-        let mesh = TriMesh::new(x.to_vec(), vec![[0, 1, 2]]);
-        assert_eq!(wrinkle_flags(&[rest], &mesh, 1e-3).unwrap(), vec![true]);
-        assert_eq!(wrinkle_flags(&[rest], &mesh, 0.2).unwrap(), vec![false]);
-        assert!(principal_stretches(&[[0.0, 0.0]; 3], &x).is_none());
+    fn compressed_faces_are_flagged() {
+        let flags = wrinkle_flags(&[[1.2, 0.9], [1.1, 1.0], [1.0, 0.9995]], 1e-3);
+        assert_eq!(flags, vec![true, false, false]);
     }
 
     #[test]
