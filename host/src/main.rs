@@ -25,6 +25,7 @@ enum Command {
     Inspect(cli::inspect::Args),
     Orient(cli::orient::Args),
     Rig(cli::rig::Args),
+    Export(cli::export::Args),
 }
 
 fn main() -> ExitCode {
@@ -41,6 +42,7 @@ fn main() -> ExitCode {
         Command::Inspect(a) => cli::inspect::run(a, &ctx),
         Command::Orient(a) => cli::orient::run(a, &ctx),
         Command::Rig(a) => cli::rig::run(a, &ctx),
+        Command::Export(a) => cli::export::run(a, &ctx),
     };
     cli::exit::finish(result)
 }

@@ -2,6 +2,7 @@
 //! progress and exit codes.
 
 pub mod exit;
+pub mod export;
 pub mod inspect;
 pub mod intake_args;
 pub mod orient;

@@ -4,6 +4,7 @@
 pub mod atomic;
 pub mod drawing;
 pub mod dxf;
+pub mod from_design;
 pub mod layout;
 pub mod notches;
 pub mod outline;

@@ -353,15 +353,15 @@ pub fn report_html(input: &ReportInput) -> String {
     }
     s.push_str("<h2>Target and predicted shape</h2>\n");
     s.push_str(&colour_bar("0 mm", &format!("{:.1} mm", vmax * MM_PER_M)));
-    let _ = write!(
+    let _ = writeln!(
         s,
-        "<div class=\"views\">{}</div>\n",
+        "<div class=\"views\">{}</div>",
         views(input.target, input.target_deviation, vmax, "target")
     );
     if let Some(p) = input.predicted {
-        let _ = write!(
+        let _ = writeln!(
             s,
-            "<div class=\"views\">{}</div>\n",
+            "<div class=\"views\">{}</div>",
             views(p.mesh, Some(p.deviation), vmax, "predicted")
         );
     }

@@ -1,0 +1,250 @@
+//! `formwork export` end to end: a design made by the panel stage, exported by
+//! the real binary, its DXF and SVG re-read by independent readers (Python
+//! ezdxf, xml.etree) and its report rendered by headless Chromium.
+
+use formwork::mesh::primitives::{cuboid_subdivided, icosphere};
+use formwork::mesh::TriMesh;
+use formwork::panels::{make_panels, PanelParams};
+use nalgebra::Vector3;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn formwork() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_formwork"))
+}
+
+fn workspace() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+/// A peer is missing: SKIP on stderr, or fail under CI=true.
+fn missing(peer: &str) {
+    if std::env::var("CI").as_deref() == Ok("true") {
+        panic!("{peer} is required when CI=true");
+    }
+    eprintln!("SKIP: {peer} not available");
+}
+
+/// A Python that can import ezdxf: the CI venv first, then python3.
+fn python_with_ezdxf() -> Option<PathBuf> {
+    [
+        workspace().join(".ci/venv/bin/python"),
+        PathBuf::from("python3"),
+    ]
+    .into_iter()
+    .find(|py| {
+        Command::new(py)
+            .args(["-c", "import ezdxf"])
+            .output()
+            .is_ok_and(|o| o.status.success())
+    })
+}
+
+fn chromium() -> Option<PathBuf> {
+    ["chromium", "chromium-browser"]
+        .into_iter()
+        .map(PathBuf::from)
+        .find(|c| {
+            Command::new(c)
+                .arg("--version")
+                .output()
+                .is_ok_and(|o| o.status.success())
+        })
+}
+
+/// Saves the panel stage's design of `mesh` into `dir/design.json`.
+fn design_of(mesh: &TriMesh, dir: &Path) -> PathBuf {
+    let (design, _) = make_panels(mesh, &PanelParams::default()).unwrap();
+    let path = dir.join("design.json");
+    design.save(&path).unwrap();
+    path
+}
+
+fn box_design(dir: &Path) -> PathBuf {
+    design_of(&cuboid_subdivided(Vector3::new(0.3, 0.2, 0.15), 6), dir)
+}
+
+fn export(design: &Path, out: &Path, extra: &[&str]) -> Output {
+    formwork()
+        .arg("--json")
+        .arg("export")
+        .arg(design)
+        .arg("--out")
+        .arg(out)
+        .args(extra)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn box_design_exports_patterns_and_report_with_a_json_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    let design = box_design(dir.path());
+    let out = dir.path().join("out");
+    let run = export(&design, &out, &[]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let summary: serde_json::Value = serde_json::from_slice(&run.stdout).expect("one JSON object");
+    let files: Vec<&str> = summary["files"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f.as_str().unwrap())
+        .collect();
+    assert_eq!(files.len(), 3);
+    for name in ["patterns.svg", "patterns.dxf", "report.html"] {
+        assert!(out.join(name).is_file(), "{name}");
+    }
+    assert!(summary["panels"].as_u64().unwrap() >= 6);
+    // A box flattens without distortion: the seams match exactly.
+    assert!(summary["max_seam_mismatch_m"].as_f64().unwrap() < 1e-6);
+    assert!(summary["fabric_area_m2"].as_f64().unwrap() > 2.0 * (0.06 + 0.045 + 0.03));
+}
+
+#[test]
+fn dxf_and_svg_match_the_design_in_independent_readers() {
+    let Some(py) = python_with_ezdxf() else {
+        return missing("python3 with ezdxf");
+    };
+    let dir = tempfile::tempdir().unwrap();
+    for (name, mesh) in [
+        ("box", cuboid_subdivided(Vector3::new(0.3, 0.2, 0.15), 6)),
+        ("sphere", icosphere(0.12, 2)),
+    ] {
+        let sub = dir.path().join(name);
+        std::fs::create_dir(&sub).unwrap();
+        let design = design_of(&mesh, &sub);
+        let run = export(&design, &sub, &[]);
+        assert!(
+            run.status.success(),
+            "{}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+        let check = Command::new(&py)
+            .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/export_check.py"))
+            .arg(&design)
+            .arg(&sub)
+            .output()
+            .unwrap();
+        let said = String::from_utf8_lossy(&check.stdout);
+        assert!(
+            check.status.success(),
+            "{name}: {said}{}",
+            String::from_utf8_lossy(&check.stderr)
+        );
+        assert!(said.contains("0 failures"), "{said}");
+        if name == "box" {
+            assert!(
+                !said.contains("NOTE"),
+                "a box's seams match exactly: {said}"
+            );
+        }
+        eprint!("{name}: {said}");
+    }
+}
+
+#[test]
+fn report_renders_in_headless_chromium() {
+    let (Some(py), Some(chrome)) = (python_with_ezdxf(), chromium()) else {
+        return missing("python3 with ezdxf and chromium");
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let design = box_design(dir.path());
+    let run = export(&design, dir.path(), &[]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let check = Command::new(&py)
+        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/export_check.py"))
+        .arg(&design)
+        .arg(dir.path())
+        .arg("--chromium")
+        .arg(&chrome)
+        .output()
+        .unwrap();
+    let said = String::from_utf8_lossy(&check.stdout);
+    assert!(
+        check.status.success(),
+        "{said}{}",
+        String::from_utf8_lossy(&check.stderr)
+    );
+}
+
+#[test]
+fn a_design_with_a_wrong_index_is_refused_by_name() {
+    let dir = tempfile::tempdir().unwrap();
+    let design = box_design(dir.path());
+    let text = std::fs::read_to_string(&design).unwrap();
+    let bad = dir.path().join("bad.json");
+    std::fs::write(
+        &bad,
+        text.replacen("\"sewn_faces\":[", "\"sewn_faces\":[99999,", 1),
+    )
+    .unwrap();
+    let run = export(&bad, dir.path(), &[]);
+    assert_eq!(run.status.code(), Some(3));
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(
+        err.contains("invalid design") && err.contains("panel 0"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_corrupt_design_is_refused_with_exit_3_and_nothing_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let design = box_design(dir.path());
+    let text = std::fs::read_to_string(&design).unwrap();
+    let broken = dir.path().join("broken.json");
+    std::fs::write(&broken, &text[..text.len() / 2]).unwrap();
+    let out = dir.path().join("out");
+    let run = export(&broken, &out, &[]);
+    assert_eq!(run.status.code(), Some(3));
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(
+        err.starts_with("formwork: ") && err.contains("broken.json"),
+        "{err}"
+    );
+    assert!(!out.exists(), "nothing written for a rejected design");
+}
+
+#[test]
+fn bad_options_are_usage_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let design = box_design(dir.path());
+    let run = export(&design, dir.path(), &["--seam-allowance-mm", "-1"]);
+    assert_eq!(
+        run.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let run = export(&design, dir.path(), &["--fabric-width-mm", "50"]);
+    assert_eq!(
+        run.status.code(),
+        Some(3),
+        "panels wider than the fabric: {}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    assert!(String::from_utf8_lossy(&run.stderr).contains("mm wide"));
+}
+
+#[test]
+fn seam_mismatch_bound_fails_with_exit_5_after_writing() {
+    let dir = tempfile::tempdir().unwrap();
+    let design = design_of(&icosphere(0.12, 2), dir.path());
+    let run = export(&design, dir.path(), &["--max-seam-mismatch-mm", "0.000001"]);
+    assert_eq!(
+        run.status.code(),
+        Some(5),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    assert!(String::from_utf8_lossy(&run.stderr).contains("seam length mismatch"));
+    assert!(dir.path().join("patterns.dxf").is_file());
+}
