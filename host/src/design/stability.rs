@@ -117,12 +117,18 @@ impl<'a> StabilityModel<'a> {
         if volume.is_nan() || volume <= 1e-12 * mesh.diag().powi(3) {
             return Err(StabilityError::NoVolume { volume });
         }
+        let hull_vertices = hull_vertex_candidates(&mesh.positions, mesh.diag());
+        tracing::debug!(
+            vertices = mesh.positions.len(),
+            silhouette_candidates = hull_vertices.len(),
+            "stability model"
+        );
         Ok(Self {
             mesh,
             topology,
             centroid: mesh.centroid(),
             epsilon: epsilon_rel * mesh.diag(),
-            hull_vertices: hull_vertex_candidates(&mesh.positions, mesh.diag()),
+            hull_vertices,
         })
     }
 
