@@ -17,6 +17,7 @@
 //! like its own (a few thousand vertices).
 
 pub mod deviation;
+pub mod layout;
 pub mod seams;
 pub mod span;
 pub mod suspension;
