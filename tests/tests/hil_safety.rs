@@ -97,3 +97,102 @@ fn a_plan_the_rig_cannot_execute_moves_nothing() {
         .count();
     assert_eq!(moved, 0, "no device left NeedsHoming");
 }
+
+/// Start `formwork rig apply` in the background and return once unit 4 moves.
+fn apply_until_moving(
+    sim: &HilSim,
+    plan: &std::path::Path,
+    rig: &std::path::Path,
+) -> std::process::Child {
+    let host = Command::new(bin("formwork"))
+        .args(["rig", "apply"])
+        .arg(plan)
+        .arg("--rig")
+        .arg(rig)
+        .args(["--port", &sim.port])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let moving = sim.wait_event(Duration::from_secs(20), |e| is_state(e, 4, "Moving"));
+    assert!(moving.is_some(), "the winches started moving");
+    host
+}
+
+/// Every device went from Moving to Holding — a commanded stop, not a fault.
+fn assert_stopped_not_faulted(sim: &HilSim) {
+    for unit in 1..=4u8 {
+        let held = sim
+            .wait_event(Duration::from_secs(5), |e| is_state(e, unit, "Holding"))
+            .unwrap_or_else(|| panic!("unit {unit} did not stop"));
+        assert_eq!(
+            held["from"], "Moving",
+            "unit {unit} stopped mid-move: {held}"
+        );
+    }
+    let faults = sim
+        .events()
+        .into_iter()
+        .filter(|e| e["to"] == "Fault")
+        .count();
+    assert_eq!(faults, 0, "a commanded stop latches no fault");
+}
+
+#[test]
+fn interrupting_apply_stops_every_device_before_it_exits() {
+    let dir = tempfile::tempdir().unwrap();
+    let plan = ring_plan(4);
+    let mut rig = fast_rig(&plan);
+    rig.motion.max_velocity_m_s = 0.05;
+    rig.motion.watchdog_s = 5.0; // the stop, not the watchdog, must halt them
+    let (plan_path, rig_path) = save_fixture(dir.path(), &plan, &rig);
+    let sim = HilSim::start(dir.path(), &rig_path, Some(&plan_path), &[]);
+    let host = apply_until_moving(&sim, &plan_path, &rig_path);
+    Command::new("kill")
+        .arg("-INT")
+        .arg(host.id().to_string())
+        .status()
+        .unwrap();
+    let out = host.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(7), "{stderr}");
+    assert!(
+        stderr.contains("interrupted; every device stopped"),
+        "{stderr}"
+    );
+    assert_stopped_not_faulted(&sim);
+}
+
+#[test]
+fn rig_stop_halts_devices_a_dead_host_left_moving() {
+    let dir = tempfile::tempdir().unwrap();
+    let plan = ring_plan(4);
+    let mut rig = fast_rig(&plan);
+    rig.motion.max_velocity_m_s = 0.05;
+    rig.motion.watchdog_s = 5.0;
+    let (plan_path, rig_path) = save_fixture(dir.path(), &plan, &rig);
+    let sim = HilSim::start(dir.path(), &rig_path, Some(&plan_path), &[]);
+    let mut host = apply_until_moving(&sim, &plan_path, &rig_path);
+    host.kill().unwrap();
+    host.wait().unwrap();
+    let out = formwork_tests::formwork(&[
+        "rig",
+        "stop",
+        "--rig",
+        rig_path.to_str().unwrap(),
+        "--port",
+        &sim.port,
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for d in report["devices"].as_array().unwrap() {
+        assert!(d["failure"].is_null(), "{d}");
+        assert_eq!(d["status"]["state"], "Holding", "{d}");
+    }
+    assert_stopped_not_faulted(&sim);
+}

@@ -247,6 +247,29 @@ fn write_report(w: &mut dyn Write, report: &OpReport) -> std::io::Result<()> {
     )
 }
 
+/// Deadline for confirming a stop, s: the stop from full speed plus slack.
+fn stop_deadline(rig: &RigDescription) -> f64 {
+    2.0 + rig.motion.max_velocity_m_s / rig.motion.stop_decel_m_s2
+}
+
+/// Ctrl-C during an operation: stop every device before giving up the bus, so that
+/// nothing keeps moving until its watchdog.
+async fn interrupted(client: &mut RigClient, rig: &RigDescription, what: &str) -> Failure {
+    let report = client.stop_all(stop_deadline(rig)).await;
+    let moving: Vec<&str> = report
+        .devices
+        .iter()
+        .filter(|d| d.failure.is_some())
+        .map(|d| d.device.as_str())
+        .collect();
+    let cause = if moving.is_empty() {
+        "interrupted; every device stopped".to_string()
+    } else {
+        format!("interrupted; stop NOT confirmed by {}", moving.join(", "))
+    };
+    Failure::new(Exit::RigFault, what, cause)
+}
+
 /// `Err` naming every failed device, when any failed.
 fn check_op(what: &str, report: &OpReport) -> Result<(), Failure> {
     if report.ok() {
@@ -284,10 +307,14 @@ async fn run_apply(
     ctx: &Ctx,
 ) -> Result<(), Failure> {
     let mut client = open(rig, port)?;
-    let report = client
-        .apply(assignments, plan.plan_id())
-        .await
-        .map_err(|e| rig_failure("rig apply", e))?;
+    let result = tokio::select! {
+        r = client.apply(assignments, plan.plan_id()) => Some(r),
+        _ = tokio::signal::ctrl_c() => None,
+    };
+    let report = match result {
+        Some(r) => r.map_err(|e| rig_failure("rig apply", e))?,
+        None => return Err(interrupted(&mut client, rig, "rig apply").await),
+    };
     let out = ApplyOutput {
         plan_id: format!("{:#010x}", plan.plan_id()),
         report: &report,
