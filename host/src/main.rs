@@ -26,6 +26,7 @@ enum Command {
     Orient(cli::orient::Args),
     Rig(cli::rig::Args),
     Export(cli::export::Args),
+    Simulate(cli::simulate::Args),
 }
 
 fn main() -> ExitCode {
@@ -43,6 +44,7 @@ fn main() -> ExitCode {
         Command::Orient(a) => cli::orient::run(a, &ctx),
         Command::Rig(a) => cli::rig::run(a, &ctx),
         Command::Export(a) => cli::export::run(a, &ctx),
+        Command::Simulate(a) => cli::simulate::run(a, &ctx),
     };
     cli::exit::finish(result)
 }

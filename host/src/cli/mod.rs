@@ -9,6 +9,7 @@ pub mod orient;
 pub mod output;
 pub mod progress;
 pub mod rig;
+pub mod simulate;
 
 /// What every subcommand gets besides its own arguments.
 #[derive(Clone, Copy, Debug)]

@@ -205,8 +205,19 @@ impl Assembler {
             };
             if let Some((wl, gl, hl)) = lg {
                 terms.load += wl;
+                let area_load = match &model.load {
+                    Load::Pressure(p) => Some(p.nodal_load(&c, load)),
+                    _ => None,
+                };
                 for (i, &v) in f.iter().enumerate() {
-                    ext[v] += gl.fixed_rows::<3>(3 * i);
+                    match area_load {
+                        // At a held vertex of an open mesh the cone-volume
+                        // gradient carries the cone's fictitious flanks: its
+                        // reaction takes the true nodal load −p·a_t/6 instead
+                        // (equal on closed fans, so free vertices keep theirs).
+                        Some(a) if model.fixed[v] => ext[v] -= a,
+                        _ => ext[v] += gl.fixed_rows::<3>(3 * i),
+                    }
                 }
                 h += hl;
             }

@@ -122,6 +122,13 @@ impl Pressure {
         x[0].dot(&x[1].cross(&x[2])) / 6.0
     }
 
+    /// The force of the pressure on each corner of one triangle, p·a_t/6
+    /// (a_t = (x̄₂−x̄₁)×(x̄₃−x̄₁)), N, scaled by `load`. Equal to −∂Π/∂x̄ᵢ summed
+    /// over any closed fan of triangles, and independent of the origin.
+    pub fn nodal_load(&self, x: &[Vector3<f64>; 3], load: f64) -> Vector3<f64> {
+        (x[1] - x[0]).cross(&(x[2] - x[0])) * (self.pressure_pa * load / 6.0)
+    }
+
     /// Energy (J), gradient (N) and Hessian (N/m) of one triangle, scaled by `load`.
     pub fn energy_gradient_hessian(&self, x: &[Vector3<f64>; 3], load: f64) -> (f64, Vec9, Mat9) {
         let k = -self.pressure_pa * load / 6.0;

@@ -13,6 +13,7 @@ pub mod material;
 pub mod membrane;
 pub mod model;
 pub mod rest;
+pub mod scene;
 pub mod sensitivity;
 pub mod sparse;
 pub mod supports;

@@ -1,0 +1,173 @@
+//! `formwork simulate` end to end: the real binary on scene files.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+const SQUARE: &str = r#"
+[mesh]
+primitive = "grid_square"
+size_m = 1.0
+n = 16
+
+[material]
+e_warp_pa = 1e9
+nu_warp_weft = 0.3
+thickness_m = 1e-3
+
+[load]
+kind = "uniform"
+pressure_pa = 1000
+
+[fixed]
+boundary = true
+"#;
+
+const CUP: &str = r#"
+[mesh]
+primitive = "cylinder"
+radius_m = 0.042
+height_m = 0.21
+segments = 32
+rings = 16
+warp = [0, 0, 1]
+
+[material]
+preset = "cotton"
+
+[load]
+kind = "hydrostatic"
+density_kg_m3 = 1130
+up = [0, 0, 1]
+
+[fixed]
+top_within_m = 0.0
+
+[[string]]
+anchor_m = [0.0, 0.0, 0.0]
+vertex = 0
+rest_length_m = 0.2
+ea_n = 500
+"#;
+
+fn simulate(dir: &Path, scene: &str, extra: &[&str]) -> (Output, serde_json::Value) {
+    let path = dir.join("scene.toml");
+    std::fs::write(&path, scene).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_formwork"))
+        .arg("--json")
+        .arg("simulate")
+        .arg(&path)
+        .args(extra)
+        .output()
+        .unwrap();
+    let json = serde_json::from_slice(&out.stdout).unwrap_or(serde_json::Value::Null);
+    (out, json)
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+#[test]
+fn square_scene_converges_and_writes_the_deformed_mesh() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_dir = dir.path().join("out");
+    let (o, j) = simulate(dir.path(), SQUARE, &["--out", out_dir.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(j["converged"], true);
+    assert!(j["residual_rel"].as_f64().unwrap() <= 1e-8);
+    // The suspension takes the whole pressure force p·A (A = 1 m²).
+    let rz = j["reaction_n"][2].as_f64().unwrap();
+    assert!((rz + 1000.0).abs() < 1e-6 * 1000.0, "reaction {rz}");
+    let w = j["center_displacement_m"].as_f64().unwrap();
+    assert!((w - 0.0286).abs() < 0.001, "centre deflection {w}");
+    assert!(j["fluid_weight_n"].is_null());
+    let ply = std::fs::read_to_string(out_dir.join("deformed.ply")).unwrap();
+    assert!(
+        ply.starts_with("ply\n")
+            && ply.contains("property double ux")
+            && ply.contains("property double lambda2")
+    );
+    assert_eq!(ply.lines().filter(|l| l.starts_with("3 ")).count(), 512);
+}
+
+#[test]
+fn hydrostatic_scene_reports_the_fluid_weight_as_reaction() {
+    let dir = tempfile::tempdir().unwrap();
+    let (o, j) = simulate(dir.path(), CUP, &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(j["converged"], true);
+    let weight = j["fluid_weight_n"].as_f64().unwrap();
+    let rz = j["reaction_n"][2].as_f64().unwrap();
+    // The string hangs from the bottom centre down to z = 0: slack, no force.
+    assert!(
+        (rz - weight).abs() <= 1e-6 * weight,
+        "reaction {rz} vs ρgV {weight}"
+    );
+    assert!(j["max_displacement_m"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn bad_scenes_exit_3_with_the_reason() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases = [
+        (
+            SQUARE.replace(
+                "e_warp_pa = 1e9\nnu_warp_weft = 0.3\nthickness_m = 1e-3",
+                "preset = \"silk\"",
+            ),
+            "unknown material `silk`",
+        ),
+        (
+            SQUARE.replace("thickness_m = 1e-3", "thickness_m = -1e-3"),
+            "thickness_m",
+        ),
+        (
+            SQUARE.replace("boundary = true", "vertices = []"),
+            "rigid motion",
+        ),
+        (
+            SQUARE.replace("pressure_pa = 1000", "pressure_pa = nan"),
+            "pressure_pa is not finite",
+        ),
+        (
+            SQUARE.replace("kind = \"uniform\"", "kind = \"wind\""),
+            "wind",
+        ),
+        (
+            SQUARE.replace("boundary = true", "vertices = [0, 1, 5000]"),
+            "5000",
+        ),
+        (SQUARE.replace("n = 16", "n = 16\ncolour = 3"), "colour"),
+    ];
+    for (scene, needle) in cases {
+        let (o, j) = simulate(dir.path(), &scene, &[]);
+        assert_eq!(o.status.code(), Some(3), "{needle}: {}", stderr(&o));
+        assert!(j.is_null(), "nothing on stdout for a rejected scene");
+        let e = stderr(&o);
+        assert!(
+            e.starts_with("formwork: ") && e.contains(needle),
+            "expected `{needle}` in: {e}"
+        );
+    }
+    let missing = Command::new(env!("CARGO_BIN_EXE_formwork"))
+        .args(["simulate", "/nonexistent/scene.toml"])
+        .output()
+        .unwrap();
+    assert_eq!(missing.status.code(), Some(1), "{}", stderr(&missing));
+}
+
+#[test]
+fn a_solve_that_does_not_converge_exits_4_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_dir = dir.path().join("out");
+    let (o, j) = simulate(
+        dir.path(),
+        SQUARE,
+        &["--max-iterations", "1", "--out", out_dir.to_str().unwrap()],
+    );
+    assert_eq!(o.status.code(), Some(4), "{}", stderr(&o));
+    assert_eq!(j["converged"], false);
+    assert!(j["residual_rel"].as_f64().unwrap() > 1e-8);
+    assert!(stderr(&o).contains("not converged"));
+    assert!(!out_dir.join("deformed.ply").exists());
+}
