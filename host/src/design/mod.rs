@@ -9,12 +9,18 @@
 //! - [`sampling`]: the sampling loop that turns the map into ranked orientations.
 //! - [`render`]: the map as an equirectangular PNG.
 //! - [`objective`]: the terms of Eq. 9 with their gradients, scale-free weights.
+//! - [`adjoint`]: the total derivative of solve-then-evaluate (adjoint method).
+//! - [`optimize`]: L-BFGS on panels, orientation and string lengths; the orientation search.
 
+pub mod adjoint;
 pub mod centroid;
 pub mod hull2d;
 pub mod objective;
+pub mod optimize;
 pub mod render;
 pub mod sampling;
 pub mod sphere;
 pub mod stability;
 pub mod stability_map;
+
+pub use optimize::{optimize, OptimizeOptions, Optimized};

@@ -1,0 +1,197 @@
+//! Solve-then-evaluate: the forward equilibrium for a set of variables, the
+//! objective there and (on request) its adjoint gradient.
+//!
+//! One solver (Hessian pattern and symbolic factorization) is kept per suspension
+//! set Ψ, which is piecewise constant in the orientation; forward solves are warm
+//! started from the previous equilibrium.
+
+use nalgebra::{Point3, Unit, Vector3};
+
+use super::problem::{Params, Problem};
+use crate::design::adjoint::{self, Gradient};
+use crate::design::objective::{Evaluation, ObjectiveError};
+use crate::physics::{HessianKind, Model, PhysicsError};
+use crate::solve::{
+    Equilibrium, Factor, FactorError, NewtonParams, SolveError, Solver, SymbolicFactor,
+};
+
+/// Why one evaluation failed (the optimizer treats every one as "step too long").
+#[derive(Debug, thiserror::Error)]
+pub enum EvalError {
+    /// The variables give an invalid model (for example a flipped rest triangle).
+    #[error("model: {0}")]
+    Physics(#[from] PhysicsError),
+    /// The forward solve could not run.
+    #[error("forward solve: {0}")]
+    Solve(#[from] SolveError),
+    /// The forward solve ran out of iterations before equilibrium.
+    #[error("forward solve did not converge (relative residual {residual:e}, load factor {load_factor})")]
+    NotConverged {
+        /// Relative force residual reached.
+        residual: f64,
+        /// Highest load factor reached.
+        load_factor: f64,
+    },
+    /// The objective rejected the state.
+    #[error("objective: {0}")]
+    Objective(#[from] ObjectiveError),
+    /// The adjoint system could not be solved.
+    #[error("adjoint: {0}")]
+    Adjoint(#[from] FactorError),
+}
+
+/// A solved and evaluated design point.
+#[derive(Clone, Debug)]
+pub struct Point {
+    /// The variables.
+    pub params: Params,
+    /// Ψ used.
+    pub suspended: Vec<usize>,
+    /// The physical model of `params`.
+    pub model: Model,
+    /// Its equilibrium.
+    pub equilibrium: Equilibrium,
+    /// The objective there.
+    pub eval: Evaluation,
+}
+
+struct Piece {
+    suspended: Vec<usize>,
+    solver: Solver,
+    symbolic: Option<SymbolicFactor>,
+}
+
+/// Forward solves and objective evaluations for one problem.
+pub struct Evaluator<'a> {
+    problem: &'a Problem,
+    newton: NewtonParams,
+    piece: Option<Piece>,
+    /// Forward solves run so far (failed ones included).
+    pub forward_solves: usize,
+    /// Adjoint solves that fell back to the projected Hessian.
+    pub projected_adjoints: usize,
+}
+
+impl<'a> Evaluator<'a> {
+    /// An evaluator with the given Newton parameters.
+    pub fn new(problem: &'a Problem, newton: NewtonParams) -> Self {
+        Self {
+            problem,
+            newton,
+            piece: None,
+            forward_solves: 0,
+            projected_adjoints: 0,
+        }
+    }
+
+    /// The problem.
+    pub fn problem(&self) -> &'a Problem {
+        self.problem
+    }
+
+    /// Solves and evaluates `params`, warm started from `warm` (m, one per vertex;
+    /// the target when None). Ψ follows `params.up` unless `suspended` pins it.
+    pub fn point(
+        &mut self,
+        params: &Params,
+        warm: Option<&[Point3<f64>]>,
+        suspended: Option<&[usize]>,
+    ) -> Result<Point, EvalError> {
+        let problem = self.problem;
+        let sus = suspended.map_or_else(|| problem.suspended(&params.up), <[usize]>::to_vec);
+        let model = problem.model(params, &sus)?;
+        if self.piece.as_ref().is_none_or(|p| p.suspended != sus) {
+            self.piece = Some(Piece {
+                suspended: sus.clone(),
+                solver: Solver::new(&model)?,
+                symbolic: None,
+            });
+        }
+        let piece = self.piece.as_mut().expect("set above");
+        let mut x0: Vec<Point3<f64>> =
+            warm.map_or_else(|| problem.target.positions.clone(), <[_]>::to_vec);
+        for &v in &sus {
+            x0[v] = problem.target.positions[v];
+        }
+        self.forward_solves += 1;
+        let eq = piece.solver.solve(&model, &x0, &self.newton)?;
+        if !eq.converged {
+            return Err(EvalError::NotConverged {
+                residual: eq.residual_rel,
+                load_factor: eq.load_factor,
+            });
+        }
+        let objective = problem.objective(params.up, sus.clone())?;
+        let eval = objective.evaluate(&eq.positions, &params.panel)?;
+        Ok(Point {
+            params: params.clone(),
+            suspended: sus,
+            model,
+            equilibrium: eq,
+            eval,
+        })
+    }
+
+    /// The adjoint gradient at `point` (which this evaluator produced last, so its
+    /// solver holds the right pattern). Uses the exact Hessian's factorization the
+    /// solve kept; where the equilibrium Hessian is not positive definite (slack,
+    /// compressed fabric) it falls back to the projected (tension-only) Hessian with
+    /// the smallest diagonal shift that factorizes, which gives a descent direction
+    /// of the Gauss–Newton kind instead of the exact gradient.
+    pub fn gradient(&mut self, point: &Point, tolerance: f64) -> Result<Gradient, EvalError> {
+        if let Some(f) = &point.equilibrium.factor {
+            return Ok(adjoint::gradient(
+                self.problem,
+                &point.params,
+                &point.model,
+                &point.equilibrium,
+                &point.eval,
+                f,
+                tolerance,
+            )?);
+        }
+        let factor = self.projected_factor(point)?;
+        self.projected_adjoints += 1;
+        Ok(adjoint::gradient(
+            self.problem,
+            &point.params,
+            &point.model,
+            &point.equilibrium,
+            &point.eval,
+            &factor,
+            tolerance.max(1e-6),
+        )?)
+    }
+
+    fn projected_factor(&mut self, point: &Point) -> Result<Factor, EvalError> {
+        let piece = self.piece.as_mut().ok_or(SolveError::NoFactorization)?;
+        let asm = &mut piece.solver.assembler;
+        asm.evaluate(
+            &point.model,
+            &point.equilibrium.positions,
+            1.0,
+            Some(HessianKind::Projected),
+        );
+        if piece.symbolic.is_none() {
+            piece.symbolic = Some(SymbolicFactor::new(&asm.hessian).map_err(SolveError::from)?);
+        }
+        let symbolic = piece.symbolic.as_ref().expect("set above");
+        let base = 1e-8 * asm.hessian.mean_abs_diagonal();
+        let mut shift = 0.0;
+        for _ in 0..12 {
+            match symbolic.factor(&asm.hessian, shift) {
+                Ok(f) => return Ok(f),
+                Err(FactorError::NotPositiveDefinite { .. }) => {
+                    shift = if shift == 0.0 { base } else { 10.0 * shift };
+                }
+                Err(e) => return Err(SolveError::from(e).into()),
+            }
+        }
+        Err(SolveError::NoFactorization.into())
+    }
+}
+
+/// d for chart coordinates (a, b) around `d0` (see [`adjoint::chart`]).
+pub fn up_at(d0: &Unit<Vector3<f64>>, a: f64, b: f64) -> Unit<Vector3<f64>> {
+    adjoint::chart(d0, a, b).0
+}

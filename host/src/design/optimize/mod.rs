@@ -1,0 +1,461 @@
+//! Local optimization of a design (paper §6.1): L-BFGS on the panel coordinates X,
+//! the orientation d and the string rest lengths ℓ, with the equilibrium eliminated
+//! by the adjoint method ([`crate::design::adjoint`]).
+//!
+//! **Variables.** z = [X / D, a, b, ℓ / D]: lengths in units of the target diagonal
+//! D so that one step size fits every model size; (a, b) are the tangent-plane chart
+//! of orientations around the start d₀ (radians to first order). Panel rotation is
+//! part of X (the membrane is orthotropic, so turning a panel turns its grain);
+//! panel translation is a gauge freedom, removed from every gradient and so from
+//! every step.
+//!
+//! **Line search.** Backtracking Armijo along the L-BFGS direction, the first step
+//! scaled so that no panel vertex moves more than `first_step` × D. A trial whose
+//! forward solve fails, whose model is invalid or whose panels get a triangle of
+//! aspect ratio above `max_aspect` is treated as "too long": the step shrinks and
+//! nothing from the trial enters the curvature memory. Only the accepted point's
+//! gradient is computed (one adjoint solve per iteration), and each trial's forward
+//! solve is warm started from the accepted equilibrium.
+//!
+//! **Stops.** The relative objective decrease of an iteration below `rel_decrease`
+//! twice in a row; the deviation bound met; `max_iterations` or `max_forward_solves`
+//! reached; or no acceptable step along the direction or along −g.
+//!
+//! **Remeshing.** A step that would make a panel triangle's aspect ratio exceed
+//! `max_aspect` is shortened instead (the paper remeshes such panels; the panel
+//! remesher is not part of this module).
+//!
+//! Everything is sequential and ordered, so a run is deterministic for given input
+//! and options.
+
+pub mod evaluate;
+pub mod figures;
+pub mod lbfgs;
+pub mod problem;
+pub mod search;
+
+use nalgebra::{Point2, Point3, Unit, Vector3};
+use serde::Serialize;
+
+use crate::design::adjoint::{chart, Gradient};
+use crate::design::objective::{Terms, Weights};
+use crate::mesh::Bvh;
+use crate::model::Design;
+use crate::solve::NewtonParams;
+use evaluate::{EvalError, Evaluator, Point};
+use figures::Deviation;
+use lbfgs::Memory;
+pub use problem::{Params, Physical, Problem};
+
+/// Every tunable of the local optimization.
+#[derive(Clone, Debug)]
+pub struct OptimizeOptions {
+    /// Physical constants (fabric, density, suspension band).
+    pub physical: Physical,
+    /// Objective weights.
+    pub weights: Weights,
+    /// Forward-solve parameters.
+    pub newton: NewtonParams,
+    /// Iterations (accepted steps) at most. Default 40.
+    pub max_iterations: usize,
+    /// Forward solves at most (trials included). Default 120.
+    pub max_forward_solves: usize,
+    /// Stop when an iteration lowers O by less than this fraction, twice. Default 1e-4.
+    pub rel_decrease: f64,
+    /// Stop once the largest deviation is at most this fraction of D (None: never).
+    pub target_max_rel: Option<f64>,
+    /// ... and the mean deviation at most this fraction of D. Default 0.003.
+    pub target_mean_rel: f64,
+    /// Largest panel-vertex move of the first step, fraction of D. Default 0.002.
+    pub first_step: f64,
+    /// Largest panel-vertex move of any step, fraction of D. Default 0.02.
+    pub max_step: f64,
+    /// Whether d is a variable. Default true.
+    pub optimize_orientation: bool,
+    /// Whether the string rest lengths are variables. Default true.
+    pub optimize_rest_lengths: bool,
+    /// Largest panel-triangle aspect ratio a step may create. Default 40.
+    pub max_aspect: f64,
+    /// Armijo constant. Default 1e-4.
+    pub armijo: f64,
+    /// Trials per line search. Default 8.
+    pub max_trials: usize,
+    /// L-BFGS memory. Default 8.
+    pub memory: usize,
+}
+
+impl Default for OptimizeOptions {
+    fn default() -> Self {
+        Self {
+            physical: Physical::default(),
+            weights: Weights::default(),
+            newton: NewtonParams::default(),
+            max_iterations: 40,
+            max_forward_solves: 120,
+            rel_decrease: 1e-4,
+            target_max_rel: Some(0.015),
+            target_mean_rel: 0.003,
+            first_step: 0.002,
+            max_step: 0.02,
+            optimize_orientation: true,
+            optimize_rest_lengths: true,
+            max_aspect: 40.0,
+            armijo: 1e-4,
+            max_trials: 8,
+            memory: 8,
+        }
+    }
+}
+
+/// Why the optimizer stopped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StopReason {
+    /// The objective stopped decreasing (relative decrease below the bound).
+    Converged,
+    /// The deviation bound was met.
+    DeviationReached,
+    /// The iteration limit.
+    MaxIterations,
+    /// The forward-solve budget.
+    MaxForwardSolves,
+    /// No step along the search direction or the gradient was acceptable.
+    LineSearchFailed,
+}
+
+/// Why the optimizer could not start.
+#[derive(Debug, thiserror::Error)]
+pub enum OptimizeError {
+    /// The design is invalid.
+    #[error("design: {0}")]
+    Design(#[from] crate::model::ModelError),
+    /// The starting design could not be solved or evaluated.
+    #[error("starting design: {0}")]
+    Start(#[from] EvalError),
+}
+
+/// The outcome of one local optimization.
+#[derive(Clone, Debug)]
+pub struct Optimized {
+    /// The optimized design (panels, orientation, string lengths).
+    pub design: Design,
+    /// Its variables.
+    pub params: Params,
+    /// Predicted (deformed) positions of the sewn vertices, m.
+    pub predicted: Vec<Point3<f64>>,
+    /// Predicted positions with the starting (naive) panels, m.
+    pub naive_predicted: Vec<Point3<f64>>,
+    /// O before and after.
+    pub initial_objective: f64,
+    /// O at the result.
+    pub final_objective: f64,
+    /// Terms before.
+    pub initial_terms: Terms,
+    /// Terms at the result.
+    pub final_terms: Terms,
+    /// Deviation of the naive panels' shape.
+    pub naive_deviation: Deviation,
+    /// Deviation of the optimized shape.
+    pub deviation: Deviation,
+    /// Largest seam length mismatch of the result, m.
+    pub seam_mismatch_max_m: f64,
+    /// Wrinkle-prone fraction of the rest area, 0–1.
+    pub wrinkle_area_fraction: f64,
+    /// Accepted iterations.
+    pub iterations: usize,
+    /// Forward solves (trials and failures included).
+    pub forward_solves: usize,
+    /// Objective after each accepted iteration (the start first).
+    pub history: Vec<f64>,
+    /// Orientations of the accepted iterates (the start first).
+    pub visited: Vec<Vector3<f64>>,
+    /// Why it stopped.
+    pub stop: StopReason,
+    /// Adjoint solves that used the projected Hessian.
+    pub projected_adjoints: usize,
+}
+
+/// The variable vector of the optimizer and its mapping to [`Params`].
+struct Layout {
+    n_panel: usize,
+    orientation: bool,
+    rest: bool,
+    n_strings: usize,
+    diag: f64,
+    d0: Unit<Vector3<f64>>,
+    base: Params,
+}
+
+impl Layout {
+    fn len(&self) -> usize {
+        2 * self.n_panel
+            + if self.orientation { 2 } else { 0 }
+            + if self.rest { self.n_strings } else { 0 }
+    }
+
+    fn encode(&self, p: &Params) -> Vec<f64> {
+        let mut z = Vec::with_capacity(self.len());
+        for v in &p.panel {
+            z.push(v.x / self.diag);
+            z.push(v.y / self.diag);
+        }
+        if self.orientation {
+            // The chart is centred on d₀ and the start is d₀.
+            z.extend([0.0, 0.0]);
+        }
+        if self.rest {
+            z.extend(p.rest_lengths.iter().map(|l| l / self.diag));
+        }
+        z
+    }
+
+    fn decode(&self, z: &[f64]) -> Params {
+        let panel = (0..self.n_panel)
+            .map(|i| Point2::new(z[2 * i] * self.diag, z[2 * i + 1] * self.diag))
+            .collect();
+        let mut k = 2 * self.n_panel;
+        let up = if self.orientation {
+            k += 2;
+            chart(&self.d0, z[k - 2], z[k - 1]).0
+        } else {
+            self.base.up
+        };
+        let rest_lengths = if self.rest {
+            z[k..k + self.n_strings]
+                .iter()
+                .map(|l| l * self.diag)
+                .collect()
+        } else {
+            self.base.rest_lengths.clone()
+        };
+        Params {
+            panel,
+            up,
+            rest_lengths,
+        }
+    }
+
+    fn gradient(&self, z: &[f64], g: &Gradient) -> Vec<f64> {
+        let mut out = Vec::with_capacity(self.len());
+        for v in &g.panel {
+            out.push(v.x * self.diag);
+            out.push(v.y * self.diag);
+        }
+        let mut k = 2 * self.n_panel;
+        if self.orientation {
+            let (_, j) = chart(&self.d0, z[k], z[k + 1]);
+            out.push(g.up.dot(&j[0]));
+            out.push(g.up.dot(&j[1]));
+            k += 2;
+        }
+        if self.rest {
+            out.extend(g.rest_lengths.iter().map(|v| v * self.diag));
+        }
+        debug_assert_eq!(k + if self.rest { self.n_strings } else { 0 }, out.len());
+        out
+    }
+
+    /// Largest panel-vertex move of step `dz`, in units of D.
+    fn panel_move(&self, dz: &[f64]) -> f64 {
+        (0..self.n_panel)
+            .map(|i| dz[2 * i].hypot(dz[2 * i + 1]))
+            .fold(0.0, f64::max)
+    }
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// Optimizes `design` from its own panels and orientation (or `start_up` when it has
+/// none). Errors only when the starting design cannot be solved; a run that cannot
+/// improve returns the start with its figures.
+pub fn optimize(
+    design: &Design,
+    start_up: Unit<Vector3<f64>>,
+    options: &OptimizeOptions,
+) -> Result<Optimized, OptimizeError> {
+    design.validate()?;
+    let problem = Problem::new(design, options.physical.clone(), options.weights);
+    let base = problem.params_of(design, start_up);
+    let layout = Layout {
+        n_panel: base.panel.len(),
+        orientation: options.optimize_orientation,
+        rest: options.optimize_rest_lengths && !base.rest_lengths.is_empty(),
+        n_strings: base.rest_lengths.len(),
+        diag: problem.diag(),
+        d0: base.up,
+        base: base.clone(),
+    };
+    let mut ev = Evaluator::new(&problem, options.newton.clone());
+    let start = ev.point(&base, None, None)?;
+    let grad0 = ev.gradient(&start, 1e-8)?;
+    let bvh = Bvh::new(&problem.target);
+    let naive_deviation = Deviation::measure(&problem.target, &bvh, &start.equilibrium.positions);
+    let initial = (start.eval.value, start.eval.terms);
+    let naive_predicted = start.equilibrium.positions.clone();
+
+    let mut z = layout.encode(&base);
+    let mut g = layout.gradient(&z, &grad0);
+    let mut cur = start;
+    let mut memory = Memory::new(options.memory);
+    let mut history = vec![cur.eval.value];
+    let mut visited = vec![cur.params.up.into_inner()];
+    let mut small = 0;
+    let mut iterations = 0;
+    let stop = loop {
+        if let Some(max_rel) = options.target_max_rel {
+            let dev = Deviation::measure(&problem.target, &bvh, &cur.equilibrium.positions);
+            if dev.max_rel_diag <= max_rel && dev.mean_rel_diag <= options.target_mean_rel {
+                break StopReason::DeviationReached;
+            }
+        }
+        if iterations >= options.max_iterations {
+            break StopReason::MaxIterations;
+        }
+        if ev.forward_solves >= options.max_forward_solves {
+            break StopReason::MaxForwardSolves;
+        }
+        let mut step = line_search(&layout, &mut ev, &cur, &z, &g, &memory, options);
+        if step.is_none() && !memory.is_empty() {
+            memory.clear();
+            step = line_search(&layout, &mut ev, &cur, &z, &g, &memory, options);
+        }
+        let Some((z_new, point)) = step else {
+            break StopReason::LineSearchFailed;
+        };
+        let grad = match ev.gradient(&point, 1e-8) {
+            Ok(grad) => grad,
+            Err(e) => {
+                tracing::warn!(%e, "adjoint failed at an accepted point; stopping there");
+                let decrease = cur.eval.value - point.eval.value;
+                if decrease > 0.0 {
+                    cur = point;
+                    iterations += 1;
+                    history.push(cur.eval.value);
+                    visited.push(cur.params.up.into_inner());
+                }
+                break StopReason::LineSearchFailed;
+            }
+        };
+        let g_new = layout.gradient(&z_new, &grad);
+        let s: Vec<f64> = z_new.iter().zip(&z).map(|(a, b)| a - b).collect();
+        let y: Vec<f64> = g_new.iter().zip(&g).map(|(a, b)| a - b).collect();
+        memory.push(s, y);
+        let rel = (cur.eval.value - point.eval.value) / cur.eval.value.abs().max(f64::MIN_POSITIVE);
+        tracing::debug!(
+            iteration = iterations,
+            objective = point.eval.value,
+            rel,
+            forward_solves = ev.forward_solves,
+            "accepted step"
+        );
+        z = z_new;
+        g = g_new;
+        cur = point;
+        iterations += 1;
+        history.push(cur.eval.value);
+        visited.push(cur.params.up.into_inner());
+        small = if rel < options.rel_decrease {
+            small + 1
+        } else {
+            0
+        };
+        if small >= 2 {
+            break StopReason::Converged;
+        }
+    };
+
+    let deviation = Deviation::measure(&problem.target, &bvh, &cur.equilibrium.positions);
+    let mut out = design.clone();
+    problem.store(
+        &cur.params,
+        &mut out,
+        design.orientation.as_ref().and_then(|o| o.stability),
+    );
+    Ok(Optimized {
+        seam_mismatch_max_m: figures::seam_mismatch_max(&problem, &cur.params),
+        wrinkle_area_fraction: figures::wrinkle_area_fraction(
+            &cur.model,
+            &cur.equilibrium.positions,
+        ),
+        design: out,
+        predicted: cur.equilibrium.positions.clone(),
+        naive_predicted,
+        initial_objective: initial.0,
+        final_objective: cur.eval.value,
+        initial_terms: initial.1,
+        final_terms: cur.eval.terms,
+        naive_deviation,
+        deviation,
+        iterations,
+        forward_solves: ev.forward_solves,
+        history,
+        visited,
+        stop,
+        projected_adjoints: ev.projected_adjoints,
+        params: cur.params,
+    })
+}
+
+/// One backtracking line search from `cur` (variables `z`, gradient `g`); returns
+/// the accepted variables and point, or None.
+fn line_search(
+    layout: &Layout,
+    ev: &mut Evaluator<'_>,
+    cur: &Point,
+    z: &[f64],
+    g: &[f64],
+    memory: &Memory,
+    options: &OptimizeOptions,
+) -> Option<(Vec<f64>, Point)> {
+    let mut dir = memory.direction(g);
+    let mut slope = dot(&dir, g);
+    if slope.is_nan() || slope >= 0.0 {
+        dir = g.iter().map(|v| -v).collect();
+        slope = -dot(g, g);
+    }
+    if slope == 0.0 {
+        return None;
+    }
+    let moves = layout.panel_move(&dir);
+    let cap = if memory.is_empty() {
+        options.first_step
+    } else {
+        options.max_step
+    };
+    let mut alpha = if moves > cap { cap / moves } else { 1.0 };
+    let problem = ev.problem();
+    for _ in 0..options.max_trials {
+        if ev.forward_solves >= options.max_forward_solves {
+            return None;
+        }
+        let zt: Vec<f64> = z.iter().zip(&dir).map(|(a, d)| a + alpha * d).collect();
+        let params = layout.decode(&zt);
+        if problem.worst_aspect(&params) > options.max_aspect {
+            alpha *= 0.3;
+            continue;
+        }
+        match ev.point(&params, Some(&cur.equilibrium.positions), None) {
+            Ok(p) if p.eval.value <= cur.eval.value + options.armijo * alpha * slope => {
+                return Some((zt, p));
+            }
+            Ok(p) => {
+                // Minimizer of the quadratic through f(0), f'(0) and f(α), kept in [0.1α, 0.5α].
+                let f0 = cur.eval.value;
+                let denom = 2.0 * (p.eval.value - f0 - slope * alpha);
+                let next = if denom > 0.0 {
+                    -slope * alpha * alpha / denom
+                } else {
+                    0.5 * alpha
+                };
+                alpha = next.clamp(0.1 * alpha, 0.5 * alpha);
+            }
+            Err(e) => {
+                tracing::debug!(%e, alpha, "trial step failed; shortening");
+                alpha *= 0.3;
+            }
+        }
+    }
+    None
+}

@@ -1,0 +1,281 @@
+//! The inverse-design problem of one [`Design`]: its target, its design variables
+//! and the physical model they define.
+//!
+//! Variables ([`Params`]): every panel vertex's 2-D coordinates X (m, x = warp, all
+//! panels concatenated in panel order), the hanging orientation d (unit, up) and the
+//! unloaded length ℓ of every string (m). The target is the design's sewn mesh as
+//! given (vertex i of the deformed shape should land on it). For an orientation d the
+//! suspension set Ψ is the band of target vertices within ε·D of the top along d
+//! (D = bounding-box diagonal), held at their target positions, and the fill level
+//! h₀ = max over Ψ of x̂·d is the top of that rim.
+
+use nalgebra::{Point2, Point3, Unit, Vector2, Vector3};
+
+use crate::design::objective::{self, Objective, ObjectiveError, Orientation, Weights};
+use crate::design::stability::suspension_set;
+use crate::mesh::TriMesh;
+use crate::model::Design;
+use crate::physics::STANDARD_GRAVITY;
+use crate::physics::{Hydrostatic, Load, Material, Model, PhysicsError, StringSupport};
+
+/// Density of liquid plaster used when none is given, kg/m³.
+pub const PLASTER_DENSITY: f64 = 1800.0;
+
+/// The design variables.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Params {
+    /// Panel vertex coordinates X, m, panels concatenated (see [`Problem::offsets`]).
+    pub panel: Vec<Point2<f64>>,
+    /// Orientation d: up during the cast, model frame.
+    pub up: Unit<Vector3<f64>>,
+    /// String rest lengths ℓ, m, in the order of the design's strings.
+    pub rest_lengths: Vec<f64>,
+}
+
+/// Physical constants of the cast.
+#[derive(Clone, Debug)]
+pub struct Physical {
+    /// Fabric.
+    pub material: Material,
+    /// Liquid density, kg/m³.
+    pub density: f64,
+    /// Suspension band ε as a fraction of the bounding-box diagonal.
+    pub epsilon_rel: f64,
+}
+
+impl Default for Physical {
+    fn default() -> Self {
+        Self {
+            material: Material::cotton(),
+            density: PLASTER_DENSITY,
+            epsilon_rel: 0.02,
+        }
+    }
+}
+
+/// A string of the design, without its (variable) rest length.
+#[derive(Clone, Debug)]
+struct StringTemplate {
+    anchor: Vector3<f64>,
+    vertex: usize,
+    ea_n: f64,
+}
+
+/// Everything about one design that the variables do not change.
+#[derive(Clone, Debug)]
+pub struct Problem {
+    /// The target surface (the sewn mesh), m.
+    pub target: TriMesh,
+    /// Physical constants.
+    pub physical: Physical,
+    /// Objective weights.
+    pub weights: Weights,
+    /// `offsets[p]`: index in [`Params::panel`] of panel p's first vertex (one more
+    /// entry at the end: the total).
+    pub offsets: Vec<usize>,
+    /// For every sewn face, the indices in [`Params::panel`] of its rest corners.
+    pub face_rest: Vec<[usize; 3]>,
+    /// Seams with sides as indices into [`Params::panel`].
+    pub seams: Vec<objective::Seam>,
+    strings: Vec<StringTemplate>,
+}
+
+impl Problem {
+    /// The problem of `design` (assumed valid, see [`Design::validate`]).
+    pub fn new(design: &Design, physical: Physical, weights: Weights) -> Self {
+        let target = TriMesh {
+            positions: design
+                .mesh
+                .positions
+                .iter()
+                .map(|p| Point3::new(p[0], p[1], p[2]))
+                .collect(),
+            faces: design.mesh.faces.clone(),
+        };
+        let mut offsets = Vec::with_capacity(design.panels.len() + 1);
+        let mut total = 0;
+        for p in &design.panels {
+            offsets.push(total);
+            total += p.vertices_2d.len();
+        }
+        offsets.push(total);
+        let face_rest = design
+            .face_owners()
+            .into_iter()
+            .map(|(p, t)| design.panels[p].triangles[t].map(|k| offsets[p] + k))
+            .collect();
+        let seams = design
+            .seams
+            .iter()
+            .map(|s| objective::Seam {
+                a: s.sides[0]
+                    .iter()
+                    .map(|&k| offsets[s.panels[0]] + k)
+                    .collect(),
+                b: s.sides[1]
+                    .iter()
+                    .map(|&k| offsets[s.panels[1]] + k)
+                    .collect(),
+                closed: s.closed,
+            })
+            .collect();
+        let strings = design
+            .supports
+            .strings
+            .iter()
+            .map(|s| StringTemplate {
+                anchor: Vector3::from(s.anchor),
+                vertex: s.vertex,
+                ea_n: s.stiffness * s.rest_length,
+            })
+            .collect();
+        Self {
+            target,
+            physical,
+            weights,
+            offsets,
+            face_rest,
+            seams,
+            strings,
+        }
+    }
+
+    /// The variables as `design` holds them (orientation: its own, else `up`).
+    pub fn params_of(&self, design: &Design, up: Unit<Vector3<f64>>) -> Params {
+        Params {
+            panel: design
+                .panels
+                .iter()
+                .flat_map(|p| p.vertices_2d.iter().map(|v| Point2::new(v[0], v[1])))
+                .collect(),
+            up: design
+                .orientation
+                .as_ref()
+                .and_then(|o| Unit::try_new(Vector3::from(o.up), 1e-12))
+                .unwrap_or(up),
+            rest_lengths: design
+                .supports
+                .strings
+                .iter()
+                .map(|s| s.rest_length)
+                .collect(),
+        }
+    }
+
+    /// Writes `params` back into `design` (panel coordinates, orientation, string
+    /// lengths; the string stiffness EA/ℓ follows the new length).
+    pub fn store(&self, params: &Params, design: &mut Design, stability: Option<f64>) {
+        for (p, panel) in design.panels.iter_mut().enumerate() {
+            for (k, v) in panel.vertices_2d.iter_mut().enumerate() {
+                let x = params.panel[self.offsets[p] + k];
+                *v = [x.x, x.y];
+            }
+        }
+        design.orientation = Some(crate::model::Orientation {
+            up: [params.up.x, params.up.y, params.up.z],
+            stability,
+        });
+        for ((s, t), &l) in design
+            .supports
+            .strings
+            .iter_mut()
+            .zip(&self.strings)
+            .zip(&params.rest_lengths)
+        {
+            s.rest_length = l;
+            s.stiffness = t.ea_n / l;
+        }
+    }
+
+    /// The bounding-box diagonal D of the target, m.
+    pub fn diag(&self) -> f64 {
+        self.target.diag()
+    }
+
+    /// Ψ for orientation `up`.
+    pub fn suspended(&self, up: &Unit<Vector3<f64>>) -> Vec<usize> {
+        suspension_set(
+            &self.target.positions,
+            up,
+            self.physical.epsilon_rel * self.diag(),
+        )
+    }
+
+    /// Among `suspended`, the vertex that sets the fill level (the highest along `up`).
+    pub fn rim_vertex(&self, up: &Unit<Vector3<f64>>, suspended: &[usize]) -> usize {
+        let h = |v: usize| self.target.positions[v].coords.dot(up);
+        suspended
+            .iter()
+            .copied()
+            .max_by(|&a, &b| h(a).total_cmp(&h(b)).then(b.cmp(&a)))
+            .unwrap_or(0)
+    }
+
+    /// Rest corners of every sewn face under `params`, m.
+    pub fn rest(&self, params: &Params) -> Vec<[Vector2<f64>; 3]> {
+        self.face_rest
+            .iter()
+            .map(|f| f.map(|k| params.panel[k].coords))
+            .collect()
+    }
+
+    /// The physical model for `params`, hung with `suspended` held at the target.
+    pub fn model(&self, params: &Params, suspended: &[usize]) -> Result<Model, PhysicsError> {
+        let mut model = Model::new(
+            &self.target.positions,
+            self.target.faces.clone(),
+            self.rest(params),
+            &self.physical.material,
+            suspended,
+        )?;
+        let rim = self.rim_vertex(&params.up, suspended);
+        model.set_load(Load::Hydrostatic(Hydrostatic {
+            density: self.physical.density,
+            gravity: STANDARD_GRAVITY,
+            up: params.up.into_inner(),
+            fill_level: self.target.positions[rim].coords.dot(&params.up),
+        }))?;
+        for (t, &l) in self.strings.iter().zip(&params.rest_lengths) {
+            model.add_string(StringSupport {
+                anchor: t.anchor,
+                attachment: vec![(t.vertex, 1.0)],
+                rest_length_m: l,
+                ea_n: t.ea_n,
+            })?;
+        }
+        Ok(model)
+    }
+
+    /// The objective for orientation `up` with suspension set `suspended`.
+    pub fn objective(
+        &self,
+        up: Unit<Vector3<f64>>,
+        suspended: Vec<usize>,
+    ) -> Result<Objective, ObjectiveError> {
+        Objective::new(
+            self.target.clone(),
+            self.seams.clone(),
+            self.weights,
+            Orientation { up, suspended },
+        )
+    }
+
+    /// Largest aspect ratio (longest edge² / (2·area)·(√3/2)⁻¹, 1 for equilateral)
+    /// over the panel triangles under `params`; infinite for a flipped one.
+    pub fn worst_aspect(&self, params: &Params) -> f64 {
+        self.rest(params).iter().map(aspect).fold(1.0, f64::max)
+    }
+}
+
+/// Aspect ratio of a 2-D triangle: longest edge over the height onto it, scaled so
+/// that an equilateral triangle has 1. Infinite when clockwise or degenerate.
+pub fn aspect(r: &[Vector2<f64>; 3]) -> f64 {
+    let e = [r[1] - r[0], r[2] - r[1], r[0] - r[2]];
+    let twice_area = e[0].x * (r[2] - r[0]).y - e[0].y * (r[2] - r[0]).x;
+    if twice_area <= 0.0 {
+        return f64::INFINITY;
+    }
+    let longest = e.iter().map(|v| v.norm_squared()).fold(0.0, f64::max);
+    // height = 2A/longest; equilateral: longest/height = 2/√3.
+    longest / twice_area * (3f64.sqrt() / 2.0)
+}

@@ -1,0 +1,132 @@
+//! The orientation search of paper §6.3 with the real local optimization: the
+//! sampling loop of [`crate::design::sampling`] picks starts from the stability map,
+//! each start runs [`super::optimize`] (runs of a batch in parallel through rayon,
+//! each forward solve sequential inside), and the smallest final objective wins.
+
+use nalgebra::{Unit, Vector3};
+
+use super::{optimize, OptimizeOptions, Optimized};
+use crate::design::sampling::{sample_orientations, LocalRun, LocalSearch, SamplingParams};
+use crate::design::stability_map::StabilityMap;
+use crate::model::{Design, Orientation};
+
+/// One run of the search, for reports.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct RunSummary {
+    /// Start orientation (unit vector).
+    pub start: [f64; 3],
+    /// Final orientation.
+    pub end: [f64; 3],
+    /// Φ̂ of the start.
+    pub start_phi_hat: f64,
+    /// Final objective (infinite when the run failed).
+    pub objective: f64,
+    /// Why the run failed, if it did.
+    pub error: Option<String>,
+}
+
+/// What the search returns.
+#[derive(Debug)]
+pub struct SearchResult {
+    /// The best local optimum.
+    pub best: Optimized,
+    /// Φ(d) of its final orientation (nearest map sample).
+    pub stability_phi: f64,
+    /// Φ̂(d) of its final orientation.
+    pub stability_phi_hat: f64,
+    /// Every run, best first.
+    pub runs: Vec<RunSummary>,
+}
+
+/// Why the search produced nothing.
+#[derive(Debug, thiserror::Error)]
+pub enum SearchError {
+    /// Every local optimization failed to start; the first failure is given.
+    #[error("no orientation could be simulated ({runs} tried): {first}")]
+    AllFailed {
+        /// Runs tried.
+        runs: usize,
+        /// The first run's error.
+        first: String,
+    },
+}
+
+struct Local<'a> {
+    design: &'a Design,
+    options: &'a OptimizeOptions,
+}
+
+impl LocalSearch for Local<'_> {
+    type Outcome = Result<Optimized, String>;
+
+    fn run(&self, start: &Vector3<f64>) -> LocalRun<Self::Outcome> {
+        let up = Unit::new_normalize(*start);
+        let mut d = self.design.clone();
+        d.orientation = Some(Orientation {
+            up: [up.x, up.y, up.z],
+            stability: None,
+        });
+        match optimize(&d, up, self.options) {
+            Ok(o) => LocalRun {
+                visited: o.visited.clone(),
+                objective: o.final_objective,
+                outcome: Ok(o),
+            },
+            Err(e) => LocalRun {
+                visited: vec![*start],
+                objective: f64::INFINITY,
+                outcome: Err(e.to_string()),
+            },
+        }
+    }
+}
+
+/// Runs the sampling loop on `map` with local optimizations of `design`.
+pub fn search(
+    design: &Design,
+    map: &StabilityMap,
+    sampling: &SamplingParams,
+    options: &OptimizeOptions,
+) -> Result<SearchResult, SearchError> {
+    let local = Local { design, options };
+    let candidates = sample_orientations(map, &local, sampling);
+    let samples = map.samples();
+    let mut runs = Vec::with_capacity(candidates.len());
+    let mut best = None;
+    let mut first_error = None;
+    for c in candidates {
+        let start = samples[c.start_index].direction;
+        let (end, error) = match &c.run.outcome {
+            Ok(o) => (o.params.up.into_inner(), None),
+            Err(e) => (start, Some(e.clone())),
+        };
+        runs.push(RunSummary {
+            start: start.into(),
+            end: end.into(),
+            start_phi_hat: samples[c.start_index].phi_hat,
+            objective: c.run.objective,
+            error: error.clone(),
+        });
+        match c.run.outcome {
+            Ok(o) if best.is_none() => best = Some(o),
+            Err(e) if first_error.is_none() => first_error = Some(e),
+            _ => {}
+        }
+    }
+    let Some(mut best) = best else {
+        return Err(SearchError::AllFailed {
+            runs: runs.len(),
+            first: first_error.unwrap_or_else(|| "no start above τ".into()),
+        });
+    };
+    let s = &samples[map.sphere().nearest(&best.params.up)];
+    if let Some(o) = best.design.orientation.as_mut() {
+        o.stability = Some(s.phi_hat);
+    }
+    Ok(SearchResult {
+        stability_phi: s.stability.phi,
+        stability_phi_hat: s.phi_hat,
+        best,
+        runs,
+    })
+}

@@ -1,0 +1,156 @@
+//! The adjoint gradient of solve-then-evaluate against central finite differences of
+//! the whole chain (re-solve the equilibrium, re-evaluate the objective), along
+//! directions in the panel coordinates, the orientation and a string's rest length.
+
+use formwork::design::adjoint::chart;
+use formwork::design::objective::Weights;
+use formwork::design::optimize::evaluate::Evaluator;
+use formwork::design::optimize::{Params, Physical, Problem};
+use formwork::mesh::primitives;
+use formwork::model::{Design, StringSupport};
+use formwork::panels::{make_panels, vsa::Target, PanelParams};
+use formwork::solve::NewtonParams;
+use nalgebra::{Unit, Vector3};
+
+/// A bulging egg (an icosphere stretched on one side), in four panels, hung from a
+/// tilted top band, with one taut string pulling a side vertex outwards.
+fn design() -> (Design, Unit<Vector3<f64>>) {
+    let mut mesh = primitives::icosphere(0.1, 2);
+    for p in &mut mesh.positions {
+        let s = if p.x > 0.0 { 1.0 + 2.0 * p.x } else { 1.0 };
+        p.x *= s;
+        p.z *= 1.2;
+    }
+    let mut params = PanelParams::default();
+    params.vsa.target = Target::Count(4);
+    let (mut design, _) = make_panels(&mesh, &params).expect("panels");
+    let v = (0..design.mesh.positions.len())
+        .max_by(|&a, &b| design.mesh.positions[a][0].total_cmp(&design.mesh.positions[b][0]))
+        .unwrap();
+    let p = design.mesh.positions[v];
+    let rest = 0.03;
+    design.supports.strings.push(StringSupport {
+        anchor: [p[0] + 0.05, p[1], p[2] + 0.003],
+        vertex: v,
+        rest_length: rest,
+        stiffness: 30.0 / rest,
+    });
+    (design, Unit::new_normalize(Vector3::new(0.15, -0.08, 1.0)))
+}
+
+fn newton() -> NewtonParams {
+    NewtonParams {
+        tolerance: 1e-12,
+        ..NewtonParams::default()
+    }
+}
+
+/// O(params) with Ψ pinned to `suspended` (the piece the gradient is taken on).
+fn objective(problem: &Problem, params: &Params, suspended: &[usize]) -> f64 {
+    let mut ev = Evaluator::new(problem, newton());
+    ev.point(params, None, Some(suspended))
+        .expect("solve")
+        .eval
+        .value
+}
+
+#[test]
+fn total_derivative_matches_central_differences() {
+    let (design, up) = design();
+    let physical = Physical {
+        epsilon_rel: 0.06,
+        ..Physical::default()
+    };
+    let problem = Problem::new(&design, physical, Weights::default());
+    let params = problem.params_of(&design, up);
+    let mut ev = Evaluator::new(&problem, newton());
+    let point = ev.point(&params, None, None).expect("forward solve");
+    assert!(
+        point.equilibrium.residual_rel <= 1e-12,
+        "forward residual {}",
+        point.equilibrium.residual_rel
+    );
+    assert!(
+        point.equilibrium.factor.is_some(),
+        "exact Hessian at equilibrium should be positive definite"
+    );
+    let s0 = &point.model.strings[0];
+    let tension = s0.tension(&point.equilibrium.positions);
+    assert!(
+        tension > 0.0,
+        "the string must be taut for its derivative to be tested"
+    );
+    let grad = ev.gradient(&point, 1e-10).expect("adjoint");
+    assert!(grad.adjoint_residual <= 1e-10);
+    let sus = point.suspended.clone();
+    let diag = problem.diag();
+
+    // Panel coordinates along a deterministic pseudo-random direction.
+    let dir: Vec<nalgebra::Vector2<f64>> = (0..params.panel.len())
+        .map(|i| {
+            let t = i as f64;
+            nalgebra::Vector2::new((1.7 * t).sin(), (2.3 * t + 0.4).cos())
+        })
+        .collect();
+    let analytic: f64 = grad.panel.iter().zip(&dir).map(|(g, d)| g.dot(d)).sum();
+    let h = 1e-6 * diag;
+    let shifted = |s: f64| Params {
+        panel: params
+            .panel
+            .iter()
+            .zip(&dir)
+            .map(|(p, d)| p + d * s)
+            .collect(),
+        ..params.clone()
+    };
+    let fd = (objective(&problem, &shifted(h), &sus) - objective(&problem, &shifted(-h), &sus))
+        / (2.0 * h);
+    eprintln!("panel: fd {fd:e} adjoint {analytic:e}");
+    assert!(
+        (fd - analytic).abs() <= 1e-5 * fd.abs().max(analytic.abs()),
+        "panel: fd {fd} vs adjoint {analytic}"
+    );
+    assert!(analytic.abs() > 0.0);
+
+    // Orientation along both chart axes.
+    for axis in 0..2 {
+        let h = 1e-6;
+        let at = |s: f64| {
+            let (a, b) = if axis == 0 { (s, 0.0) } else { (0.0, s) };
+            Params {
+                up: chart(&params.up, a, b).0,
+                ..params.clone()
+            }
+        };
+        let (_, jac) = chart(&params.up, 0.0, 0.0);
+        let analytic = grad.up.dot(&jac[axis]);
+        let fd =
+            (objective(&problem, &at(h), &sus) - objective(&problem, &at(-h), &sus)) / (2.0 * h);
+        eprintln!("orientation {axis}: fd {fd:e} adjoint {analytic:e}");
+        assert!(
+            (fd - analytic).abs() <= 1e-5 * fd.abs().max(analytic.abs()) + 1e-12,
+            "orientation axis {axis}: fd {fd} vs adjoint {analytic}"
+        );
+    }
+
+    // The string's rest length.
+    let h = 1e-7;
+    let at = |s: f64| Params {
+        rest_lengths: vec![params.rest_lengths[0] + s],
+        ..params.clone()
+    };
+    let fd = (objective(&problem, &at(h), &sus) - objective(&problem, &at(-h), &sus)) / (2.0 * h);
+    let analytic = grad.rest_lengths[0];
+    eprintln!("rest length: fd {fd:e} adjoint {analytic:e}");
+    assert!(
+        (fd - analytic).abs() <= 1e-5 * fd.abs().max(analytic.abs()),
+        "rest length: fd {fd} vs adjoint {analytic}"
+    );
+
+    // Translating a panel is a gauge freedom: the gradient has no component along it.
+    for w in problem.offsets.windows(2) {
+        let sum: nalgebra::Vector2<f64> = grad.panel[w[0]..w[1]].iter().sum();
+        let scale: f64 = grad.panel[w[0]..w[1]].iter().map(|g| g.norm()).sum();
+        assert!(sum.norm() <= 1e-9 * scale.max(1e-300));
+    }
+}

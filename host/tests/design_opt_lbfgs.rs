@@ -1,0 +1,65 @@
+//! The local optimizer on a small hung egg: the objective decreases across accepted
+//! steps, the shape moves towards the target, and two runs agree bit for bit.
+
+use formwork::design::optimize::{optimize, OptimizeOptions, StopReason};
+use formwork::mesh::primitives;
+use formwork::model::Design;
+use formwork::panels::{make_panels, vsa::Target, PanelParams};
+use nalgebra::{Unit, Vector3};
+
+fn design() -> Design {
+    let mut mesh = primitives::icosphere(0.1, 2);
+    for p in &mut mesh.positions {
+        let s = if p.x > 0.0 { 1.0 + 2.0 * p.x } else { 1.0 };
+        p.x *= s;
+        p.z *= 1.2;
+    }
+    let mut params = PanelParams::default();
+    params.vsa.target = Target::Count(4);
+    make_panels(&mesh, &params).expect("panels").0
+}
+
+fn options() -> OptimizeOptions {
+    let mut o = OptimizeOptions {
+        max_iterations: 12,
+        target_max_rel: None,
+        ..OptimizeOptions::default()
+    };
+    o.physical.epsilon_rel = 0.06;
+    o
+}
+
+#[test]
+fn objective_decreases_and_shape_improves_deterministically() {
+    let design = design();
+    let up = Unit::new_normalize(Vector3::new(0.1, -0.05, 1.0));
+    let a = optimize(&design, up, &options()).expect("optimize");
+    eprintln!(
+        "O {:.4e} -> {:.4e} in {} iterations, {} forward solves ({:?}); deviation max {:.3e} -> {:.3e} m, mean {:.3e} -> {:.3e} m",
+        a.initial_objective,
+        a.final_objective,
+        a.iterations,
+        a.forward_solves,
+        a.stop,
+        a.naive_deviation.max_m,
+        a.deviation.max_m,
+        a.naive_deviation.mean_m,
+        a.deviation.mean_m
+    );
+    assert!(
+        a.iterations >= 3,
+        "stopped after {} iterations: {:?}",
+        a.iterations,
+        a.stop
+    );
+    assert_ne!(a.stop, StopReason::LineSearchFailed);
+    for w in a.history.windows(2) {
+        assert!(w[1] < w[0], "objective rose: {:?}", a.history);
+    }
+    assert!(a.final_objective < 0.8 * a.initial_objective);
+    assert!(a.deviation.mean_m < a.naive_deviation.mean_m);
+    a.design.validate().expect("optimized design stays valid");
+    let b = optimize(&design, up, &options()).expect("optimize again");
+    assert_eq!(a.history, b.history);
+    assert_eq!(a.params, b.params);
+}
