@@ -148,9 +148,9 @@ fn total_derivative_matches_central_differences() {
     );
 
     // Translating a panel is a gauge freedom: the gradient has no component along it.
-    for w in problem.offsets.windows(2) {
-        let sum: nalgebra::Vector2<f64> = grad.panel[w[0]..w[1]].iter().sum();
-        let scale: f64 = grad.panel[w[0]..w[1]].iter().map(|g| g.norm()).sum();
+    for r in &problem.panel_ranges {
+        let sum: nalgebra::Vector2<f64> = grad.panel[r.clone()].iter().sum();
+        let scale: f64 = grad.panel[r.clone()].iter().map(|g| g.norm()).sum();
         assert!(sum.norm() <= 1e-9 * scale.max(1e-300));
     }
 }

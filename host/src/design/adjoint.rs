@@ -97,8 +97,8 @@ pub fn gradient(
 
 /// Removes each panel's mean from its X-gradient (the translation gauge).
 pub fn remove_translation(problem: &Problem, panel: &mut [Vector2<f64>]) {
-    for w in problem.offsets.windows(2) {
-        let part = &mut panel[w[0]..w[1]];
+    for r in &problem.panel_ranges {
+        let part = &mut panel[r.clone()];
         if part.is_empty() {
             continue;
         }

@@ -11,6 +11,7 @@
 
 use nalgebra::{Point2, Point3, Unit, Vector2, Vector3};
 
+use crate::design::objective::layout::PanelLayout;
 use crate::design::objective::{self, Objective, ObjectiveError, Orientation, Weights};
 use crate::design::stability::suspension_set;
 use crate::mesh::TriMesh;
@@ -70,9 +71,10 @@ pub struct Problem {
     pub physical: Physical,
     /// Objective weights.
     pub weights: Weights,
-    /// `offsets[p]`: index in [`Params::panel`] of panel p's first vertex (one more
-    /// entry at the end: the total).
-    pub offsets: Vec<usize>,
+    /// Where each panel's vertices sit in [`Params::panel`].
+    pub layout: PanelLayout,
+    /// Index range of each panel's vertices in [`Params::panel`].
+    pub panel_ranges: Vec<std::ops::Range<usize>>,
     /// For every sewn face, the indices in [`Params::panel`] of its rest corners.
     pub face_rest: Vec<[usize; 3]>,
     /// Seams with sides as indices into [`Params::panel`].
@@ -92,33 +94,22 @@ impl Problem {
                 .collect(),
             faces: design.mesh.faces.clone(),
         };
-        let mut offsets = Vec::with_capacity(design.panels.len() + 1);
-        let mut total = 0;
-        for p in &design.panels {
-            offsets.push(total);
-            total += p.vertices_2d.len();
-        }
-        offsets.push(total);
+        let layout = PanelLayout::of(design);
+        let panel_ranges = design
+            .panels
+            .iter()
+            .enumerate()
+            .map(|(p, panel)| {
+                let start = layout.index(p, 0);
+                start..start + panel.vertices_2d.len()
+            })
+            .collect();
         let face_rest = design
             .face_owners()
             .into_iter()
-            .map(|(p, t)| design.panels[p].triangles[t].map(|k| offsets[p] + k))
+            .map(|(p, t)| design.panels[p].triangles[t].map(|k| layout.index(p, k)))
             .collect();
-        let seams = design
-            .seams
-            .iter()
-            .map(|s| objective::Seam {
-                a: s.sides[0]
-                    .iter()
-                    .map(|&k| offsets[s.panels[0]] + k)
-                    .collect(),
-                b: s.sides[1]
-                    .iter()
-                    .map(|&k| offsets[s.panels[1]] + k)
-                    .collect(),
-                closed: s.closed,
-            })
-            .collect();
+        let seams = layout.seams(design);
         let strings = design
             .supports
             .strings
@@ -133,7 +124,8 @@ impl Problem {
             target,
             physical,
             weights,
-            offsets,
+            layout,
+            panel_ranges,
             face_rest,
             seams,
             strings,
@@ -143,11 +135,7 @@ impl Problem {
     /// The variables as `design` holds them (orientation: its own, else `up`).
     pub fn params_of(&self, design: &Design, up: Unit<Vector3<f64>>) -> Params {
         Params {
-            panel: design
-                .panels
-                .iter()
-                .flat_map(|p| p.vertices_2d.iter().map(|v| Point2::new(v[0], v[1])))
-                .collect(),
+            panel: self.layout.coordinates(design),
             up: design
                 .orientation
                 .as_ref()
@@ -165,12 +153,7 @@ impl Problem {
     /// Writes `params` back into `design` (panel coordinates, orientation, string
     /// lengths; the string stiffness EA/ℓ follows the new length).
     pub fn store(&self, params: &Params, design: &mut Design, stability: Option<f64>) {
-        for (p, panel) in design.panels.iter_mut().enumerate() {
-            for (k, v) in panel.vertices_2d.iter_mut().enumerate() {
-                let x = params.panel[self.offsets[p] + k];
-                *v = [x.x, x.y];
-            }
-        }
+        self.layout.store(&params.panel, design);
         design.orientation = Some(crate::model::Orientation {
             up: [params.up.x, params.up.y, params.up.z],
             stability,
