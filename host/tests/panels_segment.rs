@@ -1,58 +1,17 @@
 //! The panel stage on generated shapes: boxes, a torus, a sphere.
 
-use formwork::mesh::{primitives, Topology, TriMesh};
-use formwork::model::Design;
+mod panels_support;
+
+use formwork::mesh::{primitives, TriMesh};
 use formwork::panels::vsa::Target;
-use formwork::panels::{make_panels, PanelParams, PanelReport};
-use nalgebra::{Point3, Vector3};
-use std::collections::BTreeMap;
+use formwork::panels::{make_panels, PanelParams};
+use nalgebra::Vector3;
+use panels_support::check_invariants;
 
 fn params(target: Target) -> PanelParams {
     let mut p = PanelParams::default();
     p.vsa.target = target;
     p
-}
-
-/// Checks the invariants every design must hold: it validates (so its panels partition
-/// the sewn faces), every panel is a disk (χ = 1, one boundary loop) without flips or
-/// overlap, and every seam edge is a boundary edge of exactly its two panels.
-fn check_invariants(design: &Design, report: &PanelReport) {
-    design.validate().unwrap();
-    assert!(report.seams.all_paired, "seams not paired");
-    for (p, info) in design.panels.iter().zip(&report.panels) {
-        assert!(info.is_disk, "panel {} not a disk", p.id);
-        assert_eq!(info.flipped_triangles, 0, "panel {}", p.id);
-        assert!(!info.boundary_overlap, "panel {}", p.id);
-        let lifted = TriMesh::new(
-            p.vertices_2d
-                .iter()
-                .map(|q| Point3::new(q[0], q[1], 0.0))
-                .collect(),
-            p.triangles.clone(),
-        );
-        let topo = Topology::new(&lifted).unwrap();
-        assert_eq!(topo.euler_characteristic(), 1, "panel {}", p.id);
-        assert_eq!(topo.boundary_loops().len(), 1, "panel {}", p.id);
-    }
-    let mut users: BTreeMap<(usize, usize), Vec<usize>> = BTreeMap::new();
-    for p in &design.panels {
-        for t in &p.triangles {
-            for i in 0..3 {
-                let (a, b) = (p.sewn_vertices[t[i]], p.sewn_vertices[t[(i + 1) % 3]]);
-                users.entry((a.min(b), a.max(b))).or_default().push(p.id);
-            }
-        }
-    }
-    for s in &design.seams {
-        let v = &s.sewn_vertices;
-        let n = if s.closed { v.len() } else { v.len() - 1 };
-        for i in 0..n {
-            let (a, b) = (v[i], v[(i + 1) % v.len()]);
-            let mut u = users[&(a.min(b), a.max(b))].clone();
-            u.sort_unstable();
-            assert_eq!(u, s.panels.to_vec(), "seam {} edge {a}-{b}", s.id);
-        }
-    }
 }
 
 fn check_box(mesh: &TriMesh, target: Target) {
@@ -127,4 +86,18 @@ fn segmentation_is_deterministic() {
     let b = make_panels(&mesh, &params(Target::Count(5))).unwrap();
     assert_eq!(a.0, b.0);
     assert_eq!(a.1, b.1);
+}
+
+#[test]
+fn hemispheres_that_flatten_beyond_the_stretch_bound_are_split() {
+    // Two hemispheres are disks, but no flattening keeps a hemisphere within ±20 %:
+    // the stage must split them rather than emit them.
+    let mesh = primitives::icosphere(0.25, 3);
+    let (design, report) = make_panels(&mesh, &params(Target::Count(2))).unwrap();
+    check_invariants(&design, &report);
+    assert!(design.panels.len() > 2, "{} panels", design.panels.len());
+    for info in &report.panels {
+        assert!(info.max_stretch <= 1.2 && info.min_stretch >= 1.0 / 1.2, "{info:?}");
+    }
+    assert!(!report.notes.is_empty());
 }

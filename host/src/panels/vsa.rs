@@ -10,7 +10,8 @@
 //!   normals cancel (a closed box caught by one proxy) keeps its previous normal,
 //!   which is where naive implementations fail on CAD cubes.
 //! * Seeds: the face of each region with the smallest error against its proxy.
-//! * Insertion: a new proxy is seeded at the worst face of the worst region.
+//! * Insertion: a new proxy is seeded at the worst face of the worst region (of the
+//!   worst k/8 regions, once there are k ≥ 16, which keeps the build near-linear).
 //! * Teleporting: the adjacent pair whose merge costs least is merged and its proxy
 //!   moved to the worst region, kept only if the total error drops.
 //!
@@ -35,7 +36,9 @@ pub enum Target {
 pub struct VsaParams {
     /// Count or error target.
     pub target: Target,
-    /// Lloyd iterations per proxy count (default 30).
+    /// Lloyd iterations after each proxy insertion (default 6).
+    pub insertion_iterations: usize,
+    /// Lloyd iterations once the count is reached, and per teleport (default 30).
     pub lloyd_iterations: usize,
     /// Teleport attempts once the target is reached (default 8).
     pub teleports: usize,
@@ -47,6 +50,7 @@ impl Default for VsaParams {
     fn default() -> Self {
         Self {
             target: Target::Error(0.05),
+            insertion_iterations: 6,
             lloyd_iterations: 30,
             teleports: 8,
             max_regions: 200,
@@ -234,35 +238,47 @@ fn drop_empty(p: Partition) -> Partition {
     }
 }
 
-/// Adds a proxy at the worst face of the worst region and re-runs Lloyd. The new seed
-/// is never an existing seed; among equally bad faces it takes the one whose normal
-/// differs most from the region's seed face (on a box, the next side).
-fn insert_proxy(topo: &Topology, data: &FaceData, p: &Partition, iterations: usize) -> Partition {
+/// Adds one proxy in each of the `n` worst regions, at the region's worst face, and
+/// re-runs Lloyd. A new seed is never an existing seed; among equally bad faces it
+/// takes the one whose normal differs most from the region's seed face (on a box, the
+/// next side).
+fn insert_proxies(topo: &Topology, data: &FaceData, p: &Partition, n: usize, iterations: usize) -> Partition {
     let errors = region_errors(data, p);
-    let worst = argmax(&errors);
+    let mut order: Vec<usize> = (0..errors.len()).collect();
+    order.sort_by(|&a, &b| errors[b].total_cmp(&errors[a]).then(a.cmp(&b)));
+    let chosen = &order[..n.min(order.len())];
     let mut seeds = extreme_faces(data, p, true);
-    let seed_normal = data.normals[seeds[worst]];
-    let mut pick: Option<(f64, f64, usize)> = None;
+    let mut is_seed = vec![false; data.areas.len()];
+    for &s in &seeds {
+        is_seed[s] = true;
+    }
+    let mut pick: Vec<Option<(f64, f64, usize)>> = vec![None; errors.len()];
     for (f, &r) in p.labels.iter().enumerate() {
-        if r != worst || seeds.contains(&f) {
+        if is_seed[f] || !chosen.contains(&r) {
             continue;
         }
         let e = data.error(f, &p.proxies[r]);
-        let d = (data.normals[f] - seed_normal).norm_squared();
-        let better = match pick {
+        let d = (data.normals[f] - data.normals[seeds[r]]).norm_squared();
+        let better = match pick[r] {
             None => true,
             Some((be, bd, _)) => e > be * (1.0 + 1e-12) || (e >= be * (1.0 - 1e-12) && d > bd),
         };
         if better {
-            pick = Some((e, d, f));
+            pick[r] = Some((e, d, f));
         }
     }
-    let Some((_, _, face)) = pick else {
-        return p.clone();
-    };
     let mut proxies = p.proxies.clone();
-    seeds.push(face);
-    proxies.push(data.normals[face]);
+    let mut added = false;
+    for &r in chosen {
+        if let Some((_, _, face)) = pick[r] {
+            seeds.push(face);
+            proxies.push(data.normals[face]);
+            added = true;
+        }
+    }
+    if !added {
+        return p.clone();
+    }
     lloyd(topo, data, seeds, proxies, iterations)
 }
 
@@ -356,7 +372,7 @@ fn teleport(
         merged.proxies.clone(),
         iterations,
     );
-    let candidate = insert_proxy(topo, data, &merged, iterations);
+    let candidate = insert_proxies(topo, data, &merged, 1, iterations);
     let before: f64 = errors.iter().sum();
     let after: f64 = region_errors(data, &candidate).iter().sum();
     (after < before * (1.0 - 1e-9) && candidate.proxies.len() == p.proxies.len())
@@ -369,7 +385,8 @@ pub fn segment(mesh: &TriMesh, topo: &Topology, params: &VsaParams) -> Partition
     let data = FaceData::new(mesh);
     let total_area: f64 = data.areas.iter().sum();
     let iters = params.lloyd_iterations;
-    let mut p = lloyd(topo, &data, vec![0], vec![data.normals[0]], iters);
+    let quick = params.insertion_iterations;
+    let mut p = lloyd(topo, &data, vec![0], vec![data.normals[0]], quick);
     let done = |p: &Partition| match params.target {
         Target::Count(n) => p.proxies.len() >= n.max(1),
         Target::Error(e) => {
@@ -378,12 +395,20 @@ pub fn segment(mesh: &TriMesh, topo: &Topology, params: &VsaParams) -> Partition
         }
     };
     while !done(&p) {
-        let next = insert_proxy(topo, &data, &p, iters);
+        // One proxy at a time while few, then batches of an eighth of the count, never
+        // past a requested count.
+        let k = p.proxies.len();
+        let mut batch = (k / 8).max(1);
+        if let Target::Count(n) = params.target {
+            batch = batch.min(n - k);
+        }
+        let next = insert_proxies(topo, &data, &p, batch, quick);
         if next.proxies.len() <= p.proxies.len() {
             break;
         }
         p = next;
     }
+    p = lloyd(topo, &data, extreme_faces(&data, &p, true), p.proxies, iters);
     for _ in 0..params.teleports {
         match teleport(topo, &data, &p, iters) {
             Some(q) => p = q,
