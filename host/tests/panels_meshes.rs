@@ -9,7 +9,10 @@ use panels_support::{check_invariants, load_scaled};
 /// Stretch bound the default parameters guarantee (panels outside it are split).
 const STRETCH_BOUND: f64 = 1.2;
 
-fn run(name: &str, target: Option<Target>) -> Option<(formwork::model::Design, formwork::panels::PanelReport)> {
+fn run(
+    name: &str,
+    target: Option<Target>,
+) -> Option<(formwork::model::Design, formwork::panels::PanelReport)> {
     let mesh = load_scaled(name)?;
     let mut params = PanelParams::default();
     if let Some(t) = target {
@@ -17,8 +20,16 @@ fn run(name: &str, target: Option<Target>) -> Option<(formwork::model::Design, f
     }
     let (design, report) = make_panels(&mesh, &params).unwrap();
     check_invariants(&design, &report);
-    let worst = report.panels.iter().map(|p| p.max_stretch).fold(0.0, f64::max);
-    let least = report.panels.iter().map(|p| p.min_stretch).fold(f64::INFINITY, f64::min);
+    let worst = report
+        .panels
+        .iter()
+        .map(|p| p.max_stretch)
+        .fold(0.0, f64::max);
+    let least = report
+        .panels
+        .iter()
+        .map(|p| p.min_stretch)
+        .fold(f64::INFINITY, f64::min);
     eprintln!(
         "{name}: {} panels, {} seams, stretch [{least:.4}, {worst:.4}], seam mismatch {:.2e} m",
         design.panels.len(),
@@ -26,7 +37,10 @@ fn run(name: &str, target: Option<Target>) -> Option<(formwork::model::Design, f
         report.seams.max_length_mismatch_m
     );
     for p in &report.panels {
-        assert!(p.max_stretch <= STRETCH_BOUND && p.min_stretch >= 1.0 / STRETCH_BOUND, "{name}: {p:?}");
+        assert!(
+            p.max_stretch <= STRETCH_BOUND && p.min_stretch >= 1.0 / STRETCH_BOUND,
+            "{name}: {p:?}"
+        );
     }
     Some((design, report))
 }
@@ -50,7 +64,14 @@ fn sphere_in_eight_panels_is_injective_with_bounded_stretch() {
 
 #[test]
 fn letters_with_the_default_count_are_injective_with_bounded_stretch() {
-    for name in ["S_round.stl", "G_round.stl", "H_round.stl", "S.stl", "G.stl", "H.stl"] {
+    for name in [
+        "S_round.stl",
+        "G_round.stl",
+        "H_round.stl",
+        "S.stl",
+        "G.stl",
+        "H.stl",
+    ] {
         run(name, None);
     }
 }

@@ -97,7 +97,10 @@ fn hemispheres_that_flatten_beyond_the_stretch_bound_are_split() {
     check_invariants(&design, &report);
     assert!(design.panels.len() > 2, "{} panels", design.panels.len());
     for info in &report.panels {
-        assert!(info.max_stretch <= 1.2 && info.min_stretch >= 1.0 / 1.2, "{info:?}");
+        assert!(
+            info.max_stretch <= 1.2 && info.min_stretch >= 1.0 / 1.2,
+            "{info:?}"
+        );
     }
     assert!(!report.notes.is_empty());
 }

@@ -11,6 +11,7 @@
 pub mod disk;
 pub mod flatten;
 pub mod metrics;
+pub mod remesh;
 pub mod report;
 pub mod seams;
 pub mod smooth;

@@ -242,7 +242,13 @@ fn drop_empty(p: Partition) -> Partition {
 /// re-runs Lloyd. A new seed is never an existing seed; among equally bad faces it
 /// takes the one whose normal differs most from the region's seed face (on a box, the
 /// next side).
-fn insert_proxies(topo: &Topology, data: &FaceData, p: &Partition, n: usize, iterations: usize) -> Partition {
+fn insert_proxies(
+    topo: &Topology,
+    data: &FaceData,
+    p: &Partition,
+    n: usize,
+    iterations: usize,
+) -> Partition {
     let errors = region_errors(data, p);
     let mut order: Vec<usize> = (0..errors.len()).collect();
     order.sort_by(|&a, &b| errors[b].total_cmp(&errors[a]).then(a.cmp(&b)));
@@ -408,7 +414,13 @@ pub fn segment(mesh: &TriMesh, topo: &Topology, params: &VsaParams) -> Partition
         }
         p = next;
     }
-    p = lloyd(topo, &data, extreme_faces(&data, &p, true), p.proxies, iters);
+    p = lloyd(
+        topo,
+        &data,
+        extreme_faces(&data, &p, true),
+        p.proxies,
+        iters,
+    );
     for _ in 0..params.teleports {
         match teleport(topo, &data, &p, iters) {
             Some(q) => p = q,

@@ -13,7 +13,9 @@ use std::path::PathBuf;
 pub fn meshes() -> Option<PathBuf> {
     let dir = std::env::var_os("FORMWORK_MESHES")
         .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/meshes")));
+        .unwrap_or_else(|| {
+            PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/meshes"))
+        });
     if dir.is_dir() {
         return Some(dir);
     }
@@ -48,7 +50,10 @@ pub fn check_invariants(design: &Design, report: &PanelReport) {
         assert_eq!(info.flipped_triangles, 0, "panel {}", p.id);
         assert!(!info.boundary_overlap, "panel {}", p.id);
         let lifted = TriMesh::new(
-            p.vertices_2d.iter().map(|q| Point3::new(q[0], q[1], 0.0)).collect(),
+            p.vertices_2d
+                .iter()
+                .map(|q| Point3::new(q[0], q[1], 0.0))
+                .collect(),
             p.triangles.clone(),
         );
         let topo = Topology::new(&lifted).unwrap();
