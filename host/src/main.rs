@@ -24,6 +24,7 @@ struct Cli {
 enum Command {
     Inspect(cli::inspect::Args),
     Orient(cli::orient::Args),
+    Panels(cli::panels::Args),
     Rig(cli::rig::Args),
     Export(cli::export::Args),
     Simulate(cli::simulate::Args),
@@ -42,6 +43,7 @@ fn main() -> ExitCode {
     let result = match &args.command {
         Command::Inspect(a) => cli::inspect::run(a, &ctx),
         Command::Orient(a) => cli::orient::run(a, &ctx),
+        Command::Panels(a) => cli::panels::run(a, &ctx),
         Command::Rig(a) => cli::rig::run(a, &ctx),
         Command::Export(a) => cli::export::run(a, &ctx),
         Command::Simulate(a) => cli::simulate::run(a, &ctx),

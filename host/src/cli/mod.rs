@@ -7,6 +7,7 @@ pub mod inspect;
 pub mod intake_args;
 pub mod orient;
 pub mod output;
+pub mod panels;
 pub mod progress;
 pub mod rig;
 pub mod simulate;

@@ -16,6 +16,7 @@ pub mod report;
 pub mod seams;
 pub mod smooth;
 pub mod spd;
+pub mod svg;
 pub mod vsa;
 
 use crate::mesh::{MeshError, Topology, TriMesh};
@@ -171,6 +172,49 @@ fn canonical_labels(labels: &mut [usize], count: usize) -> Vec<usize> {
     rank
 }
 
+/// One run of segmentation, disk enforcement, smoothing and flattening.
+struct Built {
+    count: usize,
+    sewn: TriMesh,
+    tops: Vec<RegionTopology>,
+    flats: Vec<Flat>,
+    segmented: usize,
+    vsa_error: f64,
+    turning_before: f64,
+    turning_after: f64,
+}
+
+fn build(mesh: &TriMesh, topo: &Topology, params: &PanelParams) -> Result<Built, PanelError> {
+    let partition = vsa::segment(mesh, topo, &params.vsa);
+    let vsa_error = vsa::normalized_error(mesh, &partition);
+    let segmented = partition.proxies.len();
+    let mut labels = partition.labels;
+    let mut count = segmented;
+    smooth::smooth_labels(topo, &mut labels, count, params.smooth.label_passes);
+    count = enforce_disks(mesh, topo, &mut labels, count);
+    let turning_before = smooth::mean_seam_turning(mesh, topo, &labels);
+    let sewn = smooth::straighten_seams(mesh, topo, &labels, &params.smooth);
+    let (count, _, flats) = flatten_all(&sewn, topo, &mut labels, count, params)?;
+    let rank = canonical_labels(&mut labels, count);
+    let mut flats_by_rank = vec![None; count];
+    for (r, flat) in flats.into_iter().enumerate() {
+        flats_by_rank[rank[r]] = Some(flat);
+    }
+    let flats: Vec<Flat> = flats_by_rank.into_iter().flatten().collect();
+    let tops = region_topologies(&sewn, topo, &labels, count);
+    let turning_after = smooth::mean_seam_turning(&sewn, topo, &labels);
+    Ok(Built {
+        count,
+        sewn,
+        tops,
+        flats,
+        segmented,
+        vsa_error,
+        turning_before,
+        turning_after,
+    })
+}
+
 /// Segments, flattens and sews `mesh` (a closed or open oriented 2-manifold, m).
 ///
 /// The returned design's sewn mesh has the faces of `mesh` in the same order and its
@@ -183,25 +227,40 @@ pub fn make_panels(
         return Err(PanelError::Empty);
     }
     let topo = Topology::new(mesh)?;
-    let partition = vsa::segment(mesh, &topo, &params.vsa);
-    let vsa_error = vsa::normalized_error(mesh, &partition);
-    let segmented = partition.proxies.len();
-    let mut labels = partition.labels;
-    let mut count = segmented;
-    smooth::smooth_labels(&topo, &mut labels, count, params.smooth.label_passes);
-    count = enforce_disks(mesh, &topo, &mut labels, count);
-    let turning_before = smooth::mean_seam_turning(mesh, &topo, &labels);
-    let sewn = smooth::straighten_seams(mesh, &topo, &labels, &params.smooth);
-    let (count, tops, flats) = flatten_all(&sewn, &topo, &mut labels, count, params)?;
-    let rank = canonical_labels(&mut labels, count);
-    let mut flats_by_rank = vec![None; count];
-    for (r, flat) in flats.into_iter().enumerate() {
-        flats_by_rank[rank[r]] = Some(flat);
+    let mut built = build(mesh, &topo, params)?;
+    let mut searched = false;
+    if let Target::Count(n) = params.vsa.target {
+        // The split cascade is valid but may overshoot; a VSA asked for more panels
+        // directly gives flatter ones. Bisect for the smallest count that needs no
+        // raise (treating "needs no raise" as monotone in the count), keeping the
+        // smallest valid result seen.
+        let (mut lo, mut hi) = (n + 1, built.count);
+        while lo < hi {
+            searched = true;
+            let mid = lo + (hi - lo) / 2;
+            let mut p = params.clone();
+            p.vsa.target = Target::Count(mid);
+            let trial = build(mesh, &topo, &p)?;
+            if trial.count <= mid {
+                hi = mid;
+            } else {
+                lo = mid + 1;
+            }
+            if trial.count < built.count {
+                built = trial;
+            }
+        }
     }
-    let flats: Vec<Flat> = flats_by_rank.into_iter().flatten().collect();
-    drop(tops);
-    let tops = region_topologies(&sewn, &topo, &labels, count);
-    let turning_after = smooth::mean_seam_turning(&sewn, &topo, &labels);
+    let Built {
+        count,
+        sewn,
+        tops,
+        flats,
+        segmented,
+        vsa_error,
+        turning_before,
+        turning_after,
+    } = built;
 
     let panels: Vec<Panel> = tops
         .iter()
@@ -232,8 +291,13 @@ pub fn make_panels(
     let mut notes = Vec::new();
     if let Target::Count(n) = params.vsa.target {
         if count > n {
+            let how = if searched {
+                "the smallest count found"
+            } else {
+                "the count"
+            };
             let note = format!(
-                "requested {n} panels; raised to {count} so that every panel is a disk that flattens without flips within stretch {}",
+                "requested {n} panels; raised to {count}, {how} for which every panel is a disk that flattens without flips within stretch {}",
                 params.max_stretch
             );
             tracing::warn!("{note}");

@@ -72,19 +72,19 @@ impl Transfer {
     /// Carries a per-vertex field (for example the deformed positions, m) from the old
     /// sewn vertices to the new ones.
     pub fn apply(&self, old: &[[f64; 3]]) -> Vec<[f64; 3]> {
-        self.sources
-            .iter()
-            .map(|src| {
-                let mut p = [0.0; 3];
-                for &(v, w) in src {
-                    for k in 0..3 {
-                        p[k] += w * old[v][k];
-                    }
-                }
-                p
-            })
-            .collect()
+        self.sources.iter().map(|src| combine(src, old)).collect()
     }
+}
+
+/// Σ wᵢ·old[vᵢ] over weighted sources.
+fn combine(src: &[(usize, f64)], old: &[[f64; 3]]) -> [f64; 3] {
+    src.iter().fold([0.0; 3], |p, &(v, w)| {
+        [
+            p[0] + w * old[v][0],
+            p[1] + w * old[v][1],
+            p[2] + w * old[v][2],
+        ]
+    })
 }
 
 /// Aspect ratio ℓ²_max / (2A) of a flat triangle (infinite when degenerate or flipped).
@@ -416,12 +416,7 @@ pub fn remesh_panels(
                 .zip(l)
                 .map(|(&v, w)| (v, w.max(0.0) / total))
                 .collect();
-            let mut x = [0.0; 3];
-            for &(v, w) in &src {
-                for k in 0..3 {
-                    x[k] += w * design.mesh.positions[v][k];
-                }
-            }
+            let x = combine(&src, &design.mesh.positions);
             sewn.push(positions.len());
             positions.push(x);
             sources.push(src);

@@ -1,0 +1,135 @@
+//! `formwork panels`: segment a model into flat fabric panels, flatten and pair them,
+//! and write `design.json` plus an SVG of the flat panels.
+
+use super::exit::{Exit, Failure};
+use super::intake_args::IntakeArgs;
+use super::output::emit;
+use super::Ctx;
+use formwork::model::write_atomic;
+use formwork::panels::vsa::Target;
+use formwork::panels::{make_panels, svg, PanelError, PanelInfo, PanelParams, SeamSummary};
+use serde::Serialize;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Segment the model into near-planar disk panels (VSA), flatten each with low
+/// distortion, pair the seams, and write DIR/design.json and DIR/panels.svg.
+#[derive(Clone, Debug, clap::Args)]
+pub struct Args {
+    #[command(flatten)]
+    pub intake: IntakeArgs,
+    /// Number of panels to aim for. Raised (with a message) when that many cannot all
+    /// be disks that flatten without flips within the stretch bound.
+    #[arg(long, value_name = "N", conflicts_with = "panel_error",
+          value_parser = clap::value_parser!(u32).range(1..=100_000))]
+    pub panels: Option<u32>,
+    /// Error bound instead of a count: the fewest panels whose normalized L2,1 error
+    /// (area-weighted mean of |n - N|², dimensionless, 0..4) is at most E.
+    /// Default when neither is given: 0.1.
+    #[arg(long, value_name = "E", value_parser = parse_error_bound)]
+    pub panel_error: Option<f64>,
+    /// Output directory (created if missing).
+    #[arg(long, value_name = "DIR", default_value = "formwork-out")]
+    pub out: PathBuf,
+}
+
+fn parse_error_bound(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(e) if e.is_finite() && e > 0.0 && e <= 4.0 => Ok(e),
+        _ => Err(format!("{s:?} is not an error bound in (0, 4]")),
+    }
+}
+
+/// Default error bound when neither --panels nor --panel-error is given.
+pub const DEFAULT_PANEL_ERROR: f64 = 0.1;
+
+#[derive(Serialize)]
+struct Report<'a> {
+    file: &'a str,
+    vertices: usize,
+    faces: usize,
+    requested_panels: Option<usize>,
+    panel_error: Option<f64>,
+    vsa_error: f64,
+    stretch_bound: f64,
+    panels: &'a [PanelInfo],
+    seams: &'a SeamSummary,
+    notes: &'a [String],
+    design: String,
+    svg: String,
+    seconds: f64,
+}
+
+/// Run `panels`.
+pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
+    let start = Instant::now();
+    let loaded = args.intake.load()?;
+    let mut params = PanelParams::default();
+    params.vsa.target = match (args.panels, args.panel_error) {
+        (Some(n), _) => Target::Count(n as usize),
+        (None, Some(e)) => Target::Error(e),
+        (None, None) => Target::Error(DEFAULT_PANEL_ERROR),
+    };
+    let spin = super::progress::spinner("segmenting and flattening");
+    let result = make_panels(&loaded.mesh, &params);
+    spin.finish_and_clear();
+    let (design, report) = result.map_err(|e| match e {
+        PanelError::Mesh(m) => Failure::from(m.in_file(&loaded.file)),
+        other => Failure::new(Exit::Invalid, &loaded.file, other),
+    })?;
+    std::fs::create_dir_all(&args.out)
+        .map_err(|e| Failure::new(Exit::Io, args.out.display(), e))?;
+    let design_path = args.out.join("design.json");
+    let svg_path = args.out.join("panels.svg");
+    design
+        .save(&design_path)
+        .map_err(|e| Failure::new(Exit::Io, "writing the design", e))?;
+    write_atomic(&svg_path, svg::panels_svg(&design).as_bytes())
+        .map_err(|e| Failure::new(Exit::Io, "writing the SVG", e))?;
+    let out = Report {
+        file: &loaded.file,
+        vertices: loaded.mesh.positions.len(),
+        faces: loaded.mesh.faces.len(),
+        requested_panels: report.requested_panels,
+        panel_error: match params.vsa.target {
+            Target::Error(e) => Some(e),
+            Target::Count(_) => None,
+        },
+        vsa_error: report.vsa_error,
+        stretch_bound: params.max_stretch,
+        panels: &report.panels,
+        seams: &report.seams,
+        notes: &report.notes,
+        design: design_path.display().to_string(),
+        svg: svg_path.display().to_string(),
+        seconds: start.elapsed().as_secs_f64(),
+    };
+    emit(ctx, &out, |w| {
+        let worst = out.panels.iter().map(|p| p.max_stretch).fold(0.0, f64::max);
+        let least = out
+            .panels
+            .iter()
+            .map(|p| p.min_stretch)
+            .fold(f64::INFINITY, f64::min);
+        writeln!(
+            w,
+            "{}: {} panels, {} seams",
+            out.file,
+            out.panels.len(),
+            out.seams.count
+        )?;
+        writeln!(
+            w,
+            "  principal stretch  [{least:.4}, {worst:.4}] (bound 1/{0} .. {0})",
+            out.stretch_bound
+        )?;
+        writeln!(w, "  seams paired       {}", out.seams.all_paired)?;
+        writeln!(
+            w,
+            "  seam mismatch      {:.3} mm",
+            out.seams.max_length_mismatch_m * 1e3
+        )?;
+        writeln!(w, "  wrote              {} and {}", out.design, out.svg)?;
+        Ok(())
+    })
+}
