@@ -28,8 +28,8 @@ pub struct Args {
     /// Default when neither is given: 0.1.
     #[arg(long, value_name = "E", value_parser = parse_error_bound)]
     pub panel_error: Option<f64>,
-    /// Output directory (created if missing).
-    #[arg(long, value_name = "DIR", default_value = "formwork-out")]
+    /// Output directory (created if missing; default: the current directory).
+    #[arg(long, value_name = "DIR", default_value = ".")]
     pub out: PathBuf,
 }
 
