@@ -115,7 +115,7 @@ pub fn target_mesh(design: &Design) -> TriMesh {
 }
 
 /// The first panel (lowest id) holding sewn vertex `v`, and its 2-D position there.
-fn locate(design: &Design, v: usize) -> Option<(usize, Point2<f64>)> {
+pub fn locate(design: &Design, v: usize) -> Option<(usize, Point2<f64>)> {
     design.panels.iter().find_map(|p| {
         p.sewn_vertices
             .iter()

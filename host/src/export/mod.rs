@@ -4,11 +4,13 @@
 pub mod atomic;
 pub mod drawing;
 pub mod dxf;
+pub mod fill;
 pub mod from_design;
 pub mod layout;
 pub mod notches;
 pub mod outline;
 pub mod pattern;
+pub mod plan;
 pub mod polygon;
 pub mod render;
 pub mod report;
