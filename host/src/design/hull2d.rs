@@ -13,7 +13,8 @@ use nalgebra::{Point2, Vector2};
 /// so the result is deterministic.
 pub fn convex_hull(points: &[Point2<f64>]) -> Vec<usize> {
     let mut order: Vec<usize> = (0..points.len()).collect();
-    order.sort_by(|&a, &b| {
+    // The index tie-break makes the order total, so the unstable sort is deterministic.
+    order.sort_unstable_by(|&a, &b| {
         let (p, q) = (points[a], points[b]);
         p.x.total_cmp(&q.x)
             .then(p.y.total_cmp(&q.y))

@@ -213,3 +213,81 @@ impl StabilityMap {
         self.peaks_of(&self.phi_hat())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::primitives;
+
+    #[test]
+    fn a_box_is_most_stable_hung_from_a_face() {
+        // 10 000 samples are 2° apart: within the ≈ 2.8° tilt that keeps a whole face
+        // within ε of the top, so every face normal is found.
+        let mesh = primitives::cuboid(Vector3::new(0.5, 0.4, 0.3));
+        let map = StabilityMap::compute(&mesh, &MapParams::default()).unwrap();
+        assert!(map.stable());
+        // The six face directions are the six best peaks, each with Φ ≈ 1.
+        let peaks = map.peaks();
+        assert!(peaks.len() >= 6);
+        for &i in &peaks[..6] {
+            let d = map.samples()[i].direction;
+            assert!(d.abs().max() > 0.99, "peak {d} is not a face normal");
+            assert!(map.samples()[i].stability.phi > 0.9);
+        }
+    }
+
+    #[test]
+    fn no_stable_orientation_is_reported_and_still_ranked() {
+        // Only point or edge contacts pass a compactness limit of 1 on a box (every face
+        // region is a rectangle, L²/4πA > 1), and those hang the box off-centre.
+        let mesh = primitives::cuboid(Vector3::new(0.5, 0.4, 0.3));
+        let params = MapParams {
+            samples: 2000,
+            max_compactness: 1.0,
+            ..MapParams::default()
+        };
+        let map = StabilityMap::compute(&mesh, &params).unwrap();
+        assert!(!map.stable());
+        let hat = map.phi_hat();
+        assert_eq!(hat.iter().copied().fold(0.0, f64::max), 1.0);
+        let best = &map.samples()[map.peaks()[0]];
+        assert!(!best.filtered && best.stability.suspended <= 2);
+        // The least unstable contacts hold an edge or corner right above the centre of
+        // mass (Φ = 0), the others hang it off-centre (Φ < 0).
+        assert!(
+            best.stability.phi <= 0.0 && best.stability.phi > -0.1,
+            "Φ = {}",
+            best.stability.phi
+        );
+        let worst = map
+            .samples()
+            .iter()
+            .map(|s| s.stability.phi)
+            .fold(0.0, f64::min);
+        assert!(worst < -0.5);
+    }
+
+    #[test]
+    fn bad_parameters_are_rejected() {
+        let mesh = primitives::cuboid(Vector3::new(0.5, 0.4, 0.3));
+        for params in [
+            MapParams {
+                samples: 5,
+                ..MapParams::default()
+            },
+            MapParams {
+                max_compactness: 0.5,
+                ..MapParams::default()
+            },
+            MapParams {
+                epsilon_rel: 1.5,
+                ..MapParams::default()
+            },
+        ] {
+            assert!(matches!(
+                StabilityMap::compute(&mesh, &params),
+                Err(StabilityError::Parameter { .. })
+            ));
+        }
+    }
+}
