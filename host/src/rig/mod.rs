@@ -8,6 +8,7 @@ pub mod description;
 pub mod layout;
 pub mod monitor;
 pub mod plan;
+pub mod settings;
 pub mod status;
 #[cfg(test)]
 mod testkit;
