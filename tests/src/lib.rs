@@ -24,9 +24,8 @@ pub fn bin(name: &str) -> PathBuf {
     let path = dir.join(name);
     assert!(
         path.exists(),
-        "{} is missing: run `cargo test --workspace --release` (or `cargo build --release -p {}`)",
-        path.display(),
-        if name == "formwork" { "formwork" } else { name }
+        "{} is missing: run `cargo test --workspace --release` (or `cargo build --release -p {name}`)",
+        path.display()
     );
     path
 }
