@@ -64,7 +64,14 @@ fn box_design(dir: &Path) -> PathBuf {
     design_of(&cuboid_subdivided(Vector3::new(0.3, 0.2, 0.15), 6), dir)
 }
 
+/// `formwork --json export DESIGN --out OUT --no-stability-map EXTRA…`.
 fn export(design: &Path, out: &Path, extra: &[&str]) -> Output {
+    let mut all = vec!["--no-stability-map"];
+    all.extend_from_slice(extra);
+    export_with_map(design, out, &all)
+}
+
+fn export_with_map(design: &Path, out: &Path, extra: &[&str]) -> Output {
     formwork()
         .arg("--json")
         .arg("export")

@@ -4,10 +4,11 @@
 use super::exit::{Exit, Failure};
 use super::output::emit;
 use super::Ctx;
+use formwork::design::stability_map::{MapParams, StabilityMap};
 use formwork::export::from_design::{pattern_input, target_mesh};
 use formwork::export::layout::LayoutParams;
 use formwork::export::pattern::PatternParams;
-use formwork::export::report::Metric;
+use formwork::export::report::{stability_samples, Metric};
 use formwork::export::run::{export_to_dir, ExportInput, ExportParams, ExportSummary};
 use formwork::model::{Design, ModelError};
 use std::path::{Path, PathBuf};
@@ -33,6 +34,10 @@ pub struct Args {
     /// Clearance between panels on the fabric, mm.
     #[arg(long, default_value_t = 10.0, value_name = "MM")]
     pub gap_mm: f64,
+    /// Skip the suspension stability map in the report (it samples 10 000
+    /// hanging directions).
+    #[arg(long)]
+    pub no_stability_map: bool,
     /// Fail with exit code 5 (after writing) when the two sides of a seam differ
     /// by more than this, mm.
     #[arg(long, value_name = "MM")]
@@ -106,6 +111,13 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
             metrics.push(Metric::new("stability Φ̂(d)", format!("{phi:.3}")));
         }
     }
+    let stability = if args.no_stability_map {
+        Vec::new()
+    } else {
+        let map = StabilityMap::compute(&target, &MapParams::default())
+            .map_err(|e| Failure::new(Exit::Invalid, format!("stability map of {shown}"), e))?;
+        stability_samples(&map)
+    };
     let out = args.out.clone().unwrap_or_else(|| {
         args.design
             .parent()
@@ -119,7 +131,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
             pattern: &input,
             target: &target,
             predicted: None,
-            stability: &[],
+            stability: &stability,
             up: design.orientation.as_ref().map(|o| o.up),
             metrics: &metrics,
             plan: None,

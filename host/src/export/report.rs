@@ -7,6 +7,7 @@ use super::drawing::{draw_pattern, Primitive, MM_PER_M};
 use super::pattern::Pattern;
 use super::render::{ramp, render_mesh_svg, View};
 use super::svg::{pieces_fragment, xml_escape};
+use crate::design::stability_map::StabilityMap;
 use crate::mesh::TriMesh;
 use std::fmt::Write;
 
@@ -36,6 +37,17 @@ pub struct StabilitySample {
     pub direction: [f64; 3],
     /// Normalised stability Φ̂ ∈ [0, 1].
     pub value: f64,
+}
+
+/// The samples of a computed stability map, Φ̂ per direction.
+pub fn stability_samples(map: &StabilityMap) -> Vec<StabilitySample> {
+    map.samples()
+        .iter()
+        .map(|s| StabilitySample {
+            direction: [s.direction.x, s.direction.y, s.direction.z],
+            value: s.phi_hat,
+        })
+        .collect()
 }
 
 /// A shape with a per-vertex deviation, m.
