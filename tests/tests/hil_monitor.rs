@@ -57,3 +57,55 @@ fn monitor_follows_the_pour_to_full_without_alarms() {
     assert_eq!(v["alarms"].as_array().unwrap().len(), 0, "{v:#}");
     assert!(sim.events().iter().any(|e| e["event"] == "pour_started"));
 }
+
+#[test]
+fn monitor_raises_an_alarm_when_a_tension_leaves_its_expectation() {
+    let dir = tempfile::tempdir().unwrap();
+    let plan = ring_plan(4);
+    let rig = fast_rig(&plan);
+    let (plan_path, rig_path) = save_fixture(dir.path(), &plan, &rig);
+    // 15 N on S2 (25 N at full fill, rating 50 N): off the expectation, not a fault.
+    let sim = HilSim::start(
+        dir.path(),
+        &rig_path,
+        Some(&plan_path),
+        &["--fill-seconds", "0.5", "--tension-spike", "2@move+3.0:15"],
+    );
+    let (code, _, stderr) = apply_json(&plan_path, &rig_path, &sim.port);
+    assert_eq!(code, Some(0), "{stderr}");
+    let out = formwork(&[
+        "--json",
+        "rig",
+        "monitor",
+        "--rig",
+        rig_path.to_str().unwrap(),
+        "--port",
+        &sim.port,
+        "--plan",
+        plan_path.to_str().unwrap(),
+        "--duration",
+        "4.0",
+        "--interval",
+        "0.05",
+    ]);
+    assert!(
+        out.status.success(),
+        "an alarm is not a fault: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let alarms: Vec<&str> = v["alarms"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|a| a.as_str())
+        .collect();
+    assert!(
+        alarms.iter().any(|a| a.starts_with("W2 (S2): tension")),
+        "{alarms:?}"
+    );
+    assert!(
+        alarms.iter().all(|a| a.starts_with("W2")),
+        "only the spiked string: {alarms:?}"
+    );
+}
