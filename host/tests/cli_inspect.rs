@@ -203,6 +203,25 @@ fn default_model_runs_without_arguments() {
     assert_eq!(v["genus"], 0);
     let diag = v["diag_m"].as_f64().unwrap();
     assert!((0.3..0.7).contains(&diag), "{diag}");
+    assert!(v["working"]["hausdorff_m"].as_f64().unwrap() < 0.005 * diag);
+}
+
+#[test]
+fn resolution_and_edge_flags_set_the_working_mesh() {
+    let coarse = json(&["inspect", "--json", "--resolution", "800"]);
+    let n = coarse["working"]["vertices"].as_u64().unwrap();
+    assert!((600..1000).contains(&n), "{n}");
+    let by_edge = json(&["inspect", "--json", "--edge", "0.03"]);
+    assert!((by_edge["working"]["target_edge_m"].as_f64().unwrap() - 0.03).abs() < 1e-12);
+    let out = formwork(&["inspect", "--resolution", "3"]);
+    assert_eq!(out.status.code(), Some(3));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--resolution"));
+    assert_eq!(
+        formwork(&["inspect", "--resolution", "900", "--edge", "0.1"])
+            .status
+            .code(),
+        Some(2)
+    );
 }
 
 #[test]
@@ -227,6 +246,17 @@ fn s_in_millimetres_prints_its_figures() {
     }
     assert_eq!(v["vertices"], 196);
     assert_eq!(v["genus"], 0);
+    let w = &v["working"];
+    assert_eq!(w["closed"], true);
+    assert_eq!(w["genus"], 0);
+    let n = w["vertices"].as_u64().unwrap();
+    assert!(
+        (2400..3600).contains(&n),
+        "about 3000 working vertices: {n}"
+    );
+    let diag = v["diag_m"].as_f64().unwrap();
+    assert!(w["hausdorff_m"].as_f64().unwrap() < 0.005 * diag);
+    assert!(w["min_angle_deg"].as_f64().unwrap() > 25.0);
     let h = v["bbox_m"][1][1].as_f64().unwrap() - v["bbox_m"][0][1].as_f64().unwrap();
     assert!((h - 0.5).abs() < 0.01, "500 mm tall: {h}");
 }

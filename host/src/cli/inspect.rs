@@ -9,8 +9,9 @@ use formwork::mesh::MeshFigures;
 use serde::Serialize;
 use std::io::Write;
 
-/// Load a mesh, validate it and print its figures (counts, topology, volume,
-/// centroid, bounding box, edge length).
+/// Load a mesh, validate it, build the working mesh and print the figures of both
+/// (counts, topology, volume, centroid, bounding box, edge length; Hausdorff distance
+/// of the working mesh to the input).
 #[derive(Clone, Debug, clap::Args)]
 pub struct Args {
     #[command(flatten)]
@@ -23,16 +24,37 @@ struct Report<'a> {
     #[serde(flatten)]
     input: MeshFigures,
     intake: &'a IntakeReport,
+    working: Working,
+}
+
+#[derive(Serialize)]
+struct Working {
+    #[serde(flatten)]
+    figures: MeshFigures,
+    /// Two-sided sampled Hausdorff distance to the input, m.
+    hausdorff_m: f64,
+    /// Target edge length of the remesher, m.
+    target_edge_m: f64,
+    /// Sharp feature edges found on the input (kept by the remesher).
+    feature_edges: usize,
 }
 
 /// Run `inspect`.
 pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
     let loaded = args.intake.load()?;
     let input = MeshFigures::of(&loaded.mesh).map_err(|e| e.in_file(&loaded.file))?;
+    let r = args.intake.working(&loaded)?;
+    let working = Working {
+        figures: MeshFigures::of(&r.mesh).map_err(|e| e.in_file(&loaded.file))?,
+        hausdorff_m: r.hausdorff,
+        target_edge_m: r.target_edge,
+        feature_edges: r.feature_edges,
+    };
     let report = Report {
         file: &loaded.file,
         input,
         intake: &loaded.report,
+        working,
     };
     emit(ctx, &report, |w| {
         writeln!(w, "{}  ({})", report.file, report.intake.format)?;
@@ -61,7 +83,19 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
                 lens.len()
             )?;
         }
-        Ok(())
+        let wk = &report.working;
+        writeln!(
+            w,
+            "working mesh (target edge {:.4} m, {} feature edges kept):",
+            wk.target_edge_m, wk.feature_edges
+        )?;
+        write_figures(w, &wk.figures)?;
+        writeln!(
+            w,
+            "  hausdorff       {:.3e} m ({:.3} % of the diagonal)",
+            wk.hausdorff_m,
+            100.0 * wk.hausdorff_m / report.input.diag_m.max(f64::MIN_POSITIVE)
+        )
     })
 }
 

@@ -4,6 +4,7 @@
 use super::exit::Failure;
 use formwork::mesh::default_model;
 use formwork::mesh::intake::{self, LoadOptions, Loaded, RawMesh, Units};
+use formwork::mesh::{remesh, RemeshOptions, Remeshed};
 use std::path::PathBuf;
 
 /// Name under which the built-in model appears in reports and errors.
@@ -27,6 +28,12 @@ pub struct IntakeArgs {
     /// Without it an open mesh is refused.
     #[arg(long)]
     pub open_top: bool,
+    /// Working resolution: remesh to about N vertices (default 3000).
+    #[arg(long, value_name = "N", conflicts_with = "edge")]
+    pub resolution: Option<usize>,
+    /// Working resolution as a target edge length in metres (instead of --resolution).
+    #[arg(long, value_name = "M")]
+    pub edge: Option<f64>,
 }
 
 fn parse_units(s: &str) -> Result<Units, String> {
@@ -41,6 +48,30 @@ impl IntakeArgs {
             size: self.size,
             open_top: self.open_top,
         }
+    }
+
+    /// The remesher's options for these flags.
+    pub fn remesh_options(&self) -> RemeshOptions {
+        RemeshOptions {
+            target_vertices: self.resolution,
+            target_edge: self.edge,
+            ..RemeshOptions::default()
+        }
+    }
+
+    /// The working mesh of `loaded` at the requested resolution.
+    pub fn working(&self, loaded: &Loaded) -> Result<Remeshed, Failure> {
+        let spin = super::progress::spinner("remeshing");
+        let r = remesh(&loaded.mesh, &self.remesh_options()).map_err(|e| e.in_file(&loaded.file));
+        spin.finish_and_clear();
+        let r = r?;
+        tracing::info!(
+            vertices = r.mesh.positions.len(),
+            target_edge_m = r.target_edge,
+            hausdorff_m = r.hausdorff,
+            "working mesh"
+        );
+        Ok(r)
     }
 
     /// Read and validate the model (or build the default one).

@@ -9,8 +9,10 @@ pub mod default_model;
 pub mod error;
 pub mod figures;
 mod geometry;
+pub mod hausdorff;
 pub mod intake;
 pub mod primitives;
+pub mod remesh;
 pub mod topology;
 pub mod write;
 
@@ -18,6 +20,8 @@ pub use bvh::{Bvh, Closest};
 pub use error::MeshError;
 pub use figures::MeshFigures;
 pub use geometry::angle;
+pub use hausdorff::hausdorff;
+pub use remesh::{remesh, RemeshOptions, Remeshed};
 pub use topology::Topology;
 
 use nalgebra::{Point3, Vector3};
