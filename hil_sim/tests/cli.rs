@@ -60,9 +60,10 @@ fn prints_the_port_links_it_and_exits_cleanly_on_sigterm() {
     let port = line.trim();
     assert!(port.starts_with("/dev/pts/"), "{line:?}");
     assert_eq!(std::fs::read_link(&link).unwrap().to_str(), Some(port));
-    Command::new("kill")
-        .arg("-TERM")
-        .arg(child.id().to_string())
+    // The shell's built-in kill: no dependency on a kill binary.
+    Command::new("sh")
+        .arg("-c")
+        .arg(format!("kill -TERM {}", child.id()))
         .status()
         .unwrap();
     assert!(child.wait().unwrap().success());

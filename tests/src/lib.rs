@@ -162,10 +162,7 @@ impl HilSim {
 
     /// SIGTERM, then wait for the exit.
     pub fn terminate(mut self) -> ExitStatus {
-        let _ = Command::new("kill")
-            .arg("-TERM")
-            .arg(self.child.id().to_string())
-            .status();
+        signal(self.child.id(), "TERM");
         self.child.wait().expect("wait for hil_sim")
     }
 }
@@ -175,6 +172,17 @@ impl Drop for HilSim {
         let _ = self.child.kill();
         let _ = self.child.wait();
     }
+}
+
+/// Send signal `name` (e.g. `"INT"`) to process `pid`, through the shell's built-in
+/// `kill` (present wherever `sh` is).
+pub fn signal(pid: u32, name: &str) {
+    let status = Command::new("sh")
+        .arg("-c")
+        .arg(format!("kill -{name} {pid}"))
+        .status()
+        .expect("run sh");
+    assert!(status.success(), "kill -{name} {pid} failed");
 }
 
 /// Run the `formwork` binary with `args`.

@@ -148,11 +148,7 @@ fn interrupting_apply_stops_every_device_before_it_exits() {
     let (plan_path, rig_path) = save_fixture(dir.path(), &plan, &rig);
     let sim = HilSim::start(dir.path(), &rig_path, Some(&plan_path), &[]);
     let host = apply_until_moving(&sim, &plan_path, &rig_path);
-    Command::new("kill")
-        .arg("-INT")
-        .arg(host.id().to_string())
-        .status()
-        .unwrap();
+    formwork_tests::signal(host.id(), "INT");
     let out = host.wait_with_output().unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(7), "{stderr}");
