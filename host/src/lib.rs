@@ -15,3 +15,4 @@ pub mod panels;
 pub mod physics;
 pub mod rig;
 pub mod solve;
+pub mod supports;

@@ -148,6 +148,9 @@ pub struct PlaneSupport {
     pub normal: [f64; 3],
     /// Penalty stiffness per vertex, N/m.
     pub stiffness: f64,
+    /// Sewn vertices the plate can touch (its region); empty: every vertex.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub contact: Vec<usize>,
 }
 
 /// External supports, filled by the supports stage (empty before it).

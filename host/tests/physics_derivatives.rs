@@ -195,6 +195,14 @@ fn full_model(load: Load, rng: &mut Rng) -> (Model, Vec<Point3<f64>>) {
         origin: Point3::new(0.0, 0.0, 0.004).coords,
         normal: Vector3::z(),
         stiffness_n_per_m: 1e5,
+        contact: None,
+    })
+    .unwrap();
+    m.add_plane(PlaneSupport {
+        origin: Point3::new(0.0, 0.0, 0.006).coords,
+        normal: Vector3::z(),
+        stiffness_n_per_m: 2e5,
+        contact: Some(vec![12, 3, 7, 5, 18]),
     })
     .unwrap();
     (m, x)

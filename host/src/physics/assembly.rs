@@ -170,7 +170,13 @@ impl Assembler {
         t.planes = model
             .planes
             .iter()
-            .map(|p| x.iter().map(|xi| p.vertex(&xi.coords).0).sum::<f64>())
+            .map(|p| {
+                x.iter()
+                    .enumerate()
+                    .filter(|(v, _)| p.touches(*v))
+                    .map(|(_, xi)| p.vertex(&xi.coords).0)
+                    .sum::<f64>()
+            })
             .sum();
         t
     }
@@ -247,7 +253,7 @@ impl Assembler {
             }
         }
         for p in &model.planes {
-            for (v, xv) in x.iter().enumerate() {
+            for (v, xv) in x.iter().enumerate().filter(|(v, _)| p.touches(*v)) {
                 let (we, g, h) = p.vertex(&xv.coords);
                 if we == 0.0 {
                     continue;

@@ -210,9 +210,17 @@ impl Model {
         Ok(())
     }
 
-    /// Adds a plane after checking its point, unit normal and stiffness.
-    pub fn add_plane(&mut self, p: PlaneSupport) -> Result<(), PhysicsError> {
+    /// Adds a plane after checking its point, unit normal, stiffness and contact
+    /// vertices (sorted here so that membership is a binary search).
+    pub fn add_plane(&mut self, mut p: PlaneSupport) -> Result<(), PhysicsError> {
         let what = format!("plane {}", self.planes.len());
+        if let Some(c) = p.contact.as_mut() {
+            c.sort_unstable();
+            c.dedup();
+            for &v in c.iter() {
+                self.check_vertex(&what, v)?;
+            }
+        }
         let ok = finite(&p.origin) && finite(&p.normal) && (p.normal.norm() - 1.0).abs() < 1e-9;
         if !(ok && p.stiffness_n_per_m.is_finite() && p.stiffness_n_per_m > 0.0) {
             return Err(PhysicsError::BadSupport(format!(

@@ -6,7 +6,9 @@
 //! * Cable k, a closed loop of mesh vertices of length L(x̄), rest length L⁰,
 //!   κ = EA/L⁰: W = ½κ·max(0, L − L⁰)² (tension only).
 //! * Plane k, point o and unit normal n, one-sided with penalty stiffness κ
-//!   (N/m per vertex): W = ½κ·max(0, −(x̄ − o)·n)² summed over all vertices.
+//!   (N/m per vertex): W = ½κ·max(0, −(x̄ − o)·n)² summed over the vertices the
+//!   plate can touch (all of them for an unbounded plane; a plate of finite
+//!   extent, e.g. under a table top between its legs, touches only its region).
 //!
 //! Every term is convex in its own argument while taut (tension-only cords
 //! and a contact penalty), so its Hessian is positive semi-definite.
@@ -49,6 +51,8 @@ pub struct PlaneSupport {
     pub normal: Vector3<f64>,
     /// Penalty stiffness per vertex, N/m.
     pub stiffness_n_per_m: f64,
+    /// The vertices the plate can touch; `None`: every vertex (an unbounded plane).
+    pub contact: Option<Vec<usize>>,
 }
 
 /// Energy, gradient and Hessian of ½κ·max(0, |r| − ℓ)² with respect to r, and
@@ -169,6 +173,13 @@ impl Cable {
 }
 
 impl PlaneSupport {
+    /// Whether vertex `v` can touch the plate.
+    pub fn touches(&self, v: usize) -> bool {
+        self.contact
+            .as_ref()
+            .is_none_or(|c| c.binary_search(&v).is_ok())
+    }
+
     /// Energy (J), gradient (N) and Hessian (N/m) of one vertex at `x`.
     pub fn vertex(&self, x: &Vector3<f64>) -> (f64, Vector3<f64>, Matrix3<f64>) {
         let depth = -(x - self.origin).dot(&self.normal);
