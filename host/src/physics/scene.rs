@@ -334,6 +334,7 @@ impl Scene {
                     origin: v3(p.point_m),
                     normal,
                     stiffness_n_per_m: p.stiffness_n_per_m,
+                    contact: None,
                 })
                 .map_err(physics)?;
         }
