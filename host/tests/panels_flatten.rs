@@ -97,3 +97,33 @@ fn spherical_cap_flattens_without_flips_and_bounded_stretch() {
     assert!(!m.boundary_overlap);
     assert!(m.max_stretch < 1.1 && m.min_stretch > 0.9, "{m:?}");
 }
+
+#[test]
+fn boundary_term_keeps_the_boundary_length_of_a_curved_cap() {
+    // Plain ARAP lengthens the boundary of a spherical cap by a few per cent; the
+    // boundary-length term must bring that under 1.5 % and below 0.4× plain ARAP.
+    let patch = grid_patch(16, 16, |s, t| {
+        let (lon, lat) = (
+            (s - 0.5) * 60f64.to_radians(),
+            (t - 0.5) * 60f64.to_radians(),
+        );
+        Point3::new(
+            0.25 * lat.cos() * lon.cos(),
+            0.25 * lat.cos() * lon.sin(),
+            0.25 * lat.sin(),
+        )
+    });
+    let plain = FlattenParams {
+        boundary_weight: 0.0,
+        ..FlattenParams::default()
+    };
+    let e_plain = measure(&patch, &flatten(&patch, &plain).unwrap()).boundary_length_error_rel;
+    let m = measure(&patch, &flatten(&patch, &FlattenParams::default()).unwrap());
+    eprintln!(
+        "boundary length error: plain {e_plain:.4}, weighted {:.4}",
+        m.boundary_length_error_rel
+    );
+    assert!(m.boundary_length_error_rel.abs() < 0.015, "{m:?}");
+    assert!(m.boundary_length_error_rel.abs() < 0.4 * e_plain.abs());
+    assert_eq!(m.flipped_triangles, 0);
+}

@@ -36,6 +36,9 @@ pub struct FlattenParams {
     pub max_iterations: usize,
     /// Stop when the relative ARAP energy decrease falls below this (default 1e-9).
     pub tolerance: f64,
+    /// Weight w of the boundary-length term, relative to one triangle's ARAP
+    /// stiffness (dimensionless, default 10; 0 gives plain ARAP).
+    pub boundary_weight: f64,
 }
 
 impl Default for FlattenParams {
@@ -43,6 +46,7 @@ impl Default for FlattenParams {
         Self {
             max_iterations: 200,
             tolerance: 1e-9,
+            boundary_weight: 10.0,
         }
     }
 }
@@ -195,9 +199,31 @@ fn closest_rotation(j: &Matrix2<f64>) -> Matrix2<f64> {
     Matrix2::new(c, -s, s, c)
 }
 
-/// ARAP energy Σₜ Aₜ‖Jₜ − Rₜ‖², m².
-fn arap_energy(patch: &Patch, rest: &[RestTriangle], uv: &[Vector2<f64>]) -> f64 {
-    patch
+/// Boundary edges (a, b) of the patch with their 3-D rest lengths, m.
+fn boundary_edges(patch: &Patch) -> Vec<(usize, usize, f64)> {
+    let b = &patch.boundary;
+    (0..b.len())
+        .map(|i| {
+            let (x, y) = (b[i], b[(i + 1) % b.len()]);
+            (x, y, (patch.positions[y] - patch.positions[x]).norm())
+        })
+        .collect()
+}
+
+/// Unit direction of `d`, or x when `d` vanishes.
+fn direction(d: Vector2<f64>) -> Vector2<f64> {
+    d.try_normalize(1e-300).unwrap_or_else(Vector2::x)
+}
+
+/// Energy Σₜ Aₜ‖Jₜ − Rₜ‖² + w Σ_∂ (‖u_b − u_a‖ − ℓ_ab)², m².
+fn arap_energy(
+    patch: &Patch,
+    rest: &[RestTriangle],
+    edges: &[(usize, usize, f64)],
+    w: f64,
+    uv: &[Vector2<f64>],
+) -> f64 {
+    let interior: f64 = patch
         .faces
         .iter()
         .zip(rest)
@@ -205,66 +231,95 @@ fn arap_energy(patch: &Patch, rest: &[RestTriangle], uv: &[Vector2<f64>]) -> f64
             let j = jacobian(r, f.map(|v| uv[v]));
             r.area * (j - closest_rotation(&j)).norm_squared()
         })
-        .sum()
+        .sum();
+    let boundary: f64 = edges
+        .iter()
+        .map(|&(a, b, l)| ((uv[b] - uv[a]).norm() - l).powi(2))
+        .sum();
+    interior + w * boundary
 }
 
-/// ARAP local/global iterations from `start`; vertex 0 stays where it is (the
-/// translation gauge).
+/// Boundary-weighted ARAP local/global iterations from `start`.
+///
+/// The energy adds w Σ_∂ (‖u_b − u_a‖ − ℓ_ab)² over the boundary edges to ARAP, which
+/// pulls the flat boundary toward its 3-D length (seams then match when sewn) and
+/// pushes the unavoidable distortion inside. Its local step takes the direction
+/// d_ab of each flat boundary edge; its global step adds w·‖u_b − u_a − ℓ_ab d_ab‖²,
+/// a constant graph Laplacian of the boundary loop, to the cotangent system, so the
+/// matrix is still factorized once. Vertex 0 stays where it is (the translation
+/// gauge).
 pub fn arap(
     patch: &Patch,
     start: Vec<Vector2<f64>>,
     params: &FlattenParams,
 ) -> Result<Vec<Vector2<f64>>, FlattenError> {
     let rest = rest_data(patch)?;
+    let edges = boundary_edges(patch);
+    let w = params.boundary_weight;
     let n = patch.positions.len();
-    let pinned = 0usize;
-    let idx = |v: usize| if v < pinned { v } else { v - 1 };
-    let mut entries = Vec::with_capacity(patch.faces.len() * 9);
+    // Vertex 0 is the gauge; every other vertex v is unknown v − 1.
+    let idx = |v: usize| v.checked_sub(1);
+    let mut entries = Vec::with_capacity(patch.faces.len() * 9 + edges.len() * 4);
+    let mut push = |a: usize, b: usize, value: f64| {
+        if let (Some(i), Some(j)) = (idx(a), idx(b)) {
+            entries.push((i, j, value));
+        }
+    };
     for (f, r) in patch.faces.iter().zip(&rest) {
         for k in 0..3 {
             for l in 0..3 {
-                if f[k] != pinned && f[l] != pinned {
-                    entries.push((idx(f[k]), idx(f[l]), r.area * r.grad[k].dot(&r.grad[l])));
-                }
+                push(f[k], f[l], r.area * r.grad[k].dot(&r.grad[l]));
             }
         }
     }
+    for &(a, b, _) in &edges {
+        push(a, a, w);
+        push(b, b, w);
+        push(a, b, -w);
+        push(b, a, -w);
+    }
     let solver = SpdSolver::new(n - 1, &entries)?;
     let mut uv = start;
-    let mut energy = arap_energy(patch, &rest, &uv);
+    let mut energy = arap_energy(patch, &rest, &edges, w, &uv);
     for _ in 0..params.max_iterations {
-        let mut bx = vec![0.0; n - 1];
-        let mut by = vec![0.0; n - 1];
-        let anchor = uv[pinned];
+        // Right-hand side: rotated gradients, boundary targets, and the gauge vertex
+        // moved over from the left.
+        let mut rhs = vec![Vector2::zeros(); n];
         for (f, r) in patch.faces.iter().zip(&rest) {
             let rot = closest_rotation(&jacobian(r, f.map(|v| uv[v])));
             for k in 0..3 {
-                if f[k] == pinned {
-                    continue;
-                }
-                let rg = r.area * (rot * r.grad[k]);
-                let mut b = rg;
-                for (l, &vl) in f.iter().enumerate() {
-                    if vl == pinned {
-                        b -= r.area * r.grad[k].dot(&r.grad[l]) * anchor;
-                    }
-                }
-                bx[idx(f[k])] += b.x;
-                by[idx(f[k])] += b.y;
+                rhs[f[k]] += r.area * (rot * r.grad[k]);
             }
         }
-        let x = solver.solve(&bx)?;
-        let y = solver.solve(&by)?;
-        let next: Vec<Vector2<f64>> = (0..n)
-            .map(|v| {
-                if v == pinned {
-                    anchor
-                } else {
-                    Vector2::new(x[idx(v)], y[idx(v)])
+        for &(a, b, l) in &edges {
+            let d = l * direction(uv[b] - uv[a]);
+            rhs[b] += w * d;
+            rhs[a] -= w * d;
+        }
+        let anchor = uv[0];
+        for (f, r) in patch.faces.iter().zip(&rest) {
+            for (l, &vl) in f.iter().enumerate() {
+                if vl == 0 {
+                    for k in 0..3 {
+                        rhs[f[k]] -= r.area * r.grad[k].dot(&r.grad[l]) * anchor;
+                    }
                 }
-            })
+            }
+        }
+        for &(a, b, _) in &edges {
+            if a == 0 {
+                rhs[b] += w * anchor;
+            }
+            if b == 0 {
+                rhs[a] += w * anchor;
+            }
+        }
+        let x = solver.solve(&rhs[1..].iter().map(|p| p.x).collect::<Vec<_>>())?;
+        let y = solver.solve(&rhs[1..].iter().map(|p| p.y).collect::<Vec<_>>())?;
+        let next: Vec<Vector2<f64>> = std::iter::once(anchor)
+            .chain((1..n).map(|v| Vector2::new(x[v - 1], y[v - 1])))
             .collect();
-        let e = arap_energy(patch, &rest, &next);
+        let e = arap_energy(patch, &rest, &edges, w, &next);
         let decrease = energy - e;
         uv = next;
         energy = e;
