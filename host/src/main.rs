@@ -28,6 +28,7 @@ enum Command {
     Rig(cli::rig::Args),
     Export(cli::export::Args),
     Simulate(cli::simulate::Args),
+    Plan(cli::plan::Args),
 }
 
 fn main() -> ExitCode {
@@ -47,6 +48,7 @@ fn main() -> ExitCode {
         Command::Rig(a) => cli::rig::run(a, &ctx),
         Command::Export(a) => cli::export::run(a, &ctx),
         Command::Simulate(a) => cli::simulate::run(a, &ctx),
+        Command::Plan(a) => cli::plan::run(a, &ctx),
     };
     cli::exit::finish(result)
 }

@@ -8,6 +8,7 @@ pub mod intake_args;
 pub mod orient;
 pub mod output;
 pub mod panels;
+pub mod plan;
 pub mod progress;
 pub mod rig;
 pub mod simulate;

@@ -89,7 +89,7 @@ impl Default for OptimizeOptions {
         Self {
             physical: Physical::default(),
             weights: Weights::default(),
-            newton: NewtonParams::default(),
+            newton: forward_defaults(),
             max_iterations: 40,
             max_forward_solves: 120,
             rel_decrease: 1e-4,
@@ -104,6 +104,19 @@ impl Default for OptimizeOptions {
             max_trials: 8,
             memory: 8,
         }
+    }
+}
+
+/// Newton parameters for the optimizer's forward solves: a relative residual of
+/// 1e-7 (ample for a gradient whose other errors are larger) and long stages,
+/// because a naive panel set can leave the fabric far from equilibrium at the start
+/// (flattening distortion), where progress through compressed regions is slow.
+pub fn forward_defaults() -> NewtonParams {
+    NewtonParams {
+        tolerance: 1e-7,
+        stage_iterations: 150,
+        max_iterations: 400,
+        ..NewtonParams::default()
     }
 }
 

@@ -1,0 +1,460 @@
+//! `formwork plan`: the whole inverse design of one model — intake → working mesh →
+//! panels → orientation search (stability map and sampling loop) → optimization —
+//! writing design.json, the predicted shape and the patterns and report.
+
+use super::exit::{Exit, Failure};
+use super::intake_args::IntakeArgs;
+use super::output::emit;
+use super::progress::spinner;
+use super::Ctx;
+use formwork::design::optimize::figures::Deviation;
+use formwork::design::optimize::search::{search, RunSummary};
+use formwork::design::optimize::OptimizeOptions;
+use formwork::design::sampling::SamplingParams;
+use formwork::design::sphere::to_angles;
+use formwork::design::stability_map::{MapParams, StabilityMap};
+use formwork::export::from_design::{pattern_input, target_mesh};
+use formwork::export::report::Metric;
+use formwork::export::run::{export_to_dir, ExportInput, ExportParams, Predicted};
+use formwork::mesh::TriMesh;
+use formwork::panels::{make_panels, vsa::Target, PanelParams};
+use formwork::physics::Model;
+use serde::Serialize;
+use std::io::Write;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Compute panels, hanging orientation and optimized panel shapes for a model, and
+/// write design.json, the predicted shape, the cutting patterns and a report.
+#[derive(Clone, Debug, clap::Args)]
+pub struct Args {
+    #[command(flatten)]
+    pub intake: IntakeArgs,
+    /// Number of panels requested (raised when a panel would not flatten).
+    #[arg(long, value_name = "N", default_value_t = 8,
+          value_parser = clap::value_parser!(u32).range(1..=500))]
+    pub panels: u32,
+    /// Output directory; created if missing.
+    #[arg(long, value_name = "DIR", default_value = ".")]
+    pub out: PathBuf,
+    /// Largest acceptable deviation of the predicted shape from the target, m; exit
+    /// code 5 when the best design does not meet it.
+    #[arg(long, value_name = "M", value_parser = parse_positive)]
+    pub max_deviation: Option<f64>,
+    /// Local optimizations (orientation starts) at most.
+    #[arg(long, value_name = "K", default_value_t = 2,
+          value_parser = clap::value_parser!(u32).range(1..=64))]
+    pub starts: u32,
+    /// Accepted optimizer iterations per start at most.
+    #[arg(long, value_name = "N", default_value_t = 40,
+          value_parser = clap::value_parser!(u32).range(0..=10_000))]
+    pub iterations: u32,
+    /// Forward solves per start at most.
+    #[arg(long, value_name = "N", default_value_t = 120,
+          value_parser = clap::value_parser!(u32).range(1..=100_000))]
+    pub forward_solves: u32,
+}
+
+fn parse_positive(s: &str) -> Result<f64, String> {
+    let v: f64 = s.parse().map_err(|e| format!("{e}"))?;
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(format!("must be a positive length in metres, got {v}"))
+    }
+}
+
+#[derive(Serialize)]
+struct OrientationOut {
+    up: [f64; 3],
+    polar_rad: f64,
+    azimuth_rad: f64,
+    polar_deg: f64,
+    azimuth_deg: f64,
+}
+
+#[derive(Serialize)]
+struct StabilityOut {
+    phi: f64,
+    phi_hat: f64,
+    any_stable_orientation: bool,
+}
+
+#[derive(Serialize)]
+struct TermsOut {
+    deviation: f64,
+    stability: f64,
+    seam_length: f64,
+    seam_smoothness: f64,
+    span: f64,
+}
+
+impl From<formwork::design::objective::Terms> for TermsOut {
+    fn from(t: formwork::design::objective::Terms) -> Self {
+        Self {
+            deviation: t.deviation,
+            stability: t.stability,
+            seam_length: t.seam_length,
+            seam_smoothness: t.seam_smoothness,
+            span: t.span,
+        }
+    }
+}
+
+#[derive(Serialize)]
+struct ObjectiveOut {
+    initial: f64,
+    #[serde(rename = "final")]
+    final_: f64,
+    initial_terms: TermsOut,
+    final_terms: TermsOut,
+}
+
+#[derive(Serialize)]
+struct DeviationOut {
+    naive: Deviation,
+    optimized: Deviation,
+}
+
+#[derive(Serialize)]
+struct Seconds {
+    load: f64,
+    working_mesh: f64,
+    panels: f64,
+    orientation: f64,
+    optimization: f64,
+    write: f64,
+    total: f64,
+}
+
+#[derive(Serialize)]
+struct Report {
+    file: String,
+    vertices: usize,
+    faces: usize,
+    diag_m: f64,
+    panels: usize,
+    orientation: OrientationOut,
+    stability: StabilityOut,
+    objective: ObjectiveOut,
+    deviation: DeviationOut,
+    seam_mismatch_max_m: f64,
+    wrinkle_area_fraction: f64,
+    iterations: usize,
+    forward_solves: usize,
+    stop: formwork::design::optimize::StopReason,
+    runs: Vec<RunSummary>,
+    warnings: Vec<String>,
+    files: Vec<String>,
+    seconds: Seconds,
+}
+
+/// Where the deviation is worst, said the way a caster would: how far and which way
+/// (sag below the target along gravity, or bulge) and where on the model.
+fn worst_spot(target: &TriMesh, predicted: &[nalgebra::Point3<f64>], up: &[f64; 3]) -> String {
+    let bvh = formwork::mesh::Bvh::new(target);
+    let up = nalgebra::Vector3::from(*up);
+    let mut worst = (0.0, 0usize, nalgebra::Vector3::zeros());
+    for (v, p) in predicted.iter().enumerate() {
+        if let Some(c) = bvh.closest_point(target, p) {
+            if c.distance > worst.0 {
+                worst = (c.distance, v, p - c.point);
+            }
+        }
+    }
+    let h = |p: &nalgebra::Point3<f64>| p.coords.dot(&up);
+    let (hmin, hmax) = target
+        .positions
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+            (a.min(h(p)), b.max(h(p)))
+        });
+    let at = target.positions[worst.1];
+    let rel_height = (h(&at) - hmin) / (hmax - hmin).max(f64::MIN_POSITIVE);
+    let way = if worst.2.dot(&up) < -0.5 * worst.2.norm() {
+        "sags"
+    } else if worst.2.dot(&up) > 0.5 * worst.2.norm() {
+        "rises"
+    } else {
+        "bulges sideways"
+    };
+    format!(
+        "the fabric {way} {:.1} mm at vertex {} ({:.0} % of the height from the bottom, at ({:.3}, {:.3}, {:.3}) m)",
+        worst.0 * 1e3,
+        worst.1,
+        100.0 * rel_height,
+        at.x,
+        at.y,
+        at.z
+    )
+}
+
+/// Run `plan`.
+pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
+    let t_all = Instant::now();
+    let t = Instant::now();
+    let loaded = args.intake.load()?;
+    let load_s = t.elapsed().as_secs_f64();
+
+    // The working mesh is the validated, welded and oriented intake mesh.
+    let t = Instant::now();
+    let working = loaded.mesh.clone();
+    let working_s = t.elapsed().as_secs_f64();
+
+    let t = Instant::now();
+    let spin = spinner("panels");
+    let mut pp = PanelParams::default();
+    pp.vsa.target = Target::Count(args.panels as usize);
+    let (design, _report) =
+        make_panels(&working, &pp).map_err(|e| Failure::new(Exit::Invalid, &loaded.file, e))?;
+    spin.finish_and_clear();
+    let panels_s = t.elapsed().as_secs_f64();
+
+    let t = Instant::now();
+    let spin = spinner("stability map");
+    let options = OptimizeOptions {
+        max_iterations: args.iterations as usize,
+        max_forward_solves: args.forward_solves as usize,
+        target_max_rel: Some(
+            args.max_deviation
+                .map_or(0.015, |m| (m / working.diag()).min(0.015)),
+        ),
+        ..OptimizeOptions::default()
+    };
+    let map_params = MapParams {
+        epsilon_rel: options.physical.epsilon_rel,
+        ..MapParams::default()
+    };
+    let sewn = target_mesh(&design);
+    let map = StabilityMap::compute(&sewn, &map_params)
+        .map_err(|e| Failure::new(Exit::Invalid, &loaded.file, e))?;
+    spin.finish_and_clear();
+    let orientation_s = t.elapsed().as_secs_f64();
+
+    let t = Instant::now();
+    let spin = spinner("optimizing panels and orientation");
+    let sampling = SamplingParams {
+        max_runs: args.starts as usize,
+        ..SamplingParams::default()
+    };
+    let found = search(&design, &map, &sampling, &options)
+        .map_err(|e| Failure::new(Exit::NotConverged, &loaded.file, e))?;
+    spin.finish_and_clear();
+    let optimization_s = t.elapsed().as_secs_f64();
+
+    let best = &found.best;
+    let up = best.params.up;
+    let mut warnings = Vec::new();
+    if !map.stable() {
+        warnings.push(
+            "no stable orientation: the centre of mass hangs outside every suspension polygon; supports are needed".to_string(),
+        );
+    }
+    let diag = working.diag();
+    if best.deviation.max_rel_diag > 0.015 || best.deviation.mean_rel_diag > 0.003 {
+        warnings.push(format!(
+            "the optimized shape misses the target by up to {:.1} mm ({:.2} % of the diagonal, mean {:.2} %): {}; supports are needed",
+            best.deviation.max_m * 1e3,
+            100.0 * best.deviation.max_rel_diag,
+            100.0 * best.deviation.mean_rel_diag,
+            worst_spot(&sewn, &best.predicted, &[up.x, up.y, up.z])
+        ));
+    }
+    for w in &warnings {
+        tracing::warn!("{w}");
+    }
+
+    let t = Instant::now();
+    let spin = spinner("writing");
+    std::fs::create_dir_all(&args.out)
+        .map_err(|e| Failure::new(Exit::Io, format!("creating {}", args.out.display()), e))?;
+    let design_path = args.out.join("design.json");
+    best.design
+        .save(&design_path)
+        .map_err(|e| Failure::new(Exit::Io, format!("writing {}", design_path.display()), e))?;
+    let predicted_mesh = TriMesh {
+        positions: best.predicted.clone(),
+        faces: sewn.faces.clone(),
+    };
+    let problem = formwork::design::optimize::Problem::new(
+        &best.design,
+        options.physical.clone(),
+        options.weights,
+    );
+    let model: Model = problem
+        .model(&best.params, &problem.suspended(&up))
+        .map_err(|e| Failure::new(Exit::Io, "predicted shape", e))?;
+    let stretches = model.principal_stretches(&best.predicted);
+    let input = pattern_input(&best.design).map_err(|e| Failure::new(Exit::Io, "patterns", e))?;
+    let metrics = vec![
+        Metric::new(
+            "objective",
+            format!(
+                "{:.4e} → {:.4e}",
+                best.initial_objective, best.final_objective
+            ),
+        ),
+        Metric::new(
+            "deviation (naive panels)",
+            format!(
+                "max {:.2} mm, mean {:.2} mm",
+                best.naive_deviation.max_m * 1e3,
+                best.naive_deviation.mean_m * 1e3
+            ),
+        ),
+        Metric::new(
+            "deviation (optimized)",
+            format!(
+                "max {:.2} mm, mean {:.2} mm",
+                best.deviation.max_m * 1e3,
+                best.deviation.mean_m * 1e3
+            ),
+        ),
+        Metric::new("stability Φ̂(d)", format!("{:.3}", found.stability_phi_hat)),
+    ];
+    let name = loaded
+        .file
+        .rsplit('/')
+        .next()
+        .unwrap_or("model")
+        .to_string();
+    let summary = export_to_dir(
+        &args.out,
+        &ExportInput {
+            name: &name,
+            pattern: &input,
+            target: &sewn,
+            predicted: Some(Predicted {
+                mesh: &predicted_mesh,
+                stretches: &stretches,
+            }),
+            stability: &[],
+            up: Some([up.x, up.y, up.z]),
+            metrics: &metrics,
+            plan: None,
+        },
+        &ExportParams::default(),
+    )
+    .map_err(|e| Failure::new(Exit::Io, "export", e))?;
+    spin.finish_and_clear();
+    let write_s = t.elapsed().as_secs_f64();
+
+    let mut files = vec![design_path.display().to_string()];
+    files.extend(summary.files.iter().map(|p| p.display().to_string()));
+    let (theta, phi) = to_angles(&up);
+    let report = Report {
+        file: loaded.file.clone(),
+        vertices: working.positions.len(),
+        faces: working.faces.len(),
+        diag_m: diag,
+        panels: best.design.panels.len(),
+        orientation: OrientationOut {
+            up: [up.x, up.y, up.z],
+            polar_rad: theta,
+            azimuth_rad: phi,
+            polar_deg: theta.to_degrees(),
+            azimuth_deg: phi.to_degrees(),
+        },
+        stability: StabilityOut {
+            phi: found.stability_phi,
+            phi_hat: found.stability_phi_hat,
+            any_stable_orientation: map.stable(),
+        },
+        objective: ObjectiveOut {
+            initial: best.initial_objective,
+            final_: best.final_objective,
+            initial_terms: best.initial_terms.into(),
+            final_terms: best.final_terms.into(),
+        },
+        deviation: DeviationOut {
+            naive: best.naive_deviation,
+            optimized: best.deviation,
+        },
+        seam_mismatch_max_m: best.seam_mismatch_max_m,
+        wrinkle_area_fraction: best.wrinkle_area_fraction,
+        iterations: best.iterations,
+        forward_solves: best.forward_solves,
+        stop: best.stop,
+        runs: found.runs.clone(),
+        warnings,
+        files,
+        seconds: Seconds {
+            load: load_s,
+            working_mesh: working_s,
+            panels: panels_s,
+            orientation: orientation_s,
+            optimization: optimization_s,
+            write: write_s,
+            total: t_all.elapsed().as_secs_f64(),
+        },
+    };
+    emit(ctx, &report, |w| write_human(w, &report))?;
+    match args.max_deviation {
+        Some(m) if best.deviation.max_m > m => Err(Failure::new(
+            Exit::BoundNotMet,
+            "deviation",
+            format!(
+                "the best design deviates up to {:.2} mm, more than --max-deviation {:.2} mm (design written to {})",
+                best.deviation.max_m * 1e3,
+                m * 1e3,
+                args.out.display()
+            ),
+        )),
+        _ => Ok(()),
+    }
+}
+
+fn write_human(w: &mut dyn Write, r: &Report) -> std::io::Result<()> {
+    writeln!(
+        w,
+        "{}: {} vertices, {} panels, diagonal {:.3} m",
+        r.file, r.vertices, r.panels, r.diag_m
+    )?;
+    writeln!(
+        w,
+        "orientation   d = ({:+.3}, {:+.3}, {:+.3})  θ {:.1}°  φ {:.1}°  Φ {:+.3}  Φ̂ {:.3}",
+        r.orientation.up[0],
+        r.orientation.up[1],
+        r.orientation.up[2],
+        r.orientation.polar_deg,
+        r.orientation.azimuth_deg,
+        r.stability.phi,
+        r.stability.phi_hat
+    )?;
+    let dev = |d: &Deviation| {
+        format!(
+            "max {:.2} mm ({:.2} %), mean {:.2} mm ({:.3} %), rms {:.2} mm",
+            d.max_m * 1e3,
+            100.0 * d.max_rel_diag,
+            d.mean_m * 1e3,
+            100.0 * d.mean_rel_diag,
+            d.rms_m * 1e3
+        )
+    };
+    writeln!(w, "naive panels  {}", dev(&r.deviation.naive))?;
+    writeln!(w, "optimized     {}", dev(&r.deviation.optimized))?;
+    writeln!(
+        w,
+        "objective     {:.4e} → {:.4e} in {} iterations, {} forward solves ({:?})",
+        r.objective.initial, r.objective.final_, r.iterations, r.forward_solves, r.stop
+    )?;
+    writeln!(
+        w,
+        "seams         mismatch ≤ {:.2} mm; wrinkle-prone area {:.1} %",
+        r.seam_mismatch_max_m * 1e3,
+        100.0 * r.wrinkle_area_fraction
+    )?;
+    let s = &r.seconds;
+    writeln!(
+        w,
+        "seconds       load {:.2}, panels {:.2}, orientation {:.2}, optimization {:.2}, write {:.2}, total {:.2}",
+        s.load, s.panels, s.orientation, s.optimization, s.write, s.total
+    )?;
+    for warning in &r.warnings {
+        writeln!(w, "warning: {warning}")?;
+    }
+    for f in &r.files {
+        writeln!(w, "wrote {f}")?;
+    }
+    Ok(())
+}
