@@ -16,6 +16,7 @@
 //! the plain numbers the exporter writes (unloaded string lengths, tensions,
 //! plate poses and loads); [`wrinkles`] flags faces that will wrinkle.
 
+pub mod args;
 pub mod cables;
 pub mod cast;
 pub mod figures;
@@ -25,6 +26,7 @@ pub mod planes;
 pub mod strings;
 pub mod wrinkles;
 
+pub use args::SupportArgs;
 pub use cast::{Cast, Deviation, EquilibriumOnly, Outcome, Reoptimize};
 pub use figures::{support_figures, SupportFigures};
 pub use options::{Cord, SupportOptions};
