@@ -12,7 +12,7 @@ use serde::Serialize;
 use std::path::PathBuf;
 use std::time::Instant;
 
-/// Segment the model into near-planar disk panels (VSA), flatten each with low
+/// Segment the working mesh of the model into near-planar disk panels (VSA), flatten each with low
 /// distortion, pair the seams, and write DIR/design.json and DIR/panels.svg.
 #[derive(Clone, Debug, clap::Args)]
 pub struct Args {
@@ -48,6 +48,7 @@ struct Report<'a> {
     file: &'a str,
     vertices: usize,
     faces: usize,
+    hausdorff_m: f64,
     requested_panels: Option<usize>,
     panel_error: Option<f64>,
     vsa_error: f64,
@@ -64,6 +65,7 @@ struct Report<'a> {
 pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
     let start = Instant::now();
     let loaded = args.intake.load()?;
+    let working = args.intake.working(&loaded)?;
     let mut params = PanelParams::default();
     params.vsa.target = match (args.panels, args.panel_error) {
         (Some(n), _) => Target::Count(n as usize),
@@ -71,7 +73,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
         (None, None) => Target::Error(DEFAULT_PANEL_ERROR),
     };
     let spin = super::progress::spinner("segmenting and flattening");
-    let result = make_panels(&loaded.mesh, &params);
+    let result = make_panels(&working.mesh, &params);
     spin.finish_and_clear();
     let (design, report) = result.map_err(|e| match e {
         PanelError::Mesh(m) => Failure::from(m.in_file(&loaded.file)),
@@ -88,8 +90,9 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
         .map_err(|e| Failure::new(Exit::Io, "writing the SVG", e))?;
     let out = Report {
         file: &loaded.file,
-        vertices: loaded.mesh.positions.len(),
-        faces: loaded.mesh.faces.len(),
+        vertices: working.mesh.positions.len(),
+        faces: working.mesh.faces.len(),
+        hausdorff_m: working.hausdorff,
         requested_panels: report.requested_panels,
         panel_error: match params.vsa.target {
             Target::Error(e) => Some(e),
