@@ -7,6 +7,7 @@
 //!
 //! All quantities are SI (m, N, Pa, kg, s) unless a name says otherwise.
 
+pub mod atomic;
 pub mod design;
 pub mod export;
 pub mod mesh;

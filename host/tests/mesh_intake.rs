@@ -181,7 +181,7 @@ fn write_atomic_replaces_the_file() {
     let dir = tempfile::tempdir().unwrap();
     let p = dir.path().join("m.off");
     std::fs::write(&p, b"old").unwrap();
-    formwork::mesh::write::write_atomic(&p, &encode(&icosphere(1.0, 0), Encoding::Off)).unwrap();
+    formwork::atomic::write_atomic(&p, &encode(&icosphere(1.0, 0), Encoding::Off)).unwrap();
     assert!(std::fs::read_to_string(&p).unwrap().starts_with("OFF"));
     assert_eq!(
         std::fs::read_dir(dir.path()).unwrap().count(),

@@ -5,7 +5,7 @@ use super::exit::{Exit, Failure};
 use super::intake_args::IntakeArgs;
 use super::output::emit;
 use super::Ctx;
-use formwork::model::write_atomic;
+use formwork::atomic::write_atomic;
 use formwork::panels::vsa::Target;
 use formwork::panels::{make_panels, svg, PanelError, PanelInfo, PanelParams, SeamSummary};
 use serde::Serialize;

@@ -94,7 +94,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
             .map_err(|e| Failure::new(Exit::Io, format!("creating {}", dir.display()), e))?;
         let path = dir.join("deformed.ply");
         let ply = deformed_ply(rest, x, &model.faces, &model.principal_stretches(x));
-        formwork::mesh::write::write_atomic(&path, ply.as_bytes())
+        formwork::atomic::write_atomic(&path, ply.as_bytes())
             .map_err(|e| Failure::new(Exit::Io, format!("writing {}", path.display()), e))?;
         output = Some(path.display().to_string());
     }

@@ -11,7 +11,6 @@ use super::sphere::{from_angles, to_angles};
 use super::stability_map::StabilityMap;
 use rayon::prelude::*;
 use std::f64::consts::PI;
-use std::io::Write;
 use std::path::Path;
 
 /// An 8-bit RGB raster, rows top to bottom.
@@ -115,17 +114,9 @@ pub fn render_map(
 /// Encodes `image` as PNG into `path`, atomically (a temporary file in the same
 /// directory, renamed over `path` once complete).
 pub fn write_png(image: &RgbImage, path: &Path) -> std::io::Result<()> {
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let mut tmp = tempfile::NamedTempFile::new_in(dir)?;
+    let mut bytes = Vec::new();
     {
-        let mut encoder = png::Encoder::new(
-            std::io::BufWriter::new(tmp.as_file_mut()),
-            image.width,
-            image.height,
-        );
+        let mut encoder = png::Encoder::new(&mut bytes, image.width, image.height);
         encoder.set_color(png::ColorType::Rgb);
         encoder.set_depth(png::BitDepth::Eight);
         let mut writer = encoder.write_header().map_err(std::io::Error::other)?;
@@ -134,7 +125,5 @@ pub fn write_png(image: &RgbImage, path: &Path) -> std::io::Result<()> {
             .map_err(std::io::Error::other)?;
         writer.finish().map_err(std::io::Error::other)?;
     }
-    tmp.as_file_mut().flush()?;
-    tmp.persist(path).map_err(|e| e.error)?;
-    Ok(())
+    crate::atomic::write_atomic(path, &bytes)
 }

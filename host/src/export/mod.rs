@@ -1,7 +1,6 @@
 //! What the workshop takes away: cutting patterns, the predicted shape, the
 //! report and the rig plan, each written atomically.
 
-pub mod atomic;
 pub mod drawing;
 pub mod dxf;
 pub mod fill;

@@ -6,12 +6,12 @@
 //! `report.html`, and with a predicted shape `predicted.ply` and
 //! `predicted.obj`, and with a plan `plan.json`.
 
-use super::atomic::{OutputLog, WriteError};
 use super::dxf::pattern_dxf;
 use super::pattern::{build_pattern, PatternError, PatternInput, PatternParams};
 use super::report::{report_html, ColouredShape, Metric, ReportInput, StabilitySample};
 use super::shape::{shape_obj, shape_ply, surface_deviation, wrinkle_flags, ShapeError};
 use super::svg::pattern_svg;
+use crate::atomic::{OutputLog, WriteError};
 use crate::mesh::TriMesh;
 use crate::rig::plan::{PlanIssue, RigPlan};
 use serde::Serialize;

@@ -1,10 +1,8 @@
-//! Writing a [`TriMesh`] in the intake formats (coordinates in metres, as stored),
-//! and atomic file replacement.
+//! Writing a [`TriMesh`] in the intake formats (coordinates in metres, as stored);
+//! files are replaced atomically through [`crate::atomic::write_atomic`].
 
 use super::TriMesh;
 use std::fmt::Write as _;
-use std::io::Write as _;
-use std::path::Path;
 
 /// Output encodings.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -126,28 +124,4 @@ pub fn encode(mesh: &TriMesh, enc: Encoding) -> Vec<u8> {
         }
     }
     s.into_bytes()
-}
-
-/// Write `bytes` to `path` atomically: a temporary file in the same directory,
-/// synced, then renamed over the target, so a reader never sees half a file.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
 }

@@ -1,7 +1,6 @@
 //! The support rig: the plan it executes, its description, and the Modbus RTU client
 //! that commands its winches and actuators (design.md §5).
 
-mod atomic;
 pub mod bus;
 pub mod client;
 pub mod description;
@@ -13,5 +12,3 @@ pub mod status;
 #[cfg(test)]
 mod testkit;
 pub mod validate;
-
-pub use atomic::write_atomic;

@@ -18,7 +18,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use super::atomic::write_atomic;
+use crate::atomic::write_atomic;
 
 /// The schema version this build reads and writes.
 pub const PLAN_SCHEMA_VERSION: u32 = 1;
