@@ -14,7 +14,7 @@ use formwork::rig::client::RigClient;
 use formwork::rig::validate::validate;
 use formwork_shared::profile::Trapezoid;
 use formwork_shared::registers as reg;
-use formwork_tests::{fast_rig, ring_plan, save_fixture, HilSim};
+use formwork_tests::Hil;
 
 fn percentile(sorted: &[f64], p: f64) -> f64 {
     sorted[((sorted.len() - 1) as f64 * p).round() as usize]
@@ -25,10 +25,8 @@ fn main() {
         .enable_all()
         .build()
         .expect("runtime");
-    let dir = tempfile::tempdir().expect("temp dir");
-    let plan = ring_plan(8);
-    let rig = fast_rig(&plan);
-    let (plan_path, rig_path) = save_fixture(dir.path(), &plan, &rig);
+    let hil = Hil::ring(8, |_| {}, &[]);
+    let (plan, rig) = (&hil.plan, &hil.rig);
     let bus = &rig.bus;
     println!(
         "bus: {} baud, {} bits a character ({:.1} µs), t3.5 {:.2} ms",
@@ -38,9 +36,8 @@ fn main() {
         bus.t35_s() * 1e3
     );
 
-    let sim = HilSim::start(dir.path(), &rig_path, Some(&plan_path), &[]);
     rt.block_on(async {
-        let mut client = RigClient::open(&rig, &sim.port).expect("open the pty");
+        let mut client = RigClient::open(rig, &hil.sim.port).expect("open the pty");
         let n = 300;
         let status_words = reg::FAULT_HISTORY_7.last_addr() - reg::PROTOCOL_VERSION.addr + 1;
         for (what, words) in [("read PLAN_ID (i32)", 1u16), ("read status block", status_words)] {
@@ -70,9 +67,9 @@ fn main() {
         }
     });
 
-    let assignments = validate(&plan, &rig).expect("plan fits the rig");
+    let assignments = validate(plan, rig).expect("plan fits the rig");
     let report = rt.block_on(async {
-        let mut client = RigClient::open(&rig, &sim.port).expect("open the pty");
+        let mut client = RigClient::open(rig, &hil.sim.port).expect("open the pty");
         client
             .apply(&assignments, plan.plan_id())
             .await
@@ -111,5 +108,4 @@ fn main() {
         wire,
         100.0 * wire / report.elapsed_s
     );
-    drop(sim);
 }

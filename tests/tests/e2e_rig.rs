@@ -7,23 +7,13 @@
 //! this one.
 
 use formwork::rig::description::RigDescription;
-use formwork::rig::plan::PlaneSupport;
-use formwork_tests::{formwork, ring_plan, HilSim};
+use formwork::rig::fixtures::{ring_plan, with_plane};
+use formwork_tests::{formwork, HilSim};
 
 #[test]
 fn layout_then_apply_then_status_on_the_simulated_rig() {
     let dir = tempfile::tempdir().unwrap();
-    let mut plan = ring_plan(4);
-    plan.planes.push(PlaneSupport {
-        id: "P1".into(),
-        origin_m: [0.0, 0.0, -0.6],
-        normal: [0.0, 0.0, 1.0],
-        u_axis: [1.0, 0.0, 0.0],
-        extent_m: vec![[-0.1, -0.1], [0.1, -0.1], [0.1, 0.1], [-0.1, 0.1]],
-        height_above_base_m: 0.4,
-        load_full_n: 50.0,
-    });
-    let plan = plan.seal();
+    let plan = with_plane(ring_plan(4));
     let plan_path = dir.path().join("plan.json");
     plan.save(&plan_path).unwrap();
     let rig_path = dir.path().join("rig.toml");

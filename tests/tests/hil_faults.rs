@@ -1,20 +1,14 @@
 //! HIL under faults: a noisy bus, a reboot mid-move and an over-tension, each with
 //! `hil_sim` as a process and the real `formwork rig apply`.
 
-use formwork_tests::{apply_json, fast_rig, ring_plan, save_fixture, HilSim};
+use formwork_tests::{Hil, Outcome};
 
 #[test]
 fn plan_completes_with_corrupted_bytes_and_dropped_replies() {
-    let dir = tempfile::tempdir().unwrap();
-    let plan = ring_plan(4);
-    let mut rig = fast_rig(&plan);
     // Every lost reply costs a timeout: give the watchdog room for a few in a row.
-    rig.motion.watchdog_s = 2.0;
-    let (plan_path, rig_path) = save_fixture(dir.path(), &plan, &rig);
-    let sim = HilSim::start(
-        dir.path(),
-        &rig_path,
-        Some(&plan_path),
+    let hil = Hil::ring(
+        4,
+        |rig| rig.motion.watchdog_s = 2.0,
         &[
             "--corrupt-rate",
             "0.01",
@@ -24,55 +18,47 @@ fn plan_completes_with_corrupted_bytes_and_dropped_replies() {
             "11",
         ],
     );
-    let (code, report, stderr) = apply_json(&plan_path, &rig_path, &sim.port);
-    assert_eq!(code, Some(0), "{stderr}\n{report:#}");
-    for (d, s) in report["devices"]
-        .as_array()
+    // Without RUST_LOG: tokio-modbus's warning about each mangled frame stays quiet,
+    // the client's retries speak for it.
+    let applied: Outcome = hil
+        .command("apply", &[hil.plan_arg(), "--json"])
+        .env_remove("RUST_LOG")
+        .output()
         .unwrap()
-        .iter()
-        .zip(&plan.strings)
-    {
-        assert!(d["failure"].is_null(), "{d}");
-        let err = d["error_m"].as_f64().unwrap();
-        assert!(
-            err.abs() <= rig.motion.verify_tolerance_m,
-            "{}: {err}",
-            s.id
-        );
+        .into();
+    let report = applied.ok();
+    assert_eq!(applied.devices().len(), 4);
+    hil.assert_holding(&applied);
+    for noise in ["after dropping", "Failed to decode"] {
+        assert!(!applied.stderr.contains(noise), "{}", applied.stderr);
     }
     let bus = &report["bus"];
     let retries = bus["attempts"].as_u64().unwrap() - bus["requests"].as_u64().unwrap();
     assert!(retries > 0, "the faults must have cost retries: {bus}");
     assert!(
-        sim.events().iter().any(|e| e["event"] == "reply_dropped"),
+        hil.sim
+            .events()
+            .iter()
+            .any(|e| e["event"] == "reply_dropped"),
         "the simulator dropped replies"
     );
 }
 
 #[test]
 fn reboot_mid_move_is_detected_and_recovered() {
-    let dir = tempfile::tempdir().unwrap();
-    let plan = ring_plan(4);
-    let mut rig = fast_rig(&plan);
     // Slow enough that the reboot at 0.2 s into the move is mid-move.
-    rig.motion.max_velocity_m_s = 0.2;
-    let (plan_path, rig_path) = save_fixture(dir.path(), &plan, &rig);
-    let sim = HilSim::start(
-        dir.path(),
-        &rig_path,
-        Some(&plan_path),
+    let hil = Hil::ring(
+        4,
+        |rig| rig.motion.max_velocity_m_s = 0.2,
         &["--reboot", "3@move+0.2"],
     );
-    let (code, report, stderr) = apply_json(&plan_path, &rig_path, &sim.port);
-    assert_eq!(code, Some(0), "{stderr}\n{report:#}");
-    let devices = report["devices"].as_array().unwrap();
+    let applied = hil.apply();
+    applied.ok();
+    let devices = applied.devices();
+    assert_eq!(devices.len(), 4);
     assert_eq!(devices[2]["recoveries"], 1, "{:#}", devices[2]);
-    for d in devices {
-        assert!(d["failure"].is_null(), "{d}");
-        assert_eq!(d["status"]["state"], "Holding");
-        assert!(d["error_m"].as_f64().unwrap().abs() <= rig.motion.verify_tolerance_m);
-    }
-    let events = sim.events();
+    hil.assert_holding(&applied);
+    let events = hil.sim.events();
     let reboot = events
         .iter()
         .find(|e| e["event"] == "reboot_injected")
@@ -90,33 +76,31 @@ fn reboot_mid_move_is_detected_and_recovered() {
 
 #[test]
 fn over_tension_faults_one_winch_the_host_reports_it_and_the_others_hold() {
-    let dir = tempfile::tempdir().unwrap();
-    let plan = ring_plan(4);
-    let mut rig = fast_rig(&plan);
-    rig.motion.max_velocity_m_s = 0.2;
-    let (plan_path, rig_path) = save_fixture(dir.path(), &plan, &rig);
-    let sim = HilSim::start(
-        dir.path(),
-        &rig_path,
-        Some(&plan_path),
+    let hil = Hil::ring(
+        4,
+        |rig| rig.motion.max_velocity_m_s = 0.2,
         &["--tension-spike", "2@move+0.1"],
     );
-    let (code, report, stderr) = apply_json(&plan_path, &rig_path, &sim.port);
-    assert_eq!(code, Some(7), "a fault during the operation: {stderr}");
+    let applied = hil.apply();
+    let stderr = &applied.stderr;
+    assert_eq!(
+        applied.code,
+        Some(7),
+        "a fault during the operation: {stderr}"
+    );
     assert!(
         stderr.contains("W2") && stderr.contains("OverTension"),
         "the host names the device and the fault: {stderr}"
     );
-    let devices = report["devices"].as_array().unwrap();
+    let devices = applied.devices();
+    assert_eq!(devices.len(), 4);
     assert_eq!(devices[1]["status"]["state"], "Fault");
     assert_eq!(devices[1]["status"]["fault"], "OverTension");
     for i in [0, 2, 3] {
-        let d = &devices[i];
-        assert!(d["failure"].is_null(), "{d}");
-        assert_eq!(d["status"]["state"], "Holding", "{d}");
-        assert!(d["error_m"].as_f64().unwrap().abs() <= rig.motion.verify_tolerance_m);
+        hil.assert_device_holds(&devices[i]);
     }
-    let fault = sim
+    let fault = hil
+        .sim
         .events()
         .into_iter()
         .find(|e| e["event"] == "state" && e["to"] == "Fault")

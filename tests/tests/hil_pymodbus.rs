@@ -8,12 +8,11 @@ use std::time::{Duration, Instant};
 
 use formwork::rig::bus::BusError;
 use formwork::rig::client::RigClient;
+use formwork::rig::fixtures::ring_plan;
 use formwork_shared::registers as reg;
 use formwork_shared::state::{status, FaultCode, State};
-use formwork_tests::{
-    fast_rig, have_program, peer_script, python_with, register_map_json, ring_plan, save_fixture,
-    skip_without, HilSim,
-};
+use formwork_tests::peer::{have_program, peer_script, python_with, register_map_json};
+use formwork_tests::{fast_rig, save_fixture, skip_without, HilSim};
 
 #[test]
 fn pymodbus_master_reads_and_writes_the_documented_registers() {
@@ -172,15 +171,23 @@ fn host_client_drives_a_pymodbus_winch() {
             matches!(err, BusError::Exception { code: 2, .. }),
             "a register the server lacks is an exception, not a retry: {err}"
         );
-        // pymodbus 3.16's SimDevice server answers an unknown unit id with exception 04
-        // (its lookup fails inside the datastore) instead of staying silent; the client
-        // must surface that as an exception at once, not retry it.
+        // An unknown unit id: pymodbus 3.16.1's SimDevice server answers exception 04
+        // (its datastore lookup fails) rather than staying silent, and other versions
+        // may differ, so the test takes either — but the client must handle each: an
+        // exception surfaces at once, not retried; silence costs the bounded retries
+        // and then names the unit.
         let before = bus.stats();
         let err = bus
             .read_range(2, &reg::STATE, &reg::STATE)
             .await
             .unwrap_err();
-        assert!(matches!(err, BusError::Exception { code: 4, .. }), "{err}");
-        assert_eq!(bus.stats().attempts - before.attempts, 1);
+        let attempts = bus.stats().attempts - before.attempts;
+        match err {
+            BusError::Exception { unit: 2, .. } => assert_eq!(attempts, 1, "{err}"),
+            BusError::NoReply { unit: 2, .. } => {
+                assert_eq!(attempts, u64::from(rig.client.retries) + 1, "{err}")
+            }
+            other => panic!("unit 2 neither refused nor stayed silent: {other}"),
+        }
     });
 }

@@ -1,12 +1,19 @@
 //! HIL: the firmware's own stops under injected hardware faults — e-stop and a
 //! stalled motor — reported by the host as rig faults (exit 7).
 
-use formwork_tests::{apply_json, fast_rig, ring_plan, save_fixture, HilSim};
+use formwork_tests::{Hil, Outcome};
 
-fn faulted_with(report: &serde_json::Value, fault: &str) -> Vec<String> {
-    report["devices"]
-        .as_array()
-        .unwrap()
+/// Apply a 4-winch ring at 0.2 m/s with `hil_sim FAULT`; the rig must report a fault.
+fn apply_with(fault: &[&str]) -> Outcome {
+    let hil = Hil::ring(4, |rig| rig.motion.max_velocity_m_s = 0.2, fault);
+    let applied = hil.apply();
+    assert_eq!(applied.code, Some(7), "{}", applied.stderr);
+    applied
+}
+
+fn faulted_with(report: &Outcome, fault: &str) -> Vec<String> {
+    report
+        .devices()
         .iter()
         .filter(|d| d["status"]["fault"] == fault)
         .map(|d| d["device"].as_str().unwrap().to_string())
@@ -15,48 +22,33 @@ fn faulted_with(report: &serde_json::Value, fault: &str) -> Vec<String> {
 
 #[test]
 fn estop_mid_move_faults_every_device_and_the_host_reports_it() {
-    let dir = tempfile::tempdir().unwrap();
-    let plan = ring_plan(4);
-    let mut rig = fast_rig(&plan);
-    rig.motion.max_velocity_m_s = 0.2;
-    let (plan_path, rig_path) = save_fixture(dir.path(), &plan, &rig);
-    let sim = HilSim::start(
-        dir.path(),
-        &rig_path,
-        Some(&plan_path),
-        &["--estop", "move+0.1"],
-    );
-    let (code, report, stderr) = apply_json(&plan_path, &rig_path, &sim.port);
-    assert_eq!(code, Some(7), "{stderr}");
+    let applied = apply_with(&["--estop", "move+0.1"]);
     assert_eq!(
-        faulted_with(&report, "EStop"),
+        faulted_with(&applied, "EStop"),
         ["W1", "W2", "W3", "W4"],
-        "{report:#}"
+        "{:#}",
+        applied.json
     );
-    assert!(stderr.contains("EStop"), "{stderr}");
+    assert!(applied.stderr.contains("EStop"), "{}", applied.stderr);
 }
 
 #[test]
 fn stalled_motor_faults_its_winch_only() {
-    let dir = tempfile::tempdir().unwrap();
-    let plan = ring_plan(4);
-    let mut rig = fast_rig(&plan);
-    rig.motion.max_velocity_m_s = 0.2;
-    let (plan_path, rig_path) = save_fixture(dir.path(), &plan, &rig);
-    let sim = HilSim::start(
-        dir.path(),
-        &rig_path,
-        Some(&plan_path),
-        &["--stall", "3@move+0.1"],
+    let applied = apply_with(&["--stall", "3@move+0.1"]);
+    assert_eq!(
+        faulted_with(&applied, "Stall"),
+        ["W3"],
+        "{:#}",
+        applied.json
     );
-    let (code, report, stderr) = apply_json(&plan_path, &rig_path, &sim.port);
-    assert_eq!(code, Some(7), "{stderr}");
-    assert_eq!(faulted_with(&report, "Stall"), ["W3"], "{report:#}");
-    let held = report["devices"]
-        .as_array()
-        .unwrap()
+    let held = applied
+        .devices()
         .iter()
         .filter(|d| d["status"]["state"] == "Holding" && d["failure"].is_null())
         .count();
-    assert_eq!(held, 3, "the other winches reach their targets: {report:#}");
+    assert_eq!(
+        held, 3,
+        "the other winches reach their targets: {:#}",
+        applied.json
+    );
 }

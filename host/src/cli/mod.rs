@@ -20,10 +20,16 @@ pub struct Ctx {
     pub json: bool,
 }
 
-/// Logs to stderr through `tracing`, filtered by `RUST_LOG` (default: warnings).
+/// The log filter without `RUST_LOG`: warnings, but only errors from tokio-modbus,
+/// whose warnings about each corrupt or lost frame the rig client already retries and
+/// reports itself.
+pub const DEFAULT_LOG_FILTER: &str = "warn,tokio_modbus=error";
+
+/// Logs to stderr through `tracing`, filtered by `RUST_LOG` (default:
+/// [`DEFAULT_LOG_FILTER`]).
 pub fn init_logging() {
     let filter = tracing_subscriber::EnvFilter::try_from_default_env()
-        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("warn"));
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new(DEFAULT_LOG_FILTER));
     tracing_subscriber::fmt()
         .with_env_filter(filter)
         .with_writer(std::io::stderr)

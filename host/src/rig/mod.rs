@@ -4,11 +4,11 @@
 pub mod bus;
 pub mod client;
 pub mod description;
+#[cfg(any(test, feature = "fixtures"))]
+pub mod fixtures;
 pub mod layout;
 pub mod monitor;
 pub mod plan;
 pub mod settings;
 pub mod status;
-#[cfg(test)]
-mod testkit;
 pub mod validate;

@@ -145,7 +145,7 @@ pub fn snapshot(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::rig::testkit::ring_plan;
+    use crate::rig::fixtures::ring_plan;
 
     #[test]
     fn fill_is_recovered_from_consistent_tensions() {

@@ -1,6 +1,6 @@
 use super::*;
+use crate::rig::fixtures::{ring_plan, with_plane};
 use crate::rig::layout::{layout, LayoutDefaults};
-use crate::rig::testkit::ring_plan;
 use crate::rig::validate::{validate, Violation};
 
 const EXAMPLE: &str = r#"
@@ -79,7 +79,7 @@ fn every_description_problem_is_named() {
 
 #[test]
 fn layout_of_a_plan_validates_and_round_trips_through_toml() {
-    let plan = ring_plan(4);
+    let plan = with_plane(ring_plan(4));
     let rig = layout(&plan, &LayoutDefaults::default());
     assert_eq!(rig.devices.len(), 5);
     assert_eq!(rig.devices[4].kind, DeviceKind::Actuator);
@@ -99,11 +99,11 @@ fn layout_of_a_plan_validates_and_round_trips_through_toml() {
 
 #[test]
 fn validation_names_each_violation() {
-    let plan = ring_plan(4);
+    let plan = with_plane(ring_plan(4));
     let mut rig = layout(&plan, &LayoutDefaults::default());
     rig.devices[0].serves = Some("S9".into()); // S1 unassigned, S9 unknown
     rig.devices[1].mount_m[0] += 0.05; // misplaced by 50 mm
-    rig.devices[2].travel_m = 0.5; // S3 needs 0.7 m
+    rig.devices[2].travel_m = 0.35; // S3 needs 0.38 m
     rig.devices[3].tension_rating_n = 30.0; // S4 peaks at 35 N
     rig.devices[4].serves = Some("S2".into()); // an actuator cannot serve a string
     let violations = validate(&plan, &rig).unwrap_err();
@@ -120,7 +120,7 @@ fn validation_names_each_violation() {
         "device W1 serves \"S9\"",
         "device A1 serves \"S2\"",
         "device W2 is mounted 50.0 mm from where S2 needs it",
-        "device W3: length 0.7000 m is outside its travel",
+        "device W3: length 0.3800 m is outside its travel",
         "device W4: expected 35.0 N is not below its rating 30.0 N",
     ] {
         assert!(

@@ -1,65 +1,9 @@
 use super::*;
+use crate::rig::fixtures::{ring_plan, with_cable, with_plane};
 
 /// A small but complete plan: two strings, one plane, one cable.
 fn fixture() -> RigPlan {
-    let attachment = |panel, u: f64, z: f64| Attachment {
-        panel,
-        panel_point_m: [u, 0.1],
-        point_m: [u, 0.2, z],
-    };
-    let string = |id: &str, x: f64, full: f64| StringSupport {
-        id: id.into(),
-        anchor_m: [x, 0.0, 0.4],
-        attachment: attachment(0, x, -0.3),
-        unloaded_length_m: 0.55 + x,
-        tension_full_n: full,
-        tension_by_fill_n: FILL_FRACTIONS.map(|f| full * f * f),
-    };
-    RigPlan {
-        schema_version: PLAN_SCHEMA_VERSION,
-        checksum: String::new(),
-        model: ModelInfo {
-            name: "bunny".into(),
-            source_units: "mm".into(),
-        },
-        units: PlanUnits::Si,
-        frame: RigFrame {
-            d: [0.0, 0.0, 1.0],
-            x_axis: [1.0, 0.0, 0.0],
-            origin_design_m: [0.0, 0.0, 0.5],
-            base_z_m: -1.2,
-        },
-        suspension: Suspension {
-            points_m: vec![[0.0, 0.0, 0.0], [0.3, 0.0, 0.0], [0.3, 0.3, 0.0]],
-            polygon_m: vec![[0.0, 0.0], [0.3, 0.0], [0.3, 0.3]],
-        },
-        fill: Fill {
-            level_m: 0.0,
-            volume_m3: 0.01,
-            density_kg_m3: 1800.0,
-            mass_kg: 18.0,
-        },
-        strings: vec![string("S1", 0.1, 12.0), string("S2", 0.2, 7.5)],
-        planes: vec![PlaneSupport {
-            id: "P1".into(),
-            origin_m: [0.1, 0.1, -0.6],
-            normal: [0.0, 0.0, 1.0],
-            u_axis: [1.0, 0.0, 0.0],
-            extent_m: vec![[-0.1, -0.1], [0.1, -0.1], [0.1, 0.1], [-0.1, 0.1]],
-            height_above_base_m: 0.6,
-            load_full_n: 40.0,
-        }],
-        cables: vec![CableSupport {
-            id: "C1".into(),
-            loop_points: vec![
-                attachment(1, 0.0, -0.2),
-                attachment(1, 0.1, -0.2),
-                attachment(2, 0.05, -0.25),
-            ],
-            rest_length_m: 0.3,
-            tension_full_n: 3.0,
-        }],
-    }
+    with_cable(with_plane(ring_plan(2)))
 }
 
 #[test]
@@ -91,7 +35,7 @@ fn reformatting_keeps_the_checksum() {
 #[test]
 fn changed_value_is_refused_with_a_checksum_error() {
     let text = fixture().seal().to_json();
-    let edited = text.replacen("\"tension_full_n\": 12.0", "\"tension_full_n\": 13.0", 1);
+    let edited = text.replacen("\"tension_full_n\": 20.0", "\"tension_full_n\": 21.0", 1);
     assert_ne!(edited, text, "the edit must hit");
     let err = RigPlan::from_json(&edited).unwrap_err();
     assert!(matches!(err, PlanError::Checksum { .. }), "{err}");

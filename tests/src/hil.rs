@@ -1,0 +1,241 @@
+//! `hil_sim` as a child process, and [`Hil`]: a plan and its rig saved in a temporary
+//! directory with `hil_sim` running on them, and the real `formwork rig …` commands
+//! run against it.
+
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, ExitStatus, Output, Stdio};
+use std::time::{Duration, Instant};
+
+use formwork::rig::description::RigDescription;
+use formwork::rig::fixtures::ring_plan;
+use formwork::rig::plan::RigPlan;
+
+use crate::{bin, fast_rig, formwork, save_fixture};
+
+/// `hil_sim` running as a child process.
+pub struct HilSim {
+    child: Child,
+    /// The pseudo-terminal to open.
+    pub port: String,
+    /// Its JSON-lines event log.
+    pub events: PathBuf,
+}
+
+impl HilSim {
+    /// Start `hil_sim --rig RIG [--plan PLAN] --events DIR/events.jsonl EXTRA…` and
+    /// wait for the path it prints.
+    pub fn start(dir: &Path, rig: &Path, plan: Option<&Path>, extra: &[&str]) -> HilSim {
+        let events = dir.join("events.jsonl");
+        let mut cmd = Command::new(bin("hil_sim"));
+        cmd.arg("--rig").arg(rig).arg("--events").arg(&events);
+        if let Some(p) = plan {
+            cmd.arg("--plan").arg(p);
+        }
+        cmd.args(extra)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::inherit());
+        let mut child = cmd.spawn().expect("start hil_sim");
+        let stdout = child.stdout.take().expect("hil_sim stdout");
+        let mut line = String::new();
+        BufReader::new(stdout)
+            .read_line(&mut line)
+            .expect("read the pseudo-terminal path");
+        let port = line.trim().to_string();
+        assert!(port.starts_with("/dev/"), "hil_sim printed {line:?}");
+        HilSim {
+            child,
+            port,
+            events,
+        }
+    }
+
+    /// The events logged so far.
+    pub fn events(&self) -> Vec<serde_json::Value> {
+        std::fs::read_to_string(&self.events)
+            .unwrap_or_default()
+            .lines()
+            .filter_map(|l| serde_json::from_str(l).ok())
+            .collect()
+    }
+
+    /// Wait up to `timeout` for an event matching `pred`.
+    pub fn wait_event(
+        &self,
+        timeout: Duration,
+        pred: impl Fn(&serde_json::Value) -> bool,
+    ) -> Option<serde_json::Value> {
+        let start = Instant::now();
+        while start.elapsed() < timeout {
+            if let Some(e) = self.events().into_iter().find(&pred) {
+                return Some(e);
+            }
+            std::thread::sleep(Duration::from_millis(10));
+        }
+        None
+    }
+
+    /// SIGTERM, then wait for the exit.
+    pub fn terminate(mut self) -> ExitStatus {
+        crate::signal(self.child.id(), "TERM");
+        self.child.wait().expect("wait for hil_sim")
+    }
+}
+
+impl Drop for HilSim {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+/// What a `formwork … --json` run gave: exit code, the JSON object on stdout (`Null`
+/// when there is none) and stderr.
+#[derive(Debug)]
+pub struct Outcome {
+    /// The exit code (`None`: killed by a signal).
+    pub code: Option<i32>,
+    /// The one JSON object on stdout.
+    pub json: serde_json::Value,
+    /// Everything written to stderr.
+    pub stderr: String,
+}
+
+impl From<Output> for Outcome {
+    fn from(out: Output) -> Self {
+        Outcome {
+            code: out.status.code(),
+            json: serde_json::from_slice(&out.stdout).unwrap_or(serde_json::Value::Null),
+            stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+        }
+    }
+}
+
+impl Outcome {
+    /// The JSON of a run that must have succeeded (else: panic with its stderr).
+    pub fn ok(&self) -> &serde_json::Value {
+        assert_eq!(self.code, Some(0), "{}\n{:#}", self.stderr, self.json);
+        &self.json
+    }
+
+    /// The JSON report's `devices` array.
+    pub fn devices(&self) -> &[serde_json::Value] {
+        self.json["devices"]
+            .as_array()
+            .map_or(&[], |d| d.as_slice())
+    }
+}
+
+/// A plan and its rig saved as plan.json and rig.toml in a temporary directory, with
+/// `hil_sim --plan plan.json` running on them.
+pub struct Hil {
+    /// The plan.
+    pub plan: RigPlan,
+    /// The rig description.
+    pub rig: RigDescription,
+    /// Where the plan is saved.
+    pub plan_path: PathBuf,
+    /// Where the rig description is saved.
+    pub rig_path: PathBuf,
+    /// The simulator (dropped, i.e. killed, before the directory goes).
+    pub sim: HilSim,
+    _dir: tempfile::TempDir,
+}
+
+impl Hil {
+    /// [`ring_plan`]`(strings)` on its [`fast_rig`], changed by `tune`, with `hil_sim`
+    /// started with `sim_args` besides `--rig` and `--plan`.
+    pub fn ring(strings: usize, tune: impl FnOnce(&mut RigDescription), sim_args: &[&str]) -> Hil {
+        let plan = ring_plan(strings);
+        let mut rig = fast_rig(&plan);
+        tune(&mut rig);
+        let dir = tempfile::tempdir().expect("temp dir");
+        let (plan_path, rig_path) = save_fixture(dir.path(), &plan, &rig);
+        let sim = HilSim::start(dir.path(), &rig_path, Some(&plan_path), sim_args);
+        Hil {
+            plan,
+            rig,
+            plan_path,
+            rig_path,
+            sim,
+            _dir: dir,
+        }
+    }
+
+    /// The plan file as a command-line argument.
+    pub fn plan_arg(&self) -> &str {
+        self.plan_path.to_str().expect("utf-8 temp path")
+    }
+
+    /// `formwork rig SUB --rig RIG --port PORT ARGS…`.
+    pub fn command(&self, sub: &str, args: &[&str]) -> Command {
+        let mut cmd = Command::new(bin("formwork"));
+        cmd.args(["rig", sub])
+            .arg("--rig")
+            .arg(&self.rig_path)
+            .args(["--port", &self.sim.port])
+            .args(args);
+        cmd
+    }
+
+    /// `formwork rig SUB --rig RIG --port PORT ARGS… --json`, run to its end.
+    pub fn run(&self, sub: &str, args: &[&str]) -> Outcome {
+        let mut cmd = self.command(sub, args);
+        cmd.arg("--json");
+        cmd.output().expect("run formwork").into()
+    }
+
+    /// `formwork rig apply PLAN … --json`.
+    pub fn apply(&self) -> Outcome {
+        self.run("apply", &[self.plan_arg()])
+    }
+
+    /// `formwork rig status --plan PLAN … --json`.
+    pub fn status(&self) -> Outcome {
+        self.run("status", &["--plan", self.plan_arg()])
+    }
+
+    /// `formwork rig apply PLAN …` in the background (stdout discarded, stderr piped),
+    /// returned once unit `unit` moves.
+    pub fn apply_until_moving(&self, unit: u8) -> Child {
+        let host = self
+            .command("apply", &[self.plan_arg()])
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("start formwork rig apply");
+        let moving = self.sim.wait_event(Duration::from_secs(20), |e| {
+            crate::is_state(e, unit, "Moving")
+        });
+        assert!(moving.is_some(), "unit {unit} started moving");
+        host
+    }
+
+    /// Assert that every device in `report` holds within the verify tolerance and
+    /// failed nothing.
+    pub fn assert_holding(&self, report: &Outcome) {
+        let devices = report.devices();
+        assert!(!devices.is_empty(), "no devices in {:#}", report.json);
+        for d in devices {
+            self.assert_device_holds(d);
+        }
+    }
+
+    /// Assert that device `d` of a report holds within the verify tolerance and failed
+    /// nothing.
+    pub fn assert_device_holds(&self, d: &serde_json::Value) {
+        assert!(d["failure"].is_null(), "{d}");
+        assert_eq!(d["status"]["state"], "Holding", "{d}");
+        let err = d["error_m"].as_f64().expect("error_m");
+        assert!(
+            err.abs() <= self.rig.motion.verify_tolerance_m,
+            "{} off by {err} m",
+            d["device"]
+        );
+    }
+}
+
+/// The `formwork` binary with `args`, as an [`Outcome`].
+pub fn outcome(args: &[&str]) -> Outcome {
+    formwork(args).into()
+}
