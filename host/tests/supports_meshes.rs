@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use formwork::mesh::intake::{self, LoadOptions};
 use formwork::physics::rest::rest_from_surface;
 use formwork::physics::{top_vertices, Hydrostatic, Load, Material, Model, STANDARD_GRAVITY};
-use formwork::supports::{place_and_optimize, Cast, SupportOptions};
+use formwork::supports::{place_supports, Cast, EquilibriumOnly, SupportOptions};
 use nalgebra::{Unit, Vector3};
 
 fn meshes() -> Option<PathBuf> {
@@ -61,7 +61,12 @@ fn placement_on_supplied_meshes_never_worsens_a_converged_design() {
             }))
             .unwrap();
         let cast = Cast::new(model, target, Unit::new_normalize(up)).unwrap();
-        let p = place_and_optimize(&cast, &SupportOptions::default()).unwrap();
+        let p = place_supports(
+            &cast,
+            &SupportOptions::default(),
+            &mut EquilibriumOnly::default(),
+        )
+        .unwrap();
         let f = p.figures(&cast);
         eprintln!(
             "{name}: {} vertices; RMS {:.2} → {:.2} mm, max {:.2} → {:.2} mm; {} planes, {} strings, {} cables; converged {} → {}",

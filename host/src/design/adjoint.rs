@@ -8,7 +8,9 @@
 //! because dx̄/dp = −H⁻¹ ∂g/∂p. H is factorized by the last Newton solve, so λ costs
 //! one pair of triangular solves. The mixed derivatives ∂g/∂p come in closed form
 //! from [`crate::physics::sensitivity`] (membrane ↔ rest corners X, fill ↔ up d and
-//! fill level h₀, strings ↔ ℓ), contracted with λ here.
+//! fill level h₀, strings ↔ ℓ, cables ↔ L⁰, planes ↔ offset δ along the normal),
+//! contracted with λ here. The objective does not see the support variables
+//! directly (∂O/∂ℓ = 0), so their total derivative is −λᵀ ∂g/∂θ alone.
 //!
 //! **Orientation.** Ψ (the suspension set) changes only when a vertex enters or leaves
 //! the top band: it is piecewise constant in d and is held fixed here, so the gradient
@@ -37,8 +39,27 @@ pub struct Gradient {
     pub up: Vector3<f64>,
     /// dO/dℓ per string, 1/m.
     pub rest_lengths: Vec<f64>,
+    /// dO/dL⁰ per cable, 1/m.
+    pub cable_rest_lengths: Vec<f64>,
+    /// dO/dδ per plane, 1/m.
+    pub plane_offsets: Vec<f64>,
     /// Relative residual of the adjoint solve.
     pub adjoint_residual: f64,
+}
+
+impl Gradient {
+    /// The support components laid out as [`Params::support_values`].
+    pub fn support_values(&self) -> Vec<f64> {
+        let mut v = self.rest_lengths.clone();
+        v.extend(&self.cable_rest_lengths);
+        v.extend(&self.plane_offsets);
+        v
+    }
+}
+
+/// −λᵀ·∂g/∂θ for a derivative given as (vertex, ∂g/∂θ) pairs.
+fn contract(lam: &[Vector3<f64>], dg: &[(usize, Vector3<f64>)]) -> f64 {
+    -dg.iter().map(|(v, g)| lam[*v].dot(g)).sum::<f64>()
 }
 
 /// Computes dO/dp at the equilibrium `eq` of `model` (built from `params` by
@@ -78,19 +99,21 @@ pub fn gradient(
     up -= d * d.dot(&up);
 
     let rest_lengths = (0..model.strings.len())
-        .map(|j| {
-            -model
-                .string_rest_length_derivative(j, x)
-                .iter()
-                .map(|(v, g)| lam[*v].dot(g))
-                .sum::<f64>()
-        })
+        .map(|j| contract(&lam, &model.string_rest_length_derivative(j, x)))
+        .collect();
+    let cable_rest_lengths = (0..model.cables.len())
+        .map(|k| contract(&lam, &model.cable_rest_length_derivative(k, x)))
+        .collect();
+    let plane_offsets = (0..model.planes.len())
+        .map(|k| contract(&lam, &model.plane_offset_derivative(k, x)))
         .collect();
     remove_translation(problem, &mut panel);
     Ok(Gradient {
         panel,
         up,
         rest_lengths,
+        cable_rest_lengths,
+        plane_offsets,
         adjoint_residual: residual,
     })
 }

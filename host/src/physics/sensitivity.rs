@@ -14,6 +14,10 @@
 //!   ∂fⱼ/∂d = −χⱼ x̄ⱼ, ∂fⱼ/∂h₀ = χⱼ.
 //! * ∂g/∂ℓ — string and cable rest lengths, κ = EA/ℓ included (in
 //!   [`super::supports`]).
+//! * ∂g/∂δ — a plane moved by δ along its normal n (origin o + δn): the
+//!   penetration of a touching vertex is depth = δ − (x̄ − o)·n, its force
+//!   −κ·depth·n, so ∂gᵥ/∂δ = −κn where depth > 0 and 0 elsewhere (the same
+//!   one-sided switch as the energy).
 
 use nalgebra::{Matrix2, Matrix3, Matrix3x2, Point3, SMatrix, Vector2, Vector3};
 
@@ -230,6 +234,21 @@ impl Model {
             .iter()
             .enumerate()
             .map(|(a, &v)| (v, dg.fixed_rows::<3>(3 * a).into_owned()))
+            .collect()
+    }
+
+    /// ∂g/∂δ of plane `k` for a shift δ (m) of its origin along its normal, as
+    /// (vertex, N/m) pairs over the touching vertices in contact at `x`.
+    pub fn plane_offset_derivative(
+        &self,
+        k: usize,
+        x: &[Point3<f64>],
+    ) -> Vec<(usize, Vector3<f64>)> {
+        let p = &self.planes[k];
+        x.iter()
+            .enumerate()
+            .filter(|(v, xv)| p.touches(*v) && (xv.coords - p.origin).dot(&p.normal) < 0.0)
+            .map(|(v, _)| (v, -p.normal * p.stiffness_n_per_m))
             .collect()
     }
 }

@@ -31,6 +31,13 @@ pub struct SupportArgs {
     /// Keep a cable only if it lowers the deviation M_d by this fraction.
     #[arg(long, value_name = "FRACTION", default_value_t = SupportOptions::default().cable_min_improvement)]
     pub cable_min_improvement: f64,
+    /// Optimizer iterations of the re-optimization after each support.
+    #[arg(long, value_name = "N", default_value_t = SupportOptions::default().reoptimize_iterations)]
+    pub support_iterations: usize,
+    /// Forward solves of the re-optimization after each support.
+    #[arg(long, value_name = "N", default_value_t = SupportOptions::default().reoptimize_forward_solves,
+          value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..))]
+    pub support_forward_solves: usize,
 }
 
 impl SupportArgs {
@@ -47,6 +54,8 @@ impl SupportArgs {
             plane_min_deviation: self.plane_min_deviation,
             string_min_improvement: self.string_min_improvement,
             cable_min_improvement: self.cable_min_improvement,
+            reoptimize_iterations: self.support_iterations,
+            reoptimize_forward_solves: self.support_forward_solves,
             ..SupportOptions::default()
         }
     }
@@ -79,5 +88,8 @@ mod tests {
         let o = cli.supports.options();
         assert!(!o.planes && !o.strings && !o.cables);
         assert!(Cli::try_parse_from(["x", "--max-strings", "-1"]).is_err());
+        assert!(Cli::try_parse_from(["x", "--support-forward-solves", "0"]).is_err());
+        let cli = Cli::try_parse_from(["x", "--support-iterations", "0"]).unwrap();
+        assert_eq!(cli.supports.options().reoptimize_iterations, 0);
     }
 }

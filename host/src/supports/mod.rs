@@ -12,7 +12,10 @@
 //!    [`levelset`]) ranked by mean positive stretch get a tension-only loop.
 //!
 //! A support is kept only when the re-optimized equilibrium converges and M_d
-//! (Eq. 4) drops by the option's fraction. [`figures`] turns the result into
+//! (Eq. 4) drops by the option's fraction. [`reoptimize`] is the re-optimization
+//! `formwork plan` runs (the local optimization of the design, supports' lengths
+//! and plane offsets free); [`EquilibriumOnly`] measures supports at their
+//! target lengths on fixed panels. [`figures`] turns the result into
 //! the plain numbers the exporter writes (unloaded string lengths, tensions,
 //! plate poses and loads); [`wrinkles`] flags faces that will wrinkle.
 
@@ -23,6 +26,7 @@ pub mod figures;
 pub mod levelset;
 pub mod options;
 pub mod planes;
+pub mod reoptimize;
 pub mod strings;
 pub mod wrinkles;
 
@@ -30,11 +34,15 @@ pub use args::SupportArgs;
 pub use cast::{Cast, Deviation, EquilibriumOnly, Outcome, Reoptimize};
 pub use figures::{support_figures, SupportFigures};
 pub use options::{Cord, SupportOptions};
+pub use reoptimize::{DesignReoptimizer, ReoptimizeStats};
 pub use wrinkles::{predict_wrinkles, WrinkleMap};
 
+use nalgebra::{Unit, Vector3};
 use serde::Serialize;
 
+use crate::design::optimize::{OptimizeError, OptimizeOptions};
 use crate::mesh::{Bvh, MeshError, Topology};
+use crate::model::Design;
 use crate::physics::PhysicsError;
 use crate::solve::SolveError;
 
@@ -66,6 +74,9 @@ pub enum SupportError {
     /// A forward solve could not run.
     #[error(transparent)]
     Solve(#[from] SolveError),
+    /// The design could not be re-optimized.
+    #[error("re-optimization: {0}")]
+    Optimize(#[from] OptimizeError),
 }
 
 /// Kind of support.
@@ -314,9 +325,38 @@ pub fn place_supports(
     })
 }
 
-/// [`place_supports`] with the forward solve as re-optimization
-/// ([`EquilibriumOnly`]): supports at their target lengths. The entry point for
-/// `formwork plan` until the optimizer is plugged in through [`Reoptimize`].
-pub fn place_and_optimize(cast: &Cast, opts: &SupportOptions) -> Result<Placement, SupportError> {
-    place_supports(cast, opts, &mut EquilibriumOnly::default())
+/// A design with supports placed and re-optimized.
+#[derive(Clone, Debug)]
+pub struct Supported {
+    /// The cast placement ran on (the design as given).
+    pub cast: Cast,
+    /// What placement did.
+    pub placement: Placement,
+    /// The supported design (panels, supports and their lengths as re-optimized).
+    pub design: Design,
+    /// The unsupported design after the same re-optimization budget.
+    pub unsupported_design: Design,
+    /// What the re-optimizations cost.
+    pub stats: ReoptimizeStats,
+}
+
+/// Places supports on `design` hung along `up` ([`place_supports`] with a
+/// [`DesignReoptimizer`]: each support followed by a bounded local optimization
+/// of the panels and the support variables with `optimize`'s physics and weights).
+pub fn place_and_optimize(
+    design: &Design,
+    up: Unit<Vector3<f64>>,
+    optimize: &OptimizeOptions,
+    opts: &SupportOptions,
+) -> Result<Supported, SupportError> {
+    let mut reopt = DesignReoptimizer::new(design, up, optimize, opts)?;
+    let cast = reopt.cast()?;
+    let placement = place_supports(&cast, opts, &mut reopt)?;
+    Ok(Supported {
+        design: reopt.design_of(&placement.supported.model),
+        unsupported_design: reopt.design_of(&placement.unsupported.model),
+        stats: reopt.stats,
+        cast,
+        placement,
+    })
 }

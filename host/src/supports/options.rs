@@ -90,6 +90,13 @@ pub struct SupportOptions {
     pub cable_min_improvement: f64,
     /// The cord of the cables.
     pub cable_cord: Cord,
+
+    /// Accepted optimizer iterations of the re-optimization after each support
+    /// (default 4).
+    pub reoptimize_iterations: usize,
+    /// Forward solves of the re-optimization after each support, trials included
+    /// (default 12).
+    pub reoptimize_forward_solves: usize,
 }
 
 impl Default for SupportOptions {
@@ -116,6 +123,8 @@ impl Default for SupportOptions {
             cable_min_stretch: 1e-4,
             cable_min_improvement: 0.005,
             cable_cord: Cord::polyester_1_5mm(),
+            reoptimize_iterations: 4,
+            reoptimize_forward_solves: 12,
         }
     }
 }
@@ -163,6 +172,9 @@ impl SupportOptions {
             })
             .or_else(|| {
                 (self.cable_levels < 3).then_some(("cable_levels", self.cable_levels as f64))
+            })
+            .or_else(|| {
+                (self.reoptimize_forward_solves == 0).then_some(("reoptimize_forward_solves", 0.0))
             })
     }
 }

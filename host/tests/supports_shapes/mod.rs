@@ -1,15 +1,12 @@
 //! Procedural test shapes for support placement and the cast around them:
 //! closed voxel solids (a slab on legs, a post with an overhanging arm) and an
-//! hourglass with a neck, hung from their tops and filled with plaster.
+//! hourglass with a neck.
 
 use std::collections::HashMap;
 
 use formwork::mesh::primitives::cylinder;
 use formwork::mesh::TriMesh;
-use formwork::physics::rest::rest_from_surface;
-use formwork::physics::{top_vertices, Hydrostatic, Load, Material, Model, STANDARD_GRAVITY};
-use formwork::supports::Cast;
-use nalgebra::{Point3, Unit, Vector3};
+use nalgebra::Point3;
 
 /// Plaster density, kg/m³ (the paper's calibration plaster).
 pub const PLASTER: f64 = 1130.0;
@@ -100,34 +97,4 @@ pub fn hourglass(depth: f64) -> TriMesh {
         p.y *= f;
     }
     m
-}
-
-/// The cast of `target` cut flat triangle by triangle (rest = target), cotton,
-/// hung along +z from its top vertices and filled with plaster to the top.
-pub fn cast_of(target: TriMesh) -> Cast {
-    let up = Vector3::z();
-    let rest = rest_from_surface(&target.positions, &target.faces, &Vector3::x());
-    let top = top_vertices(&target.positions, &up, 1e-9);
-    let mut model = Model::new(
-        &target.positions,
-        target.faces.clone(),
-        rest,
-        &Material::cotton(),
-        &top,
-    )
-    .unwrap();
-    let fill_level = target
-        .positions
-        .iter()
-        .map(|p| p.z)
-        .fold(f64::NEG_INFINITY, f64::max);
-    model
-        .set_load(Load::Hydrostatic(Hydrostatic {
-            density: PLASTER,
-            gravity: STANDARD_GRAVITY,
-            up,
-            fill_level,
-        }))
-        .unwrap();
-    Cast::new(model, target, Unit::new_normalize(up)).unwrap()
 }

@@ -1,8 +1,9 @@
 //! Local optimization of a design (paper §6.1): L-BFGS on the panel coordinates X,
-//! the orientation d and the string rest lengths ℓ, with the equilibrium eliminated
+//! the orientation d and the support variables (string and cable rest lengths,
+//! plane offsets; [`Params::support_values`]), with the equilibrium eliminated
 //! by the adjoint method ([`crate::design::adjoint`]).
 //!
-//! **Variables.** z = [X / D, a, b, ℓ / D]: lengths in units of the target diagonal
+//! **Variables.** z = [X / D, a, b, s / D] (s the support variables): lengths in units of the target diagonal
 //! D so that one step size fits every model size; (a, b) are the tangent-plane chart
 //! of orientations around the start d₀ (radians to first order). Panel rotation is
 //! part of X (the membrane is orthotropic, so turning a panel turns its grain);
@@ -72,7 +73,8 @@ pub struct OptimizeOptions {
     pub max_step: f64,
     /// Whether d is a variable. Default true.
     pub optimize_orientation: bool,
-    /// Whether the string rest lengths are variables. Default true.
+    /// Whether the support variables (string and cable rest lengths, plane
+    /// offsets) are variables. Default true.
     pub optimize_rest_lengths: bool,
     /// Largest panel-triangle aspect ratio a step may create. Default 40.
     pub max_aspect: f64,
@@ -193,7 +195,7 @@ struct Layout {
     n_panel: usize,
     orientation: bool,
     rest: bool,
-    n_strings: usize,
+    n_supports: usize,
     diag: f64,
     d0: Unit<Vector3<f64>>,
     base: Params,
@@ -203,7 +205,7 @@ impl Layout {
     fn len(&self) -> usize {
         2 * self.n_panel
             + if self.orientation { 2 } else { 0 }
-            + if self.rest { self.n_strings } else { 0 }
+            + if self.rest { self.n_supports } else { 0 }
     }
 
     fn encode(&self, p: &Params) -> Vec<f64> {
@@ -217,7 +219,7 @@ impl Layout {
             z.extend([0.0, 0.0]);
         }
         if self.rest {
-            z.extend(p.rest_lengths.iter().map(|l| l / self.diag));
+            z.extend(p.support_values().iter().map(|l| l / self.diag));
         }
         z
     }
@@ -233,19 +235,19 @@ impl Layout {
         } else {
             self.base.up
         };
-        let rest_lengths = if self.rest {
-            z[k..k + self.n_strings]
-                .iter()
-                .map(|l| l * self.diag)
-                .collect()
-        } else {
-            self.base.rest_lengths.clone()
-        };
-        Params {
+        let mut params = Params {
             panel,
             up,
-            rest_lengths,
+            ..self.base.clone()
+        };
+        if self.rest {
+            let s: Vec<f64> = z[k..k + self.n_supports]
+                .iter()
+                .map(|l| l * self.diag)
+                .collect();
+            params.set_support_values(&s);
         }
+        params
     }
 
     fn gradient(&self, z: &[f64], g: &Gradient) -> Vec<f64> {
@@ -262,9 +264,9 @@ impl Layout {
             k += 2;
         }
         if self.rest {
-            out.extend(g.rest_lengths.iter().map(|v| v * self.diag));
+            out.extend(g.support_values().iter().map(|v| v * self.diag));
         }
-        debug_assert_eq!(k + if self.rest { self.n_strings } else { 0 }, out.len());
+        debug_assert_eq!(k + if self.rest { self.n_supports } else { 0 }, out.len());
         out
     }
 
@@ -294,8 +296,8 @@ pub fn optimize(
     let layout = Layout {
         n_panel: base.panel.len(),
         orientation: options.optimize_orientation,
-        rest: options.optimize_rest_lengths && !base.rest_lengths.is_empty(),
-        n_strings: base.rest_lengths.len(),
+        rest: options.optimize_rest_lengths && !base.support_values().is_empty(),
+        n_supports: base.support_values().len(),
         diag: problem.diag(),
         d0: base.up,
         base: base.clone(),

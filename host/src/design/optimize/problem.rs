@@ -2,8 +2,10 @@
 //! and the physical model they define.
 //!
 //! Variables ([`Params`]): every panel vertex's 2-D coordinates X (m, x = warp, all
-//! panels concatenated in panel order), the hanging orientation d (unit, up) and the
-//! unloaded length ℓ of every string (m). The target is the design's sewn mesh as
+//! panels concatenated in panel order), the hanging orientation d (unit, up), the
+//! unloaded length ℓ of every string and L⁰ of every cable (m), and the offset δ of
+//! every plane along its normal (m; the plate's point is o + δn, o the design's).
+//! A cord's stiffness EA/ℓ follows its length, EA fixed. The target is the design's sewn mesh as
 //! given (vertex i of the deformed shape should land on it). For an orientation d the
 //! suspension set Ψ is the band of target vertices within ε·D of the top along d
 //! (D = bounding-box diagonal), held at their target positions, and the fill level
@@ -17,7 +19,9 @@ use crate::design::stability::suspension_set;
 use crate::mesh::TriMesh;
 use crate::model::Design;
 use crate::physics::STANDARD_GRAVITY;
-use crate::physics::{Hydrostatic, Load, Material, Model, PhysicsError, StringSupport};
+use crate::physics::{
+    Cable, Hydrostatic, Load, Material, Model, PhysicsError, PlaneSupport, StringSupport,
+};
 
 /// Density of liquid plaster used when none is given, kg/m³.
 pub const PLASTER_DENSITY: f64 = 1800.0;
@@ -31,6 +35,30 @@ pub struct Params {
     pub up: Unit<Vector3<f64>>,
     /// String rest lengths ℓ, m, in the order of the design's strings.
     pub rest_lengths: Vec<f64>,
+    /// Cable rest lengths L⁰, m, in the order of the design's cables.
+    pub cable_rest_lengths: Vec<f64>,
+    /// Plane offsets δ along each plane's normal from the design's point, m.
+    pub plane_offsets: Vec<f64>,
+}
+
+impl Params {
+    /// The support variables as one vector: string lengths, cable lengths, plane
+    /// offsets (m).
+    pub fn support_values(&self) -> Vec<f64> {
+        let mut v = self.rest_lengths.clone();
+        v.extend(&self.cable_rest_lengths);
+        v.extend(&self.plane_offsets);
+        v
+    }
+
+    /// Sets the support variables from `v`, laid out as [`Params::support_values`].
+    pub fn set_support_values(&mut self, v: &[f64]) {
+        let (s, rest) = v.split_at(self.rest_lengths.len());
+        let (c, p) = rest.split_at(self.cable_rest_lengths.len());
+        self.rest_lengths.copy_from_slice(s);
+        self.cable_rest_lengths.copy_from_slice(c);
+        self.plane_offsets.copy_from_slice(p);
+    }
 }
 
 /// Physical constants of the cast.
@@ -62,6 +90,13 @@ struct StringTemplate {
     ea_n: f64,
 }
 
+/// A cable of the design, without its (variable) rest length.
+#[derive(Clone, Debug)]
+struct CableTemplate {
+    vertices: Vec<usize>,
+    ea_n: f64,
+}
+
 /// Everything about one design that the variables do not change.
 #[derive(Clone, Debug)]
 pub struct Problem {
@@ -80,6 +115,9 @@ pub struct Problem {
     /// Seams with sides as indices into [`Params::panel`].
     pub seams: Vec<objective::Seam>,
     strings: Vec<StringTemplate>,
+    cables: Vec<CableTemplate>,
+    /// Planes at offset 0.
+    planes: Vec<PlaneSupport>,
 }
 
 impl Problem {
@@ -120,6 +158,26 @@ impl Problem {
                 ea_n: s.stiffness * s.rest_length,
             })
             .collect();
+        let cables = design
+            .supports
+            .cables
+            .iter()
+            .map(|c| CableTemplate {
+                vertices: c.vertices.clone(),
+                ea_n: c.stiffness * c.rest_length,
+            })
+            .collect();
+        let planes = design
+            .supports
+            .planes
+            .iter()
+            .map(|p| PlaneSupport {
+                origin: Vector3::from(p.point),
+                normal: Vector3::from(p.normal),
+                stiffness_n_per_m: p.stiffness,
+                contact: (!p.contact.is_empty()).then(|| p.contact.clone()),
+            })
+            .collect();
         Self {
             target,
             physical,
@@ -129,6 +187,8 @@ impl Problem {
             face_rest,
             seams,
             strings,
+            cables,
+            planes,
         }
     }
 
@@ -147,11 +207,19 @@ impl Problem {
                 .iter()
                 .map(|s| s.rest_length)
                 .collect(),
+            cable_rest_lengths: design
+                .supports
+                .cables
+                .iter()
+                .map(|c| c.rest_length)
+                .collect(),
+            plane_offsets: vec![0.0; design.supports.planes.len()],
         }
     }
 
     /// Writes `params` back into `design` (panel coordinates, orientation, string
-    /// lengths; the string stiffness EA/ℓ follows the new length).
+    /// and cable lengths with their stiffness EA/ℓ following, plane points moved
+    /// by their offsets).
     pub fn store(&self, params: &Params, design: &mut Design, stability: Option<f64>) {
         self.layout.store(&params.panel, design);
         design.orientation = Some(crate::model::Orientation {
@@ -167,6 +235,26 @@ impl Problem {
         {
             s.rest_length = l;
             s.stiffness = t.ea_n / l;
+        }
+        for ((c, t), &l) in design
+            .supports
+            .cables
+            .iter_mut()
+            .zip(&self.cables)
+            .zip(&params.cable_rest_lengths)
+        {
+            c.rest_length = l;
+            c.stiffness = t.ea_n / l;
+        }
+        for ((p, t), &o) in design
+            .supports
+            .planes
+            .iter_mut()
+            .zip(&self.planes)
+            .zip(&params.plane_offsets)
+        {
+            let q = t.origin + t.normal * o;
+            p.point = [q.x, q.y, q.z];
         }
     }
 
@@ -224,6 +312,19 @@ impl Problem {
                 attachment: vec![(t.vertex, 1.0)],
                 rest_length_m: l,
                 ea_n: t.ea_n,
+            })?;
+        }
+        for (t, &l) in self.cables.iter().zip(&params.cable_rest_lengths) {
+            model.add_cable(Cable {
+                vertices: t.vertices.clone(),
+                rest_length_m: l,
+                ea_n: t.ea_n,
+            })?;
+        }
+        for (t, &o) in self.planes.iter().zip(&params.plane_offsets) {
+            model.add_plane(PlaneSupport {
+                origin: t.origin + t.normal * o,
+                ..t.clone()
             })?;
         }
         Ok(model)

@@ -1,0 +1,158 @@
+//! Support placement with re-optimization (paper §7) on the procedural shapes cut
+//! into panels by the panel stage: each support is followed by a bounded local
+//! optimization of the panels and the support variables (rest lengths, plane
+//! offsets), and the unsupported design gets the same optimization once, so the
+//! stated factors compare re-optimized designs with and without supports.
+//! Deviations are those placement measures (Eq. 4 correspondences on the target).
+
+mod supports_shapes;
+
+use formwork::design::optimize::{OptimizeOptions, Physical};
+use formwork::mesh::{Bvh, TriMesh};
+use formwork::panels::{make_panels, vsa::Target, PanelParams};
+use formwork::supports::strings::{heuristic_errors, string_candidates};
+use formwork::supports::{place_and_optimize, Kind, SupportFigures, SupportOptions, Supported};
+use nalgebra::{Unit, Vector3};
+use supports_shapes::{hourglass, post_with_arm, slab_on_legs, PLASTER};
+
+fn only(kind: Kind) -> SupportOptions {
+    SupportOptions {
+        planes: kind == Kind::Plane,
+        strings: kind == Kind::String,
+        cables: kind == Kind::Cable,
+        ..SupportOptions::default()
+    }
+}
+
+/// `shape` in 8 panels (raised where a panel would not flatten), hung along +z
+/// from its top, supports of `kind` placed with re-optimization.
+fn run(name: &str, shape: TriMesh, kind: Kind) -> (Supported, SupportFigures) {
+    let mut pp = PanelParams::default();
+    pp.vsa.target = Target::Count(8);
+    let design = make_panels(&shape, &pp).expect("panels").0;
+    let optimize = OptimizeOptions {
+        physical: Physical {
+            density: PLASTER,
+            epsilon_rel: 0.01,
+            ..Physical::default()
+        },
+        target_max_rel: None,
+        ..OptimizeOptions::default()
+    };
+    let up = Unit::new_normalize(Vector3::z());
+    let s = place_and_optimize(&design, up, &optimize, &only(kind)).expect("placement");
+    let f = s.placement.figures(&s.cast);
+    eprintln!(
+        "{name}: {} panels; RMS {:.2} → {:.2} mm, max {:.2} → {:.2} mm; {} planes, {} strings, {} cables; {:?}",
+        design.panels.len(),
+        f.rms_unsupported_m * 1e3,
+        f.rms_supported_m * 1e3,
+        f.max_unsupported_m * 1e3,
+        f.max_supported_m * 1e3,
+        f.planes.len(),
+        f.strings.len(),
+        f.cables.len(),
+        s.stats,
+    );
+    assert!(s.placement.unsupported.equilibrium.converged, "{name}");
+    assert!(s.placement.supported.equilibrium.converged, "{name}");
+    assert!(
+        s.stats.iterations > 0,
+        "{name}: the optimizer must have moved"
+    );
+    assert_eq!(s.design.supports.strings.len(), f.strings.len());
+    assert_eq!(s.design.supports.cables.len(), f.cables.len());
+    assert_eq!(s.design.supports.planes.len(), f.planes.len());
+    (s, f)
+}
+
+#[test]
+fn slab_on_legs_gets_a_plate_under_the_slab_and_deviates_3x_less() {
+    let (s, f) = run("slab on legs", slab_on_legs(), Kind::Plane);
+    let bottom = 3.0 * 0.5 / 6.0;
+    let under = f
+        .planes
+        .iter()
+        .find(|p| (p.normal[2] - 1.0).abs() < 1e-9)
+        .expect("a plate holding the slab from below");
+    assert!(under.load_full_n > 0.0);
+    assert!(under
+        .contact
+        .iter()
+        .all(|&v| (s.cast.target.positions[v].z - bottom).abs() < 1e-9));
+    let offset = under.origin_m[2] - bottom;
+    eprintln!(
+        "  plate under the slab: offset {:.3} mm, load {:.1} N",
+        offset * 1e3,
+        under.load_full_n
+    );
+    assert!(
+        offset.abs() < 2e-3,
+        "the plate stays at the slab's underside"
+    );
+    assert!(offset != 0.0, "its offset is a variable");
+    assert!(f.rms_supported_m < f.rms_unsupported_m / 3.0);
+    assert!(f.max_supported_m < f.max_unsupported_m / 2.5);
+}
+
+#[test]
+fn overhanging_arm_gets_a_taut_string_at_its_worst_high_sag_and_deviates_1_2x_less() {
+    let (s, f) = run("post with arm", post_with_arm(), Kind::String);
+    assert!(!f.strings.is_empty() && f.strings.len() <= 4);
+    // The first string goes where h·((x̂ − x̄)·d)² peaks among the attachments
+    // with a clear line to the frame, on the re-optimized unsupported shape.
+    let cast = &s.cast;
+    let errors = heuristic_errors(cast, &s.placement.unsupported.equilibrium.positions);
+    let candidates = string_candidates(cast, &Bvh::new(&cast.target), &[], &only(Kind::String));
+    let best = candidates
+        .iter()
+        .copied()
+        .max_by(|&a, &b| errors[a].total_cmp(&errors[b]))
+        .unwrap();
+    assert_eq!(s.placement.attempts[0].at_vertex, best);
+    let high = cast.target.positions[best].z;
+    assert!(high > 0.3, "a high point (z = {high} m)");
+    for q in &f.strings {
+        let target_length =
+            (Vector3::from(q.anchor_m) - cast.target.positions[q.vertex].coords).norm();
+        eprintln!(
+            "  string at {}: unloaded {:.2} mm (target distance {:.2} mm), tension {:.1} N",
+            cast.target.positions[q.vertex],
+            q.unloaded_length_m * 1e3,
+            target_length * 1e3,
+            q.tension_full_n
+        );
+        assert!(q.tension_full_n > 0.0, "slack strings are dropped");
+        assert!((q.anchor_m[2] - 0.5).abs() < 1e-9, "anchored on the frame");
+        assert!(
+            q.unloaded_length_m != target_length,
+            "its length is a variable"
+        );
+    }
+    assert!(f.rms_supported_m < f.rms_unsupported_m / 1.2);
+    assert!(f.max_supported_m < f.max_unsupported_m / 1.25);
+}
+
+#[test]
+fn hourglass_gets_a_taut_cable_around_its_neck_and_deviates_1_05x_less() {
+    let (s, f) = run("hourglass", hourglass(0.55), Kind::Cable);
+    assert_eq!(f.cables.len(), 1, "{:?}", s.placement.attempts);
+    let c = &f.cables[0];
+    for &v in &c.vertices {
+        let q = s.cast.target.positions[v];
+        assert!((q.z + 0.08).abs() < 0.02, "on the neck (z = -0.08 m): {q}");
+    }
+    assert!(c.vertices.len() >= 16, "a ring around the neck");
+    let target_length =
+        formwork::supports::cables::loop_length(&c.vertices, &s.cast.target.positions);
+    eprintln!(
+        "  cable: rest {:.2} mm (target loop {:.2} mm), loaded {:.2} mm, tension {:.1} N",
+        c.rest_length_m * 1e3,
+        target_length * 1e3,
+        c.loaded_length_m * 1e3,
+        c.tension_full_n
+    );
+    assert!(c.tension_full_n > 0.0 && c.loaded_length_m > c.rest_length_m);
+    assert!(c.rest_length_m != target_length, "its length is a variable");
+    assert!(f.rms_supported_m < f.rms_unsupported_m / 1.05);
+}
