@@ -93,3 +93,25 @@ fn apply_refuses_a_tampered_plan_and_a_plan_the_rig_cannot_hold() {
     assert_eq!(out.status.code(), Some(3));
     assert!(String::from_utf8_lossy(&out.stderr).contains("checksum mismatch"));
 }
+
+#[test]
+fn layout_of_a_plan_without_strings_or_planes_says_there_is_nothing_to_set() {
+    let dir = tempfile::tempdir().unwrap();
+    let plan_path = dir.path().join("plan.json");
+    ring_plan(0).save(&plan_path).unwrap();
+    let rig_path = dir.path().join("rig.toml");
+    let out = formwork(&[
+        "rig",
+        "layout",
+        plan_path.to_str().unwrap(),
+        "--write",
+        rig_path.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(3));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.starts_with("formwork: rig layout: ") && err.contains("nothing for a rig to set"),
+        "{err}"
+    );
+    assert!(!rig_path.exists(), "no rig.toml written");
+}

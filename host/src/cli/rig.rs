@@ -327,8 +327,16 @@ async fn run_apply(
     check_op("rig apply", &report)
 }
 
-fn run_layout(plan: &std::path::Path, write: Option<&PathBuf>, ctx: &Ctx) -> Result<(), Failure> {
-    let plan = load_plan(plan)?;
+fn run_layout(path: &std::path::Path, write: Option<&PathBuf>, ctx: &Ctx) -> Result<(), Failure> {
+    let plan = load_plan(path)?;
+    if plan.strings.is_empty() && plan.planes.is_empty() {
+        return Err(Failure::new(
+            Exit::Invalid,
+            format!("rig layout: {}", path.display()),
+            "the plan has no strings and no planes: there is nothing for a rig to set \
+             (cables are sewn in and passive)",
+        ));
+    }
     let rig = layout(&plan, &LayoutDefaults::default());
     if let Some(path) = write {
         rig.save(path)
