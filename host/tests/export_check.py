@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Independent check of `formwork export` outputs (run by host/tests/export_peers.rs).
+"""Independent check of `formwork export` outputs (run by host/tests/export_cli.rs).
 
 Reads design.json with plain json and the outputs with third-party readers:
 ezdxf for patterns.dxf, xml.etree for patterns.svg, and (with --chromium) a
@@ -8,9 +8,7 @@ headless Chromium screenshot of report.html decoded with zlib.
 Checks: the DXF is R12 in millimetres with the pattern layers; per panel, the
 area inside its sew line equals the design panel's area and every seam side's
 sew-line length equals the design's (within 0.01 mm); both sides of each seam
-are equal within 0.5 mm (a design whose own seam sides differ by more is
-reported as a NOTE: the pattern reproduces the design, it does not re-shape
-panels) and carry the same number of notches; the SVG is 1:1 in millimetres and
+are equal within 0.5 mm and carry the same number of notches (at least two); the SVG is 1:1 in millimetres and
 its sew lines match the DXF's; the report renders without console messages
 and its screenshot is not blank.
 
@@ -29,7 +27,6 @@ from pathlib import Path
 import ezdxf
 
 FAILURES = []
-NOTES = []
 
 
 def check(cond, message):
@@ -132,11 +129,7 @@ def check_dxf(path, areas, sides):
     for letter in letters:
         a, b = sew_len.get(letter + "1"), sew_len.get(letter + "2")
         if a is not None and b is not None:
-            designed = abs(sides[letter + "1"][1] - sides[letter + "2"][1])
-            if designed <= 0.5:
-                check(abs(a - b) <= 0.5, f"seam {letter}: sides {a:.3f} mm and {b:.3f} mm differ by more than 0.5 mm")
-            else:
-                NOTES.append(f"seam {letter}: the design's own sides differ by {designed:.3f} mm (> 0.5 mm)")
+            check(abs(a - b) <= 0.5, f"seam {letter}: sides {a:.3f} mm and {b:.3f} mm differ by more than 0.5 mm")
         na, nb = notches.get(letter + "1", 0), notches.get(letter + "2", 0)
         check(na == nb and na >= 2, f"seam {letter}: {na} and {nb} notches")
     return sew_len
@@ -233,8 +226,6 @@ def main():
     check_svg(out / "patterns.svg", sew)
     if "--chromium" in sys.argv:
         check_report(out / "report.html", sys.argv[sys.argv.index("--chromium") + 1])
-    for n in NOTES:
-        print("NOTE:", n)
     for f in FAILURES:
         print("FAIL:", f)
     print(f"checked {len(areas)} panels, {len(sides) // 2} seams: {len(FAILURES)} failures")

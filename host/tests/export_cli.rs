@@ -4,6 +4,7 @@
 
 use formwork::mesh::primitives::{cuboid_subdivided, icosphere};
 use formwork::mesh::TriMesh;
+use formwork::panels::equalize::{equalize_seams, EqualizeParams};
 use formwork::panels::{make_panels, PanelParams};
 use nalgebra::Vector3;
 use std::path::{Path, PathBuf};
@@ -52,16 +53,83 @@ fn chromium() -> Option<PathBuf> {
         })
 }
 
-/// Saves the panel stage's design of `mesh` into `dir/design.json`.
+/// Saves the panel stage's design of `mesh`, seams equalized, into `dir/design.json`.
 fn design_of(mesh: &TriMesh, dir: &Path) -> PathBuf {
-    let (design, _) = make_panels(mesh, &PanelParams::default()).unwrap();
+    let (mut design, _) = make_panels(mesh, &PanelParams::default()).unwrap();
+    equalize_seams(&mut design, &EqualizeParams::default()).unwrap();
     let path = dir.join("design.json");
     design.save(&path).unwrap();
     path
 }
 
+/// The shared meshes directory, or `None` (with a visible SKIP) outside CI.
+fn meshes() -> Option<PathBuf> {
+    let dir = std::env::var_os("FORMWORK_MESHES")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| workspace().join("../shared/meshes"));
+    if dir.is_dir() {
+        return Some(dir);
+    }
+    missing(&format!("test meshes at {}", dir.display()));
+    None
+}
+
+/// `formwork panels MESH INTAKE… --out DIR`: the real pipeline's design.json.
+fn panels_cli(mesh: &Path, intake: &[&str], dir: &Path) -> PathBuf {
+    let run = formwork()
+        .arg("--json")
+        .arg("panels")
+        .arg(mesh)
+        .args(intake)
+        .arg("--out")
+        .arg(dir)
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&run.stdout).expect("one JSON object");
+    eprintln!(
+        "{}: seam mismatch {:.4} mm → {:.2e} mm, sew-line vertices moved ≤ {:.4} mm",
+        mesh.display(),
+        v["equalization"]["mismatch_before_m"].as_f64().unwrap() * 1e3,
+        v["seams"]["max_length_mismatch_m"].as_f64().unwrap() * 1e3,
+        v["equalization"]["max_move_m"].as_f64().unwrap() * 1e3
+    );
+    dir.join("design.json")
+}
+
+/// Runs export_check.py on a design and its exported folder; (passed, stdout).
+fn peer_check(py: &Path, design: &Path, out: &Path) -> (bool, String) {
+    let check = Command::new(py)
+        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/export_check.py"))
+        .arg(design)
+        .arg(out)
+        .output()
+        .unwrap();
+    let said = format!(
+        "{}{}",
+        String::from_utf8_lossy(&check.stdout),
+        String::from_utf8_lossy(&check.stderr)
+    );
+    (check.status.success(), said)
+}
+
 fn box_design(dir: &Path) -> PathBuf {
     design_of(&cuboid_subdivided(Vector3::new(0.3, 0.2, 0.15), 6), dir)
+}
+
+/// The box design with panel 0 grown 1 %: its seams differ by about 1 mm.
+fn grown_box_design(dir: &Path) -> PathBuf {
+    let path = box_design(dir);
+    let mut design = formwork::model::Design::load(&path).unwrap();
+    for q in &mut design.panels[0].vertices_2d {
+        *q = [1.01 * q[0], 1.01 * q[1]];
+    }
+    design.save(&path).unwrap();
+    path
 }
 
 /// `formwork --json export DESIGN --out OUT --no-stability-map EXTRA…`.
@@ -117,40 +185,55 @@ fn dxf_and_svg_match_the_design_in_independent_readers() {
         return missing("python3 with ezdxf");
     };
     let dir = tempfile::tempdir().unwrap();
+    let mut designs = Vec::new();
     for (name, mesh) in [
         ("box", cuboid_subdivided(Vector3::new(0.3, 0.2, 0.15), 6)),
         ("sphere", icosphere(0.12, 2)),
     ] {
         let sub = dir.path().join(name);
         std::fs::create_dir(&sub).unwrap();
-        let design = design_of(&mesh, &sub);
+        designs.push((name, design_of(&mesh, &sub), sub));
+    }
+    if let Some(meshes) = meshes() {
+        let sub = dir.path().join("S_round");
+        let design = panels_cli(
+            &meshes.join("S_round.stl"),
+            &["--units", "mm", "--size", "0.5"],
+            &sub,
+        );
+        designs.push(("S_round", design, sub));
+    }
+    for (name, design, sub) in designs {
         let run = export(&design, &sub, &[]);
         assert!(
             run.status.success(),
             "{}",
             String::from_utf8_lossy(&run.stderr)
         );
-        let check = Command::new(&py)
-            .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/export_check.py"))
-            .arg(&design)
-            .arg(&sub)
-            .output()
-            .unwrap();
-        let said = String::from_utf8_lossy(&check.stdout);
-        assert!(
-            check.status.success(),
-            "{name}: {said}{}",
-            String::from_utf8_lossy(&check.stderr)
-        );
-        assert!(said.contains("0 failures"), "{said}");
-        if name == "box" {
-            assert!(
-                !said.contains("NOTE"),
-                "a box's seams match exactly: {said}"
-            );
-        }
+        let (ok, said) = peer_check(&py, &design, &sub);
+        assert!(ok && said.contains("0 failures"), "{name}: {said}");
         eprint!("{name}: {said}");
     }
+}
+
+/// The 0.5 mm seam gate is real: a design whose panel was grown 1 % after
+/// equalization exports (with a warning) but fails the independent check.
+#[test]
+fn unequal_seams_fail_the_independent_check() {
+    let Some(py) = python_with_ezdxf() else {
+        return missing("python3 with ezdxf");
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let path = grown_box_design(dir.path());
+    let run = export(&path, dir.path(), &[]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let (ok, said) = peer_check(&py, &path, dir.path());
+    assert!(!ok, "{said}");
+    assert!(said.contains("differ by more than 0.5 mm"), "{said}");
 }
 
 #[test]
@@ -244,8 +327,8 @@ fn bad_options_are_usage_errors() {
 #[test]
 fn seam_mismatch_bound_fails_with_exit_5_after_writing() {
     let dir = tempfile::tempdir().unwrap();
-    let design = design_of(&icosphere(0.12, 2), dir.path());
-    let run = export(&design, dir.path(), &["--max-seam-mismatch-mm", "0.000001"]);
+    let design = grown_box_design(dir.path());
+    let run = export(&design, dir.path(), &["--max-seam-mismatch-mm", "0.5"]);
     assert_eq!(
         run.status.code(),
         Some(5),

@@ -1,11 +1,13 @@
 //! `formwork panels`: segment a model into flat fabric panels, flatten and pair them,
-//! and write `design.json` plus an SVG of the flat panels.
+//! equalize the seam lengths, and write `design.json` plus an SVG of the flat panels.
 
 use super::exit::{Exit, Failure};
 use super::intake_args::IntakeArgs;
 use super::output::emit;
 use super::Ctx;
 use formwork::atomic::write_atomic;
+use formwork::model::Design;
+use formwork::panels::equalize::{equalize_seams, EqualizeError, EqualizeParams, EqualizeReport};
 use formwork::panels::vsa::Target;
 use formwork::panels::{make_panels, svg, PanelError, PanelInfo, PanelParams, SeamSummary};
 use serde::Serialize;
@@ -13,7 +15,8 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 /// Segment the working mesh of the model into near-planar disk panels (VSA), flatten each with low
-/// distortion, pair the seams, and write DIR/design.json and DIR/panels.svg.
+/// distortion, pair the seams, make both sides of every seam equally long, and write
+/// DIR/design.json and DIR/panels.svg.
 #[derive(Clone, Debug, clap::Args)]
 pub struct Args {
     #[command(flatten)]
@@ -55,6 +58,7 @@ struct Report<'a> {
     stretch_bound: f64,
     panels: &'a [PanelInfo],
     seams: &'a SeamSummary,
+    equalization: &'a EqualizeReport,
     notes: &'a [String],
     design: String,
     svg: String,
@@ -75,10 +79,12 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
     let spin = super::progress::spinner("segmenting and flattening");
     let result = make_panels(&working.mesh, &params);
     spin.finish_and_clear();
-    let (design, report) = result.map_err(|e| match e {
+    let (mut design, mut report) = result.map_err(|e| match e {
         PanelError::Mesh(m) => Failure::from(m.in_file(&loaded.file)),
         other => Failure::new(Exit::Invalid, &loaded.file, other),
     })?;
+    let equalization = equalize(&mut design)?;
+    report.seams = SeamSummary::of(&design);
     std::fs::create_dir_all(&args.out)
         .map_err(|e| Failure::new(Exit::Io, args.out.display(), e))?;
     let design_path = args.out.join("design.json");
@@ -102,6 +108,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
         stretch_bound: params.max_stretch,
         panels: &report.panels,
         seams: &report.seams,
+        equalization: &equalization,
         notes: &report.notes,
         design: design_path.display().to_string(),
         svg: svg_path.display().to_string(),
@@ -129,10 +136,31 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
         writeln!(w, "  seams paired       {}", out.seams.all_paired)?;
         writeln!(
             w,
-            "  seam mismatch      {:.3} mm",
-            out.seams.max_length_mismatch_m * 1e3
+            "  seam mismatch      {:.3} mm → {:.6} mm (sew-line vertices moved ≤ {:.3} mm)",
+            out.equalization.mismatch_before_m * 1e3,
+            out.seams.max_length_mismatch_m * 1e3,
+            out.equalization.max_move_m * 1e3
         )?;
         writeln!(w, "  wrote              {} and {}", out.design, out.svg)?;
         Ok(())
     })
+}
+
+/// Equalizes the seam lengths of a finished design ([`equalize_seams`] with default
+/// parameters); a failure exits 4 when the iteration did not converge, else 3.
+pub fn equalize(design: &mut Design) -> Result<EqualizeReport, Failure> {
+    let report = equalize_seams(design, &EqualizeParams::default()).map_err(|e| {
+        let exit = match e {
+            EqualizeError::NotConverged { .. } => Exit::NotConverged,
+            _ => Exit::Invalid,
+        };
+        Failure::new(exit, "equalizing seam lengths", e)
+    })?;
+    tracing::info!(
+        before_m = report.mismatch_before_m,
+        after_m = report.mismatch_after_m,
+        max_move_m = report.max_move_m,
+        "seam lengths equalized"
+    );
+    Ok(report)
 }

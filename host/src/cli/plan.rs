@@ -139,6 +139,7 @@ struct Report {
     objective: ObjectiveOut,
     deviation: DeviationOut,
     seam_mismatch_max_m: f64,
+    equalization: formwork::panels::equalize::EqualizeReport,
     wrinkle_area_fraction: f64,
     iterations: usize,
     forward_solves: usize,
@@ -243,6 +244,8 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
     let optimization_s = t.elapsed().as_secs_f64();
 
     let best = &found.best;
+    let mut design = best.design.clone();
+    let equalization = super::panels::equalize(&mut design)?;
     let up = best.params.up;
     let mut warnings = Vec::new();
     if !map.stable() {
@@ -269,7 +272,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
     std::fs::create_dir_all(&args.out)
         .map_err(|e| Failure::new(Exit::Io, format!("creating {}", args.out.display()), e))?;
     let design_path = args.out.join("design.json");
-    best.design
+    design
         .save(&design_path)
         .map_err(|e| Failure::new(Exit::Io, format!("writing {}", design_path.display()), e))?;
     let predicted_mesh = TriMesh {
@@ -277,7 +280,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
         faces: sewn.faces.clone(),
     };
     let problem = formwork::design::optimize::Problem::new(
-        &best.design,
+        &design,
         options.physical.clone(),
         options.weights,
     );
@@ -285,7 +288,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
         .model(&best.params, &problem.suspended(&up))
         .map_err(|e| Failure::new(Exit::Io, "predicted shape", e))?;
     let stretches = model.principal_stretches(&best.predicted);
-    let input = pattern_input(&best.design).map_err(|e| Failure::new(Exit::Io, "patterns", e))?;
+    let input = pattern_input(&design).map_err(|e| Failure::new(Exit::Io, "patterns", e))?;
     let metrics = vec![
         Metric::new(
             "objective",
@@ -370,7 +373,8 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
             naive: best.naive_deviation,
             optimized: best.deviation,
         },
-        seam_mismatch_max_m: best.seam_mismatch_max_m,
+        seam_mismatch_max_m: equalization.mismatch_after_m,
+        equalization,
         wrinkle_area_fraction: best.wrinkle_area_fraction,
         iterations: best.iterations,
         forward_solves: best.forward_solves,

@@ -7,8 +7,10 @@
 //! flattening ([`flatten`]) with every panel checked for flips, boundary overlap and
 //! stretch ([`metrics`]) — a panel that fails is split and flattened again — and seam
 //! extraction ([`seams`]). The result is a [`Design`] and a [`PanelReport`].
+//! [`equalize`] is applied where a design is finished (after optimization), not here.
 
 pub mod disk;
+pub mod equalize;
 pub mod flatten;
 pub mod metrics;
 pub mod remesh;
