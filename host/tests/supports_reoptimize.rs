@@ -4,15 +4,22 @@
 //! offsets), and the unsupported design gets the same optimization once, so the
 //! stated factors compare re-optimized designs with and without supports.
 //! Deviations are those placement measures (Eq. 4 correspondences on the target).
+//!
+//! End to end, `formwork plan` on the slab: the JSON report carries the
+//! deviation with and without supports and every support's figures, design.json
+//! carries the supports, and `--no-supports` (on an egg) places none.
 
 mod supports_shapes;
 
 use formwork::design::optimize::{OptimizeOptions, Physical};
-use formwork::mesh::{Bvh, TriMesh};
+use formwork::mesh::write::{encode, Encoding};
+use formwork::mesh::{primitives, Bvh, TriMesh};
+use formwork::model::Design;
 use formwork::panels::{make_panels, vsa::Target, PanelParams};
 use formwork::supports::strings::{heuristic_errors, string_candidates};
 use formwork::supports::{place_and_optimize, Kind, SupportFigures, SupportOptions, Supported};
 use nalgebra::{Unit, Vector3};
+use std::process::Command;
 use supports_shapes::{hourglass, post_with_arm, slab_on_legs, PLASTER};
 
 fn only(kind: Kind) -> SupportOptions {
@@ -40,7 +47,7 @@ fn run(name: &str, shape: TriMesh, kind: Kind) -> (Supported, SupportFigures) {
         ..OptimizeOptions::default()
     };
     let up = Unit::new_normalize(Vector3::z());
-    let s = place_and_optimize(&design, up, &optimize, &only(kind)).expect("placement");
+    let s = place_and_optimize(&design, up, None, &optimize, &only(kind)).expect("placement");
     let f = s.placement.figures(&s.cast);
     eprintln!(
         "{name}: {} panels; RMS {:.2} → {:.2} mm, max {:.2} → {:.2} mm; {} planes, {} strings, {} cables; {:?}",
@@ -155,4 +162,79 @@ fn hourglass_gets_a_taut_cable_around_its_neck_and_deviates_1_05x_less() {
     assert!(c.tension_full_n > 0.0 && c.loaded_length_m > c.rest_length_m);
     assert!(c.rest_length_m != target_length, "its length is a variable");
     assert!(f.rms_supported_m < f.rms_unsupported_m / 1.05);
+}
+
+/// `formwork plan MODEL --json` with a small budget and `extra` flags.
+fn plan(model: &std::path::Path, out: &std::path::Path, extra: &[&str]) -> serde_json::Value {
+    let o = Command::new(env!("CARGO_BIN_EXE_formwork"))
+        .arg("plan")
+        .arg(model)
+        .args([
+            "--panels",
+            "8",
+            "--starts",
+            "1",
+            "--iterations",
+            "4",
+            "--json",
+            "--out",
+        ])
+        .arg(out)
+        .args(extra)
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "stderr: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    serde_json::from_slice(&o.stdout).expect("one JSON object")
+}
+
+#[test]
+fn plan_places_supports_reports_them_and_writes_them_into_the_design() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = dir.path().join("slab.obj");
+    std::fs::write(&model, encode(&slab_on_legs(), Encoding::Obj)).unwrap();
+    let v = plan(&model, &dir.path().join("out"), &[]);
+    let s = &v["supports"];
+    let rms = |w: &str| s[w]["rms_m"].as_f64().unwrap();
+    eprintln!(
+        "slab on legs: RMS {:.2} → {:.2} mm",
+        rms("without") * 1e3,
+        rms("with") * 1e3
+    );
+    let design = Design::load(&dir.path().join("out/design.json")).unwrap();
+    let f = &s["figures"];
+    let count = |k: &str| f[k].as_array().unwrap().len();
+    assert_eq!(design.supports.strings.len(), count("strings"));
+    assert_eq!(design.supports.planes.len(), count("planes"));
+    assert_eq!(design.supports.cables.len(), count("cables"));
+    assert!(count("strings") + count("planes") + count("cables") > 0);
+    assert!(rms("with") < rms("without"));
+    assert_eq!(v["deviation"]["final"], s["with"]);
+    for q in f["strings"].as_array().unwrap() {
+        assert!(q["unloaded_length_m"].as_f64().unwrap() > 0.0);
+        assert!(q["tension_full_n"].as_f64().unwrap() > 0.0);
+    }
+    for q in f["planes"].as_array().unwrap() {
+        assert!(q["load_full_n"].as_f64().unwrap() > 0.0);
+        assert_eq!(q["origin_m"].as_array().unwrap().len(), 3);
+    }
+}
+
+#[test]
+fn no_supports_places_none() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = dir.path().join("egg.obj");
+    let mut egg = primitives::icosphere(0.1, 2);
+    for p in &mut egg.positions {
+        p.z *= 1.3;
+    }
+    std::fs::write(&model, encode(&egg, Encoding::Obj)).unwrap();
+    let v = plan(&model, &dir.path().join("out"), &["--no-supports"]);
+    assert!(v["supports"].is_null());
+    let design = Design::load(&dir.path().join("out/design.json")).unwrap();
+    assert_eq!(design.supports, Default::default());
+    assert_eq!(v["deviation"]["final"], v["deviation"]["optimized"]);
 }

@@ -1,6 +1,8 @@
 //! `formwork plan`: the whole inverse design of one model — intake → working mesh →
-//! panels → orientation search (stability map and sampling loop) → optimization —
-//! writing design.json, the predicted shape and the patterns and report.
+//! panels → orientation search (stability map and sampling loop) → optimization →
+//! supports (planes, strings, cables, each followed by re-optimization; skipped
+//! with `--no-supports`) — writing design.json (with the supports), the predicted
+//! shape and the patterns and report.
 
 use super::exit::{Exit, Failure};
 use super::intake_args::IntakeArgs;
@@ -19,6 +21,10 @@ use formwork::export::run::{export_to_dir, ExportInput, ExportParams, Predicted}
 use formwork::mesh::TriMesh;
 use formwork::panels::{make_panels, vsa::Target, PanelParams};
 use formwork::physics::Model;
+use formwork::supports::{
+    place_and_optimize, predict_wrinkles, Attempt, ReoptimizeStats, SupportArgs, SupportError,
+    SupportFigures, Supported,
+};
 use serde::Serialize;
 use std::io::Write;
 use std::path::PathBuf;
@@ -53,6 +59,8 @@ pub struct Args {
     #[arg(long, value_name = "N", default_value_t = 120,
           value_parser = clap::value_parser!(u32).range(1..=100_000))]
     pub forward_solves: u32,
+    #[command(flatten)]
+    pub supports: SupportArgs,
 }
 
 fn parse_positive(s: &str) -> Result<f64, String> {
@@ -114,6 +122,29 @@ struct ObjectiveOut {
 struct DeviationOut {
     naive: Deviation,
     optimized: Deviation,
+    /// The final design: with its supports, or the optimized one without.
+    #[serde(rename = "final")]
+    final_: Deviation,
+}
+
+/// The supports stage: the design re-optimized with and without supports under
+/// the same per-support budget, and the supports placed.
+#[derive(Serialize)]
+struct SupportsOut {
+    /// Deviation of the design without supports after one re-optimization.
+    without: Deviation,
+    /// Deviation of the design with the supports.
+    with: Deviation,
+    /// Strings (unloaded length the winch sets, tension at full fill), planes
+    /// (pose, outline, load) and cables.
+    figures: SupportFigures,
+    /// Every support tried, kept or not.
+    attempts: Vec<Attempt>,
+    reoptimization: ReoptimizeStats,
+    /// Wrinkle-prone share of the deformed area of the supported design (§8.6).
+    wrinkle_area_fraction: f64,
+    /// Faces flagged as wrinkling.
+    wrinkled_faces: Vec<usize>,
 }
 
 #[derive(Serialize)]
@@ -123,6 +154,7 @@ struct Seconds {
     panels: f64,
     orientation: f64,
     optimization: f64,
+    supports: f64,
     write: f64,
     total: f64,
 }
@@ -145,6 +177,8 @@ struct Report {
     forward_solves: usize,
     stop: formwork::design::optimize::StopReason,
     runs: Vec<RunSummary>,
+    /// Null with --no-supports.
+    supports: Option<SupportsOut>,
     warnings: Vec<String>,
     files: Vec<String>,
     seconds: Seconds,
@@ -244,9 +278,53 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
     let optimization_s = t.elapsed().as_secs_f64();
 
     let best = &found.best;
-    let mut design = best.design.clone();
-    let equalization = super::panels::equalize(&mut design)?;
     let up = best.params.up;
+
+    let t = Instant::now();
+    let supported = if args.supports.no_supports {
+        None
+    } else {
+        let spin = spinner("placing supports");
+        let s = place_and_optimize(
+            &best.design,
+            up,
+            Some(&best.predicted),
+            &options,
+            &args.supports.options(),
+        )
+        .map_err(|e| support_failure(&loaded.file, e))?;
+        spin.finish_and_clear();
+        Some(s)
+    };
+    let supports_s = t.elapsed().as_secs_f64();
+    let sewn_bvh = formwork::mesh::Bvh::new(&sewn);
+    let (final_design, predicted, model) = match &supported {
+        Some(s) => (
+            &s.design,
+            s.placement.supported.equilibrium.positions.clone(),
+            s.placement.supported.model.clone(),
+        ),
+        None => {
+            let problem = formwork::design::optimize::Problem::new(
+                &best.design,
+                options.physical.clone(),
+                options.weights,
+            );
+            let model: Model = problem
+                .model(&best.params, &problem.suspended(&up))
+                .map_err(|e| Failure::new(Exit::Io, "predicted shape", e))?;
+            (&best.design, best.predicted.clone(), model)
+        }
+    };
+    // Seams are equalized on the design that is written, after the supports'
+    // re-optimization has moved its panels for the last time.
+    let mut design = final_design.clone();
+    let equalization = super::panels::equalize(&mut design)?;
+    let final_deviation = Deviation::measure(&sewn, &sewn_bvh, &predicted);
+    let supports_out = supported
+        .as_ref()
+        .map(|s| supports_out(s, &sewn, &sewn_bvh));
+
     let mut warnings = Vec::new();
     if !map.stable() {
         warnings.push(
@@ -254,13 +332,19 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
         );
     }
     let diag = working.diag();
-    if best.deviation.max_rel_diag > 0.015 || best.deviation.mean_rel_diag > 0.003 {
+    if final_deviation.max_rel_diag > 0.015 || final_deviation.mean_rel_diag > 0.003 {
+        let remedy = if supported.is_some() {
+            "more supports or a finer panel set are needed"
+        } else {
+            "supports are needed"
+        };
         warnings.push(format!(
-            "the optimized shape misses the target by up to {:.1} mm ({:.2} % of the diagonal, mean {:.2} %): {}; supports are needed",
-            best.deviation.max_m * 1e3,
-            100.0 * best.deviation.max_rel_diag,
-            100.0 * best.deviation.mean_rel_diag,
-            worst_spot(&sewn, &best.predicted, &[up.x, up.y, up.z])
+            "the {} shape misses the target by up to {:.1} mm ({:.2} % of the diagonal, mean {:.2} %): {}; {remedy}",
+            if supported.is_some() { "supported" } else { "optimized" },
+            final_deviation.max_m * 1e3,
+            100.0 * final_deviation.max_rel_diag,
+            100.0 * final_deviation.mean_rel_diag,
+            worst_spot(&sewn, &predicted, &[up.x, up.y, up.z])
         ));
     }
     for w in &warnings {
@@ -276,20 +360,12 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
         .save(&design_path)
         .map_err(|e| Failure::new(Exit::Io, format!("writing {}", design_path.display()), e))?;
     let predicted_mesh = TriMesh {
-        positions: best.predicted.clone(),
+        positions: predicted.clone(),
         faces: sewn.faces.clone(),
     };
-    let problem = formwork::design::optimize::Problem::new(
-        &design,
-        options.physical.clone(),
-        options.weights,
-    );
-    let model: Model = problem
-        .model(&best.params, &problem.suspended(&up))
-        .map_err(|e| Failure::new(Exit::Io, "predicted shape", e))?;
-    let stretches = model.principal_stretches(&best.predicted);
+    let stretches = model.principal_stretches(&predicted);
     let input = pattern_input(&design).map_err(|e| Failure::new(Exit::Io, "patterns", e))?;
-    let metrics = vec![
+    let mut metrics = vec![
         Metric::new(
             "objective",
             format!(
@@ -315,6 +391,9 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
         ),
         Metric::new("stability Φ̂(d)", format!("{:.3}", found.stability_phi_hat)),
     ];
+    if let Some(s) = &supports_out {
+        metrics.extend(support_metrics(s));
+    }
     let name = loaded
         .file
         .rsplit('/')
@@ -350,7 +429,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
         vertices: working.positions.len(),
         faces: working.faces.len(),
         diag_m: diag,
-        panels: best.design.panels.len(),
+        panels: final_design.panels.len(),
         orientation: OrientationOut {
             up: [up.x, up.y, up.z],
             polar_rad: theta,
@@ -372,6 +451,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
         deviation: DeviationOut {
             naive: best.naive_deviation,
             optimized: best.deviation,
+            final_: final_deviation,
         },
         seam_mismatch_max_m: equalization.mismatch_after_m,
         equalization,
@@ -380,6 +460,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
         forward_solves: best.forward_solves,
         stop: best.stop,
         runs: found.runs.clone(),
+        supports: supports_out,
         warnings,
         files,
         seconds: Seconds {
@@ -388,24 +469,125 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
             panels: panels_s,
             orientation: orientation_s,
             optimization: optimization_s,
+            supports: supports_s,
             write: write_s,
             total: t_all.elapsed().as_secs_f64(),
         },
     };
     emit(ctx, &report, |w| write_human(w, &report))?;
     match args.max_deviation {
-        Some(m) if best.deviation.max_m > m => Err(Failure::new(
+        Some(m) if final_deviation.max_m > m => Err(Failure::new(
             Exit::BoundNotMet,
             "deviation",
             format!(
                 "the best design deviates up to {:.2} mm, more than --max-deviation {:.2} mm (design written to {})",
-                best.deviation.max_m * 1e3,
+                final_deviation.max_m * 1e3,
                 m * 1e3,
                 args.out.display()
             ),
         )),
         _ => Ok(()),
     }
+}
+
+/// A placement failure: a support option out of range is a usage error, a
+/// target that is not a closed manifold invalid input, the rest a solver failure.
+fn support_failure(file: &str, e: SupportError) -> Failure {
+    let exit = match e {
+        SupportError::Option { .. } => Exit::Usage,
+        SupportError::TargetMismatch { .. } | SupportError::Mesh(_) => Exit::Invalid,
+        SupportError::Physics(_) | SupportError::Solve(_) | SupportError::Optimize(_) => {
+            Exit::NotConverged
+        }
+    };
+    Failure::new(exit, format!("supports for {file}"), e)
+}
+
+fn supports_out(s: &Supported, sewn: &TriMesh, bvh: &formwork::mesh::Bvh) -> SupportsOut {
+    let p = &s.placement;
+    let wrinkles = predict_wrinkles(&p.supported.model, &p.supported.equilibrium.positions);
+    SupportsOut {
+        without: Deviation::measure(sewn, bvh, &p.unsupported.equilibrium.positions),
+        with: Deviation::measure(sewn, bvh, &p.supported.equilibrium.positions),
+        figures: p.figures(&s.cast),
+        attempts: p.attempts.clone(),
+        reoptimization: s.stats,
+        wrinkle_area_fraction: wrinkles.area_fraction,
+        wrinkled_faces: (0..wrinkles.wrinkled.len())
+            .filter(|&f| wrinkles.wrinkled[f])
+            .collect(),
+    }
+}
+
+fn support_lines(s: &SupportsOut) -> Vec<(String, String)> {
+    let mut out = Vec::new();
+    for (k, q) in s.figures.strings.iter().enumerate() {
+        out.push((
+            format!("string S{}", k + 1),
+            format!(
+                "vertex {}: unloaded length {:.1} mm (the winch setting), tension {:.1} N at full fill",
+                q.vertex,
+                q.unloaded_length_m * 1e3,
+                q.tension_full_n
+            ),
+        ));
+    }
+    for (k, q) in s.figures.planes.iter().enumerate() {
+        out.push((
+            format!("plane P{}", k + 1),
+            format!(
+                "point ({:.3}, {:.3}, {:.3}) m, normal ({:+.3}, {:+.3}, {:+.3}), {} contact vertices, load {:.1} N at full fill",
+                q.origin_m[0],
+                q.origin_m[1],
+                q.origin_m[2],
+                q.normal[0],
+                q.normal[1],
+                q.normal[2],
+                q.contact.len(),
+                q.load_full_n
+            ),
+        ));
+    }
+    for (k, q) in s.figures.cables.iter().enumerate() {
+        out.push((
+            format!("cable C{}", k + 1),
+            format!(
+                "{} vertices: rest length {:.1} mm, {:.1} mm and tension {:.1} N at full fill",
+                q.vertices.len(),
+                q.rest_length_m * 1e3,
+                q.loaded_length_m * 1e3,
+                q.tension_full_n
+            ),
+        ));
+    }
+    out
+}
+
+fn support_metrics(s: &SupportsOut) -> Vec<Metric> {
+    let mut out = vec![
+        Metric::new(
+            "deviation without supports",
+            format!(
+                "max {:.2} mm, mean {:.2} mm",
+                s.without.max_m * 1e3,
+                s.without.mean_m * 1e3
+            ),
+        ),
+        Metric::new(
+            "deviation with supports",
+            format!(
+                "max {:.2} mm, mean {:.2} mm",
+                s.with.max_m * 1e3,
+                s.with.mean_m * 1e3
+            ),
+        ),
+    ];
+    out.extend(support_lines(s).into_iter().map(|(k, v)| Metric::new(k, v)));
+    out.push(Metric::new(
+        "wrinkle-prone area (with supports)",
+        format!("{:.1} %", 100.0 * s.wrinkle_area_fraction),
+    ));
+    out
 }
 
 fn write_human(w: &mut dyn Write, r: &Report) -> std::io::Result<()> {
@@ -437,6 +619,13 @@ fn write_human(w: &mut dyn Write, r: &Report) -> std::io::Result<()> {
     };
     writeln!(w, "naive panels  {}", dev(&r.deviation.naive))?;
     writeln!(w, "optimized     {}", dev(&r.deviation.optimized))?;
+    if let Some(s) = &r.supports {
+        writeln!(w, "unsupported   {}", dev(&s.without))?;
+        writeln!(w, "supported     {}", dev(&s.with))?;
+        for (k, v) in support_lines(s) {
+            writeln!(w, "{k:<13} {v}")?;
+        }
+    }
     writeln!(
         w,
         "objective     {:.4e} → {:.4e} in {} iterations, {} forward solves ({:?})",
@@ -451,8 +640,8 @@ fn write_human(w: &mut dyn Write, r: &Report) -> std::io::Result<()> {
     let s = &r.seconds;
     writeln!(
         w,
-        "seconds       load {:.2}, panels {:.2}, orientation {:.2}, optimization {:.2}, write {:.2}, total {:.2}",
-        s.load, s.panels, s.orientation, s.optimization, s.write, s.total
+        "seconds       load {:.2}, panels {:.2}, orientation {:.2}, optimization {:.2}, supports {:.2}, write {:.2}, total {:.2}",
+        s.load, s.panels, s.orientation, s.optimization, s.supports, s.write, s.total
     )?;
     for warning in &r.warnings {
         writeln!(w, "warning: {warning}")?;

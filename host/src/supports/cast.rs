@@ -19,6 +19,9 @@ pub struct Cast {
     pub target: TriMesh,
     /// d, up during the cast.
     pub up: Unit<Vector3<f64>>,
+    /// Where the first solve of placement starts, m per vertex: the target
+    /// unless set (e.g. to the optimizer's last equilibrium, to stay on its branch).
+    pub start: Vec<Point3<f64>>,
     deviation: DeviationTarget,
 }
 
@@ -53,7 +56,7 @@ pub struct Outcome {
 pub trait Reoptimize {
     /// Re-optimizes `model` towards `cast`'s target; `previous` is the
     /// equilibrium of the configuration before the last support was added (a
-    /// warm start), or the target for the first run.
+    /// warm start), or [`Cast::start`] for the first run.
     fn reoptimize(
         &mut self,
         cast: &Cast,
@@ -107,6 +110,7 @@ impl Cast {
         let deviation = DeviationTarget::new(target.clone());
         Ok(Self {
             model,
+            start: target.positions.clone(),
             target,
             up,
             deviation,

@@ -37,7 +37,7 @@ pub use options::{Cord, SupportOptions};
 pub use reoptimize::{DesignReoptimizer, ReoptimizeStats};
 pub use wrinkles::{predict_wrinkles, WrinkleMap};
 
-use nalgebra::{Unit, Vector3};
+use nalgebra::{Point3, Unit, Vector3};
 use serde::Serialize;
 
 use crate::design::optimize::{OptimizeError, OptimizeOptions};
@@ -302,7 +302,7 @@ pub fn place_supports(
     if let Some((name, value)) = opts.invalid() {
         return Err(SupportError::Option { name, value });
     }
-    let unsupported = cast.run(cast.model.clone(), &cast.target.positions, reopt)?;
+    let unsupported = cast.run(cast.model.clone(), &cast.start, reopt)?;
     let mut p = Placer {
         cast,
         reopt,
@@ -343,14 +343,20 @@ pub struct Supported {
 /// Places supports on `design` hung along `up` ([`place_supports`] with a
 /// [`DesignReoptimizer`]: each support followed by a bounded local optimization
 /// of the panels and the support variables with `optimize`'s physics and weights).
+/// `start` (m per vertex) is the design's equilibrium if known — the optimizer's
+/// last — so that placement continues on its branch; else the target.
 pub fn place_and_optimize(
     design: &Design,
     up: Unit<Vector3<f64>>,
+    start: Option<&[Point3<f64>]>,
     optimize: &OptimizeOptions,
     opts: &SupportOptions,
 ) -> Result<Supported, SupportError> {
     let mut reopt = DesignReoptimizer::new(design, up, optimize, opts)?;
-    let cast = reopt.cast()?;
+    let mut cast = reopt.cast()?;
+    if let Some(x) = start.filter(|x| x.len() == cast.target.positions.len()) {
+        cast.start = x.to_vec();
+    }
     let placement = place_supports(&cast, opts, &mut reopt)?;
     Ok(Supported {
         design: reopt.design_of(&placement.supported.model),

@@ -20,7 +20,7 @@ use super::figures::design_supports;
 use super::options::SupportOptions;
 use super::SupportError;
 use crate::design::optimize::evaluate::Evaluator;
-use crate::design::optimize::{optimize, OptimizeError, OptimizeOptions, Problem};
+use crate::design::optimize::{optimize_from, OptimizeError, OptimizeOptions, Optimized, Problem};
 use crate::model::{Design, Orientation};
 use crate::physics::Model;
 use crate::solve::Equilibrium;
@@ -126,6 +126,26 @@ impl DesignReoptimizer {
     }
 }
 
+impl DesignReoptimizer {
+    /// The bounded optimization of `design`, started from the previous
+    /// equilibrium (the branch the design was on), or from the target when a
+    /// stiff new support makes that start fail.
+    fn optimized(
+        &self,
+        design: &Design,
+        cast: &Cast,
+        previous: &[Point3<f64>],
+    ) -> Result<Optimized, OptimizeError> {
+        match optimize_from(design, self.up, Some(previous), &self.options) {
+            Err(OptimizeError::Start(e)) if previous != cast.target.positions.as_slice() => {
+                tracing::debug!(%e, "re-optimization from the previous equilibrium failed; from the target");
+                optimize_from(design, self.up, None, &self.options)
+            }
+            other => other,
+        }
+    }
+}
+
 impl Reoptimize for DesignReoptimizer {
     fn reoptimize(
         &mut self,
@@ -135,7 +155,7 @@ impl Reoptimize for DesignReoptimizer {
     ) -> Result<(Model, Equilibrium), SupportError> {
         let design = self.design_of(&model);
         self.stats.runs += 1;
-        match optimize(&design, self.up, &self.options) {
+        match self.optimized(&design, cast, previous) {
             Ok(done) => {
                 self.stats.iterations += done.iterations;
                 self.stats.forward_solves += done.forward_solves + 1;
@@ -143,6 +163,8 @@ impl Reoptimize for DesignReoptimizer {
                     iterations = done.iterations,
                     forward_solves = done.forward_solves,
                     stop = ?done.stop,
+                    start_rms_mm = done.naive_deviation.rms_m * 1e3,
+                    objective = done.final_objective,
                     rms_mm = done.deviation.rms_m * 1e3,
                     "supports re-optimized"
                 );

@@ -290,6 +290,19 @@ pub fn optimize(
     start_up: Unit<Vector3<f64>>,
     options: &OptimizeOptions,
 ) -> Result<Optimized, OptimizeError> {
+    optimize_from(design, start_up, None, options)
+}
+
+/// [`optimize`] with the first forward solve warm started from `warm` (m, one
+/// position per sewn vertex; ignored when the count differs) instead of the
+/// target. Fabric that wrinkles has more than one equilibrium, and continuing an
+/// optimization (after adding a support, say) must stay on the branch it left.
+pub fn optimize_from(
+    design: &Design,
+    start_up: Unit<Vector3<f64>>,
+    warm: Option<&[Point3<f64>]>,
+    options: &OptimizeOptions,
+) -> Result<Optimized, OptimizeError> {
     design.validate()?;
     let problem = Problem::new(design, options.physical.clone(), options.weights);
     let base = problem.params_of(design, start_up);
@@ -303,7 +316,8 @@ pub fn optimize(
         base: base.clone(),
     };
     let mut ev = Evaluator::new(&problem, options.newton.clone());
-    let start = ev.point(&base, None, None)?;
+    let warm = warm.filter(|w| w.len() == problem.target.positions.len());
+    let start = ev.point(&base, warm, None)?;
     let grad0 = ev.gradient(&start, 1e-8)?;
     let bvh = Bvh::new(&problem.target);
     let naive_deviation = Deviation::measure(&problem.target, &bvh, &start.equilibrium.positions);
