@@ -6,8 +6,8 @@ mod physics_support;
 use formwork::mesh::primitives::grid_square;
 use formwork::physics::membrane::{Mat9, MembraneElement, Vec9};
 use formwork::physics::{
-    Assembler, Cable, HessianKind, Hydrostatic, Load, Material, Model, PlaneSupport, Pressure,
-    StringSupport,
+    Assembler, Cable, HessianKind, Hydrostatic, Law, Load, Material, MembraneModel, Model,
+    PlaneSupport, Pressure, StringSupport,
 };
 use nalgebra::{DMatrix, DVector, Point3, Vector2, Vector3};
 use physics_support::{rel, Rng};
@@ -68,7 +68,13 @@ fn membrane_gradient_and_hessian_match_finite_differences() {
     for trial in 0..40 {
         let m = &mats[trial % 2];
         let rest = random_triangle(&mut rng, 0.05);
-        let e = MembraneElement::new(0, rest, m.stiffness(), m.thickness_m).unwrap();
+        let e = MembraneElement::new(
+            0,
+            rest,
+            Law::new(MembraneModel::StVK, m.stiffness()),
+            m.thickness_m,
+        )
+        .unwrap();
         // Stretched, compressed and mixed states.
         let x = deform(&mut rng, &rest, [1.1, 0.9, 1.0, 1.3][trial % 4]);
         let (_, g, h) = e.energy_gradient_hessian(&x, false);

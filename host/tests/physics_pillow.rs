@@ -1,13 +1,23 @@
 //! Flat panels sewn together and inflated from a flat start: two square cotton
-//! panels lying on each other, joined along their border, under pressure.
+//! panels lying on each other, joined along their border, under pressure —
+//! under both membrane laws. The tension field lets the seam region crimp, as
+//! an inextensible bag does, and its volume lands in the known bounds of the
+//! "teabag problem" for a square bag of side s: 0.19 s³ (Robin's estimate)
+//! to 0.217 s³ (Kepert's upper bound).
 
 use formwork::mesh::primitives::grid_square;
-use formwork::physics::{boundary_vertices, Load, Material, Model, Pressure};
+use formwork::physics::{boundary_vertices, Load, Material, MembraneModel, Model, Pressure};
 use formwork::solve::{NewtonParams, Solver};
 use nalgebra::Vector2;
 
 #[test]
 fn sewn_flat_panels_inflate_from_a_flat_start() {
+    for law in [MembraneModel::StVK, MembraneModel::TensionField] {
+        pillow(law);
+    }
+}
+
+fn pillow(law: MembraneModel) {
     let (side, n) = (0.3, 12);
     let g = grid_square(side, n);
     let nv = g.positions.len();
@@ -37,6 +47,7 @@ fn sewn_flat_panels_inflate_from_a_flat_start() {
         rest.push([f[0], f[2], f[1]].map(|v| Vector2::new(-g.positions[v].x, g.positions[v].y)));
     }
     let mut m = Model::new_floating(&pos, faces, rest, &Material::cotton()).unwrap();
+    m.set_membrane_model(law);
     m.set_load(Load::Pressure(Pressure {
         pressure_pa: 2000.0,
     }))
@@ -56,7 +67,8 @@ fn sewn_flat_panels_inflate_from_a_flat_start() {
         .map(|p| p.z)
         .fold(f64::INFINITY, f64::min);
     eprintln!(
-        "pillow: residual {:.2e}, {} iterations, {} factorizations, thickness {:.4} m, volume {:.4e} m³",
+        "pillow ({}): residual {:.2e}, {} iterations, {} factorizations, thickness {:.4} m, volume {:.4e} m³",
+        law.name(),
         eq.residual_rel,
         eq.stats.iterations,
         eq.stats.factorizations,
@@ -68,13 +80,20 @@ fn sewn_flat_panels_inflate_from_a_flat_start() {
         "residual {}",
         eq.residual_rel
     );
-    // A nearly inextensible square pillow inflates to about a third of its side
-    // (the cross-section tends to circular arcs of the panel's width).
+    // A nearly inextensible square pillow inflates to a third to a half of its
+    // side (the cross-section tends to circular arcs of the panel's width).
     assert!(
-        top - bottom > 0.25 * side && top - bottom < 0.45 * side,
+        top - bottom > 0.25 * side && top - bottom < 0.55 * side,
         "thickness {}",
         top - bottom
     );
+    let v = m.volume(&eq.positions) / side.powi(3);
+    if law == MembraneModel::TensionField {
+        assert!((0.19..0.217).contains(&v), "volume {v} s³");
+    } else {
+        // Compression stiffness keeps the seam from crimping: less volume.
+        assert!(v < 0.19, "volume {v} s³");
+    }
     // Floating: it may drift rigidly, so judge against the seam's own plane.
     let seam = border.iter().map(|&v| eq.positions[v].z).sum::<f64>() / border.len() as f64;
     let centre = (n / 2) * (n + 1) + n / 2;

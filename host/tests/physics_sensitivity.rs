@@ -7,7 +7,8 @@ mod physics_support;
 use formwork::mesh::primitives::grid_square;
 use formwork::physics::rest::rest_from_flat;
 use formwork::physics::{
-    boundary_vertices, Assembler, Cable, Hydrostatic, Load, Material, Model, StringSupport,
+    boundary_vertices, Assembler, Cable, Hydrostatic, Load, Material, MembraneModel, Model, Regime,
+    StringSupport,
 };
 use formwork::solve::{NewtonParams, Solver};
 use nalgebra::{Point3, Vector3};
@@ -68,14 +69,29 @@ fn flat(g: &[Vector3<f64>]) -> Vec<f64> {
     g.iter().flat_map(|v| [v.x, v.y, v.z]).collect()
 }
 
+/// Under both membrane laws; the tension field's case includes wrinkled
+/// triangles, whose relaxed tangent carries the wrinkle direction's change.
 #[test]
 fn rest_shape_derivative_matches_finite_differences() {
-    let mut rng = Rng::new(11);
-    let (mut m, x) = model(&mut rng);
-    let analytic = m.rest_derivative(&x);
+    for law in [MembraneModel::StVK, MembraneModel::TensionField] {
+        let mut rng = Rng::new(11);
+        let (mut m, x) = model(&mut rng);
+        m.set_membrane_model(law);
+        check_rest_derivative(&mut m, &x, &mut rng);
+    }
+}
+
+fn check_rest_derivative(m: &mut Model, x: &[Point3<f64>], rng: &mut Rng) {
+    let analytic = m.rest_derivative(x);
     let rest0 = m.rest.clone();
     let h = 1e-8;
-    for t in [0, 7, 23, 41, 71] {
+    let regimes = m.regimes(x);
+    let wrinkled: Vec<usize> = (0..m.faces.len())
+        .filter(|&t| matches!(regimes[t], Regime::Wrinkled { .. }))
+        .take(4)
+        .collect();
+    assert!(wrinkled.len() == 4, "the state has wrinkled triangles");
+    for t in [0, 7, 23, 41, 71].into_iter().chain(wrinkled) {
         let f = m.faces[t];
         let mut fd = Vec::new();
         let mut an = Vec::new();
@@ -85,7 +101,7 @@ fn rest_shape_derivative_matches_finite_differences() {
                 let mut rest = rest0.clone();
                 rest[t][k / 2][k % 2] += sign * h;
                 m.set_rest(rest).unwrap();
-                g[s] = gradient(&m, &x);
+                g[s] = gradient(m, x);
             }
             for (i, &v) in f.iter().enumerate() {
                 for a in 0..3 {
@@ -94,11 +110,18 @@ fn rest_shape_derivative_matches_finite_differences() {
                 }
             }
         }
-        assert!(rel(&fd, &an) < TOL, "triangle {t}: {}", rel(&fd, &an));
+        assert!(
+            rel(&fd, &an) < TOL,
+            "{}: triangle {t} ({:?}): {}",
+            m.membrane_model.name(),
+            regimes[t],
+            rel(&fd, &an)
+        );
     }
+    m.set_rest(rest0).unwrap();
     // The vector–Jacobian product is the transpose applied to λ.
     let lambda: Vec<Vector3<f64>> = (0..m.n_vertices).map(|_| rng.vec3(1.0)).collect();
-    let vjp = m.rest_vjp(&x, &lambda);
+    let vjp = m.rest_vjp(x, &lambda);
     let t = 23;
     for k in 0..6 {
         let direct: f64 = m.faces[t]

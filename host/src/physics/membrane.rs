@@ -12,15 +12,24 @@
 //! * ∂²W/∂x̄ᵢ∂x̄ⱼ = h·A·BᵢᵀCBⱼ + (gᵢᵀ S gⱼ)·I₃, with Bⱼ the 3×3 strain derivative
 //!   rows [gⱼ₁f₁ᵀ; gⱼ₂f₂ᵀ; gⱼ₂f₁ᵀ + gⱼ₁f₂ᵀ] and f₁, f₂ the columns of F.
 //!
-//! The first Hessian term is positive semi-definite; the second (geometric)
-//! one is indefinite exactly when a principal stress is compressive. The
-//! projected Hessian used for Newton steps replaces S by its positive part S₊ in
-//! the geometric term — a membrane carries no compression, so that is the
-//! stiffness it really has, and the result is positive semi-definite by
-//! construction without a 9×9 eigen-decomposition.
+//! The membrane follows a [`Law`]: σ = ∂ψ/∂ε and its tangent D = ∂σ/∂ε take
+//! the place of Cε and C above (S = h·A·σ as a 2×2 matrix, the material term
+//! h·A·BᵢᵀDBⱼ).
+//!
+//! * St. Venant–Kirchhoff (D = C): the first Hessian term is positive
+//!   semi-definite; the second (geometric) one is indefinite exactly when a
+//!   principal stress is compressive. The projected Hessian used for Newton
+//!   steps replaces S by its positive part S₊ in the geometric term — a
+//!   membrane carries no compression, so that is the stiffness it really has,
+//!   and the result is positive semi-definite by construction without a 9×9
+//!   eigen-decomposition.
+//! * Tension field ([`super::tension_field`]): D ⪰ 0 and S ⪰ 0 in every
+//!   regime, so the exact Hessian is already positive semi-definite and the
+//!   projected one is the exact one.
 
 use nalgebra::{Matrix2, Matrix3, SMatrix, SVector, Vector2, Vector3};
 
+use super::tension_field::{Law, MembraneModel, Regime};
 use super::PhysicsError;
 
 /// 9×9 element matrix over (x̄₁, x̄₂, x̄₃).
@@ -35,8 +44,8 @@ pub struct MembraneElement {
     pub grads: [Vector2<f64>; 3],
     /// h·A: thickness times rest area, m³.
     pub volume: f64,
-    /// Plane-stress stiffness (Voigt), Pa.
-    pub c: Matrix3<f64>,
+    /// Constitutive law (model, stiffness and compliance).
+    pub law: Law,
 }
 
 /// Strain state of one triangle at a deformed configuration.
@@ -47,12 +56,12 @@ struct Kinematics {
 }
 
 impl MembraneElement {
-    /// Precomputes an element from its rest corners (m, panel frame) and stiffness
-    /// (Pa) and thickness (m). Errors on a degenerate or clockwise rest triangle.
+    /// Precomputes an element from its rest corners (m, panel frame), its law
+    /// and thickness (m). Errors on a degenerate or clockwise rest triangle.
     pub fn new(
         triangle: usize,
         rest: [Vector2<f64>; 3],
-        c: Matrix3<f64>,
+        law: Law,
         thickness_m: f64,
     ) -> Result<Self, PhysicsError> {
         let dm = Matrix2::from_columns(&[rest[1] - rest[0], rest[2] - rest[0]]);
@@ -73,7 +82,7 @@ impl MembraneElement {
         Ok(Self {
             grads: [-g2 - g3, g2, g3],
             volume: 0.5 * det * thickness_m,
-            c,
+            law,
         })
     }
 
@@ -95,7 +104,7 @@ impl MembraneElement {
     /// Elastic energy W, J.
     pub fn energy(&self, x: &[Vector3<f64>; 3]) -> f64 {
         let k = self.kinematics(x);
-        0.5 * self.volume * k.eps.dot(&(self.c * k.eps))
+        self.volume * self.law.energy(&k.eps)
     }
 
     /// Energy (J), gradient (N) and Hessian (N/m); `projected` selects the
@@ -106,8 +115,9 @@ impl MembraneElement {
         projected: bool,
     ) -> (f64, Vec9, Mat9) {
         let k = self.kinematics(x);
-        let sig = self.c * k.eps * self.volume;
-        let energy = 0.5 * k.eps.dot(&sig);
+        let density = self.law.density(&k.eps);
+        let sig = density.stress * self.volume;
+        let energy = density.energy * self.volume;
         let s = Matrix2::new(sig.x, sig.z, sig.z, sig.y);
         let mut b = [Matrix3::zeros(); 3];
         let mut grad = Vec9::zeros();
@@ -121,8 +131,12 @@ impl MembraneElement {
                 (k.f1 * g.y + k.f2 * g.x).transpose(),
             ]);
         }
-        let s_geo = if projected { positive_part(&s) } else { s };
-        let cv = self.c * self.volume;
+        let s_geo = if projected && self.law.model == MembraneModel::StVK {
+            positive_part(&s)
+        } else {
+            s
+        };
+        let cv = density.tangent * self.volume;
         let mut hess = Mat9::zeros();
         for i in 0..3 {
             let cbi = cv * b[i];
@@ -137,6 +151,11 @@ impl MembraneElement {
             }
         }
         (energy, grad, hess)
+    }
+
+    /// The tension-field regime at `x` (under StVK: where it is compressed).
+    pub fn regime(&self, x: &[Vector3<f64>; 3]) -> Regime {
+        self.law.regime(&self.kinematics(x).eps)
     }
 
     /// Principal stretches λ₁ ≥ λ₂ (dimensionless): square roots of the

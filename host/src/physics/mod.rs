@@ -17,12 +17,14 @@ pub mod scene;
 pub mod sensitivity;
 pub mod sparse;
 pub mod supports;
+pub mod tension_field;
 
 pub use assembly::{Assembler, EnergyTerms, Evaluation, HessianKind};
 pub use hydrostatic::{Hydrostatic, Pressure, STANDARD_GRAVITY};
 pub use material::{Material, MaterialSpec, MaterialTable};
 pub use model::{boundary_vertices, top_vertices, Load, Model};
 pub use supports::{Cable, PlaneSupport, StringSupport};
+pub use tension_field::{Law, MembraneModel, Regime};
 
 /// Why a model, material or state was rejected.
 #[derive(Debug, thiserror::Error, PartialEq)]

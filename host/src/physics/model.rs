@@ -7,6 +7,7 @@ use super::hydrostatic::{Hydrostatic, Pressure};
 use super::material::Material;
 use super::membrane::MembraneElement;
 use super::supports::{Cable, PlaneSupport, StringSupport};
+use super::tension_field::{Law, MembraneModel, Regime};
 use super::PhysicsError;
 
 /// The load acting on the membrane.
@@ -33,6 +34,9 @@ pub struct Model {
     pub rest: Vec<[Vector2<f64>; 3]>,
     /// The material every triangle is made of.
     pub material: Material,
+    /// The membrane law of every triangle (set with
+    /// [`Model::set_membrane_model`]).
+    pub membrane_model: MembraneModel,
     /// The load.
     pub load: Load,
     /// Strings from the frame.
@@ -104,7 +108,7 @@ impl Model {
                 rest: rest.len(),
             });
         }
-        let c = material.stiffness();
+        let law = Law::new(MembraneModel::default(), material.stiffness());
         let mut membrane = Vec::with_capacity(faces.len());
         for (t, (f, r)) in faces.iter().zip(&rest).enumerate() {
             for &v in f {
@@ -116,7 +120,7 @@ impl Model {
                     });
                 }
             }
-            membrane.push(MembraneElement::new(t, *r, c, material.thickness_m)?);
+            membrane.push(MembraneElement::new(t, *r, law, material.thickness_m)?);
         }
         let mut fix = vec![false; n];
         for &v in fixed {
@@ -135,12 +139,27 @@ impl Model {
             membrane,
             rest,
             material: material.clone(),
+            membrane_model: law.model,
             load: Load::None,
             strings: Vec::new(),
             cables: Vec::new(),
             planes: Vec::new(),
             fixed: fix,
         })
+    }
+
+    /// Switches every triangle to the membrane law `model`.
+    pub fn set_membrane_model(&mut self, model: MembraneModel) {
+        let law = self.law_for(model);
+        self.membrane_model = model;
+        for e in &mut self.membrane {
+            e.law = law;
+        }
+    }
+
+    /// The constitutive law of this model's material under `model`.
+    pub fn law_for(&self, model: MembraneModel) -> Law {
+        Law::new(model, self.material.stiffness())
     }
 
     /// Sets the load after checking its constants.
@@ -253,6 +272,16 @@ impl Model {
             .iter()
             .map(|f| Pressure::cone_volume(&f.map(|v| x[v].coords)))
             .sum()
+    }
+
+    /// The tension-field regime (taut, wrinkled, slack) of every triangle at
+    /// `x`, under either membrane model.
+    pub fn regimes(&self, x: &[Point3<f64>]) -> Vec<Regime> {
+        self.faces
+            .iter()
+            .zip(&self.membrane)
+            .map(|(f, e)| e.regime(&f.map(|v| x[v].coords)))
+            .collect()
     }
 
     /// Principal stretches (λ₁ ≥ λ₂) of every triangle, dimensionless.

@@ -4,10 +4,11 @@
 //!
 //! * ∂g/∂X — X the rest corners of every triangle (6 per triangle, m): only the
 //!   membrane depends on them. With P = [∂W/∂x̄₂, ∂W/∂x̄₃] = V·F·S̃·Bᵀ (B = Dm⁻¹,
-//!   V = h·A, S̃ = C:E as a 2×2 matrix) and ∂W/∂x̄₁ = −(∂W/∂x̄₂ + ∂W/∂x̄₃), a rest
-//!   perturbation dDm gives dB = −B·dDm·B, dF = −F·dDm·B, dV = V·tr(B·dDm),
-//!   dE = sym(Fᵀ dF), and
-//!   dP = dV·F S̃ Bᵀ + V·dF S̃ Bᵀ + V·F (C:dE) Bᵀ + V·F S̃ dBᵀ.
+//!   V = h·A, S̃ = σ(E) the law's stress as a 2×2 matrix, D = ∂σ/∂ε its tangent:
+//!   C for StVK, the relaxed tangent for the tension field) and
+//!   ∂W/∂x̄₁ = −(∂W/∂x̄₂ + ∂W/∂x̄₃), a rest perturbation dDm gives
+//!   dB = −B·dDm·B, dF = −F·dDm·B, dV = V·tr(B·dDm), dE = sym(Fᵀ dF), and
+//!   dP = dV·F S̃ Bᵀ + V·dF S̃ Bᵀ + V·F (D:dE) Bᵀ + V·F S̃ dBᵀ.
 //! * ∂g/∂d and ∂g/∂h₀ — the hydrostatic up vector (as a free 3-vector; the
 //!   caller chains its own parametrization) and the fill level, from
 //!   differentiating the gradient in [`super::hydrostatic`] with fⱼ = h₀ − x̄ⱼ·d:
@@ -24,6 +25,7 @@ use nalgebra::{Matrix2, Matrix3, Matrix3x2, Point3, SMatrix, Vector2, Vector3};
 use super::hydrostatic::Hydrostatic;
 use super::membrane::{MembraneElement, Vec9};
 use super::model::{Load, Model};
+use super::tension_field::Law;
 use super::PhysicsError;
 
 /// ∂g/∂X of one triangle: rows the 9 force components (x̄₁, x̄₂, x̄₃), columns
@@ -40,12 +42,12 @@ fn strain_voigt(e: &Matrix2<f64>) -> Vector3<f64> {
     Vector3::new(e[(0, 0)], e[(1, 1)], 2.0 * e[(0, 1)])
 }
 
-/// ∂g/∂X of one membrane triangle with rest corners `rest` (m), stiffness `c`
-/// (Pa), thickness `h` (m), at deformed corners `x` (m).
+/// ∂g/∂X of one membrane triangle with rest corners `rest` (m), law `law`,
+/// thickness `h` (m), at deformed corners `x` (m).
 pub fn membrane_rest_derivative(
     x: &[Vector3<f64>; 3],
     rest: &[Vector2<f64>; 3],
-    c: &Matrix3<f64>,
+    law: &Law,
     h: f64,
 ) -> Mat9x6 {
     let dm = Matrix2::from_columns(&[rest[1] - rest[0], rest[2] - rest[0]]);
@@ -54,7 +56,8 @@ pub fn membrane_rest_derivative(
     let ds = Matrix3x2::from_columns(&[x[1] - x[0], x[2] - x[0]]);
     let f = ds * b;
     let e = (f.transpose() * f - Matrix2::identity()) * 0.5;
-    let s = voigt_to_matrix(&(c * strain_voigt(&e)));
+    let density = law.density(&strain_voigt(&e));
+    let s = voigt_to_matrix(&density.stress);
     let mut out = Mat9x6::zeros();
     for corner in 0..3 {
         for axis in 0..2 {
@@ -71,7 +74,7 @@ pub fn membrane_rest_derivative(
             let dvol = vol * (b * ddm).trace();
             let fd = f.transpose() * df;
             let de = (fd + fd.transpose()) * 0.5;
-            let ds_ = voigt_to_matrix(&(c * strain_voigt(&de)));
+            let ds_ = voigt_to_matrix(&(density.tangent * strain_voigt(&de)));
             let dp = f * s * b.transpose() * dvol
                 + df * s * b.transpose() * vol
                 + f * ds_ * b.transpose() * vol
@@ -141,12 +144,12 @@ impl Model {
                 rest: rest.len(),
             });
         }
-        let c = self.material.stiffness();
+        let law = self.law_for(self.membrane_model);
         let h = self.material.thickness_m;
         let membrane = rest
             .iter()
             .enumerate()
-            .map(|(t, r)| MembraneElement::new(t, *r, c, h))
+            .map(|(t, r)| MembraneElement::new(t, *r, law, h))
             .collect::<Result<Vec<_>, _>>()?;
         self.membrane = membrane;
         self.rest = rest;
@@ -155,25 +158,25 @@ impl Model {
 
     /// ∂g/∂X per triangle at `x` (see [`membrane_rest_derivative`]), N/m.
     pub fn rest_derivative(&self, x: &[Point3<f64>]) -> Vec<Mat9x6> {
-        let c = self.material.stiffness();
+        let law = self.law_for(self.membrane_model);
         let h = self.material.thickness_m;
         self.faces
             .iter()
             .zip(&self.rest)
-            .map(|(f, r)| membrane_rest_derivative(&face_corners(x, f), r, &c, h))
+            .map(|(f, r)| membrane_rest_derivative(&face_corners(x, f), r, &law, h))
             .collect()
     }
 
     /// λᵀ·∂g/∂X per triangle (6 numbers: X₁, X₂, X₃), for a per-vertex λ
     /// (m/N·[O]); the adjoint's dO/dX = ∂O/∂X − this.
     pub fn rest_vjp(&self, x: &[Point3<f64>], lambda: &[Vector3<f64>]) -> Vec<[f64; 6]> {
-        let c = self.material.stiffness();
+        let law = self.law_for(self.membrane_model);
         let h = self.material.thickness_m;
         self.faces
             .iter()
             .zip(&self.rest)
             .map(|(f, r)| {
-                let m = membrane_rest_derivative(&face_corners(x, f), r, &c, h);
+                let m = membrane_rest_derivative(&face_corners(x, f), r, &law, h);
                 let mut l = Vec9::zeros();
                 for (i, &v) in f.iter().enumerate() {
                     l.fixed_rows_mut::<3>(3 * i).copy_from(&lambda[v]);

@@ -1,0 +1,250 @@
+//! The tension-field membrane element against central finite differences in
+//! every regime (taut, wrinkled at several angles, slack) and near each regime
+//! boundary, and against closed forms: StVK in biaxial tension, zero in full
+//! compression, the uniaxial-stress energy of a strip whose lateral contraction
+//! is free.
+
+mod physics_support;
+
+use formwork::physics::membrane::{Mat9, MembraneElement, Vec9};
+use formwork::physics::{Law, Material, MembraneModel, Regime};
+use nalgebra::{Matrix2, Matrix3x2, Rotation3, Vector2, Vector3};
+use physics_support::{rel, Rng};
+
+const TOL: f64 = 1e-6;
+const SIZE: f64 = 0.05;
+
+fn materials() -> [Material; 2] {
+    [
+        Material::cotton(),
+        Material::isotropic("iso", 1e9, 0.3, 1e-3).unwrap(),
+    ]
+}
+
+fn rest_triangle() -> [Vector2<f64>; 3] {
+    [
+        Vector2::new(0.0, 0.0),
+        Vector2::new(SIZE, 0.01),
+        Vector2::new(0.015, 0.9 * SIZE),
+    ]
+}
+
+fn element(m: &Material, model: MembraneModel) -> MembraneElement {
+    MembraneElement::new(
+        0,
+        rest_triangle(),
+        Law::new(model, m.stiffness()),
+        m.thickness_m,
+    )
+    .unwrap()
+}
+
+/// Deformed corners whose Green strain is the Voigt `eps` exactly: F = Q·[U; 0]
+/// with U = √(I + 2E) and Q a random rotation, then a random translation.
+fn with_strain(rng: &mut Rng, eps: &Vector3<f64>) -> [Vector3<f64>; 3] {
+    let e = Matrix2::new(eps.x, 0.5 * eps.z, 0.5 * eps.z, eps.y);
+    let eig = (Matrix2::identity() + e * 2.0).symmetric_eigen();
+    assert!(eig.eigenvalues.min() > 0.0, "strain out of range");
+    let u = eig.eigenvectors
+        * Matrix2::from_diagonal(&eig.eigenvalues.map(f64::sqrt))
+        * eig.eigenvectors.transpose();
+    let f =
+        Rotation3::new(rng.vec3(3.0)).matrix() * Matrix3x2::new(1.0, 0.0, 0.0, 1.0, 0.0, 0.0) * u;
+    let off = rng.vec3(1.0);
+    rest_triangle().map(|r| f * r + off)
+}
+
+/// Central differences of the energy and of the gradient.
+fn fd(e: &MembraneElement, x: [Vector3<f64>; 3]) -> (Vec9, Mat9) {
+    let h = 1e-7 * SIZE;
+    let mut g = Vec9::zeros();
+    let mut hm = Mat9::zeros();
+    for k in 0..9 {
+        let mut xp = x;
+        let mut xm = x;
+        xp[k / 3][k % 3] += h;
+        xm[k / 3][k % 3] -= h;
+        g[k] = (e.energy(&xp) - e.energy(&xm)) / (2.0 * h);
+        let gp = e.energy_gradient_hessian(&xp, false).1;
+        let gm = e.energy_gradient_hessian(&xm, false).1;
+        hm.set_column(k, &((gp - gm) / (2.0 * h)));
+    }
+    (g, hm)
+}
+
+/// Voigt p(θ) = [cos²θ, sin²θ, cos θ sin θ] (uniaxial stress along θ) and the
+/// Voigt strain n⊗n of the perpendicular n.
+fn uniaxial(theta: f64) -> (Vector3<f64>, Vector3<f64>) {
+    let (s, c) = theta.sin_cos();
+    (
+        Vector3::new(c * c, s * s, c * s),
+        Vector3::new(s * s, c * c, -2.0 * c * s),
+    )
+}
+
+/// The elastic strain of a uniaxial stress `s` (Pa) along θ plus a wrinkling
+/// strain `a` across it.
+fn wrinkled_strain(law: &Law, theta: f64, s: f64, a: f64) -> Vector3<f64> {
+    let (p, nn) = uniaxial(theta);
+    law.k * p * s - nn * a
+}
+
+/// Strain of principal stresses (s1, s2) (Pa) along θ and θ + 90°.
+fn stressed_strain(law: &Law, theta: f64, s1: f64, s2: f64) -> Vector3<f64> {
+    let (p1, _) = uniaxial(theta);
+    let (p2, _) = uniaxial(theta + std::f64::consts::FRAC_PI_2);
+    law.k * (p1 * s1 + p2 * s2)
+}
+
+/// Strain of principal strains (e1, e2) along θ and θ + 90°.
+fn principal_strain(theta: f64, e1: f64, e2: f64) -> Vector3<f64> {
+    let (p, nn) = uniaxial(theta);
+    Vector3::new(p.x, p.y, 2.0 * p.z) * e1 + nn * e2
+}
+
+fn check_derivatives(label: &str, e: &MembraneElement, x: [Vector3<f64>; 3]) {
+    let (_, g, h) = e.energy_gradient_hessian(&x, false);
+    let (gf, hf) = fd(e, x);
+    assert!(
+        rel(gf.as_slice(), g.as_slice()) < TOL,
+        "{label}: gradient {}",
+        rel(gf.as_slice(), g.as_slice())
+    );
+    assert!(
+        rel(hf.as_slice(), h.as_slice()) < TOL,
+        "{label}: hessian {}",
+        rel(hf.as_slice(), h.as_slice())
+    );
+    let ev = h.symmetric_eigenvalues();
+    assert!(
+        ev.min() > -1e-9 * ev.max(),
+        "{label}: exact relaxed Hessian not PSD: {}",
+        ev.min()
+    );
+    let (_, _, hp) = e.energy_gradient_hessian(&x, true);
+    assert_eq!(h, hp, "{label}: the projected Hessian is the exact one");
+}
+
+#[test]
+fn gradient_and_hessian_match_finite_differences_in_every_regime() {
+    let mut rng = Rng::new(21);
+    for m in materials() {
+        let e = element(&m, MembraneModel::TensionField);
+        let law = e.law;
+        let s = 0.01 * m.e_warp_pa;
+        let mut cases: Vec<(String, Vector3<f64>, &str)> = vec![
+            (
+                "taut".into(),
+                stressed_strain(&law, 0.4, s, 0.5 * s),
+                "taut",
+            ),
+            (
+                "taut near the wrinkle boundary".into(),
+                stressed_strain(&law, 1.1, s, 1e-3 * s),
+                "taut",
+            ),
+            (
+                "wrinkled near the taut boundary".into(),
+                wrinkled_strain(&law, 2.0, s, 1e-4),
+                "wrinkled",
+            ),
+            (
+                "wrinkled near the slack boundary".into(),
+                wrinkled_strain(&law, 0.7, 1e-3 * s, 0.02),
+                "wrinkled",
+            ),
+            ("slack".into(), principal_strain(0.3, -0.01, -0.02), "slack"),
+            (
+                "slack near the wrinkle boundary".into(),
+                principal_strain(2.4, -1e-4, -0.02),
+                "slack",
+            ),
+        ];
+        for theta in [0.0, 0.4, 0.9, 1.3, std::f64::consts::FRAC_PI_2, 2.2, 2.9] {
+            cases.push((
+                format!("wrinkled at {theta} rad"),
+                wrinkled_strain(&law, theta, s, 0.03),
+                "wrinkled",
+            ));
+        }
+        for (label, eps, regime) in cases {
+            let label = format!("{} {label}", m.name);
+            let x = with_strain(&mut rng, &eps);
+            let got = match e.regime(&x) {
+                Regime::Taut => "taut",
+                Regime::Wrinkled { .. } => "wrinkled",
+                Regime::Slack => "slack",
+            };
+            assert_eq!(got, regime, "{label}");
+            if regime == "slack" {
+                let (w, g, h) = e.energy_gradient_hessian(&x, false);
+                assert_eq!((w, g.norm(), h.norm()), (0.0, 0.0, 0.0), "{label}");
+            } else {
+                check_derivatives(&label, &e, x);
+            }
+        }
+    }
+}
+
+#[test]
+fn relaxed_is_stvk_in_biaxial_tension_and_zero_in_compression() {
+    let mut rng = Rng::new(22);
+    for m in materials() {
+        let relaxed = element(&m, MembraneModel::TensionField);
+        let stvk = element(&m, MembraneModel::StVK);
+        for theta in [0.0, 0.5, 1.7] {
+            let s = 0.01 * m.e_warp_pa;
+            let x = with_strain(&mut rng, &stressed_strain(&stvk.law, theta, s, 0.3 * s));
+            assert_eq!(
+                relaxed.energy_gradient_hessian(&x, false),
+                stvk.energy_gradient_hessian(&x, false)
+            );
+            assert_eq!(relaxed.energy(&x), stvk.energy(&x));
+            let x = with_strain(&mut rng, &principal_strain(theta, -0.002, -0.03));
+            assert!(stvk.energy(&x) > 0.0);
+            assert_eq!(relaxed.energy(&x), 0.0);
+        }
+    }
+}
+
+/// A strip pulled to strain e along θ whose lateral contraction is free
+/// stores ½·E(θ)·e² per unit volume, E(θ) = 1/(pᵀKp) the uniaxial modulus
+/// along θ (1/S₁₁ = Ex along the warp, Ey along the weft).
+#[test]
+fn uniaxial_tension_of_an_orthotropic_sheet_is_the_closed_form() {
+    let mut rng = Rng::new(23);
+    let m = Material::cotton();
+    let e = element(&m, MembraneModel::TensionField);
+    let stvk = element(&m, MembraneModel::StVK);
+    for (theta, modulus) in [
+        (0.0, Some(m.e_warp_pa)),
+        (std::f64::consts::FRAC_PI_2, Some(m.e_weft_pa)),
+        (0.6, None),
+        (2.3, None),
+    ] {
+        let (p, _) = uniaxial(theta);
+        let e_theta = 1.0 / p.dot(&(e.law.k * p));
+        if let Some(mo) = modulus {
+            assert!((e_theta - mo).abs() < 1e-9 * mo, "θ {theta}");
+        }
+        let strain = 0.01;
+        let s = e_theta * strain;
+        // Lateral strain beyond the free contraction: the strip wrinkles.
+        let x = with_strain(&mut rng, &wrinkled_strain(&e.law, theta, s, 0.02));
+        let expected = e.volume * 0.5 * e_theta * strain * strain;
+        let got = e.energy(&x);
+        assert!(
+            (got - expected).abs() < 1e-9 * expected,
+            "θ {theta}: {got} vs {expected}"
+        );
+        assert!(
+            stvk.energy(&x) > got,
+            "StVK stores the lateral compression too"
+        );
+        let Regime::Wrinkled { angle } = e.regime(&x) else {
+            panic!("θ {theta}: not wrinkled")
+        };
+        let d = (angle - theta).rem_euclid(std::f64::consts::PI);
+        assert!(d.min(std::f64::consts::PI - d) < 1e-9, "θ {theta}: {angle}");
+    }
+}
