@@ -57,6 +57,20 @@ fn round_up(x: f64, step: f64) -> f64 {
     (x / step).ceil() * step
 }
 
+/// Home end stop and shortest target (m) of a device that is to set `length_m`: the
+/// firmware's defaults (home 50 mm, shortest 100 mm) when the length allows them,
+/// else 40 % and 80 % of the length to the micrometre — a string from a frame just
+/// above the model is short, and a starting rig must be able to set it (the end stop
+/// is then mounted to match).
+fn home_and_min(length_m: f64) -> (f64, f64) {
+    let (home, min) = (default_home_length(), default_min_length());
+    if length_m >= min {
+        return (home, min);
+    }
+    let um = |x: f64| (x * 1e6).floor() / 1e6;
+    (um(0.4 * length_m), um(0.8 * length_m))
+}
+
 /// The optional device fields at their documented defaults.
 fn device_defaults() -> Device {
     Device {
@@ -81,7 +95,9 @@ fn device_defaults() -> Device {
 /// A starting rig for `plan`: one winch per string at its anchor, one actuator per
 /// plane on the frame base below the plane's origin, unit ids 1, 2, … in plan order;
 /// travel is the set length × margin rounded up to 0.25 m, the rating the highest
-/// expected load × margin rounded up in the 1–2–5 series (at least 10 N).
+/// expected load × margin rounded up in the 1–2–5 series (at least 10 N), home and
+/// shortest length the firmware's defaults or, for a shorter set length, 40 % and
+/// 80 % of it.
 pub fn layout(plan: &RigPlan, defaults: &LayoutDefaults) -> RigDescription {
     let mut devices = Vec::new();
     for (i, s) in plan.strings.iter().enumerate() {
@@ -89,6 +105,7 @@ pub fn layout(plan: &RigPlan, defaults: &LayoutDefaults) -> RigDescription {
             .tension_by_fill_n
             .iter()
             .fold(s.tension_full_n, |a, &b| a.max(b));
+        let (home_length_m, min_length_m) = home_and_min(s.unloaded_length_m);
         devices.push(Device {
             id: format!("W{}", i + 1),
             unit: 0,
@@ -100,10 +117,13 @@ pub fn layout(plan: &RigPlan, defaults: &LayoutDefaults) -> RigDescription {
             steps_per_rev: defaults.steps_per_rev,
             travel_m: round_up(s.unloaded_length_m * defaults.travel_margin, 0.25),
             tension_rating_n: round_up_125((peak * defaults.rating_margin).max(10.0)),
+            home_length_m,
+            min_length_m,
             ..device_defaults()
         });
     }
     for (i, p) in plan.planes.iter().enumerate() {
+        let (home_length_m, min_length_m) = home_and_min(p.height_above_base_m);
         devices.push(Device {
             id: format!("A{}", i + 1),
             unit: 0,
@@ -115,6 +135,8 @@ pub fn layout(plan: &RigPlan, defaults: &LayoutDefaults) -> RigDescription {
             steps_per_rev: defaults.steps_per_rev,
             travel_m: round_up(p.height_above_base_m * defaults.travel_margin, 0.25),
             tension_rating_n: round_up_125((p.load_full_n * defaults.rating_margin).max(10.0)),
+            home_length_m,
+            min_length_m,
             ..device_defaults()
         });
     }
@@ -167,5 +189,26 @@ mod tests {
         assert_eq!(round_up_125(20.1), 50.0);
         assert_eq!(round_up_125(51.0), 100.0);
         assert_eq!(round_up_125(0.3), 0.5);
+    }
+
+    #[test]
+    fn short_lengths_get_a_shorter_home_and_minimum_and_validate() {
+        let defaults = (default_home_length(), default_min_length());
+        assert!((defaults.0 - 0.05).abs() < 1e-12 && (defaults.1 - 0.1).abs() < 1e-12);
+        assert_eq!(home_and_min(defaults.1), defaults);
+        assert_eq!(home_and_min(0.7), defaults);
+        let short = 0.042_087_5;
+        let (home, min) = home_and_min(short);
+        assert!(home <= 0.4 * short && home > 0.4 * short - 1e-6, "{home}");
+        assert!(min <= 0.8 * short && min > 0.8 * short - 1e-6, "{min}");
+
+        let mut plan = crate::rig::fixtures::ring_plan(2);
+        plan.strings[1].unloaded_length_m = short;
+        let plan = plan.seal();
+        let rig = layout(&plan, &LayoutDefaults::default());
+        assert_eq!(rig.devices[0].min_length_m, default_min_length());
+        assert_eq!(rig.devices[1].min_length_m, min);
+        let assignments = crate::rig::validate::validate(&plan, &rig).unwrap();
+        assert_eq!(assignments[1].target_m, short);
     }
 }
