@@ -53,6 +53,12 @@ fn objective_decreases_and_shape_improves_deterministically() {
         a.stop
     );
     assert_ne!(a.stop, StopReason::LineSearchFailed);
+    let o = options();
+    assert!(
+        a.residual_rel <= o.newton.tolerance,
+        "result not in equilibrium: residual {:e}",
+        a.residual_rel
+    );
     for w in a.history.windows(2) {
         assert!(w[1] < w[0], "objective rose: {:?}", a.history);
     }

@@ -1,5 +1,5 @@
-//! `formwork plan` end to end on a small lopsided egg: the JSON report carries the
-//! issue's fields, the files are written, and an unmet --max-deviation exits with 5
+//! `formwork plan` end to end on a small lopsided egg (remeshed to about 300 working
+//! vertices): the JSON report carries the issue's fields, the files are written, and an unmet --max-deviation exits with 5
 //! after writing the best design.
 
 use formwork::mesh::primitives;
@@ -29,6 +29,8 @@ fn plan(model: &std::path::Path, out: &std::path::Path, extra: &[&str]) -> std::
             "1",
             "--iterations",
             "4",
+            "--resolution",
+            "300",
             "--json",
             "--out",
         ])
@@ -72,7 +74,7 @@ fn plan_reports_the_issue_fields_and_writes_the_design() {
         .map(|x| x.as_f64().unwrap())
         .collect();
     assert!((up.iter().map(|x| x * x).sum::<f64>() - 1.0).abs() < 1e-9);
-    for which in ["naive", "optimized"] {
+    for which in ["naive", "compensated", "optimized"] {
         for k in ["max_m", "mean_m", "rms_m", "max_rel_diag", "mean_rel_diag"] {
             assert!(
                 v["deviation"][which][k].as_f64().unwrap() >= 0.0,
@@ -83,7 +85,9 @@ fn plan_reports_the_issue_fields_and_writes_the_design() {
     assert!(
         v["objective"]["final"].as_f64().unwrap() <= v["objective"]["initial"].as_f64().unwrap()
     );
-    assert_eq!(v["vertices"].as_u64(), Some(162));
+    // The working mesh is the egg remeshed to about --resolution vertices.
+    let n = v["vertices"].as_u64().unwrap();
+    assert!((200..=400).contains(&n), "{n} working vertices");
     for f in ["design.json", "predicted.ply", "patterns.svg"] {
         assert!(out.join(f).exists(), "{f} not written");
     }

@@ -121,6 +121,7 @@ struct ObjectiveOut {
 #[derive(Serialize)]
 struct DeviationOut {
     naive: Deviation,
+    compensated: Deviation,
     optimized: Deviation,
     /// The final design: with its supports, or the optimized one without.
     #[serde(rename = "final")]
@@ -176,6 +177,7 @@ struct Report {
     iterations: usize,
     forward_solves: usize,
     stop: formwork::design::optimize::StopReason,
+    compensation: formwork::design::optimize::compensate::Compensation,
     runs: Vec<RunSummary>,
     /// Null with --no-supports.
     supports: Option<SupportsOut>,
@@ -231,9 +233,10 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
     let loaded = args.intake.load()?;
     let load_s = t.elapsed().as_secs_f64();
 
-    // The working mesh is the validated, welded and oriented intake mesh.
+    // The working mesh: the intake mesh remeshed to --resolution/--edge (about 3000
+    // vertices by default), so coarse CAD exports get usable triangles.
     let t = Instant::now();
-    let working = loaded.mesh.clone();
+    let working = args.intake.working(&loaded)?.mesh;
     let working_s = t.elapsed().as_secs_f64();
 
     let t = Instant::now();
@@ -450,6 +453,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
         },
         deviation: DeviationOut {
             naive: best.naive_deviation,
+            compensated: best.compensated_deviation,
             optimized: best.deviation,
             final_: final_deviation,
         },
@@ -459,6 +463,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
         iterations: best.iterations,
         forward_solves: best.forward_solves,
         stop: best.stop,
+        compensation: best.compensation.clone(),
         runs: found.runs.clone(),
         supports: supports_out,
         warnings,
@@ -618,6 +623,13 @@ fn write_human(w: &mut dyn Write, r: &Report) -> std::io::Result<()> {
         )
     };
     writeln!(w, "naive panels  {}", dev(&r.deviation.naive))?;
+    writeln!(
+        w,
+        "compensated   {} ({} of {} passes kept)",
+        dev(&r.deviation.compensated),
+        r.compensation.accepted,
+        r.compensation.passes.len()
+    )?;
     writeln!(w, "optimized     {}", dev(&r.deviation.optimized))?;
     if let Some(s) = &r.supports {
         writeln!(w, "unsupported   {}", dev(&s.without))?;

@@ -141,3 +141,71 @@ pub fn chart(d0: &Unit<Vector3<f64>>, a: f64, b: f64) -> (Unit<Vector3<f64>>, [V
     let proj = |t: Vector3<f64>| (t - d.into_inner() * d.dot(&t)) / len;
     (d, [proj(t1), proj(t2)])
 }
+
+/// First-order prediction of the equilibrium after a change of the variables from
+/// `params` (solved: `eq` of `model`) to `next`: with g(x̄(p), p) = 0,
+///
+///   Δx̄ = −H⁻¹ (∂g/∂X·ΔX + ∂g/∂d·Δd + ∂g/∂h₀·Δh₀ + ∂g/∂ℓ·Δℓ),
+///
+/// Ψ held fixed (so Δh₀ = x̂_r·Δd for the rim vertex r). One pair of triangular
+/// solves with `factor`. Returns Δx̄ per vertex, m (zero at the suspended
+/// vertices). Used as the warm start of the next forward solve: a panel step
+/// changes rest lengths by far more than the fabric's strain, so the old
+/// equilibrium alone starts Newton at a residual of the order of the load.
+#[allow(clippy::too_many_arguments)]
+pub fn predict(
+    problem: &Problem,
+    params: &Params,
+    model: &Model,
+    eq: &Equilibrium,
+    factor: &Factor,
+    next: &Params,
+    tolerance: f64,
+) -> Result<Vec<Vector3<f64>>, FactorError> {
+    let x = &eq.positions;
+    let mut dg = vec![Vector3::zeros(); model.n_vertices];
+    for ((m, corners), face) in model
+        .rest_derivative(x)
+        .iter()
+        .zip(&problem.face_rest)
+        .zip(&model.faces)
+    {
+        let mut dx = nalgebra::SVector::<f64, 6>::zeros();
+        for (c, &k) in corners.iter().enumerate() {
+            let d = next.panel[k] - params.panel[k];
+            dx[2 * c] = d.x;
+            dx[2 * c + 1] = d.y;
+        }
+        let out = m * dx;
+        for (i, &v) in face.iter().enumerate() {
+            dg[v] += out.fixed_rows::<3>(3 * i);
+        }
+    }
+    let d_up = next.up.into_inner() - params.up.into_inner();
+    if d_up.norm_squared() > 0.0 {
+        if let Some((g_up, g_fill)) = model.hydrostatic_derivatives(x, 1.0) {
+            let suspended: Vec<usize> = (0..model.n_vertices).filter(|&v| model.fixed[v]).collect();
+            let rim = problem.rim_vertex(&params.up, &suspended);
+            let d_fill = problem.target.positions[rim].coords.dot(&d_up);
+            for ((g, gu), gf) in dg.iter_mut().zip(&g_up).zip(&g_fill) {
+                *g += gu * d_up + gf * d_fill;
+            }
+        }
+    }
+    for (j, (l_new, l_old)) in next
+        .rest_lengths
+        .iter()
+        .zip(&params.rest_lengths)
+        .enumerate()
+    {
+        let dl = l_new - l_old;
+        if dl != 0.0 {
+            for (v, g) in model.string_rest_length_derivative(j, x) {
+                dg[v] += g * dl;
+            }
+        }
+    }
+    let rhs: Vec<f64> = eq.gather(&dg).iter().map(|v| -v).collect();
+    let (free, _) = factor.solve(&rhs, tolerance)?;
+    Ok(eq.scatter(&free))
+}

@@ -217,14 +217,13 @@ fn direction(d: Vector2<f64>) -> Vector2<f64> {
 
 /// Energy Σₜ Aₜ‖Jₜ − Rₜ‖² + w Σ_∂ (‖u_b − u_a‖ − ℓ_ab)², m².
 fn arap_energy(
-    patch: &Patch,
+    faces: &[[usize; 3]],
     rest: &[RestTriangle],
     edges: &[(usize, usize, f64)],
     w: f64,
     uv: &[Vector2<f64>],
 ) -> f64 {
-    let interior: f64 = patch
-        .faces
+    let interior: f64 = faces
         .iter()
         .zip(rest)
         .map(|(f, r)| {
@@ -255,24 +254,37 @@ pub fn arap(
 ) -> Result<Vec<Vector2<f64>>, FlattenError> {
     let rest = rest_data(patch)?;
     let edges = boundary_edges(patch);
+    arap_to(&patch.faces, &rest, &edges, start, params)
+}
+
+/// The iterations of [`arap`] for given per-triangle rest data (each triangle's own
+/// reference shape, which need not come from one embedding) and boundary edges
+/// `(a, b, ℓ_ab)` with target lengths ℓ (m); `start` has one point per vertex.
+pub(crate) fn arap_to(
+    faces: &[[usize; 3]],
+    rest: &[RestTriangle],
+    edges: &[(usize, usize, f64)],
+    start: Vec<Vector2<f64>>,
+    params: &FlattenParams,
+) -> Result<Vec<Vector2<f64>>, FlattenError> {
     let w = params.boundary_weight;
-    let n = patch.positions.len();
+    let n = start.len();
     // Vertex 0 is the gauge; every other vertex v is unknown v − 1.
     let idx = |v: usize| v.checked_sub(1);
-    let mut entries = Vec::with_capacity(patch.faces.len() * 9 + edges.len() * 4);
+    let mut entries = Vec::with_capacity(faces.len() * 9 + edges.len() * 4);
     let mut push = |a: usize, b: usize, value: f64| {
         if let (Some(i), Some(j)) = (idx(a), idx(b)) {
             entries.push((i, j, value));
         }
     };
-    for (f, r) in patch.faces.iter().zip(&rest) {
+    for (f, r) in faces.iter().zip(rest) {
         for k in 0..3 {
             for l in 0..3 {
                 push(f[k], f[l], r.area * r.grad[k].dot(&r.grad[l]));
             }
         }
     }
-    for &(a, b, _) in &edges {
+    for &(a, b, _) in edges {
         push(a, a, w);
         push(b, b, w);
         push(a, b, -w);
@@ -280,24 +292,24 @@ pub fn arap(
     }
     let solver = SpdSolver::new(n - 1, &entries)?;
     let mut uv = start;
-    let mut energy = arap_energy(patch, &rest, &edges, w, &uv);
+    let mut energy = arap_energy(faces, rest, edges, w, &uv);
     for _ in 0..params.max_iterations {
         // Right-hand side: rotated gradients, boundary targets, and the gauge vertex
         // moved over from the left.
         let mut rhs = vec![Vector2::zeros(); n];
-        for (f, r) in patch.faces.iter().zip(&rest) {
+        for (f, r) in faces.iter().zip(rest) {
             let rot = closest_rotation(&jacobian(r, f.map(|v| uv[v])));
             for k in 0..3 {
                 rhs[f[k]] += r.area * (rot * r.grad[k]);
             }
         }
-        for &(a, b, l) in &edges {
+        for &(a, b, l) in edges {
             let d = l * direction(uv[b] - uv[a]);
             rhs[b] += w * d;
             rhs[a] -= w * d;
         }
         let anchor = uv[0];
-        for (f, r) in patch.faces.iter().zip(&rest) {
+        for (f, r) in faces.iter().zip(rest) {
             for (l, &vl) in f.iter().enumerate() {
                 if vl == 0 {
                     for k in 0..3 {
@@ -306,7 +318,7 @@ pub fn arap(
                 }
             }
         }
-        for &(a, b, _) in &edges {
+        for &(a, b, _) in edges {
             if a == 0 {
                 rhs[b] += w * anchor;
             }
@@ -319,7 +331,7 @@ pub fn arap(
         let next: Vec<Vector2<f64>> = std::iter::once(anchor)
             .chain((1..n).map(|v| Vector2::new(x[v - 1], y[v - 1])))
             .collect();
-        let e = arap_energy(patch, &rest, &edges, w, &next);
+        let e = arap_energy(faces, rest, edges, w, &next);
         let decrease = energy - e;
         uv = next;
         energy = e;

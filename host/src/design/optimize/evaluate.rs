@@ -114,7 +114,16 @@ impl<'a> Evaluator<'a> {
             x0[v] = problem.target.positions[v];
         }
         self.forward_solves += 1;
+        let t = std::time::Instant::now();
         let eq = piece.solver.solve(&model, &x0, &self.newton)?;
+        tracing::debug!(
+            newton_iterations = eq.stats.iterations,
+            factorizations = eq.stats.factorizations,
+            converged = eq.converged,
+            residual = eq.residual_rel,
+            seconds = t.elapsed().as_secs_f64(),
+            "forward solve"
+        );
         if !eq.converged {
             return Err(EvalError::NotConverged {
                 residual: eq.residual_rel,
@@ -161,6 +170,30 @@ impl<'a> Evaluator<'a> {
             &factor,
             tolerance.max(1e-6),
         )?)
+    }
+
+    /// The first-order change of `point`'s equilibrium for the variables `next`
+    /// ([`adjoint::predict`]), m per vertex, with the exact Hessian's factorization
+    /// or else the projected one; None when neither solves.
+    pub fn predict(&mut self, point: &Point, next: &Params) -> Option<Vec<Vector3<f64>>> {
+        let projected;
+        let factor = match &point.equilibrium.factor {
+            Some(f) => f,
+            None => {
+                projected = self.projected_factor(point).ok()?;
+                &projected
+            }
+        };
+        adjoint::predict(
+            self.problem,
+            &point.params,
+            &point.model,
+            &point.equilibrium,
+            factor,
+            next,
+            1e-6,
+        )
+        .ok()
     }
 
     fn projected_factor(&mut self, point: &Point) -> Result<Factor, EvalError> {

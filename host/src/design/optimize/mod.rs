@@ -29,6 +29,7 @@
 //! Everything is sequential and ordered, so a run is deterministic for given input
 //! and options.
 
+pub mod compensate;
 pub mod evaluate;
 pub mod figures;
 pub mod lbfgs;
@@ -43,6 +44,7 @@ use crate::design::objective::{Terms, Weights};
 use crate::mesh::Bvh;
 use crate::model::Design;
 use crate::solve::NewtonParams;
+use compensate::{compensate, CompensateOptions, Compensation};
 use evaluate::{EvalError, Evaluator, Point};
 use figures::Deviation;
 use lbfgs::Memory;
@@ -84,6 +86,12 @@ pub struct OptimizeOptions {
     pub max_trials: usize,
     /// L-BFGS memory. Default 8.
     pub memory: usize,
+    /// Whether trial solves start from the first-order prediction of the
+    /// equilibrium ([`crate::design::adjoint::predict`]) rather than the last one.
+    /// Default true.
+    pub predictor: bool,
+    /// Strain compensation of the start (see [`compensate`]).
+    pub compensate: CompensateOptions,
 }
 
 impl Default for OptimizeOptions {
@@ -105,6 +113,8 @@ impl Default for OptimizeOptions {
             armijo: 1e-4,
             max_trials: 8,
             memory: 8,
+            predictor: true,
+            compensate: CompensateOptions::default(),
         }
     }
 }
@@ -115,7 +125,7 @@ impl Default for OptimizeOptions {
 /// (flattening distortion), where progress through compressed regions is slow.
 pub fn forward_defaults() -> NewtonParams {
     NewtonParams {
-        tolerance: 1e-7,
+        tolerance: 1e-6,
         stage_iterations: 150,
         max_iterations: 400,
         ..NewtonParams::default()
@@ -188,6 +198,12 @@ pub struct Optimized {
     pub stop: StopReason,
     /// Adjoint solves that used the projected Hessian.
     pub projected_adjoints: usize,
+    /// What the strain compensation of the start did.
+    pub compensation: Compensation,
+    /// Deviation after the compensation (the L-BFGS start).
+    pub compensated_deviation: Deviation,
+    /// Relative force residual of the result's equilibrium (see [`crate::solve`]).
+    pub residual_rel: f64,
 }
 
 /// The variable vector of the optimizer and its mapping to [`Params`].
@@ -318,17 +334,28 @@ pub fn optimize_from(
     let mut ev = Evaluator::new(&problem, options.newton.clone());
     let warm = warm.filter(|w| w.len() == problem.target.positions.len());
     let start = ev.point(&base, warm, None)?;
-    let grad0 = ev.gradient(&start, 1e-8)?;
     let bvh = Bvh::new(&problem.target);
     let naive_deviation = Deviation::measure(&problem.target, &bvh, &start.equilibrium.positions);
     let initial = (start.eval.value, start.eval.terms);
     let naive_predicted = start.equilibrium.positions.clone();
+    let (start, compensation) = compensate(&mut ev, start, &bvh, &options.compensate);
+    let compensated_deviation =
+        Deviation::measure(&problem.target, &bvh, &start.equilibrium.positions);
+    let grad0 = ev.gradient(&start, 1e-8)?;
 
-    let mut z = layout.encode(&base);
+    let mut z = layout.encode(&start.params);
     let mut g = layout.gradient(&z, &grad0);
     let mut cur = start;
     let mut memory = Memory::new(options.memory);
-    let mut history = vec![cur.eval.value];
+    // The objective of the naive start, then of each kept compensation pass.
+    let mut history = vec![initial.0];
+    history.extend(
+        compensation
+            .passes
+            .iter()
+            .filter(|p| p.accepted)
+            .map(|p| p.objective),
+    );
     let mut visited = vec![cur.params.up.into_inner()];
     let mut small = 0;
     let mut iterations = 0;
@@ -423,6 +450,9 @@ pub fn optimize_from(
         visited,
         stop,
         projected_adjoints: ev.projected_adjoints,
+        compensation,
+        compensated_deviation,
+        residual_rel: cur.equilibrium.residual_rel,
         params: cur.params,
     })
 }
@@ -455,6 +485,15 @@ fn line_search(
     };
     let mut alpha = if moves > cap { cap / moves } else { 1.0 };
     let problem = ev.problem();
+    // The predictor is linear in the step, so one solve serves every trial: the
+    // warm start of trial α is x + (α/α₀)·Δx₀.
+    let alpha0 = alpha;
+    let predicted = if options.predictor {
+        let zt: Vec<f64> = z.iter().zip(&dir).map(|(a, d)| a + alpha0 * d).collect();
+        ev.predict(cur, &layout.decode(&zt))
+    } else {
+        None
+    };
     for _ in 0..options.max_trials {
         if ev.forward_solves >= options.max_forward_solves {
             return None;
@@ -465,7 +504,17 @@ fn line_search(
             alpha *= 0.3;
             continue;
         }
-        match ev.point(&params, Some(&cur.equilibrium.positions), None) {
+        let warm: Vec<Point3<f64>> = match &predicted {
+            Some(dx) => cur
+                .equilibrium
+                .positions
+                .iter()
+                .zip(dx)
+                .map(|(x, d)| x + d * (alpha / alpha0))
+                .collect(),
+            None => cur.equilibrium.positions.clone(),
+        };
+        match ev.point(&params, Some(&warm), None) {
             Ok(p) if p.eval.value <= cur.eval.value + options.armijo * alpha * slope => {
                 return Some((zt, p));
             }

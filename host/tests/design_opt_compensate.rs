@@ -1,0 +1,193 @@
+//! Strain compensation and the equilibrium predictor on a small lopsided egg:
+//! a uniformly stretched equilibrium shrinks every panel's area by exactly 1/s²
+//! (closed form, relative to the pass on the unstretched state), an equilibrium on the target is a fixed point, and the first-order
+//! predictor of the equilibrium after a panel change is second-order accurate.
+
+use formwork::design::objective::Weights;
+use formwork::design::optimize::compensate::{compensated_panels, CompensateOptions};
+use formwork::design::optimize::evaluate::Evaluator;
+use formwork::design::optimize::{Params, Physical, Problem};
+use formwork::mesh::primitives;
+use formwork::model::Design;
+use formwork::panels::{make_panels, vsa::Target, PanelParams};
+use formwork::solve::NewtonParams;
+use nalgebra::{Point2, Point3, Unit, Vector2, Vector3};
+
+fn design() -> Design {
+    let mut mesh = primitives::icosphere(0.1, 2);
+    for p in &mut mesh.positions {
+        let s = if p.x > 0.0 { 1.0 + 2.0 * p.x } else { 1.0 };
+        p.x *= s;
+        p.z *= 1.2;
+    }
+    let mut params = PanelParams::default();
+    params.vsa.target = Target::Count(4);
+    make_panels(&mesh, &params).expect("panels").0
+}
+
+fn problem(design: &Design) -> Problem {
+    let physical = Physical {
+        epsilon_rel: 0.06,
+        ..Physical::default()
+    };
+    Problem::new(design, physical, Weights::default())
+}
+
+fn up() -> Unit<Vector3<f64>> {
+    Unit::new_normalize(Vector3::new(0.1, -0.05, 1.0))
+}
+
+/// Rest area of every panel, m².
+fn panel_areas(problem: &Problem, panel: &[Point2<f64>]) -> Vec<f64> {
+    let params = Params {
+        panel: panel.to_vec(),
+        up: up(),
+        rest_lengths: vec![],
+    };
+    let mut areas = vec![0.0; problem.panel_ranges.len()];
+    for (fr, r) in problem.face_rest.iter().zip(problem.rest(&params)) {
+        let p = problem
+            .panel_ranges
+            .iter()
+            .position(|range| range.contains(&fr[0]))
+            .unwrap();
+        let (a, b) = (r[1] - r[0], r[2] - r[0]);
+        areas[p] += 0.5 * (a.x * b.y - a.y * b.x);
+    }
+    areas
+}
+
+#[test]
+fn uniform_stretch_shrinks_every_panel_by_the_stretch() {
+    let design = design();
+    let problem = problem(&design);
+    let params = problem.params_of(&design, up());
+    let s = 1.03;
+    let c = problem
+        .target
+        .positions
+        .iter()
+        .map(|p| p.coords)
+        .sum::<Vector3<f64>>()
+        / problem.target.positions.len() as f64;
+    let x: Vec<Point3<f64>> = problem
+        .target
+        .positions
+        .iter()
+        .map(|p| Point3::from(c + s * (p.coords - c)))
+        .collect();
+    let out = compensated_panels(&problem, &params, &x, &CompensateOptions::default())
+        .expect("compensate");
+    // Against the pass on an unstretched equilibrium, which only evens out the seams.
+    let fixed = compensated_panels(
+        &problem,
+        &params,
+        &problem.target.positions,
+        &CompensateOptions::default(),
+    )
+    .expect("compensate");
+    let before = panel_areas(&problem, &fixed);
+    let after = panel_areas(&problem, &out);
+    for (p, (a, b)) in after.iter().zip(&before).enumerate() {
+        let ratio = a / b;
+        eprintln!(
+            "panel {p}: area ratio {ratio:.6} (expected {:.6})",
+            1.0 / (s * s)
+        );
+        assert!(
+            (ratio * s * s - 1.0).abs() < 1e-6,
+            "panel {p}: area ratio {ratio}"
+        );
+    }
+    // The rigid fit keeps each panel where it was and its grain where it was.
+    for range in &problem.panel_ranges {
+        let mean =
+            |v: &[Point2<f64>]| v.iter().map(|q| q.coords).sum::<Vector2<f64>>() / v.len() as f64;
+        let (m0, m1) = (
+            mean(&params.panel[range.clone()]),
+            mean(&out[range.clone()]),
+        );
+        assert!(
+            (m0 - m1).norm() < 1e-9,
+            "panel moved by {:e} m",
+            (m0 - m1).norm()
+        );
+    }
+}
+
+#[test]
+fn equilibrium_on_the_target_is_a_fixed_point() {
+    let design = design();
+    let problem = problem(&design);
+    let params = problem.params_of(&design, up());
+    let out = compensated_panels(
+        &problem,
+        &params,
+        &problem.target.positions,
+        &CompensateOptions::default(),
+    )
+    .expect("compensate");
+    let moved = out
+        .iter()
+        .zip(&params.panel)
+        .map(|(a, b)| (a - b).norm())
+        .fold(0.0, f64::max);
+    eprintln!(
+        "largest move {:.3e} m of diagonal {:.3} m",
+        moved,
+        problem.diag()
+    );
+    assert!(moved < 2e-3 * problem.diag(), "moved {moved:e} m");
+}
+
+#[test]
+fn predictor_is_second_order_accurate() {
+    let design = design();
+    let problem = problem(&design);
+    let params = problem.params_of(&design, up());
+    let newton = NewtonParams {
+        tolerance: 1e-12,
+        ..NewtonParams::default()
+    };
+    let mut ev = Evaluator::new(&problem, newton);
+    let start = ev.point(&params, None, None).expect("solve");
+    assert!(start.equilibrium.residual_rel <= 1e-12);
+    // A smooth change of every panel: shrink along the warp, shear a little.
+    let step = |h: f64| Params {
+        panel: params
+            .panel
+            .iter()
+            .map(|q| Point2::new(q.x * (1.0 - h), q.y + 0.5 * h * q.x))
+            .collect(),
+        ..params.clone()
+    };
+    let mut errors = Vec::new();
+    for h in [2e-3, 1e-3] {
+        let next = step(h);
+        let dx = ev.predict(&start, &next).expect("predictor");
+        let solved = ev
+            .point(
+                &next,
+                Some(&start.equilibrium.positions),
+                Some(&start.suspended),
+            )
+            .expect("solve the step");
+        assert!(solved.equilibrium.residual_rel <= 1e-12);
+        let (mut moved, mut err) = (0.0f64, 0.0f64);
+        for ((x1, x0), d) in solved
+            .equilibrium
+            .positions
+            .iter()
+            .zip(&start.equilibrium.positions)
+            .zip(&dx)
+        {
+            moved = moved.max((x1 - x0).norm());
+            err = err.max((x1 - (x0 + d)).norm());
+        }
+        eprintln!("h {h:e}: equilibrium moved {moved:.3e} m, predictor error {err:.3e} m");
+        assert!(err < 0.1 * moved, "h {h}: error {err:e} of move {moved:e}");
+        errors.push(err);
+    }
+    // Halving the step quarters the error (second order), within slack.
+    assert!(errors[1] < 0.35 * errors[0], "errors {errors:?}");
+}
