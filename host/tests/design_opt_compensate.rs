@@ -43,6 +43,8 @@ fn panel_areas(problem: &Problem, panel: &[Point2<f64>]) -> Vec<f64> {
         panel: panel.to_vec(),
         up: up(),
         rest_lengths: vec![],
+        cable_rest_lengths: vec![],
+        plane_offsets: vec![],
     };
     let mut areas = vec![0.0; problem.panel_ranges.len()];
     for (fr, r) in problem.face_rest.iter().zip(problem.rest(&params)) {

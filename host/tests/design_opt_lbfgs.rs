@@ -1,5 +1,6 @@
-//! The local optimizer on a small hung egg: the objective decreases across accepted
-//! steps, the shape moves towards the target, and two runs agree bit for bit.
+//! The local optimizer as `formwork plan` runs it (strain-compensated start,
+//! predicted warm starts) on a small hung egg: the objective decreases across accepted
+//! steps (compensation passes included), the shape moves towards the target, and two runs agree bit for bit.
 
 use formwork::design::optimize::{optimize, OptimizeOptions, StopReason};
 use formwork::mesh::primitives;
@@ -23,7 +24,7 @@ fn options() -> OptimizeOptions {
     let mut o = OptimizeOptions {
         max_iterations: 12,
         target_max_rel: None,
-        ..OptimizeOptions::default()
+        ..OptimizeOptions::compensated()
     };
     o.physical.epsilon_rel = 0.06;
     o
@@ -63,6 +64,9 @@ fn objective_decreases_and_shape_improves_deterministically() {
         assert!(w[1] < w[0], "objective rose: {:?}", a.history);
     }
     assert!(a.final_objective < 0.8 * a.initial_objective);
+    // The compensation passes kept are part of the history and never worsen it.
+    assert!(a.compensation.passes.iter().filter(|p| p.accepted).count() == a.compensation.accepted);
+    assert!(a.compensated_deviation.mean_m <= a.naive_deviation.mean_m);
     assert!(a.deviation.mean_m < a.naive_deviation.mean_m);
     a.design.validate().expect("optimized design stays valid");
     let b = optimize(&design, up, &options()).expect("optimize again");

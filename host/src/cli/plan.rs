@@ -257,7 +257,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
             args.max_deviation
                 .map_or(0.015, |m| (m / working.diag()).min(0.015)),
         ),
-        ..OptimizeOptions::default()
+        ..OptimizeOptions::compensated()
     };
     let map_params = MapParams {
         epsilon_rel: options.physical.epsilon_rel,

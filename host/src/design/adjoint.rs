@@ -145,7 +145,7 @@ pub fn chart(d0: &Unit<Vector3<f64>>, a: f64, b: f64) -> (Unit<Vector3<f64>>, [V
 /// First-order prediction of the equilibrium after a change of the variables from
 /// `params` (solved: `eq` of `model`) to `next`: with g(x̄(p), p) = 0,
 ///
-///   Δx̄ = −H⁻¹ (∂g/∂X·ΔX + ∂g/∂d·Δd + ∂g/∂h₀·Δh₀ + ∂g/∂ℓ·Δℓ),
+///   Δx̄ = −H⁻¹ (∂g/∂X·ΔX + ∂g/∂d·Δd + ∂g/∂h₀·Δh₀ + ∂g/∂ℓ·Δℓ + ∂g/∂L⁰·ΔL⁰ + ∂g/∂δ·Δδ),
 ///
 /// Ψ held fixed (so Δh₀ = x̂_r·Δd for the rim vertex r). One pair of triangular
 /// solves with `factor`. Returns Δx̄ per vertex, m (zero at the suspended
@@ -192,18 +192,36 @@ pub fn predict(
             }
         }
     }
-    for (j, (l_new, l_old)) in next
+    let mut add = |delta: f64, pairs: &dyn Fn() -> Vec<(usize, Vector3<f64>)>| {
+        if delta != 0.0 {
+            for (v, g) in pairs() {
+                dg[v] += g * delta;
+            }
+        }
+    };
+    for (j, (a, b)) in next
         .rest_lengths
         .iter()
         .zip(&params.rest_lengths)
         .enumerate()
     {
-        let dl = l_new - l_old;
-        if dl != 0.0 {
-            for (v, g) in model.string_rest_length_derivative(j, x) {
-                dg[v] += g * dl;
-            }
-        }
+        add(a - b, &|| model.string_rest_length_derivative(j, x));
+    }
+    for (k, (a, b)) in next
+        .cable_rest_lengths
+        .iter()
+        .zip(&params.cable_rest_lengths)
+        .enumerate()
+    {
+        add(a - b, &|| model.cable_rest_length_derivative(k, x));
+    }
+    for (k, (a, b)) in next
+        .plane_offsets
+        .iter()
+        .zip(&params.plane_offsets)
+        .enumerate()
+    {
+        add(a - b, &|| model.plane_offset_derivative(k, x));
     }
     let rhs: Vec<f64> = eq.gather(&dg).iter().map(|v| -v).collect();
     let (free, _) = factor.solve(&rhs, tolerance)?;

@@ -88,9 +88,10 @@ pub struct OptimizeOptions {
     pub memory: usize,
     /// Whether trial solves start from the first-order prediction of the
     /// equilibrium ([`crate::design::adjoint::predict`]) rather than the last one.
-    /// Default true.
+    /// Default false (see [`OptimizeOptions::compensated`]).
     pub predictor: bool,
-    /// Strain compensation of the start (see [`compensate`]).
+    /// Strain compensation of the start (see [`compensate`]); default: no passes
+    /// (see [`OptimizeOptions::compensated`]).
     pub compensate: CompensateOptions,
 }
 
@@ -113,8 +114,27 @@ impl Default for OptimizeOptions {
             armijo: 1e-4,
             max_trials: 8,
             memory: 8,
+            predictor: false,
+            compensate: CompensateOptions {
+                passes: 0,
+                ..CompensateOptions::default()
+            },
+        }
+    }
+}
+
+impl OptimizeOptions {
+    /// The options of `formwork plan`: the defaults plus a strain-compensated start
+    /// ([`CompensateOptions::default`], three passes) and predicted warm starts of
+    /// the trial solves. Both change the path the optimizer takes through a
+    /// non-convex landscape (wrinkled, compressed fabric has several equilibria),
+    /// so the plain defaults stay as they were for callers whose figures rest on
+    /// them.
+    pub fn compensated() -> Self {
+        Self {
             predictor: true,
             compensate: CompensateOptions::default(),
+            ..Self::default()
         }
     }
 }
