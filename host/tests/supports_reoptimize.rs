@@ -176,6 +176,10 @@ fn plan(model: &std::path::Path, out: &std::path::Path, extra: &[&str]) -> serde
             "1",
             "--iterations",
             "4",
+            // plan remeshes to a working resolution (default about 3000 vertices);
+            // a small one keeps the test in seconds.
+            "--resolution",
+            "600",
             "--json",
             "--out",
         ])
