@@ -2,6 +2,9 @@
 //! the real binary, its DXF and SVG re-read by independent readers (Python
 //! ezdxf, xml.etree) and its report rendered by headless Chromium.
 
+mod export_support;
+
+use export_support::{chromium, meshes, missing, peer_check, python_with_ezdxf};
 use formwork::mesh::primitives::{cuboid_subdivided, icosphere};
 use formwork::mesh::TriMesh;
 use formwork::panels::equalize::{equalize_seams, EqualizeParams};
@@ -14,45 +17,6 @@ fn formwork() -> Command {
     Command::new(env!("CARGO_BIN_EXE_formwork"))
 }
 
-fn workspace() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
-}
-
-/// A peer is missing: SKIP on stderr, or fail under CI=true.
-fn missing(peer: &str) {
-    if std::env::var("CI").as_deref() == Ok("true") {
-        panic!("{peer} is required when CI=true");
-    }
-    eprintln!("SKIP: {peer} not available");
-}
-
-/// A Python that can import ezdxf: the CI venv first, then python3.
-fn python_with_ezdxf() -> Option<PathBuf> {
-    [
-        workspace().join(".ci/venv/bin/python"),
-        PathBuf::from("python3"),
-    ]
-    .into_iter()
-    .find(|py| {
-        Command::new(py)
-            .args(["-c", "import ezdxf"])
-            .output()
-            .is_ok_and(|o| o.status.success())
-    })
-}
-
-fn chromium() -> Option<PathBuf> {
-    ["chromium", "chromium-browser"]
-        .into_iter()
-        .map(PathBuf::from)
-        .find(|c| {
-            Command::new(c)
-                .arg("--version")
-                .output()
-                .is_ok_and(|o| o.status.success())
-        })
-}
-
 /// Saves the panel stage's design of `mesh`, seams equalized, into `dir/design.json`.
 fn design_of(mesh: &TriMesh, dir: &Path) -> PathBuf {
     let (mut design, _) = make_panels(mesh, &PanelParams::default()).unwrap();
@@ -60,18 +24,6 @@ fn design_of(mesh: &TriMesh, dir: &Path) -> PathBuf {
     let path = dir.join("design.json");
     design.save(&path).unwrap();
     path
-}
-
-/// The shared meshes directory, or `None` (with a visible SKIP) outside CI.
-fn meshes() -> Option<PathBuf> {
-    let dir = std::env::var_os("FORMWORK_MESHES")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| workspace().join("../shared/meshes"));
-    if dir.is_dir() {
-        return Some(dir);
-    }
-    missing(&format!("test meshes at {}", dir.display()));
-    None
 }
 
 /// `formwork panels MESH INTAKE… --out DIR`: the real pipeline's design.json.
@@ -99,22 +51,6 @@ fn panels_cli(mesh: &Path, intake: &[&str], dir: &Path) -> PathBuf {
         v["equalization"]["max_move_m"].as_f64().unwrap() * 1e3
     );
     dir.join("design.json")
-}
-
-/// Runs export_check.py on a design and its exported folder; (passed, stdout).
-fn peer_check(py: &Path, design: &Path, out: &Path) -> (bool, String) {
-    let check = Command::new(py)
-        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/export_check.py"))
-        .arg(design)
-        .arg(out)
-        .output()
-        .unwrap();
-    let said = format!(
-        "{}{}",
-        String::from_utf8_lossy(&check.stdout),
-        String::from_utf8_lossy(&check.stderr)
-    );
-    (check.status.success(), said)
 }
 
 fn box_design(dir: &Path) -> PathBuf {
@@ -210,7 +146,7 @@ fn dxf_and_svg_match_the_design_in_independent_readers() {
             "{}",
             String::from_utf8_lossy(&run.stderr)
         );
-        let (ok, said) = peer_check(&py, &design, &sub);
+        let (ok, said) = peer_check(&py, &design, &sub, None);
         assert!(ok && said.contains("0 failures"), "{name}: {said}");
         eprint!("{name}: {said}");
     }
@@ -231,7 +167,7 @@ fn unequal_seams_fail_the_independent_check() {
         "{}",
         String::from_utf8_lossy(&run.stderr)
     );
-    let (ok, said) = peer_check(&py, &path, dir.path());
+    let (ok, said) = peer_check(&py, &path, dir.path(), None);
     assert!(!ok, "{said}");
     assert!(said.contains("differ by more than 0.5 mm"), "{said}");
 }
@@ -249,20 +185,8 @@ fn report_renders_in_headless_chromium() {
         "{}",
         String::from_utf8_lossy(&run.stderr)
     );
-    let check = Command::new(&py)
-        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/export_check.py"))
-        .arg(&design)
-        .arg(dir.path())
-        .arg("--chromium")
-        .arg(&chrome)
-        .output()
-        .unwrap();
-    let said = String::from_utf8_lossy(&check.stdout);
-    assert!(
-        check.status.success(),
-        "{said}{}",
-        String::from_utf8_lossy(&check.stderr)
-    );
+    let (ok, said) = peer_check(&py, &design, dir.path(), Some(&chrome));
+    assert!(ok, "{said}");
 }
 
 #[test]

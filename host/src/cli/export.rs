@@ -83,7 +83,6 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
             },
             ..PatternParams::default()
         },
-        ..ExportParams::default()
     };
     let bound = args
         .max_seam_mismatch_mm

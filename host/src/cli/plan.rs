@@ -1,8 +1,8 @@
 //! `formwork plan`: the whole inverse design of one model — intake → working mesh →
 //! panels → orientation search (stability map and sampling loop) → optimization →
 //! supports (planes, strings, cables, each followed by re-optimization; skipped
-//! with `--no-supports`) — writing design.json (with the supports), the predicted
-//! shape and the patterns and report.
+//! with `--no-supports`) → seam equalization — writing design.json (with the
+//! supports), the predicted shape, the patterns, plan.json and the report.
 
 use super::exit::{Exit, Failure};
 use super::intake_args::IntakeArgs;
@@ -16,11 +16,13 @@ use formwork::design::sampling::SamplingParams;
 use formwork::design::sphere::to_angles;
 use formwork::design::stability_map::{MapParams, StabilityMap};
 use formwork::export::from_design::{pattern_input, target_mesh};
+use formwork::export::plan::{build_plan, PlanBuildError, PlanParams, PlanSource};
 use formwork::export::report::Metric;
 use formwork::export::run::{export_to_dir, ExportInput, ExportParams, Predicted};
 use formwork::mesh::TriMesh;
 use formwork::panels::{make_panels, vsa::Target, PanelParams};
 use formwork::physics::Model;
+use formwork::solve::Solver;
 use formwork::supports::{
     place_and_optimize, predict_wrinkles, Attempt, ReoptimizeStats, SupportArgs, SupportError,
     SupportFigures, Supported,
@@ -31,7 +33,8 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 /// Compute panels, hanging orientation and optimized panel shapes for a model, and
-/// write design.json, the predicted shape, the cutting patterns and a report.
+/// write design.json, the predicted shape, the cutting patterns, the rig plan
+/// (plan.json) and a report.
 #[derive(Clone, Debug, clap::Args)]
 pub struct Args {
     #[command(flatten)]
@@ -226,6 +229,37 @@ fn worst_spot(target: &TriMesh, predicted: &[nalgebra::Point3<f64>], up: &[f64; 
     )
 }
 
+/// The rig plan of the finished design at its full-fill equilibrium `full` (m), with
+/// each string's tension at ten fill levels by partial-fill forward solves.
+fn rig_plan(
+    name: &str,
+    args: &Args,
+    design: &formwork::model::Design,
+    model: &Model,
+    full: &[nalgebra::Point3<f64>],
+    options: &OptimizeOptions,
+) -> Result<formwork::rig::plan::RigPlan, Failure> {
+    let failure = |e: &dyn std::fmt::Display| Failure::new(Exit::NotConverged, "rig plan", e);
+    let mut solver = Solver::new(model).map_err(|e| failure(&e))?;
+    let source = PlanSource {
+        name,
+        source_units: args.intake.units.symbol(),
+        design,
+        model,
+        full,
+    };
+    build_plan(
+        &source,
+        &mut solver,
+        &options.newton,
+        &PlanParams::default(),
+    )
+    .map_err(|e| match e {
+        PlanBuildError::Solve { .. } | PlanBuildError::NotConverged { .. } => failure(&e),
+        other => Failure::new(Exit::Io, "rig plan", other),
+    })
+}
+
 /// Run `plan`.
 pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
     let t_all = Instant::now();
@@ -403,6 +437,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
         .next()
         .unwrap_or("model")
         .to_string();
+    let rig_plan = rig_plan(&name, args, &design, &model, &predicted, &options)?;
     let summary = export_to_dir(
         &args.out,
         &ExportInput {
@@ -416,7 +451,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
             stability: &[],
             up: Some([up.x, up.y, up.z]),
             metrics: &metrics,
-            plan: None,
+            plan: Some(&rig_plan),
         },
         &ExportParams::default(),
     )

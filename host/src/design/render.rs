@@ -24,7 +24,10 @@ pub struct RgbImage {
     pub data: Vec<u8>,
 }
 
-/// Colour of Φ̂ ∈ [0, 1] on a monotone-lightness ramp (piecewise linear).
+/// Colour of t ∈ [0, 1] (Φ̂ here, a scaled deviation in the report) on a
+/// monotone-lightness ramp, dark blue → green → yellow (piecewise linear, 8-bit RGB).
+/// Out-of-range values clamp; NaN, a value that could not be measured, takes the
+/// top colour so it is not mistaken for a good one.
 pub fn ramp(t: f64) -> [u8; 3] {
     const STOPS: [[f64; 3]; 5] = [
         [40.0, 20.0, 90.0],
@@ -33,7 +36,8 @@ pub fn ramp(t: f64) -> [u8; 3] {
         [130.0, 200.0, 70.0],
         [250.0, 230.0, 40.0],
     ];
-    let x = t.clamp(0.0, 1.0) * (STOPS.len() - 1) as f64;
+    let t = if t.is_nan() { 1.0 } else { t.clamp(0.0, 1.0) };
+    let x = t * (STOPS.len() - 1) as f64;
     let k = (x.floor() as usize).min(STOPS.len() - 2);
     let f = x - k as f64;
     let mut rgb = [0u8; 3];
@@ -126,4 +130,20 @@ pub fn write_png(image: &RgbImage, path: &Path) -> std::io::Result<()> {
         writer.finish().map_err(std::io::Error::other)?;
     }
     crate::atomic::write_atomic(path, &bytes)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::ramp;
+
+    #[test]
+    fn ramp_runs_dark_to_light_and_clamps() {
+        let lightness = |c: [u8; 3]| c.iter().map(|&x| x as u32).sum::<u32>();
+        let steps: Vec<u32> = (0..=20).map(|i| lightness(ramp(i as f64 / 20.0))).collect();
+        assert!(steps.windows(2).all(|w| w[0] <= w[1]), "{steps:?}");
+        assert_eq!(ramp(-3.0), ramp(0.0));
+        assert_eq!(ramp(7.0), ramp(1.0));
+        assert_eq!(ramp(f64::NAN), ramp(1.0));
+        assert_eq!(ramp(f64::INFINITY), ramp(1.0));
+    }
 }

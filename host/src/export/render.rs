@@ -9,6 +9,7 @@
 //! a convex surface and close enough for a preview elsewhere; back faces are
 //! kept and shaded darker so an open mesh's inside reads as inside.
 
+use crate::design::render::ramp;
 use crate::mesh::TriMesh;
 use nalgebra::{Point3, Vector3};
 use std::fmt::Write;
@@ -20,31 +21,6 @@ pub struct View {
     pub azimuth: f64,
     /// Elevation above the xy-plane, rad.
     pub elevation: f64,
-}
-
-/// Colour of a value t ∈ [0, 1] on a perceptually ordered ramp (dark blue →
-/// teal → yellow → red), as 8-bit RGB.
-pub fn ramp(t: f64) -> [u8; 3] {
-    const STOPS: [[f64; 3]; 5] = [
-        [0.19, 0.21, 0.58],
-        [0.13, 0.56, 0.55],
-        [0.48, 0.80, 0.34],
-        [0.99, 0.85, 0.22],
-        [0.84, 0.19, 0.15],
-    ];
-    let t = if t.is_finite() {
-        t.clamp(0.0, 1.0)
-    } else {
-        1.0
-    };
-    let x = t * (STOPS.len() - 1) as f64;
-    let i = (x.floor() as usize).min(STOPS.len() - 2);
-    let w = x - i as f64;
-    let mut c = [0u8; 3];
-    for k in 0..3 {
-        c[k] = ((STOPS[i][k] * (1.0 - w) + STOPS[i + 1][k] * w) * 255.0).round() as u8;
-    }
-    c
 }
 
 /// Renders `mesh` as an `<svg>` element of `width` × `height` px, each face
@@ -146,15 +122,6 @@ pub fn render_mesh_svg(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn ramp_runs_from_blue_to_red() {
-        let lo = ramp(0.0);
-        let hi = ramp(1.0);
-        assert!(lo[2] > lo[0] && hi[0] > hi[2]);
-        assert_eq!(ramp(f64::NAN), hi);
-        assert_eq!(ramp(-3.0), lo);
-    }
 
     #[test]
     fn faces_are_drawn_back_to_front() {

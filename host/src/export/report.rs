@@ -5,8 +5,9 @@
 
 use super::drawing::{draw_pattern, Primitive, MM_PER_M};
 use super::pattern::Pattern;
-use super::render::{ramp, render_mesh_svg, View};
+use super::render::{render_mesh_svg, View};
 use super::svg::{pieces_fragment, xml_escape};
+use crate::design::render::ramp;
 use crate::design::stability_map::StabilityMap;
 use crate::mesh::TriMesh;
 use std::fmt::Write;

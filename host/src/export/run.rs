@@ -9,11 +9,12 @@
 use super::dxf::pattern_dxf;
 use super::pattern::{build_pattern, PatternError, PatternInput, PatternParams};
 use super::report::{report_html, ColouredShape, Metric, ReportInput, StabilitySample};
-use super::shape::{shape_obj, shape_ply, surface_deviation, wrinkle_flags, ShapeError};
+use super::shape::{shape_obj, shape_ply, surface_deviation, ShapeError};
 use super::svg::pattern_svg;
 use crate::atomic::{OutputLog, WriteError};
 use crate::mesh::TriMesh;
 use crate::rig::plan::{PlanIssue, RigPlan};
+use crate::supports::wrinkles::is_wrinkled;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -48,22 +49,10 @@ pub struct ExportInput<'a> {
 }
 
 /// Export tunables.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ExportParams {
     /// Pattern geometry and layout.
     pub pattern: PatternParams,
-    /// A face is wrinkled when its smaller principal stretch is below 1 − this
-    /// (default 1e-3).
-    pub wrinkle_tolerance: f64,
-}
-
-impl Default for ExportParams {
-    fn default() -> Self {
-        Self {
-            pattern: PatternParams::default(),
-            wrinkle_tolerance: 1e-3,
-        }
-    }
 }
 
 /// Why an export failed.
@@ -128,7 +117,7 @@ pub struct ExportSummary {
     pub utilisation: f64,
     /// Mean and largest deviation of the predicted shape from the target, m.
     pub deviation_m: Option<[f64; 2]>,
-    /// Faces flagged as wrinkled.
+    /// Faces flagged as wrinkled ([`is_wrinkled`], the paper's §8.6 rule).
     pub wrinkled_faces: Option<usize>,
     /// The files written, in order.
     pub files: Vec<PathBuf>,
@@ -165,7 +154,8 @@ pub fn render(input: &ExportInput, params: &ExportParams) -> Result<Rendered, Ex
             .into());
         }
         let dev = surface_deviation(p.mesh, input.target);
-        let wrinkles = wrinkle_flags(p.stretches, params.wrinkle_tolerance);
+        // The paper's §8.6 rule, the one the supports stage places against.
+        let wrinkles: Vec<bool> = p.stretches.iter().map(|s| is_wrinkled(*s)).collect();
         files.push((
             "predicted.ply",
             shape_ply(p.mesh, &dev, &wrinkles)?.into_bytes(),
@@ -281,7 +271,7 @@ mod tests {
         let target = icosphere(0.1, 1);
         let mut pred = target.clone();
         pred.positions.iter_mut().for_each(|p| p.z *= 1.1);
-        let stretches = vec![[1.05, 0.99]; pred.faces.len()];
+        let stretches = vec![[1.05, 0.9]; pred.faces.len()];
         let predicted = Predicted {
             mesh: &pred,
             stretches: &stretches,

@@ -82,15 +82,6 @@ pub fn surface_deviation(from: &TriMesh, to: &TriMesh) -> Vec<f64> {
         .collect()
 }
 
-/// Wrinkle flag per face from its principal stretches `[λ₁ ≥ λ₂]` (as
-/// [`crate::physics::Model::principal_stretches`] gives them): λ₂ < 1 − `tolerance`.
-pub fn wrinkle_flags(stretches: &[[f64; 2]], tolerance: f64) -> Vec<bool> {
-    stretches
-        .iter()
-        .map(|s| s[0].min(s[1]) < 1.0 - tolerance)
-        .collect()
-}
-
 /// The predicted shape as ASCII PLY: vertices with `deviation` (m), faces with
 /// `wrinkle` (0/1).
 pub fn shape_ply(
@@ -171,12 +162,6 @@ mod tests {
             ],
             vec![[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]],
         )
-    }
-
-    #[test]
-    fn compressed_faces_are_flagged() {
-        let flags = wrinkle_flags(&[[1.2, 0.9], [1.1, 1.0], [1.0, 0.9995]], 1e-3);
-        assert_eq!(flags, vec![true, false, false]);
     }
 
     #[test]

@@ -1,12 +1,11 @@
-//! Figures of a predicted shape: deviation from the target, seam length mismatch and
-//! the wrinkle-prone area (paper §8.6).
+//! Figures of a predicted shape: deviation from the target and seam length mismatch
+//! (the wrinkle-prone area is [`crate::supports::wrinkles`]'s).
 
-use nalgebra::{Point3, Vector2};
+use nalgebra::Point3;
 use serde::Serialize;
 
 use super::problem::{Params, Problem};
 use crate::mesh::{Bvh, TriMesh};
-use crate::physics::Model;
 
 /// Point-to-surface distance of the deformed vertices from the target.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
@@ -60,27 +59,4 @@ pub fn seam_mismatch_max(problem: &Problem, params: &Params) -> f64 {
         .iter()
         .map(|s| (len(&s.a, s.closed) - len(&s.b, s.closed)).abs())
         .fold(0.0, f64::max)
-}
-
-/// Fraction of the rest area where the paper's wrinkling criterion holds: the larger
-/// principal stretch λ₁ ≥ 1 and the smaller λ₂ < 1/√λ₁ (dimensionless, 0–1).
-pub fn wrinkle_area_fraction(model: &Model, x: &[Point3<f64>]) -> f64 {
-    let stretches = model.principal_stretches(x);
-    let area = |r: &[Vector2<f64>; 3]| {
-        let (a, b) = (r[1] - r[0], r[2] - r[0]);
-        0.5 * (a.x * b.y - a.y * b.x).abs()
-    };
-    let (mut wrinkled, mut total) = (0.0, 0.0);
-    for (s, r) in stretches.iter().zip(&model.rest) {
-        let a = area(r);
-        total += a;
-        if s[0] >= 1.0 && s[1] < 1.0 / s[0].sqrt() {
-            wrinkled += a;
-        }
-    }
-    if total > 0.0 {
-        wrinkled / total
-    } else {
-        0.0
-    }
 }

@@ -204,7 +204,8 @@ pub struct Optimized {
     pub deviation: Deviation,
     /// Largest seam length mismatch of the result, m.
     pub seam_mismatch_max_m: f64,
-    /// Wrinkle-prone fraction of the rest area, 0–1.
+    /// Wrinkle-prone fraction of the deformed area (paper §8.6,
+    /// [`crate::supports::wrinkles`]), 0–1.
     pub wrinkle_area_fraction: f64,
     /// Accepted iterations.
     pub iterations: usize,
@@ -451,10 +452,11 @@ pub fn optimize_from(
     );
     Ok(Optimized {
         seam_mismatch_max_m: figures::seam_mismatch_max(&problem, &cur.params),
-        wrinkle_area_fraction: figures::wrinkle_area_fraction(
+        wrinkle_area_fraction: crate::supports::predict_wrinkles(
             &cur.model,
             &cur.equilibrium.positions,
-        ),
+        )
+        .area_fraction,
         design: out,
         predicted: cur.equilibrium.positions.clone(),
         naive_predicted,

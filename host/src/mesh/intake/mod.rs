@@ -47,6 +47,15 @@ impl Units {
             Self::M => 1.0,
         }
     }
+
+    /// The unit's symbol as `--units` takes it: "mm", "cm" or "m".
+    pub fn symbol(self) -> &'static str {
+        match self {
+            Self::Mm => "mm",
+            Self::Cm => "cm",
+            Self::M => "m",
+        }
+    }
 }
 
 impl std::str::FromStr for Units {

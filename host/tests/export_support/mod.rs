@@ -1,0 +1,94 @@
+//! Shared helpers of the export tests: the independent peers (Python ezdxf,
+//! headless Chromium), the shared meshes, export_check.py, and a small curved model.
+#![allow(dead_code)]
+
+use formwork::mesh::primitives;
+use formwork::mesh::write::{encode, Encoding};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// The workspace root.
+pub fn workspace() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+/// A peer is missing: SKIP on stderr, or fail under CI=true.
+pub fn missing(peer: &str) {
+    if std::env::var("CI").as_deref() == Ok("true") {
+        panic!("{peer} is required when CI=true");
+    }
+    eprintln!("SKIP: {peer} not available");
+}
+
+/// A Python that can import ezdxf: the CI venv first, then python3.
+pub fn python_with_ezdxf() -> Option<PathBuf> {
+    [
+        workspace().join(".ci/venv/bin/python"),
+        PathBuf::from("python3"),
+    ]
+    .into_iter()
+    .find(|py| {
+        Command::new(py)
+            .args(["-c", "import ezdxf"])
+            .output()
+            .is_ok_and(|o| o.status.success())
+    })
+}
+
+/// A headless-capable Chromium on PATH.
+pub fn chromium() -> Option<PathBuf> {
+    ["chromium", "chromium-browser"]
+        .into_iter()
+        .map(PathBuf::from)
+        .find(|c| {
+            Command::new(c)
+                .arg("--version")
+                .output()
+                .is_ok_and(|o| o.status.success())
+        })
+}
+
+/// The shared meshes directory, or `None` (with a visible SKIP) outside CI.
+pub fn meshes() -> Option<PathBuf> {
+    let dir = std::env::var_os("FORMWORK_MESHES")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| workspace().join("../shared/meshes"));
+    if dir.is_dir() {
+        return Some(dir);
+    }
+    missing(&format!("test meshes at {}", dir.display()));
+    None
+}
+
+/// Runs export_check.py on a design and its exported folder, with the report
+/// rendered by `chromium` when given; (passed, stdout and stderr).
+pub fn peer_check(py: &Path, design: &Path, out: &Path, chromium: Option<&Path>) -> (bool, String) {
+    let mut cmd = Command::new(py);
+    cmd.arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/export_check.py"))
+        .arg(design)
+        .arg(out);
+    if let Some(c) = chromium {
+        cmd.arg("--chromium").arg(c);
+    }
+    let check = cmd.output().unwrap();
+    let said = format!(
+        "{}{}",
+        String::from_utf8_lossy(&check.stdout),
+        String::from_utf8_lossy(&check.stderr)
+    );
+    (check.status.success(), said)
+}
+
+/// A lopsided egg of 162 vertices about 0.22 × 0.2 × 0.24 m, written as OBJ into
+/// `dir`: curved everywhere, and small enough for a `formwork plan` in seconds.
+pub fn egg(dir: &Path) -> PathBuf {
+    let mut mesh = primitives::icosphere(0.1, 2);
+    for p in &mut mesh.positions {
+        let s = if p.x > 0.0 { 1.0 + 2.0 * p.x } else { 1.0 };
+        p.x *= s;
+        p.z *= 1.2;
+    }
+    let path = dir.join("egg.obj");
+    std::fs::write(&path, encode(&mesh, Encoding::Obj)).unwrap();
+    path
+}
