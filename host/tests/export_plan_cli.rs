@@ -21,6 +21,7 @@ fn plan_writes_plan_json_patterns_shape_and_report_into_out() {
         .arg("plan")
         .arg(&model)
         .args(["--panels", "4", "--starts", "1", "--iterations", "4"])
+        .args(["--resolution", "300"])
         .arg("--out")
         .arg(&out)
         .output()
