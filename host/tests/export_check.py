@@ -8,7 +8,8 @@ headless Chromium screenshot of report.html decoded with zlib.
 Checks: the DXF is R12 in millimetres with the pattern layers; per panel, the
 area inside its sew line equals the design panel's area and every seam side's
 sew-line length equals the design's (within 0.01 mm); both sides of each seam
-are equal within 0.5 mm and carry the same number of notches (at least two); the SVG is 1:1 in millimetres and
+are equal within 0.5 mm and carry the same number of notches (at least two);
+string and cable attachment marks sit where the design's supports are; the SVG is 1:1 in millimetres and
 its sew lines match the DXF's; the report renders without console messages
 and its screenshot is not blank.
 
@@ -93,7 +94,7 @@ def check_dxf(path, areas, sides):
         check(name in layers, f"DXF has no layer {name}")
     inserts = [e.dxf.name for e in doc.modelspace().query("INSERT")]
     check(sorted(inserts) == sorted(areas), f"DXF inserts {inserts}, panels {sorted(areas)}")
-    sew_len, notches = {}, {}
+    sew_len, notches, loops = {}, {}, {}
     for name, expected_area in areas.items():
         block = doc.blocks.get(name)
         if not check(block is not None, f"DXF has no block {name}"):
@@ -114,6 +115,7 @@ def check_dxf(path, areas, sides):
             prev = runs[i - 1][-1]
             check(math.dist(prev, run[0]) < 1e-3, f"{name}: sew runs {i - 1} and {i} do not join")
             loop.extend(run[:-1])
+        loops[name] = loop
         area = abs(shoelace(loop)) if len(loop) >= 3 else 0.0
         check(
             abs(area - expected_area) <= 0.05 + 1e-6 * expected_area,
@@ -132,7 +134,72 @@ def check_dxf(path, areas, sides):
             check(abs(a - b) <= 0.5, f"seam {letter}: sides {a:.3f} mm and {b:.3f} mm differ by more than 0.5 mm")
         na, nb = notches.get(letter + "1", 0), notches.get(letter + "2", 0)
         check(na == nb and na >= 2, f"seam {letter}: {na} and {nb} notches")
-    return sew_len
+    return doc, sew_len, loops
+
+
+def boundary_vertices(panel):
+    """Panel-local vertices on the panel's boundary (edges used by one triangle)."""
+    uses = {}
+    for t in panel["triangles"]:
+        for i in range(3):
+            e = tuple(sorted((t[i], t[(i + 1) % 3])))
+            uses[e] = uses.get(e, 0) + 1
+    return sorted({v for e, n in uses.items() if n == 1 for v in e})
+
+
+def marks_of(block, tag, kind):
+    return [e for e in block if e.dxf.layer == "MARK" and e.dxftype() == kind and tag_of(e) == tag]
+
+
+def check_marks(doc, design, loops):
+    """String and cable attachment marks sit where design.json puts them.
+
+    A string's mark (a circle on layer MARK tagged S<k>) is in the block of the
+    first panel holding its vertex, at the vertex's flat position: checked
+    without knowing the block's placement, by its distances to every sew-line
+    vertex, which a rigid placement keeps. A cable's marks (polylines tagged C<k>)
+    have, per panel, the flat length of the cable's steps between two vertices of
+    that panel. Returns the number of marks checked.
+    """
+    supports = design.get("supports", {})
+    panels = design["panels"]
+    count = 0
+    for k, st in enumerate(supports.get("strings", [])):
+        tag, v = f"S{k + 1}", st["vertex"]
+        owner = next((p for p in panels if v in p["sewn_vertices"]), None)
+        if not check(owner is not None, f"string {tag}: vertex {v} is in no panel"):
+            continue
+        name = f"P{owner['id'] + 1}"
+        circles = marks_of(doc.blocks.get(name), tag, "CIRCLE")
+        if not check(len(circles) == 1, f"string {tag}: {len(circles)} circle marks in {name}, expected 1"):
+            continue
+        c = circles[0].dxf.center
+        at = [x * 1e3 for x in owner["vertices_2d"][owner["sewn_vertices"].index(v)]]
+        want = sorted(math.dist(at, [x * 1e3 for x in owner["vertices_2d"][i]]) for i in boundary_vertices(owner))
+        got = sorted(math.dist((c.x, c.y), q) for q in loops.get(name, []))
+        check(
+            len(want) == len(got) and all(abs(a - b) <= 0.01 for a, b in zip(want, got)),
+            f"string {tag}: mark in {name} is not at the design's attachment point",
+        )
+        count += 1
+    for k, cable in enumerate(supports.get("cables", [])):
+        tag, ring = f"C{k + 1}", cable["vertices"] + cable["vertices"][:1]
+        total = 0.0
+        for p in panels:
+            local = {s: i for i, s in enumerate(p["sewn_vertices"])}
+            want = sum(
+                math.dist(p["vertices_2d"][local[a]], p["vertices_2d"][local[b]]) * 1e3
+                for a, b in zip(ring, ring[1:])
+                if a in local and b in local
+            )
+            name = f"P{p['id'] + 1}"
+            lines = marks_of(doc.blocks.get(name), tag, "POLYLINE")
+            got = sum(length([(q.dxf.location.x, q.dxf.location.y) for q in e.vertices]) for e in lines)
+            check(abs(got - want) <= 0.01, f"cable {tag} in {name}: marked {got:.3f} mm, design {want:.3f} mm")
+            count += len(lines)
+            total += got
+        check(total > 0.0, f"cable {tag}: no marks")
+    return count
 
 
 def check_svg(path, dxf_sew):
@@ -222,13 +289,14 @@ def main():
     design = json.loads(Path(sys.argv[1]).read_text())
     out = Path(sys.argv[2])
     areas, sides = design_expectations(design)
-    sew = check_dxf(out / "patterns.dxf", areas, sides)
+    doc, sew, loops = check_dxf(out / "patterns.dxf", areas, sides)
+    marks = check_marks(doc, design, loops)
     check_svg(out / "patterns.svg", sew)
     if "--chromium" in sys.argv:
         check_report(out / "report.html", sys.argv[sys.argv.index("--chromium") + 1])
     for f in FAILURES:
         print("FAIL:", f)
-    print(f"checked {len(areas)} panels, {len(sides) // 2} seams: {len(FAILURES)} failures")
+    print(f"checked {len(areas)} panels, {len(sides) // 2} seams, {marks} marks: {len(FAILURES)} failures")
     return 1 if FAILURES else 0
 
 

@@ -5,6 +5,7 @@
 mod export_support;
 
 use export_support::{chromium, meshes, missing, peer_check, python_with_ezdxf};
+use formwork::export::from_design::boundary_loop;
 use formwork::mesh::primitives::{cuboid_subdivided, icosphere};
 use formwork::mesh::TriMesh;
 use formwork::panels::equalize::{equalize_seams, EqualizeParams};
@@ -75,6 +76,17 @@ fn export(design: &Path, out: &Path, extra: &[&str]) -> Output {
     export_with_map(design, out, &all)
 }
 
+/// [`export`], asserting success.
+fn export_ok(design: &Path, out: &Path) -> Output {
+    let run = export(design, out, &[]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    run
+}
+
 fn export_with_map(design: &Path, out: &Path, extra: &[&str]) -> Output {
     formwork()
         .arg("--json")
@@ -140,12 +152,7 @@ fn dxf_and_svg_match_the_design_in_independent_readers() {
         designs.push(("S_round", design, sub));
     }
     for (name, design, sub) in designs {
-        let run = export(&design, &sub, &[]);
-        assert!(
-            run.status.success(),
-            "{}",
-            String::from_utf8_lossy(&run.stderr)
-        );
+        export_ok(&design, &sub);
         let (ok, said) = peer_check(&py, &design, &sub, None);
         assert!(ok && said.contains("0 failures"), "{name}: {said}");
         eprint!("{name}: {said}");
@@ -161,12 +168,7 @@ fn unequal_seams_fail_the_independent_check() {
     };
     let dir = tempfile::tempdir().unwrap();
     let path = grown_box_design(dir.path());
-    let run = export(&path, dir.path(), &[]);
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    export_ok(&path, dir.path());
     let (ok, said) = peer_check(&py, &path, dir.path(), None);
     assert!(!ok, "{said}");
     assert!(said.contains("differ by more than 0.5 mm"), "{said}");
@@ -179,12 +181,7 @@ fn report_renders_in_headless_chromium() {
     };
     let dir = tempfile::tempdir().unwrap();
     let design = box_design(dir.path());
-    let run = export(&design, dir.path(), &[]);
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    export_ok(&design, dir.path());
     let (ok, said) = peer_check(&py, &design, dir.path(), Some(&chrome));
     assert!(ok, "{said}");
 }
@@ -261,4 +258,92 @@ fn seam_mismatch_bound_fails_with_exit_5_after_writing() {
     );
     assert!(String::from_utf8_lossy(&run.stderr).contains("seam length mismatch"));
     assert!(dir.path().join("patterns.dxf").is_file());
+}
+
+/// Attachment marks on a real design: the rounded S from `formwork panels`, with a
+/// string at an inner vertex of one panel and a cable around another panel's
+/// boundary (so it crosses into every neighbour); the independent check finds each
+/// mark where design.json puts it.
+#[test]
+fn attachment_marks_on_a_real_design_sit_where_the_design_puts_them() {
+    let (Some(py), Some(meshes)) = (python_with_ezdxf(), meshes()) else {
+        return missing("python3 with ezdxf and the test meshes");
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let path = panels_cli(
+        &meshes.join("S_round.stl"),
+        &["--units", "mm", "--size", "0.5"],
+        dir.path(),
+    );
+    let mut design = formwork::model::Design::load(&path).unwrap();
+    let big = (0..design.panels.len())
+        .max_by_key(|&p| design.panels[p].triangles.len())
+        .unwrap();
+    let panel = &design.panels[big];
+    let rim = boundary_loop(panel).unwrap();
+    let n = panel.vertices_2d.len() as f64;
+    let c = panel
+        .vertices_2d
+        .iter()
+        .fold([0.0, 0.0], |a, q| [a[0] + q[0] / n, a[1] + q[1] / n]);
+    let inner = (0..panel.vertices_2d.len())
+        .filter(|k| !rim.contains(k))
+        .min_by(|&a, &b| {
+            let d = |k: usize| {
+                let q = panel.vertices_2d[k];
+                (q[0] - c[0]).hypot(q[1] - c[1])
+            };
+            d(a).total_cmp(&d(b))
+        })
+        .expect("the largest panel has an inner vertex");
+    let string_vertex = panel.sewn_vertices[inner];
+    let other = (big + 1) % design.panels.len();
+    let ring: Vec<usize> = boundary_loop(&design.panels[other])
+        .unwrap()
+        .iter()
+        .map(|&k| design.panels[other].sewn_vertices[k])
+        .collect();
+    let at = design.mesh.positions[string_vertex];
+    design
+        .supports
+        .strings
+        .push(formwork::model::StringSupport {
+            anchor: [at[0], at[1], at[2] + 0.3],
+            vertex: string_vertex,
+            rest_length: 0.29,
+            stiffness: 5e3,
+        });
+    design.supports.cables.push(formwork::model::CableSupport {
+        vertices: ring,
+        rest_length: 0.5,
+        stiffness: 1e4,
+    });
+    design.save(&path).unwrap();
+    export_ok(&path, dir.path());
+    let (ok, said) = peer_check(&py, &path, dir.path(), None);
+    assert!(ok, "{said}");
+    let marks: usize = said
+        .split(" marks")
+        .next()
+        .and_then(|s| s.rsplit(' ').next())
+        .and_then(|s| s.parse().ok())
+        .unwrap_or_else(|| panic!("no mark count in {said}"));
+    assert!(
+        marks >= 3,
+        "a string and a cable over two panels at least: {said}"
+    );
+    eprint!("{said}");
+    // The check can fail: the same patterns against a design whose string moved to
+    // a neighbouring vertex of the same panel.
+    let moved = design.panels[big].triangles.iter().find_map(|t| {
+        let k = t.iter().position(|&k| k == inner)?;
+        Some(design.panels[big].sewn_vertices[t[(k + 1) % 3]])
+    });
+    design.supports.strings[0].vertex = moved.unwrap();
+    design.save(&path).unwrap();
+    let (ok, said) = peer_check(&py, &path, dir.path(), None);
+    assert!(
+        !ok && said.contains("FAIL: string S1:"),
+        "a moved string must fail: {said}"
+    );
 }

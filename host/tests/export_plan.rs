@@ -12,6 +12,37 @@ use formwork::rig::plan::{PlanError, RigPlan, FILL_FRACTIONS};
 use formwork::solve::{NewtonParams, Solver};
 use nalgebra::{Point3, Vector2, Vector3};
 
+/// The full-fill equilibrium of `model` from `x0` (residual asserted) and its plan.
+fn solve_and_plan(
+    name: &str,
+    design: &formwork::model::Design,
+    model: &Model,
+    x0: &[Point3<f64>],
+) -> (formwork::solve::Equilibrium, RigPlan) {
+    let newton = NewtonParams::default();
+    let mut solver = Solver::new(model).unwrap();
+    let full = solver.solve(model, x0, &newton).unwrap();
+    assert!(
+        full.converged && full.residual_rel <= 1e-8,
+        "residual {}",
+        full.residual_rel
+    );
+    let plan = build_plan(
+        &PlanSource {
+            name,
+            source_units: "m",
+            design,
+            model,
+            full: &full.positions,
+        },
+        &mut solver,
+        &newton,
+        &PlanParams::default(),
+    )
+    .unwrap();
+    (full, plan)
+}
+
 #[test]
 fn hung_sphere_plan_has_tensions_at_ten_fill_levels_and_round_trips() {
     let mesh = icosphere(0.08, 2);
@@ -60,28 +91,7 @@ fn hung_sphere_plan_has_tensions_at_ten_fill_levels_and_round_trips() {
             ea_n: 2000.0,
         })
         .unwrap();
-    let newton = NewtonParams::default();
-    let mut solver = Solver::new(&model).unwrap();
-    let full = solver.solve(&model, &x0, &newton).unwrap();
-    assert!(
-        full.converged && full.residual_rel <= 1e-8,
-        "residual {}",
-        full.residual_rel
-    );
-
-    let plan = build_plan(
-        &PlanSource {
-            name: "sphere",
-            source_units: "m",
-            design: &design,
-            model: &model,
-            full: &full.positions,
-        },
-        &mut solver,
-        &newton,
-        &PlanParams::default(),
-    )
-    .unwrap();
+    let (full, plan) = solve_and_plan("sphere", &design, &model, &x0);
     let s = &plan.strings[0];
     eprintln!("tension by fill: {:?} N", s.tension_by_fill_n);
     assert!((s.tension_by_fill_n[9] - s.tension_full_n).abs() < 1e-12);
@@ -126,4 +136,111 @@ fn hung_sphere_plan_has_tensions_at_ten_fill_levels_and_round_trips() {
         RigPlan::from_json(&future),
         Err(PlanError::UnknownVersion { found: 2, .. })
     ));
+}
+
+/// A design with a plane under it: the bag rests on a plate in a region of its
+/// bottom; plan.json gives the plate's pose in the rig frame, an extent that covers
+/// every vertex resting on it, its height above the frame base and its load.
+#[test]
+fn plane_support_of_a_design_is_posed_in_the_rig_frame() {
+    use formwork::design::optimize::{OptimizeOptions, Problem};
+    use formwork::rig::plan::PlaneSupport as PlanePlan;
+    use nalgebra::Unit;
+
+    let (mut design, _) = make_panels(&icosphere(0.08, 2), &PanelParams::default()).unwrap();
+    let bottom = design
+        .mesh
+        .positions
+        .iter()
+        .map(|p| p[2])
+        .fold(f64::INFINITY, f64::min);
+    let plate_z = bottom + 0.002;
+    // The plate's region: the vertices of the lower fifth, sorted as physics wants.
+    let contact: Vec<usize> = (0..design.mesh.positions.len())
+        .filter(|&v| design.mesh.positions[v][2] < bottom + 0.032)
+        .collect();
+    design.supports.planes.push(formwork::model::PlaneSupport {
+        point: [0.0, 0.0, plate_z],
+        normal: [0.0, 0.0, 1.0],
+        stiffness: 2e4,
+        contact: contact.clone(),
+    });
+    let options = OptimizeOptions::default();
+    let problem = Problem::new(&design, options.physical.clone(), options.weights);
+    let up = Unit::new_normalize(Vector3::z());
+    let params = problem.params_of(&design, up);
+    let model = problem.model(&params, &problem.suspended(&up)).unwrap();
+    let x0 = formwork::export::from_design::target_mesh(&design).positions;
+    let (full, plan) = solve_and_plan("sphere on a plate", &design, &model, &x0);
+    assert_eq!(plan.planes.len(), 1);
+    let PlanePlan {
+        id,
+        origin_m,
+        normal,
+        u_axis,
+        extent_m,
+        height_above_base_m,
+        load_full_n,
+    } = &plan.planes[0];
+    assert_eq!(id, "L1");
+    // d = z: the rig frame is the design frame shifted to the suspension centre.
+    let o = plan.frame.origin_design_m;
+    assert!((normal[2] - 1.0).abs() < 1e-12 && normal[0].abs() < 1e-12);
+    assert!(u_axis[2].abs() < 1e-12 && (u_axis[0].hypot(u_axis[1]) - 1.0).abs() < 1e-12);
+    assert!((origin_m[2] - (plate_z - o[2])).abs() < 1e-12);
+    assert!((height_above_base_m - (origin_m[2] - plan.frame.base_z_m)).abs() < 1e-12);
+    assert!(*height_above_base_m > 0.0, "the plate stands on the base");
+    let lowest = full
+        .positions
+        .iter()
+        .map(|p| p.z - o[2])
+        .fold(f64::INFINITY, f64::min);
+    assert!(plan.frame.base_z_m <= lowest - 0.1 + 1e-12);
+    // Every vertex of the region within the contact distance lies inside the extent.
+    let v_axis = [-u_axis[1], u_axis[0]];
+    let (lo, hi) = extent_m.iter().fold(
+        ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]),
+        |(lo, hi), c| {
+            (
+                [lo[0].min(c[0]), lo[1].min(c[1])],
+                [hi[0].max(c[0]), hi[1].max(c[1])],
+            )
+        },
+    );
+    assert_eq!(extent_m.len(), 4);
+    let mut resting = 0;
+    let mut pushed = 0.0;
+    for &v in &contact {
+        let p = full.positions[v];
+        let gap = p.z - plate_z;
+        pushed += 2e4 * (-gap).max(0.0);
+        if gap <= PlanParams::default().contact_distance_m {
+            resting += 1;
+            let q = [p.x - o[0] - origin_m[0], p.y - o[1] - origin_m[1]];
+            let (u, w) = (
+                q[0] * u_axis[0] + q[1] * u_axis[1],
+                q[0] * v_axis[0] + q[1] * v_axis[1],
+            );
+            assert!(
+                u > lo[0] && u < hi[0] && w > lo[1] && w < hi[1],
+                "vertex {v}"
+            );
+        }
+    }
+    assert!(
+        resting >= 3,
+        "the bag rests on the plate: {resting} vertices"
+    );
+    // Its load is the penalty forces of the region; set 2 mm above the unloaded
+    // bottom, the plate carries part of the plaster's weight (set higher it lifts the
+    // bag against the suspension and can carry more than the weight).
+    assert!((load_full_n - pushed).abs() < 1e-9 * pushed);
+    let weight = plan.fill.mass_kg * formwork::physics::STANDARD_GRAVITY;
+    eprintln!(
+        "plate: {resting} vertices resting, load {load_full_n:.2} N of {weight:.2} N plaster weight, height {:.1} mm above the base",
+        height_above_base_m * 1e3
+    );
+    assert!(*load_full_n > 0.0 && *load_full_n < weight);
+    let back = RigPlan::from_json(&plan.to_json()).unwrap();
+    assert_eq!(back.planes, plan.clone().seal().planes);
 }

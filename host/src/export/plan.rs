@@ -299,7 +299,9 @@ pub fn build_plan(
             .max_by(|a, b| a.norm().total_cmp(&b.norm()))
             .map_or_else(Vector3::x, |a| a.normalize());
         let v_axis = n.cross(&u);
+        // Only the plate's own region pushes, so only it sets the extent and load.
         let gaps: Vec<(usize, f64)> = (0..x.len())
+            .filter(|&i| pl.touches(i))
             .map(|i| (i, (x[i].coords - pl.origin).dot(&n)))
             .collect();
         let load_full_n: f64 = gaps
