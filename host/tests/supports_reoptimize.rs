@@ -1,8 +1,9 @@
 //! Support placement with re-optimization (paper §7) on the procedural shapes cut
 //! into panels by the panel stage: each support is followed by a bounded local
 //! optimization of the panels and the support variables (rest lengths, plane
-//! offsets), and the unsupported design gets the same optimization once, so the
-//! stated factors compare re-optimized designs with and without supports.
+//! offsets), a support is kept only if it beats re-optimizing without it, and
+//! the unsupported design is re-optimized as often as the supported one, so the
+//! stated factors credit the supports and not the extra iterations.
 //! Deviations are those placement measures (Eq. 4 correspondences on the target).
 //!
 //! End to end, `formwork plan` on the slab: the JSON report carries the
@@ -16,7 +17,7 @@ use formwork::mesh::write::{encode, Encoding};
 use formwork::mesh::{primitives, Bvh, TriMesh};
 use formwork::model::Design;
 use formwork::panels::{make_panels, vsa::Target, PanelParams};
-use formwork::supports::strings::{heuristic_errors, string_candidates};
+use formwork::supports::strings::string_candidates;
 use formwork::supports::{place_and_optimize, Kind, SupportFigures, SupportOptions, Supported};
 use nalgebra::{Unit, Vector3};
 use std::process::Command;
@@ -74,7 +75,7 @@ fn run(name: &str, shape: TriMesh, kind: Kind) -> (Supported, SupportFigures) {
 }
 
 #[test]
-fn slab_on_legs_gets_a_plate_under_the_slab_and_deviates_3x_less() {
+fn slab_on_legs_gets_a_plate_under_the_slab_and_deviates_1_5x_less() {
     let (s, f) = run("slab on legs", slab_on_legs(), Kind::Plane);
     let bottom = 3.0 * 0.5 / 6.0;
     let under = f
@@ -98,50 +99,39 @@ fn slab_on_legs_gets_a_plate_under_the_slab_and_deviates_3x_less() {
         "the plate stays at the slab's underside"
     );
     assert!(offset != 0.0, "its offset is a variable");
-    assert!(f.rms_supported_m < f.rms_unsupported_m / 3.0);
-    assert!(f.max_supported_m < f.max_unsupported_m / 2.5);
+    assert!(f.rms_supported_m < f.rms_unsupported_m / 1.5);
+    assert!(f.max_supported_m < f.max_unsupported_m / 1.5);
 }
 
 #[test]
-fn overhanging_arm_gets_a_taut_string_at_its_worst_high_sag_and_deviates_1_2x_less() {
+fn overhanging_arm_tries_strings_on_its_top_and_keeps_one_only_if_it_beats_the_panels_alone() {
     let (s, f) = run("post with arm", post_with_arm(), Kind::String);
-    assert!(!f.strings.is_empty() && f.strings.len() <= 4);
-    // The first string goes where h·((x̂ − x̄)·d)² peaks among the attachments
-    // with a clear line to the frame, on the re-optimized unsupported shape.
     let cast = &s.cast;
-    let errors = heuristic_errors(cast, &s.placement.unsupported.equilibrium.positions);
+    let cell = 0.5 / 6.0;
     let candidates = string_candidates(cast, &Bvh::new(&cast.target), &[], &only(Kind::String));
-    let best = candidates
-        .iter()
-        .copied()
-        .max_by(|&a, &b| errors[a].total_cmp(&errors[b]))
-        .unwrap();
-    assert_eq!(s.placement.attempts[0].at_vertex, best);
-    let high = cast.target.positions[best].z;
-    assert!(high > 0.3, "a high point (z = {high} m)");
+    let first = s.placement.attempts.first().expect("a string is tried");
+    assert!(candidates.contains(&first.at_vertex));
+    let at = cast.target.positions[first.at_vertex];
+    assert!(
+        at.x > cell && (at.z - 4.0 * cell).abs() < 1e-9,
+        "first string on the arm's top, where it sags: {at}"
+    );
+    let keep = (1.0f64 - only(Kind::String).string_min_improvement).sqrt();
+    for a in &s.placement.attempts {
+        eprintln!("  {a:?}");
+        assert_eq!(a.kept, a.rms_after_m <= keep * a.rms_before_m, "{a:?}");
+    }
     for q in &f.strings {
-        let target_length =
-            (Vector3::from(q.anchor_m) - cast.target.positions[q.vertex].coords).norm();
-        eprintln!(
-            "  string at {}: unloaded {:.2} mm (target distance {:.2} mm), tension {:.1} N",
-            cast.target.positions[q.vertex],
-            q.unloaded_length_m * 1e3,
-            target_length * 1e3,
-            q.tension_full_n
-        );
         assert!(q.tension_full_n > 0.0, "slack strings are dropped");
         assert!((q.anchor_m[2] - 0.5).abs() < 1e-9, "anchored on the frame");
-        assert!(
-            q.unloaded_length_m != target_length,
-            "its length is a variable"
-        );
     }
-    assert!(f.rms_supported_m < f.rms_unsupported_m / 1.2);
-    assert!(f.max_supported_m < f.max_unsupported_m / 1.25);
+    // With the panels re-optimized as often without strings, the arm's sag is
+    // compensated by the cut as well as by strings (measured: 6.40 mm RMS both).
+    assert!(f.rms_supported_m <= f.rms_unsupported_m * (1.0 + 1e-9));
 }
 
 #[test]
-fn hourglass_gets_a_taut_cable_around_its_neck_and_deviates_1_05x_less() {
+fn hourglass_gets_a_taut_cable_around_its_neck_and_deviates_1_005x_less() {
     let (s, f) = run("hourglass", hourglass(0.55), Kind::Cable);
     assert_eq!(f.cables.len(), 1, "{:?}", s.placement.attempts);
     let c = &f.cables[0];
@@ -161,7 +151,7 @@ fn hourglass_gets_a_taut_cable_around_its_neck_and_deviates_1_05x_less() {
     );
     assert!(c.tension_full_n > 0.0 && c.loaded_length_m > c.rest_length_m);
     assert!(c.rest_length_m != target_length, "its length is a variable");
-    assert!(f.rms_supported_m < f.rms_unsupported_m / 1.05);
+    assert!(f.rms_supported_m < f.rms_unsupported_m / 1.005);
 }
 
 /// `formwork plan MODEL --json` with a small budget and `extra` flags.

@@ -63,6 +63,12 @@ pub trait Reoptimize {
         model: Model,
         previous: &[Point3<f64>],
     ) -> Result<(Model, Equilibrium), SupportError>;
+
+    /// Whether a run changes the design (then running the same model again
+    /// gives a different, better configuration); true unless it only solves.
+    fn moves_design(&self) -> bool {
+        true
+    }
 }
 
 /// Re-optimization that keeps every design variable and only solves the
@@ -78,6 +84,10 @@ pub struct EquilibriumOnly {
 }
 
 impl Reoptimize for EquilibriumOnly {
+    fn moves_design(&self) -> bool {
+        false
+    }
+
     fn reoptimize(
         &mut self,
         cast: &Cast,

@@ -103,7 +103,8 @@ pub struct Attempt {
     pub kept: bool,
     /// Whether the re-optimized equilibrium converged.
     pub converged: bool,
-    /// RMS deviation before, m.
+    /// RMS deviation of what the support had to beat (the configuration
+    /// before it, re-optimized once more without it), m.
     pub rms_before_m: f64,
     /// RMS deviation after, m.
     pub rms_after_m: f64,
@@ -112,12 +113,16 @@ pub struct Attempt {
 /// The result of placement.
 #[derive(Clone, Debug)]
 pub struct Placement {
-    /// The design without supports (re-optimized once).
+    /// The design without supports (re-optimized once by [`place_supports`];
+    /// as often as the supported one by [`place_and_optimize`]).
     pub unsupported: Outcome,
     /// The design with the kept supports.
     pub supported: Outcome,
     /// Every attempt in order.
     pub attempts: Vec<Attempt>,
+    /// Re-optimization runs on the way from `unsupported` to `supported` (each
+    /// run whose result became the current configuration).
+    pub chain_runs: usize,
 }
 
 impl Placement {
@@ -144,11 +149,35 @@ struct Placer<'a> {
     cast: &'a Cast,
     reopt: &'a mut dyn Reoptimize,
     current: Outcome,
+    /// `current` re-optimized once more without a new support, once computed.
+    continued: Option<Outcome>,
     attempts: Vec<Attempt>,
+    chain_runs: usize,
 }
 
 impl Placer<'_> {
-    /// Runs `model`; keeps it as current when it improves by `min_improvement`.
+    /// What an attempt from `current` must beat: `current` itself when the
+    /// re-optimization only solves, else `current` re-optimized once more
+    /// without the support, so that a support is credited with what it does and
+    /// not with the iterations its re-optimization adds.
+    fn reference(&mut self) -> Result<Outcome, SupportError> {
+        if !self.reopt.moves_design() {
+            return Ok(self.current.clone());
+        }
+        if let Some(c) = &self.continued {
+            return Ok(c.clone());
+        }
+        let previous = self.current.equilibrium.positions.clone();
+        let c = self
+            .cast
+            .run(self.current.model.clone(), &previous, self.reopt)?;
+        self.continued = Some(c.clone());
+        Ok(c)
+    }
+
+    /// Runs `model` (`current` with one more support); keeps it as current when
+    /// it improves on [`Placer::reference`] by `min_improvement`. A rejected
+    /// support still leaves the reference as current when that is better.
     fn attempt(
         &mut self,
         kind: Kind,
@@ -156,15 +185,16 @@ impl Placer<'_> {
         model: crate::physics::Model,
         min_improvement: f64,
     ) -> Result<bool, SupportError> {
+        let reference = self.reference()?;
         let previous = self.current.equilibrium.positions.clone();
         let after = self.cast.run(model, &previous, self.reopt)?;
-        let kept = improves(&self.current, &after, min_improvement);
+        let kept = improves(&reference, &after, min_improvement);
         self.attempts.push(Attempt {
             kind,
             at_vertex,
             kept,
             converged: after.equilibrium.converged,
-            rms_before_m: self.current.deviation.rms_m,
+            rms_before_m: reference.deviation.rms_m,
             rms_after_m: after.deviation.rms_m,
         });
         tracing::info!(
@@ -175,9 +205,17 @@ impl Placer<'_> {
             "support tried"
         );
         if kept {
-            self.current = after;
+            self.advance(after);
+        } else if self.reopt.moves_design() && improves(&self.current, &reference, 0.0) {
+            self.advance(reference);
         }
         Ok(kept)
+    }
+
+    fn advance(&mut self, to: Outcome) {
+        self.current = to;
+        self.continued = None;
+        self.chain_runs += 1;
     }
 
     /// One plate at a time, worst region first, each kept when it lowers M_d by
@@ -262,7 +300,7 @@ impl Placer<'_> {
         let previous = self.current.equilibrium.positions.clone();
         let after = self.cast.run(model, &previous, self.reopt)?;
         if after.equilibrium.converged {
-            self.current = after;
+            self.advance(after);
         }
         Ok(())
     }
@@ -307,7 +345,9 @@ pub fn place_supports(
         cast,
         reopt,
         current: unsupported.clone(),
+        continued: None,
         attempts: Vec::new(),
+        chain_runs: 0,
     };
     if opts.planes && opts.max_planes > 0 {
         p.planes(opts)?;
@@ -322,6 +362,7 @@ pub fn place_supports(
         unsupported,
         supported: p.current,
         attempts: p.attempts,
+        chain_runs: p.chain_runs,
     })
 }
 
@@ -334,7 +375,9 @@ pub struct Supported {
     pub placement: Placement,
     /// The supported design (panels, supports and their lengths as re-optimized).
     pub design: Design,
-    /// The unsupported design after the same re-optimization budget.
+    /// The unsupported design re-optimized as often as the supported one was on
+    /// its way ([`Placement::chain_runs`] more runs of the same budget), so the
+    /// comparison credits the supports and not the extra iterations.
     pub unsupported_design: Design,
     /// What the re-optimizations cost.
     pub stats: ReoptimizeStats,
@@ -357,7 +400,19 @@ pub fn place_and_optimize(
     if let Some(x) = start.filter(|x| x.len() == cast.target.positions.len()) {
         cast.start = x.to_vec();
     }
-    let placement = place_supports(&cast, opts, &mut reopt)?;
+    let mut placement = place_supports(&cast, opts, &mut reopt)?;
+    for _ in 0..placement.chain_runs {
+        let u = &placement.unsupported;
+        let after = cast.run(
+            u.model.clone(),
+            &u.equilibrium.positions.clone(),
+            &mut reopt,
+        )?;
+        if !after.equilibrium.converged {
+            break;
+        }
+        placement.unsupported = after;
+    }
     Ok(Supported {
         design: reopt.design_of(&placement.supported.model),
         unsupported_design: reopt.design_of(&placement.unsupported.model),

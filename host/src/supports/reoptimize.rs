@@ -11,7 +11,12 @@
 //! corners and its supports those of the model ([`DesignReoptimizer::design_of`]).
 //! The orientation is not a variable here: the strings hang from the frame
 //! straight above their attachments and the suspension set would change under
-//! them.
+//! them. With d held, the suspension-stability term M_p (Eq. 5) has one lever
+//! left — moving the filled shape's centre of mass under the suspension, i.e.
+//! away from the target — so its weight is zero here: otherwise the optimizer
+//! buys stability with deviation (measured: on the post with an arm, four
+//! iterations took the RMS deviation from 8.6 to 12.8 mm while O fell), and the
+//! supports, which hold the cast in place, are what answers for its stability.
 
 use nalgebra::{Point2, Point3, Unit, Vector3};
 
@@ -67,7 +72,10 @@ impl DesignReoptimizer {
             up: [up.x, up.y, up.z],
             stability: design.orientation.as_ref().and_then(|o| o.stability),
         });
+        let mut weights = optimize.weights;
+        weights.stability = 0.0;
         let options = OptimizeOptions {
+            weights,
             max_iterations: supports.reoptimize_iterations,
             max_forward_solves: supports.reoptimize_forward_solves,
             optimize_orientation: false,
