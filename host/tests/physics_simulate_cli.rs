@@ -74,6 +74,7 @@ fn square_scene_converges_and_writes_the_deformed_mesh() {
     let (o, j) = simulate(dir.path(), SQUARE, &["--out", out_dir.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(j["converged"], true);
+    assert_eq!(j["membrane_model"], "stvk");
     assert!(j["residual_rel"].as_f64().unwrap() <= 1e-8);
     // The suspension takes the whole pressure force p·A (A = 1 m²).
     let rz = j["reaction_n"][2].as_f64().unwrap();
@@ -104,6 +105,32 @@ fn hydrostatic_scene_reports_the_fluid_weight_as_reaction() {
         "reaction {rz} vs ρgV {weight}"
     );
     assert!(j["max_displacement_m"].as_f64().unwrap() > 0.0);
+}
+
+/// `[membrane] model` picks the law. The clamped square is taut except for
+/// small wrinkled patches at its corners, so both agree closely.
+#[test]
+fn the_membrane_model_is_a_scene_key() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut w = Vec::new();
+    for model in ["stvk", "tension_field"] {
+        let scene = format!("{SQUARE}\n[membrane]\nmodel = \"{model}\"\n");
+        let (o, j) = simulate(dir.path(), &scene, &[]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert_eq!(j["membrane_model"], model);
+        assert!(j["residual_rel"].as_f64().unwrap() <= 1e-8);
+        w.push(j["center_displacement_m"].as_f64().unwrap());
+        let loose = j["not_taut_area_fraction"].as_f64().unwrap();
+        assert!(loose > 0.0 && loose < 0.1, "{model}: {loose}");
+    }
+    assert!((w[0] - w[1]).abs() < 1e-3 * w[0], "{w:?}");
+    let (o, _) = simulate(
+        dir.path(),
+        &format!("{SQUARE}\n[membrane]\nmodel = \"neo_hookean\"\n"),
+        &[],
+    );
+    assert_eq!(o.status.code(), Some(3));
+    assert!(stderr(&o).contains("neo_hookean"), "{}", stderr(&o));
 }
 
 #[test]

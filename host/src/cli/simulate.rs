@@ -34,6 +34,7 @@ struct Report {
     mesh: String,
     vertices: usize,
     faces: usize,
+    membrane_model: &'static str,
     converged: bool,
     newton_iterations: usize,
     factorizations: usize,
@@ -45,6 +46,7 @@ struct Report {
     fluid_weight_n: Option<f64>,
     max_displacement_m: f64,
     center_displacement_m: f64,
+    not_taut_area_fraction: f64,
     seconds: f64,
     output: Option<String>,
 }
@@ -103,6 +105,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
         mesh: scene.mesh_name.clone(),
         vertices: x.len(),
         faces: model.faces.len(),
+        membrane_model: model.membrane_model.name(),
         converged: eq.converged,
         newton_iterations: eq.stats.iterations,
         factorizations: eq.stats.factorizations,
@@ -114,6 +117,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
         fluid_weight_n: fluid_weight,
         max_displacement_m: max_disp,
         center_displacement_m: (x[centre] - rest[centre]).norm(),
+        not_taut_area_fraction: model.not_taut_area_fraction(x),
         seconds: t0.elapsed().as_secs_f64(),
         output,
     };
@@ -123,6 +127,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
             "{}  ({}, {} vertices, {} faces)",
             report.scene, report.mesh, report.vertices, report.faces
         )?;
+        writeln!(w, "  membrane         {}", report.membrane_model)?;
         writeln!(
             w,
             "  converged        {} ({} Newton iterations, {} factorizations, load factor {})",
@@ -148,6 +153,11 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
             w,
             "  centre displ.    {:.6e} m",
             report.center_displacement_m
+        )?;
+        writeln!(
+            w,
+            "  not taut         {:.1} % of the area",
+            100.0 * report.not_taut_area_fraction
         )?;
         if let Some(o) = &report.output {
             writeln!(w, "  wrote            {o}")?;

@@ -284,6 +284,23 @@ impl Model {
             .collect()
     }
 
+    /// Share of the rest area (0..1) that is not taut at `x` — wrinkled or
+    /// slack, i.e. where StVK would carry compression.
+    pub fn not_taut_area_fraction(&self, x: &[Point3<f64>]) -> f64 {
+        let (mut loose, mut total) = (0.0, 0.0);
+        for (r, e) in self.regimes(x).iter().zip(&self.membrane) {
+            total += e.volume;
+            if *r != Regime::Taut {
+                loose += e.volume;
+            }
+        }
+        if total > 0.0 {
+            loose / total
+        } else {
+            0.0
+        }
+    }
+
     /// Principal stretches (λ₁ ≥ λ₂) of every triangle, dimensionless.
     pub fn principal_stretches(&self, x: &[Point3<f64>]) -> Vec<[f64; 2]> {
         self.faces

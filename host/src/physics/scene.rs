@@ -15,6 +15,7 @@ use super::material::{MaterialSpec, MaterialTable};
 use super::model::{boundary_vertices, top_vertices, Load, Model};
 use super::rest::{rest_from_flat, rest_from_surface};
 use super::supports::{Cable, PlaneSupport, StringSupport};
+use super::tension_field::MembraneModel;
 use super::PhysicsError;
 use crate::mesh::intake::{self, LoadOptions, Units};
 use crate::mesh::{primitives, MeshError, TriMesh};
@@ -75,6 +76,8 @@ impl SceneError {
 struct SceneFile {
     mesh: MeshSection,
     material: MaterialSection,
+    #[serde(default)]
+    membrane: MembraneSection,
     load: LoadSection,
     fixed: FixedSection,
     #[serde(default, rename = "string")]
@@ -109,6 +112,14 @@ struct MaterialSection {
     file: Option<PathBuf>,
     #[serde(flatten)]
     explicit: Option<MaterialSpec>,
+}
+
+/// `[membrane] model = "stvk" | "tension_field"` (default: stvk).
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct MembraneSection {
+    #[serde(default)]
+    model: MembraneModel,
 }
 
 #[derive(Debug, Deserialize)]
@@ -252,6 +263,7 @@ impl Scene {
         };
         let mut model =
             Model::new(x, mesh.faces.clone(), rest, &material, &fixed).map_err(physics)?;
+        model.set_membrane_model(s.membrane.model);
 
         let load = match s.load {
             LoadSection::Uniform { pressure_pa } => Load::Pressure(Pressure { pressure_pa }),

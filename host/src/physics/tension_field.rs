@@ -69,11 +69,16 @@ use serde::Deserialize;
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
 pub enum MembraneModel {
     /// Orthotropic St. Venant–Kirchhoff, compression included (the Newton
-    /// Hessian drops the compressive geometric stiffness).
+    /// Hessian drops the compressive geometric stiffness). The default: its
+    /// compression stiffness keeps unloaded (slack) regions — the part of a
+    /// container above a partial fill — from being zero-stiffness mechanisms.
     #[default]
     #[serde(rename = "stvk")]
     StVK,
     /// Its tension-field relaxation: no stiffness in compression (module doc).
+    /// On naive panel sets, whose compressed share is 25–45 % of the area,
+    /// Newton converges where StVK stalls (physics_naive_design.rs); where a
+    /// region is slack it has no stiffness at all.
     #[serde(rename = "tension_field")]
     TensionField,
 }
@@ -137,6 +142,9 @@ enum State {
 
 /// Angular samples over [0, π) for the first guess of the tension direction.
 const SAMPLES: usize = 24;
+
+/// A Newton step on the angle this small (rad) ends the search.
+const NEWTON_STEP_DONE: f64 = 1e-10;
 
 /// Values and angle derivatives of u = pᵀε and w = pᵀKp at one angle.
 struct Angular {
@@ -285,41 +293,50 @@ impl Law {
     /// inside the bracket of the neighbouring samples.
     fn tension_angle(&self, eps: &Vector3<f64>) -> f64 {
         let h = std::f64::consts::PI / SAMPLES as f64;
-        let score = |theta: f64| {
-            let (s, c) = theta.sin_cos();
+        let score = |c: f64, s: f64| {
             let p = Vector3::new(c * c, s * s, c * s);
             let u = p.dot(eps);
             u * u.abs() / p.dot(&(self.k * p))
         };
         let strain_axis = 0.5 * eps.z.atan2(eps.x - eps.y);
-        let best = (0..SAMPLES)
-            .map(|i| i as f64 * h)
-            .chain([strain_axis])
-            .max_by(|a, b| score(*a).total_cmp(&score(*b)))
-            .unwrap_or(strain_axis);
+        let (sa, ca) = strain_axis.sin_cos();
+        let (mut best, mut best_score) = (strain_axis, score(ca, sa));
+        // The samples by rotation, without a sine per sample.
+        let (sh, ch) = h.sin_cos();
+        let (mut c, mut s) = (1.0, 0.0);
+        for i in 0..SAMPLES {
+            let v = score(c, s);
+            if v > best_score {
+                (best, best_score) = (i as f64 * h, v);
+            }
+            (c, s) = (c * ch - s * sh, s * ch + c * sh);
+        }
         let (mut lo, mut hi) = (best - h, best + h);
         let mut theta = best;
         for _ in 0..64 {
             let a = self.angular(eps, theta);
+            let newton_ok = a.u > 0.0 && a.ddf < 0.0;
+            if newton_ok && (a.df / a.ddf).abs() <= NEWTON_STEP_DONE {
+                // Quadratic convergence: this last step leaves an error far
+                // below rounding. The stress is only as accurate as θ (the
+                // envelope theorem is exact only at θ*), so stopping here
+                // rather than on a bracket width matters.
+                return theta - a.df / a.ddf;
+            }
             // Where u ≤ 0 f is flat at zero: the peak lies towards `best`.
             let rising = if a.u <= 0.0 { theta < best } else { a.df > 0.0 };
-            if a.u > 0.0 && a.df == 0.0 {
-                break;
-            }
             if rising {
                 lo = theta;
             } else {
                 hi = theta;
             }
             let newton = theta - a.df / a.ddf;
-            let next = if a.u > 0.0 && a.ddf < 0.0 && newton > lo && newton < hi {
+            theta = if newton_ok && newton > lo && newton < hi {
                 newton
             } else {
                 0.5 * (lo + hi)
             };
-            let step = (next - theta).abs();
-            theta = next;
-            if step < 1e-12 {
+            if hi - lo <= f64::EPSILON * (1.0 + theta.abs()) {
                 break;
             }
         }

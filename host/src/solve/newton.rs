@@ -130,6 +130,37 @@ impl Equilibrium {
             .collect()
     }
 
+    /// First-order prediction of how the equilibrium moves when a parameter z
+    /// changes by Δz: differentiating g(x*(z), z) = 0 gives
+    /// Δx = −H⁻¹·(∂g/∂z·Δz), with H the exact Hessian held in
+    /// [`Equilibrium::factor`]. `dg` is ∂g/∂z·Δz per vertex (N; the fixed
+    /// vertices' entries are ignored); returns the predicted positions
+    /// x* + Δx (m), a warm start for the solve at z + Δz, and the relative
+    /// residual of the linear solve, which must be ≤ `tolerance`.
+    pub fn predict(
+        &self,
+        dg: &[Vector3<f64>],
+        tolerance: f64,
+    ) -> Result<(Vec<Point3<f64>>, f64), SolveError> {
+        if dg.len() != self.positions.len() {
+            return Err(SolveError::Factor(FactorError::BadRhs(format!(
+                "{} vertex forces for {} vertices",
+                dg.len(),
+                self.positions.len()
+            ))));
+        }
+        let rhs: Vec<f64> = self.gather(dg).iter().map(|v| -v).collect();
+        let (dx, residual) = self.solve_adjoint(&rhs, tolerance)?;
+        let step = self.scatter(&dx);
+        let x = self
+            .positions
+            .iter()
+            .zip(&step)
+            .map(|(p, d)| p + d)
+            .collect();
+        Ok((x, residual))
+    }
+
     /// Solves H·λ = b with the exact Hessian at equilibrium (b over the free
     /// degrees of freedom in Hessian order); returns λ and the relative residual,
     /// which must be ≤ `tolerance`.

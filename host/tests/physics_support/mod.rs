@@ -4,6 +4,7 @@
 #![allow(dead_code)]
 
 pub mod calculix;
+pub mod naive;
 
 use nalgebra::{Point3, Vector3};
 
