@@ -11,7 +11,7 @@ use formwork::rig::description::RigDescription;
 use formwork::rig::fixtures::ring_plan;
 use formwork::rig::plan::RigPlan;
 
-use crate::{bin, fast_rig, formwork, save_fixture};
+use crate::{bin, fast_rig, save_fixture};
 
 /// `hil_sim` running as a child process.
 pub struct HilSim {
@@ -89,13 +89,15 @@ impl Drop for HilSim {
     }
 }
 
-/// What a `formwork … --json` run gave: exit code, the JSON object on stdout (`Null`
+/// What a `formwork …` run gave: exit code, stdout (and the JSON object on it, `Null`
 /// when there is none) and stderr.
 #[derive(Debug)]
 pub struct Outcome {
     /// The exit code (`None`: killed by a signal).
     pub code: Option<i32>,
-    /// The one JSON object on stdout.
+    /// Everything written to stdout.
+    pub stdout: String,
+    /// The one JSON object on stdout (with `--json`).
     pub json: serde_json::Value,
     /// Everything written to stderr.
     pub stderr: String,
@@ -106,6 +108,7 @@ impl From<Output> for Outcome {
         Outcome {
             code: out.status.code(),
             json: serde_json::from_slice(&out.stdout).unwrap_or(serde_json::Value::Null),
+            stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
             stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
         }
     }
@@ -233,9 +236,4 @@ impl Hil {
             d["device"]
         );
     }
-}
-
-/// The `formwork` binary with `args`, as an [`Outcome`].
-pub fn outcome(args: &[&str]) -> Outcome {
-    formwork(args).into()
 }

@@ -1,72 +1,150 @@
-//! End to end through the command line: a plan → `formwork rig layout --write` →
-//! `hil_sim` on the written rig → `formwork rig apply` → `formwork rig status` shows
-//! every device Holding at its planned length.
+//! End to end through the command line, exactly as the README's "From a model to a
+//! set rig" runs it: `formwork plan` on the default model writes plan.json →
+//! `formwork rig layout plan.json --write rig.toml` → `hil_sim` on that rig, linked
+//! at a path → `formwork rig apply` → `formwork rig status --json` shows every device
+//! Holding at the length plan.json asks for.
 //!
-//! The plan is built from the plan types (a 4-string ring plus one plane): `formwork
-//! plan` is not on main yet; once it is, its plan.json of the default model replaces
-//! this one.
+//! `plan` runs at 1000 working vertices with a token optimization and one string so
+//! that it takes seconds; on the bean the string-placement heuristic keeps that
+//! string (it lowers the deviation by about 6 %, over the 2 % threshold), so the
+//! rig has a winch to set.
+
+use std::process::Command;
 
 use formwork::rig::description::RigDescription;
-use formwork::rig::fixtures::{ring_plan, with_plane};
-use formwork_tests::{formwork, HilSim};
+use formwork::rig::plan::RigPlan;
+use formwork_tests::{bin, HilSim, Outcome};
+
+/// The `formwork plan` flags of the README's flow.
+const PLAN_FLAGS: [&str; 22] = [
+    "--resolution",
+    "1000",
+    "--panels",
+    "2",
+    "--starts",
+    "1",
+    "--iterations",
+    "0",
+    "--forward-solves",
+    "1",
+    "--max-strings",
+    "1",
+    "--max-planes",
+    "0",
+    "--max-cables",
+    "0",
+    "--support-iterations",
+    "0",
+    "--support-forward-solves",
+    "1",
+    "--out",
+    "cast",
+];
 
 #[test]
-fn layout_then_apply_then_status_on_the_simulated_rig() {
+fn plan_then_layout_then_apply_then_status_on_the_simulated_rig() {
     let dir = tempfile::tempdir().unwrap();
-    let plan = with_plane(ring_plan(4));
-    let plan_path = dir.path().join("plan.json");
-    plan.save(&plan_path).unwrap();
-    let rig_path = dir.path().join("rig.toml");
-    let p = plan_path.to_str().unwrap();
-    let r = rig_path.to_str().unwrap();
+    // Every `formwork` command runs in the directory with the README's relative paths.
+    let run = |args: &[&str]| -> Outcome {
+        Command::new(bin("formwork"))
+            .current_dir(dir.path())
+            .args(args)
+            .output()
+            .expect("run formwork")
+            .into()
+    };
 
-    let out = formwork(&["rig", "layout", p, "--write", r]);
+    let planned = run(&[&["plan"], PLAN_FLAGS.as_slice(), &["--json"]].concat());
+    planned.ok();
+    let plan = RigPlan::load(&dir.path().join("cast/plan.json"))
+        .unwrap_or_else(|e| panic!("{e}\n{:#}", planned.json));
     assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+        planned.json["files"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|f| f == "cast/plan.json"),
+        "plan lists plan.json among its files: {:#}",
+        planned.json["files"]
     );
-    let table = String::from_utf8_lossy(&out.stdout);
-    assert!(table.contains("4 winches, 1 actuators"), "{table}");
-
-    // The workshop edits the starting description to its hardware; here: fast axes.
-    let mut rig = RigDescription::load(&rig_path).unwrap();
-    rig.motion.max_velocity_m_s = 0.5;
-    rig.motion.max_accel_m_s2 = 2.0;
-    rig.motion.homing_velocity_m_s = 0.1;
-    rig.save(&rig_path).unwrap();
-
-    let sim = HilSim::start(dir.path(), &rig_path, Some(&plan_path), &[]);
-    let out = formwork(&["rig", "apply", p, "--rig", r, "--port", &sim.port]);
-    let text = String::from_utf8_lossy(&out.stdout);
     assert!(
-        out.status.success(),
-        "{text}{}",
-        String::from_utf8_lossy(&out.stderr)
+        !plan.strings.is_empty(),
+        "the default model's plan has a string for the rig to set: {:#}",
+        planned.json["supports"]
     );
-    assert_eq!(text.matches(" ok").count(), 5, "{text}");
+    let supports = plan.strings.len() + plan.planes.len();
 
-    let out = formwork(&[
-        "--json", "rig", "status", "--rig", r, "--port", &sim.port, "--plan", p,
+    let laid_out = run(&["rig", "layout", "cast/plan.json", "--write", "rig.toml"]);
+    let summary = format!(
+        "{} winches, {} actuators",
+        plan.strings.len(),
+        plan.planes.len()
+    );
+    assert!(
+        laid_out.code == Some(0) && laid_out.stdout.contains(&summary),
+        "{}{}",
+        laid_out.stdout,
+        laid_out.stderr
+    );
+
+    let sim = HilSim::start(
+        dir.path(),
+        &dir.path().join("rig.toml"),
+        Some(&dir.path().join("cast/plan.json")),
+        &["--link", dir.path().join("rig-bus").to_str().unwrap()],
+    );
+    let applied = run(&[
+        "rig",
+        "apply",
+        "cast/plan.json",
+        "--rig",
+        "rig.toml",
+        "--port",
+        "rig-bus",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    assert_eq!(
+        applied.code,
+        Some(0),
+        "{}{}",
+        applied.stdout,
+        applied.stderr
     );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    let devices = v["devices"].as_array().unwrap();
-    assert_eq!(devices.len(), 5);
-    for d in devices {
+
+    let status = run(&[
+        "rig",
+        "status",
+        "--rig",
+        "rig.toml",
+        "--port",
+        "rig-bus",
+        "--plan",
+        "cast/plan.json",
+        "--json",
+    ]);
+    status.ok();
+    let devices = status.devices();
+    assert_eq!(devices.len(), supports, "{:#}", status.json);
+    let tolerance = RigDescription::load(&dir.path().join("rig.toml"))
+        .unwrap()
+        .motion
+        .verify_tolerance_m;
+    let plan_id = format!("{:#010x}", plan.plan_id());
+    // Against plan.json itself, not against what status reads as planned.
+    let lengths = plan
+        .strings
+        .iter()
+        .map(|s| (&s.id, s.unloaded_length_m))
+        .chain(plan.planes.iter().map(|q| (&q.id, q.height_above_base_m)));
+    for (d, (id, length)) in devices.iter().zip(lengths) {
+        assert_eq!(d["support"], id.as_str(), "{d}");
         assert_eq!(d["status"]["state"], "Holding", "{d}");
-        let planned = d["planned_m"].as_f64().unwrap();
+        assert_eq!(d["plan_id"], plan_id, "{d}");
         let measured = d["status"]["measured_length_m"].as_f64().unwrap();
         assert!(
-            (measured - planned).abs() <= rig.motion.verify_tolerance_m,
-            "{}: {measured} m, planned {planned} m",
+            (measured - length).abs() <= tolerance,
+            "{}: {measured} m, plan.json says {length} m",
             d["device"]
         );
-        assert_eq!(d["plan_id"], format!("{:#010x}", plan.plan_id()));
     }
-    assert_eq!(devices[4]["support"], "P1");
+    drop(sim);
 }

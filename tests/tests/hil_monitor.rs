@@ -31,14 +31,16 @@ fn monitor_after_apply(
 
 #[test]
 fn monitor_follows_the_pour_to_full_without_alarms() {
+    // A 3 s pour: fast for a cast, slow enough that the tens of milliseconds between
+    // the reads of one poll (more on a loaded machine) stay far inside the alarm band.
     let (hil, v) = monitor_after_apply(
-        &["--fill-seconds", "1.0", "--noise-n", "0.05"],
-        "2.0",
+        &["--fill-seconds", "3.0", "--noise-n", "0.05"],
+        "4.0",
         "0.1",
     );
     let last = &v["last"];
     let fill = last["fill"].as_f64().unwrap();
-    assert!(fill >= 0.99, "the pour is over after 1 s: fill {fill}");
+    assert!(fill >= 0.99, "the pour is over after 3 s: fill {fill}");
     let strings = last["strings"].as_array().unwrap();
     assert_eq!(strings.len(), hil.plan.strings.len());
     for (s, p) in strings.iter().zip(&hil.plan.strings) {
@@ -61,9 +63,10 @@ fn monitor_follows_the_pour_to_full_without_alarms() {
 
 #[test]
 fn monitor_raises_an_alarm_when_a_tension_leaves_its_expectation() {
-    // 15 N on S2 (25 N at full fill, rating 50 N): off the expectation, not a fault.
+    // Full at once (no transient to alarm on), then 15 N on S2 (25 N at full fill,
+    // rating 50 N): off the expectation, not a fault.
     let (_hil, v) = monitor_after_apply(
-        &["--fill-seconds", "0.5", "--tension-spike", "2@move+3.0:15"],
+        &["--fill-seconds", "0", "--tension-spike", "2@move+3.0:15"],
         "4.0",
         "0.05",
     );

@@ -171,6 +171,10 @@ pub fn tension_by_fill(
     let Load::Hydrostatic(hy) = model.load else {
         return Err(PlanBuildError::NotHydrostatic);
     };
+    // Without strings the table is empty: no partial-fill solve is needed.
+    if model.strings.is_empty() {
+        return Ok(Vec::new());
+    }
     let up = hy.up;
     let v_full = volume_below(full, &model.faces, &up, hy.fill_level);
     let mut table = vec![[0.0; 10]; model.strings.len()];
