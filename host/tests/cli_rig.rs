@@ -13,12 +13,14 @@ fn formwork(args: &[&str]) -> std::process::Output {
         .unwrap()
 }
 
-#[test]
-fn layout_prints_mounts_and_writes_a_rig_that_validates() {
-    let dir = tempfile::tempdir().unwrap();
-    let plan_path = dir.path().join("plan.json");
-    ring_plan(2).save(&plan_path).unwrap();
-    let rig_path = dir.path().join("rig.toml");
+/// `formwork rig layout DIR/plan.json --write DIR/rig.toml` for `plan`: both paths
+/// and the output.
+fn layout_of(
+    plan: &formwork::rig::plan::RigPlan,
+    dir: &std::path::Path,
+) -> (std::path::PathBuf, std::path::PathBuf, std::process::Output) {
+    let (plan_path, rig_path) = (dir.join("plan.json"), dir.join("rig.toml"));
+    plan.save(&plan_path).unwrap();
     let out = formwork(&[
         "rig",
         "layout",
@@ -26,6 +28,13 @@ fn layout_prints_mounts_and_writes_a_rig_that_validates() {
         "--write",
         rig_path.to_str().unwrap(),
     ]);
+    (plan_path, rig_path, out)
+}
+
+#[test]
+fn layout_prints_mounts_and_writes_a_rig_that_validates() {
+    let dir = tempfile::tempdir().unwrap();
+    let (plan_path, rig_path, out) = layout_of(&ring_plan(2), dir.path());
     assert!(
         out.status.success(),
         "{}",
@@ -97,16 +106,7 @@ fn apply_refuses_a_tampered_plan_and_a_plan_the_rig_cannot_hold() {
 #[test]
 fn layout_of_a_plan_without_strings_or_planes_says_there_is_nothing_to_set() {
     let dir = tempfile::tempdir().unwrap();
-    let plan_path = dir.path().join("plan.json");
-    ring_plan(0).save(&plan_path).unwrap();
-    let rig_path = dir.path().join("rig.toml");
-    let out = formwork(&[
-        "rig",
-        "layout",
-        plan_path.to_str().unwrap(),
-        "--write",
-        rig_path.to_str().unwrap(),
-    ]);
+    let (_, rig_path, out) = layout_of(&ring_plan(0), dir.path());
     assert_eq!(out.status.code(), Some(3));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
