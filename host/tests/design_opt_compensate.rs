@@ -1,7 +1,9 @@
-//! Strain compensation and the equilibrium predictor on a small lopsided egg:
-//! a uniformly stretched equilibrium shrinks every panel's area by exactly 1/s²
-//! (closed form, relative to the pass on the unstretched state), an equilibrium on the target is a fixed point, and the first-order
-//! predictor of the equilibrium after a panel change is second-order accurate.
+//! Strain compensation, the equilibrium predictor and the gradient smoother on a
+//! small lopsided egg: a uniformly stretched equilibrium shrinks every panel's area
+//! by exactly 1/s² (closed form, relative to the pass on the unstretched state), an
+//! equilibrium on the target is a fixed point, the first-order predictor of the
+//! equilibrium after a panel change is second-order accurate, and the Sobolev
+//! smoother keeps each panel's mean (the translation gauge) while spreading a spike.
 
 use formwork::design::objective::Weights;
 use formwork::design::optimize::compensate::{compensated_panels, CompensateOptions};
@@ -192,4 +194,34 @@ fn predictor_is_second_order_accurate() {
     }
     // Halving the step quarters the error (second order), within slack.
     assert!(errors[1] < 0.35 * errors[0], "errors {errors:?}");
+}
+
+#[test]
+fn smoother_keeps_panel_means_and_spreads_a_spike() {
+    use formwork::design::optimize::smooth::Smoother;
+    let design = design();
+    let problem = problem(&design);
+    let n = problem.layout.len();
+    let smoother = Smoother::new(&problem, 4.0).expect("smoother");
+    // A unit spike at one vertex of every panel, in x, minus its panel mean.
+    let mut v = vec![0.0; 2 * n + 2];
+    for r in &problem.panel_ranges {
+        let k = r.start + r.len() / 2;
+        for i in r.clone() {
+            v[2 * i] = if i == k { 1.0 } else { 0.0 } - 1.0 / r.len() as f64;
+        }
+    }
+    v[2 * n] = 0.7;
+    let before = v.clone();
+    smoother.apply(&mut v);
+    assert_eq!(v[2 * n], 0.7, "non-panel entries untouched");
+    let energy: f64 = v.iter().zip(&before).map(|(a, b)| a * b).sum();
+    assert!(energy > 0.0, "P is positive definite: vᵀPv = {energy}");
+    for r in &problem.panel_ranges {
+        let mean: f64 = r.clone().map(|i| v[2 * i]).sum::<f64>() / r.len() as f64;
+        assert!(mean.abs() < 1e-12, "panel mean moved to {mean:e}");
+        let peak = r.clone().map(|i| v[2 * i].abs()).fold(0.0, f64::max);
+        assert!(peak < 0.5, "spike not spread: {peak}");
+        assert!(r.clone().all(|i| v[2 * i + 1] == 0.0), "y untouched");
+    }
 }

@@ -21,7 +21,7 @@ use formwork::export::report::Metric;
 use formwork::export::run::{export_to_dir, ExportInput, ExportParams, Predicted};
 use formwork::mesh::TriMesh;
 use formwork::panels::{make_panels, vsa::Target, PanelParams};
-use formwork::physics::Model;
+use formwork::physics::{MembraneModel, Model};
 use formwork::solve::Solver;
 use formwork::supports::{
     place_and_optimize, predict_wrinkles, Attempt, ReoptimizeStats, SupportArgs, SupportError,
@@ -58,12 +58,24 @@ pub struct Args {
     #[arg(long, value_name = "N", default_value_t = 40,
           value_parser = clap::value_parser!(u32).range(0..=10_000))]
     pub iterations: u32,
+    /// Membrane law of the forward solves: `stvk` (the paper's, compression
+    /// projected out of the Newton Hessian) or `tension_field` (the relaxation:
+    /// fabric wrinkles instead of carrying compression).
+    #[arg(long, value_name = "LAW", default_value = "stvk", value_parser = parse_membrane)]
+    pub membrane: MembraneModel,
     /// Forward solves per start at most.
     #[arg(long, value_name = "N", default_value_t = 120,
           value_parser = clap::value_parser!(u32).range(1..=100_000))]
     pub forward_solves: u32,
     #[command(flatten)]
     pub supports: SupportArgs,
+}
+
+fn parse_membrane(s: &str) -> Result<MembraneModel, String> {
+    [MembraneModel::StVK, MembraneModel::TensionField]
+        .into_iter()
+        .find(|m| m.name() == s)
+        .ok_or_else(|| format!("expected stvk or tension_field, got {s:?}"))
 }
 
 fn parse_positive(s: &str) -> Result<f64, String> {
@@ -284,7 +296,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
 
     let t = Instant::now();
     let spin = spinner("stability map");
-    let options = OptimizeOptions {
+    let mut options = OptimizeOptions {
         max_iterations: args.iterations as usize,
         max_forward_solves: args.forward_solves as usize,
         target_max_rel: Some(
@@ -293,6 +305,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
         ),
         ..OptimizeOptions::compensated()
     };
+    options.physical.membrane = args.membrane;
     let map_params = MapParams {
         epsilon_rel: options.physical.epsilon_rel,
         ..MapParams::default()

@@ -1,6 +1,7 @@
 //! Limited-memory BFGS directions (Nocedal & Wright, Alg. 7.4): the two-loop
 //! recursion over the last `m` accepted (s, y) pairs with the initial inverse
-//! Hessian γI, γ = sᵀy / yᵀy of the newest pair.
+//! Hessian γP, P a fixed symmetric positive-definite preconditioner (the identity,
+//! or a Sobolev smoother) and γ = sᵀy / yᵀPy of the newest pair.
 
 use std::collections::VecDeque;
 
@@ -50,8 +51,18 @@ impl Memory {
         true
     }
 
-    /// The quasi-Newton direction −H·g.
+    /// The quasi-Newton direction −H·g with H₀ = γI.
     pub fn direction(&self, g: &[f64]) -> Vec<f64> {
+        self.preconditioned_direction(g, &mut |_| {})
+    }
+
+    /// The quasi-Newton direction −H·g with H₀ = γP, `precondition` applying P
+    /// in place (P symmetric positive definite).
+    pub fn preconditioned_direction(
+        &self,
+        g: &[f64],
+        precondition: &mut dyn FnMut(&mut [f64]),
+    ) -> Vec<f64> {
         let mut q = g.to_vec();
         let mut alpha = Vec::with_capacity(self.pairs.len());
         for (s, y, rho) in self.pairs.iter().rev() {
@@ -59,8 +70,11 @@ impl Memory {
             q.iter_mut().zip(y).for_each(|(qi, yi)| *qi -= a * yi);
             alpha.push(a);
         }
+        precondition(&mut q);
         if let Some((s, y, _)) = self.pairs.back() {
-            let gamma = dot(s, y) / dot(y, y);
+            let mut py = y.clone();
+            precondition(&mut py);
+            let gamma = dot(s, y) / dot(y, &py);
             q.iter_mut().for_each(|v| *v *= gamma);
         }
         for ((s, y, rho), a) in self.pairs.iter().zip(alpha.iter().rev()) {

@@ -35,6 +35,7 @@ pub mod figures;
 pub mod lbfgs;
 pub mod problem;
 pub mod search;
+pub mod smooth;
 
 use nalgebra::{Point2, Point3, Unit, Vector3};
 use serde::Serialize;
@@ -49,6 +50,7 @@ use evaluate::{EvalError, Evaluator, Point};
 use figures::Deviation;
 use lbfgs::Memory;
 pub use problem::{Params, Physical, Problem};
+use smooth::Smoother;
 
 /// Every tunable of the local optimization.
 #[derive(Clone, Debug)]
@@ -90,6 +92,9 @@ pub struct OptimizeOptions {
     /// equilibrium ([`crate::design::adjoint::predict`]) rather than the last one.
     /// Default false (see [`OptimizeOptions::compensated`]).
     pub predictor: bool,
+    /// Sobolev smoothing length of the panel gradient in mean edge lengths
+    /// ([`smooth`]); 0 turns it off. Default 0 (see [`OptimizeOptions::compensated`]).
+    pub smoothing_edges: f64,
     /// Strain compensation of the start (see [`compensate`]); default: no passes
     /// (see [`OptimizeOptions::compensated`]).
     pub compensate: CompensateOptions,
@@ -115,6 +120,7 @@ impl Default for OptimizeOptions {
             max_trials: 8,
             memory: 8,
             predictor: false,
+            smoothing_edges: 0.0,
             compensate: CompensateOptions {
                 passes: 0,
                 ..CompensateOptions::default()
@@ -125,14 +131,15 @@ impl Default for OptimizeOptions {
 
 impl OptimizeOptions {
     /// The options of `formwork plan`: the defaults plus a strain-compensated start
-    /// ([`CompensateOptions::default`], three passes) and predicted warm starts of
-    /// the trial solves. Both change the path the optimizer takes through a
+    /// ([`CompensateOptions::default`], three passes), predicted warm starts of
+    /// the trial solves and a Sobolev-smoothed panel gradient (4 edge lengths). Both change the path the optimizer takes through a
     /// non-convex landscape (wrinkled, compressed fabric has several equilibria),
     /// so the plain defaults stay as they were for callers whose figures rest on
     /// them.
     pub fn compensated() -> Self {
         Self {
             predictor: true,
+            smoothing_edges: 4.0,
             compensate: CompensateOptions::default(),
             ..Self::default()
         }
@@ -352,6 +359,17 @@ pub fn optimize_from(
         d0: base.up,
         base: base.clone(),
     };
+    let smoother = if options.smoothing_edges > 0.0 {
+        match Smoother::new(&problem, options.smoothing_edges) {
+            Ok(s) => Some(s),
+            Err(e) => {
+                tracing::warn!(%e, "gradient smoother unavailable; using the plain gradient");
+                None
+            }
+        }
+    } else {
+        None
+    };
     let mut ev = Evaluator::new(&problem, options.newton.clone());
     let warm = warm.filter(|w| w.len() == problem.target.positions.len());
     let start = ev.point(&base, warm, None)?;
@@ -393,10 +411,28 @@ pub fn optimize_from(
         if ev.forward_solves >= options.max_forward_solves {
             break StopReason::MaxForwardSolves;
         }
-        let mut step = line_search(&layout, &mut ev, &cur, &z, &g, &memory, options);
+        let mut step = line_search(
+            &layout,
+            &mut ev,
+            &cur,
+            &z,
+            &g,
+            &memory,
+            smoother.as_ref(),
+            options,
+        );
         if step.is_none() && !memory.is_empty() {
             memory.clear();
-            step = line_search(&layout, &mut ev, &cur, &z, &g, &memory, options);
+            step = line_search(
+                &layout,
+                &mut ev,
+                &cur,
+                &z,
+                &g,
+                &memory,
+                smoother.as_ref(),
+                options,
+            );
         }
         let Some((z_new, point)) = step else {
             break StopReason::LineSearchFailed;
@@ -481,6 +517,7 @@ pub fn optimize_from(
 
 /// One backtracking line search from `cur` (variables `z`, gradient `g`); returns
 /// the accepted variables and point, or None.
+#[allow(clippy::too_many_arguments)]
 fn line_search(
     layout: &Layout,
     ev: &mut Evaluator<'_>,
@@ -488,9 +525,13 @@ fn line_search(
     z: &[f64],
     g: &[f64],
     memory: &Memory,
+    smoother: Option<&Smoother>,
     options: &OptimizeOptions,
 ) -> Option<(Vec<f64>, Point)> {
-    let mut dir = memory.direction(g);
+    let mut dir = match smoother {
+        Some(sm) => memory.preconditioned_direction(g, &mut |v| sm.apply(v)),
+        None => memory.direction(g),
+    };
     let mut slope = dot(&dir, g);
     if slope.is_nan() || slope >= 0.0 {
         dir = g.iter().map(|v| -v).collect();

@@ -18,10 +18,10 @@ use crate::design::objective::{self, Objective, ObjectiveError, Orientation, Wei
 use crate::design::stability::suspension_set;
 use crate::mesh::TriMesh;
 use crate::model::Design;
-use crate::physics::STANDARD_GRAVITY;
 use crate::physics::{
     Cable, Hydrostatic, Load, Material, Model, PhysicsError, PlaneSupport, StringSupport,
 };
+use crate::physics::{MembraneModel, STANDARD_GRAVITY};
 
 /// Density of liquid plaster used when none is given, kg/m³.
 pub const PLASTER_DENSITY: f64 = 1800.0;
@@ -70,6 +70,9 @@ pub struct Physical {
     pub density: f64,
     /// Suspension band ε as a fraction of the bounding-box diagonal.
     pub epsilon_rel: f64,
+    /// Membrane law (StVK by default; the tension-field relaxation lets fabric
+    /// wrinkle instead of carrying compression).
+    pub membrane: MembraneModel,
 }
 
 impl Default for Physical {
@@ -78,6 +81,7 @@ impl Default for Physical {
             material: Material::cotton(),
             density: PLASTER_DENSITY,
             epsilon_rel: 0.02,
+            membrane: MembraneModel::default(),
         }
     }
 }
@@ -299,6 +303,7 @@ impl Problem {
             &self.physical.material,
             suspended,
         )?;
+        model.set_membrane_model(self.physical.membrane);
         let rim = self.rim_vertex(&params.up, suspended);
         model.set_load(Load::Hydrostatic(Hydrostatic {
             density: self.physical.density,
