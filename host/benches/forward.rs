@@ -2,7 +2,8 @@
 //! cylinder, radius 0.1 m, height 0.3 m, cotton, hung by its top cap and filled
 //! with plaster to it; the result column is the sag of the bottom centre) at
 //! about 1k, 5k and 20k vertices, a naive design (the lopsided egg's panels,
-//! a quarter of the area compressed at the start), and the clamped 1 m square
+//! a quarter of the area compressed at the start; hung upright and sideways —
+//! sideways StVK does not converge), and the clamped 1 m square
 //! of the CalculiX test against CalculiX itself on the same mesh. Every case
 //! but the CalculiX one runs with both membrane laws (StVK and the tension
 //! field) and the ratio of their solve CPU times is printed.
@@ -84,10 +85,14 @@ fn run_case(kind: &str, size: usize, law: MembraneModel) {
                 Box::new(move |x: &[Point3<f64>]| -0.15 - x[bottom].z),
             )
         }
-        "naive" => {
+        "naive" | "naive_sideways" => {
             let design = naive::naive_egg(size, 6);
             let problem = Problem::new(&design, Physical::default(), Weights::default());
-            let up = Unit::new_normalize(Vector3::z());
+            let up = Unit::new_normalize(if kind == "naive" {
+                Vector3::z()
+            } else {
+                Vector3::x()
+            });
             let params = problem.params_of(&design, up);
             let model = problem.model(&params, &problem.suspended(&up)).unwrap();
             let x0 = problem.target.positions.clone();
@@ -131,7 +136,7 @@ fn run_case(kind: &str, size: usize, law: MembraneModel) {
     let solve = thread_cpu_seconds() - c1;
     let setup = c1 - c0;
     assert!(
-        kind == "naive" || (eq.converged && eq.residual_rel <= 1e-8),
+        kind.starts_with("naive") || (eq.converged && eq.residual_rel <= 1e-8),
         "{kind} {size}: not converged ({})",
         eq.residual_rel
     );
@@ -183,7 +188,7 @@ fn main() {
     }
     println!("forward solve, one core (faer Par::Seq), release build; times are CPU seconds");
     println!(
-        "{:<34} {:>8} {:>8} {:>8} {:>8} {:>6} {:>8} {:>9} {:>9} {:>10} {:>5}",
+        "{:<38} {:>8} {:>8} {:>8} {:>8} {:>6} {:>8} {:>9} {:>9} {:>10} {:>5}",
         "case",
         "vertices",
         "setup s",
@@ -199,7 +204,7 @@ fn main() {
     let row = |name: &str, r: &[String]| {
         let mm = r[8].parse::<f64>().unwrap() * 1e3;
         println!(
-            "{:<34} {:>8} {:>8} {:>8} {:>8} {:>6} {:>8} {:>9} {:>9} {:>10.3} {:>5}",
+            "{:<38} {:>8} {:>8} {:>8} {:>8} {:>6} {:>8} {:>9} {:>9} {:>10.3} {:>5}",
             name, r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], mm, r[9]
         );
     };
@@ -226,6 +231,7 @@ fn main() {
         both("hung cylinder, plaster", "cylinder", size);
     }
     both("naive egg, 6 panels", "naive", 3);
+    both("naive egg hung sideways", "naive_sideways", 3);
     let n = 20;
     let r = both("clamped square, 1 kPa", "square", n);
     println!("solve CPU time, tension field / StVK (same run):");
@@ -252,7 +258,7 @@ fn main() {
         let (u, cpu) = calculix::run(dir.path(), &deck).unwrap();
         let wall = t.elapsed().as_secs_f64();
         println!(
-            "{:<34} {:>8} {:>8} {:>8.2} {:>8.2} {:>6} {:>8} {:>9} {:>9} {:>10.3}",
+            "{:<38} {:>8} {:>8} {:>8.2} {:>8.2} {:>6} {:>8} {:>9} {:>9} {:>10.3}",
             "CalculiX, same square",
             r[0],
             "",

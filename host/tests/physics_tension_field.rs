@@ -1,5 +1,5 @@
-//! The tension-field membrane element against central finite differences in
-//! every regime (taut, wrinkled at several angles, slack) and near each regime
+//! The tension-field density (strain space) and membrane element against
+//! central finite differences in every regime (taut, wrinkled at several angles, slack) and near each regime
 //! boundary, and against closed forms: StVK in biaxial tension, zero in full
 //! compression, the uniaxial-stress energy of a strip whose lateral contraction
 //! is free.
@@ -246,5 +246,114 @@ fn uniaxial_tension_of_an_orthotropic_sheet_is_the_closed_form() {
         };
         let d = (angle - theta).rem_euclid(std::f64::consts::PI);
         assert!(d.min(std::f64::consts::PI - d) < 1e-9, "θ {theta}: {angle}");
+    }
+}
+
+// Strain space: the density alone.
+
+fn cotton_law() -> Law {
+    Law::new(MembraneModel::TensionField, Material::cotton().stiffness())
+}
+
+/// Voigt strain of the 2×2 tensor [[a, b], [b, d]].
+fn tensor_voigt(a: f64, d: f64, b: f64) -> Vector3<f64> {
+    Vector3::new(a, d, 2.0 * b)
+}
+
+#[test]
+fn biaxial_tension_is_stvk_and_compression_is_free() {
+    let law = cotton_law();
+    let e = tensor_voigt(0.02, 0.01, 0.003);
+    assert_eq!(law.relaxed(&e), law.stvk(&e));
+    let r = law.relaxed(&tensor_voigt(-0.02, -0.01, 0.003));
+    assert_eq!(r.regime, Regime::Slack);
+    assert_eq!(
+        (r.energy, r.stress, r.tangent.norm()),
+        (0.0, Vector3::zeros(), 0.0)
+    );
+}
+
+#[test]
+fn uniaxial_stress_at_any_angle_is_the_closed_form() {
+    // E = s·K·p(θ) − a·n⊗n: the elastic strain of a uniaxial stress s along
+    // θ, with a wrinkling strain a across it. Relaxed: ψ = ½ s² pᵀKp, σ = s·p.
+    let law = cotton_law();
+    for (i, theta) in [0.0, 0.3, 0.7, 1.2, std::f64::consts::FRAC_PI_2, 2.5, 3.0]
+        .into_iter()
+        .enumerate()
+    {
+        let (sn, cs) = f64::sin_cos(theta);
+        let p = Vector3::new(cs * cs, sn * sn, cs * sn);
+        let s = 2e6 * (1.0 + i as f64);
+        let a = 0.01 * (1.0 + 0.5 * i as f64);
+        let n = (-sn, cs);
+        let eps = law.k * p * s - tensor_voigt(n.0 * n.0, n.1 * n.1, n.0 * n.1) * a;
+        let r = law.relaxed(&eps);
+        let expected = 0.5 * s * s * p.dot(&(law.k * p));
+        assert!((r.energy - expected).abs() < 1e-10 * expected, "θ {theta}");
+        assert!(
+            (r.stress - p * s).norm() < 1e-8 * s,
+            "θ {theta}: {}",
+            r.stress
+        );
+        let Regime::Wrinkled { angle } = r.regime else {
+            panic!("θ {theta}: {:?}", r.regime)
+        };
+        let d = (angle - theta).rem_euclid(std::f64::consts::PI);
+        assert!(d.min(std::f64::consts::PI - d) < 1e-9, "θ {theta}: {angle}");
+        assert!((law.energy(&eps) - r.energy).abs() < 1e-12 * expected);
+    }
+}
+
+#[test]
+fn warp_strip_pulled_with_free_contraction_has_modulus_one_over_s11() {
+    let m = Material::cotton();
+    let law = cotton_law();
+    let e = 0.01;
+    // The weft contracts more than Poisson's ratio would make it.
+    let r = law.relaxed(&tensor_voigt(e, -0.05, 0.0));
+    let expected = 0.5 * e * e / law.k[(0, 0)];
+    assert!((r.energy - expected).abs() < 1e-12 * expected);
+    assert!((1.0 / law.k[(0, 0)] - m.e_warp_pa).abs() < 1e-6 * m.e_warp_pa);
+}
+
+#[test]
+fn stress_and_tangent_match_finite_differences_in_every_regime() {
+    let law = cotton_law();
+    let states = [
+        tensor_voigt(0.02, 0.01, 0.004),
+        tensor_voigt(0.02, -0.03, 0.004),
+        tensor_voigt(-0.01, 0.015, 0.01),
+        tensor_voigt(0.001, -0.02, -0.012),
+        tensor_voigt(-0.01, -0.02, 0.001),
+    ];
+    let regimes = ["taut", "wrinkled", "wrinkled", "wrinkled", "slack"];
+    for (eps, regime) in states.into_iter().zip(regimes) {
+        let r = law.relaxed(&eps);
+        let got = match r.regime {
+            Regime::Taut => "taut",
+            Regime::Wrinkled { .. } => "wrinkled",
+            Regime::Slack => "slack",
+        };
+        assert_eq!(got, regime, "{eps:?}");
+        let h = 1e-7;
+        for j in 0..3 {
+            let mut ep = eps;
+            let mut em = eps;
+            ep[j] += h;
+            em[j] -= h;
+            let ds = (law.relaxed(&ep).stress - law.relaxed(&em).stress) / (2.0 * h);
+            let dpsi = (law.energy(&ep) - law.energy(&em)) / (2.0 * h);
+            let scale = law.c.norm();
+            assert!(
+                (ds - r.tangent.column(j)).norm() < 1e-6 * scale,
+                "{eps:?} {j}"
+            );
+            assert!(
+                (dpsi - r.stress[j]).abs() < 1e-6 * scale * eps.norm(),
+                "{eps:?}"
+            );
+        }
+        assert!(r.tangent.symmetric_eigenvalues().min() > -1e-9 * law.c.norm());
     }
 }

@@ -1,11 +1,13 @@
 //! Equilibrium of the physics model: Newton's method on the total energy with a
 //! sparse Cholesky (faer) whose symbolic analysis is done once per topology.
 
+pub mod equilibrium;
 pub mod factor;
 pub mod newton;
 
+pub use equilibrium::Equilibrium;
 pub use factor::{Factor, FactorError, SymbolicFactor};
-pub use newton::{Equilibrium, NewtonParams, SolveStats, Solver};
+pub use newton::{NewtonParams, SolveStats, Solver};
 
 use crate::physics::PhysicsError;
 
