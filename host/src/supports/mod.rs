@@ -1,7 +1,7 @@
 //! Automatic placement of external supports (paper §4, §7) and the wrinkle
 //! prediction of §8.6.
 //!
-//! [`place_supports`] works in the paper's order, each support type followed by
+//! [`place_supports`] works in the paper's order, each support followed by
 //! re-optimization ([`Reoptimize`]) and a fresh look at the deviation:
 //!
 //! 1. [`planes`]: flat target regions that sag get a plate;
@@ -12,7 +12,10 @@
 //!    [`levelset`]) ranked by mean positive stretch get a tension-only loop.
 //!
 //! A support is kept only when the re-optimized equilibrium converges and M_d
-//! (Eq. 4) drops by the option's fraction. [`reoptimize`] is the re-optimization
+//! (Eq. 4) drops by the option's fraction below the reference: the
+//! configuration before it re-optimized once more without it (so a support is
+//! not credited with the iterations its re-optimization adds; a better
+//! reference becomes the current configuration). [`reoptimize`] is the re-optimization
 //! `formwork plan` runs (the local optimization of the design, supports' lengths
 //! and plane offsets free); [`EquilibriumOnly`] measures supports at their
 //! target lengths on fixed panels. [`figures`] turns the result into

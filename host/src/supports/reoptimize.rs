@@ -24,6 +24,7 @@ use super::cast::{Cast, EquilibriumOnly, Reoptimize};
 use super::figures::design_supports;
 use super::options::SupportOptions;
 use super::SupportError;
+use crate::design::optimize::compensate::CompensateOptions;
 use crate::design::optimize::evaluate::Evaluator;
 use crate::design::optimize::{optimize_from, OptimizeError, OptimizeOptions, Optimized, Problem};
 use crate::model::{Design, Orientation};
@@ -74,8 +75,15 @@ impl DesignReoptimizer {
         });
         let mut weights = optimize.weights;
         weights.stability = 0.0;
+        // The design comes compensated from the inverse design; a support
+        // changes the equilibrium locally, which the optimizer's steps follow.
+        let compensate = CompensateOptions {
+            passes: 0,
+            ..optimize.compensate.clone()
+        };
         let options = OptimizeOptions {
             weights,
+            compensate,
             max_iterations: supports.reoptimize_iterations,
             max_forward_solves: supports.reoptimize_forward_solves,
             optimize_orientation: false,

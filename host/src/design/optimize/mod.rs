@@ -240,6 +240,10 @@ struct Layout {
     orientation: bool,
     rest: bool,
     n_supports: usize,
+    /// Largest panel-triangle aspect ratio a step may create: `max_aspect`, or a
+    /// quarter above the start's worst when that is above it already (the
+    /// remesher's slivers), since any step makes a sliver a little worse.
+    max_aspect: f64,
     diag: f64,
     d0: Unit<Vector3<f64>>,
     base: Params,
@@ -355,6 +359,7 @@ pub fn optimize_from(
         orientation: options.optimize_orientation,
         rest: options.optimize_rest_lengths && !base.support_values().is_empty(),
         n_supports: base.support_values().len(),
+        max_aspect: options.max_aspect.max(1.25 * problem.worst_aspect(&base)),
         diag: problem.diag(),
         d0: base.up,
         base: base.clone(),
@@ -563,7 +568,7 @@ fn line_search(
         }
         let zt: Vec<f64> = z.iter().zip(&dir).map(|(a, d)| a + alpha * d).collect();
         let params = layout.decode(&zt);
-        if problem.worst_aspect(&params) > options.max_aspect {
+        if problem.worst_aspect(&params) > layout.max_aspect {
             alpha *= 0.3;
             continue;
         }
