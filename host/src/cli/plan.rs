@@ -54,8 +54,9 @@ pub struct Args {
     #[arg(long, value_name = "K", default_value_t = 2,
           value_parser = clap::value_parser!(u32).range(1..=64))]
     pub starts: u32,
-    /// Accepted optimizer iterations per start at most.
-    #[arg(long, value_name = "N", default_value_t = 40,
+    /// Accepted optimizer iterations per start at most (the default keeps a
+    /// ~3000-vertex plan near a minute on two cores).
+    #[arg(long, value_name = "N", default_value_t = 20,
           value_parser = clap::value_parser!(u32).range(0..=10_000))]
     pub iterations: u32,
     /// Membrane law of the forward solves: `stvk` (the paper's, compression
@@ -64,7 +65,7 @@ pub struct Args {
     #[arg(long, value_name = "LAW", default_value = "stvk", value_parser = parse_membrane)]
     pub membrane: MembraneModel,
     /// Forward solves per start at most.
-    #[arg(long, value_name = "N", default_value_t = 120,
+    #[arg(long, value_name = "N", default_value_t = 40,
           value_parser = clap::value_parser!(u32).range(1..=100_000))]
     pub forward_solves: u32,
     #[command(flatten)]
