@@ -15,7 +15,11 @@
 //! edges, narrow slots closing up). The cut line is the outer boundary of the
 //! region the raw curve winds around, traced from its leftmost vertex and, at
 //! every crossing, leaving along the branch that turns most to the right (the
-//! exterior stays on the right of a counter-clockwise walk). A cavity that the
+//! exterior stays on the right of a counter-clockwise walk). The curve is split
+//! wherever a segment crosses another, ends on it or overlaps it collinearly,
+//! and all nodes within a rounding tolerance of one point are one meeting of
+//! branches: on axis-aligned outlines (voxel panels) several branches meet at
+//! one point and offset edges coincide, which pairwise crossings miss. A cavity that the
 //! offset closes off (a C-shape with a mouth narrower than 2a) is therefore
 //! left inside the cut line.
 
@@ -92,18 +96,19 @@ fn raw_offset(poly: &[Point2<f64>], a: f64, miter_limit: f64) -> Vec<Point2<f64>
     out
 }
 
-/// A vertex of the subdivided raw curve: a raw vertex or one side of a crossing.
+/// A vertex of the subdivided raw curve: a raw vertex or a point where another
+/// part of the curve crosses, touches or overlaps it.
 struct Node {
     p: Point2<f64>,
-    twin: Option<usize>,
     next: usize,
 }
 
-/// Splits the raw curve at its self-crossings.
+/// Splits the raw curve wherever another of its segments crosses it or ends on
+/// it (collinear overlaps included), so that every meeting of branches is a
+/// set of nodes at one position.
 fn subdivide(raw: &[Point2<f64>]) -> Vec<Node> {
     let m = raw.len();
-    let mut on_segment: Vec<Vec<(f64, usize)>> = vec![Vec::new(); m];
-    let mut crossings: Vec<Point2<f64>> = Vec::new();
+    let mut on_segment: Vec<Vec<(f64, Point2<f64>)>> = vec![Vec::new(); m];
     for j in 0..m {
         let (a, b) = (raw[j], raw[(j + 1) % m]);
         for k in j + 2..m {
@@ -113,46 +118,51 @@ fn subdivide(raw: &[Point2<f64>]) -> Vec<Node> {
             let (c, d) = (raw[k], raw[(k + 1) % m]);
             if let Some((t, u)) = segment_intersection(&a, &b, &c, &d) {
                 if t < 1.0 && u < 1.0 {
-                    let id = crossings.len();
-                    crossings.push(a + (b - a) * t);
-                    on_segment[j].push((t, 2 * id));
-                    on_segment[k].push((u, 2 * id + 1));
+                    let x = a + (b - a) * t;
+                    on_segment[j].push((t, x));
+                    on_segment[k].push((u, x));
+                }
+            } else {
+                // Collinear overlap: split each segment where the other ends.
+                for (seg, p, q, others) in [(j, a, b, [c, d]), (k, c, d, [a, b])] {
+                    let e = q - p;
+                    let l2 = e.norm_squared();
+                    if l2 == 0.0 {
+                        continue;
+                    }
+                    for o in others {
+                        let t = (o - p).dot(&e) / l2;
+                        if t > 0.0 && t < 1.0 && cross(&e, &(o - p)).abs() <= 1e-12 * l2 {
+                            on_segment[seg].push((t, o));
+                        }
+                    }
                 }
             }
         }
     }
-    // Node ids: crossing sides first (2·id, 2·id+1), raw vertices after.
-    let base = 2 * crossings.len();
-    let mut nodes: Vec<Node> = (0..base)
-        .map(|s| Node {
-            p: crossings[s / 2],
-            twin: Some(s ^ 1),
-            next: usize::MAX,
-        })
-        .chain(raw.iter().map(|p| Node {
-            p: *p,
-            twin: None,
-            next: usize::MAX,
-        }))
-        .collect();
-    let mut order = Vec::with_capacity(nodes.len());
+    let mut points = Vec::with_capacity(m);
     for (j, list) in on_segment.iter_mut().enumerate() {
         list.sort_by(|x, y| x.0.total_cmp(&y.0));
-        order.push(base + j);
-        order.extend(list.iter().map(|&(_, s)| s));
+        points.push(raw[j]);
+        points.extend(list.iter().map(|&(_, x)| x));
     }
-    for w in 0..order.len() {
-        nodes[order[w]].next = order[(w + 1) % order.len()];
-    }
-    nodes
+    let n = points.len();
+    points
+        .into_iter()
+        .enumerate()
+        .map(|(i, p)| Node {
+            p,
+            next: (i + 1) % n,
+        })
+        .collect()
 }
 
-/// Direction from node `from` to the first later node at a distinct position.
-fn leaving_direction(nodes: &[Node], from: usize) -> Option<Vector2<f64>> {
+/// Direction from node `from` to the first later node farther than `tol`.
+fn leaving_direction(nodes: &[Node], from: usize, tol: f64) -> Option<Vector2<f64>> {
     let mut k = nodes[from].next;
     for _ in 0..nodes.len() {
         let d = nodes[k].p - nodes[from].p;
-        if d.norm_squared() > 0.0 {
+        if d.amax() > tol {
             return Some(d);
         }
         k = nodes[k].next;
@@ -161,41 +171,56 @@ fn leaving_direction(nodes: &[Node], from: usize) -> Option<Vector2<f64>> {
 }
 
 /// Traces the outer boundary of the subdivided curve (see the module doc).
-fn outer_boundary(nodes: &[Node], raw_count: usize) -> Result<Vec<Point2<f64>>, OutlineError> {
-    let base = nodes.len() - raw_count;
-    let start = (base..nodes.len())
+/// Nodes closer than `tol` are one meeting point of the branches through it.
+fn outer_boundary(nodes: &[Node], tol: f64) -> Result<Vec<Point2<f64>>, OutlineError> {
+    let start = (0..nodes.len())
         .min_by(|&i, &j| {
             (nodes[i].p.x, nodes[i].p.y)
                 .partial_cmp(&(nodes[j].p.x, nodes[j].p.y))
                 .unwrap_or(std::cmp::Ordering::Equal)
         })
         .ok_or(OutlineError::CleanupFailed("empty curve"))?;
+    let at = |p: &Point2<f64>| -> Vec<usize> {
+        (0..nodes.len())
+            .filter(|&i| (nodes[i].p - p).amax() <= tol)
+            .collect()
+    };
+    let start_group = at(&nodes[start].p);
     let mut out = vec![nodes[start].p];
-    let mut incoming =
-        leaving_direction(nodes, start).ok_or(OutlineError::CleanupFailed("degenerate curve"))?;
-    let mut current = nodes[start].next;
-    for _ in 0..2 * nodes.len() + 2 {
-        if current == start {
+    let mut incoming = Vector2::new(0.0, -1.0);
+    let mut current = start;
+    for step in 0..2 * nodes.len() + 2 {
+        if step > 0 && start_group.contains(&current) {
             return Ok(out);
         }
         let node = &nodes[current];
-        let mut choice = current;
-        if let Some(twin) = node.twin {
-            let turn = |from: usize| {
-                leaving_direction(nodes, from)
-                    .map(|d| cross(&incoming, &d).atan2(incoming.dot(&d)))
-                    .unwrap_or(f64::INFINITY)
-            };
-            if turn(twin) < turn(current) {
-                choice = twin;
-            }
-        }
-        if (node.p - out[out.len() - 1]).norm_squared() > 0.0 {
+        let turn = |from: usize| {
+            leaving_direction(nodes, from, tol)
+                .map(|d| {
+                    // Turning back (±π, the sign of a zero cross product being
+                    // arbitrary) is the leftmost choice, never the rightmost.
+                    let t = cross(&incoming, &d).atan2(incoming.dot(&d));
+                    if t <= -std::f64::consts::PI + 1e-12 {
+                        std::f64::consts::PI
+                    } else {
+                        t
+                    }
+                })
+                .unwrap_or(f64::INFINITY)
+        };
+        let choice = at(&node.p)
+            .into_iter()
+            .min_by(|&i, &j| turn(i).total_cmp(&turn(j)))
+            .unwrap_or(current);
+        if (node.p - out[out.len() - 1]).amax() > tol {
             out.push(node.p);
         }
-        incoming = leaving_direction(nodes, choice)
+        incoming = leaving_direction(nodes, choice, tol)
             .ok_or(OutlineError::CleanupFailed("degenerate curve"))?;
         current = nodes[choice].next;
+        while (nodes[current].p - node.p).amax() <= tol && current != choice {
+            current = nodes[current].next;
+        }
     }
     Err(OutlineError::CleanupFailed(
         "walk did not return to its start",
@@ -254,7 +279,7 @@ pub fn offset_outward(
     }
     let raw = raw_offset(&poly, allowance, miter_limit);
     let nodes = subdivide(&raw);
-    let cut = outer_boundary(&nodes, raw.len())?;
+    let cut = outer_boundary(&nodes, 1e-12 * scale)?;
     let cut = drop_collinear(dedup_loop(&cut, 1e-12 * scale), 1e-12);
     if cut.len() < 3 || signed_area(&cut) <= signed_area(&poly) {
         return Err(OutlineError::CleanupFailed(
