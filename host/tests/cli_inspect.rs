@@ -1,8 +1,10 @@
 //! `formwork inspect` through the real binary: figures on good input, and exit code
 //! plus message on every kind of bad input.
 
-use std::path::PathBuf;
 use std::process::{Command, Output};
+
+mod meshes_support;
+use meshes_support::meshes;
 
 fn formwork(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_formwork"))
@@ -10,24 +12,6 @@ fn formwork(args: &[&str]) -> Output {
         .env_remove("RUST_LOG")
         .output()
         .expect("run formwork")
-}
-
-fn meshes() -> Option<PathBuf> {
-    let dir = std::env::var_os("FORMWORK_MESHES")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/meshes"))
-        });
-    if dir.is_dir() {
-        return Some(dir);
-    }
-    assert!(
-        std::env::var("CI").as_deref() != Ok("true"),
-        "test meshes not found at {}",
-        dir.display()
-    );
-    eprintln!("SKIP: test meshes not found at {}", dir.display());
-    None
 }
 
 /// Run `inspect` on `bytes` saved as `name`; return (exit code, stderr).

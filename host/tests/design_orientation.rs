@@ -9,27 +9,11 @@ use formwork::mesh::default_model::bean;
 use formwork::mesh::intake::{self, LoadOptions, Units};
 use formwork::mesh::TriMesh;
 use nalgebra::Vector3;
-use std::path::PathBuf;
 use std::process::Command;
 use std::sync::Mutex;
 
-fn meshes() -> Option<PathBuf> {
-    let dir = std::env::var_os("FORMWORK_MESHES")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/meshes"))
-        });
-    if dir.is_dir() {
-        return Some(dir);
-    }
-    assert!(
-        std::env::var("CI").as_deref() != Ok("true"),
-        "test meshes not found at {}",
-        dir.display()
-    );
-    eprintln!("SKIP: test meshes not found at {}", dir.display());
-    None
-}
+mod meshes_support;
+use meshes_support::meshes;
 
 fn load(name: &str, units: Units) -> Option<TriMesh> {
     let path = meshes()?.join(name);

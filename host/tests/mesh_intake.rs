@@ -5,27 +5,11 @@ use formwork::mesh::intake::{self, Format, LoadOptions, Units};
 use formwork::mesh::primitives::{icosphere, torus};
 use formwork::mesh::write::{encode, Encoding};
 use formwork::mesh::{MeshError, Topology, TriMesh};
-use std::path::PathBuf;
+
+mod meshes_support;
+use meshes_support::meshes;
 
 /// The shared meshes directory, or `None` (with a visible SKIP) when absent outside CI.
-fn meshes() -> Option<PathBuf> {
-    let dir = std::env::var_os("FORMWORK_MESHES")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/meshes"))
-        });
-    if dir.is_dir() {
-        return Some(dir);
-    }
-    assert!(
-        std::env::var("CI").as_deref() != Ok("true"),
-        "test meshes not found at {} (set FORMWORK_MESHES)",
-        dir.display()
-    );
-    eprintln!("SKIP: test meshes not found at {}", dir.display());
-    None
-}
-
 fn load(dir: &std::path::Path, name: &str, opts: LoadOptions) -> Result<intake::Loaded, MeshError> {
     intake::load(&dir.join(name), &opts)
 }

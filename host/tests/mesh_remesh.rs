@@ -4,25 +4,9 @@ use formwork::mesh::intake::{self, LoadOptions, Units};
 use formwork::mesh::primitives::cuboid_subdivided;
 use formwork::mesh::{remesh, RemeshOptions, Topology, TriMesh};
 use nalgebra::Vector3;
-use std::path::PathBuf;
 
-fn meshes() -> Option<PathBuf> {
-    let dir = std::env::var_os("FORMWORK_MESHES")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/meshes"))
-        });
-    if dir.is_dir() {
-        return Some(dir);
-    }
-    assert!(
-        std::env::var("CI").as_deref() != Ok("true"),
-        "test meshes not found at {}",
-        dir.display()
-    );
-    eprintln!("SKIP: test meshes not found at {}", dir.display());
-    None
-}
+mod meshes_support;
+use meshes_support::meshes;
 
 fn load(name: &str, opts: LoadOptions) -> Option<TriMesh> {
     let dir = meshes()?;

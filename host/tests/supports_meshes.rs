@@ -2,31 +2,14 @@
 //! fabric cut as the target): prints the deviation with and without supports and
 //! checks that placement never makes a converged design worse.
 
-use std::path::PathBuf;
-
 use formwork::mesh::intake::{self, LoadOptions};
 use formwork::physics::rest::rest_from_surface;
 use formwork::physics::{top_vertices, Hydrostatic, Load, Material, Model, STANDARD_GRAVITY};
 use formwork::supports::{place_supports, Cast, EquilibriumOnly, SupportOptions};
 use nalgebra::{Unit, Vector3};
 
-fn meshes() -> Option<PathBuf> {
-    let dir = std::env::var_os("FORMWORK_MESHES")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/meshes"))
-        });
-    if dir.is_dir() {
-        return Some(dir);
-    }
-    assert!(
-        std::env::var("CI").as_deref() != Ok("true"),
-        "test meshes not found at {}",
-        dir.display()
-    );
-    eprintln!("SKIP: test meshes not found at {}", dir.display());
-    None
-}
+mod meshes_support;
+use meshes_support::meshes;
 
 #[test]
 fn placement_on_supplied_meshes_never_worsens_a_converged_design() {

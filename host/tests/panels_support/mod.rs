@@ -7,26 +7,10 @@ use formwork::model::Design;
 use formwork::panels::PanelReport;
 use nalgebra::Point3;
 use std::collections::BTreeMap;
-use std::path::PathBuf;
 
-/// The shared meshes directory, or `None` (with a visible SKIP) when absent outside CI.
-pub fn meshes() -> Option<PathBuf> {
-    let dir = std::env::var_os("FORMWORK_MESHES")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/meshes"))
-        });
-    if dir.is_dir() {
-        return Some(dir);
-    }
-    assert!(
-        std::env::var("CI").as_deref() != Ok("true"),
-        "test meshes not found at {} (set FORMWORK_MESHES)",
-        dir.display()
-    );
-    eprintln!("SKIP: test meshes not found at {}", dir.display());
-    None
-}
+#[path = "../meshes_support/mod.rs"]
+mod meshes_support;
+pub use meshes_support::meshes;
 
 /// A shared mesh scaled so its longest bounding-box side is 0.5 m.
 pub fn load_scaled(name: &str) -> Option<TriMesh> {
