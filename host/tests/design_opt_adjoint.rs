@@ -2,28 +2,19 @@
 //! the whole chain (re-solve the equilibrium, re-evaluate the objective), along
 //! directions in the panel coordinates, the orientation and a string's rest length.
 
+mod adjoint_support;
+
+use adjoint_support::{assert_agrees, central_difference, egg_in_four_panels, newton, problem};
 use formwork::design::adjoint::chart;
-use formwork::design::objective::Weights;
 use formwork::design::optimize::evaluate::Evaluator;
-use formwork::design::optimize::{Params, Physical, Problem};
-use formwork::mesh::primitives;
+use formwork::design::optimize::Params;
 use formwork::model::{Design, StringSupport};
-use formwork::panels::{make_panels, vsa::Target, PanelParams};
-use formwork::solve::NewtonParams;
 use nalgebra::{Unit, Vector3};
 
-/// A bulging egg (an icosphere stretched on one side), in four panels, hung from a
-/// tilted top band, with one taut string pulling a side vertex outwards.
+/// The lopsided egg in four panels, hung from a tilted top band, with one taut string
+/// pulling a side vertex outwards.
 fn design() -> (Design, Unit<Vector3<f64>>) {
-    let mut mesh = primitives::icosphere(0.1, 2);
-    for p in &mut mesh.positions {
-        let s = if p.x > 0.0 { 1.0 + 2.0 * p.x } else { 1.0 };
-        p.x *= s;
-        p.z *= 1.2;
-    }
-    let mut params = PanelParams::default();
-    params.vsa.target = Target::Count(4);
-    let (mut design, _) = make_panels(&mesh, &params).expect("panels");
+    let mut design = egg_in_four_panels(true);
     let v = (0..design.mesh.positions.len())
         .max_by(|&a, &b| design.mesh.positions[a][0].total_cmp(&design.mesh.positions[b][0]))
         .unwrap();
@@ -38,31 +29,10 @@ fn design() -> (Design, Unit<Vector3<f64>>) {
     (design, Unit::new_normalize(Vector3::new(0.15, -0.08, 1.0)))
 }
 
-fn newton() -> NewtonParams {
-    NewtonParams {
-        tolerance: 1e-12,
-        ..NewtonParams::default()
-    }
-}
-
-/// O(params) with Ψ pinned to `suspended` (the piece the gradient is taken on).
-fn objective(problem: &Problem, params: &Params, suspended: &[usize]) -> f64 {
-    let mut ev = Evaluator::new(problem, newton());
-    ev.point(params, None, Some(suspended))
-        .expect("solve")
-        .eval
-        .value
-}
-
 #[test]
 fn total_derivative_matches_central_differences() {
     let (design, up) = design();
-    let physical = Physical {
-        epsilon_rel: 0.06,
-        ..Physical::default()
-    };
-    let problem = Problem::new(&design, physical, Weights::default());
-    let params = problem.params_of(&design, up);
+    let (problem, params) = problem(&design, up);
     let mut ev = Evaluator::new(&problem, newton());
     let point = ev.point(&params, None, None).expect("forward solve");
     assert!(
@@ -103,13 +73,8 @@ fn total_derivative_matches_central_differences() {
             .collect(),
         ..params.clone()
     };
-    let fd = (objective(&problem, &shifted(h), &sus) - objective(&problem, &shifted(-h), &sus))
-        / (2.0 * h);
-    eprintln!("panel: fd {fd:e} adjoint {analytic:e}");
-    assert!(
-        (fd - analytic).abs() <= 1e-5 * fd.abs().max(analytic.abs()),
-        "panel: fd {fd} vs adjoint {analytic}"
-    );
+    let fd = central_difference(&problem, shifted, h, &sus);
+    assert_agrees("panel", fd, analytic, 0.0);
     assert!(analytic.abs() > 0.0);
 
     // Orientation along both chart axes.
@@ -124,13 +89,8 @@ fn total_derivative_matches_central_differences() {
         };
         let (_, jac) = chart(&params.up, 0.0, 0.0);
         let analytic = grad.up.dot(&jac[axis]);
-        let fd =
-            (objective(&problem, &at(h), &sus) - objective(&problem, &at(-h), &sus)) / (2.0 * h);
-        eprintln!("orientation {axis}: fd {fd:e} adjoint {analytic:e}");
-        assert!(
-            (fd - analytic).abs() <= 1e-5 * fd.abs().max(analytic.abs()) + 1e-12,
-            "orientation axis {axis}: fd {fd} vs adjoint {analytic}"
-        );
+        let fd = central_difference(&problem, at, h, &sus);
+        assert_agrees(&format!("orientation axis {axis}"), fd, analytic, 1e-12);
     }
 
     // The string's rest length.
@@ -139,13 +99,8 @@ fn total_derivative_matches_central_differences() {
         rest_lengths: vec![params.rest_lengths[0] + s],
         ..params.clone()
     };
-    let fd = (objective(&problem, &at(h), &sus) - objective(&problem, &at(-h), &sus)) / (2.0 * h);
-    let analytic = grad.rest_lengths[0];
-    eprintln!("rest length: fd {fd:e} adjoint {analytic:e}");
-    assert!(
-        (fd - analytic).abs() <= 1e-5 * fd.abs().max(analytic.abs()),
-        "rest length: fd {fd} vs adjoint {analytic}"
-    );
+    let fd = central_difference(&problem, at, h, &sus);
+    assert_agrees("rest length", fd, grad.rest_lengths[0], 0.0);
 
     // Translating a panel is a gauge freedom: the gradient has no component along it.
     for r in &problem.panel_ranges {

@@ -2,21 +2,10 @@
 //! vertices): the JSON report carries the fields, the files are written, and an unmet --max-deviation exits with 5
 //! after writing the best design.
 
-use formwork::mesh::primitives;
-use formwork::mesh::write::{encode, Encoding};
-use std::process::Command;
+mod export_support;
 
-fn egg(dir: &std::path::Path) -> std::path::PathBuf {
-    let mut mesh = primitives::icosphere(0.1, 2);
-    for p in &mut mesh.positions {
-        let s = if p.x > 0.0 { 1.0 + 2.0 * p.x } else { 1.0 };
-        p.x *= s;
-        p.z *= 1.2;
-    }
-    let path = dir.join("egg.obj");
-    std::fs::write(&path, encode(&mesh, Encoding::Obj)).unwrap();
-    path
-}
+use export_support::egg;
+use std::process::Command;
 
 fn plan(model: &std::path::Path, out: &std::path::Path, extra: &[&str]) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_formwork"))

@@ -6,27 +6,9 @@ mod panels_support;
 
 use formwork::model::Design;
 use formwork::panels::equalize::{equalize_seams, EqualizeParams};
-use formwork::panels::seams::side_length_2d;
+use formwork::panels::seams::max_length_mismatch;
 use formwork::panels::{make_panels, PanelParams, SeamSummary};
 use panels_support::load_scaled;
-
-/// The seam constraint residual: largest |side 0 − side 1| over the seams, m.
-fn residual(design: &Design) -> f64 {
-    design
-        .seams
-        .iter()
-        .map(|s| {
-            let l = |k: usize| {
-                side_length_2d(
-                    &design.panels[s.panels[k]].vertices_2d,
-                    &s.sides[k],
-                    s.closed,
-                )
-            };
-            (l(0) - l(1)).abs()
-        })
-        .fold(0.0, f64::max)
-}
 
 fn smallest_area_ratio(after: &Design, before: &Design) -> f64 {
     let mut least = f64::INFINITY;
@@ -49,7 +31,7 @@ fn equalize(name: &str) {
     let (mut design, _) = make_panels(&mesh, &PanelParams::default()).unwrap();
     let flat = design.clone();
     let r = equalize_seams(&mut design, &EqualizeParams::default()).unwrap();
-    let after = residual(&design);
+    let after = max_length_mismatch(&design);
     let ratio = smallest_area_ratio(&design, &flat);
     eprintln!(
         "{name}: {} seams, mismatch {:.4} mm → {:.2e} mm in {} iterations; move max {:.4} mm, rms {:.4} mm; smallest triangle area ratio {ratio:.4}",

@@ -4,35 +4,15 @@
 mod physics_support;
 
 use formwork::mesh::primitives::grid_square;
-use formwork::physics::membrane::{Mat9, MembraneElement, Vec9};
+use formwork::physics::membrane::MembraneElement;
 use formwork::physics::{
     Assembler, Cable, HessianKind, Hydrostatic, Law, Load, Material, MembraneModel, Model,
     PlaneSupport, Pressure, StringSupport,
 };
 use nalgebra::{DMatrix, DVector, Point3, Vector2, Vector3};
-use physics_support::{rel, Rng};
+use physics_support::{assert_matches_fd, assert_rel, central_differences9, Rng};
 
 const TOL: f64 = 1e-6;
-
-/// Central differences of a scalar function of 9 variables, and of its gradient.
-fn fd_check9(
-    x: [Vector3<f64>; 3],
-    h: f64,
-    energy: impl Fn(&[Vector3<f64>; 3]) -> f64,
-    grad: impl Fn(&[Vector3<f64>; 3]) -> Vec9,
-) -> (Vec9, Mat9) {
-    let mut g = Vec9::zeros();
-    let mut hm = Mat9::zeros();
-    for k in 0..9 {
-        let mut xp = x;
-        let mut xm = x;
-        xp[k / 3][k % 3] += h;
-        xm[k / 3][k % 3] -= h;
-        g[k] = (energy(&xp) - energy(&xm)) / (2.0 * h);
-        hm.set_column(k, &((grad(&xp) - grad(&xm)) / (2.0 * h)));
-    }
-    (g, hm)
-}
 
 fn random_triangle(rng: &mut Rng, scale: f64) -> [Vector2<f64>; 3] {
     loop {
@@ -78,22 +58,13 @@ fn membrane_gradient_and_hessian_match_finite_differences() {
         // Stretched, compressed and mixed states.
         let x = deform(&mut rng, &rest, [1.1, 0.9, 1.0, 1.3][trial % 4]);
         let (_, g, h) = e.energy_gradient_hessian(&x, false);
-        let (gf, hf) = fd_check9(
+        let fd = central_differences9(
             x,
             1e-7 * 0.05,
             |y| e.energy(y),
             |y| e.energy_gradient_hessian(y, false).1,
         );
-        assert!(
-            rel(gf.as_slice(), g.as_slice()) < TOL,
-            "trial {trial}: gradient {}",
-            rel(gf.as_slice(), g.as_slice())
-        );
-        assert!(
-            rel(hf.as_slice(), h.as_slice()) < TOL,
-            "trial {trial}: hessian {}",
-            rel(hf.as_slice(), h.as_slice())
-        );
+        assert_matches_fd(&format!("trial {trial}"), &fd, &g, &h, TOL);
         let (_, _, hp) = e.energy_gradient_hessian(&x, true);
         let ev = hp.symmetric_eigenvalues();
         assert!(
@@ -125,25 +96,16 @@ fn hydrostatic_gradient_and_hessian_match_finite_differences() {
         let load = rng.range(0.2, 1.0);
         let (e, g, h) = hy.energy_gradient_hessian(&x, load);
         assert!((e - hy.energy(&x, load)).abs() <= 1e-12 * e.abs().max(1e-30));
-        let (gf, hf) = fd_check9(
+        let fd = central_differences9(
             x,
             1e-6,
             |y| hy.energy(y, load),
             |y| hy.energy_gradient_hessian(y, load).1,
         );
         if g.norm() > 0.0 {
-            assert!(
-                rel(gf.as_slice(), g.as_slice()) < TOL,
-                "trial {trial}: {}",
-                rel(gf.as_slice(), g.as_slice())
-            );
-            assert!(
-                rel(hf.as_slice(), h.as_slice()) < TOL,
-                "trial {trial}: {}",
-                rel(hf.as_slice(), h.as_slice())
-            );
+            assert_matches_fd(&format!("trial {trial}"), &fd, &g, &h, TOL);
         } else {
-            assert_eq!(gf.norm(), 0.0);
+            assert_eq!(fd.0.norm(), 0.0);
         }
     }
 }
@@ -158,9 +120,8 @@ fn pressure_gradient_and_hessian_match_finite_differences() {
         let x = [0; 3].map(|_| rng.vec3(0.5));
         let e = |y: &[Vector3<f64>; 3]| pr.energy_gradient_hessian(y, 0.7).0;
         let (_, g, h) = pr.energy_gradient_hessian(&x, 0.7);
-        let (gf, hf) = fd_check9(x, 1e-6, e, |y| pr.energy_gradient_hessian(y, 0.7).1);
-        assert!(rel(gf.as_slice(), g.as_slice()) < TOL, "trial {trial}");
-        assert!(rel(hf.as_slice(), h.as_slice()) < TOL, "trial {trial}");
+        let fd = central_differences9(x, 1e-6, e, |y| pr.energy_gradient_hessian(y, 0.7).1);
+        assert_matches_fd(&format!("trial {trial}"), &fd, &g, &h, TOL);
     }
 }
 
@@ -260,16 +221,8 @@ fn assembled_total_energy_derivatives_match_finite_differences() {
             gf[k] = (e[0] - e[1]) / (2.0 * step);
             hf.set_column(k, &((&gr[0] - &gr[1]) / (2.0 * step)));
         }
-        assert!(
-            rel(gf.as_slice(), g.as_slice()) < TOL,
-            "gradient {}",
-            rel(gf.as_slice(), g.as_slice())
-        );
-        assert!(
-            rel(hf.as_slice(), h.as_slice()) < TOL,
-            "hessian {}",
-            rel(hf.as_slice(), h.as_slice())
-        );
+        assert_rel("gradient", gf.as_slice(), g.as_slice(), TOL);
+        assert_rel("hessian", hf.as_slice(), h.as_slice(), TOL);
     }
 }
 
@@ -309,7 +262,7 @@ fn support_terms_alone_match_finite_differences() {
             gf[k] = (ep - em) / (2.0 * step);
             hf.set_column(k, &((gp - gm) / (2.0 * step)));
         }
-        assert!(rel(gf.as_slice(), g.as_slice()) < TOL);
-        assert!(rel(hf.as_slice(), h.as_slice()) < TOL);
+        assert_rel("support gradient", gf.as_slice(), g.as_slice(), TOL);
+        assert_rel("support hessian", hf.as_slice(), h.as_slice(), TOL);
     }
 }

@@ -6,10 +6,10 @@
 
 mod physics_support;
 
-use formwork::physics::membrane::{Mat9, MembraneElement, Vec9};
+use formwork::physics::membrane::MembraneElement;
 use formwork::physics::{Law, Material, MembraneModel, Regime};
 use nalgebra::{Matrix2, Matrix3x2, Rotation3, Vector2, Vector3};
-use physics_support::{rel, Rng};
+use physics_support::{assert_matches_fd, central_differences9, Rng};
 
 const TOL: f64 = 1e-6;
 const SIZE: f64 = 0.05;
@@ -54,24 +54,6 @@ fn with_strain(rng: &mut Rng, eps: &Vector3<f64>) -> [Vector3<f64>; 3] {
     rest_triangle().map(|r| f * r + off)
 }
 
-/// Central differences of the energy and of the gradient.
-fn fd(e: &MembraneElement, x: [Vector3<f64>; 3]) -> (Vec9, Mat9) {
-    let h = 1e-7 * SIZE;
-    let mut g = Vec9::zeros();
-    let mut hm = Mat9::zeros();
-    for k in 0..9 {
-        let mut xp = x;
-        let mut xm = x;
-        xp[k / 3][k % 3] += h;
-        xm[k / 3][k % 3] -= h;
-        g[k] = (e.energy(&xp) - e.energy(&xm)) / (2.0 * h);
-        let gp = e.energy_gradient_hessian(&xp, false).1;
-        let gm = e.energy_gradient_hessian(&xm, false).1;
-        hm.set_column(k, &((gp - gm) / (2.0 * h)));
-    }
-    (g, hm)
-}
-
 /// Voigt p(θ) = [cos²θ, sin²θ, cos θ sin θ] (uniaxial stress along θ) and the
 /// Voigt strain n⊗n of the perpendicular n.
 fn uniaxial(theta: f64) -> (Vector3<f64>, Vector3<f64>) {
@@ -104,17 +86,13 @@ fn principal_strain(theta: f64, e1: f64, e2: f64) -> Vector3<f64> {
 
 fn check_derivatives(label: &str, e: &MembraneElement, x: [Vector3<f64>; 3]) {
     let (_, g, h) = e.energy_gradient_hessian(&x, false);
-    let (gf, hf) = fd(e, x);
-    assert!(
-        rel(gf.as_slice(), g.as_slice()) < TOL,
-        "{label}: gradient {}",
-        rel(gf.as_slice(), g.as_slice())
+    let fd = central_differences9(
+        x,
+        1e-7 * SIZE,
+        |y| e.energy(y),
+        |y| e.energy_gradient_hessian(y, false).1,
     );
-    assert!(
-        rel(hf.as_slice(), h.as_slice()) < TOL,
-        "{label}: hessian {}",
-        rel(hf.as_slice(), h.as_slice())
-    );
+    assert_matches_fd(label, &fd, &g, &h, TOL);
     let ev = h.symmetric_eigenvalues();
     assert!(
         ev.min() > -1e-9 * ev.max(),

@@ -3,26 +3,20 @@
 //! along its normal, against central differences of re-solved equilibria, and
 //! the partial ∂g/∂δ of a plane against differences of the residual.
 
+mod adjoint_support;
+
+use adjoint_support::{assert_agrees, central_difference, egg_in_four_panels, newton};
 use formwork::design::objective::Weights;
 use formwork::design::optimize::evaluate::Evaluator;
-use formwork::design::optimize::{Params, Physical, Problem};
-use formwork::mesh::primitives;
+use formwork::design::optimize::{Physical, Problem};
 use formwork::model::{CableSupport, Design, PlaneSupport};
-use formwork::panels::{make_panels, vsa::Target, PanelParams};
 use formwork::physics::assembly::Assembler;
-use formwork::solve::NewtonParams;
 use nalgebra::{Point3, Unit, Vector3};
 
 /// An egg in four panels hung from a tilted top band, with a cable cinched 15 %
 /// around its waist and a plate 22 mm above its bottom (the naive panels lift it about 18 mm).
 fn design() -> (Design, Unit<Vector3<f64>>) {
-    let mut mesh = primitives::icosphere(0.1, 2);
-    for p in &mut mesh.positions {
-        p.z *= 1.2;
-    }
-    let mut params = PanelParams::default();
-    params.vsa.target = Target::Count(4);
-    let (mut design, _) = make_panels(&mesh, &params).expect("panels");
+    let mut design = egg_in_four_panels(false);
     let x = &design.mesh.positions;
     let mut waist: Vec<usize> = (0..x.len()).filter(|&v| x[v][2].abs() < 1e-9).collect();
     waist.sort_by(|&a, &b| x[a][1].atan2(x[a][0]).total_cmp(&x[b][1].atan2(x[b][0])));
@@ -49,31 +43,10 @@ fn design() -> (Design, Unit<Vector3<f64>>) {
     (design, Unit::new_normalize(Vector3::new(0.1, -0.05, 1.0)))
 }
 
-fn newton() -> NewtonParams {
-    NewtonParams {
-        tolerance: 1e-12,
-        ..NewtonParams::default()
-    }
-}
-
-/// O(params) with Ψ pinned to `suspended`.
-fn objective(problem: &Problem, params: &Params, suspended: &[usize]) -> f64 {
-    let mut ev = Evaluator::new(problem, newton());
-    ev.point(params, None, Some(suspended))
-        .expect("solve")
-        .eval
-        .value
-}
-
 #[test]
 fn cable_length_and_plane_offset_total_derivatives_match_central_differences() {
     let (design, up) = design();
-    let physical = Physical {
-        epsilon_rel: 0.06,
-        ..Physical::default()
-    };
-    let problem = Problem::new(&design, physical, Weights::default());
-    let params = problem.params_of(&design, up);
+    let (problem, params) = adjoint_support::problem(&design, up);
     assert_eq!(params.support_values().len(), 2);
     let mut ev = Evaluator::new(&problem, newton());
     let point = ev.point(&params, None, None).expect("forward solve");
@@ -108,14 +81,13 @@ fn cable_length_and_plane_offset_total_derivatives_match_central_differences() {
             p.set_support_values(&v);
             p
         };
-        let fd =
-            (objective(&problem, &at(h), &sus) - objective(&problem, &at(-h), &sus)) / (2.0 * h);
         let analytic = grad.support_values()[k];
-        eprintln!("{what}: fd {fd:e} adjoint {analytic:e}");
         assert!(analytic.abs() > 0.0, "{what}");
-        assert!(
-            (fd - analytic).abs() <= 1e-5 * fd.abs().max(analytic.abs()),
-            "{what}: fd {fd} vs adjoint {analytic}"
+        assert_agrees(
+            what,
+            central_difference(&problem, at, h, &sus),
+            analytic,
+            0.0,
         );
     }
 }

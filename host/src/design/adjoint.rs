@@ -23,7 +23,7 @@
 //! and seam terms see only differences of X), so each panel's X-gradient sums to
 //! zero up to round-off; [`remove_translation`] makes that exact.
 
-use nalgebra::{Unit, Vector2, Vector3};
+use nalgebra::{Point3, Unit, Vector2, Vector3};
 
 use super::objective::Evaluation;
 use super::optimize::problem::{Params, Problem};
@@ -142,27 +142,23 @@ pub fn chart(d0: &Unit<Vector3<f64>>, a: f64, b: f64) -> (Unit<Vector3<f64>>, [V
     (d, [proj(t1), proj(t2)])
 }
 
-/// First-order prediction of the equilibrium after a change of the variables from
-/// `params` (solved: `eq` of `model`) to `next`: with g(x̄(p), p) = 0,
+/// ∂g/∂p·Δp per vertex, N: the change of the equilibrium residual g at `x` (the
+/// equilibrium of `model`, built from `params`) when the variables move to `next`,
 ///
-///   Δx̄ = −H⁻¹ (∂g/∂X·ΔX + ∂g/∂d·Δd + ∂g/∂h₀·Δh₀ + ∂g/∂ℓ·Δℓ + ∂g/∂L⁰·ΔL⁰ + ∂g/∂δ·Δδ),
+///   ∂g/∂X·ΔX + ∂g/∂d·Δd + ∂g/∂h₀·Δh₀ + ∂g/∂ℓ·Δℓ + ∂g/∂L⁰·ΔL⁰ + ∂g/∂δ·Δδ,
 ///
-/// Ψ held fixed (so Δh₀ = x̂_r·Δd for the rim vertex r). One pair of triangular
-/// solves with `factor`. Returns Δx̄ per vertex, m (zero at the suspended
-/// vertices). Used as the warm start of the next forward solve: a panel step
+/// Ψ held fixed (so Δh₀ = x̂_r·Δd for the rim vertex r). With it,
+/// [`Equilibrium::predict_step`] gives the first-order change of the equilibrium
+/// Δx̄ = −H⁻¹·∂g/∂p·Δp, the warm start of the next forward solve: a panel step
 /// changes rest lengths by far more than the fabric's strain, so the old
 /// equilibrium alone starts Newton at a residual of the order of the load.
-#[allow(clippy::too_many_arguments)]
-pub fn predict(
+pub fn residual_change(
     problem: &Problem,
     params: &Params,
     model: &Model,
-    eq: &Equilibrium,
-    factor: &Factor,
+    x: &[Point3<f64>],
     next: &Params,
-    tolerance: f64,
-) -> Result<Vec<Vector3<f64>>, FactorError> {
-    let x = &eq.positions;
+) -> Vec<Vector3<f64>> {
     let mut dg = vec![Vector3::zeros(); model.n_vertices];
     for ((m, corners), face) in model
         .rest_derivative(x)
@@ -223,7 +219,5 @@ pub fn predict(
     {
         add(a - b, &|| model.plane_offset_derivative(k, x));
     }
-    let rhs: Vec<f64> = eq.gather(&dg).iter().map(|v| -v).collect();
-    let (free, _) = factor.solve(&rhs, tolerance)?;
-    Ok(eq.scatter(&free))
+    dg
 }

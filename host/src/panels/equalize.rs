@@ -348,7 +348,7 @@ pub fn equalize_seams(
 mod tests {
     use super::*;
     use crate::mesh::primitives::{cuboid_subdivided, icosphere};
-    use crate::panels::seams::side_length_2d;
+    use crate::panels::seams::max_length_mismatch;
     use crate::panels::{make_panels, PanelParams};
     use nalgebra::Vector3;
 
@@ -359,23 +359,6 @@ mod tests {
         )
         .unwrap()
         .0
-    }
-
-    fn mismatch(design: &Design) -> f64 {
-        design
-            .seams
-            .iter()
-            .map(|s| {
-                let l = |k: usize| {
-                    side_length_2d(
-                        &design.panels[s.panels[k]].vertices_2d,
-                        &s.sides[k],
-                        s.closed,
-                    )
-                };
-                (l(0) - l(1)).abs()
-            })
-            .fold(0.0, f64::max)
     }
 
     /// Scales panel `p`'s flat coordinates about its centroid by `1 + e`.
@@ -441,10 +424,10 @@ mod tests {
         let exact = design.clone();
         grow(&mut design, 2, 2e-3);
         let grown = design.clone();
-        let before = mismatch(&design);
+        let before = max_length_mismatch(&design);
         assert!(before > 1e-4, "{before}");
         let r = equalize_seams(&mut design, &EqualizeParams::default()).unwrap();
-        let after = mismatch(&design);
+        let after = max_length_mismatch(&design);
         assert!(after <= 1e-7, "residual {after:.3e} m");
         assert!((r.mismatch_after_m - after).abs() < 1e-15);
         assert!((r.mismatch_before_m - before).abs() < 1e-15);
@@ -495,10 +478,13 @@ mod tests {
         let mut design = make_panels(&icosphere(0.15, 3), &PanelParams::default())
             .unwrap()
             .0;
-        let before = mismatch(&design);
+        let before = max_length_mismatch(&design);
         let r = equalize_seams(&mut design, &EqualizeParams::default()).unwrap();
-        eprintln!("sphere: {before:.3e} → {:.3e} m, {r:?}", mismatch(&design));
-        assert!(mismatch(&design) <= 1e-7);
+        eprintln!(
+            "sphere: {before:.3e} → {:.3e} m, {r:?}",
+            max_length_mismatch(&design)
+        );
+        assert!(max_length_mismatch(&design) <= 1e-7);
         assert!(r.iterations <= 6, "{r:?}");
     }
 

@@ -1,7 +1,7 @@
 //! Figures of the panel stage, as `formwork panels --json` prints them.
 
 use super::metrics::FlatMetrics;
-use super::seams::side_length_2d;
+use super::seams::max_length_mismatch;
 use crate::mesh::{Topology, TriMesh};
 use crate::model::Design;
 use nalgebra::Point3;
@@ -96,20 +96,8 @@ fn panel_boundary(design: &Design, p: usize) -> Option<Vec<(usize, usize)>> {
 impl SeamSummary {
     /// Checks the pairing of `design`'s seams and measures their length mismatch.
     pub fn of(design: &Design) -> Self {
-        let mut max_mismatch: f64 = 0.0;
         let mut seam_edges: BTreeMap<(usize, usize), Vec<[usize; 2]>> = BTreeMap::new();
         for s in &design.seams {
-            let l0 = side_length_2d(
-                &design.panels[s.panels[0]].vertices_2d,
-                &s.sides[0],
-                s.closed,
-            );
-            let l1 = side_length_2d(
-                &design.panels[s.panels[1]].vertices_2d,
-                &s.sides[1],
-                s.closed,
-            );
-            max_mismatch = max_mismatch.max((l0 - l1).abs());
             let v = &s.sewn_vertices;
             let n = if s.closed { v.len() } else { v.len() - 1 };
             for i in 0..n {
@@ -154,7 +142,7 @@ impl SeamSummary {
         Self {
             count: design.seams.len(),
             all_paired,
-            max_length_mismatch_m: max_mismatch,
+            max_length_mismatch_m: max_length_mismatch(design),
         }
     }
 }

@@ -10,7 +10,7 @@
 //! seam. Half-edges on an open boundary of the mesh (a pour opening) are not seams.
 
 use super::disk::{BoundaryEdge, RegionTopology};
-use crate::model::Seam;
+use crate::model::{Design, Seam};
 
 /// Panel-local index of global vertex `v` in region `top` (its sorted vertex list).
 pub fn local_index(top: &RegionTopology, v: usize) -> usize {
@@ -88,4 +88,25 @@ pub fn side_length_2d(vertices_2d: &[[f64; 2]], side: &[usize], closed: bool) ->
         l += d(side.len() - 1, 0);
     }
     l
+}
+
+/// |flat length of side 0 − flat length of side 1| of `seam`, a seam of `design`, m.
+pub fn length_mismatch(design: &Design, seam: &Seam) -> f64 {
+    let side = |k: usize| {
+        side_length_2d(
+            &design.panels[seam.panels[k]].vertices_2d,
+            &seam.sides[k],
+            seam.closed,
+        )
+    };
+    (side(0) - side(1)).abs()
+}
+
+/// Largest [`length_mismatch`] over `design`'s seams (0 without seams), m.
+pub fn max_length_mismatch(design: &Design) -> f64 {
+    design
+        .seams
+        .iter()
+        .map(|s| length_mismatch(design, s))
+        .fold(0.0, f64::max)
 }

@@ -83,16 +83,9 @@ impl Equilibrium {
         dg: &[Vector3<f64>],
         tolerance: f64,
     ) -> Result<(Vec<Point3<f64>>, f64), SolveError> {
-        if dg.len() != self.positions.len() {
-            return Err(SolveError::Factor(FactorError::BadRhs(format!(
-                "{} vertex forces for {} vertices",
-                dg.len(),
-                self.positions.len()
-            ))));
-        }
-        let rhs: Vec<f64> = self.gather(dg).iter().map(|v| -v).collect();
-        let (dx, residual) = self.solve_adjoint(&rhs, tolerance)?;
-        let step = self.scatter(&dx);
+        self.check_forces(dg)?;
+        let factor = self.factor.as_ref().ok_or(SolveError::NoFactorization)?;
+        let (step, residual) = self.predict_step(factor, dg, tolerance)?;
         let x = self
             .positions
             .iter()
@@ -100,6 +93,35 @@ impl Equilibrium {
             .map(|(p, d)| p + d)
             .collect();
         Ok((x, residual))
+    }
+
+    /// The step Δx = −H⁻¹·dg of [`Equilibrium::predict`] with `factor` standing for
+    /// H: the exact Hessian's factorization, or a stand-in where that is not positive
+    /// definite (e.g. the shifted projected Hessian). Returns Δx per vertex (m, zero
+    /// at the fixed vertices) and the relative residual of the linear solve, which
+    /// must be ≤ `tolerance`.
+    pub fn predict_step(
+        &self,
+        factor: &Factor,
+        dg: &[Vector3<f64>],
+        tolerance: f64,
+    ) -> Result<(Vec<Vector3<f64>>, f64), SolveError> {
+        self.check_forces(dg)?;
+        let rhs: Vec<f64> = self.gather(dg).iter().map(|v| -v).collect();
+        let (dx, residual) = factor.solve(&rhs, tolerance)?;
+        Ok((self.scatter(&dx), residual))
+    }
+
+    /// A per-vertex force field must have one entry per vertex.
+    fn check_forces(&self, dg: &[Vector3<f64>]) -> Result<(), SolveError> {
+        if dg.len() != self.positions.len() {
+            return Err(SolveError::Factor(FactorError::BadRhs(format!(
+                "{} vertex forces for {} vertices",
+                dg.len(),
+                self.positions.len()
+            ))));
+        }
+        Ok(())
     }
 
     /// Solves H·λ = b with the exact Hessian at equilibrium (b over the free

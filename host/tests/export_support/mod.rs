@@ -7,6 +7,11 @@ use formwork::mesh::write::{encode, Encoding};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+#[path = "../meshes_support/mod.rs"]
+mod meshes_support;
+#[allow(unused_imports)]
+pub use meshes_support::meshes;
+
 /// The workspace root.
 pub fn workspace() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
@@ -46,18 +51,6 @@ pub fn chromium() -> Option<PathBuf> {
                 .output()
                 .is_ok_and(|o| o.status.success())
         })
-}
-
-/// The shared meshes directory, or `None` (with a visible SKIP) outside CI.
-pub fn meshes() -> Option<PathBuf> {
-    let dir = std::env::var_os("FORMWORK_MESHES")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| workspace().join("../shared/meshes"));
-    if dir.is_dir() {
-        return Some(dir);
-    }
-    missing(&format!("test meshes at {}", dir.display()));
-    None
 }
 
 /// Runs export_check.py on a design and its exported folder, with the report

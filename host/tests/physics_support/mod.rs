@@ -6,6 +6,7 @@
 pub mod calculix;
 pub mod naive;
 
+use formwork::physics::membrane::{Mat9, Vec9};
 use nalgebra::{Point3, Vector3};
 
 /// xorshift64*: deterministic, seeded, good enough for test states.
@@ -84,4 +85,49 @@ pub fn rel(a: &[f64], b: &[f64]) -> f64 {
         .sqrt();
     let n: f64 = b.iter().map(|y| y * y).sum::<f64>().sqrt();
     d / n
+}
+
+/// Asserts [`rel`]`(fd, analytic)` < `tol`, naming `what` and the error.
+pub fn assert_rel(what: &str, fd: &[f64], analytic: &[f64], tol: f64) {
+    let e = rel(fd, analytic);
+    assert!(e < tol, "{what} {e}");
+}
+
+/// Asserts that a triangle term's gradient `g` and Hessian `h` match their central
+/// differences `fd` (from [`central_differences9`]) to [`rel`] < `tol`.
+pub fn assert_matches_fd(what: &str, fd: &(Vec9, Mat9), g: &Vec9, h: &Mat9, tol: f64) {
+    assert_rel(
+        &format!("{what}: gradient"),
+        fd.0.as_slice(),
+        g.as_slice(),
+        tol,
+    );
+    assert_rel(
+        &format!("{what}: hessian"),
+        fd.1.as_slice(),
+        h.as_slice(),
+        tol,
+    );
+}
+
+/// Central differences, step `h` (m), of a scalar function of a triangle's nine
+/// corner coordinates (`energy`) and of its gradient (`grad`): the finite-difference
+/// gradient and Hessian at `x`.
+pub fn central_differences9(
+    x: [Vector3<f64>; 3],
+    h: f64,
+    energy: impl Fn(&[Vector3<f64>; 3]) -> f64,
+    grad: impl Fn(&[Vector3<f64>; 3]) -> Vec9,
+) -> (Vec9, Mat9) {
+    let mut g = Vec9::zeros();
+    let mut hm = Mat9::zeros();
+    for k in 0..9 {
+        let mut xp = x;
+        let mut xm = x;
+        xp[k / 3][k % 3] += h;
+        xm[k / 3][k % 3] -= h;
+        g[k] = (energy(&xp) - energy(&xm)) / (2.0 * h);
+        hm.set_column(k, &((grad(&xp) - grad(&xm)) / (2.0 * h)));
+    }
+    (g, hm)
 }

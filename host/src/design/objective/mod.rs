@@ -356,28 +356,29 @@ impl Objective {
 /// Central-difference checks shared by the term tests.
 #[cfg(test)]
 pub(crate) mod fd {
-    use nalgebra::{Point2, Point3, Vector2, Vector3};
+    use nalgebra::{Point, SVector};
 
     /// Checks the gradient `f` adds to its buffer against central differences of its
-    /// value at `x`, with a step of 1e-6 × the points' extent and tolerance
-    /// `tol` × (1 + |derivative|).
-    pub fn check_gradient(
-        x: &[Point3<f64>],
-        f: impl Fn(&[Point3<f64>], &mut [Vector3<f64>]) -> f64,
+    /// value at `x` (3-D positions or 2-D panel coordinates, m), with a step of 1e-6 ×
+    /// the points' extent and tolerance `tol` × (1 + |derivative|).
+    pub fn check_gradient<const D: usize>(
+        x: &[Point<f64, D>],
+        f: impl Fn(&[Point<f64, D>], &mut [SVector<f64, D>]) -> f64,
         tol: f64,
     ) {
+        let what = if D == 2 { "panel vertex" } else { "vertex" };
         let extent = x
             .iter()
             .map(|p| p.coords.abs().max())
             .fold(0.0, f64::max)
             .max(1e-3);
         let h = 1e-6 * extent;
-        let mut g = vec![Vector3::zeros(); x.len()];
+        let mut g = vec![SVector::zeros(); x.len()];
         f(x, &mut g);
-        let mut scratch = vec![Vector3::zeros(); x.len()];
+        let mut scratch = vec![SVector::zeros(); x.len()];
         let mut y = x.to_vec();
         for i in 0..x.len() {
-            for k in 0..3 {
+            for k in 0..D {
                 y[i][k] = x[i][k] + h;
                 let up = f(&y, &mut scratch);
                 y[i][k] = x[i][k] - h;
@@ -386,40 +387,7 @@ pub(crate) mod fd {
                 let fd = (up - down) / (2.0 * h);
                 assert!(
                     (fd - g[i][k]).abs() <= tol * (1.0 + fd.abs()),
-                    "vertex {i} axis {k}: fd {fd} vs analytic {}",
-                    g[i][k]
-                );
-            }
-        }
-    }
-
-    /// [`check_gradient`] for functions of 2-D panel coordinates.
-    pub fn check_panel_gradient(
-        x: &[Point2<f64>],
-        f: impl Fn(&[Point2<f64>], &mut [Vector2<f64>]) -> f64,
-        tol: f64,
-    ) {
-        let extent = x
-            .iter()
-            .map(|p| p.coords.abs().max())
-            .fold(0.0, f64::max)
-            .max(1e-3);
-        let h = 1e-6 * extent;
-        let mut g = vec![Vector2::zeros(); x.len()];
-        f(x, &mut g);
-        let mut scratch = vec![Vector2::zeros(); x.len()];
-        let mut y = x.to_vec();
-        for i in 0..x.len() {
-            for k in 0..2 {
-                y[i][k] = x[i][k] + h;
-                let up = f(&y, &mut scratch);
-                y[i][k] = x[i][k] - h;
-                let down = f(&y, &mut scratch);
-                y[i][k] = x[i][k];
-                let fd = (up - down) / (2.0 * h);
-                assert!(
-                    (fd - g[i][k]).abs() <= tol * (1.0 + fd.abs()),
-                    "panel vertex {i} axis {k}: fd {fd} vs analytic {}",
+                    "{what} {i} axis {k}: fd {fd} vs analytic {}",
                     g[i][k]
                 );
             }

@@ -93,7 +93,7 @@ pub fn seam_smoothness(x: &[Point2<f64>], seams: &[Seam], grad: &mut [Vector2<f6
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::design::objective::fd::check_panel_gradient;
+    use crate::design::objective::fd::check_gradient;
 
     fn wavy(n: usize) -> Vec<Point2<f64>> {
         (0..n)
@@ -145,7 +145,7 @@ mod tests {
         let mut g = vec![Vector2::zeros(); 14];
         let v = seam_length(&x, &seams(), &mut g);
         assert!((v - (la - lb).powi(2) - (lc - ld).powi(2)).abs() < 1e-12);
-        check_panel_gradient(&x, |x, g| seam_length(x, &seams(), g), 1e-7);
+        check_gradient(&x, |x, g| seam_length(x, &seams(), g), 1e-7);
     }
 
     #[test]
@@ -167,6 +167,6 @@ mod tests {
             + r(11, 12, 13)
             + r(12, 13, 11);
         assert!((v - expect).abs() < 1e-12);
-        check_panel_gradient(&x, |x, g| seam_smoothness(x, &seams(), g), 1e-7);
+        check_gradient(&x, |x, g| seam_smoothness(x, &seams(), g), 1e-7);
     }
 }

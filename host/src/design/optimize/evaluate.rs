@@ -173,7 +173,7 @@ impl<'a> Evaluator<'a> {
     }
 
     /// The first-order change of `point`'s equilibrium for the variables `next`
-    /// ([`adjoint::predict`]), m per vertex, with the exact Hessian's factorization
+    /// ([`Equilibrium::predict_step`] of [`adjoint::residual_change`]), m per vertex, with the exact Hessian's factorization
     /// or else the projected one; None when neither solves.
     pub fn predict(&mut self, point: &Point, next: &Params) -> Option<Vec<Vector3<f64>>> {
         let projected;
@@ -184,16 +184,17 @@ impl<'a> Evaluator<'a> {
                 &projected
             }
         };
-        adjoint::predict(
+        let eq = &point.equilibrium;
+        let dg = adjoint::residual_change(
             self.problem,
             &point.params,
             &point.model,
-            &point.equilibrium,
-            factor,
+            &eq.positions,
             next,
-            1e-6,
-        )
-        .ok()
+        );
+        eq.predict_step(factor, &dg, 1e-6)
+            .ok()
+            .map(|(step, _)| step)
     }
 
     fn projected_factor(&mut self, point: &Point) -> Result<Factor, EvalError> {

@@ -5,6 +5,7 @@ use nalgebra::Point3;
 use serde::Serialize;
 
 use super::problem::{Params, Problem};
+use crate::design::objective::seams::polyline_length;
 use crate::mesh::{Bvh, TriMesh};
 
 /// Point-to-surface distance of the deformed vertices from the target.
@@ -44,16 +45,10 @@ impl Deviation {
     }
 }
 
-/// Largest |length of side a − length of side b| over all seams, m.
+/// Largest |length of side a − length of side b| over all seams, m (the lengths of
+/// the seam term M_l, [`polyline_length`]).
 pub fn seam_mismatch_max(problem: &Problem, params: &Params) -> f64 {
-    let len = |side: &[usize], closed: bool| {
-        let p = |i: usize| params.panel[side[i]].coords;
-        let mut l: f64 = (1..side.len()).map(|i| (p(i) - p(i - 1)).norm()).sum();
-        if closed && side.len() > 1 {
-            l += (p(side.len() - 1) - p(0)).norm();
-        }
-        l
-    };
+    let len = |side: &[usize], closed: bool| polyline_length(&params.panel, side, closed);
     problem
         .seams
         .iter()

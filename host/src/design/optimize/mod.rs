@@ -89,7 +89,7 @@ pub struct OptimizeOptions {
     /// L-BFGS memory. Default 8.
     pub memory: usize,
     /// Whether trial solves start from the first-order prediction of the
-    /// equilibrium ([`crate::design::adjoint::predict`]) rather than the last one.
+    /// equilibrium ([`crate::design::optimize::evaluate::Evaluator::predict`]) rather than the last one.
     /// Default false (see [`OptimizeOptions::compensated`]).
     pub predictor: bool,
     /// Sobolev smoothing length of the panel gradient in mean edge lengths
