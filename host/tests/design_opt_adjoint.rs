@@ -2,9 +2,9 @@
 //! the whole chain (re-solve the equilibrium, re-evaluate the objective), along
 //! directions in the panel coordinates, the orientation and a string's rest length.
 
-mod adjoint_support;
+mod design_support;
 
-use adjoint_support::{assert_agrees, central_difference, egg_in_four_panels, newton, problem};
+use design_support::{assert_agrees, central_difference, egg_in_four_panels, newton, problem};
 use formwork::design::adjoint::chart;
 use formwork::design::optimize::evaluate::Evaluator;
 use formwork::design::optimize::Params;
@@ -32,7 +32,8 @@ fn design() -> (Design, Unit<Vector3<f64>>) {
 #[test]
 fn total_derivative_matches_central_differences() {
     let (design, up) = design();
-    let (problem, params) = problem(&design, up);
+    let problem = problem(&design);
+    let params = problem.params_of(&design, up);
     let mut ev = Evaluator::new(&problem, newton());
     let point = ev.point(&params, None, None).expect("forward solve");
     assert!(

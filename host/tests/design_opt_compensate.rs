@@ -5,35 +5,13 @@
 //! equilibrium after a panel change is second-order accurate, and the Sobolev
 //! smoother keeps each panel's mean (the translation gauge) while spreading a spike.
 
-use formwork::design::objective::Weights;
+mod design_support;
+
+use design_support::{egg_in_four_panels, newton, problem};
 use formwork::design::optimize::compensate::{compensated_panels, CompensateOptions};
 use formwork::design::optimize::evaluate::Evaluator;
-use formwork::design::optimize::{Params, Physical, Problem};
-use formwork::mesh::primitives;
-use formwork::model::Design;
-use formwork::panels::{make_panels, vsa::Target, PanelParams};
-use formwork::solve::NewtonParams;
+use formwork::design::optimize::{Params, Problem};
 use nalgebra::{Point2, Point3, Unit, Vector2, Vector3};
-
-fn design() -> Design {
-    let mut mesh = primitives::icosphere(0.1, 2);
-    for p in &mut mesh.positions {
-        let s = if p.x > 0.0 { 1.0 + 2.0 * p.x } else { 1.0 };
-        p.x *= s;
-        p.z *= 1.2;
-    }
-    let mut params = PanelParams::default();
-    params.vsa.target = Target::Count(4);
-    make_panels(&mesh, &params).expect("panels").0
-}
-
-fn problem(design: &Design) -> Problem {
-    let physical = Physical {
-        epsilon_rel: 0.06,
-        ..Physical::default()
-    };
-    Problem::new(design, physical, Weights::default())
-}
 
 fn up() -> Unit<Vector3<f64>> {
     Unit::new_normalize(Vector3::new(0.1, -0.05, 1.0))
@@ -63,7 +41,7 @@ fn panel_areas(problem: &Problem, panel: &[Point2<f64>]) -> Vec<f64> {
 
 #[test]
 fn uniform_stretch_shrinks_every_panel_by_the_stretch() {
-    let design = design();
+    let design = egg_in_four_panels(true);
     let problem = problem(&design);
     let params = problem.params_of(&design, up());
     let s = 1.03;
@@ -121,7 +99,7 @@ fn uniform_stretch_shrinks_every_panel_by_the_stretch() {
 
 #[test]
 fn equilibrium_on_the_target_is_a_fixed_point() {
-    let design = design();
+    let design = egg_in_four_panels(true);
     let problem = problem(&design);
     let params = problem.params_of(&design, up());
     let out = compensated_panels(
@@ -146,14 +124,10 @@ fn equilibrium_on_the_target_is_a_fixed_point() {
 
 #[test]
 fn predictor_is_second_order_accurate() {
-    let design = design();
+    let design = egg_in_four_panels(true);
     let problem = problem(&design);
     let params = problem.params_of(&design, up());
-    let newton = NewtonParams {
-        tolerance: 1e-12,
-        ..NewtonParams::default()
-    };
-    let mut ev = Evaluator::new(&problem, newton);
+    let mut ev = Evaluator::new(&problem, newton());
     let start = ev.point(&params, None, None).expect("solve");
     assert!(start.equilibrium.residual_rel <= 1e-12);
     // A smooth change of every panel: shrink along the warp, shear a little.
@@ -199,7 +173,7 @@ fn predictor_is_second_order_accurate() {
 #[test]
 fn smoother_keeps_panel_means_and_spreads_a_spike() {
     use formwork::design::optimize::smooth::Smoother;
-    let design = design();
+    let design = egg_in_four_panels(true);
     let problem = problem(&design);
     let n = problem.layout.len();
     let smoother = Smoother::new(&problem, 4.0).expect("smoother");

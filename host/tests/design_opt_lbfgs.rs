@@ -2,23 +2,11 @@
 //! predicted warm starts) on a small hung egg: the objective decreases across accepted
 //! steps (compensation passes included), the shape moves towards the target, and two runs agree bit for bit.
 
-use formwork::design::optimize::{optimize, OptimizeOptions, StopReason};
-use formwork::mesh::primitives;
-use formwork::model::Design;
-use formwork::panels::{make_panels, vsa::Target, PanelParams};
-use nalgebra::{Unit, Vector3};
+mod design_support;
 
-fn design() -> Design {
-    let mut mesh = primitives::icosphere(0.1, 2);
-    for p in &mut mesh.positions {
-        let s = if p.x > 0.0 { 1.0 + 2.0 * p.x } else { 1.0 };
-        p.x *= s;
-        p.z *= 1.2;
-    }
-    let mut params = PanelParams::default();
-    params.vsa.target = Target::Count(4);
-    make_panels(&mesh, &params).expect("panels").0
-}
+use design_support::egg_in_four_panels;
+use formwork::design::optimize::{optimize, OptimizeOptions, StopReason};
+use nalgebra::{Unit, Vector3};
 
 fn options() -> OptimizeOptions {
     let mut o = OptimizeOptions {
@@ -32,7 +20,7 @@ fn options() -> OptimizeOptions {
 
 #[test]
 fn objective_decreases_and_shape_improves_deterministically() {
-    let design = design();
+    let design = egg_in_four_panels(true);
     let up = Unit::new_normalize(Vector3::new(0.1, -0.05, 1.0));
     let a = optimize(&design, up, &options()).expect("optimize");
     eprintln!(

@@ -52,6 +52,21 @@ fn assert_isometric(patch: &Patch, what: &str) {
     assert!(m.boundary_length_error_rel.abs() < 1e-3, "{what}");
 }
 
+/// A 60° × 60° patch (16 × 16 quads) of a sphere of radius 0.25 m.
+fn spherical_cap() -> Patch {
+    grid_patch(16, 16, |s, t| {
+        let (lon, lat) = (
+            (s - 0.5) * 60f64.to_radians(),
+            (t - 0.5) * 60f64.to_radians(),
+        );
+        Point3::new(
+            0.25 * lat.cos() * lon.cos(),
+            0.25 * lat.cos() * lon.sin(),
+            0.25 * lat.sin(),
+        )
+    })
+}
+
 #[test]
 fn cylinder_patch_flattens_isometrically() {
     // Radius 0.2 m, 150° of arc, 0.3 m high: every quad is planar, so the mesh is
@@ -79,17 +94,7 @@ fn cone_patch_flattens_isometrically() {
 fn spherical_cap_flattens_without_flips_and_bounded_stretch() {
     // A 60° × 60° patch of a 0.25 m sphere cannot flatten isometrically; ARAP must
     // keep it injective with stretch within 10 %.
-    let patch = grid_patch(16, 16, |s, t| {
-        let (lon, lat) = (
-            (s - 0.5) * 60f64.to_radians(),
-            (t - 0.5) * 60f64.to_radians(),
-        );
-        Point3::new(
-            0.25 * lat.cos() * lon.cos(),
-            0.25 * lat.cos() * lon.sin(),
-            0.25 * lat.sin(),
-        )
-    });
+    let patch = spherical_cap();
     let uv = flatten(&patch, &FlattenParams::default()).unwrap();
     let m = measure(&patch, &uv);
     eprintln!("cap: {m:?}");
@@ -102,17 +107,7 @@ fn spherical_cap_flattens_without_flips_and_bounded_stretch() {
 fn boundary_term_keeps_the_boundary_length_of_a_curved_cap() {
     // Plain ARAP lengthens the boundary of a spherical cap by a few per cent; the
     // boundary-length term must bring that under 1.5 % and below 0.4× plain ARAP.
-    let patch = grid_patch(16, 16, |s, t| {
-        let (lon, lat) = (
-            (s - 0.5) * 60f64.to_radians(),
-            (t - 0.5) * 60f64.to_radians(),
-        );
-        Point3::new(
-            0.25 * lat.cos() * lon.cos(),
-            0.25 * lat.cos() * lon.sin(),
-            0.25 * lat.sin(),
-        )
-    });
+    let patch = spherical_cap();
     let plain = FlattenParams {
         boundary_weight: 0.0,
         ..FlattenParams::default()

@@ -69,6 +69,17 @@ fn flat(g: &[Vector3<f64>]) -> Vec<f64> {
     g.iter().flat_map(|v| [v.x, v.y, v.z]).collect()
 }
 
+/// (g(θ + h) − g(θ − h)) / 2h, flattened: the central difference of the assembled
+/// gradient, with `gradient_at(s)` setting the parameter to θ + s and assembling.
+fn central_gradient(h: f64, mut gradient_at: impl FnMut(f64) -> Vec<Vector3<f64>>) -> Vec<f64> {
+    let plus = flat(&gradient_at(h));
+    let minus = flat(&gradient_at(-h));
+    plus.iter()
+        .zip(minus)
+        .map(|(a, b)| (a - b) / (2.0 * h))
+        .collect()
+}
+
 /// Under both membrane laws; the tension field's case includes wrinkled
 /// triangles, whose relaxed tangent carries the wrinkle direction's change.
 #[test]
@@ -96,16 +107,15 @@ fn check_rest_derivative(m: &mut Model, x: &[Point3<f64>], rng: &mut Rng) {
         let mut fd = Vec::new();
         let mut an = Vec::new();
         for k in 0..6 {
-            let mut g = [Vec::new(), Vec::new()];
-            for (s, sign) in [1.0, -1.0].iter().enumerate() {
+            let g = central_gradient(h, |s| {
                 let mut rest = rest0.clone();
-                rest[t][k / 2][k % 2] += sign * h;
+                rest[t][k / 2][k % 2] += s;
                 m.set_rest(rest).unwrap();
-                g[s] = gradient(m, x);
-            }
+                gradient(m, x)
+            });
             for (i, &v) in f.iter().enumerate() {
                 for a in 0..3 {
-                    fd.push((g[0][v][a] - g[1][v][a]) / (2.0 * h));
+                    fd.push(g[3 * v + a]);
                     an.push(analytic[t][(3 * i + a, k)]);
                 }
             }
@@ -149,35 +159,23 @@ fn hydrostatic_direction_and_level_derivatives_match_finite_differences() {
     // step keeps their round-off below the tolerance.
     let h = 1e-5;
     for c in 0..3 {
-        let mut g = [Vec::new(), Vec::new()];
-        for (s, sign) in [1.0, -1.0].iter().enumerate() {
+        let fd = central_gradient(h, |s| {
             let mut up = hy.up;
-            up[c] += sign * h;
+            up[c] += s;
             // d is a free vector here (the caller chains its parametrization).
             m.load = Load::Hydrostatic(hydro(up, hy.fill_level));
-            g[s] = gradient(&m, &x);
-        }
-        let fd: Vec<f64> = flat(&g[0])
-            .iter()
-            .zip(flat(&g[1]))
-            .map(|(a, b)| (a - b) / (2.0 * h))
-            .collect();
+            gradient(&m, &x)
+        });
         let an: Vec<f64> = gd
             .iter()
             .flat_map(|mtx| [mtx[(0, c)], mtx[(1, c)], mtx[(2, c)]])
             .collect();
         assert!(rel(&fd, &an) < TOL, "d component {c}: {}", rel(&fd, &an));
     }
-    let mut g = [Vec::new(), Vec::new()];
-    for (s, sign) in [1.0, -1.0].iter().enumerate() {
-        m.load = Load::Hydrostatic(hydro(hy.up, hy.fill_level + sign * h));
-        g[s] = gradient(&m, &x);
-    }
-    let fd: Vec<f64> = flat(&g[0])
-        .iter()
-        .zip(flat(&g[1]))
-        .map(|(a, b)| (a - b) / (2.0 * h))
-        .collect();
+    let fd = central_gradient(h, |s| {
+        m.load = Load::Hydrostatic(hydro(hy.up, hy.fill_level + s));
+        gradient(&m, &x)
+    });
     assert!(rel(&fd, &flat(&gh)) < TOL, "h0: {}", rel(&fd, &flat(&gh)));
 }
 
@@ -195,17 +193,11 @@ fn rest_length_derivatives_match_finite_differences() {
     };
     let an = sparse_to_dense(m.string_rest_length_derivative(0, &x), m.n_vertices);
     let l0 = m.strings[0].rest_length_m;
-    let mut g = [Vec::new(), Vec::new()];
-    for (s, sign) in [1.0, -1.0].iter().enumerate() {
-        m.strings[0].rest_length_m = l0 + sign * h;
-        g[s] = gradient(&m, &x);
-    }
+    let fd = central_gradient(h, |s| {
+        m.strings[0].rest_length_m = l0 + s;
+        gradient(&m, &x)
+    });
     m.strings[0].rest_length_m = l0;
-    let fd: Vec<f64> = flat(&g[0])
-        .iter()
-        .zip(flat(&g[1]))
-        .map(|(a, b)| (a - b) / (2.0 * h))
-        .collect();
     assert!(
         an.iter().any(|v| *v != 0.0) && rel(&fd, &an) < TOL,
         "string: {}",
@@ -214,15 +206,10 @@ fn rest_length_derivatives_match_finite_differences() {
 
     let an = sparse_to_dense(m.cable_rest_length_derivative(0, &x), m.n_vertices);
     let l0 = m.cables[0].rest_length_m;
-    for (s, sign) in [1.0, -1.0].iter().enumerate() {
-        m.cables[0].rest_length_m = l0 + sign * h;
-        g[s] = gradient(&m, &x);
-    }
-    let fd: Vec<f64> = flat(&g[0])
-        .iter()
-        .zip(flat(&g[1]))
-        .map(|(a, b)| (a - b) / (2.0 * h))
-        .collect();
+    let fd = central_gradient(h, |s| {
+        m.cables[0].rest_length_m = l0 + s;
+        gradient(&m, &x)
+    });
     assert!(
         an.iter().any(|v| *v != 0.0) && rel(&fd, &an) < TOL,
         "cable: {}",

@@ -3,9 +3,9 @@
 //! along its normal, against central differences of re-solved equilibria, and
 //! the partial ∂g/∂δ of a plane against differences of the residual.
 
-mod adjoint_support;
+mod design_support;
 
-use adjoint_support::{assert_agrees, central_difference, egg_in_four_panels, newton};
+use design_support::{assert_agrees, central_difference, egg_in_four_panels, newton};
 use formwork::design::objective::Weights;
 use formwork::design::optimize::evaluate::Evaluator;
 use formwork::design::optimize::{Physical, Problem};
@@ -46,7 +46,8 @@ fn design() -> (Design, Unit<Vector3<f64>>) {
 #[test]
 fn cable_length_and_plane_offset_total_derivatives_match_central_differences() {
     let (design, up) = design();
-    let (problem, params) = adjoint_support::problem(&design, up);
+    let problem = design_support::problem(&design);
+    let params = problem.params_of(&design, up);
     assert_eq!(params.support_values().len(), 2);
     let mut ev = Evaluator::new(&problem, newton());
     let point = ev.point(&params, None, None).expect("forward solve");

@@ -3,13 +3,12 @@
 //! checks that placement never makes a converged design worse.
 
 use formwork::mesh::intake::{self, LoadOptions};
-use formwork::physics::rest::rest_from_surface;
-use formwork::physics::{top_vertices, Hydrostatic, Load, Material, Model, STANDARD_GRAVITY};
-use formwork::supports::{place_supports, Cast, EquilibriumOnly, SupportOptions};
-use nalgebra::{Unit, Vector3};
+use formwork::supports::{place_supports, EquilibriumOnly, SupportOptions};
 
 mod meshes_support;
+mod supports_shapes;
 use meshes_support::meshes;
+use supports_shapes::hung_cast;
 
 #[test]
 fn placement_on_supplied_meshes_never_worsens_a_converged_design() {
@@ -20,30 +19,8 @@ fn placement_on_supplied_meshes_never_worsens_a_converged_design() {
             ..LoadOptions::default()
         };
         let target = intake::load(&dir.join(name), &opts).unwrap().mesh;
-        let up = Vector3::z();
-        let rest = rest_from_surface(&target.positions, &target.faces, &Vector3::x());
-        let top = top_vertices(&target.positions, &up, 0.02 * target.diag());
-        let mut model = Model::new(
-            &target.positions,
-            target.faces.clone(),
-            rest,
-            &Material::cotton(),
-            &top,
-        )
-        .unwrap();
-        let fill_level = top
-            .iter()
-            .map(|&v| target.positions[v].z)
-            .fold(f64::NEG_INFINITY, f64::max);
-        model
-            .set_load(Load::Hydrostatic(Hydrostatic {
-                density: 1800.0,
-                gravity: STANDARD_GRAVITY,
-                up,
-                fill_level,
-            }))
-            .unwrap();
-        let cast = Cast::new(model, target, Unit::new_normalize(up)).unwrap();
+        let band = 0.02 * target.diag();
+        let cast = hung_cast(target, band, 1800.0);
         let p = place_supports(
             &cast,
             &SupportOptions::default(),

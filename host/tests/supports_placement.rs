@@ -8,52 +8,8 @@
 mod supports_shapes;
 
 use formwork::mesh::Topology;
-use formwork::mesh::TriMesh;
-use formwork::physics::rest::rest_from_surface;
-use formwork::physics::{top_vertices, Hydrostatic, Load, Material, Model, STANDARD_GRAVITY};
-use formwork::supports::Cast;
-use formwork::supports::{place_supports, EquilibriumOnly, Kind, SupportOptions};
-use nalgebra::{Unit, Vector3};
-use supports_shapes::{hourglass, post_with_arm, slab_on_legs, PLASTER};
-
-/// The cast of `target` cut flat triangle by triangle (rest = target), cotton,
-/// hung along +z from its top vertices and filled with plaster to the top.
-fn cast_of(target: TriMesh) -> Cast {
-    let up = Vector3::z();
-    let rest = rest_from_surface(&target.positions, &target.faces, &Vector3::x());
-    let top = top_vertices(&target.positions, &up, 1e-9);
-    let mut model = Model::new(
-        &target.positions,
-        target.faces.clone(),
-        rest,
-        &Material::cotton(),
-        &top,
-    )
-    .unwrap();
-    let fill_level = target
-        .positions
-        .iter()
-        .map(|p| p.z)
-        .fold(f64::NEG_INFINITY, f64::max);
-    model
-        .set_load(Load::Hydrostatic(Hydrostatic {
-            density: PLASTER,
-            gravity: STANDARD_GRAVITY,
-            up,
-            fill_level,
-        }))
-        .unwrap();
-    Cast::new(model, target, Unit::new_normalize(up)).unwrap()
-}
-
-fn only(kind: Kind) -> SupportOptions {
-    SupportOptions {
-        planes: kind == Kind::Plane,
-        strings: kind == Kind::String,
-        cables: kind == Kind::Cable,
-        ..SupportOptions::default()
-    }
-}
+use formwork::supports::{place_supports, EquilibriumOnly, Kind};
+use supports_shapes::{hourglass, hung_cast, only, post_with_arm, slab_on_legs, PLASTER};
 
 #[test]
 fn test_shapes_are_closed_genus_zero_manifolds() {
@@ -74,7 +30,7 @@ fn test_shapes_are_closed_genus_zero_manifolds() {
 
 #[test]
 fn slab_on_legs_gets_one_plane_under_the_slab_and_sags_6x_less() {
-    let cast = cast_of(slab_on_legs());
+    let cast = hung_cast(slab_on_legs(), 1e-9, PLASTER);
     let p = place_supports(&cast, &only(Kind::Plane), &mut EquilibriumOnly::default()).unwrap();
     let f = p.figures(&cast);
     eprintln!(
@@ -108,7 +64,7 @@ fn slab_on_legs_gets_one_plane_under_the_slab_and_sags_6x_less() {
 
 #[test]
 fn overhanging_arm_gets_taut_strings_on_its_top_and_sags_1_8x_less() {
-    let cast = cast_of(post_with_arm());
+    let cast = hung_cast(post_with_arm(), 1e-9, PLASTER);
     let p = place_supports(&cast, &only(Kind::String), &mut EquilibriumOnly::default()).unwrap();
     let f = p.figures(&cast);
     eprintln!(
@@ -142,7 +98,7 @@ fn overhanging_arm_gets_taut_strings_on_its_top_and_sags_1_8x_less() {
 
 #[test]
 fn hourglass_gets_a_cable_around_its_neck_and_deviates_1_015x_less() {
-    let cast = cast_of(hourglass(0.55));
+    let cast = hung_cast(hourglass(0.55), 1e-9, PLASTER);
     let p = place_supports(&cast, &only(Kind::Cable), &mut EquilibriumOnly::default()).unwrap();
     let f = p.figures(&cast);
     eprintln!(

@@ -18,19 +18,10 @@ use formwork::mesh::{primitives, Bvh, TriMesh};
 use formwork::model::Design;
 use formwork::panels::{make_panels, vsa::Target, PanelParams};
 use formwork::supports::strings::string_candidates;
-use formwork::supports::{place_and_optimize, Kind, SupportFigures, SupportOptions, Supported};
+use formwork::supports::{place_and_optimize, Kind, SupportFigures, Supported};
 use nalgebra::{Unit, Vector3};
 use std::process::Command;
-use supports_shapes::{hourglass, post_with_arm, slab_on_legs, PLASTER};
-
-fn only(kind: Kind) -> SupportOptions {
-    SupportOptions {
-        planes: kind == Kind::Plane,
-        strings: kind == Kind::String,
-        cables: kind == Kind::Cable,
-        ..SupportOptions::default()
-    }
-}
+use supports_shapes::{hourglass, only, post_with_arm, slab_on_legs, PLASTER};
 
 /// `shape` in 8 panels (raised where a panel would not flatten), hung along +z
 /// from its top, supports of `kind` placed with re-optimization.

@@ -8,9 +8,25 @@
 //! one boundary loop, and no vertex starts two boundary half-edges (the region would
 //! touch itself there, a pinch that no flat panel can have).
 
-use crate::mesh::{Topology, TriMesh};
+use crate::mesh::{MeshError, Topology, TriMesh};
+use crate::model::Panel;
+use nalgebra::Point3;
 use std::cmp::Reverse;
 use std::collections::{BTreeMap, BinaryHeap};
+
+/// The topology of a flat panel's own triangulation (its 2-D coordinates lifted to
+/// z = 0): its boundary loops in local indices and its Euler characteristic.
+pub fn panel_topology(panel: &Panel) -> Result<Topology, MeshError> {
+    let lifted = TriMesh::new(
+        panel
+            .vertices_2d
+            .iter()
+            .map(|q| Point3::new(q[0], q[1], 0.0))
+            .collect(),
+        panel.triangles.clone(),
+    );
+    Topology::new(&lifted)
+}
 
 /// A boundary half-edge of a region: from `from` to `to`, with the region across it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

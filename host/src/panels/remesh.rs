@@ -15,9 +15,8 @@
 //! The aspect ratio of a triangle is ℓ²_max / (2A): the longest edge over the height
 //! onto it (2/√3 ≈ 1.15 for an equilateral triangle, unbounded for a sliver).
 
-use crate::mesh::{Topology, TriMesh};
+use super::disk::panel_topology;
 use crate::model::{Design, Panel};
-use nalgebra::Point3;
 use spade::{
     AngleLimit, ConstrainedDelaunayTriangulation, Point2, RefinementParameters, Triangulation,
 };
@@ -113,15 +112,7 @@ pub fn max_aspect(panel: &Panel) -> f64 {
 
 /// The boundary loop of a panel (local indices, counter-clockwise).
 fn boundary_loop(panel: &Panel) -> Result<Vec<usize>, RemeshError> {
-    let lifted = TriMesh::new(
-        panel
-            .vertices_2d
-            .iter()
-            .map(|q| Point3::new(q[0], q[1], 0.0))
-            .collect(),
-        panel.triangles.clone(),
-    );
-    let topo = Topology::new(&lifted).map_err(|_| RemeshError::NotADisk(panel.id, 0))?;
+    let topo = panel_topology(panel).map_err(|_| RemeshError::NotADisk(panel.id, 0))?;
     match topo.boundary_loops() {
         [one] => Ok(one.clone()),
         loops => Err(RemeshError::NotADisk(panel.id, loops.len())),

@@ -1,10 +1,9 @@
 //! Figures of the panel stage, as `formwork panels --json` prints them.
 
+use super::disk::panel_topology;
 use super::metrics::FlatMetrics;
 use super::seams::max_length_mismatch;
-use crate::mesh::{Topology, TriMesh};
 use crate::model::Design;
-use nalgebra::Point3;
 use serde::Serialize;
 use std::collections::BTreeMap;
 
@@ -74,15 +73,7 @@ fn key(a: usize, b: usize) -> (usize, usize) {
 /// Boundary edges of one panel as undirected sewn-vertex pairs.
 fn panel_boundary(design: &Design, p: usize) -> Option<Vec<(usize, usize)>> {
     let panel = &design.panels[p];
-    let lifted = TriMesh::new(
-        panel
-            .vertices_2d
-            .iter()
-            .map(|q| Point3::new(q[0], q[1], 0.0))
-            .collect(),
-        panel.triangles.clone(),
-    );
-    let topo = Topology::new(&lifted).ok()?;
+    let topo = panel_topology(panel).ok()?;
     let mut edges = Vec::new();
     for lp in topo.boundary_loops() {
         for i in 0..lp.len() {

@@ -4,9 +4,8 @@
 //! cutting must keep) and packed in shelves sorted by height. Each panel shows its
 //! outline, its triangles faintly, its id, and a grain arrow along the warp.
 
-use crate::mesh::{Topology, TriMesh};
+use super::disk::panel_topology;
 use crate::model::{Design, Panel};
-use nalgebra::Point3;
 use std::fmt::Write;
 
 /// Gap between packed panels, mm.
@@ -84,15 +83,7 @@ pub fn panels_svg(design: &Design) -> String {
             s,
             "<path d=\"{mesh_path}\" fill=\"none\" stroke=\"#bbb\" stroke-width=\"0.1\"/>"
         );
-        let lifted = TriMesh::new(
-            panel
-                .vertices_2d
-                .iter()
-                .map(|q| Point3::new(q[0], q[1], 0.0))
-                .collect(),
-            panel.triangles.clone(),
-        );
-        if let Ok(topo) = Topology::new(&lifted) {
+        if let Ok(topo) = panel_topology(panel) {
             for lp in topo.boundary_loops() {
                 let mut d = String::new();
                 for (i, &k) in lp.iter().enumerate() {

@@ -48,27 +48,48 @@ fn skew(v: &Vector3<f64>) -> Matrix3<f64> {
     v.cross_matrix()
 }
 
+/// How deep a triangle's corners lie below the fill level: the terms of Π_p that
+/// its energy and every derivative share (module doc).
+pub(crate) struct Wetting {
+    /// Depths fᵢ = max(0, h₀ − x̄ᵢ·d), m.
+    pub f: [f64; 3],
+    /// χᵢ: 1 where h₀ − x̄ᵢ·d ≥ 0, else 0. A vertex exactly at the fill level (the
+    /// fixed rim) takes the wetted side's derivative, so the rim's reaction carries
+    /// its full share.
+    pub chi: [f64; 3],
+    /// Σf, m.
+    pub sum: f64,
+    /// Q = f₁²+f₂²+f₃²+f₁f₂+f₂f₃+f₃f₁, m².
+    pub q: f64,
+}
+
 impl Hydrostatic {
+    /// c = ρg/24 scaled by `load`, Pa/m.
+    pub(crate) fn coefficient(&self, load: f64) -> f64 {
+        load * self.density * self.gravity / 24.0
+    }
+
+    /// The depths of the corners `x` (m) below the fill level.
+    pub(crate) fn wetting(&self, x: &[Vector3<f64>; 3]) -> Wetting {
+        let raw = x.map(|xi| self.fill_level - xi.dot(&self.up));
+        let f = raw.map(|r| r.max(0.0));
+        let chi = raw.map(|r| if r >= 0.0 { 1.0 } else { 0.0 });
+        let sum = f.iter().sum();
+        let q = f[0] * f[0] + f[1] * f[1] + f[2] * f[2] + f[0] * f[1] + f[1] * f[2] + f[2] * f[0];
+        Wetting { f, chi, sum, q }
+    }
+
     /// Π_p of one triangle, J, scaled by `load` (the continuation factor).
     pub fn energy(&self, x: &[Vector3<f64>; 3], load: f64) -> f64 {
-        let d = self.up;
-        let f = x.map(|xi| (self.fill_level - xi.dot(&d)).max(0.0));
-        let q = f[0] * f[0] + f[1] * f[1] + f[2] * f[2] + f[0] * f[1] + f[1] * f[2] + f[2] * f[0];
         let a = (x[1] - x[0]).cross(&(x[2] - x[0]));
-        load * self.density * self.gravity / 24.0 * d.dot(&a) * q
+        self.coefficient(load) * self.up.dot(&a) * self.wetting(x).q
     }
 
     /// Energy (J), gradient (N) and Hessian (N/m) of one triangle.
     pub fn energy_gradient_hessian(&self, x: &[Vector3<f64>; 3], load: f64) -> (f64, Vec9, Mat9) {
         let d = self.up;
-        let c = load * self.density * self.gravity / 24.0;
-        let raw = x.map(|xi| self.fill_level - xi.dot(&d));
-        let f = raw.map(|r| r.max(0.0));
-        // A vertex exactly at the fill level (the fixed rim) takes the wetted
-        // side's derivative, so the rim's reaction carries its full share.
-        let chi = raw.map(|r| if r >= 0.0 { 1.0 } else { 0.0 });
-        let sum: f64 = f.iter().sum();
-        let q = f[0] * f[0] + f[1] * f[1] + f[2] * f[2] + f[0] * f[1] + f[1] * f[2] + f[2] * f[0];
+        let c = self.coefficient(load);
+        let Wetting { f, chi, sum, q } = self.wetting(x);
         let da = d.dot(&(x[1] - x[0]).cross(&(x[2] - x[0])));
         let ai: [Vector3<f64>; 3] =
             std::array::from_fn(|i| (x[(i + 1) % 3] - x[(i + 2) % 3]).cross(&d));

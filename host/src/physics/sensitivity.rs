@@ -22,7 +22,7 @@
 
 use nalgebra::{Matrix2, Matrix3, Matrix3x2, Point3, SMatrix, Vector2, Vector3};
 
-use super::hydrostatic::Hydrostatic;
+use super::hydrostatic::{Hydrostatic, Wetting};
 use super::membrane::{MembraneElement, Vec9};
 use super::model::{Load, Model};
 use super::tension_field::Law;
@@ -94,12 +94,8 @@ impl Hydrostatic {
     /// (N/m) of one triangle at load factor `load`.
     pub fn direction_derivatives(&self, x: &[Vector3<f64>; 3], load: f64) -> (Mat9x3, Vec9) {
         let d = self.up;
-        let c = load * self.density * self.gravity / 24.0;
-        let raw = x.map(|xi| self.fill_level - xi.dot(&d));
-        let f = raw.map(|r| r.max(0.0));
-        let chi = raw.map(|r| if r >= 0.0 { 1.0 } else { 0.0 });
-        let sum: f64 = f.iter().sum();
-        let q = f[0] * f[0] + f[1] * f[1] + f[2] * f[2] + f[0] * f[1] + f[1] * f[2] + f[2] * f[0];
+        let c = self.coefficient(load);
+        let Wetting { f, chi, sum, q } = self.wetting(x);
         let area = (x[1] - x[0]).cross(&(x[2] - x[0]));
         let da = d.dot(&area);
         // ∂fⱼ/∂d and ∂fⱼ/∂h₀.

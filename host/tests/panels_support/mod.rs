@@ -2,10 +2,10 @@
 #![allow(dead_code)]
 
 use formwork::mesh::intake::{self, LoadOptions, Units};
-use formwork::mesh::{Topology, TriMesh};
+use formwork::mesh::TriMesh;
 use formwork::model::Design;
+use formwork::panels::disk::panel_topology;
 use formwork::panels::PanelReport;
-use nalgebra::Point3;
 use std::collections::BTreeMap;
 
 #[path = "../meshes_support/mod.rs"]
@@ -33,14 +33,7 @@ pub fn check_invariants(design: &Design, report: &PanelReport) {
         assert!(info.is_disk, "panel {} not a disk", p.id);
         assert_eq!(info.flipped_triangles, 0, "panel {}", p.id);
         assert!(!info.boundary_overlap, "panel {}", p.id);
-        let lifted = TriMesh::new(
-            p.vertices_2d
-                .iter()
-                .map(|q| Point3::new(q[0], q[1], 0.0))
-                .collect(),
-            p.triangles.clone(),
-        );
-        let topo = Topology::new(&lifted).unwrap();
+        let topo = panel_topology(p).unwrap();
         assert_eq!(topo.euler_characteristic(), 1, "panel {}", p.id);
         assert_eq!(topo.boundary_loops().len(), 1, "panel {}", p.id);
     }

@@ -1,15 +1,61 @@
 //! Procedural test shapes for support placement and the cast around them:
 //! closed voxel solids (a slab on legs, a post with an overhanging arm) and an
-//! hourglass with a neck.
+//! hourglass with a neck; the cast of a shape hung as cut; options for one kind of
+//! support.
+#![allow(dead_code)]
 
 use std::collections::HashMap;
 
 use formwork::mesh::primitives::cylinder;
 use formwork::mesh::TriMesh;
-use nalgebra::Point3;
+use formwork::physics::rest::rest_from_surface;
+use formwork::physics::{top_vertices, Hydrostatic, Load, Material, Model, STANDARD_GRAVITY};
+use formwork::supports::{Cast, Kind, SupportOptions};
+use nalgebra::{Point3, Unit, Vector3};
 
 /// Plaster density, kg/m³ (the paper's calibration plaster).
 pub const PLASTER: f64 = 1130.0;
+
+/// The cast of `target` cut flat triangle by triangle (rest = target), cotton,
+/// hung along +z from the vertices within `band` (m) of its top and filled to the
+/// top with a liquid of `density` (kg/m³).
+pub fn hung_cast(target: TriMesh, band: f64, density: f64) -> Cast {
+    let up = Vector3::z();
+    let rest = rest_from_surface(&target.positions, &target.faces, &Vector3::x());
+    let top = top_vertices(&target.positions, &up, band);
+    let mut model = Model::new(
+        &target.positions,
+        target.faces.clone(),
+        rest,
+        &Material::cotton(),
+        &top,
+    )
+    .unwrap();
+    let fill_level = target
+        .positions
+        .iter()
+        .map(|p| p.z)
+        .fold(f64::NEG_INFINITY, f64::max);
+    model
+        .set_load(Load::Hydrostatic(Hydrostatic {
+            density,
+            gravity: STANDARD_GRAVITY,
+            up,
+            fill_level,
+        }))
+        .unwrap();
+    Cast::new(model, target, Unit::new_normalize(up)).unwrap()
+}
+
+/// Default support options with only `kind` enabled.
+pub fn only(kind: Kind) -> SupportOptions {
+    SupportOptions {
+        planes: kind == Kind::Plane,
+        strings: kind == Kind::String,
+        cables: kind == Kind::Cable,
+        ..SupportOptions::default()
+    }
+}
 
 /// The closed surface of a union of unit cells `cells` (no two cells may touch
 /// only along an edge or a corner), cell size `size` (m), each cell face split

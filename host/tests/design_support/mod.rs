@@ -1,5 +1,6 @@
-//! Shared set-up of the adjoint tests: an egg in four panels, the tight forward solve,
-//! and central differences of solve-then-evaluate with the suspension Ψ pinned.
+//! Shared set-up of the design tests: an egg in four panels, its problem, the tight
+//! forward solve, and central differences of solve-then-evaluate with the suspension
+//! Ψ pinned.
 #![allow(dead_code)]
 
 use formwork::design::objective::Weights;
@@ -9,7 +10,6 @@ use formwork::mesh::primitives;
 use formwork::model::Design;
 use formwork::panels::{make_panels, vsa::Target, PanelParams};
 use formwork::solve::NewtonParams;
-use nalgebra::{Unit, Vector3};
 
 /// An icosphere of radius 0.1 m stretched 1.2× along z (and, when `lopsided`, bulging
 /// on its +x side by the factor 1 + 2x), cut into four panels.
@@ -35,15 +35,13 @@ pub fn newton() -> NewtonParams {
 }
 
 /// The problem of `design` with a suspension band ε of 6 % of the diagonal (wide
-/// enough to hold the egg), default weights, and its variables hung along `up`.
-pub fn problem(design: &Design, up: Unit<Vector3<f64>>) -> (Problem, Params) {
+/// enough to hold the egg) and default weights.
+pub fn problem(design: &Design) -> Problem {
     let physical = Physical {
         epsilon_rel: 0.06,
         ..Physical::default()
     };
-    let problem = Problem::new(design, physical, Weights::default());
-    let params = problem.params_of(design, up);
-    (problem, params)
+    Problem::new(design, physical, Weights::default())
 }
 
 /// O(params) with Ψ pinned to `suspended` (the piece the gradient is taken on).
