@@ -8,7 +8,7 @@ use formwork::supports::{place_supports, EquilibriumOnly, SupportOptions};
 mod meshes_support;
 mod supports_shapes;
 use meshes_support::meshes;
-use supports_shapes::hung_cast;
+use supports_shapes::{hung_cast, summary};
 
 #[test]
 fn placement_on_supplied_meshes_never_worsens_a_converged_design() {
@@ -29,15 +29,9 @@ fn placement_on_supplied_meshes_never_worsens_a_converged_design() {
         .unwrap();
         let f = p.figures(&cast);
         eprintln!(
-            "{name}: {} vertices; RMS {:.2} → {:.2} mm, max {:.2} → {:.2} mm; {} planes, {} strings, {} cables; converged {} → {}",
+            "{name}: {} vertices; {}; converged {} → {}",
             cast.target.positions.len(),
-            f.rms_unsupported_m * 1e3,
-            f.rms_supported_m * 1e3,
-            f.max_unsupported_m * 1e3,
-            f.max_supported_m * 1e3,
-            f.planes.len(),
-            f.strings.len(),
-            f.cables.len(),
+            summary(&f),
             p.unsupported.equilibrium.converged,
             p.supported.equilibrium.converged
         );

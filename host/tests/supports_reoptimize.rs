@@ -21,7 +21,7 @@ use formwork::supports::strings::string_candidates;
 use formwork::supports::{place_and_optimize, Kind, SupportFigures, Supported};
 use nalgebra::{Unit, Vector3};
 use std::process::Command;
-use supports_shapes::{hourglass, only, post_with_arm, slab_on_legs, PLASTER};
+use supports_shapes::{hourglass, only, post_with_arm, slab_on_legs, summary, PLASTER};
 
 /// `shape` in 8 panels (raised where a panel would not flatten), hung along +z
 /// from its top, supports of `kind` placed with re-optimization.
@@ -42,15 +42,9 @@ fn run(name: &str, shape: TriMesh, kind: Kind) -> (Supported, SupportFigures) {
     let s = place_and_optimize(&design, up, None, &optimize, &only(kind)).expect("placement");
     let f = s.placement.figures(&s.cast);
     eprintln!(
-        "{name}: {} panels; RMS {:.2} → {:.2} mm, max {:.2} → {:.2} mm; {} planes, {} strings, {} cables; {:?}",
+        "{name}: {} panels; {}; {:?}",
         design.panels.len(),
-        f.rms_unsupported_m * 1e3,
-        f.rms_supported_m * 1e3,
-        f.max_unsupported_m * 1e3,
-        f.max_supported_m * 1e3,
-        f.planes.len(),
-        f.strings.len(),
-        f.cables.len(),
+        summary(&f),
         s.stats,
     );
     assert!(s.placement.unsupported.equilibrium.converged, "{name}");

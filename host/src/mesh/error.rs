@@ -187,6 +187,33 @@ pub enum MeshError {
     },
 }
 
+/// The `file` field every variant holds, by reference or mutably as `$error` is
+/// borrowed: one list of the variants for both accessors.
+macro_rules! file_of {
+    ($error:expr) => {
+        match $error {
+            MeshError::Io { file, .. }
+            | MeshError::NotAFile { file }
+            | MeshError::UnknownFormat { file, .. }
+            | MeshError::Empty { file }
+            | MeshError::Parse { file, .. }
+            | MeshError::Truncated { file, .. }
+            | MeshError::TooLarge { file, .. }
+            | MeshError::NonFinite { file, .. }
+            | MeshError::BadIndex { file, .. }
+            | MeshError::Degenerate { file, .. }
+            | MeshError::NonManifoldEdge { file, .. }
+            | MeshError::NonManifoldVertex { file, .. }
+            | MeshError::Orientation { file, .. }
+            | MeshError::NonOrientable { file, .. }
+            | MeshError::Open { file, .. }
+            | MeshError::Components { file, .. }
+            | MeshError::Option { file, .. }
+            | MeshError::Remesh { file, .. } => file,
+        }
+    };
+}
+
 impl MeshError {
     /// The same error attributed to `file` (replaces the file name the variant holds).
     pub fn in_file(mut self, name: &str) -> Self {
@@ -196,49 +223,11 @@ impl MeshError {
 
     /// The file name this error names.
     pub fn file(&self) -> &str {
-        match self {
-            Self::Io { file, .. }
-            | Self::NotAFile { file }
-            | Self::UnknownFormat { file, .. }
-            | Self::Empty { file }
-            | Self::Parse { file, .. }
-            | Self::Truncated { file, .. }
-            | Self::TooLarge { file, .. }
-            | Self::NonFinite { file, .. }
-            | Self::BadIndex { file, .. }
-            | Self::Degenerate { file, .. }
-            | Self::NonManifoldEdge { file, .. }
-            | Self::NonManifoldVertex { file, .. }
-            | Self::Orientation { file, .. }
-            | Self::NonOrientable { file, .. }
-            | Self::Open { file, .. }
-            | Self::Components { file, .. }
-            | Self::Option { file, .. }
-            | Self::Remesh { file, .. } => file,
-        }
+        file_of!(self)
     }
 
     fn file_mut(&mut self) -> &mut String {
-        match self {
-            Self::Io { file, .. }
-            | Self::NotAFile { file }
-            | Self::UnknownFormat { file, .. }
-            | Self::Empty { file }
-            | Self::Parse { file, .. }
-            | Self::Truncated { file, .. }
-            | Self::TooLarge { file, .. }
-            | Self::NonFinite { file, .. }
-            | Self::BadIndex { file, .. }
-            | Self::Degenerate { file, .. }
-            | Self::NonManifoldEdge { file, .. }
-            | Self::NonManifoldVertex { file, .. }
-            | Self::Orientation { file, .. }
-            | Self::NonOrientable { file, .. }
-            | Self::Open { file, .. }
-            | Self::Components { file, .. }
-            | Self::Option { file, .. }
-            | Self::Remesh { file, .. } => file,
-        }
+        file_of!(self)
     }
 
     /// True when the input itself was rejected (as opposed to an I/O failure):

@@ -10,7 +10,7 @@ use formwork::mesh::primitives::cylinder;
 use formwork::mesh::TriMesh;
 use formwork::physics::rest::rest_from_surface;
 use formwork::physics::{top_vertices, Hydrostatic, Load, Material, Model, STANDARD_GRAVITY};
-use formwork::supports::{Cast, Kind, SupportOptions};
+use formwork::supports::{Cast, Kind, SupportFigures, SupportOptions};
 use nalgebra::{Point3, Unit, Vector3};
 
 /// Plaster density, kg/m³ (the paper's calibration plaster).
@@ -45,6 +45,21 @@ pub fn hung_cast(target: TriMesh, band: f64, density: f64) -> Cast {
         }))
         .unwrap();
     Cast::new(model, target, Unit::new_normalize(up)).unwrap()
+}
+
+/// "RMS a → b mm, max c → d mm; p planes, s strings, c cables": the deviation
+/// without and with the supports `f` reports, and how many of each it placed.
+pub fn summary(f: &SupportFigures) -> String {
+    format!(
+        "RMS {:.2} → {:.2} mm, max {:.2} → {:.2} mm; {} planes, {} strings, {} cables",
+        f.rms_unsupported_m * 1e3,
+        f.rms_supported_m * 1e3,
+        f.max_unsupported_m * 1e3,
+        f.max_supported_m * 1e3,
+        f.planes.len(),
+        f.strings.len(),
+        f.cables.len(),
+    )
 }
 
 /// Default support options with only `kind` enabled.
