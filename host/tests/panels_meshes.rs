@@ -2,6 +2,7 @@
 
 mod panels_support;
 
+use formwork::panels::report::stretch_range;
 use formwork::panels::vsa::Target;
 use formwork::panels::{make_panels, PanelParams};
 use panels_support::{check_invariants, load_scaled};
@@ -20,16 +21,7 @@ fn run(
     }
     let (design, report) = make_panels(&mesh, &params).unwrap();
     check_invariants(&design, &report);
-    let worst = report
-        .panels
-        .iter()
-        .map(|p| p.max_stretch)
-        .fold(0.0, f64::max);
-    let least = report
-        .panels
-        .iter()
-        .map(|p| p.min_stretch)
-        .fold(f64::INFINITY, f64::min);
+    let (least, worst) = stretch_range(&report.panels);
     eprintln!(
         "{name}: {} panels, {} seams, stretch [{least:.4}, {worst:.4}], seam mismatch {:.2e} m",
         design.panels.len(),

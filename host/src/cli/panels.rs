@@ -8,6 +8,7 @@ use super::Ctx;
 use formwork::atomic::write_atomic;
 use formwork::model::Design;
 use formwork::panels::equalize::{equalize_seams, EqualizeError, EqualizeParams, EqualizeReport};
+use formwork::panels::report::stretch_range;
 use formwork::panels::vsa::Target;
 use formwork::panels::{make_panels, svg, PanelError, PanelInfo, PanelParams, SeamSummary};
 use serde::Serialize;
@@ -115,12 +116,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
         seconds: start.elapsed().as_secs_f64(),
     };
     emit(ctx, &out, |w| {
-        let worst = out.panels.iter().map(|p| p.max_stretch).fold(0.0, f64::max);
-        let least = out
-            .panels
-            .iter()
-            .map(|p| p.min_stretch)
-            .fold(f64::INFINITY, f64::min);
+        let (least, worst) = stretch_range(out.panels);
         writeln!(
             w,
             "{}: {} panels, {} seams",

@@ -34,6 +34,17 @@ pub struct PanelInfo {
     pub boundary_overlap: bool,
 }
 
+/// (smallest σ₂, largest σ₁) over `panels`: the range of their principal stretches
+/// (∞, 0 without panels).
+pub fn stretch_range(panels: &[PanelInfo]) -> (f64, f64) {
+    let least = panels
+        .iter()
+        .map(|p| p.min_stretch)
+        .fold(f64::INFINITY, f64::min);
+    let worst = panels.iter().map(|p| p.max_stretch).fold(0.0, f64::max);
+    (least, worst)
+}
+
 impl PanelInfo {
     /// Figures of panel `id` from its flattening metrics.
     pub fn new(id: usize, triangles: usize, is_disk: bool, m: &FlatMetrics) -> Self {
