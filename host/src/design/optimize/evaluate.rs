@@ -5,6 +5,8 @@
 //! set Ψ, which is piecewise constant in the orientation; forward solves are warm
 //! started from the previous equilibrium.
 
+use std::borrow::Cow;
+
 use nalgebra::{Point3, Unit, Vector3};
 
 use super::problem::{Params, Problem};
@@ -68,7 +70,8 @@ pub struct Evaluator<'a> {
     piece: Option<Piece>,
     /// Forward solves run so far (failed ones included).
     pub forward_solves: usize,
-    /// Adjoint solves that fell back to the projected Hessian.
+    /// Linearizations (adjoint gradients, predictions, Gauss–Newton products) that
+    /// fell back to the projected Hessian.
     pub projected_adjoints: usize,
 }
 
@@ -141,26 +144,29 @@ impl<'a> Evaluator<'a> {
         })
     }
 
-    /// The adjoint gradient at `point` (which this evaluator produced last, so its
-    /// solver holds the right pattern). Uses the exact Hessian's factorization the
-    /// solve kept; where the equilibrium Hessian is not positive definite (slack,
-    /// compressed fabric) it falls back to the projected (tension-only) Hessian with
-    /// the smallest diagonal shift that factorizes, which gives a descent direction
-    /// of the Gauss–Newton kind instead of the exact gradient.
-    pub fn gradient(&mut self, point: &Point, tolerance: f64) -> Result<Gradient, EvalError> {
-        if let Some(f) = &point.equilibrium.factor {
-            return Ok(adjoint::gradient(
-                self.problem,
-                &point.params,
-                &point.model,
-                &point.equilibrium,
-                &point.eval,
-                f,
-                tolerance,
-            )?);
+    /// The factorization the linearization at `point` uses (which this evaluator
+    /// produced last, so its solver holds the right pattern): the exact Hessian's,
+    /// kept by the solve, or where the equilibrium Hessian is not positive definite
+    /// (slack, compressed fabric) the projected (tension-only) Hessian's with the
+    /// smallest diagonal shift that factorizes — derivatives through it are of the
+    /// Gauss–Newton kind instead of exact.
+    pub fn factor<'p>(&mut self, point: &'p Point) -> Result<Cow<'p, Factor>, EvalError> {
+        match &point.equilibrium.factor {
+            Some(f) => Ok(Cow::Borrowed(f)),
+            None => {
+                self.projected_adjoints += 1;
+                Ok(Cow::Owned(self.projected_factor(point)?))
+            }
         }
-        let factor = self.projected_factor(point)?;
-        self.projected_adjoints += 1;
+    }
+
+    /// The adjoint gradient at `point` (see [`Evaluator::factor`]).
+    pub fn gradient(&mut self, point: &Point, tolerance: f64) -> Result<Gradient, EvalError> {
+        let factor = self.factor(point)?;
+        let tolerance = match factor {
+            Cow::Borrowed(_) => tolerance,
+            Cow::Owned(_) => tolerance.max(1e-6),
+        };
         Ok(adjoint::gradient(
             self.problem,
             &point.params,
@@ -168,22 +174,15 @@ impl<'a> Evaluator<'a> {
             &point.equilibrium,
             &point.eval,
             &factor,
-            tolerance.max(1e-6),
+            tolerance,
         )?)
     }
 
     /// The first-order change of `point`'s equilibrium for the variables `next`
-    /// ([`Equilibrium::predict_step`] of [`adjoint::residual_change`]), m per vertex, with the exact Hessian's factorization
-    /// or else the projected one; None when neither solves.
+    /// ([`Equilibrium::predict_step`] of [`adjoint::residual_change`]), m per
+    /// vertex; None when no factorization solves (see [`Evaluator::factor`]).
     pub fn predict(&mut self, point: &Point, next: &Params) -> Option<Vec<Vector3<f64>>> {
-        let projected;
-        let factor = match &point.equilibrium.factor {
-            Some(f) => f,
-            None => {
-                projected = self.projected_factor(point).ok()?;
-                &projected
-            }
-        };
+        let factor = self.factor(point).ok()?;
         let eq = &point.equilibrium;
         let dg = adjoint::residual_change(
             self.problem,
@@ -192,7 +191,7 @@ impl<'a> Evaluator<'a> {
             &eq.positions,
             next,
         );
-        eq.predict_step(factor, &dg, 1e-6)
+        eq.predict_step(&factor, &dg, 1e-6)
             .ok()
             .map(|(step, _)| step)
     }

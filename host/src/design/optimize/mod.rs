@@ -11,7 +11,10 @@
 //! every step.
 //!
 //! **Line search.** Backtracking Armijo along the L-BFGS direction, the first step
-//! scaled so that no panel vertex moves more than `first_step` × D. A trial whose
+//! scaled so that no panel vertex moves more than `first_step` × D (later
+//! `max_step` × D, and after a line search that had to shorten its first trial at
+//! most twice the move it accepted: a trial beyond that costs a long forward
+//! solve through wrinkled fabric and is usually refused). A trial whose
 //! forward solve fails, whose model is invalid or whose panels get a triangle of
 //! aspect ratio above `max_aspect` is treated as "too long": the step shrinks and
 //! nothing from the trial enters the curvature memory. Only the accepted point's
@@ -403,6 +406,7 @@ pub fn optimize_from(
     let mut visited = vec![cur.params.up.into_inner()];
     let mut small = 0;
     let mut iterations = 0;
+    let mut last_move: Option<f64> = None;
     let stop = loop {
         if let Some(max_rel) = options.target_max_rel {
             let dev = Deviation::measure(&problem.target, &bvh, &cur.equilibrium.positions);
@@ -424,6 +428,7 @@ pub fn optimize_from(
             &g,
             &memory,
             smoother.as_ref(),
+            last_move.map(|m| 2.0 * m),
             options,
         );
         if step.is_none() && !memory.is_empty() {
@@ -436,10 +441,11 @@ pub fn optimize_from(
                 &g,
                 &memory,
                 smoother.as_ref(),
+                None,
                 options,
             );
         }
-        let Some((z_new, point)) = step else {
+        let Some((z_new, point, whole)) = step else {
             break StopReason::LineSearchFailed;
         };
         let grad = match ev.gradient(&point, 1e-8) {
@@ -458,6 +464,7 @@ pub fn optimize_from(
         };
         let g_new = layout.gradient(&z_new, &grad);
         let s: Vec<f64> = z_new.iter().zip(&z).map(|(a, b)| a - b).collect();
+        last_move = (!whole).then(|| layout.panel_move(&s));
         let y: Vec<f64> = g_new.iter().zip(&g).map(|(a, b)| a - b).collect();
         memory.push(s, y);
         let rel = (cur.eval.value - point.eval.value) / cur.eval.value.abs().max(f64::MIN_POSITIVE);
@@ -520,8 +527,9 @@ pub fn optimize_from(
     })
 }
 
-/// One backtracking line search from `cur` (variables `z`, gradient `g`); returns
-/// the accepted variables and point, or None.
+/// One backtracking line search from `cur` (variables `z`, gradient `g`), its
+/// first panel move at most `move_cap` × D when given; returns the accepted
+/// variables and point and whether the first trial was taken whole, or None.
 #[allow(clippy::too_many_arguments)]
 fn line_search(
     layout: &Layout,
@@ -531,8 +539,9 @@ fn line_search(
     g: &[f64],
     memory: &Memory,
     smoother: Option<&Smoother>,
+    move_cap: Option<f64>,
     options: &OptimizeOptions,
-) -> Option<(Vec<f64>, Point)> {
+) -> Option<(Vec<f64>, Point, bool)> {
     let mut dir = match smoother {
         Some(sm) => memory.preconditioned_direction(g, &mut |v| sm.apply(v)),
         None => memory.direction(g),
@@ -551,6 +560,7 @@ fn line_search(
     } else {
         options.max_step
     };
+    let cap = move_cap.map_or(cap, |m| cap.min(m));
     let mut alpha = if moves > cap { cap / moves } else { 1.0 };
     let problem = ev.problem();
     // The predictor is linear in the step, so one solve serves every trial: the
@@ -584,7 +594,7 @@ fn line_search(
         };
         match ev.point(&params, Some(&warm), None) {
             Ok(p) if p.eval.value <= cur.eval.value + options.armijo * alpha * slope => {
-                return Some((zt, p));
+                return Some((zt, p, alpha == alpha0));
             }
             Ok(p) => {
                 // Minimizer of the quadratic through f(0), f'(0) and f(α), kept in [0.1α, 0.5α].
