@@ -420,30 +420,14 @@ pub fn optimize_from(
         if ev.forward_solves >= options.max_forward_solves {
             break StopReason::MaxForwardSolves;
         }
-        let mut step = line_search(
-            &layout,
-            &mut ev,
-            &cur,
-            &z,
-            &g,
-            &memory,
-            smoother.as_ref(),
-            last_move.map(|m| 2.0 * m),
-            options,
-        );
+        let search = |ev: &mut Evaluator<'_>, memory: &Memory, move_cap: Option<f64>| {
+            let sm = smoother.as_ref();
+            line_search(&layout, ev, &cur, &z, &g, memory, sm, move_cap, options)
+        };
+        let mut step = search(&mut ev, &memory, last_move.map(|m| 2.0 * m));
         if step.is_none() && !memory.is_empty() {
             memory.clear();
-            step = line_search(
-                &layout,
-                &mut ev,
-                &cur,
-                &z,
-                &g,
-                &memory,
-                smoother.as_ref(),
-                None,
-                options,
-            );
+            step = search(&mut ev, &memory, None);
         }
         let Some((z_new, point, whole)) = step else {
             break StopReason::LineSearchFailed;
