@@ -1,7 +1,10 @@
 //! Atomic output: every file is written to a temporary file in its target
 //! directory, flushed to disk, then renamed over the target, so a reader (or a
 //! crash) never sees half a file. An [`OutputLog`] records what a run has
-//! written, so a failure part-way can say which files are complete.
+//! written, so a failure part-way can say which files are complete, and
+//! [`OutputLog::check`] refuses a whole set of outputs before the first is
+//! written when one of them cannot be (a directory in its place, a directory
+//! that is missing or refuses new files), so the common failures leave nothing.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -80,6 +83,42 @@ impl OutputLog {
         Ok(())
     }
 
+    /// Checks, before anything is written, that every one of `paths` can be:
+    /// no directory stands where a file goes, and each directory takes a new
+    /// file (probed with a temporary file that is removed again). Failures
+    /// during the writes themselves (a full disk) remain possible.
+    pub fn check(&self, paths: &[PathBuf]) -> Result<(), WriteError> {
+        let fail = |path: &Path, source: std::io::Error| WriteError {
+            path: path.to_owned(),
+            source,
+            written: self.written.clone(),
+        };
+        let mut probed: Vec<&Path> = Vec::new();
+        for path in paths {
+            if path.is_dir() {
+                return Err(fail(
+                    path,
+                    std::io::Error::new(
+                        std::io::ErrorKind::IsADirectory,
+                        "a directory is in the way",
+                    ),
+                ));
+            }
+            let dir = match path.parent() {
+                Some(d) if !d.as_os_str().is_empty() => d,
+                _ => Path::new("."),
+            };
+            if !probed.contains(&dir) {
+                tempfile::Builder::new()
+                    .prefix(".formwork-probe.")
+                    .tempfile_in(dir)
+                    .map_err(|e| fail(path, e))?;
+                probed.push(dir);
+            }
+        }
+        Ok(())
+    }
+
     /// The files written so far.
     pub fn written(&self) -> &[PathBuf] {
         &self.written
@@ -115,5 +154,40 @@ mod tests {
         let msg = err.to_string();
         assert!(msg.contains("bad.txt") && msg.contains("good.txt"), "{msg}");
         assert!(!bad.exists());
+    }
+
+    #[test]
+    fn check_refuses_a_set_with_a_directory_in_the_way_of_its_last_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let paths = [dir.path().join("a.txt"), dir.path().join("b.txt")];
+        std::fs::create_dir(&paths[1]).unwrap();
+        let log = OutputLog::new();
+        let err = log.check(&paths).unwrap_err();
+        assert_eq!(err.path, paths[1]);
+        assert_eq!(err.source.kind(), std::io::ErrorKind::IsADirectory);
+        assert!(err.to_string().ends_with("(nothing was written)"), "{err}");
+        let left: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
+        assert_eq!(left.len(), 1, "only the blocking directory: {left:?}");
+    }
+
+    #[test]
+    fn check_refuses_a_missing_directory_and_passes_a_writable_one() {
+        let dir = tempfile::tempdir().unwrap();
+        let log = OutputLog::new();
+        let missing = dir.path().join("no").join("x.txt");
+        assert_eq!(
+            log.check(std::slice::from_ref(&missing))
+                .unwrap_err()
+                .source
+                .kind(),
+            std::io::ErrorKind::NotFound
+        );
+        log.check(&[dir.path().join("x.txt"), dir.path().join("y.txt")])
+            .unwrap();
+        assert_eq!(
+            std::fs::read_dir(dir.path()).unwrap().count(),
+            0,
+            "the probe leaves nothing"
+        );
     }
 }

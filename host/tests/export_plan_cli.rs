@@ -2,14 +2,34 @@
 //! patterns, the predicted shape, plan.json and report.html; plan.json reads back
 //! through the rig code's types (checksum verified) and describes the same hang, and
 //! the patterns of the optimized, equalized design pass the independent check
-//! (ezdxf, and the report rendered by headless Chromium).
+//! (ezdxf, and the report rendered by headless Chromium). The final deviation it
+//! reports is that of the shape it writes, and a failure before the files are
+//! written leaves none of them.
 
 mod export_support;
 
 use export_support::{chromium, egg, missing, peer_check, python_with_ezdxf};
+use formwork::design::optimize::figures::Deviation;
+use formwork::export::from_design::target_mesh;
+use formwork::mesh::Bvh;
 use formwork::model::Design;
 use formwork::rig::plan::RigPlan;
+use nalgebra::Point3;
+use std::path::Path;
 use std::process::Command;
+
+/// The vertices of an OBJ file that formwork wrote, m.
+fn obj_vertices(path: &Path) -> Vec<Point3<f64>> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .filter_map(|l| l.strip_prefix("v "))
+        .map(|l| {
+            let c: Vec<f64> = l.split_whitespace().map(|x| x.parse().unwrap()).collect();
+            Point3::new(c[0], c[1], c[2])
+        })
+        .collect()
+}
 
 #[test]
 fn plan_writes_plan_json_patterns_shape_and_report_into_out() {
@@ -97,6 +117,36 @@ fn plan_writes_plan_json_patterns_shape_and_report_into_out() {
     assert!(plan.frame.base_z_m < 0.0);
 
     let design = Design::load(&out.join("design.json")).unwrap();
+    // The final figures describe the written shape: predicted.obj measured
+    // against design.json's target gives the reported final deviation.
+    let target = target_mesh(&design);
+    let written = Deviation::measure(
+        &target,
+        &Bvh::new(&target),
+        &obj_vertices(&out.join("predicted.obj")),
+    );
+    let fin = &v["deviation"]["final"];
+    for (key, value) in [
+        ("max_m", written.max_m),
+        ("mean_m", written.mean_m),
+        ("rms_m", written.rms_m),
+    ] {
+        let reported = fin[key].as_f64().unwrap();
+        assert!(
+            (reported - value).abs() <= 1e-12 * value.max(1e-9),
+            "final {key} {reported} is not the written shape's {value}"
+        );
+    }
+    let before = v["deviation"]["before_equalization"]["max_m"]
+        .as_f64()
+        .unwrap();
+    eprintln!(
+        "deviation max {:.4} mm before equalization, {:.4} mm written; shape moved {:.4} mm",
+        before * 1e3,
+        written.max_m * 1e3,
+        v["equalization"]["shape_moved_m"].as_f64().unwrap() * 1e3
+    );
+    assert!(v["equalization"]["warm_started"].as_bool().unwrap());
     let Some(py) = python_with_ezdxf() else {
         return missing("python3 with ezdxf");
     };
@@ -110,4 +160,37 @@ fn plan_writes_plan_json_patterns_shape_and_report_into_out() {
         "{said}"
     );
     eprint!("{said}");
+}
+
+#[test]
+fn plan_that_cannot_write_its_last_file_writes_none() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = egg(dir.path());
+    let out = dir.path().join("out");
+    // plan.json is the last file written; a directory in its place used to leave
+    // design.json and five other files behind.
+    std::fs::create_dir_all(out.join("plan.json")).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_formwork"))
+        .arg("plan")
+        .arg(&model)
+        .args(["--panels", "4", "--starts", "1", "--iterations", "1"])
+        .args(["--resolution", "200", "--no-supports"])
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "I/O failure exit code: {stderr}");
+    assert!(
+        stderr.contains("formwork: writing: cannot write")
+            && stderr.contains("plan.json")
+            && stderr.contains("(nothing was written)"),
+        "{stderr}"
+    );
+    let left: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(left, ["plan.json"], "no new output");
+    assert!(o.stdout.is_empty(), "no report on stdout");
 }

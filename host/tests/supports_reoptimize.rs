@@ -215,5 +215,8 @@ fn no_supports_places_none() {
     assert!(v["supports"].is_null());
     let design = Design::load(&dir.path().join("out/design.json")).unwrap();
     assert_eq!(design.supports, Default::default());
-    assert_eq!(v["deviation"]["final"], v["deviation"]["optimized"]);
+    assert_eq!(
+        v["deviation"]["before_equalization"],
+        v["deviation"]["optimized"]
+    );
 }

@@ -8,7 +8,7 @@ use formwork::mesh::{remesh, RemeshOptions, Remeshed};
 use std::path::PathBuf;
 
 /// Name under which the built-in model appears in reports and errors.
-pub const DEFAULT_MODEL_NAME: &str = "<default model: bean>";
+pub const DEFAULT_MODEL_NAME: &str = "bean (built-in default model)";
 
 /// Which mesh to read and how to interpret it.
 #[derive(Clone, Debug, clap::Args)]

@@ -11,6 +11,7 @@
 //! - [`objective`]: the terms of Eq. 9 with their gradients, scale-free weights.
 //! - [`adjoint`]: the total derivative of solve-then-evaluate (adjoint method).
 //! - [`optimize`]: L-BFGS on panels, orientation and string lengths; the orientation search.
+//! - [`settle`]: the equilibrium and figures of a finished design as it is written.
 
 pub mod adjoint;
 pub mod centroid;
@@ -19,6 +20,7 @@ pub mod objective;
 pub mod optimize;
 pub mod render;
 pub mod sampling;
+pub mod settle;
 pub mod sphere;
 pub mod stability;
 pub mod stability_map;

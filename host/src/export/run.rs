@@ -1,6 +1,8 @@
 //! One export run: render every output in memory (so a failure while building
-//! leaves nothing on disk), then write each file atomically, recording what was
-//! written so a failure part-way says which files are complete.
+//! leaves nothing on disk), check that every file can be written (so a directory
+//! in the way or a read-only directory leaves nothing either), then write each
+//! file atomically, recording what was written so a failure part-way says which
+//! files are complete.
 //!
 //! Files, in the output directory: `patterns.svg`, `patterns.dxf`,
 //! `report.html`, and with a predicted shape `predicted.ply` and
@@ -13,8 +15,8 @@ use super::shape::{shape_obj, shape_ply, surface_deviation, ShapeError};
 use super::svg::pattern_svg;
 use crate::atomic::{OutputLog, WriteError};
 use crate::mesh::TriMesh;
+use crate::physics::wrinkles::is_wrinkled;
 use crate::rig::plan::{PlanIssue, RigPlan};
-use crate::supports::wrinkles::is_wrinkled;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -125,7 +127,8 @@ pub struct ExportSummary {
 
 /// The outputs rendered in memory: (file name, content) in writing order.
 pub struct Rendered {
-    /// Files to write.
+    /// Files to write; a caller may add its own (e.g. `design.json`) so that all
+    /// of a run's outputs are checked and written together.
     pub files: Vec<(&'static str, Vec<u8>)>,
     /// The summary (without `files`).
     pub summary: ExportSummary,
@@ -217,15 +220,18 @@ pub fn render(input: &ExportInput, params: &ExportParams) -> Result<Rendered, Ex
     Ok(Rendered { files, summary })
 }
 
-/// Writes rendered outputs into `dir` (created if missing), each atomically.
+/// Writes rendered outputs into `dir` (created if missing), each atomically,
+/// after checking that all of them can be written ([`OutputLog::check`]).
 pub fn write_rendered(dir: &Path, rendered: Rendered) -> Result<ExportSummary, ExportError> {
     std::fs::create_dir_all(dir).map_err(|source| ExportError::CreateDir {
         path: dir.to_owned(),
         source,
     })?;
     let mut log = OutputLog::new();
-    for (name, bytes) in &rendered.files {
-        log.write(&dir.join(name), bytes)?;
+    let paths: Vec<PathBuf> = rendered.files.iter().map(|(n, _)| dir.join(n)).collect();
+    log.check(&paths)?;
+    for (path, (_, bytes)) in paths.iter().zip(&rendered.files) {
+        log.write(path, bytes)?;
     }
     let mut summary = rendered.summary;
     summary.files = log.written().to_vec();
@@ -363,9 +369,10 @@ mod tests {
     }
 
     #[test]
-    fn failure_part_way_names_the_complete_files() {
+    fn directory_in_the_way_of_the_last_file_writes_nothing() {
         let dir = tempfile::tempdir().unwrap();
-        // A directory where report.html should go makes the third write fail.
+        // report.html is the last file without a plan; a directory there used to
+        // fail the third write after two patterns were on disk.
         std::fs::create_dir(dir.path().join("report.html")).unwrap();
         let pat = pillow();
         let target = icosphere(0.1, 0);
@@ -377,19 +384,15 @@ mod tests {
         .unwrap_err();
         let msg = err.to_string();
         assert!(
-            msg.starts_with("cannot write") && msg.contains("report.html"),
-            "{msg}"
-        );
-        assert!(
-            msg.contains("already written")
-                && msg.contains("patterns.svg")
-                && msg.contains("patterns.dxf"),
+            msg.starts_with("cannot write")
+                && msg.contains("report.html")
+                && msg.ends_with("(nothing was written)"),
             "{msg}"
         );
         let left: Vec<_> = std::fs::read_dir(dir.path())
             .unwrap()
             .map(|e| e.unwrap().file_name())
             .collect();
-        assert_eq!(left.len(), 3, "no temporary file left: {left:?}");
+        assert_eq!(left, ["report.html"], "nothing else written: {left:?}");
     }
 }

@@ -5,7 +5,9 @@
 //! Everything works on plain arrays: deformed positions x̄ (m, one
 //! `Point3` per vertex), triangles `[usize; 3]` and each triangle's rest corners in
 //! its panel (m, 2-D, x = warp). Equilibrium (∇Π = 0 over the free vertices) is
-//! found by [`crate::solve`].
+//! found by [`crate::solve`]. [`wrinkles`] reads the paper's §8.6 wrinkle rule off
+//! a state's principal stretches; it lives here, with the membrane it describes, so
+//! the design, supports and export stages all use the one rule.
 
 pub mod assembly;
 pub mod hydrostatic;
@@ -18,6 +20,7 @@ pub mod sensitivity;
 pub mod sparse;
 pub mod supports;
 pub mod tension_field;
+pub mod wrinkles;
 
 pub use assembly::{Assembler, EnergyTerms, Evaluation, HessianKind};
 pub use hydrostatic::{Hydrostatic, Pressure, STANDARD_GRAVITY};
@@ -25,6 +28,7 @@ pub use material::{Material, MaterialSpec, MaterialTable};
 pub use model::{boundary_vertices, top_vertices, Load, Model};
 pub use supports::{Cable, PlaneSupport, StringSupport};
 pub use tension_field::{Law, MembraneModel, Regime};
+pub use wrinkles::{predict_wrinkles, WrinkleMap};
 
 /// Why a model, material or state was rejected.
 #[derive(Debug, thiserror::Error, PartialEq)]

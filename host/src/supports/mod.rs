@@ -1,5 +1,4 @@
-//! Automatic placement of external supports (paper §4, §7) and the wrinkle
-//! prediction of §8.6.
+//! Automatic placement of external supports (paper §4, §7).
 //!
 //! [`place_supports`] works in the paper's order, each support followed by
 //! re-optimization ([`Reoptimize`]) and a fresh look at the deviation:
@@ -20,7 +19,7 @@
 //! and plane offsets free); [`EquilibriumOnly`] measures supports at their
 //! target lengths on fixed panels. [`figures`] turns the result into
 //! the plain numbers the exporter writes (unloaded string lengths, tensions,
-//! plate poses and loads); [`wrinkles`] flags faces that will wrinkle.
+//! plate poses and loads).
 
 pub mod args;
 pub mod cables;
@@ -31,14 +30,12 @@ pub mod options;
 pub mod planes;
 pub mod reoptimize;
 pub mod strings;
-pub mod wrinkles;
 
 pub use args::SupportArgs;
 pub use cast::{Cast, Deviation, EquilibriumOnly, Outcome, Reoptimize};
 pub use figures::{support_figures, SupportFigures};
 pub use options::{Cord, SupportOptions};
 pub use reoptimize::{DesignReoptimizer, ReoptimizeStats};
-pub use wrinkles::{predict_wrinkles, WrinkleMap};
 
 use nalgebra::{Point3, Unit, Vector3};
 use serde::Serialize;

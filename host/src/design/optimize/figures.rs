@@ -1,5 +1,5 @@
 //! Figures of a predicted shape: deviation from the target and seam length mismatch
-//! (the wrinkle-prone area is [`crate::supports::wrinkles`]'s).
+//! (the wrinkle-prone area is [`crate::physics::wrinkles`]'s).
 
 use nalgebra::Point3;
 use serde::Serialize;

@@ -215,7 +215,7 @@ pub struct Optimized {
     /// Largest seam length mismatch of the result, m.
     pub seam_mismatch_max_m: f64,
     /// Wrinkle-prone fraction of the deformed area (paper §8.6,
-    /// [`crate::supports::wrinkles`]), 0–1.
+    /// [`crate::physics::wrinkles`]), 0–1.
     pub wrinkle_area_fraction: f64,
     /// Accepted iterations.
     pub iterations: usize,
@@ -484,7 +484,7 @@ pub fn optimize_from(
     );
     Ok(Optimized {
         seam_mismatch_max_m: figures::seam_mismatch_max(&problem, &cur.params),
-        wrinkle_area_fraction: crate::supports::predict_wrinkles(
+        wrinkle_area_fraction: crate::physics::predict_wrinkles(
             &cur.model,
             &cur.equilibrium.positions,
         )

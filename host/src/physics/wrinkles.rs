@@ -12,7 +12,7 @@
 use nalgebra::Point3;
 use serde::Serialize;
 
-use crate::physics::Model;
+use super::Model;
 
 /// Per-face wrinkle flags and the wrinkled share of the surface.
 #[derive(Clone, Debug, PartialEq, Serialize)]

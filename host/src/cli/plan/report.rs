@@ -1,0 +1,394 @@
+//! What `formwork plan` reports: the `--json` object, the human summary on
+//! stdout, the report's metric rows and the caster's description of the worst
+//! spot. Every "final" figure describes the design as written (after seam
+//! equalization, solved again); the figures before equalization sit beside them.
+
+use formwork::design::optimize::figures::Deviation;
+use formwork::design::optimize::search::RunSummary;
+use formwork::design::settle::Settled;
+use formwork::export::report::Metric;
+use formwork::mesh::TriMesh;
+use formwork::supports::{support_figures, Attempt, ReoptimizeStats, SupportFigures, Supported};
+use serde::Serialize;
+use std::io::Write;
+
+#[derive(Serialize)]
+pub(super) struct OrientationOut {
+    pub up: [f64; 3],
+    pub polar_rad: f64,
+    pub azimuth_rad: f64,
+    pub polar_deg: f64,
+    pub azimuth_deg: f64,
+}
+
+#[derive(Serialize)]
+pub(super) struct StabilityOut {
+    pub phi: f64,
+    pub phi_hat: f64,
+    pub any_stable_orientation: bool,
+}
+
+#[derive(Serialize)]
+pub(super) struct TermsOut {
+    deviation: f64,
+    stability: f64,
+    seam_length: f64,
+    seam_smoothness: f64,
+    span: f64,
+}
+
+impl From<formwork::design::objective::Terms> for TermsOut {
+    fn from(t: formwork::design::objective::Terms) -> Self {
+        Self {
+            deviation: t.deviation,
+            stability: t.stability,
+            seam_length: t.seam_length,
+            seam_smoothness: t.seam_smoothness,
+            span: t.span,
+        }
+    }
+}
+
+#[derive(Serialize)]
+pub(super) struct ObjectiveOut {
+    pub initial: f64,
+    /// At the optimizer's result.
+    #[serde(rename = "final")]
+    pub final_: f64,
+    pub initial_terms: TermsOut,
+    pub final_terms: TermsOut,
+    /// At the written design (plan's weights; supports and equalization included).
+    pub written: f64,
+    pub written_terms: TermsOut,
+}
+
+#[derive(Serialize)]
+pub(super) struct DeviationOut {
+    pub naive: Deviation,
+    pub compensated: Deviation,
+    pub optimized: Deviation,
+    /// The last design before seam equalization: with its supports, or the
+    /// optimized one without.
+    pub before_equalization: Deviation,
+    /// The design as written: the equilibrium of the equalized design.
+    #[serde(rename = "final")]
+    pub final_: Deviation,
+}
+
+/// Seam equalization and the forward solve of the equalized design.
+#[derive(Serialize)]
+pub(super) struct EqualizationOut {
+    #[serde(flatten)]
+    pub report: formwork::panels::equalize::EqualizeReport,
+    /// Whether the solve of the equalized design converged from the last
+    /// equilibrium (false: from the target).
+    pub warm_started: bool,
+    /// Largest vertex displacement of the predicted shape it caused, m.
+    pub shape_moved_m: f64,
+    /// Newton iterations of that solve.
+    pub newton_iterations: usize,
+}
+
+/// The supports stage: the design re-optimized with and without supports under
+/// the same per-support budget, and the supports placed.
+#[derive(Serialize)]
+pub(super) struct SupportsOut {
+    /// Deviation of the design without supports after one re-optimization.
+    pub without: Deviation,
+    /// Deviation of the design with the supports, before seam equalization.
+    pub with_before_equalization: Deviation,
+    /// Deviation of the written (equalized) design with the supports.
+    pub with: Deviation,
+    /// Strings (unloaded length the winch sets, tension at full fill), planes
+    /// (pose, outline, load) and cables, of the written design.
+    pub figures: SupportFigures,
+    /// Every support tried, kept or not.
+    pub attempts: Vec<Attempt>,
+    pub reoptimization: ReoptimizeStats,
+    /// Wrinkle-prone share of the deformed area of the written design (§8.6).
+    pub wrinkle_area_fraction: f64,
+    /// Faces flagged as wrinkling.
+    pub wrinkled_faces: Vec<usize>,
+}
+
+#[derive(Serialize)]
+pub(super) struct Seconds {
+    pub load: f64,
+    pub working_mesh: f64,
+    pub panels: f64,
+    pub orientation: f64,
+    pub optimization: f64,
+    pub supports: f64,
+    /// Seam equalization and the solve of the equalized design.
+    pub equalization: f64,
+    /// Rendering every output in memory and the rig plan's partial fills.
+    pub outputs: f64,
+    pub write: f64,
+    pub total: f64,
+}
+
+#[derive(Serialize)]
+pub(super) struct Report {
+    pub file: String,
+    pub vertices: usize,
+    pub faces: usize,
+    pub diag_m: f64,
+    pub panels: usize,
+    pub orientation: OrientationOut,
+    pub stability: StabilityOut,
+    pub objective: ObjectiveOut,
+    pub deviation: DeviationOut,
+    pub seam_mismatch_max_m: f64,
+    pub equalization: EqualizationOut,
+    /// Of the written design.
+    pub wrinkle_area_fraction: f64,
+    /// Of the optimizer's result (before supports and equalization).
+    pub wrinkle_area_fraction_optimized: f64,
+    pub iterations: usize,
+    pub forward_solves: usize,
+    pub stop: formwork::design::optimize::StopReason,
+    pub compensation: formwork::design::optimize::compensate::Compensation,
+    pub runs: Vec<RunSummary>,
+    /// Null with --no-supports.
+    pub supports: Option<SupportsOut>,
+    pub warnings: Vec<String>,
+    pub files: Vec<String>,
+    pub seconds: Seconds,
+}
+
+/// Where the deviation is worst, said the way a caster would: how far and which way
+/// (sag below the target along gravity, or bulge) and where on the model.
+pub(super) fn worst_spot(
+    target: &TriMesh,
+    predicted: &[nalgebra::Point3<f64>],
+    up: &[f64; 3],
+) -> String {
+    let bvh = formwork::mesh::Bvh::new(target);
+    let up = nalgebra::Vector3::from(*up);
+    let mut worst = (0.0, 0usize, nalgebra::Vector3::zeros());
+    for (v, p) in predicted.iter().enumerate() {
+        if let Some(c) = bvh.closest_point(target, p) {
+            if c.distance > worst.0 {
+                worst = (c.distance, v, p - c.point);
+            }
+        }
+    }
+    let h = |p: &nalgebra::Point3<f64>| p.coords.dot(&up);
+    let (hmin, hmax) = target
+        .positions
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+            (a.min(h(p)), b.max(h(p)))
+        });
+    let at = target.positions[worst.1];
+    let rel_height = (h(&at) - hmin) / (hmax - hmin).max(f64::MIN_POSITIVE);
+    let way = if worst.2.dot(&up) < -0.5 * worst.2.norm() {
+        "sags"
+    } else if worst.2.dot(&up) > 0.5 * worst.2.norm() {
+        "rises"
+    } else {
+        "bulges sideways"
+    };
+    format!(
+        "the fabric {way} {:.1} mm at vertex {} ({:.0} % of the height from the bottom, at ({:.3}, {:.3}, {:.3}) m)",
+        worst.0 * 1e3,
+        worst.1,
+        100.0 * rel_height,
+        at.x,
+        at.y,
+        at.z
+    )
+}
+
+/// The supports stage's figures, measured on the written design `settled`.
+pub(super) fn supports_out(
+    s: &Supported,
+    settled: &Settled,
+    sewn: &TriMesh,
+    bvh: &formwork::mesh::Bvh,
+) -> SupportsOut {
+    let p = &s.placement;
+    let x = &settled.equilibrium.positions;
+    let (_, written) = s.cast.measure(x);
+    SupportsOut {
+        without: Deviation::measure(sewn, bvh, &p.unsupported.equilibrium.positions),
+        with_before_equalization: Deviation::measure(sewn, bvh, &p.supported.equilibrium.positions),
+        with: settled.deviation,
+        figures: support_figures(
+            &settled.model,
+            x,
+            &s.cast.target.positions,
+            &p.unsupported.deviation,
+            &written,
+        ),
+        attempts: p.attempts.clone(),
+        reoptimization: s.stats,
+        wrinkle_area_fraction: settled.wrinkles.area_fraction,
+        wrinkled_faces: (0..settled.wrinkles.wrinkled.len())
+            .filter(|&f| settled.wrinkles.wrinkled[f])
+            .collect(),
+    }
+}
+
+fn support_lines(s: &SupportsOut) -> Vec<(String, String)> {
+    let mut out = Vec::new();
+    for (k, q) in s.figures.strings.iter().enumerate() {
+        out.push((
+            format!("string S{}", k + 1),
+            format!(
+                "vertex {}: unloaded length {:.1} mm (the winch setting), tension {:.1} N at full fill",
+                q.vertex,
+                q.unloaded_length_m * 1e3,
+                q.tension_full_n
+            ),
+        ));
+    }
+    for (k, q) in s.figures.planes.iter().enumerate() {
+        out.push((
+            format!("plane P{}", k + 1),
+            format!(
+                "point ({:.3}, {:.3}, {:.3}) m, normal ({:+.3}, {:+.3}, {:+.3}), {} contact vertices, load {:.1} N at full fill",
+                q.origin_m[0],
+                q.origin_m[1],
+                q.origin_m[2],
+                q.normal[0],
+                q.normal[1],
+                q.normal[2],
+                q.contact.len(),
+                q.load_full_n
+            ),
+        ));
+    }
+    for (k, q) in s.figures.cables.iter().enumerate() {
+        out.push((
+            format!("cable C{}", k + 1),
+            format!(
+                "{} vertices: rest length {:.1} mm, {:.1} mm and tension {:.1} N at full fill",
+                q.vertices.len(),
+                q.rest_length_m * 1e3,
+                q.loaded_length_m * 1e3,
+                q.tension_full_n
+            ),
+        ));
+    }
+    out
+}
+
+fn mm(d: &Deviation) -> String {
+    format!("max {:.2} mm, mean {:.2} mm", d.max_m * 1e3, d.mean_m * 1e3)
+}
+
+/// The report's metric rows.
+pub(super) fn metrics(r: &Report) -> Vec<Metric> {
+    let mut out = vec![
+        Metric::new(
+            "objective",
+            format!(
+                "{:.4e} → {:.4e} (written design {:.4e})",
+                r.objective.initial, r.objective.final_, r.objective.written
+            ),
+        ),
+        Metric::new("deviation (naive panels)", mm(&r.deviation.naive)),
+        Metric::new("deviation (optimized)", mm(&r.deviation.optimized)),
+        Metric::new("deviation (written design)", mm(&r.deviation.final_)),
+        Metric::new("stability Φ̂(d)", format!("{:.3}", r.stability.phi_hat)),
+    ];
+    if let Some(s) = &r.supports {
+        out.push(Metric::new("deviation without supports", mm(&s.without)));
+        out.push(Metric::new("deviation with supports", mm(&s.with)));
+        out.extend(support_lines(s).into_iter().map(|(k, v)| Metric::new(k, v)));
+    }
+    out.push(Metric::new(
+        "wrinkle-prone area",
+        format!("{:.1} %", 100.0 * r.wrinkle_area_fraction),
+    ));
+    out
+}
+
+pub(super) fn write_human(w: &mut dyn Write, r: &Report) -> std::io::Result<()> {
+    writeln!(
+        w,
+        "{}: {} vertices, {} panels, diagonal {:.3} m",
+        r.file, r.vertices, r.panels, r.diag_m
+    )?;
+    writeln!(
+        w,
+        "orientation   d = ({:+.3}, {:+.3}, {:+.3})  θ {:.1}°  φ {:.1}°  Φ {:+.3}  Φ̂ {:.3}",
+        r.orientation.up[0],
+        r.orientation.up[1],
+        r.orientation.up[2],
+        r.orientation.polar_deg,
+        r.orientation.azimuth_deg,
+        r.stability.phi,
+        r.stability.phi_hat
+    )?;
+    let dev = |d: &Deviation| {
+        format!(
+            "max {:.2} mm ({:.2} %), mean {:.2} mm ({:.3} %), rms {:.2} mm",
+            d.max_m * 1e3,
+            100.0 * d.max_rel_diag,
+            d.mean_m * 1e3,
+            100.0 * d.mean_rel_diag,
+            d.rms_m * 1e3
+        )
+    };
+    writeln!(w, "naive panels  {}", dev(&r.deviation.naive))?;
+    writeln!(
+        w,
+        "compensated   {} ({} of {} passes kept)",
+        dev(&r.deviation.compensated),
+        r.compensation.accepted,
+        r.compensation.passes.len()
+    )?;
+    writeln!(w, "optimized     {}", dev(&r.deviation.optimized))?;
+    if let Some(s) = &r.supports {
+        writeln!(w, "unsupported   {}", dev(&s.without))?;
+        writeln!(w, "supported     {}", dev(&s.with_before_equalization))?;
+    }
+    writeln!(w, "written       {}", dev(&r.deviation.final_))?;
+    if let Some(s) = &r.supports {
+        for (k, v) in support_lines(s) {
+            writeln!(w, "{k:<13} {v}")?;
+        }
+    }
+    writeln!(
+        w,
+        "objective     {:.4e} → {:.4e} in {} iterations, {} forward solves ({:?}); written design {:.4e}",
+        r.objective.initial,
+        r.objective.final_,
+        r.iterations,
+        r.forward_solves,
+        r.stop,
+        r.objective.written
+    )?;
+    writeln!(
+        w,
+        "seams         mismatch {:.3} → {:.2e} mm (sew lines moved ≤ {:.3} mm, shape ≤ {:.3} mm); wrinkle-prone area {:.1} %",
+        r.equalization.report.mismatch_before_m * 1e3,
+        r.seam_mismatch_max_m * 1e3,
+        r.equalization.report.max_move_m * 1e3,
+        r.equalization.shape_moved_m * 1e3,
+        100.0 * r.wrinkle_area_fraction
+    )?;
+    let s = &r.seconds;
+    writeln!(
+        w,
+        "seconds       load {:.2}, panels {:.2}, orientation {:.2}, optimization {:.2}, supports {:.2}, equalization {:.2}, outputs {:.2}, write {:.2}, total {:.2}",
+        s.load,
+        s.panels,
+        s.orientation,
+        s.optimization,
+        s.supports,
+        s.equalization,
+        s.outputs,
+        s.write,
+        s.total
+    )?;
+    for warning in &r.warnings {
+        writeln!(w, "warning: {warning}")?;
+    }
+    for f in &r.files {
+        writeln!(w, "wrote {f}")?;
+    }
+    Ok(())
+}
