@@ -299,6 +299,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
         iterations: best.iterations,
         forward_solves: best.forward_solves,
         stop: best.stop,
+        remeshes: best.remeshes.len(),
         compensation: best.compensation.clone(),
         runs: found.runs.clone(),
         supports: supported

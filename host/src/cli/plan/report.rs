@@ -147,6 +147,8 @@ pub(super) struct Report {
     pub iterations: usize,
     pub forward_solves: usize,
     pub stop: formwork::design::optimize::StopReason,
+    /// Panel remeshes during the optimization of the best start.
+    pub remeshes: usize,
     pub compensation: formwork::design::optimize::compensate::Compensation,
     pub runs: Vec<RunSummary>,
     /// Null with --no-supports.

@@ -26,8 +26,10 @@
 //! reached; or no acceptable step along the direction or along −g.
 //!
 //! **Remeshing.** A step that would make a panel triangle's aspect ratio exceed
-//! `max_aspect` is shortened instead (the paper remeshes such panels; the panel
-//! remesher is not part of this module).
+//! `max_aspect` is shortened instead. When that holds the optimizer back (see
+//! [`restart`]), the worn panels are remeshed, the equilibrium is carried over as
+//! the warm start and the optimization continues on the new design with the budget
+//! left; the history records the remeshed design's objective as a new baseline.
 //!
 //! Everything is sequential and ordered, so a run is deterministic for given input
 //! and options.
@@ -37,6 +39,7 @@ pub mod evaluate;
 pub mod figures;
 pub mod lbfgs;
 pub mod problem;
+pub mod restart;
 pub mod search;
 pub mod smooth;
 
@@ -85,6 +88,12 @@ pub struct OptimizeOptions {
     pub optimize_rest_lengths: bool,
     /// Largest panel-triangle aspect ratio a step may create. Default 40.
     pub max_aspect: f64,
+    /// Remeshes of the panels at most when the aspect limit holds the optimizer
+    /// back ([`restart`]); 0 turns remeshing off. Default 2.
+    pub max_remeshes: usize,
+    /// A panel is worn (remeshed) once a triangle's aspect ratio exceeds this
+    /// fraction of the limit. Default 0.8.
+    pub remesh_aspect: f64,
     /// Armijo constant. Default 1e-4.
     pub armijo: f64,
     /// Trials per line search. Default 8.
@@ -119,6 +128,8 @@ impl Default for OptimizeOptions {
             optimize_orientation: true,
             optimize_rest_lengths: true,
             max_aspect: 40.0,
+            max_remeshes: 2,
+            remesh_aspect: 0.8,
             armijo: 1e-4,
             max_trials: 8,
             memory: 8,
@@ -198,7 +209,8 @@ pub struct Optimized {
     pub params: Params,
     /// Predicted (deformed) positions of the sewn vertices, m.
     pub predicted: Vec<Point3<f64>>,
-    /// Predicted positions with the starting (naive) panels, m.
+    /// Predicted positions with the starting (naive) panels, m, on the starting
+    /// design's sewn vertices (after a remesh their count differs from `predicted`).
     pub naive_predicted: Vec<Point3<f64>>,
     /// O before and after.
     pub initial_objective: f64,
@@ -221,7 +233,9 @@ pub struct Optimized {
     pub iterations: usize,
     /// Forward solves (trials and failures included).
     pub forward_solves: usize,
-    /// Objective after each accepted iteration (the start first).
+    /// Objective after each accepted iteration (the start first); after a remesh
+    /// the remeshed design's objective, a new baseline (its index is
+    /// [`restart::Remeshing::history_index`]), then that design's iterations.
     pub history: Vec<f64>,
     /// Orientations of the accepted iterates (the start first).
     pub visited: Vec<Vector3<f64>>,
@@ -235,6 +249,8 @@ pub struct Optimized {
     pub compensated_deviation: Deviation,
     /// Relative force residual of the result's equilibrium (see [`crate::solve`]).
     pub residual_rel: f64,
+    /// The remeshes, in order (`design` is the last remeshed design).
+    pub remeshes: Vec<restart::Remeshing>,
 }
 
 /// The variable vector of the optimizer and its mapping to [`Params`].
@@ -253,6 +269,20 @@ struct Layout {
 }
 
 impl Layout {
+    /// The layout of `problem` with variables starting at `base`.
+    fn new(problem: &Problem, base: &Params, options: &OptimizeOptions) -> Self {
+        Self {
+            n_panel: base.panel.len(),
+            orientation: options.optimize_orientation,
+            rest: options.optimize_rest_lengths && !base.support_values().is_empty(),
+            n_supports: base.support_values().len(),
+            max_aspect: options.max_aspect.max(1.25 * problem.worst_aspect(base)),
+            diag: problem.diag(),
+            d0: base.up,
+            base: base.clone(),
+        }
+    }
+
     fn len(&self) -> usize {
         2 * self.n_panel
             + if self.orientation { 2 } else { 0 }
@@ -357,27 +387,7 @@ pub fn optimize_from(
     design.validate()?;
     let problem = Problem::new(design, options.physical.clone(), options.weights);
     let base = problem.params_of(design, start_up);
-    let layout = Layout {
-        n_panel: base.panel.len(),
-        orientation: options.optimize_orientation,
-        rest: options.optimize_rest_lengths && !base.support_values().is_empty(),
-        n_supports: base.support_values().len(),
-        max_aspect: options.max_aspect.max(1.25 * problem.worst_aspect(&base)),
-        diag: problem.diag(),
-        d0: base.up,
-        base: base.clone(),
-    };
-    let smoother = if options.smoothing_edges > 0.0 {
-        match Smoother::new(&problem, options.smoothing_edges) {
-            Ok(s) => Some(s),
-            Err(e) => {
-                tracing::warn!(%e, "gradient smoother unavailable; using the plain gradient");
-                None
-            }
-        }
-    } else {
-        None
-    };
+    let layout = Layout::new(&problem, &base, options);
     let mut ev = Evaluator::new(&problem, options.newton.clone());
     let warm = warm.filter(|w| w.len() == problem.target.positions.len());
     let start = ev.point(&base, warm, None)?;
@@ -390,10 +400,6 @@ pub fn optimize_from(
         Deviation::measure(&problem.target, &bvh, &start.equilibrium.positions);
     let grad0 = ev.gradient(&start, 1e-8)?;
 
-    let mut z = layout.encode(&start.params);
-    let mut g = layout.gradient(&z, &grad0);
-    let mut cur = start;
-    let mut memory = Memory::new(options.memory);
     // The objective of the naive start, then of each kept compensation pass.
     let mut history = vec![initial.0];
     history.extend(
@@ -403,87 +409,38 @@ pub fn optimize_from(
             .filter(|p| p.accepted)
             .map(|p| p.objective),
     );
-    let mut visited = vec![cur.params.up.into_inner()];
-    let mut small = 0;
-    let mut iterations = 0;
-    let mut last_move: Option<f64> = None;
-    let stop = loop {
-        if let Some(max_rel) = options.target_max_rel {
-            let dev = Deviation::measure(&problem.target, &bvh, &cur.equilibrium.positions);
-            if dev.max_rel_diag <= max_rel && dev.mean_rel_diag <= options.target_mean_rel {
-                break StopReason::DeviationReached;
-            }
-        }
-        if iterations >= options.max_iterations {
-            break StopReason::MaxIterations;
-        }
-        if ev.forward_solves >= options.max_forward_solves {
-            break StopReason::MaxForwardSolves;
-        }
-        let search = |ev: &mut Evaluator<'_>, memory: &Memory, move_cap: Option<f64>| {
-            let sm = smoother.as_ref();
-            line_search(&layout, ev, &cur, &z, &g, memory, sm, move_cap, options)
-        };
-        let mut step = search(&mut ev, &memory, last_move.map(|m| 2.0 * m));
-        if step.is_none() && !memory.is_empty() {
-            memory.clear();
-            step = search(&mut ev, &memory, None);
-        }
-        let Some((z_new, point, whole)) = step else {
-            break StopReason::LineSearchFailed;
-        };
-        let grad = match ev.gradient(&point, 1e-8) {
-            Ok(grad) => grad,
-            Err(e) => {
-                tracing::warn!(%e, "adjoint failed at an accepted point; stopping there");
-                let decrease = cur.eval.value - point.eval.value;
-                if decrease > 0.0 {
-                    cur = point;
-                    iterations += 1;
-                    history.push(cur.eval.value);
-                    visited.push(cur.params.up.into_inner());
-                }
-                break StopReason::LineSearchFailed;
-            }
-        };
-        let g_new = layout.gradient(&z_new, &grad);
-        let s: Vec<f64> = z_new.iter().zip(&z).map(|(a, b)| a - b).collect();
-        last_move = (!whole).then(|| layout.panel_move(&s));
-        let y: Vec<f64> = g_new.iter().zip(&g).map(|(a, b)| a - b).collect();
-        memory.push(s, y);
-        let rel = (cur.eval.value - point.eval.value) / cur.eval.value.abs().max(f64::MIN_POSITIVE);
-        tracing::debug!(
-            iteration = iterations,
-            objective = point.eval.value,
-            rel,
-            forward_solves = ev.forward_solves,
-            "accepted step"
-        );
-        z = z_new;
-        g = g_new;
-        cur = point;
-        iterations += 1;
-        history.push(cur.eval.value);
-        visited.push(cur.params.up.into_inner());
-        small = if rel < options.rel_decrease {
-            small + 1
-        } else {
-            0
-        };
-        if small >= 2 {
-            break StopReason::Converged;
-        }
+    let mut run = Run {
+        visited: vec![start.params.up.into_inner()],
+        history,
+        iterations: 0,
+        forward_solves: 0,
+        projected_adjoints: 0,
+        remeshes: Vec::new(),
     };
+    let leg = descend(
+        &mut ev,
+        layout,
+        start,
+        &grad0,
+        &bvh,
+        &mut run,
+        options.max_remeshes > 0,
+        options,
+    );
+    drop(ev);
+    let done = restart::continue_remeshed(design.clone(), problem, leg, &mut run, options);
+    let (problem, cur) = (&done.problem, done.point);
 
+    let bvh = Bvh::new(&problem.target);
     let deviation = Deviation::measure(&problem.target, &bvh, &cur.equilibrium.positions);
-    let mut out = design.clone();
+    let mut out = done.design;
     problem.store(
         &cur.params,
         &mut out,
         design.orientation.as_ref().and_then(|o| o.stability),
     );
     Ok(Optimized {
-        seam_mismatch_max_m: figures::seam_mismatch_max(&problem, &cur.params),
+        seam_mismatch_max_m: figures::seam_mismatch_max(problem, &cur.params),
         wrinkle_area_fraction: crate::physics::predict_wrinkles(
             &cur.model,
             &cur.equilibrium.positions,
@@ -498,22 +455,186 @@ pub fn optimize_from(
         final_terms: cur.eval.terms,
         naive_deviation,
         deviation,
-        iterations,
-        forward_solves: ev.forward_solves,
-        history,
-        visited,
-        stop,
-        projected_adjoints: ev.projected_adjoints,
+        iterations: run.iterations,
+        forward_solves: run.forward_solves,
+        history: run.history,
+        visited: run.visited,
+        stop: done.stop,
+        projected_adjoints: run.projected_adjoints,
         compensation,
         compensated_deviation,
         residual_rel: cur.equilibrium.residual_rel,
         params: cur.params,
+        remeshes: run.remeshes,
     })
 }
 
+/// What accumulates over the legs of one optimization (one leg per design: the
+/// start's, then each remeshed one's).
+struct Run {
+    history: Vec<f64>,
+    visited: Vec<Vector3<f64>>,
+    iterations: usize,
+    forward_solves: usize,
+    projected_adjoints: usize,
+    remeshes: Vec<restart::Remeshing>,
+}
+
+/// How a leg ended.
+enum LegEnd {
+    /// The optimization is over.
+    Stop(StopReason),
+    /// The aspect limit holds it back: after an accepted step that left a worn
+    /// panel (`failed_search` false) or in a line search that found nothing
+    /// (`failed_search` true).
+    Remesh {
+        /// Whether the last line search failed.
+        failed_search: bool,
+    },
+}
+
+/// The last point of a leg, its aspect limit and how it ended.
+struct Leg {
+    point: Point,
+    max_aspect: f64,
+    end: LegEnd,
+}
+
+/// L-BFGS from `start` (gradient `grad`) on the evaluator's problem until a stop,
+/// or with `may_remesh` until the aspect limit holds it back. Accepted iterates
+/// go into `run`; the evaluator's counters are `run`'s on entry and exit.
+#[allow(clippy::too_many_arguments)]
+fn descend(
+    ev: &mut Evaluator<'_>,
+    layout: Layout,
+    start: Point,
+    grad: &Gradient,
+    bvh: &Bvh,
+    run: &mut Run,
+    may_remesh: bool,
+    options: &OptimizeOptions,
+) -> Leg {
+    let problem = ev.problem();
+    let smoother = if options.smoothing_edges > 0.0 {
+        match Smoother::new(problem, options.smoothing_edges) {
+            Ok(s) => Some(s),
+            Err(e) => {
+                tracing::warn!(%e, "gradient smoother unavailable; using the plain gradient");
+                None
+            }
+        }
+    } else {
+        None
+    };
+    let worn = |p: &Params| problem.worst_aspect(p) > options.remesh_aspect * layout.max_aspect;
+    let mut z = layout.encode(&start.params);
+    let mut g = layout.gradient(&z, grad);
+    let mut cur = start;
+    let mut memory = Memory::new(options.memory);
+    let mut small = 0;
+    let mut last_move: Option<f64> = None;
+    let mut held = false;
+    let end = loop {
+        if let Some(max_rel) = options.target_max_rel {
+            let dev = Deviation::measure(&problem.target, bvh, &cur.equilibrium.positions);
+            if dev.max_rel_diag <= max_rel && dev.mean_rel_diag <= options.target_mean_rel {
+                break LegEnd::Stop(StopReason::DeviationReached);
+            }
+        }
+        if run.iterations >= options.max_iterations {
+            break LegEnd::Stop(StopReason::MaxIterations);
+        }
+        if ev.forward_solves >= options.max_forward_solves {
+            break LegEnd::Stop(StopReason::MaxForwardSolves);
+        }
+        if held && may_remesh {
+            break LegEnd::Remesh {
+                failed_search: false,
+            };
+        }
+        let mut refused = false;
+        let mut search = |ev: &mut Evaluator<'_>, memory: &Memory, move_cap: Option<f64>| {
+            let sm = smoother.as_ref();
+            let found = line_search(&layout, ev, &cur, &z, &g, memory, sm, move_cap, options);
+            refused |= found.aspect_refused;
+            found.step
+        };
+        let mut step = search(ev, &memory, last_move.map(|m| 2.0 * m));
+        if step.is_none() && !memory.is_empty() {
+            memory.clear();
+            step = search(ev, &memory, None);
+        }
+        let Some((z_new, point, whole)) = step else {
+            break if refused && may_remesh {
+                LegEnd::Remesh {
+                    failed_search: true,
+                }
+            } else {
+                LegEnd::Stop(StopReason::LineSearchFailed)
+            };
+        };
+        let grad = match ev.gradient(&point, 1e-8) {
+            Ok(grad) => grad,
+            Err(e) => {
+                tracing::warn!(%e, "adjoint failed at an accepted point; stopping there");
+                let decrease = cur.eval.value - point.eval.value;
+                if decrease > 0.0 {
+                    cur = point;
+                    run.iterations += 1;
+                    run.history.push(cur.eval.value);
+                    run.visited.push(cur.params.up.into_inner());
+                }
+                break LegEnd::Stop(StopReason::LineSearchFailed);
+            }
+        };
+        let g_new = layout.gradient(&z_new, &grad);
+        let s: Vec<f64> = z_new.iter().zip(&z).map(|(a, b)| a - b).collect();
+        last_move = (!whole).then(|| layout.panel_move(&s));
+        let y: Vec<f64> = g_new.iter().zip(&g).map(|(a, b)| a - b).collect();
+        memory.push(s, y);
+        let rel = (cur.eval.value - point.eval.value) / cur.eval.value.abs().max(f64::MIN_POSITIVE);
+        tracing::debug!(
+            iteration = run.iterations,
+            objective = point.eval.value,
+            rel,
+            forward_solves = ev.forward_solves,
+            "accepted step"
+        );
+        z = z_new;
+        g = g_new;
+        cur = point;
+        held = refused && worn(&cur.params);
+        run.iterations += 1;
+        run.history.push(cur.eval.value);
+        run.visited.push(cur.params.up.into_inner());
+        small = if rel < options.rel_decrease {
+            small + 1
+        } else {
+            0
+        };
+        if small >= 2 {
+            break LegEnd::Stop(StopReason::Converged);
+        }
+    };
+    run.forward_solves = ev.forward_solves;
+    run.projected_adjoints = ev.projected_adjoints;
+    Leg {
+        point: cur,
+        max_aspect: layout.max_aspect,
+        end,
+    }
+}
+
+/// What one line search found: the accepted variables, point and whether the
+/// first trial was taken whole (None: nothing acceptable), and whether a trial
+/// was refused for the aspect limit.
+struct Found {
+    step: Option<(Vec<f64>, Point, bool)>,
+    aspect_refused: bool,
+}
+
 /// One backtracking line search from `cur` (variables `z`, gradient `g`), its
-/// first panel move at most `move_cap` × D when given; returns the accepted
-/// variables and point and whether the first trial was taken whole, or None.
+/// first panel move at most `move_cap` × D when given.
 #[allow(clippy::too_many_arguments)]
 fn line_search(
     layout: &Layout,
@@ -525,7 +646,11 @@ fn line_search(
     smoother: Option<&Smoother>,
     move_cap: Option<f64>,
     options: &OptimizeOptions,
-) -> Option<(Vec<f64>, Point, bool)> {
+) -> Found {
+    let none = |aspect_refused| Found {
+        step: None,
+        aspect_refused,
+    };
     let mut dir = match smoother {
         Some(sm) => memory.preconditioned_direction(g, &mut |v| sm.apply(v)),
         None => memory.direction(g),
@@ -536,7 +661,7 @@ fn line_search(
         slope = -dot(g, g);
     }
     if slope == 0.0 {
-        return None;
+        return none(false);
     }
     let moves = layout.panel_move(&dir);
     let cap = if memory.is_empty() {
@@ -556,13 +681,15 @@ fn line_search(
     } else {
         None
     };
+    let mut aspect_refused = false;
     for _ in 0..options.max_trials {
         if ev.forward_solves >= options.max_forward_solves {
-            return None;
+            return none(aspect_refused);
         }
         let zt: Vec<f64> = z.iter().zip(&dir).map(|(a, d)| a + alpha * d).collect();
         let params = layout.decode(&zt);
         if problem.worst_aspect(&params) > layout.max_aspect {
+            aspect_refused = true;
             alpha *= 0.3;
             continue;
         }
@@ -578,7 +705,10 @@ fn line_search(
         };
         match ev.point(&params, Some(&warm), None) {
             Ok(p) if p.eval.value <= cur.eval.value + options.armijo * alpha * slope => {
-                return Some((zt, p, alpha == alpha0));
+                return Found {
+                    step: Some((zt, p, alpha == alpha0)),
+                    aspect_refused,
+                };
             }
             Ok(p) => {
                 // Minimizer of the quadratic through f(0), f'(0) and f(α), kept in [0.1α, 0.5α].
@@ -597,5 +727,5 @@ fn line_search(
             }
         }
     }
-    None
+    none(aspect_refused)
 }

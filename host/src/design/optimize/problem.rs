@@ -230,28 +230,22 @@ impl Problem {
             up: [params.up.x, params.up.y, params.up.z],
             stability,
         });
-        for ((s, t), &l) in design
-            .supports
-            .strings
-            .iter_mut()
-            .zip(&self.strings)
-            .zip(&params.rest_lengths)
-        {
-            s.rest_length = l;
-            s.stiffness = t.ea_n / l;
+        let supports = &mut design.supports;
+        // Strings, then cables: a cord's length and its stiffness EA/ℓ.
+        let cords = (supports.strings.iter_mut())
+            .map(|s| (&mut s.rest_length, &mut s.stiffness))
+            .zip(self.strings.iter().map(|t| t.ea_n))
+            .chain(
+                (supports.cables.iter_mut())
+                    .map(|c| (&mut c.rest_length, &mut c.stiffness))
+                    .zip(self.cables.iter().map(|t| t.ea_n)),
+            );
+        let lengths = params.rest_lengths.iter().chain(&params.cable_rest_lengths);
+        for (((length, stiffness), ea_n), &l) in cords.zip(lengths) {
+            *length = l;
+            *stiffness = ea_n / l;
         }
-        for ((c, t), &l) in design
-            .supports
-            .cables
-            .iter_mut()
-            .zip(&self.cables)
-            .zip(&params.cable_rest_lengths)
-        {
-            c.rest_length = l;
-            c.stiffness = t.ea_n / l;
-        }
-        for ((p, t), &o) in design
-            .supports
+        for ((p, t), &o) in supports
             .planes
             .iter_mut()
             .zip(&self.planes)

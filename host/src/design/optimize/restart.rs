@@ -1,0 +1,346 @@
+//! Remesh and restart (paper §6.5 inside §6.1): when the aspect limit holds the
+//! optimizer back, the worn panels are re-triangulated and the optimization goes
+//! on from the remeshed design.
+//!
+//! **When.** A leg of [`super::descend`] hands over when a line search refused a
+//! trial because a panel triangle's aspect ratio would pass the leg's limit A
+//! (`max_aspect`, or 1.25 × the leg start's worst) and either the accepted design
+//! has a triangle above `remesh_aspect` × A, or the search found nothing at all.
+//! At most `max_remeshes` times per optimization; each costs one forward solve.
+//!
+//! **How.** The current variables are stored into the design; every panel with a
+//! triangle above `remesh_aspect` × A (after a failed search with none above it,
+//! the single worst panel) is remeshed by [`remesh_panels`] (spade's refined
+//! constrained Delaunay triangulation; partner panels of split seam edges
+//! follow). New sewn vertices take their 3-D target position and their warm start
+//! by the [`Transfer`]'s barycentric weights in the old panel triangles, so the new
+//! target lies on the old one and the warm start on the old equilibrium. Supports
+//! are renumbered: strings and cables must sit on kept vertices (a remesh that
+//! would drop one is refused); a plane's contact region keeps the new vertices
+//! whose heaviest source was in it. The Problem and Evaluator are rebuilt, the
+//! remeshed design is solved from the carried equilibrium, and L-BFGS restarts
+//! with empty memory and the iterations and forward solves left.
+//!
+//! **History.** The remeshed design has another discretization of the same
+//! target, so its objective is not comparable with the last accepted one: it is
+//! pushed to the history as a new baseline (index
+//! [`Remeshing::history_index`]), and the objective decreases strictly between
+//! baselines. When a remesh is refused or its design cannot be solved, the
+//! optimization continues on the old design (re-solved from its own equilibrium,
+//! one forward solve, the old limit kept) without further remeshing.
+
+use nalgebra::{Point3, Vector2};
+use serde::Serialize;
+
+use super::evaluate::{EvalError, Evaluator};
+use super::problem::{aspect, Params, Problem};
+use super::{descend, Layout, Leg, LegEnd, OptimizeOptions, Run, StopReason};
+use crate::mesh::Bvh;
+use crate::model::{Design, ModelError, Panel};
+use crate::panels::remesh::{remesh_panels, RemeshError, RemeshParams, Transfer};
+
+/// One remesh during an optimization.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Remeshing {
+    /// Index in [`super::Optimized::history`] of the remeshed design's objective
+    /// (the new baseline).
+    pub history_index: usize,
+    /// Panels re-triangulated (the worn ones and their seam partners).
+    pub panels: Vec<usize>,
+    /// Largest triangle aspect ratio over those panels before (1: equilateral).
+    pub aspect_before: f64,
+    /// ... and after.
+    pub aspect_after: f64,
+    /// Sewn vertices before.
+    pub vertices_before: usize,
+    /// Sewn vertices after.
+    pub vertices_after: usize,
+}
+
+/// Why a remesh was refused.
+#[derive(Debug, thiserror::Error)]
+pub enum RestartError {
+    /// The panel remesher failed.
+    #[error("remesh: {0}")]
+    Remesh(#[from] RemeshError),
+    /// A string or cable sits on a vertex the remesh drops.
+    #[error("{support} {index} is attached to sewn vertex {vertex}, which the remesh drops")]
+    SupportDropped {
+        /// "string" or "cable".
+        support: &'static str,
+        /// Its index in the design.
+        index: usize,
+        /// The old sewn vertex.
+        vertex: usize,
+    },
+    /// The remeshed design is invalid.
+    #[error("remeshed design: {0}")]
+    Invalid(#[from] ModelError),
+    /// The remesh left a triangle at least as thin as before.
+    #[error("remeshing left aspect ratio {after:.1} (was {before:.1})")]
+    NoImprovement {
+        /// Worst aspect ratio over the remeshed panels before.
+        before: f64,
+        /// ... and after.
+        after: f64,
+    },
+}
+
+/// The end of an optimization: its last design (variables not yet stored), that
+/// design's problem, the last point and why it stopped.
+pub(super) struct Done {
+    pub design: Design,
+    pub problem: Problem,
+    pub point: super::evaluate::Point,
+    pub stop: StopReason,
+}
+
+/// Follows `leg` (run on `design`, whose problem is `problem`) through the
+/// remeshes it asks for until a leg stops.
+pub(super) fn continue_remeshed(
+    mut design: Design,
+    mut problem: Problem,
+    mut leg: Leg,
+    run: &mut Run,
+    options: &OptimizeOptions,
+) -> Done {
+    loop {
+        let failed_search = match leg.end {
+            LegEnd::Stop(stop) => {
+                return Done {
+                    design,
+                    problem,
+                    point: leg.point,
+                    stop,
+                }
+            }
+            LegEnd::Remesh { failed_search } => failed_search,
+        };
+        let held_stop = if failed_search {
+            StopReason::LineSearchFailed
+        } else {
+            StopReason::MaxForwardSolves
+        };
+        // The remeshed design's solve and at least one trial.
+        if run.forward_solves + 2 > options.max_forward_solves {
+            return Done {
+                design,
+                problem,
+                point: leg.point,
+                stop: held_stop,
+            };
+        }
+        match remesh(&design, &problem, &leg, options) {
+            Ok((new_design, transfer, remeshing)) => {
+                let new_problem =
+                    Problem::new(&new_design, options.physical.clone(), options.weights);
+                let params = new_problem.params_of(&new_design, leg.point.params.up);
+                let warm = carry(&transfer, &leg.point.equilibrium.positions);
+                let history_index = run.history.len();
+                let may_remesh = run.remeshes.len() + 1 < options.max_remeshes;
+                match start_leg(
+                    &new_problem,
+                    &params,
+                    &warm,
+                    None,
+                    true,
+                    may_remesh,
+                    run,
+                    options,
+                ) {
+                    Ok(next) => {
+                        tracing::info!(
+                            panels = ?remeshing.panels,
+                            aspect_before = remeshing.aspect_before,
+                            aspect_after = remeshing.aspect_after,
+                            objective = run.history[history_index],
+                            "remeshed worn panels; continuing"
+                        );
+                        run.remeshes.push(Remeshing {
+                            history_index,
+                            ..remeshing
+                        });
+                        design = new_design;
+                        problem = new_problem;
+                        leg = next;
+                        continue;
+                    }
+                    Err(e) => {
+                        tracing::warn!(%e, "remeshed design could not be solved; keeping the old panels")
+                    }
+                }
+            }
+            Err(e) => tracing::warn!(%e, "remesh refused; keeping the old panels"),
+        }
+        if failed_search {
+            return Done {
+                design,
+                problem,
+                point: leg.point,
+                stop: StopReason::LineSearchFailed,
+            };
+        }
+        let (params, positions) = (&leg.point.params, &leg.point.equilibrium.positions);
+        let limit = Some(leg.max_aspect);
+        match start_leg(
+            &problem, params, positions, limit, false, false, run, options,
+        ) {
+            Ok(next) => leg = next,
+            Err(e) => {
+                tracing::warn!(%e, "re-solving the current design failed; stopping there");
+                return Done {
+                    design,
+                    problem,
+                    point: leg.point,
+                    stop: StopReason::LineSearchFailed,
+                };
+            }
+        }
+    }
+}
+
+/// Solves `params` of `problem` warm started from `warm`, pushes its objective to
+/// the history when it is a `baseline`, and runs a leg from there (its aspect
+/// limit `limit` when given).
+#[allow(clippy::too_many_arguments)]
+fn start_leg(
+    problem: &Problem,
+    params: &Params,
+    warm: &[Point3<f64>],
+    limit: Option<f64>,
+    baseline: bool,
+    may_remesh: bool,
+    run: &mut Run,
+    options: &OptimizeOptions,
+) -> Result<Leg, EvalError> {
+    let mut ev = Evaluator::new(problem, options.newton.clone());
+    ev.forward_solves = run.forward_solves;
+    ev.projected_adjoints = run.projected_adjoints;
+    let started = ev
+        .point(params, Some(warm), None)
+        .and_then(|p| Ok((ev.gradient(&p, 1e-8)?, p)));
+    run.forward_solves = ev.forward_solves;
+    run.projected_adjoints = ev.projected_adjoints;
+    let (grad, point) = started?;
+    if baseline {
+        run.history.push(point.eval.value);
+    }
+    let mut layout = Layout::new(problem, &point.params, options);
+    if let Some(limit) = limit {
+        layout.max_aspect = limit;
+    }
+    let bvh = Bvh::new(&problem.target);
+    Ok(descend(
+        &mut ev, layout, point, &grad, &bvh, run, may_remesh, options,
+    ))
+}
+
+/// Largest triangle aspect ratio of a panel ([`aspect`]: 1 for equilateral).
+fn panel_aspect(panel: &Panel) -> f64 {
+    panel
+        .triangles
+        .iter()
+        .map(|t| aspect(&t.map(|k| Vector2::from(panel.vertices_2d[k]))))
+        .fold(1.0, f64::max)
+}
+
+/// The remeshed design of `leg`'s last point, with its transfer and record.
+fn remesh(
+    design: &Design,
+    problem: &Problem,
+    leg: &Leg,
+    options: &OptimizeOptions,
+) -> Result<(Design, Transfer, Remeshing), RestartError> {
+    let mut stored = design.clone();
+    let stability = design.orientation.as_ref().and_then(|o| o.stability);
+    problem.store(&leg.point.params, &mut stored, stability);
+    let aspects: Vec<f64> = stored.panels.iter().map(panel_aspect).collect();
+    let threshold = options.remesh_aspect * leg.max_aspect;
+    let mut chosen: Vec<usize> = (0..aspects.len())
+        .filter(|&p| aspects[p] > threshold)
+        .collect();
+    if chosen.is_empty() {
+        let worst = (0..aspects.len()).fold(0, |w, p| if aspects[p] > aspects[w] { p } else { w });
+        chosen.push(worst);
+    }
+    let (mut new, transfer, panels) = remesh_panels(&stored, &chosen, &RemeshParams::default())?;
+    carry_supports(&stored, &mut new, &transfer)?;
+    new.validate()?;
+    let worst = |d: &Design| {
+        panels
+            .iter()
+            .map(|&p| panel_aspect(&d.panels[p]))
+            .fold(1.0, f64::max)
+    };
+    let (before, after) = (worst(&stored), worst(&new));
+    if after >= before {
+        return Err(RestartError::NoImprovement { before, after });
+    }
+    let record = Remeshing {
+        history_index: 0,
+        vertices_before: stored.mesh.positions.len(),
+        vertices_after: new.mesh.positions.len(),
+        panels,
+        aspect_before: before,
+        aspect_after: after,
+    };
+    Ok((new, transfer, record))
+}
+
+/// `positions` (m, old sewn vertices) carried to the new ones.
+fn carry(transfer: &Transfer, positions: &[Point3<f64>]) -> Vec<Point3<f64>> {
+    let old: Vec<[f64; 3]> = positions.iter().map(|p| [p.x, p.y, p.z]).collect();
+    transfer.apply(&old).into_iter().map(Point3::from).collect()
+}
+
+/// Renumbers `new`'s supports (copied from `old`) to the new sewn vertices.
+fn carry_supports(old: &Design, new: &mut Design, transfer: &Transfer) -> Result<(), RestartError> {
+    let mut kept = vec![None; old.mesh.positions.len()];
+    for (v, src) in transfer.sources.iter().enumerate() {
+        if let [(o, w)] = src[..] {
+            if w == 1.0 {
+                kept[o] = Some(v);
+            }
+        }
+    }
+    let map = |support, index, vertex: usize| {
+        kept[vertex].ok_or(RestartError::SupportDropped {
+            support,
+            index,
+            vertex,
+        })
+    };
+    for (i, s) in new.supports.strings.iter_mut().enumerate() {
+        s.vertex = map("string", i, s.vertex)?;
+    }
+    for (i, c) in new.supports.cables.iter_mut().enumerate() {
+        for v in c.vertices.iter_mut() {
+            *v = map("cable", i, *v)?;
+        }
+    }
+    for p in new.supports.planes.iter_mut() {
+        if p.contact.is_empty() {
+            continue;
+        }
+        let mut region = vec![false; old.mesh.positions.len()];
+        for &v in &p.contact {
+            region[v] = true;
+        }
+        p.contact = (0..transfer.sources.len())
+            .filter(|&v| {
+                let heaviest = transfer.sources[v].iter().fold(
+                    (usize::MAX, f64::NEG_INFINITY),
+                    |b, &(o, w)| {
+                        if w > b.1 {
+                            (o, w)
+                        } else {
+                            b
+                        }
+                    },
+                );
+                heaviest.0 != usize::MAX && region[heaviest.0]
+            })
+            .collect();
+    }
+    Ok(())
+}
