@@ -87,12 +87,7 @@ fn hydrostatic_gradient_and_hessian_match_finite_differences() {
             fill_level: rng.range(-0.2, 0.6),
         };
         let x = [0; 3].map(|_| rng.vec3(0.5));
-        // Stay away from the clamp kink fᵢ = 0, where the Hessian jumps.
-        if x.iter()
-            .any(|xi| (hy.fill_level - xi.dot(&up)).abs() < 1e-3)
-        {
-            continue;
-        }
+        // The wet integral is C² across the waterline: no state is skipped.
         let load = rng.range(0.2, 1.0);
         let (e, g, h) = hy.energy_gradient_hessian(&x, load);
         assert!((e - hy.energy(&x, load)).abs() <= 1e-12 * e.abs().max(1e-30));
@@ -108,6 +103,105 @@ fn hydrostatic_gradient_and_hessian_match_finite_differences() {
             assert_eq!(fd.0.norm(), 0.0);
         }
     }
+}
+
+/// Triangles the liquid surface cuts (one or two corners wet, some within a
+/// micrometre of the surface): derivatives against finite differences, the
+/// energy against a quadrature of −½ρg(d·n)∫φ₊² dA, and the force on a corner
+/// continuous as it crosses the surface.
+#[test]
+fn hydrostatic_energy_is_exact_and_smooth_across_the_waterline() {
+    let mut rng = Rng::new(12);
+    let up = Vector3::new(0.1, -0.2, 1.0).normalize();
+    for trial in 0..40 {
+        let x = [0; 3].map(|_| rng.vec3(0.2));
+        let mut h: Vec<f64> = x.iter().map(|p| p.dot(&up)).collect();
+        h.sort_by(f64::total_cmp);
+        // Between the lowest and the middle corner (one wet) or the middle and
+        // the highest (two wet), at times right at a corner.
+        let (lo, hi) = if trial % 2 == 0 {
+            (h[0], h[1])
+        } else {
+            (h[1], h[2])
+        };
+        let t = [rng.range(0.05, 0.95), 1e-5, 1.0 - 1e-5][trial % 3];
+        let hy = Hydrostatic {
+            density: 1800.0,
+            gravity: 9.81,
+            up,
+            fill_level: lo + t * (hi - lo),
+        };
+        let (e, g, hm) = hy.energy_gradient_hessian(&x, 1.0);
+        assert!((e - hy.energy(&x, 1.0)).abs() <= 1e-12 * e.abs().max(1e-30));
+        // The step stays well inside the distance of the nearest corner to the
+        // surface, over which the wet integral changes character.
+        let near = x
+            .iter()
+            .map(|p| (hy.fill_level - p.dot(&up)).abs())
+            .fold(f64::INFINITY, f64::min);
+        let (gf, hf) = fd_check9(
+            x,
+            (1e-3 * near).min(1e-7),
+            |y| hy.energy(y, 1.0),
+            |y| hy.energy_gradient_hessian(y, 1.0).1,
+        );
+        let (rg, rh) = (
+            rel(gf.as_slice(), g.as_slice()),
+            rel(hf.as_slice(), hm.as_slice()),
+        );
+        assert!(
+            rg < TOL && rh < 1e-4,
+            "trial {trial}: gradient {rg:.1e}, hessian {rh:.1e}"
+        );
+        // Centroid rule on the n² sub-triangles of a uniform subdivision.
+        let n = 200;
+        let a = (x[1] - x[0]).cross(&(x[2] - x[0]));
+        let mut sum = 0.0;
+        let mut sample = |u: f64, v: f64| {
+            let p = x[0] + (x[1] - x[0]) * (u / n as f64) + (x[2] - x[0]) * (v / n as f64);
+            let phi = (hy.fill_level - p.dot(&up)).max(0.0);
+            sum += phi * phi;
+        };
+        for i in 0..n {
+            for j in 0..n - i {
+                sample(i as f64 + 1.0 / 3.0, j as f64 + 1.0 / 3.0);
+                if i + j + 1 < n {
+                    sample(i as f64 + 2.0 / 3.0, j as f64 + 2.0 / 3.0);
+                }
+            }
+        }
+        // Π = ½ρg(d·n)∫φ₊² dA, each sub-triangle of area |a|/(2n²).
+        let integral = sum * a.norm() / (2 * n * n) as f64;
+        let quad = 0.5 * hy.density * hy.gravity * up.dot(&a.normalize()) * integral;
+        // The rule's error sits in the cells the waterline cuts: bound it by the
+        // energy scale of the whole triangle, ½ρg·(|a|/2)·(depth range)².
+        let scale = 0.25 * hy.density * hy.gravity * a.norm() * (h[2] - h[0]).powi(2);
+        assert!(
+            (e - quad).abs() <= 1e-3 * quad.abs() + 1e-5 * scale,
+            "trial {trial}: energy {e:e}, quadrature {quad:e}"
+        );
+    }
+    // A corner crossing the surface: its force changes by O(δ), not by a jump.
+    let x = [
+        Vector3::new(0.0, 0.0, 0.0),
+        Vector3::new(0.1, 0.0, -0.05),
+        Vector3::new(0.0, 0.1, 0.02),
+    ];
+    let force = |level: f64| {
+        let hy = Hydrostatic {
+            density: 1800.0,
+            gravity: 9.81,
+            up: Vector3::z(),
+            fill_level: level,
+        };
+        hy.energy_gradient_hessian(&x, 1.0).1
+    };
+    let (below, above) = (force(-1e-9), force(1e-9));
+    assert!(
+        (below - above).norm() <= 1e-6 * force(0.01).norm(),
+        "jump {:e}",
+        (below - above).norm()
+    );
 }
 
 #[test]
@@ -264,5 +358,53 @@ fn support_terms_alone_match_finite_differences() {
         }
         assert_rel("support gradient", gf.as_slice(), g.as_slice(), TOL);
         assert_rel("support hessian", hf.as_slice(), h.as_slice(), TOL);
+    }
+}
+
+/// ∂g/∂d and ∂g/∂h₀ of one triangle the liquid surface cuts (one or two corners
+/// wet) against central differences of its gradient.
+#[test]
+fn hydrostatic_direction_derivatives_hold_across_the_waterline() {
+    let mut rng = Rng::new(13);
+    for trial in 0..20 {
+        let x = [0; 3].map(|_| rng.vec3(0.2));
+        let up = (Vector3::z() + rng.vec3(0.3)).normalize();
+        let mut h: Vec<f64> = x.iter().map(|p| p.dot(&up)).collect();
+        h.sort_by(f64::total_cmp);
+        let (lo, hi) = if trial % 2 == 0 {
+            (h[0], h[1])
+        } else {
+            (h[1], h[2])
+        };
+        let at = |up: Vector3<f64>, level: f64| Hydrostatic {
+            density: 1800.0,
+            gravity: 9.81,
+            up,
+            fill_level: level,
+        };
+        let level = lo + rng.range(0.2, 0.8) * (hi - lo);
+        let (gd, gh) = at(up, level).direction_derivatives(&x, 1.0);
+        let step = 1e-7;
+        for c in 0..3 {
+            let mut dp = up;
+            let mut dm = up;
+            dp[c] += step;
+            dm[c] -= step;
+            let fd = (at(dp, level).energy_gradient_hessian(&x, 1.0).1
+                - at(dm, level).energy_gradient_hessian(&x, 1.0).1)
+                / (2.0 * step);
+            let an = gd.column(c).into_owned();
+            assert!(
+                rel(fd.as_slice(), an.as_slice()) < 1e-5,
+                "trial {trial}, d[{c}]"
+            );
+        }
+        let fd = (at(up, level + step).energy_gradient_hessian(&x, 1.0).1
+            - at(up, level - step).energy_gradient_hessian(&x, 1.0).1)
+            / (2.0 * step);
+        assert!(
+            rel(fd.as_slice(), gh.as_slice()) < 1e-5,
+            "trial {trial}, h0"
+        );
     }
 }

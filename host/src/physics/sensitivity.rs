@@ -11,8 +11,8 @@
 //!   dP = dV·F S̃ Bᵀ + V·dF S̃ Bᵀ + V·F (D:dE) Bᵀ + V·F S̃ dBᵀ.
 //! * ∂g/∂d and ∂g/∂h₀ — the hydrostatic up vector (as a free 3-vector; the
 //!   caller chains its own parametrization) and the fill level, from
-//!   differentiating the gradient in [`super::hydrostatic`] with fⱼ = h₀ − x̄ⱼ·d:
-//!   ∂fⱼ/∂d = −χⱼ x̄ⱼ, ∂fⱼ/∂h₀ = χⱼ.
+//!   differentiating the gradient in [`super::hydrostatic`] (the wet integral Q̃
+//!   of the depths φⱼ = h₀ − x̄ⱼ·d) with ∂φⱼ/∂d = −x̄ⱼ, ∂φⱼ/∂h₀ = 1.
 //! * ∂g/∂ℓ — string and cable rest lengths, κ = EA/ℓ included (in
 //!   [`super::supports`]).
 //! * ∂g/∂δ — a plane moved by δ along its normal n (origin o + δn): the
@@ -22,7 +22,7 @@
 
 use nalgebra::{Matrix2, Matrix3, Matrix3x2, Point3, SMatrix, Vector2, Vector3};
 
-use super::hydrostatic::{Hydrostatic, Wetting};
+use super::hydrostatic::{wet_integral, Hydrostatic};
 use super::membrane::{MembraneElement, Vec9};
 use super::model::{Load, Model};
 use super::tension_field::Law;
@@ -95,26 +95,24 @@ impl Hydrostatic {
     pub fn direction_derivatives(&self, x: &[Vector3<f64>; 3], load: f64) -> (Mat9x3, Vec9) {
         let d = self.up;
         let c = self.coefficient(load);
-        let Wetting { f, chi, sum, q } = self.wetting(x);
+        let (q, dq, ddq) = wet_integral(x.map(|xi| self.fill_level - xi.dot(&d)));
         let area = (x[1] - x[0]).cross(&(x[2] - x[0]));
         let da = d.dot(&area);
-        // ∂fⱼ/∂d and ∂fⱼ/∂h₀.
-        let dfd: [Vector3<f64>; 3] = std::array::from_fn(|j| -x[j] * chi[j]);
-        let dfh = chi;
-        let dsum_d: Vector3<f64> = dfd.iter().sum();
-        let dsum_h: f64 = dfh.iter().sum();
-        let dq_d: Vector3<f64> = (0..3).map(|j| dfd[j] * (f[j] + sum)).sum();
-        let dq_h: f64 = (0..3).map(|j| dfh[j] * (f[j] + sum)).sum();
+        // ∂φⱼ/∂d = −x̄ⱼ, ∂φⱼ/∂h₀ = 1, so ∂Q̃/∂d = −Σⱼ Q̃ⱼ x̄ⱼ and ∂Q̃/∂h₀ = Σⱼ Q̃ⱼ.
+        let dq_d: Vector3<f64> = (0..3).map(|j| -x[j] * dq[j]).sum();
+        let dq_h: f64 = dq.sum();
         let mut gd = Mat9x3::zeros();
         let mut gh = Vec9::zeros();
         for i in 0..3 {
             let e = x[(i + 1) % 3] - x[(i + 2) % 3];
             let ai = e.cross(&d);
-            let w = chi[i] * (f[i] + sum);
-            let qi = -d * w;
-            // ∂qᵢ/∂d = −χᵢ[(fᵢ+Σf)·I + d ⊗ ∂(fᵢ+Σf)/∂d].
-            let dqi_d = -(Matrix3::identity() * w + d * (dfd[i] + dsum_d).transpose() * chi[i]);
-            let dqi_h = -d * (chi[i] * (dfh[i] + dsum_h));
+            let qi = -d * dq[i];
+            // ∂Q̃ᵢ/∂d = −Σⱼ Q̃ᵢⱼ x̄ⱼ, ∂Q̃ᵢ/∂h₀ = Σⱼ Q̃ᵢⱼ.
+            let dqi_dd: Vector3<f64> = (0..3).map(|j| -x[j] * ddq[(i, j)]).sum();
+            let dqi_dh: f64 = (0..3).map(|j| ddq[(i, j)]).sum();
+            // ∂qᵢ/∂d = −(Q̃ᵢ·I + d ⊗ ∂Q̃ᵢ/∂d).
+            let dqi_d = -(Matrix3::identity() * dq[i] + d * dqi_dd.transpose());
+            let dqi_h = -d * dqi_dh;
             let blk =
                 ai * dq_d.transpose() + e.cross_matrix() * q + qi * area.transpose() + dqi_d * da;
             gd.fixed_view_mut::<3, 3>(3 * i, 0).copy_from(&(blk * c));
