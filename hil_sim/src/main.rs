@@ -118,7 +118,9 @@ fn nodes(args: &Args, rig: &RigDescription, plan: Option<&RigPlan>) -> Result<Ve
         let plane = plan.zip(serves).and_then(|(p, id)| p.plane(id));
         let load = match (string, plane) {
             (Some(s), _) => LoadModel {
-                tension_by_fill_n: s.tension_by_fill_n,
+                // A level the plan did not compute follows the bridge across it.
+                tension_by_fill_n: formwork::rig::plan::FILL_FRACTIONS
+                    .map(|f| s.bridged_tension_n(f)),
                 planned_length_m: s.unloaded_length_m,
                 stiffness_n_m: args.load_stiffness,
             },

@@ -94,17 +94,20 @@ fn hung_sphere_plan_has_tensions_at_ten_fill_levels_and_round_trips() {
     let (full, plan) = solve_and_plan("sphere", &design, &model, &x0);
     let s = &plan.strings[0];
     eprintln!("tension by fill: {:?} N", s.tension_by_fill_n);
-    assert!((s.tension_by_fill_n[9] - s.tension_full_n).abs() < 1e-12);
+    // Every level of this taut sphere is computed.
+    let t: Vec<f64> = s
+        .tension_by_fill_n
+        .iter()
+        .map(|t| t.expect("every fill level computed"))
+        .collect();
+    assert!((t[9] - s.tension_full_n).abs() < 1e-12);
     assert!(
         s.tension_full_n > 0.0,
         "the string carries load at full fill"
     );
-    assert!(s
-        .tension_by_fill_n
-        .iter()
-        .all(|t| t.is_finite() && *t >= 0.0));
+    assert!(t.iter().all(|t| t.is_finite() && *t >= 0.0));
     assert!(
-        s.tension_by_fill_n[0] < s.tension_full_n,
+        t[0] < s.tension_full_n,
         "a nearly empty bag pulls less than a full one: {:?}",
         s.tension_by_fill_n
     );
@@ -131,10 +134,11 @@ fn hung_sphere_plan_has_tensions_at_ten_fill_levels_and_round_trips() {
         RigPlan::from_json(&tampered),
         Err(PlanError::Checksum { .. })
     ));
-    let future = text.replacen("\"schema_version\": 1", "\"schema_version\": 2", 1);
+    let future = text.replacen("\"schema_version\": 2", "\"schema_version\": 3", 1);
+    assert_ne!(future, text, "the edit must hit");
     assert!(matches!(
         RigPlan::from_json(&future),
-        Err(PlanError::UnknownVersion { found: 2, .. })
+        Err(PlanError::UnknownVersion { found: 3, .. })
     ));
 }
 

@@ -24,7 +24,7 @@ pub fn ring_plan(n: usize) -> RigPlan {
                 },
                 unloaded_length_m: 0.3 + 0.04 * i as f64,
                 tension_full_n: full,
-                tension_by_fill_n: FILL_FRACTIONS.map(|f| full * f * f),
+                tension_by_fill_n: FILL_FRACTIONS.map(|f| Some(full * f * f)),
             }
         })
         .collect();

@@ -104,6 +104,7 @@ pub fn layout(plan: &RigPlan, defaults: &LayoutDefaults) -> RigDescription {
         let peak = s
             .tension_by_fill_n
             .iter()
+            .flatten()
             .fold(s.tension_full_n, |a, &b| a.max(b));
         let (home_length_m, min_length_m) = home_and_min(s.unloaded_length_m);
         devices.push(Device {

@@ -8,6 +8,11 @@
 //! ```text
 //! f̂ = argmin_f Σ_i (T_i − E_i(f))²,  f ∈ {0, 0.005, …, 1}
 //! ```
+//!
+//! E_i bridges a fill level the plan could not compute
+//! ([`super::plan::StringSupport::bridged_tension_n`]), so the estimate stays
+//! continuous across it; but no deviation alarm is raised next to such a level,
+//! where the plan has no expectation (`expected_n` is `None`).
 
 use serde::Serialize;
 
@@ -32,8 +37,9 @@ pub struct StringReading {
     pub string: String,
     /// Measured tension, N (`None` when the device did not answer).
     pub tension_n: Option<f64>,
-    /// Expected tension at the estimated fill, N.
-    pub expected_n: f64,
+    /// Expected tension at the estimated fill, N (`None` next to a fill level
+    /// the plan did not compute).
+    pub expected_n: Option<f64>,
     /// Device state.
     pub state: Option<String>,
 }
@@ -61,7 +67,7 @@ pub fn estimate_fill(plan: &RigPlan, measured: &[(&str, Option<f64>)]) -> f64 {
     let cost = |f: f64| -> f64 {
         pairs
             .iter()
-            .map(|(s, t)| (t - s.expected_tension_n(f)).powi(2))
+            .map(|(s, t)| (t - s.bridged_tension_n(f)).powi(2))
             .sum()
     };
     (0..=200)
@@ -115,8 +121,8 @@ pub fn snapshot(
         .map(|(a, s)| {
             let expected = plan
                 .string(&a.support)
-                .map_or(0.0, |st| st.expected_tension_n(fill));
-            if let Some(t) = s.map(|s| s.tension_n) {
+                .and_then(|st| st.expected_tension_n(fill));
+            if let (Some(t), Some(expected)) = (s.map(|s| s.tension_n), expected) {
                 if (t - expected).abs() > (ALARM_FRACTION * expected).max(ALARM_FLOOR_N) {
                     alarms.push(format!(
                         "{} ({}): tension {t:.1} N, expected {expected:.1} N at {:.0} % fill",
@@ -154,15 +160,35 @@ mod tests {
             let measured: Vec<(&str, Option<f64>)> = plan
                 .strings
                 .iter()
-                .map(|s| (s.id.as_str(), Some(s.expected_tension_n(f))))
+                .map(|s| (s.id.as_str(), s.expected_tension_n(f)))
                 .collect();
             assert!((estimate_fill(&plan, &measured) - f).abs() <= 0.0025, "{f}");
         }
         let one_missing = [
             ("S1", None),
-            ("S2", Some(plan.strings[1].expected_tension_n(0.6))),
+            ("S2", plan.strings[1].expected_tension_n(0.6)),
         ];
         assert!((estimate_fill(&plan, &one_missing) - 0.6).abs() <= 0.0025);
         assert_eq!(estimate_fill(&plan, &[("S1", None)]), 0.0);
+    }
+
+    #[test]
+    fn fill_is_estimated_across_a_level_not_computed() {
+        let mut plan = ring_plan(3);
+        for s in &mut plan.strings {
+            s.tension_by_fill_n[1] = None;
+        }
+        for f in [0.12, 0.2, 0.27] {
+            let measured: Vec<(&str, Option<f64>)> = plan
+                .strings
+                .iter()
+                .map(|s| (s.id.as_str(), Some(s.bridged_tension_n(f))))
+                .collect();
+            assert!((estimate_fill(&plan, &measured) - f).abs() <= 0.0025, "{f}");
+            assert!(plan
+                .strings
+                .iter()
+                .all(|s| s.expected_tension_n(f).is_none()));
+        }
     }
 }

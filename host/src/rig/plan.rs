@@ -20,8 +20,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::atomic::write_atomic;
 
-/// The schema version this build reads and writes.
-pub const PLAN_SCHEMA_VERSION: u32 = 1;
+/// The schema version this build reads and writes (2: a fill level's expected
+/// tension may be `null`, not computed).
+pub const PLAN_SCHEMA_VERSION: u32 = 2;
 
 /// The fill fractions (of the full fill volume) at which each string's expected
 /// tension is given in [`StringSupport::tension_by_fill_n`]: 10 %, 20 %, …, 100 %.
@@ -142,25 +143,68 @@ pub struct StringSupport {
     pub unloaded_length_m: f64,
     /// Expected tension at full fill, N.
     pub tension_full_n: f64,
-    /// Expected tension at the fill fractions [`FILL_FRACTIONS`], N.
-    pub tension_by_fill_n: [f64; 10],
+    /// Expected tension at the fill fractions [`FILL_FRACTIONS`], N; `None`
+    /// (`null` in the file) at a level whose partial-fill solve did not converge:
+    /// not computed. The last (100 %) is always given.
+    pub tension_by_fill_n: [Option<f64>; 10],
 }
 
 impl StringSupport {
+    /// The tabulated points (fill fraction, tension N) that were computed,
+    /// starting with (0, 0): an empty bag's weight is neglected.
+    fn known_points(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
+        std::iter::once((0.0, 0.0)).chain(
+            FILL_FRACTIONS
+                .iter()
+                .zip(&self.tension_by_fill_n)
+                .filter_map(|(&x, t)| t.map(|t| (x, t))),
+        )
+    }
+
     /// Expected tension at fill fraction `fill` ∈ [0, 1], N: piecewise linear through
-    /// (0, 0) and the ten tabulated points (an empty bag's weight is neglected);
-    /// clamped outside [0, 1].
-    pub fn expected_tension_n(&self, fill: f64) -> f64 {
+    /// (0, 0) and the ten tabulated points; clamped outside [0, 1]. `None` between
+    /// two levels when either was not computed: no expectation to hold a measured
+    /// tension against there.
+    pub fn expected_tension_n(&self, fill: f64) -> Option<f64> {
         let f = fill.clamp(0.0, 1.0);
-        let mut prev = (0.0, 0.0);
+        let mut prev = (0.0, Some(0.0));
         for (&x, &t) in FILL_FRACTIONS.iter().zip(&self.tension_by_fill_n) {
             if f <= x {
+                return lerp(prev, (x, t), f);
+            }
+            prev = (x, t);
+        }
+        prev.1
+    }
+
+    /// Tension at fill fraction `fill` ∈ [0, 1], N, piecewise linear through (0, 0)
+    /// and the computed levels only: bridges a level that was not computed (for
+    /// estimating the fill from all strings together and for simulating a load,
+    /// where a curve is needed everywhere); clamped outside [0, 1].
+    pub fn bridged_tension_n(&self, fill: f64) -> f64 {
+        let f = fill.clamp(0.0, 1.0);
+        let mut prev = (0.0, 0.0);
+        for (x, t) in self.known_points() {
+            if f <= x && x > prev.0 {
                 return prev.1 + (t - prev.1) * (f - prev.0) / (x - prev.0);
             }
             prev = (x, t);
         }
         prev.1
     }
+}
+
+/// The linear interpolation at `f` between two tabulated points, `None` when either
+/// tension is missing (except at the other, computed point itself).
+fn lerp(a: (f64, Option<f64>), b: (f64, Option<f64>), f: f64) -> Option<f64> {
+    if f == b.0 {
+        return b.1;
+    }
+    if f == a.0 {
+        return a.1;
+    }
+    let (ta, tb) = (a.1?, b.1?);
+    Some(ta + (tb - ta) * (f - a.0) / (b.0 - a.0))
 }
 
 /// A rigid plane the fabric rests on, set to height by an actuator.

@@ -124,6 +124,7 @@ fn needs<'a>(plan: &'a RigPlan) -> Vec<Need<'a>> {
         peak_n: s
             .tension_by_fill_n
             .iter()
+            .flatten()
             .fold(s.tension_full_n, |a, &b| a.max(b)),
     });
     let planes = plan.planes.iter().map(|p| Need {

@@ -1,13 +1,16 @@
 //! Equilibrium of the physics model: Newton's method on the total energy with a
-//! sparse Cholesky (faer) whose symbolic analysis is done once per topology.
+//! sparse Cholesky (faer) whose symbolic analysis is done once per topology, and
+//! implicit viscous relaxation for states with much slack fabric.
 
 pub mod equilibrium;
 pub mod factor;
 pub mod newton;
+pub mod relax;
 
 pub use equilibrium::Equilibrium;
 pub use factor::{Factor, FactorError, SymbolicFactor};
 pub use newton::{NewtonParams, SolveStats, Solver};
+pub use relax::RelaxParams;
 
 use crate::physics::PhysicsError;
 

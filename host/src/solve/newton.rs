@@ -75,7 +75,7 @@ pub struct SolveStats {
 pub struct Solver {
     /// Assembly tables and the Hessian of the last evaluation.
     pub assembler: Assembler,
-    symbolic: SymbolicFactor,
+    pub(super) symbolic: SymbolicFactor,
     last_shift: f64,
     /// Last non-zero shift that worked: where to restart when σ = 0 fails again.
     remembered_shift: f64,
@@ -86,7 +86,7 @@ enum Stage {
     Failed,
 }
 
-fn residual_rel(asm: &Assembler, ev: &Evaluation) -> f64 {
+pub(super) fn residual_rel(asm: &Assembler, ev: &Evaluation) -> f64 {
     let free: f64 = asm
         .block
         .iter()
@@ -103,7 +103,7 @@ fn residual_rel(asm: &Assembler, ev: &Evaluation) -> f64 {
     }
 }
 
-fn dot(a: &[f64], b: &[f64]) -> f64 {
+pub(super) fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
@@ -171,7 +171,7 @@ impl Solver {
         }
     }
 
-    fn finish(
+    pub(super) fn finish(
         &mut self,
         model: &Model,
         x: Vec<Point3<f64>>,
@@ -331,7 +331,7 @@ impl Solver {
     }
 }
 
-fn bbox_diagonal(x: &[Point3<f64>]) -> f64 {
+pub(super) fn bbox_diagonal(x: &[Point3<f64>]) -> f64 {
     let mut lo = Vector3::repeat(f64::INFINITY);
     let mut hi = Vector3::repeat(f64::NEG_INFINITY);
     for p in x {

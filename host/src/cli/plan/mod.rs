@@ -119,7 +119,7 @@ fn rig_plan(
         &PlanParams::default(),
     )
     .map_err(|e| match e {
-        PlanBuildError::Solve { .. } | PlanBuildError::NotConverged { .. } => failure(&e),
+        PlanBuildError::Solve { .. } => failure(&e),
         other => Failure::new(Exit::Io, "rig plan", other),
     })
 }

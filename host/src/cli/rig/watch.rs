@@ -196,10 +196,10 @@ pub(super) async fn run_monitor(
                 .iter()
                 .map(|s| {
                     format!(
-                        "{} {}/{:.1} N",
+                        "{} {}/{} N",
                         s.string,
                         s.tension_n.map_or("-".into(), |t| format!("{t:.1}")),
-                        s.expected_n
+                        s.expected_n.map_or("-".into(), |t| format!("{t:.1}"))
                     )
                 })
                 .collect();

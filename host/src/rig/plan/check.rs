@@ -36,7 +36,15 @@ impl RigPlan {
             c.positive(&format!("{at}.unloaded_length_m"), s.unloaded_length_m);
             c.non_negative(&format!("{at}.tension_full_n"), s.tension_full_n);
             for (k, t) in s.tension_by_fill_n.iter().enumerate() {
-                c.non_negative(&format!("{at}.tension_by_fill_n[{k}]"), *t);
+                let field = format!("{at}.tension_by_fill_n[{k}]");
+                match t {
+                    Some(t) => c.non_negative(&field, *t),
+                    // Full fill is the design's own equilibrium: always known.
+                    None if k + 1 == s.tension_by_fill_n.len() => {
+                        c.issue(&field, "the full-fill tension must be given");
+                    }
+                    None => {}
+                }
             }
         }
         for (i, p) in self.planes.iter().enumerate() {

@@ -20,7 +20,7 @@ fn awkward_floats_survive_the_round_trip_and_keep_the_checksum() {
     // parsing were off by one ulp.
     let mut plan = fixture();
     plan.strings[0].unloaded_length_m = 0.1 + 0.2;
-    plan.strings[1].tension_by_fill_n[3] = std::f64::consts::PI * 1e-7;
+    plan.strings[1].tension_by_fill_n[3] = Some(std::f64::consts::PI * 1e-7);
     let plan = plan.seal();
     assert_eq!(RigPlan::from_json(&plan.to_json()).unwrap(), plan);
 }
@@ -53,7 +53,7 @@ fn unknown_schema_version_is_refused_before_field_errors() {
             err,
             PlanError::UnknownVersion {
                 found: 7,
-                supported: 1
+                supported: 2
             }
         ),
         "{err}"
@@ -82,7 +82,7 @@ fn content_problems_are_all_named_by_path() {
     let mut plan = fixture();
     plan.strings[1].id = "S1".into();
     plan.strings[0].unloaded_length_m = -0.1;
-    plan.strings[0].tension_by_fill_n[2] = -1.0;
+    plan.strings[0].tension_by_fill_n[2] = Some(-1.0);
     plan.frame.d = [0.0, 0.0, 2.0];
     plan.planes[0].extent_m.reverse();
     let err = RigPlan::from_json(&plan.seal().to_json()).unwrap_err();
@@ -105,7 +105,7 @@ fn content_problems_are_all_named_by_path() {
 fn non_finite_values_are_caught_before_they_reach_a_file() {
     // JSON has no NaN: serde would write `null`, which no reader accepts.
     let mut plan = fixture();
-    plan.strings[0].tension_by_fill_n[2] = f64::NAN;
+    plan.strings[0].tension_by_fill_n[2] = Some(f64::NAN);
     plan.suspension.points_m[1][2] = f64::INFINITY;
     let fields: Vec<String> = plan.check().into_iter().map(|i| i.field).collect();
     assert_eq!(
@@ -147,12 +147,51 @@ fn load_errors_name_the_file() {
 #[test]
 fn expected_tension_interpolates_the_fill_table() {
     let s = &fixture().strings[0];
-    assert_eq!(s.expected_tension_n(0.0), 0.0);
-    assert!((s.expected_tension_n(0.05) - 0.5 * s.tension_by_fill_n[0]).abs() < 1e-12);
-    let mid = 0.5 * (s.tension_by_fill_n[3] + s.tension_by_fill_n[4]);
-    assert!((s.expected_tension_n(0.45) - mid).abs() < 1e-12);
-    assert_eq!(s.expected_tension_n(1.0), s.tension_by_fill_n[9]);
-    assert_eq!(s.expected_tension_n(3.0), s.tension_by_fill_n[9]);
+    let t = s.tension_by_fill_n.map(Option::unwrap);
+    let e = |f: f64| s.expected_tension_n(f).unwrap();
+    assert_eq!(e(0.0), 0.0);
+    assert!((e(0.05) - 0.5 * t[0]).abs() < 1e-12);
+    assert!((e(0.45) - 0.5 * (t[3] + t[4])).abs() < 1e-12);
+    assert_eq!(e(1.0), t[9]);
+    assert_eq!(e(3.0), t[9]);
+    for f in [0.0, 0.05, 0.45, 1.0, 3.0] {
+        assert!((s.bridged_tension_n(f) - e(f)).abs() < 1e-12, "{f}");
+    }
+}
+
+#[test]
+fn a_level_not_computed_has_no_expectation_next_to_it_and_is_bridged() {
+    let mut plan = fixture();
+    plan.strings[0].tension_by_fill_n[1] = None;
+    let plan = plan.seal();
+    let text = plan.to_json();
+    assert!(text.contains("null"), "{text}");
+    let back = RigPlan::from_json(&text).unwrap();
+    assert_eq!(back, plan);
+    let s = &back.strings[0];
+    let t = |k: usize| s.tension_by_fill_n[k].unwrap();
+    // 20 % is missing: the segments 10–20 % and 20–30 % have no expectation.
+    let near = |a: Option<f64>, b: f64| a.is_some_and(|a| (a - b).abs() < 1e-12);
+    assert!(near(s.expected_tension_n(0.05), 0.5 * t(0)));
+    assert!(near(s.expected_tension_n(0.1), t(0)));
+    assert_eq!(s.expected_tension_n(0.15), None);
+    assert_eq!(s.expected_tension_n(0.25), None);
+    assert!(near(s.expected_tension_n(0.3), t(2)));
+    assert!(near(s.expected_tension_n(0.35), 0.5 * (t(2) + t(3))));
+    // The bridge runs straight from 10 % to 30 %.
+    assert!(near(Some(s.bridged_tension_n(0.2)), 0.5 * (t(0) + t(2))));
+    assert!(near(Some(s.bridged_tension_n(0.3)), t(2)));
+}
+
+#[test]
+fn a_missing_full_fill_tension_is_refused() {
+    let mut plan = fixture();
+    plan.strings[1].tension_by_fill_n[9] = None;
+    let err = RigPlan::from_json(&plan.seal().to_json()).unwrap_err();
+    assert!(
+        err.to_string().contains("strings[1].tension_by_fill_n[9]"),
+        "{err}"
+    );
 }
 
 #[test]
