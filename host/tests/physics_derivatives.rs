@@ -10,7 +10,7 @@ use formwork::physics::{
     PlaneSupport, Pressure, StringSupport,
 };
 use nalgebra::{DMatrix, DVector, Point3, Vector2, Vector3};
-use physics_support::{assert_matches_fd, assert_rel, central_differences9, Rng};
+use physics_support::{assert_matches_fd, assert_rel, central_differences9, rel, Rng};
 
 const TOL: f64 = 1e-6;
 
@@ -107,7 +107,7 @@ fn hydrostatic_gradient_and_hessian_match_finite_differences() {
 
 /// Triangles the liquid surface cuts (one or two corners wet, some within a
 /// micrometre of the surface): derivatives against finite differences, the
-/// energy against a quadrature of −½ρg(d·n)∫φ₊² dA, and the force on a corner
+/// energy against a quadrature of ½ρg(d·n)∫φ₊² dA, and the force on a corner
 /// continuous as it crosses the surface.
 #[test]
 fn hydrostatic_energy_is_exact_and_smooth_across_the_waterline() {
@@ -139,7 +139,7 @@ fn hydrostatic_energy_is_exact_and_smooth_across_the_waterline() {
             .iter()
             .map(|p| (hy.fill_level - p.dot(&up)).abs())
             .fold(f64::INFINITY, f64::min);
-        let (gf, hf) = fd_check9(
+        let (gf, hf) = central_differences9(
             x,
             (1e-3 * near).min(1e-7),
             |y| hy.energy(y, 1.0),
