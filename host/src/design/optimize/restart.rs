@@ -344,3 +344,79 @@ fn carry_supports(old: &Design, new: &mut Design, transfer: &Transfer) -> Result
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::primitives;
+    use crate::model::{PlaneSupport, StringSupport};
+    use crate::panels::{make_panels, vsa::Target, PanelParams};
+
+    fn string_at(vertex: usize) -> StringSupport {
+        StringSupport {
+            anchor: [0.0, 0.0, 1.0],
+            vertex,
+            rest_length: 0.5,
+            stiffness: 100.0,
+        }
+    }
+
+    /// Supports follow the remesh: a string on a seam vertex keeps its point, one
+    /// on a dropped interior vertex refuses the remesh, and a plane's contact
+    /// region stays on the panel it covered.
+    #[test]
+    fn supports_are_renumbered_or_the_remesh_is_refused() {
+        let mut params = PanelParams::default();
+        params.vsa.target = Target::Count(4);
+        let (mut design, _) = make_panels(&primitives::icosphere(0.1, 2), &params).unwrap();
+        let panel = design.panels[0].clone();
+        let on_seam: std::collections::HashSet<usize> = (design.seams.iter())
+            .flat_map(|s| s.sewn_vertices.iter().copied())
+            .collect();
+        let seam_vertex = *(panel.sewn_vertices.iter())
+            .find(|v| on_seam.contains(v))
+            .expect("panel 0 is on a seam");
+        let interior = *(panel.sewn_vertices.iter())
+            .find(|v| !on_seam.contains(v))
+            .expect("panel 0 has an interior vertex");
+        design.supports.strings.push(string_at(seam_vertex));
+        design.supports.planes.push(PlaneSupport {
+            point: [0.0, 0.0, -0.2],
+            normal: [0.0, 0.0, 1.0],
+            stiffness: 1e3,
+            contact: panel.sewn_vertices.clone(),
+        });
+        let (mut new, transfer, remeshed) =
+            remesh_panels(&design, &[0], &RemeshParams::default()).unwrap();
+        assert!(remeshed.contains(&0));
+        carry_supports(&design, &mut new, &transfer).unwrap();
+        new.validate().unwrap();
+        let s = &new.supports.strings[0];
+        assert_eq!(
+            new.mesh.positions[s.vertex],
+            design.mesh.positions[seam_vertex]
+        );
+        let contact = &new.supports.planes[0].contact;
+        let panel0: std::collections::HashSet<usize> =
+            new.panels[0].sewn_vertices.iter().copied().collect();
+        assert!(
+            contact.len() >= panel0.len() / 2,
+            "{} of {}",
+            contact.len(),
+            panel0.len()
+        );
+        assert!(contact.iter().all(|v| panel0.contains(v)));
+
+        design.supports.strings.push(string_at(interior));
+        let (mut new, transfer, _) =
+            remesh_panels(&design, &[0], &RemeshParams::default()).unwrap();
+        match carry_supports(&design, &mut new, &transfer) {
+            Err(RestartError::SupportDropped {
+                index: 1, vertex, ..
+            }) => {
+                assert_eq!(vertex, interior)
+            }
+            other => panic!("expected the interior string to refuse: {other:?}"),
+        }
+    }
+}
