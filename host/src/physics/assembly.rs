@@ -6,6 +6,7 @@
 
 use nalgebra::{Point3, Vector3};
 
+use super::membrane::subtract_geometric;
 use super::model::{Load, Model};
 use super::sparse::{element_pairs, element_slots, scatter, SymmetricCsc};
 
@@ -60,6 +61,9 @@ pub struct Assembler {
     pub block: Vec<Option<usize>>,
     /// The Hessian over the free degrees of freedom (3 per free vertex).
     pub hessian: SymmetricCsc,
+    /// The projected Hessian on the same pattern, filled by
+    /// [`Assembler::evaluate_pair`] (which puts the exact one in `hessian`).
+    pub projected: SymmetricCsc,
     tri_slots: Vec<u32>,
     string_slots: Vec<Vec<u32>>,
     cable_slots: Vec<Vec<u32>>,
@@ -116,6 +120,7 @@ impl Assembler {
             .collect();
         Self {
             block,
+            projected: hessian.clone(),
             hessian,
             tri_slots,
             string_slots,
@@ -190,6 +195,24 @@ impl Assembler {
         load: f64,
         hessian: Option<HessianKind>,
     ) -> Evaluation {
+        self.assemble(model, x, load, hessian, false)
+    }
+
+    /// Energy, gradient, the exact Hessian into `self.hessian` and the
+    /// projected one into `self.projected`, in one pass: they differ only in
+    /// the compressive geometric stiffness of StVK triangles.
+    pub fn evaluate_pair(&mut self, model: &Model, x: &[Point3<f64>], load: f64) -> Evaluation {
+        self.assemble(model, x, load, Some(HessianKind::Exact), true)
+    }
+
+    fn assemble(
+        &mut self,
+        model: &Model,
+        x: &[Point3<f64>],
+        load: f64,
+        hessian: Option<HessianKind>,
+        pair: bool,
+    ) -> Evaluation {
         let n = model.n_vertices;
         let mut grad = vec![Vector3::zeros(); n];
         let mut ext = vec![Vector3::zeros(); n];
@@ -197,9 +220,17 @@ impl Assembler {
         let values = &mut self.hessian.values;
         values.iter_mut().for_each(|v| *v = 0.0);
         let projected = hessian == Some(HessianKind::Projected);
+        let mut corrections = Vec::new();
         for (t, (f, e)) in model.faces.iter().zip(&model.membrane).enumerate() {
             let c = corners(x, f);
-            let (we, g, mut h) = e.energy_gradient_hessian(&c, projected);
+            let (we, g, mut h, compressive) = e.energy_gradient_hessian_split(&c);
+            if let Some(gneg) = compressive {
+                if projected {
+                    subtract_geometric(&mut h, &gneg);
+                } else if pair {
+                    corrections.push((t, gneg));
+                }
+            }
             terms.membrane += we;
             for (i, &v) in f.iter().enumerate() {
                 grad[v] += g.fixed_rows::<3>(3 * i);
@@ -264,6 +295,25 @@ impl Assembler {
                     let slots = &self.vertex_slots[9 * v..9 * v + 9];
                     scatter(values, slots, |i, j| h[(i, j)], 3);
                 }
+            }
+        }
+        if pair {
+            self.projected.values.copy_from_slice(&self.hessian.values);
+            for (t, gneg) in &corrections {
+                let slots = &self.tri_slots[81 * t..81 * t + 81];
+                let minus = -gneg;
+                scatter(
+                    &mut self.projected.values,
+                    slots,
+                    |i, j| {
+                        if i % 3 == j % 3 {
+                            minus[(i / 3, j / 3)]
+                        } else {
+                            0.0
+                        }
+                    },
+                    9,
+                );
             }
         }
         let mut external_force = 0.0;

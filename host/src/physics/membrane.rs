@@ -114,6 +114,22 @@ impl MembraneElement {
         x: &[Vector3<f64>; 3],
         projected: bool,
     ) -> (f64, Vec9, Mat9) {
+        let (energy, grad, mut hess, compressive) = self.energy_gradient_hessian_split(x);
+        if let (true, Some(g)) = (projected, compressive) {
+            subtract_geometric(&mut hess, &g);
+        }
+        (energy, grad, hess)
+    }
+
+    /// Energy (J), gradient (N), the exact Hessian (N/m) and, where the
+    /// projected Hessian differs from it (StVK under compression), the
+    /// compressive part of the geometric stiffness G₋ᵢⱼ = gᵢᵀ S₋ gⱼ (N/m, S₋ =
+    /// S − S₊ the negative part of the stress resultant): the projected
+    /// Hessian is the exact one minus G₋ ⊗ I₃ (see [`subtract_geometric`]).
+    pub fn energy_gradient_hessian_split(
+        &self,
+        x: &[Vector3<f64>; 3],
+    ) -> (f64, Vec9, Mat9, Option<Matrix3<f64>>) {
         let k = self.kinematics(x);
         let density = self.law.density(&k.eps);
         let sig = density.stress * self.volume;
@@ -131,17 +147,12 @@ impl MembraneElement {
                 (k.f1 * g.y + k.f2 * g.x).transpose(),
             ]);
         }
-        let s_geo = if projected && self.law.model == MembraneModel::StVK {
-            positive_part(&s)
-        } else {
-            s
-        };
         let cv = density.tangent * self.volume;
         let mut hess = Mat9::zeros();
         for i in 0..3 {
             let cbi = cv * b[i];
             for (j, bj) in b.iter().enumerate().skip(i) {
-                let geo = self.grads[i].dot(&(s_geo * self.grads[j]));
+                let geo = self.grads[i].dot(&(s * self.grads[j]));
                 let blk = bj.transpose() * cbi + Matrix3::identity() * geo;
                 hess.fixed_view_mut::<3, 3>(3 * j, 3 * i).copy_from(&blk);
                 if i != j {
@@ -150,7 +161,14 @@ impl MembraneElement {
                 }
             }
         }
-        (energy, grad, hess)
+        let compressive = if self.law.model == MembraneModel::StVK {
+            let s_neg = s - positive_part(&s);
+            (s_neg != Matrix2::zeros())
+                .then(|| Matrix3::from_fn(|i, j| self.grads[i].dot(&(s_neg * self.grads[j]))))
+        } else {
+            None
+        };
+        (energy, grad, hess, compressive)
     }
 
     /// The tension-field regime at `x` (under StVK: where it is compressed).
@@ -167,6 +185,18 @@ impl MembraneElement {
         let mean = 0.5 * (a + d);
         let r = (0.25 * (a - d) * (a - d) + b * b).sqrt();
         [(mean + r).max(0.0).sqrt(), (mean - r).max(0.0).sqrt()]
+    }
+}
+
+/// H − G ⊗ I₃ for a 9×9 element matrix over three corners and a 3×3 corner
+/// coupling G (the projected Hessian from the exact one and G₋).
+pub fn subtract_geometric(h: &mut Mat9, g: &Matrix3<f64>) {
+    for i in 0..3 {
+        for j in 0..3 {
+            for d in 0..3 {
+                h[(3 * i + d, 3 * j + d)] -= g[(i, j)];
+            }
+        }
     }
 }
 

@@ -123,6 +123,13 @@ impl Factor {
         Ok((x, rel))
     }
 
+    /// (A + σI)⁻¹·b without the residual check, for preconditioning (where an
+    /// inaccurate solve costs iterations, not correctness). `b` must have the
+    /// matrix's dimension.
+    pub fn apply_inverse(&self, b: &[f64]) -> Vec<f64> {
+        self.raw_solve(b)
+    }
+
     fn raw_solve(&self, b: &[f64]) -> Vec<f64> {
         let rhs = Mat::<f64>::from_fn(b.len(), 1, |i, _| b[i]);
         let sol = self.llt.solve(&rhs);

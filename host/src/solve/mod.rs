@@ -6,10 +6,11 @@ pub mod equilibrium;
 pub mod factor;
 pub mod newton;
 pub mod relax;
+pub mod trust;
 
 pub use equilibrium::Equilibrium;
 pub use factor::{Factor, FactorError, SymbolicFactor};
-pub use newton::{NewtonParams, SolveStats, Solver};
+pub use newton::{Method, NewtonParams, SolveStats, Solver};
 pub use relax::RelaxParams;
 
 use crate::physics::PhysicsError;

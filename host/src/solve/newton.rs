@@ -9,13 +9,42 @@
 use nalgebra::{Point3, Vector3};
 
 use super::equilibrium::Equilibrium;
-use super::factor::{FactorError, SymbolicFactor};
+use super::factor::{Factor, FactorError, SymbolicFactor};
 use super::SolveError;
 use crate::physics::{Assembler, Evaluation, HessianKind, Model};
+
+/// How a Newton iteration turns the Hessian into a step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Method {
+    /// [`Method::LineSearch`] until the relative residual is down to
+    /// [`NewtonParams::exact_below`] (the path, and so which of the several
+    /// equilibria a compressed StVK membrane has is reached, is that of the
+    /// line search), then a trust region on the exact Hessian, its steps from
+    /// Steihaug–Toint conjugate gradients preconditioned by the Cholesky factor
+    /// of the projected Hessian, reused while it keeps CG short
+    /// ([`super::trust`]); the line search takes over again should the trust
+    /// region fail. The default.
+    TrustRegion,
+    /// A direct solve with the projected (or, after a full step, the exact)
+    /// Hessian, raising a diagonal shift until the Cholesky succeeds, and a
+    /// backtracking line search. Kept as the reference the forward bench
+    /// measures the trust region against.
+    LineSearch,
+}
 
 /// Every tunable of the forward solve.
 #[derive(Clone, Debug)]
 pub struct NewtonParams {
+    /// Step computation (default [`Method::TrustRegion`]).
+    pub method: Method,
+    /// Most conjugate-gradient iterations per trust-region step (default 60).
+    pub cg_iterations: usize,
+    /// A step that took more CG iterations than this refactorizes the
+    /// preconditioner at the next iteration (default 12).
+    pub refactor_after: usize,
+    /// Relative residual at which [`Method::TrustRegion`] hands over from the
+    /// line search to the trust region (default 0.01).
+    pub exact_below: f64,
     /// Relative force residual for convergence (default 1e-8).
     pub tolerance: f64,
     /// Relative residual accepted at intermediate load levels (default 1e-4).
@@ -42,6 +71,10 @@ pub struct NewtonParams {
 impl Default for NewtonParams {
     fn default() -> Self {
         Self {
+            method: Method::TrustRegion,
+            cg_iterations: 60,
+            refactor_after: 12,
+            exact_below: 0.01,
             tolerance: 1e-8,
             stage_tolerance: 1e-4,
             max_iterations: 200,
@@ -63,6 +96,8 @@ pub struct SolveStats {
     pub iterations: usize,
     /// Numeric factorizations (failed ones included).
     pub factorizations: usize,
+    /// Conjugate-gradient iterations (trust region only).
+    pub cg_iterations: usize,
     /// Load levels attempted.
     pub load_levels: usize,
     /// Largest diagonal shift used, N/m.
@@ -76,12 +111,12 @@ pub struct Solver {
     /// Assembly tables and the Hessian of the last evaluation.
     pub assembler: Assembler,
     pub(super) symbolic: SymbolicFactor,
-    last_shift: f64,
+    pub(super) last_shift: f64,
     /// Last non-zero shift that worked: where to restart when σ = 0 fails again.
-    remembered_shift: f64,
+    pub(super) remembered_shift: f64,
 }
 
-enum Stage {
+pub(super) enum Stage {
     Converged(Vec<Point3<f64>>, Evaluation),
     Failed,
 }
@@ -147,7 +182,25 @@ impl Solver {
             } else {
                 params.stage_tolerance
             };
-            match self.stage(model, &x, target, tol, max_step, params, &mut stats) {
+            let stage = match params.method {
+                Method::TrustRegion if tol < params.exact_below => {
+                    let until = params.exact_below;
+                    match self.stage(model, &x, target, until, max_step, params, &mut stats) {
+                        Stage::Converged(xn, _) => {
+                            match self
+                                .stage_trust(model, &xn, target, tol, max_step, params, &mut stats)
+                            {
+                                Stage::Failed => self
+                                    .stage(model, &xn, target, tol, max_step, params, &mut stats),
+                                done => done,
+                            }
+                        }
+                        Stage::Failed => Stage::Failed,
+                    }
+                }
+                _ => self.stage(model, &x, target, tol, max_step, params, &mut stats),
+            };
+            match stage {
                 Stage::Converged(xn, ev) => {
                     x = xn;
                     if target >= 1.0 {
@@ -202,7 +255,7 @@ impl Solver {
         })
     }
 
-    /// Newton iterations at one load level.
+    /// Newton iterations at one load level ([`Method::LineSearch`]).
     #[allow(clippy::too_many_arguments)]
     fn stage(
         &mut self,
@@ -287,35 +340,56 @@ impl Solver {
         p: &NewtonParams,
         stats: &mut SolveStats,
     ) -> Option<Vec<f64>> {
-        let h = &self.assembler.hessian;
+        let rhs: Vec<f64> = g.iter().map(|v| -v).collect();
+        self.shifted_solve(false, g, &rhs, p, stats)
+            .map(|(dx, _)| dx)
+    }
+
+    /// Factorizes the Hessian (`projected`: [`Assembler::projected`], else
+    /// [`Assembler::hessian`]) plus the smallest shift of the schedule
+    /// ([`Solver::direction`]) for which the solve of `rhs` passes and its
+    /// result x satisfies xᵀg < 0 (a descent direction for gradient g);
+    /// returns x and the factorization.
+    pub(super) fn shifted_solve(
+        &mut self,
+        projected: bool,
+        g: &[f64],
+        rhs: &[f64],
+        p: &NewtonParams,
+        stats: &mut SolveStats,
+    ) -> Option<(Vec<f64>, Factor)> {
+        let h = if projected {
+            &self.assembler.projected
+        } else {
+            &self.assembler.hessian
+        };
         let base = 1e-4 * h.mean_abs_diagonal().max(f64::MIN_POSITIVE);
         let mut shift = if self.last_shift > 10.0 * base {
             0.1 * self.last_shift
         } else {
             0.0
         };
-        let rhs: Vec<f64> = g.iter().map(|v| -v).collect();
         for _ in 0..p.max_shifts {
             stats.factorizations += 1;
             let ok = self
                 .symbolic
                 .factor(h, shift)
-                .and_then(|f| f.solve(&rhs, p.step_solve_tolerance))
-                .and_then(|(dx, _)| {
+                .and_then(|f| f.solve(rhs, p.step_solve_tolerance).map(|s| (f, s)))
+                .and_then(|(f, (dx, _))| {
                     if dot(&dx, g) < 0.0 {
-                        Ok(dx)
+                        Ok((dx, f))
                     } else {
                         Err(FactorError::NotPositiveDefinite { shift })
                     }
                 });
             match ok {
-                Ok(dx) => {
+                Ok(found) => {
                     self.last_shift = shift;
                     if shift > 0.0 {
                         self.remembered_shift = shift;
                     }
                     stats.max_shift = stats.max_shift.max(shift);
-                    return Some(dx);
+                    return Some(found);
                 }
                 Err(e) => {
                     tracing::debug!(%e, "newton step rejected, raising the diagonal shift");
