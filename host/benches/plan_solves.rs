@@ -46,7 +46,7 @@ fn meshes() -> PathBuf {
 /// One case; prints `cold_cpu cold_iterations cold_factorizations cold_cg
 /// cold_energy opt_cpu forward_solves iterations objective max_rel mean_rel`
 /// and writes the naive equilibrium to `out`.
-fn run_case(mesh: &Path, method: Method, out: &Path) {
+fn run_case(mesh: &Path, method: Method, exact_below: f64, out: &Path) {
     let loaded = intake::load(
         mesh,
         &LoadOptions {
@@ -69,6 +69,7 @@ fn run_case(mesh: &Path, method: Method, out: &Path) {
         ..OptimizeOptions::compensated()
     };
     options.newton.method = method;
+    options.newton.exact_below = exact_below;
     let map = StabilityMap::compute(
         &target_mesh(&design),
         &MapParams {
@@ -198,9 +199,28 @@ fn main() {
             "line_search" => Method::LineSearch,
             _ => Method::TrustRegion,
         };
-        run_case(Path::new(&args[i + 1]), method, Path::new(&args[i + 3]));
+        let exact_below = args[i + 4].parse().unwrap();
+        run_case(
+            Path::new(&args[i + 1]),
+            method,
+            exact_below,
+            Path::new(&args[i + 3]),
+        );
         return;
     }
+    // `--exact-below X` sets the trust region's hand-over residual, `--mesh
+    // NAME` runs one mesh only.
+    let flag = |name: &str| {
+        args.iter()
+            .position(|a| a == name)
+            .map(|i| args[i + 1].clone())
+    };
+    let exact_below = flag("--exact-below").unwrap_or_else(|| {
+        formwork::solve::NewtonParams::default()
+            .exact_below
+            .to_string()
+    });
+    let only = flag("--mesh");
     let dir = meshes();
     if !dir.join("S_round.stl").exists() {
         eprintln!("SKIP: plan_solves bench: no meshes at {}", dir.display());
@@ -223,7 +243,11 @@ fn main() {
         "max %",
         "mean %"
     );
+    println!("trust region hands over at a relative residual of {exact_below}");
     for name in ["S_round.stl", "star_round.stl"] {
+        if only.as_ref().is_some_and(|o| o != name) {
+            continue;
+        }
         let mut cpu = Vec::new();
         let mut eqs = Vec::new();
         for method in ["line_search", "trust_region"] {
@@ -234,6 +258,7 @@ fn main() {
                 .arg(dir.join(name))
                 .arg(method)
                 .arg(&out)
+                .arg(&exact_below)
                 .output()
                 .unwrap();
             assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));

@@ -5,12 +5,14 @@
 pub mod equilibrium;
 pub mod factor;
 pub mod newton;
+pub mod params;
 pub mod relax;
 pub mod trust;
 
 pub use equilibrium::Equilibrium;
 pub use factor::{Factor, FactorError, SymbolicFactor};
-pub use newton::{Method, NewtonParams, SolveStats, Solver};
+pub use newton::Solver;
+pub use params::{Method, NewtonParams, SolveStats};
 pub use relax::RelaxParams;
 
 use crate::physics::PhysicsError;

@@ -1,37 +1,39 @@
-//! Trust-region Newton on the exact Hessian ([`super::Method::TrustRegion`]).
+//! Trust-region Newton on the exact Hessian: the end game of
+//! [`super::Method::TrustRegion`], from a relative residual of
+//! [`super::NewtonParams::exact_below`] on.
 //!
 //! The StVK Hessian is indefinite where the fabric is compressed, and the
-//! projected one (compressive geometric stiffness dropped) misses exactly the
-//! curvature that decides where a wrinkled region settles: Newton on it
-//! converges linearly, and lingers near saddles it cannot see. Here each step
-//! minimizes the exact quadratic model
+//! projected one (compressive geometric stiffness dropped) misses exactly that
+//! curvature: the line search's Newton steps on it converge linearly near the
+//! equilibrium, and its tries of the exact Hessian mostly fail the Cholesky
+//! and cost a factorization per diagonal shift. Here each step minimizes the
+//! exact quadratic model
 //!
 //!   m(s) = gᵀs + ½ sᵀHs   over ‖s‖_P ≤ Δ,   ‖s‖_P² = sᵀPs,
 //!
 //! approximately, by Steihaug–Toint conjugate gradients preconditioned by
 //! P = H₊ + σI (H₊ the projected Hessian, σ the smallest shift of the Newton
 //! schedule that factorizes): CG stops at the boundary when it meets negative
-//! curvature (so saddles are left along it) or leaves the region, and
-//! otherwise at a relative residual η = min(0.1, √r) (r the relative force
-//! residual: superlinear convergence near the equilibrium). Its iterates have
-//! increasing P-norm, tracked by the recurrences
-//! zᵀPd ← β(zᵀPd + α dᵀPd), dᵀPd ← rᵀy + β² dᵀPd.
+//! curvature or leaves the region, and otherwise at a relative residual
+//! η = min(0.1, √r) (r the relative force residual: superlinear convergence).
+//! Its iterates have increasing P-norm, tracked by the recurrences
+//! zᵀPd ← β(zᵀPd + α dᵀPd), dᵀPd ← rᵀy + β² dᵀPd (y = P⁻¹r).
 //!
-//! The step is accepted when the actual decrease is at least 10⁻⁴ of the
+//! A step is accepted when the actual decrease is at least 10⁻⁴ of the
 //! predicted one (ρ), or both are below the energy's rounding; Δ shrinks to a
 //! quarter of the step when ρ < ¼ and doubles when ρ > ¾ on the boundary. The
 //! preconditioner's factorization is kept across steps while CG needs at most
 //! `refactor_after` iterations (a modified-Newton reuse: a stale P costs CG
 //! iterations, never accuracy, since the model uses the exact H), so a step
 //! costs one assembly, a few sparse products and triangular solves, and only
-//! now and then a factorization. The first radius is the P-norm of the
-//! preconditioned steepest-descent step −P⁻¹g, which is the projected Newton
-//! step of [`super::Method::LineSearch`].
+//! now and then a factorization. The first radius is the P-norm of −P⁻¹g, the
+//! projected Newton step.
 
 use nalgebra::Point3;
 
 use super::factor::Factor;
-use super::newton::{dot, residual_rel, NewtonParams, SolveStats, Solver, Stage};
+use super::newton::{dot, residual_rel, Solver, Stage};
+use super::params::{NewtonParams, SolveStats};
 use crate::physics::Model;
 
 /// What one Steihaug–Toint solve returns.
@@ -153,7 +155,7 @@ impl Solver {
             if rho > 1e-4 {
                 x = xt;
                 ev = self.assembler.evaluate_pair(model, &x, load);
-            } else if !(radius > 0.0) {
+            } else if radius.is_nan() || radius <= 0.0 {
                 return Stage::Failed;
             }
         }
@@ -186,7 +188,7 @@ impl Solver {
         for k in 0..max_iterations {
             let hd = h.mul_vec(&d, 0.0);
             let kappa = dot(&d, &hd);
-            if !(kappa > 0.0) {
+            if kappa.is_nan() || kappa <= 0.0 {
                 boundary_step(&mut z, &d, zpz, zpd, dpd);
                 return Step {
                     s: z,
