@@ -2,10 +2,11 @@
 //! ../shared/meshes (mm, scaled to 0.5 m, the default working mesh, 8 panels,
 //! StVK, no supports), the solve of the naive design from the target and the
 //! whole panel optimization (one start, 20 iterations, at most 60 forward
-//! solves), each with the trust-region Newton and with the line-search Newton
-//! it replaced ([`formwork::solve::Method`]), in the same run. Prints CPU
-//! seconds, counters, the energy and objective reached, and how far apart the
-//! two methods' naive equilibria are.
+//! solves), each with the line-search Newton (the default) and with the
+//! trust-region end game ([`formwork::solve::Method`]), in the same run; then
+//! three warm trial solves from the trust region's naive equilibrium with
+//! both. Prints CPU seconds, counters, the energy and objective reached, and
+//! how far apart the two methods' equilibria are.
 //!
 //! `cargo bench -p formwork --bench plan_solves`. Each case runs in its own
 //! child process; times are the process's CPU seconds (the machine may be
@@ -223,6 +224,11 @@ fn main() {
     let only = flag("--mesh");
     let dir = meshes();
     if !dir.join("S_round.stl").exists() {
+        assert!(
+            std::env::var("CI").as_deref() != Ok("true"),
+            "plan_solves bench: no meshes at {}",
+            dir.display()
+        );
         eprintln!("SKIP: plan_solves bench: no meshes at {}", dir.display());
         return;
     }

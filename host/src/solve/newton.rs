@@ -1,7 +1,7 @@
 //! Newton's method on the total energy Π with backtracking line search, a
 //! diagonal shift when the Cholesky fails, and load continuation when a load
 //! level cannot be reached; [`Method::TrustRegion`] finishes each load level
-//! with the trust region of [`super::trust`].
+//! with the trust region of [`super::trust`] instead.
 //!
 //! Convergence is measured by the force residual relative to the external load:
 //! r = Σ_free |∂Π/∂x̄ᵥ| / Σ_all |f_ext,ᵥ| (sums of per-vertex force norms; f_ext is

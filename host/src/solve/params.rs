@@ -11,18 +11,19 @@ pub enum Method {
     /// again should the trust region fail. The far field, which mostly decides
     /// which of a compressed StVK membrane's several equilibria is reached, is
     /// crossed as by the line search; a saddle met later may be left another
-    /// way (plan_solves bench).
+    /// way: on plan's S_round solves the equilibria moved by up to 8 mm, so
+    /// this is not the default (plan_solves bench).
     TrustRegion,
     /// A direct solve with the projected (or, after a full step, the exact)
     /// Hessian, raising a diagonal shift until the Cholesky succeeds, and a
-    /// backtracking line search.
+    /// backtracking line search. The default.
     LineSearch,
 }
 
 /// Every tunable of the forward solve.
 #[derive(Clone, Debug)]
 pub struct NewtonParams {
-    /// Step computation (default [`Method::TrustRegion`]).
+    /// Step computation (default [`Method::LineSearch`]).
     pub method: Method,
     /// Most conjugate-gradient iterations per trust-region step (default 60).
     pub cg_iterations: usize,
@@ -58,7 +59,7 @@ pub struct NewtonParams {
 impl Default for NewtonParams {
     fn default() -> Self {
         Self {
-            method: Method::TrustRegion,
+            method: Method::LineSearch,
             cg_iterations: 60,
             refactor_after: 12,
             exact_below: 0.01,
