@@ -1,8 +1,9 @@
 //! Fault injection: what goes wrong, where and when.
 //!
-//! A time is `T` (seconds since the simulator started) or `move+T` (seconds after the
+//! A time is `T` (seconds since the simulator started), `move+T` (seconds after the
 //! device — for the e-stop: any device — first entered Moving), so that "mid-move"
-//! stays mid-move however long homing took.
+//! stays mid-move however long homing took, or `pour+T` (seconds after the pour
+//! started), so that "mid-pour" stays mid-pour however long the apply took.
 
 use std::str::FromStr;
 
@@ -13,50 +14,55 @@ pub enum When {
     Since(f64),
     /// Seconds after the first Moving.
     AfterMove(f64),
+    /// Seconds after the pour started.
+    AfterPour(f64),
 }
 
 impl FromStr for When {
     type Err = String;
 
     fn from_str(s: &str) -> Result<Self, String> {
-        let (after_move, num) = match s.strip_prefix("move+") {
-            Some(rest) => (true, rest),
-            None => (false, s),
+        let (make, num): (fn(f64) -> When, &str) = if let Some(rest) = s.strip_prefix("move+") {
+            (When::AfterMove, rest)
+        } else if let Some(rest) = s.strip_prefix("pour+") {
+            (When::AfterPour, rest)
+        } else {
+            (When::Since, s)
         };
         let t: f64 = num
             .parse()
-            .map_err(|_| format!("{s:?} is not a time (seconds, or move+seconds)"))?;
+            .map_err(|_| format!("{s:?} is not a time (seconds, move+seconds or pour+seconds)"))?;
         if !(t.is_finite() && t >= 0.0) {
             return Err(format!("{s:?}: a time must be finite and not negative"));
         }
-        Ok(if after_move {
-            When::AfterMove(t)
-        } else {
-            When::Since(t)
-        })
+        Ok(make(t))
     }
 }
 
 impl When {
     /// The simulation time (µs) it names, once known: `move_us` is when the reference
-    /// device first entered Moving.
-    pub fn resolve(self, move_us: Option<u64>) -> Option<u64> {
+    /// device first entered Moving, `pour_us` when the pour started.
+    pub fn resolve(self, move_us: Option<u64>, pour_us: Option<u64>) -> Option<u64> {
         match self {
             When::Since(t) => Some((t * 1e6) as u64),
             When::AfterMove(t) => move_us.map(|m| m + (t * 1e6) as u64),
+            When::AfterPour(t) => pour_us.map(|p| p + (t * 1e6) as u64),
         }
     }
 }
 
-/// A fault on one unit: `UNIT@WHEN`, for the tension spike `UNIT@WHEN[:NEWTONS]`.
+/// A fault on one unit: `UNIT@WHEN`, for the tension spike
+/// `UNIT@WHEN[:NEWTONS[:SECONDS]]`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct UnitFault {
     /// Modbus unit id.
     pub unit: u8,
     /// When.
     pub when: When,
-    /// Magnitude (spike newtons), if given.
+    /// Magnitude (spike newtons, negative: a drop), if given.
     pub value: Option<f64>,
+    /// How long it lasts, µs (spikes; default [`SPIKE_US`]).
+    pub duration_us: u64,
 }
 
 impl FromStr for UnitFault {
@@ -69,19 +75,33 @@ impl FromStr for UnitFault {
         let unit: u8 = unit
             .parse()
             .map_err(|_| format!("{s:?}: {unit:?} is not a unit id"))?;
-        let (when, value) = match rest.split_once(':') {
-            Some((w, v)) => {
-                let v: f64 = v
-                    .parse()
-                    .map_err(|_| format!("{s:?}: {v:?} is not a number"))?;
-                (w, Some(v))
-            }
-            None => (rest, None),
+        let mut parts = rest.split(':');
+        let when = parts.next().unwrap_or_default().parse()?;
+        let mut number = || -> Result<Option<f64>, String> {
+            parts
+                .next()
+                .map(|v| {
+                    v.parse::<f64>()
+                        .ok()
+                        .filter(|x| x.is_finite())
+                        .ok_or_else(|| format!("{s:?}: {v:?} is not a number"))
+                })
+                .transpose()
         };
+        let value = number()?;
+        let duration_us = match number()? {
+            Some(d) if d > 0.0 => (d * 1e6) as u64,
+            Some(d) => return Err(format!("{s:?}: a duration of {d} s is not positive")),
+            None => SPIKE_US,
+        };
+        if parts.next().is_some() {
+            return Err(format!("{s:?}: expected UNIT@TIME[:NEWTONS[:SECONDS]]"));
+        }
         Ok(Self {
             unit,
-            when: when.parse()?,
+            when,
             value,
+            duration_us,
         })
     }
 }
@@ -111,13 +131,13 @@ pub struct FaultPlan {
     pub reboots: Vec<UnitFault>,
     /// Stalled motors (from then on).
     pub stalls: Vec<UnitFault>,
-    /// Tension spikes (for `SPIKE_US`).
+    /// Tension spikes.
     pub spikes: Vec<UnitFault>,
     /// E-stop (all devices, from then on).
     pub estop: Option<When>,
 }
 
-/// How long a tension spike lasts, µs.
+/// How long a tension spike lasts unless its spec says, µs.
 pub const SPIKE_US: u64 = 200_000;
 
 #[cfg(test)]
@@ -128,6 +148,7 @@ mod tests {
     fn specs_parse() {
         assert_eq!("2.5".parse::<When>(), Ok(When::Since(2.5)));
         assert_eq!("move+0.3".parse::<When>(), Ok(When::AfterMove(0.3)));
+        assert_eq!("pour+0.5".parse::<When>(), Ok(When::AfterPour(0.5)));
         assert!("-1".parse::<When>().is_err());
         assert!("soon".parse::<When>().is_err());
         let f: UnitFault = "3@move+0.5:250".parse().unwrap();
@@ -136,14 +157,25 @@ mod tests {
             UnitFault {
                 unit: 3,
                 when: When::AfterMove(0.5),
-                value: Some(250.0)
+                value: Some(250.0),
+                duration_us: SPIKE_US,
             }
         );
+        let f: UnitFault = "2@pour+0.4:-10:0.5".parse().unwrap();
+        assert_eq!(
+            (f.when, f.value, f.duration_us),
+            (When::AfterPour(0.4), Some(-10.0), 500_000)
+        );
+        assert!("2@1:5:0".parse::<UnitFault>().is_err());
+        assert!("2@1:5:1:1".parse::<UnitFault>().is_err());
+        assert!("2@1:x".parse::<UnitFault>().is_err());
         assert!("x@1".parse::<UnitFault>().is_err());
         assert!("1".parse::<UnitFault>().is_err());
         assert_eq!(probability("0.01"), Ok(0.01));
         assert!(probability("1.5").is_err());
-        assert_eq!(When::AfterMove(1.0).resolve(None), None);
-        assert_eq!(When::AfterMove(1.0).resolve(Some(5)), Some(1_000_005));
+        assert_eq!(When::AfterMove(1.0).resolve(None, Some(9)), None);
+        assert_eq!(When::AfterMove(1.0).resolve(Some(5), None), Some(1_000_005));
+        assert_eq!(When::AfterPour(1.0).resolve(Some(5), None), None);
+        assert_eq!(When::AfterPour(1.0).resolve(None, Some(7)), Some(1_000_007));
     }
 }

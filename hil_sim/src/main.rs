@@ -75,16 +75,18 @@ struct Args {
     /// Delay of a delayed reply, ms.
     #[arg(long, default_value_t = 200)]
     delay_ms: u64,
-    /// Power-cycle a device: UNIT@T or UNIT@move+T (repeatable).
+    /// Power-cycle a device: UNIT@T, UNIT@move+T or UNIT@pour+T (repeatable).
     #[arg(long, value_name = "UNIT@TIME")]
     reboot: Vec<UnitFault>,
-    /// Stall a device's motor from then on: UNIT@T or UNIT@move+T (repeatable).
+    /// Stall a device's motor from then on: UNIT@T, UNIT@move+T or UNIT@pour+T
+    /// (repeatable).
     #[arg(long, value_name = "UNIT@TIME")]
     stall: Vec<UnitFault>,
-    /// Tension spike for 0.2 s: UNIT@TIME[:NEWTONS], default twice the rating (repeatable).
-    #[arg(long, value_name = "UNIT@TIME[:N]")]
+    /// Tension added for SECONDS (default 0.2): UNIT@TIME[:NEWTONS[:SECONDS]], NEWTONS
+    /// negative for a drop, default twice the rating (repeatable).
+    #[arg(long, value_name = "UNIT@TIME[:N[:S]]")]
     tension_spike: Vec<UnitFault>,
-    /// Open the e-stop chain of every device at T or move+T.
+    /// Open the e-stop chain of every device at T, move+T or pour+T.
     #[arg(long, value_name = "TIME")]
     estop: Option<When>,
     /// Write events as JSON lines to FILE.

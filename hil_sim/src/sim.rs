@@ -16,7 +16,7 @@ use formwork_shared::registers as reg;
 use formwork_shared::state::State;
 
 use crate::events::EventLog;
-use crate::faults::{FaultPlan, SPIKE_US};
+use crate::faults::FaultPlan;
 use crate::plant::{Rng, SimHal};
 use crate::wire::{Source, Wire};
 
@@ -227,7 +227,7 @@ impl Sim {
             if let Some(i) = self.node_index(f.unit) {
                 if !self.applied[slot]
                     && f.when
-                        .resolve(self.nodes[i].first_move_us)
+                        .resolve(self.nodes[i].first_move_us, self.fill_start_us)
                         .is_some_and(|at| at <= t)
                 {
                     self.applied[slot] = true;
@@ -240,7 +240,7 @@ impl Sim {
             if let Some(i) = self.node_index(f.unit) {
                 if !self.applied[slot]
                     && f.when
-                        .resolve(self.nodes[i].first_move_us)
+                        .resolve(self.nodes[i].first_move_us, self.fill_start_us)
                         .is_some_and(|at| at <= t)
                 {
                     self.applied[slot] = true;
@@ -252,7 +252,10 @@ impl Sim {
             slot += 1;
         }
         if let Some(w) = faults.estop {
-            if !self.applied[slot] && w.resolve(any_move).is_some_and(|at| at <= t) {
+            if !self.applied[slot]
+                && w.resolve(any_move, self.fill_start_us)
+                    .is_some_and(|at| at <= t)
+            {
                 self.applied[slot] = true;
                 self.events.log(t, None, "estop_injected", &[]);
                 for i in 0..self.nodes.len() {
@@ -269,8 +272,8 @@ impl Sim {
                 .iter()
                 .filter(|f| f.unit == unit)
                 .filter_map(|f| {
-                    let at = f.when.resolve(first_move)?;
-                    (at <= t && t < at + SPIKE_US).then(|| f.value.unwrap_or(2.0 * rating))
+                    let at = f.when.resolve(first_move, self.fill_start_us)?;
+                    (at <= t && t < at + f.duration_us).then(|| f.value.unwrap_or(2.0 * rating))
                 })
                 .sum();
             self.hal(i, |h| h.spike_n = spike);

@@ -5,8 +5,8 @@
 //! 2. time to apply an 8-winch plan, vs. its motion time (the longest homing plus the
 //!    longest trapezoidal move) and vs. the wire time of all its requests.
 //!
-//! Run: `cargo bench -p formwork-tests --bench rig_bus` (builds hil_sim first with
-//! `cargo build --release -p hil_sim -p formwork`).
+//! Run: `cargo bench -p formwork-tests --bench rig_bus` (it rebuilds `hil_sim` and
+//! `formwork` first when they are older than their sources, see `formwork_tests::bins`).
 
 use std::time::Instant;
 

@@ -4,9 +4,10 @@
 //! ([`peer`]). The plans come from `formwork::rig::fixtures`, the same ones the host's
 //! own tests use.
 //!
-//! The binaries (`hil_sim`, `formwork`) are the ones `cargo test --workspace` builds
-//! next to the test executables (`target/<profile>/`).
+//! The binaries (`hil_sim`, `formwork`) are the ones cargo builds next to the test
+//! executables (`target/<profile>/`), rebuilt when stale ([`bins`]).
 
+pub mod bins;
 pub mod hil;
 pub mod peer;
 
@@ -17,23 +18,8 @@ use formwork::rig::description::RigDescription;
 use formwork::rig::layout::{layout, LayoutDefaults};
 use formwork::rig::plan::RigPlan;
 
+pub use bins::bin;
 pub use hil::{Hil, HilSim, Outcome};
-
-/// Path of a workspace binary built beside the running test.
-pub fn bin(name: &str) -> PathBuf {
-    let exe = std::env::current_exe().expect("test executable path");
-    let dir = exe
-        .parent()
-        .and_then(Path::parent)
-        .expect("test executables live in target/<profile>/deps");
-    let path = dir.join(name);
-    assert!(
-        path.exists(),
-        "{} is missing: run `cargo test --workspace --release` (or `cargo build --release -p {name}`)",
-        path.display()
-    );
-    path
-}
 
 /// The starting rig `formwork rig layout` writes for `plan`, with fast motion and a
 /// short watchdog so that a test takes seconds.

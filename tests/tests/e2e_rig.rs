@@ -4,10 +4,12 @@
 //! at a path → `formwork rig apply` → `formwork rig status --json` shows every device
 //! Holding at the length plan.json asks for.
 //!
-//! `plan` runs at 1000 working vertices with a token optimization and one string so
-//! that it takes seconds; on the bean the string-placement heuristic keeps that
-//! string (it lowers the deviation by about 6 %, over the 2 % threshold), so the
-//! rig has a winch to set.
+//! `plan` runs at 1000 working vertices with a token optimization and at most one
+//! string so that it takes seconds, and keeps a string that does not make the
+//! deviation worse (`--string-min-improvement 0`; on the bean the heuristic's string
+//! lowers it by about 12 %), so that the rig has a winch to set however the default
+//! thresholds move. The checks hold for whatever supports the plan has — winches and
+//! actuators alike — and the test fails, saying so, only when it has none.
 
 use std::process::Command;
 
@@ -16,7 +18,7 @@ use formwork::rig::plan::RigPlan;
 use formwork_tests::{bin, HilSim, Outcome};
 
 /// The `formwork plan` flags of the README's flow.
-const PLAN_FLAGS: [&str; 22] = [
+const PLAN_FLAGS: [&str; 24] = [
     "--resolution",
     "1000",
     "--panels",
@@ -29,6 +31,8 @@ const PLAN_FLAGS: [&str; 22] = [
     "1",
     "--max-strings",
     "1",
+    "--string-min-improvement",
+    "0",
     "--max-planes",
     "0",
     "--max-cables",
@@ -67,12 +71,34 @@ fn plan_then_layout_then_apply_then_status_on_the_simulated_rig() {
         "plan lists plan.json among its files: {:#}",
         planned.json["files"]
     );
+    // What the rig sets, by support id: a string's unloaded length, a plane's height.
+    let supports: Vec<(&str, f64)> = plan
+        .strings
+        .iter()
+        .map(|s| (s.id.as_str(), s.unloaded_length_m))
+        .chain(
+            plan.planes
+                .iter()
+                .map(|q| (q.id.as_str(), q.height_above_base_m)),
+        )
+        .collect();
     assert!(
-        !plan.strings.is_empty(),
-        "the default model's plan has a string for the rig to set: {:#}",
-        planned.json["supports"]
+        !supports.is_empty(),
+        "`formwork plan {}` placed neither a string nor a plane on the default model, so \
+         the rig has nothing to set and the flow cannot be tested: the support rules \
+         changed, pick flags that keep a support. Attempts: {:#}",
+        PLAN_FLAGS.join(" "),
+        planned.json["supports"]["attempts"]
     );
-    let supports = plan.strings.len() + plan.planes.len();
+    let figures = &planned.json["supports"]["figures"];
+    assert_eq!(
+        (
+            figures["strings"].as_array().map(Vec::len),
+            figures["planes"].as_array().map(Vec::len)
+        ),
+        (Some(plan.strings.len()), Some(plan.planes.len())),
+        "the report's supports are plan.json's: {figures:#}"
+    );
 
     let laid_out = run(&["rig", "layout", "cast/plan.json", "--write", "rig.toml"]);
     let summary = format!(
@@ -123,20 +149,23 @@ fn plan_then_layout_then_apply_then_status_on_the_simulated_rig() {
     ]);
     status.ok();
     let devices = status.devices();
-    assert_eq!(devices.len(), supports, "{:#}", status.json);
+    assert_eq!(devices.len(), supports.len(), "{:#}", status.json);
     let tolerance = RigDescription::load(&dir.path().join("rig.toml"))
         .unwrap()
         .motion
         .verify_tolerance_m;
     let plan_id = format!("{:#010x}", plan.plan_id());
-    // Against plan.json itself, not against what status reads as planned.
-    let lengths = plan
-        .strings
-        .iter()
-        .map(|s| (&s.id, s.unloaded_length_m))
-        .chain(plan.planes.iter().map(|q| (&q.id, q.height_above_base_m)));
-    for (d, (id, length)) in devices.iter().zip(lengths) {
-        assert_eq!(d["support"], id.as_str(), "{d}");
+    // Against plan.json itself, not against what status reads as planned; one device
+    // per support, in whatever order the rig lists them.
+    for (id, length) in &supports {
+        let serving: Vec<_> = devices.iter().filter(|d| d["support"] == *id).collect();
+        let [d] = serving.as_slice() else {
+            panic!(
+                "{id}: served by {} devices: {:#}",
+                serving.len(),
+                status.json
+            );
+        };
         assert_eq!(d["status"]["state"], "Holding", "{d}");
         assert_eq!(d["plan_id"], plan_id, "{d}");
         let measured = d["status"]["measured_length_m"].as_f64().unwrap();

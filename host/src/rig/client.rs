@@ -135,6 +135,20 @@ impl RigClient {
         Ok(DeviceStatus::decode(&words))
     }
 
+    /// Status of `unit` and when its registers were sampled: when the reply arrived
+    /// less the reply's own wire time (the controller answers from its latest control
+    /// tick as the request ends), so retries and the host's other waits do not shift it.
+    pub async fn status_sampled(&mut self, unit: u8) -> (Result<DeviceStatus, BusError>, Instant) {
+        let status = self.status(unit).await;
+        let words = STATUS_LAST.last_addr() - STATUS_FIRST.addr + 1;
+        let reply_s = (5.0 + 2.0 * f64::from(words)) * self.rig.bus.char_time_s();
+        let now = Instant::now();
+        let at = now
+            .checked_sub(Duration::from_secs_f64(reply_s))
+            .unwrap_or(now);
+        (status, at)
+    }
+
     /// The plan id a device holds.
     pub async fn plan_id(&mut self, unit: u8) -> Result<i32, BusError> {
         let words = self

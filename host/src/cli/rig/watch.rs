@@ -3,7 +3,7 @@
 use std::time::{Duration, Instant};
 
 use formwork::rig::description::RigDescription;
-use formwork::rig::monitor::{snapshot, Snapshot};
+use formwork::rig::monitor::{Pour, Reading, Snapshot};
 use formwork::rig::plan::RigPlan;
 use formwork::rig::validate::Assignment;
 use serde::Serialize;
@@ -184,12 +184,17 @@ pub(super) async fn run_monitor(
     let mut alarms_seen: Vec<String> = Vec::new();
     let ctrl_c = tokio::signal::ctrl_c();
     tokio::pin!(ctrl_c);
+    let mut pour = Pour::new();
     let last: Snapshot = loop {
-        let mut statuses = Vec::new();
+        let mut readings = Vec::new();
         for a in assignments {
-            statuses.push(client.status(a.device.unit).await.ok());
+            let (status, at) = client.status_sampled(a.device.unit).await;
+            readings.push(Reading {
+                status: status.ok(),
+                at_s: at.saturating_duration_since(start).as_secs_f64(),
+            });
         }
-        let snap = snapshot(plan, assignments, &statuses);
+        let snap = pour.snapshot(plan, assignments, &readings);
         if !ctx.json {
             let strings: Vec<String> = snap
                 .strings
