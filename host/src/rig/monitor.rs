@@ -141,13 +141,19 @@ pub fn estimate_fill(plan: &RigPlan, samples: &[Sample], rate_per_s: f64) -> Opt
 pub fn estimate_fill_and_rate(plan: &RigPlan, samples: &[Sample]) -> Option<FillEstimate> {
     let fit = Fit::new(plan, samples)?;
     let steps = (MAX_RATE_PER_S / 0.02).round() as u32;
-    let best = (0..=steps)
+    let best = (1..=steps)
         .map(|k| fit.best_fill(f64::from(k) * 0.02))
-        .fold(None::<(FillEstimate, f64)>, |best, e| match best {
-            Some(b) if b.1 <= e.1 => Some(b),
-            _ => Some(e),
-        });
-    best.map(|b| b.0)
+        .fold(fit.best_fill(0.0), first_least);
+    Some(best.0)
+}
+
+/// Of two (estimate, cost) pairs the one of less cost, the first on a tie.
+fn first_least(best: (FillEstimate, f64), e: (FillEstimate, f64)) -> (FillEstimate, f64) {
+    if e.1 < best.1 {
+        e
+    } else {
+        best
+    }
 }
 
 /// The fastest pour [`estimate_fill_and_rate`] considers, fill fraction per s (a
@@ -175,25 +181,20 @@ impl<'a> Fit<'a> {
 
     /// The grid fill of least Huber cost at `rate_per_s`, and that cost.
     fn best_fill(&self, rate_per_s: f64) -> (FillEstimate, f64) {
-        (0..=200)
-            .map(|k| FillEstimate {
+        let at = |k: u32| {
+            let e = FillEstimate {
                 fill: f64::from(k) / 200.0,
                 rate_per_s,
                 at_s: self.at_s,
-            })
-            .map(|e| {
-                let cost = self
-                    .read
-                    .iter()
-                    .map(|(s, t, at)| huber(t - s.bridged_tension_n(e.at(*at))))
-                    .sum::<f64>();
-                (e, cost)
-            })
-            .fold(None::<(FillEstimate, f64)>, |best, e| match best {
-                Some(b) if b.1 <= e.1 => Some(b),
-                _ => Some(e),
-            })
-            .expect("the grid is not empty")
+            };
+            let cost = self
+                .read
+                .iter()
+                .map(|(s, t, at)| huber(t - s.bridged_tension_n(e.at(*at))))
+                .sum::<f64>();
+            (e, cost)
+        };
+        (1..=200).map(at).fold(at(0), first_least)
     }
 }
 
