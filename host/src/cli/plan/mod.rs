@@ -330,9 +330,11 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
         .unwrap_or("model")
         .to_string();
     let rig_plan = rig_plan(&name, args, &design, &settled.model, predicted, &options)?;
+    // The written design's own faces: an optimizer remesh gives it more than the
+    // target has.
     let predicted_mesh = TriMesh {
         positions: predicted.clone(),
-        faces: sewn.faces.clone(),
+        faces: design.mesh.faces.clone(),
     };
     let stretches = settled.model.principal_stretches(predicted);
     let input = pattern_input(&design).map_err(|e| Failure::new(Exit::Io, "patterns", e))?;

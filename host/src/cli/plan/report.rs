@@ -167,11 +167,18 @@ pub(super) fn worst_spot(
 ) -> String {
     let bvh = formwork::mesh::Bvh::new(target);
     let up = nalgebra::Vector3::from(*up);
-    let mut worst = (0.0, 0usize, nalgebra::Vector3::zeros());
+    // The predicted vertices need not be the target's (a remeshed design has
+    // more), so the spot is named by the closest target point, not by index.
+    let mut worst = (
+        0.0,
+        0usize,
+        nalgebra::Vector3::zeros(),
+        nalgebra::Point3::origin(),
+    );
     for (v, p) in predicted.iter().enumerate() {
         if let Some(c) = bvh.closest_point(target, p) {
             if c.distance > worst.0 {
-                worst = (c.distance, v, p - c.point);
+                worst = (c.distance, v, p - c.point, c.point);
             }
         }
     }
@@ -182,7 +189,7 @@ pub(super) fn worst_spot(
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
             (a.min(h(p)), b.max(h(p)))
         });
-    let at = target.positions[worst.1];
+    let at = worst.3;
     let rel_height = (h(&at) - hmin) / (hmax - hmin).max(f64::MIN_POSITIVE);
     let way = if worst.2.dot(&up) < -0.5 * worst.2.norm() {
         "sags"
