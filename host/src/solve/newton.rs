@@ -54,6 +54,18 @@ pub(super) fn dot(a: &[f64], b: &[f64]) -> f64 {
 }
 
 impl Solver {
+    /// Checks that `x0` is a valid state of `model` and that the model has the
+    /// topology this solver was built for; sets faer to sequential, as every solve
+    /// runs.
+    pub(super) fn check_start(&self, model: &Model, x0: &[Point3<f64>]) -> Result<(), SolveError> {
+        faer::set_global_parallelism(faer::Par::Seq);
+        model.check_state(x0)?;
+        if model.n_vertices != self.assembler.block.len() {
+            return Err(SolveError::TopologyChanged);
+        }
+        Ok(())
+    }
+
     /// Builds the pattern and its symbolic factorization for `model`.
     pub fn new(model: &Model) -> Result<Self, SolveError> {
         faer::set_global_parallelism(faer::Par::Seq);
@@ -76,11 +88,7 @@ impl Solver {
         x0: &[Point3<f64>],
         params: &NewtonParams,
     ) -> Result<Equilibrium, SolveError> {
-        faer::set_global_parallelism(faer::Par::Seq);
-        model.check_state(x0)?;
-        if model.n_vertices != self.assembler.block.len() {
-            return Err(SolveError::TopologyChanged);
-        }
+        self.check_start(model, x0)?;
         let diag = bbox_diagonal(x0);
         let max_step = params.max_step_fraction * diag;
         let mut stats = SolveStats::default();

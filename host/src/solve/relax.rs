@@ -101,11 +101,7 @@ impl Solver {
         x0: &[Point3<f64>],
         params: &RelaxParams,
     ) -> Result<Equilibrium, SolveError> {
-        faer::set_global_parallelism(faer::Par::Seq);
-        model.check_state(x0)?;
-        if model.n_vertices != self.assembler.block.len() {
-            return Err(SolveError::TopologyChanged);
-        }
+        self.check_start(model, x0)?;
         // The relaxed law's exact Hessian is already positive semi-definite
         // (tension_field.rs), so only StVK has an exact Hessian worth trying.
         let try_exact = model.membrane_model == MembraneModel::StVK;

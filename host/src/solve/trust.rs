@@ -188,18 +188,10 @@ impl Solver {
         for k in 0..max_iterations {
             let hd = h.mul_vec(&d, 0.0);
             let kappa = dot(&d, &hd);
-            if kappa.is_nan() || kappa <= 0.0 {
-                boundary_step(&mut z, &d, zpz, zpd, dpd);
-                return Step {
-                    s: z,
-                    norm_p: radius,
-                    boundary: true,
-                    iterations: k + 1,
-                };
-            }
             let alpha = ry / kappa;
             let next = zpz + 2.0 * alpha * zpd + alpha * alpha * dpd;
-            if next >= radius * radius {
+            // Negative curvature, or a step past the region: stop on its boundary.
+            if kappa.is_nan() || kappa <= 0.0 || next >= radius * radius {
                 boundary_step(&mut z, &d, zpz, zpd, dpd);
                 return Step {
                     s: z,
