@@ -4,7 +4,8 @@
 //! written, so a failure part-way can say which files are complete, and
 //! [`OutputLog::check`] refuses a whole set of outputs before the first is
 //! written when one of them cannot be (a directory in its place, a directory
-//! that is missing or refuses new files), so the common failures leave nothing.
+//! that is missing or refuses new files), so the common failures leave nothing;
+//! [`write_set`] does both for a run's whole set of outputs.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -125,6 +126,21 @@ impl OutputLog {
     }
 }
 
+/// Writes a run's whole set of outputs, rendered in memory beforehand, into the
+/// existing directory `dir` as `(file name, bytes)`: all checked first
+/// ([`OutputLog::check`]), then each written atomically, so the common failures
+/// leave no new file and the previous set intact. Returns the paths written, in
+/// order.
+pub fn write_set(dir: &Path, files: &[(&str, Vec<u8>)]) -> Result<Vec<PathBuf>, WriteError> {
+    let mut log = OutputLog::new();
+    let paths: Vec<PathBuf> = files.iter().map(|(name, _)| dir.join(name)).collect();
+    log.check(&paths)?;
+    for (path, (_, bytes)) in paths.iter().zip(files) {
+        log.write(path, bytes)?;
+    }
+    Ok(log.written)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -168,6 +184,32 @@ mod tests {
         assert!(err.to_string().ends_with("(nothing was written)"), "{err}");
         let left: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
         assert_eq!(left.len(), 1, "only the blocking directory: {left:?}");
+    }
+
+    #[test]
+    fn a_set_whose_second_file_is_blocked_leaves_the_previous_set() {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join("a.txt"), "old").unwrap();
+        std::fs::create_dir(dir.path().join("b.txt")).unwrap();
+        let files = [("a.txt", b"new".to_vec()), ("b.txt", b"new".to_vec())];
+        let err = write_set(dir.path(), &files).unwrap_err();
+        assert_eq!(err.path, dir.path().join("b.txt"));
+        assert!(err.written.is_empty(), "{err}");
+        assert_eq!(
+            std::fs::read_to_string(dir.path().join("a.txt")).unwrap(),
+            "old"
+        );
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2);
+        std::fs::remove_dir(dir.path().join("b.txt")).unwrap();
+        let written = write_set(dir.path(), &files).unwrap();
+        assert_eq!(
+            written,
+            [dir.path().join("a.txt"), dir.path().join("b.txt")]
+        );
+        assert_eq!(
+            std::fs::read_to_string(dir.path().join("b.txt")).unwrap(),
+            "new"
+        );
     }
 
     #[test]

@@ -2,22 +2,26 @@
 
 use formwork::mesh::primitives;
 use formwork::mesh::write::{encode, Encoding};
+use formwork::mesh::TriMesh;
 use formwork::model::Design;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 
 fn formwork() -> Command {
     Command::new(env!("CARGO_BIN_EXE_formwork"))
 }
 
+/// Writes `mesh` as OBJ to DIR/NAME and returns the path.
+fn model(dir: &Path, name: &str, mesh: &TriMesh) -> PathBuf {
+    let path = dir.join(name);
+    std::fs::write(&path, encode(mesh, Encoding::Obj)).unwrap();
+    path
+}
+
 #[test]
 fn panels_writes_design_and_svg_and_prints_one_json_object() {
     let dir = tempfile::tempdir().unwrap();
-    let model = dir.path().join("ball.obj");
-    std::fs::write(
-        &model,
-        encode(&primitives::icosphere(0.25, 3), Encoding::Obj),
-    )
-    .unwrap();
+    let model = model(dir.path(), "ball.obj", &primitives::icosphere(0.25, 3));
     let out = dir.path().join("out");
     let run = formwork()
         .args(["panels", "--panels", "8", "--json", "--out"])
@@ -59,12 +63,11 @@ fn panels_writes_design_and_svg_and_prints_one_json_object() {
 #[test]
 fn torus_in_one_panel_is_raised_with_a_message() {
     let dir = tempfile::tempdir().unwrap();
-    let model = dir.path().join("torus.obj");
-    std::fs::write(
-        &model,
-        encode(&primitives::torus(0.2, 0.07, 32, 16), Encoding::Obj),
-    )
-    .unwrap();
+    let model = model(
+        dir.path(),
+        "torus.obj",
+        &primitives::torus(0.2, 0.07, 32, 16),
+    );
     let run = formwork()
         .args(["panels", "--panels", "1", "--json", "--out"])
         .arg(dir.path().join("out"))
@@ -113,4 +116,49 @@ fn unreadable_model_is_invalid_input_and_writes_nothing() {
     );
     assert!(String::from_utf8_lossy(&run.stderr).starts_with("formwork: "));
     assert!(!out.join("design.json").exists());
+}
+
+/// The set is written together: with a directory where panels.svg goes, the run
+/// fails with exit 1 before design.json is touched, so the previous design stays.
+#[test]
+fn panels_that_cannot_write_the_svg_leave_the_previous_design() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = model(dir.path(), "ball.obj", &primitives::icosphere(0.25, 2));
+    let out = dir.path().join("out");
+    std::fs::create_dir_all(out.join("panels.svg")).unwrap();
+    std::fs::write(out.join("design.json"), "previous").unwrap();
+    let run = formwork()
+        .args(["panels", "--panels", "4", "--out"])
+        .arg(&out)
+        .arg(&model)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(
+        run.status.code(),
+        Some(1),
+        "I/O failure exit code: {stderr}"
+    );
+    assert!(
+        stderr.contains("formwork: writing: cannot write")
+            && stderr.contains("panels.svg")
+            && stderr.contains("(nothing was written)"),
+        "{stderr}"
+    );
+    assert_eq!(
+        std::fs::read_to_string(out.join("design.json")).unwrap(),
+        "previous"
+    );
+    let mut left: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    left.sort();
+    assert_eq!(
+        left,
+        ["design.json", "panels.svg"],
+        "no new or temporary file"
+    );
+    assert!(out.join("panels.svg").is_dir());
+    assert!(run.stdout.is_empty(), "no report on stdout");
 }

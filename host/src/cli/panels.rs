@@ -5,7 +5,7 @@ use super::exit::{Exit, Failure};
 use super::intake_args::IntakeArgs;
 use super::output::emit;
 use super::Ctx;
-use formwork::atomic::write_atomic;
+use formwork::atomic::write_set;
 use formwork::model::Design;
 use formwork::panels::equalize::{equalize_seams, EqualizeError, EqualizeParams, EqualizeReport};
 use formwork::panels::report::stretch_range;
@@ -17,7 +17,8 @@ use std::time::Instant;
 
 /// Segment the working mesh of the model into near-planar disk panels (VSA), flatten each with low
 /// distortion, pair the seams, make both sides of every seam equally long, and write
-/// DIR/design.json and DIR/panels.svg.
+/// DIR/design.json and DIR/panels.svg (both rendered, then checked, then each written
+/// atomically, so a failure leaves neither new file).
 #[derive(Clone, Debug, clap::Args)]
 pub struct Args {
     #[command(flatten)]
@@ -86,15 +87,16 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
     })?;
     let equalization = equalize(&mut design)?;
     report.seams = SeamSummary::of(&design);
+    // Both files are rendered before either is written, and written as one set.
+    let files = [
+        ("design.json", design.to_json().into_bytes()),
+        ("panels.svg", svg::panels_svg(&design).into_bytes()),
+    ];
     std::fs::create_dir_all(&args.out)
         .map_err(|e| Failure::new(Exit::Io, args.out.display(), e))?;
-    let design_path = args.out.join("design.json");
-    let svg_path = args.out.join("panels.svg");
-    design
-        .save(&design_path)
-        .map_err(|e| Failure::new(Exit::Io, "writing the design", e))?;
-    write_atomic(&svg_path, svg::panels_svg(&design).as_bytes())
-        .map_err(|e| Failure::new(Exit::Io, "writing the SVG", e))?;
+    write_set(&args.out, &files).map_err(|e| Failure::new(Exit::Io, "writing", e))?;
+    let design_path = args.out.join(files[0].0);
+    let svg_path = args.out.join(files[1].0);
     let out = Report {
         file: &loaded.file,
         vertices: working.mesh.positions.len(),

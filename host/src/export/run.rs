@@ -13,7 +13,7 @@ use super::pattern::{build_pattern, PatternError, PatternInput, PatternParams};
 use super::report::{report_html, ColouredShape, Metric, ReportInput, StabilitySample};
 use super::shape::{shape_obj, shape_ply, surface_deviation, ShapeError};
 use super::svg::pattern_svg;
-use crate::atomic::{OutputLog, WriteError};
+use crate::atomic::{write_set, WriteError};
 use crate::mesh::TriMesh;
 use crate::physics::wrinkles::is_wrinkled;
 use crate::rig::plan::{PlanIssue, RigPlan};
@@ -221,20 +221,14 @@ pub fn render(input: &ExportInput, params: &ExportParams) -> Result<Rendered, Ex
 }
 
 /// Writes rendered outputs into `dir` (created if missing), each atomically,
-/// after checking that all of them can be written ([`OutputLog::check`]).
+/// after checking that all of them can be written ([`write_set`]).
 pub fn write_rendered(dir: &Path, rendered: Rendered) -> Result<ExportSummary, ExportError> {
     std::fs::create_dir_all(dir).map_err(|source| ExportError::CreateDir {
         path: dir.to_owned(),
         source,
     })?;
-    let mut log = OutputLog::new();
-    let paths: Vec<PathBuf> = rendered.files.iter().map(|(n, _)| dir.join(n)).collect();
-    log.check(&paths)?;
-    for (path, (_, bytes)) in paths.iter().zip(&rendered.files) {
-        log.write(path, bytes)?;
-    }
     let mut summary = rendered.summary;
-    summary.files = log.written().to_vec();
+    summary.files = write_set(dir, &rendered.files)?;
     Ok(summary)
 }
 
