@@ -11,6 +11,10 @@
 //! rejects any other version with [`ModelError::UnsupportedVersion`], and saving is
 //! atomic (temporary file in the same directory, then rename).
 
+mod support_check;
+
+pub use support_check::{SupportField, SupportId, SupportRef, ValueProblem, UNIT_NORMAL_TOLERANCE};
+
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -73,42 +77,17 @@ pub enum ModelError {
         /// Vertices in its loop.
         points: usize,
     },
-}
-
-/// Where in [`Supports`] a vertex reference sits.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum SupportRef {
-    /// The attachment of string `string` (index in [`Supports::strings`]).
-    String {
-        /// Index in [`Supports::strings`].
-        string: usize,
+    /// A support's number the physics cannot use (non-finite, not positive, a
+    /// normal that is not a unit vector).
+    #[error("invalid design: {support} {field} {problem}")]
+    SupportValue {
+        /// The support.
+        support: SupportId,
+        /// Its field.
+        field: SupportField,
+        /// What is wrong with it.
+        problem: ValueProblem,
     },
-    /// Point `point` of the loop of cable `cable`.
-    Cable {
-        /// Index in [`Supports::cables`].
-        cable: usize,
-        /// Position in its `vertices`.
-        point: usize,
-    },
-    /// Entry `entry` of the contact region of plane `plane`.
-    Plane {
-        /// Index in [`Supports::planes`].
-        plane: usize,
-        /// Position in its `contact`.
-        entry: usize,
-    },
-}
-
-impl std::fmt::Display for SupportRef {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match *self {
-            Self::String { string } => write!(f, "string {string} (its attachment)"),
-            Self::Cable { cable, point } => write!(f, "cable {cable} (point {point} of its loop)"),
-            Self::Plane { plane, entry } => {
-                write!(f, "plane {plane} (entry {entry} of its contact region)")
-            }
-        }
-    }
 }
 
 /// The sewn 3-D surface: the union of all panel triangles with seam vertices shared.
@@ -285,7 +264,9 @@ impl Design {
     /// Checks every structural invariant: indices in range, finite coordinates, each
     /// sewn face owned by exactly one panel triangle with matching corners, ids equal
     /// to positions, seam sides of equal length that map to the same sewn vertices,
-    /// and supports that name existing sewn vertices (cables in loops of three or more).
+    /// and supports that name existing sewn vertices (cables in loops of three or more)
+    /// with usable numbers: finite anchors and points, positive rest lengths and
+    /// stiffnesses, unit normals.
     pub fn validate(&self) -> Result<(), ModelError> {
         let nv = self.mesh.positions.len();
         let nf = self.mesh.faces.len();
@@ -390,42 +371,6 @@ impl Design {
         self.validate_supports()
     }
 
-    /// The supports' vertex references: every one a sewn vertex.
-    fn validate_supports(&self) -> Result<(), ModelError> {
-        let vertices = self.mesh.positions.len();
-        let check = |support: SupportRef, vertex: usize| {
-            if vertex < vertices {
-                Ok(())
-            } else {
-                Err(ModelError::SupportVertex {
-                    support,
-                    vertex,
-                    vertices,
-                })
-            }
-        };
-        for (string, s) in self.supports.strings.iter().enumerate() {
-            check(SupportRef::String { string }, s.vertex)?;
-        }
-        for (cable, c) in self.supports.cables.iter().enumerate() {
-            if c.vertices.len() < 3 {
-                return Err(ModelError::ShortCable {
-                    cable,
-                    points: c.vertices.len(),
-                });
-            }
-            for (point, &v) in c.vertices.iter().enumerate() {
-                check(SupportRef::Cable { cable, point }, v)?;
-            }
-        }
-        for (plane, p) in self.supports.planes.iter().enumerate() {
-            for (entry, &v) in p.contact.iter().enumerate() {
-                check(SupportRef::Plane { plane, entry }, v)?;
-            }
-        }
-        Ok(())
-    }
-
     /// Serializes to the versioned JSON form.
     pub fn to_json(&self) -> String {
         let file = DesignFile {
@@ -500,7 +445,7 @@ mod tests {
     use super::*;
 
     /// Two triangles forming a unit square, each its own panel, sewn along the diagonal.
-    fn two_panel_square() -> Design {
+    pub(super) fn two_panel_square() -> Design {
         let mesh = SewnMesh {
             positions: vec![
                 [0.0, 0.0, 0.0],
@@ -588,126 +533,6 @@ mod tests {
         let mut d = two_panel_square();
         d.seams[0].sides[1] = vec![2, 0];
         assert!(d.validate().unwrap_err().to_string().contains("seam 0"));
-    }
-
-    /// The square with one support of each kind, all on existing vertices.
-    fn supported_square() -> Design {
-        let mut d = two_panel_square();
-        d.supports = Supports {
-            strings: vec![StringSupport {
-                anchor: [0.5, 0.5, 1.0],
-                vertex: 2,
-                rest_length: 0.9,
-                stiffness: 1e4,
-            }],
-            cables: vec![CableSupport {
-                vertices: vec![0, 1, 2, 3],
-                rest_length: 3.8,
-                stiffness: 1e4,
-            }],
-            planes: vec![PlaneSupport {
-                point: [0.0, 0.0, -0.1],
-                normal: [0.0, 0.0, 1.0],
-                stiffness: 1e5,
-                contact: vec![0, 1],
-            }],
-        };
-        d
-    }
-
-    #[test]
-    fn supports_on_existing_vertices_are_valid_and_round_trip() {
-        let d = supported_square();
-        d.validate().unwrap();
-        let back = Design::from_json(&d.to_json(), Path::new("mem")).unwrap();
-        assert_eq!(back, d);
-    }
-
-    #[test]
-    fn string_attached_past_the_mesh_is_rejected_naming_it() {
-        let mut d = supported_square();
-        d.supports.strings[0].vertex = 4;
-        let err = d.validate().unwrap_err();
-        assert!(
-            matches!(
-                err,
-                ModelError::SupportVertex {
-                    support: SupportRef::String { string: 0 },
-                    vertex: 4,
-                    vertices: 4
-                }
-            ),
-            "{err:?}"
-        );
-        assert_eq!(
-            err.to_string(),
-            "invalid design: string 0 (its attachment) refers to sewn vertex 4, but the mesh has 4 vertices"
-        );
-    }
-
-    #[test]
-    fn cable_point_past_the_mesh_is_rejected_naming_it() {
-        let mut d = supported_square();
-        d.supports.cables[0].vertices[2] = 17;
-        let err = d.validate().unwrap_err();
-        assert!(
-            matches!(
-                err,
-                ModelError::SupportVertex {
-                    support: SupportRef::Cable { cable: 0, point: 2 },
-                    vertex: 17,
-                    ..
-                }
-            ),
-            "{err:?}"
-        );
-        assert!(err.to_string().contains("cable 0 (point 2"), "{err}");
-    }
-
-    #[test]
-    fn cable_of_two_vertices_is_rejected() {
-        let mut d = supported_square();
-        d.supports.cables[0].vertices.truncate(2);
-        let err = d.validate().unwrap_err();
-        assert!(
-            matches!(
-                err,
-                ModelError::ShortCable {
-                    cable: 0,
-                    points: 2
-                }
-            ),
-            "{err:?}"
-        );
-    }
-
-    #[test]
-    fn plane_contact_past_the_mesh_is_rejected_naming_it() {
-        let mut d = supported_square();
-        d.supports.planes[0].contact.push(9);
-        let err = d.validate().unwrap_err();
-        assert!(
-            matches!(
-                err,
-                ModelError::SupportVertex {
-                    support: SupportRef::Plane { plane: 0, entry: 2 },
-                    vertex: 9,
-                    ..
-                }
-            ),
-            "{err:?}"
-        );
-    }
-
-    #[test]
-    fn design_file_with_a_bad_support_does_not_load() {
-        let mut d = supported_square();
-        d.supports.strings[0].vertex = 40;
-        let err = Design::from_json(&d.to_json(), Path::new("d.json")).unwrap_err();
-        assert!(
-            matches!(err, ModelError::SupportVertex { vertex: 40, .. }),
-            "{err:?}"
-        );
     }
 
     #[test]

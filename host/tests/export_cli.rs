@@ -206,6 +206,62 @@ fn a_design_with_a_wrong_index_is_refused_by_name() {
     );
 }
 
+/// A support's numbers are checked on load: a string with a negative rest length
+/// and a plane whose normal is not a unit vector are refused by support and field.
+#[test]
+fn a_design_with_an_unusable_support_number_is_refused_with_exit_3() {
+    let dir = tempfile::tempdir().unwrap();
+    let design = formwork::model::Design::load(&box_design(dir.path())).unwrap();
+    let spoilt = |name: &str, supports: formwork::model::Supports| {
+        let mut d = design.clone();
+        d.supports = supports;
+        let path = dir.path().join(name);
+        std::fs::write(&path, d.to_json()).unwrap();
+        path
+    };
+    let string = spoilt(
+        "string.json",
+        formwork::model::Supports {
+            strings: vec![formwork::model::StringSupport {
+                anchor: [0.0, 0.0, 0.5],
+                vertex: 0,
+                rest_length: -0.2,
+                stiffness: 5e3,
+            }],
+            ..Default::default()
+        },
+    );
+    let plane = spoilt(
+        "plane.json",
+        formwork::model::Supports {
+            planes: vec![formwork::model::PlaneSupport {
+                point: [0.0, 0.0, -0.1],
+                normal: [0.0, 0.0, 0.5],
+                stiffness: 1e4,
+                contact: Vec::new(),
+            }],
+            ..Default::default()
+        },
+    );
+    for (path, said) in [
+        (string, "string 0 rest_length is -0.2, it must be positive"),
+        (
+            plane,
+            "plane 0 normal has length 0.5, it must be a unit vector",
+        ),
+    ] {
+        let out = dir.path().join("out");
+        let run = export(&path, &out, &[]);
+        let err = String::from_utf8_lossy(&run.stderr);
+        assert_eq!(run.status.code(), Some(3), "{err}");
+        assert!(
+            err.starts_with("formwork: ") && err.contains("invalid design") && err.contains(said),
+            "{err}"
+        );
+        assert!(!out.exists(), "nothing written for a rejected design");
+    }
+}
+
 #[test]
 fn a_corrupt_design_is_refused_with_exit_3_and_nothing_written() {
     let dir = tempfile::tempdir().unwrap();
