@@ -10,7 +10,9 @@ use formwork::physics::{
     PlaneSupport, Pressure, StringSupport,
 };
 use nalgebra::{DMatrix, DVector, Point3, Vector2, Vector3};
-use physics_support::{assert_matches_fd, assert_rel, central_differences9, rel, Rng};
+use physics_support::{
+    assert_matches_fd, assert_rel, central_differences, central_differences9, rel, Rng,
+};
 
 const TOL: f64 = 1e-6;
 
@@ -298,23 +300,14 @@ fn assembled_total_energy_derivatives_match_finite_differences() {
         let h = asm.hessian.to_dense();
         let g = DVector::from_vec(asm.gather(&ev.gradient));
         let n = asm.n_free();
-        let mut gf = DVector::zeros(n);
-        let mut hf = DMatrix::zeros(n, n);
-        let step = 1e-7;
-        for k in 0..n {
-            let mut e = [0.0; 2];
-            let mut gr = Vec::new();
-            for (s, sign) in [1.0, -1.0].iter().enumerate() {
-                let mut d = vec![0.0; n];
-                d[k] = *sign;
-                let xs = asm.step(&x, &d, step);
-                e[s] = asm.energy(&m, &xs, 0.8).total();
-                let evs = asm.evaluate(&m, &xs, 0.8, None);
-                gr.push(DVector::from_vec(asm.gather(&evs.gradient)));
-            }
-            gf[k] = (e[0] - e[1]) / (2.0 * step);
-            hf.set_column(k, &((&gr[0] - &gr[1]) / (2.0 * step)));
-        }
+        let (gf, hf) = central_differences(n, 1e-7, |k, delta| {
+            let mut d = vec![0.0; n];
+            d[k] = delta;
+            let xs = asm.step(&x, &d, 1.0);
+            let e = asm.energy(&m, &xs, 0.8).total();
+            let evs = asm.evaluate(&m, &xs, 0.8, None);
+            (e, DVector::from_vec(asm.gather(&evs.gradient)))
+        });
         assert_rel("gradient", gf.as_slice(), g.as_slice(), TOL);
         assert_rel("hessian", hf.as_slice(), h.as_slice(), TOL);
     }
@@ -342,20 +335,12 @@ fn support_terms_alone_match_finite_differences() {
     for part in &parts {
         let (e0, g, h, vs) = part(&x);
         assert!(e0 > 0.0);
-        let n = 3 * vs.len();
-        let mut gf = DVector::zeros(n);
-        let mut hf = DMatrix::zeros(n, n);
-        let step = 1e-7;
-        for k in 0..n {
-            let mut xp = x.clone();
-            let mut xm = x.clone();
-            xp[vs[k / 3]][k % 3] += step;
-            xm[vs[k / 3]][k % 3] -= step;
-            let (ep, gp, _, _) = part(&xp);
-            let (em, gm, _, _) = part(&xm);
-            gf[k] = (ep - em) / (2.0 * step);
-            hf.set_column(k, &((gp - gm) / (2.0 * step)));
-        }
+        let (gf, hf) = central_differences(3 * vs.len(), 1e-7, |k, delta| {
+            let mut y = x.clone();
+            y[vs[k / 3]][k % 3] += delta;
+            let (e, g, _, _) = part(&y);
+            (e, g)
+        });
         assert_rel("support gradient", gf.as_slice(), g.as_slice(), TOL);
         assert_rel("support hessian", hf.as_slice(), h.as_slice(), TOL);
     }

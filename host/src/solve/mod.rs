@@ -7,6 +7,7 @@ pub mod factor;
 pub mod newton;
 pub mod params;
 pub mod relax;
+mod step;
 pub mod trust;
 
 pub use equilibrium::Equilibrium;

@@ -7,11 +7,14 @@
 //! r = Σ_free |∂Π/∂x̄ᵥ| / Σ_all |f_ext,ᵥ| (sums of per-vertex force norms; f_ext is
 //! the load plus the supports), so it does not depend on units or mesh size.
 
+use std::ops::ControlFlow;
+
 use nalgebra::{Point3, Vector3};
 
 use super::equilibrium::Equilibrium;
 use super::factor::{Factor, FactorError, SymbolicFactor};
 pub use super::params::{Method, NewtonParams, SolveStats};
+use super::step::cap_step;
 use super::SolveError;
 use crate::physics::{Assembler, Evaluation, HessianKind, Model};
 
@@ -30,6 +33,22 @@ pub struct Solver {
 pub(super) enum Stage {
     Converged(Vec<Point3<f64>>, Evaluation),
     Failed,
+}
+
+/// Why a Newton stage ends at the head of an iteration ([`Solver::stage_head`]).
+pub(super) enum Stop {
+    Converged,
+    Failed,
+}
+
+impl Stop {
+    /// The stage's outcome, with the state `x` and its evaluation when converged.
+    pub(super) fn stage(self, x: Vec<Point3<f64>>, ev: Evaluation) -> Stage {
+        match self {
+            Self::Converged => Stage::Converged(x, ev),
+            Self::Failed => Stage::Failed,
+        }
+    }
 }
 
 pub(super) fn residual_rel(asm: &Assembler, ev: &Evaluation) -> f64 {
@@ -54,6 +73,38 @@ pub(super) fn dot(a: &[f64], b: &[f64]) -> f64 {
 }
 
 impl Solver {
+    /// The stopping test at the head of every iteration of a Newton stage (line
+    /// search or trust region) at load factor `load`, on the relative residual r
+    /// of the current evaluation `ev`: converged at r ≤ `tol`; failed when r is
+    /// not finite or the stage (`p.stage_iterations`, counted in `stage_iters`)
+    /// or the whole solve (`p.max_iterations`, counted in `stats`) has used its
+    /// iterations; else counts the iteration about to run in both and goes on
+    /// with r.
+    pub(super) fn stage_head(
+        &self,
+        ev: &Evaluation,
+        load: f64,
+        tol: f64,
+        stage_iters: &mut usize,
+        p: &NewtonParams,
+        stats: &mut SolveStats,
+    ) -> ControlFlow<Stop, f64> {
+        let r = residual_rel(&self.assembler, ev);
+        tracing::debug!(load, residual = r, energy = ev.terms.total(), "newton");
+        if r <= tol {
+            return ControlFlow::Break(Stop::Converged);
+        }
+        if *stage_iters >= p.stage_iterations
+            || stats.iterations >= p.max_iterations
+            || !r.is_finite()
+        {
+            return ControlFlow::Break(Stop::Failed);
+        }
+        *stage_iters += 1;
+        stats.iterations += 1;
+        ControlFlow::Continue(r)
+    }
+
     /// Checks that `x0` is a valid state of `model` and that the model has the
     /// topology this solver was built for; sets faer to sequential, as every solve
     /// runs.
@@ -191,50 +242,26 @@ impl Solver {
         let mut stage_iters = 0;
         loop {
             let ev = self.assembler.evaluate(model, &x, load, Some(kind));
-            let r = residual_rel(&self.assembler, &ev);
-            tracing::debug!(load, residual = r, energy = ev.terms.total(), "newton");
-            if r <= tol {
-                return Stage::Converged(x, ev);
-            }
-            if stage_iters >= p.stage_iterations
-                || stats.iterations >= p.max_iterations
-                || !r.is_finite()
+            if let ControlFlow::Break(stop) =
+                self.stage_head(&ev, load, tol, &mut stage_iters, p, stats)
             {
-                return Stage::Failed;
+                return stop.stage(x, ev);
             }
-            stage_iters += 1;
-            stats.iterations += 1;
             let g = self.assembler.gather(&ev.gradient);
             let Some(mut dx) = self.direction(&g, p, stats) else {
                 return Stage::Failed;
             };
-            let biggest = dx
-                .chunks(3)
-                .map(|c| (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt())
-                .fold(0.0, f64::max);
-            if biggest > max_step {
-                dx.iter_mut().for_each(|v| *v *= max_step / biggest);
-            }
-            let slope = dot(&g, &dx);
-            let e0 = ev.terms.total();
-            let noise = 1e-12
-                * (ev.terms.membrane.abs()
-                    + ev.terms.load.abs()
-                    + ev.terms.strings
-                    + ev.terms.cables
-                    + ev.terms.planes);
-            let mut alpha = 1.0;
-            let mut accepted = None;
-            for _ in 0..=p.max_backtracks {
-                let xt = self.assembler.step(&x, &dx, alpha);
-                let e = self.assembler.energy(model, &xt, load).total();
-                if e.is_finite() && e - e0 <= p.armijo * alpha * slope + noise {
-                    accepted = Some(xt);
-                    break;
-                }
-                alpha *= 0.5;
-            }
-            let Some(xn) = accepted else {
+            cap_step(&mut dx, max_step);
+            let Some((xn, alpha)) = self.backtrack(
+                model,
+                &x,
+                &ev.terms,
+                &g,
+                &dx,
+                load,
+                p.armijo,
+                p.max_backtracks,
+            ) else {
                 return Stage::Failed;
             };
             x = xn;

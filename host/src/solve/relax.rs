@@ -43,6 +43,7 @@ use nalgebra::Point3;
 
 use super::equilibrium::Equilibrium;
 use super::newton::{bbox_diagonal, dot, residual_rel, SolveStats, Solver};
+use super::step::cap_step;
 use super::SolveError;
 use crate::physics::{HessianKind, MembraneModel, Model};
 
@@ -138,34 +139,19 @@ impl Solver {
                 continue;
             };
             stats.max_shift = stats.max_shift.max(mu);
-            let biggest = dx
-                .chunks(3)
-                .map(|c| (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt())
-                .fold(0.0, f64::max);
-            if biggest > max_step {
-                dx.iter_mut().for_each(|v| *v *= max_step / biggest);
-            }
-            let e0 = ev.terms.total();
-            let noise = 1e-12
-                * (ev.terms.membrane.abs()
-                    + ev.terms.load.abs()
-                    + ev.terms.strings
-                    + ev.terms.cables
-                    + ev.terms.planes);
-            let slope = dot(&g, &dx);
-            let mut alpha = 1.0;
-            let mut accepted = None;
-            for _ in 0..=params.backtracks {
-                let xt = self.assembler.step(&x, &dx, alpha);
-                let e = self.assembler.energy(model, &xt, 1.0).total();
-                if e.is_finite() && e - e0 <= params.armijo * alpha * slope + noise {
-                    accepted = Some(xt);
-                    break;
-                }
-                alpha *= 0.5;
-            }
+            cap_step(&mut dx, max_step);
+            let accepted = self.backtrack(
+                model,
+                &x,
+                &ev.terms,
+                &g,
+                &dx,
+                1.0,
+                params.armijo,
+                params.backtracks,
+            );
             match accepted {
-                Some(xt) => {
+                Some((xt, alpha)) => {
                     x = xt;
                     ev = self.assembler.evaluate(model, &x, 1.0, None);
                     if alpha == 1.0 {

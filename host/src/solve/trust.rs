@@ -29,11 +29,14 @@
 //! now and then a factorization. The first radius is the P-norm of −P⁻¹g, the
 //! projected Newton step.
 
+use std::ops::ControlFlow;
+
 use nalgebra::Point3;
 
 use super::factor::Factor;
-use super::newton::{dot, residual_rel, Solver, Stage};
+use super::newton::{dot, Solver, Stage};
 use super::params::{NewtonParams, SolveStats};
+use super::step::{cap_step, energy_noise};
 use crate::physics::Model;
 
 /// What one Steihaug–Toint solve returns.
@@ -77,19 +80,10 @@ impl Solver {
         let mut radius = f64::NAN;
         let mut stage_iters = 0;
         loop {
-            let r = residual_rel(&self.assembler, &ev);
-            tracing::debug!(load, residual = r, energy = ev.terms.total(), "newton");
-            if r <= tol {
-                return Stage::Converged(x, ev);
-            }
-            if stage_iters >= p.stage_iterations
-                || stats.iterations >= p.max_iterations
-                || !r.is_finite()
-            {
-                return Stage::Failed;
-            }
-            stage_iters += 1;
-            stats.iterations += 1;
+            let r = match self.stage_head(&ev, load, tol, &mut stage_iters, p, stats) {
+                ControlFlow::Continue(r) => r,
+                ControlFlow::Break(stop) => return stop.stage(x, ev),
+            };
             let g = self.assembler.gather(&ev.gradient);
             if precond.is_none() {
                 let rhs: Vec<f64> = g.iter().map(|v| -v).collect();
@@ -110,27 +104,13 @@ impl Solver {
                 precond = None;
             }
             let mut s = step.s;
-            let mut norm_p = step.norm_p;
-            let biggest = s
-                .chunks(3)
-                .map(|c| (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt())
-                .fold(0.0, f64::max);
-            if biggest > max_step {
-                let t = max_step / biggest;
-                s.iter_mut().for_each(|v| *v *= t);
-                norm_p *= t;
-            }
+            let norm_p = step.norm_p * cap_step(&mut s, max_step);
             let hs = self.assembler.hessian.mul_vec(&s, 0.0);
             let predicted = -(dot(&g, &s) + 0.5 * dot(&s, &hs));
             let xt = self.assembler.step(&x, &s, 1.0);
             let e0 = ev.terms.total();
             let e = self.assembler.energy(model, &xt, load).total();
-            let noise = 1e-12
-                * (ev.terms.membrane.abs()
-                    + ev.terms.load.abs()
-                    + ev.terms.strings
-                    + ev.terms.cables
-                    + ev.terms.planes);
+            let noise = energy_noise(&ev.terms);
             let actual = e0 - e;
             let rho = if !e.is_finite() {
                 f64::NEG_INFINITY

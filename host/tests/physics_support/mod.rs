@@ -7,7 +7,7 @@ pub mod calculix;
 pub mod naive;
 
 use formwork::physics::membrane::{Mat9, Vec9};
-use nalgebra::{Point3, Vector3};
+use nalgebra::{DMatrix, DVector, Point3, Vector3};
 
 /// xorshift64*: deterministic, seeded, good enough for test states.
 pub struct Rng(u64);
@@ -128,6 +128,26 @@ pub fn central_differences9(
         xm[k / 3][k % 3] -= h;
         g[k] = (energy(&xp) - energy(&xm)) / (2.0 * h);
         hm.set_column(k, &((grad(&xp) - grad(&xm)) / (2.0 * h)));
+    }
+    (g, hm)
+}
+
+/// Central differences over `n` coordinates with step `h`: `at(k, δ)` returns the
+/// energy and the gradient (length `n`) with coordinate `k` moved by δ = ±h; the
+/// result is the finite-difference gradient and Hessian (column k from the
+/// gradients at ±h).
+pub fn central_differences(
+    n: usize,
+    h: f64,
+    mut at: impl FnMut(usize, f64) -> (f64, DVector<f64>),
+) -> (DVector<f64>, DMatrix<f64>) {
+    let mut g = DVector::zeros(n);
+    let mut hm = DMatrix::zeros(n, n);
+    for k in 0..n {
+        let (ep, gp) = at(k, h);
+        let (em, gm) = at(k, -h);
+        g[k] = (ep - em) / (2.0 * h);
+        hm.set_column(k, &((gp - gm) / (2.0 * h)));
     }
     (g, hm)
 }
