@@ -27,8 +27,12 @@ fn sheared_egg(k: f64) -> Design {
 
 /// The plain defaults (no strain compensation, which would undo the shear).
 fn options(max_remeshes: usize) -> OptimizeOptions {
+    options_for(max_remeshes, 12)
+}
+
+fn options_for(max_remeshes: usize, max_iterations: usize) -> OptimizeOptions {
     let mut o = OptimizeOptions {
-        max_iterations: 12,
+        max_iterations,
         target_max_rel: None,
         max_remeshes,
         ..OptimizeOptions::default()
@@ -50,8 +54,12 @@ fn worst_aspect(design: &Design) -> f64 {
 }
 
 fn run(design: &Design, max_remeshes: usize) -> Optimized {
+    run_for(design, max_remeshes, 12)
+}
+
+fn run_for(design: &Design, max_remeshes: usize, max_iterations: usize) -> Optimized {
     let up = Unit::new_normalize(Vector3::new(0.1, -0.05, 1.0));
-    optimize(design, up, &options(max_remeshes)).expect("optimize")
+    optimize(design, up, &options_for(max_remeshes, max_iterations)).expect("optimize")
 }
 
 #[test]
@@ -101,16 +109,68 @@ fn sheared_panel_is_remeshed_and_the_optimization_goes_on() {
         }
     }
     assert_eq!(a.history.len(), 1 + a.iterations + a.remeshes.len());
-    // Remeshing frees the optimizer the aspect limit held.
-    assert!(
-        a.final_objective < held.final_objective,
-        "{} vs held {}",
-        a.final_objective,
-        held.final_objective
+    // The returned design is the leg end that deviates least.
+    for r in &a.remeshes {
+        assert!(a.deviation.max_m <= r.deviation_before.max_m, "{r:?}");
+        assert!(a.deviation.max_m <= r.deviation_after.max_m, "{r:?}");
+    }
+    let kept = a.remeshes.iter().filter(|r| r.kept).count();
+    assert!(a.remeshes[..kept].iter().all(|r| r.kept));
+    let vertices = match kept {
+        0 => a.remeshes[0].vertices_before,
+        k => a.remeshes[k - 1].vertices_after,
+    };
+    assert_eq!(a.design.mesh.positions.len(), vertices);
+    assert_eq!(a.final_objective, a.history[a.history_index]);
+    eprintln!(
+        "held deviation {:?}; returned {:?}",
+        held.deviation, a.deviation
     );
 
     let b = run(&design, 2);
     assert_eq!(a.history, b.history);
     assert_eq!(a.params, b.params);
     assert_eq!(a.design, b.design);
+}
+
+/// A remeshed leg that ends worse than the design handed over to the remesh
+/// (one accepted step after it: the sheared panel's remesh moves the shape
+/// away from the target at first) returns that earlier design, bit for bit the
+/// one an optimization stopped just before the remesh returns, while the record
+/// still says a remesh was tried.
+#[test]
+fn a_remeshed_leg_that_ends_worse_returns_the_design_before_it() {
+    let design = sheared_egg(4.0);
+    let full = run(&design, 2);
+    // Accepted iterations before the first remesh (no compensation passes: the
+    // history starts with the start alone).
+    let before = full.remeshes[0].history_index - 1;
+    let stopped = run_for(&design, 2, before);
+    assert!(stopped.remeshes.is_empty(), "{:?}", stopped.remeshes);
+    let a = run_for(&design, 2, before + 1);
+    eprintln!(
+        "stopped before the remesh: {:?}; one step after: {:?}",
+        stopped.deviation, a.remeshes
+    );
+    let [r] = &a.remeshes[..] else {
+        panic!("one remesh expected: {:?}", a.remeshes);
+    };
+    assert_eq!(r.history_index, before + 1);
+    assert_eq!(a.history.len(), before + 3, "{:?}", a.history);
+    assert!(
+        r.deviation_after.max_m > r.deviation_before.max_m,
+        "the remeshed leg did not end worse: {r:?}"
+    );
+    assert!(!r.kept);
+    assert_eq!(r.deviation_before, stopped.deviation);
+    assert_eq!(a.deviation, stopped.deviation);
+    assert_eq!(a.params, stopped.params);
+    assert_eq!(a.design, stopped.design);
+    assert_eq!(a.predicted, stopped.predicted);
+    assert_eq!(a.design.mesh.positions.len(), r.vertices_before);
+    assert_eq!(a.history_index, before);
+    assert_eq!(a.final_objective, stopped.final_objective);
+    assert_eq!(a.final_objective, a.history[a.history_index]);
+    assert_eq!(a.final_terms, stopped.final_terms);
+    assert_eq!(a.residual_rel, stopped.residual_rel);
 }

@@ -300,6 +300,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
         forward_solves: best.forward_solves,
         stop: best.stop,
         remeshes: best.remeshes.len(),
+        remeshes_kept: best.remeshes.iter().filter(|r| r.kept).count(),
         compensation: best.compensation.clone(),
         runs: found.runs.clone(),
         supports: supported

@@ -147,8 +147,11 @@ pub(super) struct Report {
     pub iterations: usize,
     pub forward_solves: usize,
     pub stop: formwork::design::optimize::StopReason,
-    /// Panel remeshes during the optimization of the best start.
+    /// Panel remeshes tried during the optimization of the best start.
     pub remeshes: usize,
+    /// Of those, the ones the returned design carries (fewer when a remeshed
+    /// design ended worse than the one before it).
+    pub remeshes_kept: usize,
     pub compensation: formwork::design::optimize::compensate::Compensation,
     pub runs: Vec<RunSummary>,
     /// Null with --no-supports.

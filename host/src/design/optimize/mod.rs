@@ -30,6 +30,8 @@
 //! [`restart`]), the worn panels are remeshed, the equilibrium is carried over as
 //! the warm start and the optimization continues on the new design with the budget
 //! left; the history records the remeshed design's objective as a new baseline.
+//! The result is the leg end that deviates least from the target, which need
+//! not be the remeshed one.
 //!
 //! Everything is sequential and ordered, so a run is deterministic for given input
 //! and options.
@@ -222,7 +224,7 @@ pub struct Optimized {
     pub final_terms: Terms,
     /// Deviation of the naive panels' shape.
     pub naive_deviation: Deviation,
-    /// Deviation of the optimized shape.
+    /// Deviation of the optimized shape from the starting design's target.
     pub deviation: Deviation,
     /// Largest seam length mismatch of the result, m.
     pub seam_mismatch_max_m: f64,
@@ -237,6 +239,10 @@ pub struct Optimized {
     /// the remeshed design's objective, a new baseline (its index is
     /// [`restart::Remeshing::history_index`]), then that design's iterations.
     pub history: Vec<f64>,
+    /// Index in `history` of the returned design's last accepted objective: the
+    /// last entry, or one before a remesh whose design ended worse
+    /// ([`restart`]: the returned design is the leg end that deviates least).
+    pub history_index: usize,
     /// Orientations of the accepted iterates (the start first).
     pub visited: Vec<Vector3<f64>>,
     /// Why it stopped.
@@ -249,7 +255,8 @@ pub struct Optimized {
     pub compensated_deviation: Deviation,
     /// Relative force residual of the result's equilibrium (see [`crate::solve`]).
     pub residual_rel: f64,
-    /// The remeshes, in order (`design` is the last remeshed design).
+    /// The remeshes tried, in order; `design` carries those marked
+    /// [`restart::Remeshing::kept`] (a prefix).
     pub remeshes: Vec<restart::Remeshing>,
 }
 
@@ -430,9 +437,6 @@ pub fn optimize_from(
     drop(ev);
     let done = restart::continue_remeshed(design.clone(), problem, leg, &mut run, options);
     let (problem, cur) = (&done.problem, done.point);
-
-    let bvh = Bvh::new(&problem.target);
-    let deviation = Deviation::measure(&problem.target, &bvh, &cur.equilibrium.positions);
     let mut out = done.design;
     problem.store(
         &cur.params,
@@ -454,10 +458,11 @@ pub fn optimize_from(
         initial_terms: initial.1,
         final_terms: cur.eval.terms,
         naive_deviation,
-        deviation,
+        deviation: done.deviation,
         iterations: run.iterations,
         forward_solves: run.forward_solves,
         history: run.history,
+        history_index: done.history_index,
         visited: run.visited,
         stop: done.stop,
         projected_adjoints: run.projected_adjoints,

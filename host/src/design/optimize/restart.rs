@@ -28,11 +28,25 @@
 //! baselines. When a remesh is refused or its design cannot be solved, the
 //! optimization continues on the old design (re-solved from its own equilibrium,
 //! one forward solve, the old limit kept) without further remeshing.
+//!
+//! **Which design is returned.** A remeshed leg can end worse than the design it
+//! started from (blobby at 0.5 m did: 5.74 % of the diagonal at most against
+//! 5.44 %), so the last point of every leg that handed over to a remesh stays a
+//! candidate, and the result is the candidate with the smallest largest
+//! deviation from the starting design's target surface (the latest design on a
+//! tie). The objective cannot decide: its terms are sums per vertex, per edge and
+//! per seam point, so a finer discretization of the same shape has a larger O
+//! (the reason a remesh starts a new baseline). The deviation is a distance to
+//! one surface, the same for every candidate, and its maximum is the figure the
+//! caller bounds (the optimizer's deviation stop, `plan --max-deviation`). The
+//! remeshes tried all stay in the record, [`Remeshing::kept`] saying whether the
+//! returned design carries each one.
 
 use nalgebra::{Point3, Vector2};
 use serde::Serialize;
 
-use super::evaluate::{EvalError, Evaluator};
+use super::evaluate::{EvalError, Evaluator, Point};
+use super::figures::Deviation;
 use super::problem::{aspect, Params, Problem};
 use super::{descend, Layout, Leg, LegEnd, OptimizeOptions, Run, StopReason};
 use crate::mesh::Bvh;
@@ -55,6 +69,14 @@ pub struct Remeshing {
     pub vertices_before: usize,
     /// Sewn vertices after.
     pub vertices_after: usize,
+    /// Deviation from the starting design's target of the design handed over
+    /// to this remesh (the end of the leg before it).
+    pub deviation_before: Deviation,
+    /// ... and of the end of the leg on the remeshed design.
+    pub deviation_after: Deviation,
+    /// Whether the returned design carries this remesh (false: an earlier
+    /// design deviated less and was returned instead).
+    pub kept: bool,
 }
 
 /// Why a remesh was refused.
@@ -86,34 +108,85 @@ pub enum RestartError {
     },
 }
 
-/// The end of an optimization: its last design (variables not yet stored), that
-/// design's problem, the last point and why it stopped.
+/// The end of an optimization: the returned design (variables not yet stored),
+/// that design's problem, its point, why the optimization stopped, the point's
+/// deviation from the starting design's target, how many remeshes the design
+/// carries and the index in the history of its objective.
 pub(super) struct Done {
     pub design: Design,
     pub problem: Problem,
-    pub point: super::evaluate::Point,
+    pub point: Point,
     pub stop: StopReason,
+    pub deviation: Deviation,
+    pub remeshes_kept: usize,
+    pub history_index: usize,
 }
 
 /// Follows `leg` (run on `design`, whose problem is `problem`) through the
-/// remeshes it asks for until a leg stops.
+/// remeshes it asks for until a leg stops, and returns the best of the legs'
+/// ends (module doc: the smallest largest deviation).
 pub(super) fn continue_remeshed(
+    design: Design,
+    problem: Problem,
+    leg: Leg,
+    run: &mut Run,
+    options: &OptimizeOptions,
+) -> Done {
+    let target = problem.target.clone();
+    let bvh = Bvh::new(&target);
+    let end = |design, problem, point: Point, stop, run: &Run| Done {
+        deviation: Deviation::measure(&target, &bvh, &point.equilibrium.positions),
+        remeshes_kept: run.remeshes.len(),
+        history_index: run.history.len() - 1,
+        design,
+        problem,
+        point,
+        stop,
+    };
+    let (last, handed_over) = follow(design, problem, leg, run, options, &end);
+    let last_deviation = last.deviation;
+    let done = match handed_over {
+        Some(earlier) if earlier.deviation.max_m < last.deviation.max_m => {
+            tracing::info!(
+                remeshed_max_m = last.deviation.max_m,
+                remeshed_mean_m = last.deviation.mean_m,
+                returned_max_m = earlier.deviation.max_m,
+                returned_mean_m = earlier.deviation.mean_m,
+                remeshes_kept = earlier.remeshes_kept,
+                "the remeshed design ended with a larger max deviation; returning the design before the remesh"
+            );
+            Done {
+                stop: last.stop,
+                ..earlier
+            }
+        }
+        _ => last,
+    };
+    let ends: Vec<Deviation> = (run.remeshes.iter().skip(1))
+        .map(|r| r.deviation_before)
+        .chain([last_deviation])
+        .collect();
+    for (i, (r, after)) in run.remeshes.iter_mut().zip(ends).enumerate() {
+        r.deviation_after = after;
+        r.kept = i < done.remeshes_kept;
+    }
+    done
+}
+
+/// The loop of [`continue_remeshed`]: the last leg's end (by `end`) and the best
+/// end of a leg that handed over to a remesh.
+fn follow(
     mut design: Design,
     mut problem: Problem,
     mut leg: Leg,
     run: &mut Run,
     options: &OptimizeOptions,
-) -> Done {
+    end: &dyn Fn(Design, Problem, Point, StopReason, &Run) -> Done,
+) -> (Done, Option<Done>) {
+    let mut handed_over: Option<Done> = None;
     loop {
         let failed_search = match leg.end {
-            LegEnd::Stop(stop) => {
-                return Done {
-                    design,
-                    problem,
-                    point: leg.point,
-                    stop,
-                }
-            }
+            LegEnd::Stop(stop) => return (end(design, problem, leg.point, stop, run), handed_over),
             LegEnd::Remesh { failed_search } => failed_search,
         };
         let held_stop = if failed_search {
@@ -123,12 +196,7 @@ pub(super) fn continue_remeshed(
         };
         // The remeshed design's solve and at least one trial.
         if run.forward_solves + 2 > options.max_forward_solves {
-            return Done {
-                design,
-                problem,
-                point: leg.point,
-                stop: held_stop,
-            };
+            return (end(design, problem, leg.point, held_stop, run), handed_over);
         }
         match remesh(&design, &problem, &leg, options) {
             Ok((new_design, transfer, remeshing)) => {
@@ -138,6 +206,8 @@ pub(super) fn continue_remeshed(
                 let warm = carry(&transfer, &leg.point.equilibrium.positions);
                 let history_index = run.history.len();
                 let may_remesh = run.remeshes.len() + 1 < options.max_remeshes;
+                // The old design carries the remeshes so far, not this one.
+                let kept_remeshes = run.remeshes.len();
                 match start_leg(
                     &new_problem,
                     &params,
@@ -156,13 +226,23 @@ pub(super) fn continue_remeshed(
                             objective = run.history[history_index],
                             "remeshed worn panels; continuing"
                         );
+                        let old_design = std::mem::replace(&mut design, new_design);
+                        let old_problem = std::mem::replace(&mut problem, new_problem);
+                        let old = std::mem::replace(&mut leg, next);
+                        let mut before = end(old_design, old_problem, old.point, held_stop, run);
+                        before.remeshes_kept = kept_remeshes;
+                        before.history_index = history_index - 1;
                         run.remeshes.push(Remeshing {
                             history_index,
+                            deviation_before: before.deviation,
                             ..remeshing
                         });
-                        design = new_design;
-                        problem = new_problem;
-                        leg = next;
+                        if handed_over
+                            .as_ref()
+                            .is_none_or(|h| before.deviation.max_m <= h.deviation.max_m)
+                        {
+                            handed_over = Some(before);
+                        }
                         continue;
                     }
                     Err(e) => {
@@ -173,12 +253,8 @@ pub(super) fn continue_remeshed(
             Err(e) => tracing::warn!(%e, "remesh refused; keeping the old panels"),
         }
         if failed_search {
-            return Done {
-                design,
-                problem,
-                point: leg.point,
-                stop: StopReason::LineSearchFailed,
-            };
+            let stop = StopReason::LineSearchFailed;
+            return (end(design, problem, leg.point, stop, run), handed_over);
         }
         let (params, positions) = (&leg.point.params, &leg.point.equilibrium.positions);
         let limit = Some(leg.max_aspect);
@@ -188,12 +264,8 @@ pub(super) fn continue_remeshed(
             Ok(next) => leg = next,
             Err(e) => {
                 tracing::warn!(%e, "re-solving the current design failed; stopping there");
-                return Done {
-                    design,
-                    problem,
-                    point: leg.point,
-                    stop: StopReason::LineSearchFailed,
-                };
+                let stop = StopReason::LineSearchFailed;
+                return (end(design, problem, leg.point, stop, run), handed_over);
             }
         }
     }
@@ -283,6 +355,9 @@ fn remesh(
         panels,
         aspect_before: before,
         aspect_after: after,
+        deviation_before: Deviation::default(),
+        deviation_after: Deviation::default(),
+        kept: true,
     };
     Ok((new, transfer, record))
 }
