@@ -3,23 +3,11 @@
 //! plane offsets; [`Params::support_values`]), with the equilibrium eliminated
 //! by the adjoint method ([`crate::design::adjoint`]).
 //!
-//! **Variables.** z = [X / D, a, b, s / D] (s the support variables): lengths in units of the target diagonal
-//! D so that one step size fits every model size; (a, b) are the tangent-plane chart
-//! of orientations around the start d₀ (radians to first order). Panel rotation is
-//! part of X (the membrane is orthotropic, so turning a panel turns its grain);
-//! panel translation is a gauge freedom, removed from every gradient and so from
-//! every step.
+//! **Variables** (`variables`): panel coordinates, orientation chart and support
+//! values in one vector scaled by the target diagonal.
 //!
-//! **Line search.** Backtracking Armijo along the L-BFGS direction, the first step
-//! scaled so that no panel vertex moves more than `first_step` × D (later
-//! `max_step` × D, and after a line search that had to shorten its first trial at
-//! most twice the move it accepted: a trial beyond that costs a long forward
-//! solve through wrinkled fabric and is usually refused). A trial whose
-//! forward solve fails, whose model is invalid or whose panels get a triangle of
-//! aspect ratio above `max_aspect` is treated as "too long": the step shrinks and
-//! nothing from the trial enters the curvature memory. Only the accepted point's
-//! gradient is computed (one adjoint solve per iteration), and each trial's forward
-//! solve is warm started from the accepted equilibrium.
+//! **Line search** (`line_search`): backtracking Armijo along the L-BFGS
+//! direction, trials too long for the solver or the aspect limit shortened.
 //!
 //! **Stops.** The relative objective decrease of an iteration below `rel_decrease`
 //! twice in a row; the deviation bound met; `max_iterations` or `max_forward_solves`
@@ -40,140 +28,30 @@ pub mod compensate;
 pub mod evaluate;
 pub mod figures;
 pub mod lbfgs;
+mod line_search;
+mod options;
 pub mod problem;
 pub mod restart;
 pub mod search;
 pub mod smooth;
+mod variables;
 
-use nalgebra::{Point2, Point3, Unit, Vector3};
+use nalgebra::{Point3, Unit, Vector3};
 use serde::Serialize;
 
-use crate::design::adjoint::{chart, Gradient};
-use crate::design::objective::{Terms, Weights};
+use crate::design::adjoint::Gradient;
+use crate::design::objective::Terms;
 use crate::mesh::Bvh;
 use crate::model::Design;
-use crate::solve::NewtonParams;
-use compensate::{compensate, CompensateOptions, Compensation};
+use compensate::{compensate, Compensation};
 use evaluate::{EvalError, Evaluator, Point};
 use figures::Deviation;
 use lbfgs::Memory;
+use line_search::line_search;
+pub use options::{forward_defaults, OptimizeOptions};
 pub use problem::{Params, Physical, Problem};
 use smooth::Smoother;
-
-/// Every tunable of the local optimization.
-#[derive(Clone, Debug)]
-pub struct OptimizeOptions {
-    /// Physical constants (fabric, density, suspension band).
-    pub physical: Physical,
-    /// Objective weights.
-    pub weights: Weights,
-    /// Forward-solve parameters.
-    pub newton: NewtonParams,
-    /// Iterations (accepted steps) at most. Default 40.
-    pub max_iterations: usize,
-    /// Forward solves at most (trials included). Default 120.
-    pub max_forward_solves: usize,
-    /// Stop when an iteration lowers O by less than this fraction, twice. Default 1e-4.
-    pub rel_decrease: f64,
-    /// Stop once the largest deviation is at most this fraction of D (None: never).
-    pub target_max_rel: Option<f64>,
-    /// ... and the mean deviation at most this fraction of D. Default 0.003.
-    pub target_mean_rel: f64,
-    /// Largest panel-vertex move of the first step, fraction of D. Default 0.002.
-    pub first_step: f64,
-    /// Largest panel-vertex move of any step, fraction of D. Default 0.02.
-    pub max_step: f64,
-    /// Whether d is a variable. Default true.
-    pub optimize_orientation: bool,
-    /// Whether the support variables (string and cable rest lengths, plane
-    /// offsets) are variables. Default true.
-    pub optimize_rest_lengths: bool,
-    /// Largest panel-triangle aspect ratio a step may create. Default 40.
-    pub max_aspect: f64,
-    /// Remeshes of the panels at most when the aspect limit holds the optimizer
-    /// back ([`restart`]); 0 turns remeshing off. Default 2.
-    pub max_remeshes: usize,
-    /// A panel is worn (remeshed) once a triangle's aspect ratio exceeds this
-    /// fraction of the limit. Default 0.8.
-    pub remesh_aspect: f64,
-    /// Armijo constant. Default 1e-4.
-    pub armijo: f64,
-    /// Trials per line search. Default 8.
-    pub max_trials: usize,
-    /// L-BFGS memory. Default 8.
-    pub memory: usize,
-    /// Whether trial solves start from the first-order prediction of the
-    /// equilibrium ([`crate::design::optimize::evaluate::Evaluator::predict`]) rather than the last one.
-    /// Default false (see [`OptimizeOptions::compensated`]).
-    pub predictor: bool,
-    /// Sobolev smoothing length of the panel gradient in mean edge lengths
-    /// ([`smooth`]); 0 turns it off. Default 0 (see [`OptimizeOptions::compensated`]).
-    pub smoothing_edges: f64,
-    /// Strain compensation of the start (see [`compensate`]); default: no passes
-    /// (see [`OptimizeOptions::compensated`]).
-    pub compensate: CompensateOptions,
-}
-
-impl Default for OptimizeOptions {
-    fn default() -> Self {
-        Self {
-            physical: Physical::default(),
-            weights: Weights::default(),
-            newton: forward_defaults(),
-            max_iterations: 40,
-            max_forward_solves: 120,
-            rel_decrease: 1e-4,
-            target_max_rel: Some(0.015),
-            target_mean_rel: 0.003,
-            first_step: 0.002,
-            max_step: 0.02,
-            optimize_orientation: true,
-            optimize_rest_lengths: true,
-            max_aspect: 40.0,
-            max_remeshes: 2,
-            remesh_aspect: 0.8,
-            armijo: 1e-4,
-            max_trials: 8,
-            memory: 8,
-            predictor: false,
-            smoothing_edges: 0.0,
-            compensate: CompensateOptions {
-                passes: 0,
-                ..CompensateOptions::default()
-            },
-        }
-    }
-}
-
-impl OptimizeOptions {
-    /// The options of `formwork plan`: the defaults plus a strain-compensated start
-    /// ([`CompensateOptions::default`], three passes), predicted warm starts of
-    /// the trial solves and a Sobolev-smoothed panel gradient (4 edge lengths). Both change the path the optimizer takes through a
-    /// non-convex landscape (wrinkled, compressed fabric has several equilibria),
-    /// so the plain defaults stay as they were for callers whose figures rest on
-    /// them.
-    pub fn compensated() -> Self {
-        Self {
-            predictor: true,
-            smoothing_edges: 4.0,
-            compensate: CompensateOptions::default(),
-            ..Self::default()
-        }
-    }
-}
-
-/// Newton parameters for the optimizer's forward solves: a relative residual of
-/// 1e-7 (ample for a gradient whose other errors are larger) and long stages,
-/// because a naive panel set can leave the fabric far from equilibrium at the start
-/// (flattening distortion), where progress through compressed regions is slow.
-pub fn forward_defaults() -> NewtonParams {
-    NewtonParams {
-        tolerance: 1e-6,
-        stage_iterations: 150,
-        max_iterations: 400,
-        ..NewtonParams::default()
-    }
-}
+use variables::Layout;
 
 /// Why the optimizer stopped.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -258,116 +136,6 @@ pub struct Optimized {
     /// The remeshes tried, in order; `design` carries those marked
     /// [`restart::Remeshing::kept`] (a prefix).
     pub remeshes: Vec<restart::Remeshing>,
-}
-
-/// The variable vector of the optimizer and its mapping to [`Params`].
-struct Layout {
-    n_panel: usize,
-    orientation: bool,
-    rest: bool,
-    n_supports: usize,
-    /// Largest panel-triangle aspect ratio a step may create: `max_aspect`, or a
-    /// quarter above the start's worst when that is above it already (the
-    /// remesher's slivers), since any step makes a sliver a little worse.
-    max_aspect: f64,
-    diag: f64,
-    d0: Unit<Vector3<f64>>,
-    base: Params,
-}
-
-impl Layout {
-    /// The layout of `problem` with variables starting at `base`.
-    fn new(problem: &Problem, base: &Params, options: &OptimizeOptions) -> Self {
-        Self {
-            n_panel: base.panel.len(),
-            orientation: options.optimize_orientation,
-            rest: options.optimize_rest_lengths && !base.support_values().is_empty(),
-            n_supports: base.support_values().len(),
-            max_aspect: options.max_aspect.max(1.25 * problem.worst_aspect(base)),
-            diag: problem.diag(),
-            d0: base.up,
-            base: base.clone(),
-        }
-    }
-
-    fn len(&self) -> usize {
-        2 * self.n_panel
-            + if self.orientation { 2 } else { 0 }
-            + if self.rest { self.n_supports } else { 0 }
-    }
-
-    fn encode(&self, p: &Params) -> Vec<f64> {
-        let mut z = Vec::with_capacity(self.len());
-        for v in &p.panel {
-            z.push(v.x / self.diag);
-            z.push(v.y / self.diag);
-        }
-        if self.orientation {
-            // The chart is centred on d₀ and the start is d₀.
-            z.extend([0.0, 0.0]);
-        }
-        if self.rest {
-            z.extend(p.support_values().iter().map(|l| l / self.diag));
-        }
-        z
-    }
-
-    fn decode(&self, z: &[f64]) -> Params {
-        let panel = (0..self.n_panel)
-            .map(|i| Point2::new(z[2 * i] * self.diag, z[2 * i + 1] * self.diag))
-            .collect();
-        let mut k = 2 * self.n_panel;
-        let up = if self.orientation {
-            k += 2;
-            chart(&self.d0, z[k - 2], z[k - 1]).0
-        } else {
-            self.base.up
-        };
-        let mut params = Params {
-            panel,
-            up,
-            ..self.base.clone()
-        };
-        if self.rest {
-            let s: Vec<f64> = z[k..k + self.n_supports]
-                .iter()
-                .map(|l| l * self.diag)
-                .collect();
-            params.set_support_values(&s);
-        }
-        params
-    }
-
-    fn gradient(&self, z: &[f64], g: &Gradient) -> Vec<f64> {
-        let mut out = Vec::with_capacity(self.len());
-        for v in &g.panel {
-            out.push(v.x * self.diag);
-            out.push(v.y * self.diag);
-        }
-        let mut k = 2 * self.n_panel;
-        if self.orientation {
-            let (_, j) = chart(&self.d0, z[k], z[k + 1]);
-            out.push(g.up.dot(&j[0]));
-            out.push(g.up.dot(&j[1]));
-            k += 2;
-        }
-        if self.rest {
-            out.extend(g.support_values().iter().map(|v| v * self.diag));
-        }
-        debug_assert_eq!(k + if self.rest { self.n_supports } else { 0 }, out.len());
-        out
-    }
-
-    /// Largest panel-vertex move of step `dz`, in units of D.
-    fn panel_move(&self, dz: &[f64]) -> f64 {
-        (0..self.n_panel)
-            .map(|i| dz[2 * i].hypot(dz[2 * i + 1]))
-            .fold(0.0, f64::max)
-    }
-}
-
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
 /// Optimizes `design` from its own panels and orientation (or `start_up` when it has
@@ -628,109 +396,4 @@ fn descend(
         max_aspect: layout.max_aspect,
         end,
     }
-}
-
-/// What one line search found: the accepted variables, point and whether the
-/// first trial was taken whole (None: nothing acceptable), and whether a trial
-/// was refused for the aspect limit.
-struct Found {
-    step: Option<(Vec<f64>, Point, bool)>,
-    aspect_refused: bool,
-}
-
-/// One backtracking line search from `cur` (variables `z`, gradient `g`), its
-/// first panel move at most `move_cap` × D when given.
-#[allow(clippy::too_many_arguments)]
-fn line_search(
-    layout: &Layout,
-    ev: &mut Evaluator<'_>,
-    cur: &Point,
-    z: &[f64],
-    g: &[f64],
-    memory: &Memory,
-    smoother: Option<&Smoother>,
-    move_cap: Option<f64>,
-    options: &OptimizeOptions,
-) -> Found {
-    let none = |aspect_refused| Found {
-        step: None,
-        aspect_refused,
-    };
-    let mut dir = match smoother {
-        Some(sm) => memory.preconditioned_direction(g, &mut |v| sm.apply(v)),
-        None => memory.direction(g),
-    };
-    let mut slope = dot(&dir, g);
-    if slope.is_nan() || slope >= 0.0 {
-        dir = g.iter().map(|v| -v).collect();
-        slope = -dot(g, g);
-    }
-    if slope == 0.0 {
-        return none(false);
-    }
-    let moves = layout.panel_move(&dir);
-    let cap = if memory.is_empty() {
-        options.first_step
-    } else {
-        options.max_step
-    };
-    let cap = move_cap.map_or(cap, |m| cap.min(m));
-    let mut alpha = if moves > cap { cap / moves } else { 1.0 };
-    let problem = ev.problem();
-    // The predictor is linear in the step, so one solve serves every trial: the
-    // warm start of trial α is x + (α/α₀)·Δx₀.
-    let alpha0 = alpha;
-    let predicted = if options.predictor {
-        let zt: Vec<f64> = z.iter().zip(&dir).map(|(a, d)| a + alpha0 * d).collect();
-        ev.predict(cur, &layout.decode(&zt))
-    } else {
-        None
-    };
-    let mut aspect_refused = false;
-    for _ in 0..options.max_trials {
-        if ev.forward_solves >= options.max_forward_solves {
-            return none(aspect_refused);
-        }
-        let zt: Vec<f64> = z.iter().zip(&dir).map(|(a, d)| a + alpha * d).collect();
-        let params = layout.decode(&zt);
-        if problem.worst_aspect(&params) > layout.max_aspect {
-            aspect_refused = true;
-            alpha *= 0.3;
-            continue;
-        }
-        let warm: Vec<Point3<f64>> = match &predicted {
-            Some(dx) => cur
-                .equilibrium
-                .positions
-                .iter()
-                .zip(dx)
-                .map(|(x, d)| x + d * (alpha / alpha0))
-                .collect(),
-            None => cur.equilibrium.positions.clone(),
-        };
-        match ev.point(&params, Some(&warm), None) {
-            Ok(p) if p.eval.value <= cur.eval.value + options.armijo * alpha * slope => {
-                return Found {
-                    step: Some((zt, p, alpha == alpha0)),
-                    aspect_refused,
-                };
-            }
-            Ok(p) => {
-                // Minimizer of the quadratic through f(0), f'(0) and f(α), kept in [0.1α, 0.5α].
-                let f0 = cur.eval.value;
-                let denom = 2.0 * (p.eval.value - f0 - slope * alpha);
-                let next = if denom > 0.0 {
-                    -slope * alpha * alpha / denom
-                } else {
-                    0.5 * alpha
-                };
-                alpha = next.clamp(0.1 * alpha, 0.5 * alpha);
-            }
-            Err(e) => {
-                tracing::debug!(%e, alpha, "trial step failed; shortening");
-                alpha *= 0.3;
-            }
-        }
-    }
-    none(aspect_refused)
 }

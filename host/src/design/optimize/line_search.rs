@@ -1,0 +1,129 @@
+//! One line search of the local optimization.
+//!
+//! Backtracking Armijo along the L-BFGS direction, the first step
+//! scaled so that no panel vertex moves more than `first_step` × D (later
+//! `max_step` × D, and after a line search that had to shorten its first trial at
+//! most twice the move it accepted: a trial beyond that costs a long forward
+//! solve through wrinkled fabric and is usually refused). A trial whose
+//! forward solve fails, whose model is invalid or whose panels get a triangle of
+//! aspect ratio above `max_aspect` is treated as "too long": the step shrinks and
+//! nothing from the trial enters the curvature memory. Only the accepted point's
+//! gradient is computed (one adjoint solve per iteration), and each trial's forward
+//! solve is warm started from the accepted equilibrium.
+
+use nalgebra::Point3;
+
+use super::evaluate::{Evaluator, Point};
+use super::lbfgs::Memory;
+use super::smooth::Smoother;
+use super::variables::Layout;
+use super::OptimizeOptions;
+
+/// What one line search found: the accepted variables, point and whether the
+/// first trial was taken whole (None: nothing acceptable), and whether a trial
+/// was refused for the aspect limit.
+pub(super) struct Found {
+    pub(super) step: Option<(Vec<f64>, Point, bool)>,
+    pub(super) aspect_refused: bool,
+}
+
+/// One backtracking line search from `cur` (variables `z`, gradient `g`), its
+/// first panel move at most `move_cap` × D when given.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn line_search(
+    layout: &Layout,
+    ev: &mut Evaluator<'_>,
+    cur: &Point,
+    z: &[f64],
+    g: &[f64],
+    memory: &Memory,
+    smoother: Option<&Smoother>,
+    move_cap: Option<f64>,
+    options: &OptimizeOptions,
+) -> Found {
+    let none = |aspect_refused| Found {
+        step: None,
+        aspect_refused,
+    };
+    let mut dir = match smoother {
+        Some(sm) => memory.preconditioned_direction(g, &mut |v| sm.apply(v)),
+        None => memory.direction(g),
+    };
+    let mut slope = dot(&dir, g);
+    if slope.is_nan() || slope >= 0.0 {
+        dir = g.iter().map(|v| -v).collect();
+        slope = -dot(g, g);
+    }
+    if slope == 0.0 {
+        return none(false);
+    }
+    let moves = layout.panel_move(&dir);
+    let cap = if memory.is_empty() {
+        options.first_step
+    } else {
+        options.max_step
+    };
+    let cap = move_cap.map_or(cap, |m| cap.min(m));
+    let mut alpha = if moves > cap { cap / moves } else { 1.0 };
+    let problem = ev.problem();
+    // The predictor is linear in the step, so one solve serves every trial: the
+    // warm start of trial α is x + (α/α₀)·Δx₀.
+    let alpha0 = alpha;
+    let predicted = if options.predictor {
+        let zt: Vec<f64> = z.iter().zip(&dir).map(|(a, d)| a + alpha0 * d).collect();
+        ev.predict(cur, &layout.decode(&zt))
+    } else {
+        None
+    };
+    let mut aspect_refused = false;
+    for _ in 0..options.max_trials {
+        if ev.forward_solves >= options.max_forward_solves {
+            return none(aspect_refused);
+        }
+        let zt: Vec<f64> = z.iter().zip(&dir).map(|(a, d)| a + alpha * d).collect();
+        let params = layout.decode(&zt);
+        if problem.worst_aspect(&params) > layout.max_aspect {
+            aspect_refused = true;
+            alpha *= 0.3;
+            continue;
+        }
+        let warm: Vec<Point3<f64>> = match &predicted {
+            Some(dx) => cur
+                .equilibrium
+                .positions
+                .iter()
+                .zip(dx)
+                .map(|(x, d)| x + d * (alpha / alpha0))
+                .collect(),
+            None => cur.equilibrium.positions.clone(),
+        };
+        match ev.point(&params, Some(&warm), None) {
+            Ok(p) if p.eval.value <= cur.eval.value + options.armijo * alpha * slope => {
+                return Found {
+                    step: Some((zt, p, alpha == alpha0)),
+                    aspect_refused,
+                };
+            }
+            Ok(p) => {
+                // Minimizer of the quadratic through f(0), f'(0) and f(α), kept in [0.1α, 0.5α].
+                let f0 = cur.eval.value;
+                let denom = 2.0 * (p.eval.value - f0 - slope * alpha);
+                let next = if denom > 0.0 {
+                    -slope * alpha * alpha / denom
+                } else {
+                    0.5 * alpha
+                };
+                alpha = next.clamp(0.1 * alpha, 0.5 * alpha);
+            }
+            Err(e) => {
+                tracing::debug!(%e, alpha, "trial step failed; shortening");
+                alpha *= 0.3;
+            }
+        }
+    }
+    none(aspect_refused)
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
