@@ -73,6 +73,12 @@ pub struct Args {
     #[arg(long, value_name = "N", default_value_t = 40,
           value_parser = clap::value_parser!(u32).range(1..=100_000))]
     pub forward_solves: u32,
+    /// Largest panel-triangle aspect ratio (longest edge over the height onto
+    /// it, scaled to 1 for an equilateral triangle) an optimizer step may create;
+    /// panels it holds back are remeshed. A start already past it may go a
+    /// quarter above its worst.
+    #[arg(long, value_name = "A", default_value_t = 40.0, value_parser = parse_aspect)]
+    pub max_aspect: f64,
     #[command(flatten)]
     pub supports: SupportArgs,
 }
@@ -82,6 +88,15 @@ fn parse_membrane(s: &str) -> Result<MembraneModel, String> {
         .into_iter()
         .find(|m| m.name() == s)
         .ok_or_else(|| format!("expected stvk or tension_field, got {s:?}"))
+}
+
+fn parse_aspect(s: &str) -> Result<f64, String> {
+    let v: f64 = s.parse().map_err(|e| format!("{e}"))?;
+    if v.is_finite() && v >= 1.0 {
+        Ok(v)
+    } else {
+        Err(format!("must be an aspect ratio of at least 1, got {v}"))
+    }
 }
 
 fn parse_positive(s: &str) -> Result<f64, String> {
@@ -153,6 +168,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
     let mut options = OptimizeOptions {
         max_iterations: args.iterations as usize,
         max_forward_solves: args.forward_solves as usize,
+        max_aspect: args.max_aspect,
         target_max_rel: Some(
             args.max_deviation
                 .map_or(0.015, |m| (m / working.diag()).min(0.015)),
