@@ -5,7 +5,7 @@ use super::exit::{Exit, Failure};
 use super::output::emit;
 use super::Ctx;
 use formwork::physics::scene::{deformed_ply, Scene};
-use formwork::physics::Load;
+use formwork::physics::{BendingStiffness, Load};
 use formwork::solve::{NewtonParams, Solver};
 use serde::Serialize;
 use std::path::PathBuf;
@@ -26,6 +26,11 @@ pub struct Args {
     /// Newton iteration budget over all load steps.
     #[arg(long, value_name = "N", default_value_t = NewtonParams::default().max_iterations)]
     pub max_iterations: usize,
+    /// Fabric bending: `off`, `on` (the material's plate stiffness
+    /// √(D_warp·D_weft)) or a stiffness in N·m; overrides the scene's
+    /// `[membrane] bending_n_m`.
+    #[arg(long, value_name = "off|on|N·m", value_parser = BendingStiffness::parse)]
+    pub bending: Option<BendingStiffness>,
 }
 
 #[derive(Serialize)]
@@ -35,6 +40,8 @@ struct Report {
     vertices: usize,
     faces: usize,
     membrane_model: &'static str,
+    bending_n_m: Option<f64>,
+    bending_energy_j: f64,
     converged: bool,
     newton_iterations: usize,
     factorizations: usize,
@@ -55,7 +62,7 @@ struct Report {
 pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
     let t0 = Instant::now();
     let name = args.scene.display().to_string();
-    let scene = Scene::load(&args.scene).map_err(|e| {
+    let mut scene = Scene::load(&args.scene).map_err(|e| {
         let exit = if e.is_invalid_input() {
             Exit::Invalid
         } else {
@@ -66,6 +73,13 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
             message: format!("scene {e}"),
         }
     })?;
+    if let Some(b) = args.bending {
+        let d = b.resolve(&scene.model.material);
+        scene
+            .model
+            .set_bending(&scene.mesh.positions, d)
+            .map_err(|e| Failure::new(Exit::Invalid, format!("scene {name}"), e))?;
+    }
     let model = &scene.model;
     let spin = super::progress::spinner("solving");
     let params = NewtonParams {
@@ -106,6 +120,8 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
         vertices: x.len(),
         faces: model.faces.len(),
         membrane_model: model.membrane_model.name(),
+        bending_n_m: model.bending.as_ref().map(|b| b.stiffness_n_m),
+        bending_energy_j: eq.terms.bending,
         converged: eq.converged,
         newton_iterations: eq.stats.iterations,
         factorizations: eq.stats.factorizations,
@@ -128,6 +144,13 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
             report.scene, report.mesh, report.vertices, report.faces
         )?;
         writeln!(w, "  membrane         {}", report.membrane_model)?;
+        if let Some(d) = report.bending_n_m {
+            writeln!(
+                w,
+                "  bending          D = {d:.3e} N·m, {:.6e} J",
+                report.bending_energy_j
+            )?;
+        }
         writeln!(
             w,
             "  converged        {} ({} Newton iterations, {} factorizations, load factor {})",

@@ -1,11 +1,13 @@
-//! The total energy Π(x̄) = Σ membrane + load + strings + cables + planes, its
+//! The total energy Π(x̄) = Σ membrane + bending + load + strings + cables + planes, its
 //! gradient over all vertices and its sparse Hessian over the free vertices.
 //!
+//! Bending ([`super::bending`]) joins the membrane when the model enables it.
 //! Only the load (hydrostatic fill or pressure) is scaled by the continuation
 //! factor `load`; supports and membrane are always at full strength.
 
 use nalgebra::{Point3, Vector3};
 
+use super::bending::Bending;
 use super::membrane::subtract_geometric;
 use super::model::{Load, Model};
 use super::sparse::{element_pairs, element_slots, scatter, SymmetricCsc};
@@ -33,12 +35,14 @@ pub struct EnergyTerms {
     pub cables: f64,
     /// Planes.
     pub planes: f64,
+    /// Bending ([`super::bending`]; 0 when off).
+    pub bending: f64,
 }
 
 impl EnergyTerms {
     /// Total Π, J.
     pub fn total(&self) -> f64 {
-        self.membrane + self.load + self.strings + self.cables + self.planes
+        self.membrane + self.load + self.strings + self.cables + self.planes + self.bending
     }
 }
 
@@ -68,6 +72,8 @@ pub struct Assembler {
     string_slots: Vec<Vec<u32>>,
     cable_slots: Vec<Vec<u32>>,
     vertex_slots: Vec<u32>,
+    /// The bending Hessian on the pattern (constant; empty when bending is off).
+    bending_values: Vec<f64>,
 }
 
 fn corners(x: &[Point3<f64>], f: &[usize; 3]) -> [Vector3<f64>; 3] {
@@ -100,6 +106,10 @@ impl Assembler {
         {
             element_pairs(&block, vs, &mut pairs);
         }
+        let stencils = model.bending.as_ref().map_or(&[][..], |b| &b.stencils[..]);
+        for s in stencils {
+            element_pairs(&block, &s.vertices, &mut pairs);
+        }
         let hessian = SymmetricCsc::from_block_pattern(free, &mut pairs);
         let tri_slots = model
             .faces
@@ -118,6 +128,20 @@ impl Assembler {
         let vertex_slots = (0..model.n_vertices)
             .flat_map(|v| element_slots(&hessian, &block, &[v]))
             .collect();
+        let mut bending_values = Vec::new();
+        if !stencils.is_empty() {
+            bending_values = vec![0.0; hessian.nnz()];
+            for s in stencils {
+                let slots = element_slots(&hessian, &block, &s.vertices);
+                let m = 3 * s.vertices.len();
+                scatter(
+                    &mut bending_values,
+                    &slots,
+                    |i, j| Bending::element_entry(s, i, j),
+                    m,
+                );
+            }
+        }
         Self {
             block,
             projected: hessian.clone(),
@@ -126,6 +150,7 @@ impl Assembler {
             string_slots,
             cable_slots,
             vertex_slots,
+            bending_values,
         }
     }
 
@@ -183,6 +208,7 @@ impl Assembler {
                     .sum::<f64>()
             })
             .sum();
+        t.bending = model.bending.as_ref().map_or(0.0, |b| b.energy(x));
         t
     }
 
@@ -294,6 +320,14 @@ impl Assembler {
                 if hessian.is_some() {
                     let slots = &self.vertex_slots[9 * v..9 * v + 9];
                     scatter(values, slots, |i, j| h[(i, j)], 3);
+                }
+            }
+        }
+        if let Some(b) = &model.bending {
+            terms.bending = b.add_gradient(x, &mut grad);
+            if hessian.is_some() {
+                for (v, bv) in values.iter_mut().zip(&self.bending_values) {
+                    *v += bv;
                 }
             }
         }

@@ -10,6 +10,7 @@
 //! the design, supports and export stages all use the one rule.
 
 pub mod assembly;
+pub mod bending;
 pub mod hydrostatic;
 pub mod material;
 pub mod membrane;
@@ -23,6 +24,7 @@ pub mod tension_field;
 pub mod wrinkles;
 
 pub use assembly::{Assembler, EnergyTerms, Evaluation, HessianKind};
+pub use bending::{plate_stiffness, Bending, BendingStiffness};
 pub use hydrostatic::{Hydrostatic, Pressure, STANDARD_GRAVITY};
 pub use material::{Material, MaterialSpec, MaterialTable};
 pub use model::{boundary_vertices, top_vertices, Load, Model};
@@ -108,6 +110,9 @@ pub enum PhysicsError {
     /// A support with impossible constants.
     #[error("{0}")]
     BadSupport(String),
+    /// A bending stiffness or bending reference that cannot be used.
+    #[error("{0}")]
+    BadBending(String),
     /// A flat rest mesh that is not flat.
     #[error("flat rest mesh: vertex {vertex} has z = {z} m (a single panel must lie in z = 0)")]
     NotFlat {

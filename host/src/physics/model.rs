@@ -3,6 +3,7 @@
 
 use nalgebra::{Point3, Vector2, Vector3};
 
+use super::bending::Bending;
 use super::hydrostatic::{Hydrostatic, Pressure};
 use super::material::Material;
 use super::membrane::MembraneElement;
@@ -47,6 +48,9 @@ pub struct Model {
     pub planes: Vec<PlaneSupport>,
     /// `fixed[v]`: vertex v is held at its given position (suspension).
     pub fixed: Vec<bool>,
+    /// The bending energy, when enabled (set with [`Model::set_bending`]
+    /// before building a solver: it adds Hessian couplings).
+    pub bending: Option<Bending>,
 }
 
 fn finite(v: &Vector3<f64>) -> bool {
@@ -145,7 +149,27 @@ impl Model {
             cables: Vec::new(),
             planes: Vec::new(),
             fixed: fix,
+            bending: None,
         })
+    }
+
+    /// Enables the bending energy of [`super::bending`] with stiffness
+    /// `stiffness_n_m` (N·m), its hinge angles and areas frozen at `reference`
+    /// (m, one position per vertex: the shape the solution stays close to);
+    /// `None` or 0 disables it.
+    pub fn set_bending(
+        &mut self,
+        reference: &[Point3<f64>],
+        stiffness_n_m: Option<f64>,
+    ) -> Result<(), PhysicsError> {
+        self.bending = match stiffness_n_m {
+            Some(d) if d != 0.0 => {
+                check_positions(reference, self.n_vertices)?;
+                Some(Bending::new(reference, &self.faces, d)?)
+            }
+            _ => None,
+        };
+        Ok(())
     }
 
     /// Switches every triangle to the membrane law `model`.

@@ -114,12 +114,15 @@ struct MaterialSection {
     explicit: Option<MaterialSpec>,
 }
 
-/// `[membrane] model = "stvk" | "tension_field"` (default: stvk).
+/// `[membrane] model = "stvk" | "tension_field"` (default: stvk) and
+/// `bending_n_m = D` (bending stiffness in N·m, frozen at the scene mesh;
+/// default: none).
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct MembraneSection {
     #[serde(default)]
     model: MembraneModel,
+    bending_n_m: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -264,6 +267,9 @@ impl Scene {
         let mut model =
             Model::new(x, mesh.faces.clone(), rest, &material, &fixed).map_err(physics)?;
         model.set_membrane_model(s.membrane.model);
+        model
+            .set_bending(x, s.membrane.bending_n_m)
+            .map_err(physics)?;
 
         let load = match s.load {
             LoadSection::Uniform { pressure_pa } => Load::Pressure(Pressure { pressure_pa }),

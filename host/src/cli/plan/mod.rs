@@ -27,7 +27,7 @@ use formwork::export::plan::{build_plan, PlanBuildError, PlanParams, PlanSource}
 use formwork::export::run::{render, write_rendered, ExportInput, ExportParams, Predicted};
 use formwork::mesh::TriMesh;
 use formwork::panels::{make_panels, vsa::Target, PanelParams};
-use formwork::physics::{MembraneModel, Model};
+use formwork::physics::{BendingStiffness, MembraneModel, Model};
 use formwork::solve::Solver;
 use formwork::supports::{place_and_optimize, SupportArgs, SupportError};
 use report::{
@@ -69,6 +69,12 @@ pub struct Args {
     /// fabric wrinkles instead of carrying compression).
     #[arg(long, value_name = "LAW", default_value = "stvk", value_parser = parse_membrane)]
     pub membrane: MembraneModel,
+    /// Fabric bending in every forward solve: `off`, `on` (the material's plate
+    /// stiffness √(D_warp·D_weft), about 2.5e-3 N·m for cotton) or a stiffness
+    /// in N·m.
+    #[arg(long, value_name = "off|on|N·m", default_value = "off",
+          value_parser = BendingStiffness::parse)]
+    pub bending: BendingStiffness,
     /// Forward solves per start at most.
     #[arg(long, value_name = "N", default_value_t = 40,
           value_parser = clap::value_parser!(u32).range(1..=100_000))]
@@ -176,6 +182,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
         ..OptimizeOptions::compensated()
     };
     options.physical.membrane = args.membrane;
+    options.physical.bending = args.bending;
     let map_params = MapParams {
         epsilon_rel: options.physical.epsilon_rel,
         ..MapParams::default()

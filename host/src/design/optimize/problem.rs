@@ -18,10 +18,10 @@ use crate::design::objective::{self, Objective, ObjectiveError, Orientation, Wei
 use crate::design::stability::suspension_set;
 use crate::mesh::TriMesh;
 use crate::model::Design;
+use crate::physics::{BendingStiffness, MembraneModel, STANDARD_GRAVITY};
 use crate::physics::{
     Cable, Hydrostatic, Load, Material, Model, PhysicsError, PlaneSupport, StringSupport,
 };
-use crate::physics::{MembraneModel, STANDARD_GRAVITY};
 
 /// Density of liquid plaster used when none is given, kg/m³.
 pub const PLASTER_DENSITY: f64 = 1800.0;
@@ -73,6 +73,9 @@ pub struct Physical {
     /// Membrane law (StVK by default; the tension-field relaxation lets fabric
     /// wrinkle instead of carrying compression).
     pub membrane: MembraneModel,
+    /// Bending stiffness of the fabric ([`crate::physics::bending`], N·m; off by
+    /// default), frozen at the target's sewn mesh.
+    pub bending: BendingStiffness,
 }
 
 impl Default for Physical {
@@ -82,6 +85,7 @@ impl Default for Physical {
             density: PLASTER_DENSITY,
             epsilon_rel: 0.02,
             membrane: MembraneModel::default(),
+            bending: BendingStiffness::Off,
         }
     }
 }
@@ -298,6 +302,8 @@ impl Problem {
             suspended,
         )?;
         model.set_membrane_model(self.physical.membrane);
+        let bending = self.physical.bending.resolve(&self.physical.material);
+        model.set_bending(&self.target.positions, bending)?;
         let rim = self.rim_vertex(&params.up, suspended);
         model.set_load(Load::Hydrostatic(Hydrostatic {
             density: self.physical.density,
