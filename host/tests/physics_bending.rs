@@ -251,3 +251,40 @@ fn filled_cup_with_bending_converges_close_to_the_membrane() {
     eprintln!("cup: bending moves a vertex by {moved:e} m");
     assert!(moved > 0.0 && moved < 1e-3, "{moved}");
 }
+
+#[test]
+fn optimizer_bending_setting_reaches_its_forward_solves() {
+    use formwork::design::objective::Weights;
+    use formwork::design::optimize::{Physical, Problem};
+    use formwork::physics::MembraneModel;
+    let design = physics_support::naive::naive_egg(2, 6);
+    let up = nalgebra::Unit::new_normalize(Vector3::z());
+    for bending in [BendingStiffness::Off, BendingStiffness::Material] {
+        let physical = Physical {
+            membrane: MembraneModel::TensionField,
+            bending,
+            ..Physical::default()
+        };
+        let problem = Problem::new(&design, physical, Weights::default());
+        let params = problem.params_of(&design, up);
+        let model = problem.model(&params, &problem.suspended(&up)).unwrap();
+        let d = model.bending.as_ref().map(|b| b.stiffness_n_m);
+        assert_eq!(d, bending.resolve(&Material::cotton()));
+        let newton = NewtonParams {
+            tolerance: 1e-9,
+            max_iterations: 60,
+            ..NewtonParams::default()
+        };
+        let x0 = &problem.target.positions;
+        let eq = Solver::new(&model)
+            .unwrap()
+            .solve(&model, x0, &newton)
+            .unwrap();
+        assert!(
+            eq.converged && eq.residual_rel <= 1e-9,
+            "{bending:?}: {}",
+            eq.residual_rel
+        );
+        assert_eq!(eq.terms.bending > 0.0, d.is_some());
+    }
+}
