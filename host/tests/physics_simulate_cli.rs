@@ -198,3 +198,46 @@ fn a_solve_that_does_not_converge_exits_4_and_writes_nothing() {
     assert!(stderr(&o).contains("not converged"));
     assert!(!out_dir.join("deformed.ply").exists());
 }
+
+/// `[membrane] bending_n_m` and `--bending` add fabric bending; on the
+/// pressurized square (Eh = 1e6 N/m, D ≈ 0.09 N·m) it barely changes the
+/// membrane's deflection, so the membrane closed forms keep holding.
+#[test]
+fn bending_is_a_scene_key_and_a_flag() {
+    let dir = tempfile::tempdir().unwrap();
+    let (o, plain) = simulate(dir.path(), SQUARE, &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(plain["bending_n_m"].is_null());
+    assert_eq!(plain["bending_energy_j"], 0.0);
+    let w0 = plain["center_displacement_m"].as_f64().unwrap();
+    let keyed = format!("{SQUARE}\n[membrane]\nbending_n_m = 0.05\n");
+    let plate = 1e9 * 1e-9 / (12.0 * (1.0 - 0.09));
+    for (scene, extra, d) in [
+        (keyed.as_str(), &[][..], Some(0.05)),
+        (SQUARE, &["--bending", "on"][..], Some(plate)),
+        (keyed.as_str(), &["--bending", "off"][..], None),
+    ] {
+        let (o, j) = simulate(dir.path(), scene, extra);
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert!(j["residual_rel"].as_f64().unwrap() <= 1e-8);
+        match d {
+            Some(d) => {
+                let got = j["bending_n_m"].as_f64().unwrap();
+                assert!((got / d - 1.0).abs() < 1e-12, "{extra:?}: D {got} vs {d}");
+                assert!(j["bending_energy_j"].as_f64().unwrap() > 0.0);
+                let w = j["center_displacement_m"].as_f64().unwrap();
+                assert!((w - w0).abs() < 1e-3 * w0, "{extra:?}: {w} vs {w0}");
+            }
+            None => assert!(j["bending_n_m"].is_null()),
+        }
+    }
+    let (o, _) = simulate(
+        dir.path(),
+        &format!("{SQUARE}\n[membrane]\nbending_n_m = -1.0\n"),
+        &[],
+    );
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    assert!(stderr(&o).contains("bending"), "{}", stderr(&o));
+    let (o, _) = simulate(dir.path(), SQUARE, &["--bending", "stiff"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+}
