@@ -14,37 +14,16 @@
 //! Times are the process's CPU seconds (the machine may be shared). Prints
 //! `SKIP` when the meshes are missing.
 
-use std::path::PathBuf;
+mod support;
 
 use formwork::design::optimize::evaluate::Evaluator;
 use formwork::design::optimize::search::search;
 use formwork::design::optimize::{OptimizeOptions, Problem};
 use formwork::design::sampling::SamplingParams;
-use formwork::design::stability_map::{MapParams, StabilityMap};
-use formwork::export::from_design::target_mesh;
-use formwork::mesh::intake::{self, LoadOptions, Units};
-use formwork::mesh::{remesh, RemeshOptions};
-use formwork::panels::{make_panels, vsa::Target, PanelParams};
+use formwork::mesh::intake::Units;
 use formwork::physics::BendingStiffness;
 use nalgebra::Point3;
-
-fn process_cpu_seconds() -> f64 {
-    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
-    // Fields after the parenthesized command name; utime and stime are 14 and 15.
-    let rest = stat.rsplit_once(')').map_or("", |(_, r)| r);
-    let f: Vec<f64> = rest
-        .split_whitespace()
-        .map(|x| x.parse().unwrap_or(f64::NAN))
-        .collect();
-    (f[11] + f[12]) / 100.0
-}
-
-fn meshes() -> PathBuf {
-    std::env::var_os("FORMWORK_MESHES").map_or_else(
-        || PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/meshes")),
-        PathBuf::from,
-    )
-}
+use support::{meshes, plan_design, process_cpu_seconds};
 
 fn largest_distance(a: &[Point3<f64>], b: &[Point3<f64>]) -> f64 {
     a.iter()
@@ -62,35 +41,13 @@ fn name(b: BendingStiffness) -> &'static str {
 }
 
 fn run(file: &str, units: Units) {
-    let loaded = intake::load(
-        &meshes().join(file),
-        &LoadOptions {
-            units,
-            size: Some(0.5),
-            open_top: false,
-        },
-    )
-    .unwrap();
-    let working = remesh(&loaded.mesh, &RemeshOptions::default())
-        .unwrap()
-        .mesh;
-    let mut pp = PanelParams::default();
-    pp.vsa.target = Target::Count(8);
-    let (design, _) = make_panels(&working, &pp).unwrap();
     let base = OptimizeOptions {
         max_iterations: 20,
         max_forward_solves: 40,
         target_max_rel: Some(0.015),
         ..OptimizeOptions::compensated()
     };
-    let map = StabilityMap::compute(
-        &target_mesh(&design),
-        &MapParams {
-            epsilon_rel: base.physical.epsilon_rel,
-            ..MapParams::default()
-        },
-    )
-    .unwrap();
+    let (design, map) = plan_design(&meshes().join(file), units, base.physical.epsilon_rel);
     let sampling = SamplingParams {
         max_runs: 1,
         ..SamplingParams::default()

@@ -12,57 +12,23 @@
 //! child process; times are the process's CPU seconds (the machine may be
 //! shared). Prints `SKIP` when the meshes are missing.
 
-use std::path::{Path, PathBuf};
+mod support;
+
+use std::path::Path;
 use std::process::Command;
 
 use formwork::design::optimize::evaluate::Evaluator;
 use formwork::design::optimize::search::search;
 use formwork::design::optimize::{OptimizeOptions, Problem};
 use formwork::design::sampling::SamplingParams;
-use formwork::design::stability_map::{MapParams, StabilityMap};
-use formwork::export::from_design::target_mesh;
-use formwork::mesh::intake::{self, LoadOptions, Units};
-use formwork::mesh::{remesh, RemeshOptions};
-use formwork::panels::{make_panels, vsa::Target, PanelParams};
+use formwork::mesh::intake::Units;
 use formwork::solve::Method;
-
-fn process_cpu_seconds() -> f64 {
-    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
-    // Fields after the parenthesized command name; utime and stime are 14 and 15.
-    let rest = stat.rsplit_once(')').map_or("", |(_, r)| r);
-    let f: Vec<f64> = rest
-        .split_whitespace()
-        .map(|x| x.parse().unwrap_or(f64::NAN))
-        .collect();
-    (f[11] + f[12]) / 100.0
-}
-
-fn meshes() -> PathBuf {
-    std::env::var_os("FORMWORK_MESHES").map_or_else(
-        || PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/meshes")),
-        PathBuf::from,
-    )
-}
+use support::{meshes, plan_design, process_cpu_seconds};
 
 /// One case; prints `cold_cpu cold_iterations cold_factorizations cold_cg
 /// cold_energy opt_cpu forward_solves iterations objective max_rel mean_rel`
 /// and writes the naive equilibrium to `out`.
 fn run_case(mesh: &Path, method: Method, exact_below: f64, out: &Path) {
-    let loaded = intake::load(
-        mesh,
-        &LoadOptions {
-            units: Units::Mm,
-            size: Some(0.5),
-            open_top: false,
-        },
-    )
-    .unwrap();
-    let working = remesh(&loaded.mesh, &RemeshOptions::default())
-        .unwrap()
-        .mesh;
-    let mut pp = PanelParams::default();
-    pp.vsa.target = Target::Count(8);
-    let (design, _) = make_panels(&working, &pp).unwrap();
     let mut options = OptimizeOptions {
         max_iterations: 20,
         max_forward_solves: 60,
@@ -71,14 +37,7 @@ fn run_case(mesh: &Path, method: Method, exact_below: f64, out: &Path) {
     };
     options.newton.method = method;
     options.newton.exact_below = exact_below;
-    let map = StabilityMap::compute(
-        &target_mesh(&design),
-        &MapParams {
-            epsilon_rel: options.physical.epsilon_rel,
-            ..MapParams::default()
-        },
-    )
-    .unwrap();
+    let (design, map) = plan_design(mesh, Units::Mm, options.physical.epsilon_rel);
     let phi_hat = map.phi_hat();
     let peak = map
         .peaks()

@@ -10,8 +10,8 @@ use formwork::physics::{
     Material, Model, PhysicsError,
 };
 use formwork::solve::{NewtonParams, Solver};
-use nalgebra::{DMatrix, DVector, Matrix3, Point3, Rotation3, Vector3};
-use physics_support::{assert_rel, cup, Rng};
+use nalgebra::{DVector, Matrix3, Point3, Rotation3, Vector3};
+use physics_support::{assert_rel, central_differences, cup, Rng};
 use std::f64::consts::PI;
 
 const D: f64 = 3e-3;
@@ -52,15 +52,12 @@ fn bending_hessian_and_gradient_match_finite_differences() {
         b.add_gradient(y, &mut g);
         DVector::from_vec(a1.gather(&g))
     };
-    let step = 1e-6;
-    let (mut gf, mut hf) = (DVector::zeros(n), DMatrix::zeros(n, n));
-    for k in 0..n {
+    let (gf, hf) = central_differences(n, 1e-6, |k, delta| {
         let mut d = vec![0.0; n];
         d[k] = 1.0;
-        let (xp, xm) = (a1.step(&x, &d, step), a1.step(&x, &d, -step));
-        gf[k] = (b.energy(&xp) - b.energy(&xm)) / (2.0 * step);
-        hf.set_column(k, &((grad(&xp) - grad(&xm)) / (2.0 * step)));
-    }
+        let y = a1.step(&x, &d, delta);
+        (b.energy(&y), grad(&y))
+    });
     assert_rel("bending gradient", gf.as_slice(), grad(&x).as_slice(), 1e-6);
     // The bending Hessian is what bending adds to the assembled one, on the
     // pattern that now couples the corners opposite each interior edge.
