@@ -10,7 +10,8 @@
 //! vertex distance between the two warm starts' equilibria and the largest
 //! vertex move the perturbation causes.
 //!
-//! `cargo bench -p formwork --bench bending_branches [-- --mesh S_round.stl]`.
+//! `cargo bench -p formwork --bench bending_branches [-- --mesh S_round.stl]
+//! [--stiffness D]` (D in N·m instead of the material's plate stiffness).
 //! Times are the process's CPU seconds (the machine may be shared). Prints
 //! `SKIP` when the meshes are missing.
 
@@ -40,7 +41,7 @@ fn name(b: BendingStiffness) -> &'static str {
     }
 }
 
-fn run(file: &str, units: Units) {
+fn run(file: &str, units: Units, on: BendingStiffness) {
     let base = OptimizeOptions {
         max_iterations: 20,
         max_forward_solves: 40,
@@ -52,7 +53,7 @@ fn run(file: &str, units: Units) {
         max_runs: 1,
         ..SamplingParams::default()
     };
-    let settings = [BendingStiffness::Off, BendingStiffness::Material];
+    let settings = [BendingStiffness::Off, on];
     for optimized_with in settings {
         let mut options = base.clone();
         options.physical.bending = optimized_with;
@@ -125,6 +126,13 @@ fn main() {
         .iter()
         .position(|a| a == "--mesh")
         .map(|i| args[i + 1].clone());
+    // `--stiffness D` (N·m) replaces the material's plate stiffness.
+    let on = args
+        .iter()
+        .position(|a| a == "--stiffness")
+        .map_or(BendingStiffness::Material, |i| {
+            BendingStiffness::parse(&args[i + 1]).unwrap()
+        });
     let dir = meshes();
     if !dir.join("S_round.stl").exists() {
         assert!(
@@ -141,7 +149,7 @@ fn main() {
     println!("bending branches, release build; times are process CPU seconds");
     for (file, units) in [("S_round.stl", Units::Mm), ("bunny.off", Units::M)] {
         if only.as_ref().is_none_or(|o| o == file) {
-            run(file, units);
+            run(file, units, on);
         }
     }
 }
