@@ -31,6 +31,7 @@ pub mod lbfgs;
 mod line_search;
 mod options;
 pub mod problem;
+mod remesh;
 pub mod restart;
 pub mod search;
 pub mod smooth;

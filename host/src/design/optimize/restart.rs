@@ -10,10 +10,10 @@
 //!
 //! **How.** The current variables are stored into the design; every panel with a
 //! triangle above `remesh_aspect` × A (after a failed search with none above it,
-//! the single worst panel) is remeshed by [`remesh_panels`] (spade's refined
+//! the single worst panel) is remeshed by [`crate::panels::remesh::remesh_panels`] (spade's refined
 //! constrained Delaunay triangulation; partner panels of split seam edges
 //! follow). New sewn vertices take their 3-D target position and their warm start
-//! by the [`Transfer`]'s barycentric weights in the old panel triangles, so the new
+//! by the [`crate::panels::remesh::Transfer`]'s barycentric weights in the old panel triangles, so the new
 //! target lies on the old one and the warm start on the old equilibrium. Supports
 //! are renumbered: strings and cables must sit on kept vertices (a remesh that
 //! would drop one is refused); a plane's contact region keeps the new vertices
@@ -42,17 +42,18 @@
 //! remeshes tried all stay in the record, [`Remeshing::kept`] saying whether the
 //! returned design carries each one.
 
-use nalgebra::{Point3, Vector2};
+use nalgebra::Point3;
 use serde::Serialize;
 
 use super::evaluate::{EvalError, Evaluator, Point};
 use super::figures::Deviation;
-use super::problem::{aspect, Params, Problem};
+use super::problem::{Params, Problem};
+pub use super::remesh::RestartError;
+use super::remesh::{carry, remesh};
 use super::variables::Layout;
 use super::{descend, Leg, LegEnd, OptimizeOptions, Run, StopReason};
 use crate::mesh::Bvh;
-use crate::model::{Design, ModelError, Panel};
-use crate::panels::remesh::{remesh_panels, RemeshError, RemeshParams, Transfer};
+use crate::model::Design;
 
 /// One remesh during an optimization.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -78,35 +79,6 @@ pub struct Remeshing {
     /// Whether the returned design carries this remesh (false: an earlier
     /// design deviated less and was returned instead).
     pub kept: bool,
-}
-
-/// Why a remesh was refused.
-#[derive(Debug, thiserror::Error)]
-pub enum RestartError {
-    /// The panel remesher failed.
-    #[error("remesh: {0}")]
-    Remesh(#[from] RemeshError),
-    /// A string or cable sits on a vertex the remesh drops.
-    #[error("{support} {index} is attached to sewn vertex {vertex}, which the remesh drops")]
-    SupportDropped {
-        /// "string" or "cable".
-        support: &'static str,
-        /// Its index in the design.
-        index: usize,
-        /// The old sewn vertex.
-        vertex: usize,
-    },
-    /// The remeshed design is invalid.
-    #[error("remeshed design: {0}")]
-    Invalid(#[from] ModelError),
-    /// The remesh left a triangle at least as thin as before.
-    #[error("remeshing left aspect ratio {after:.1} (was {before:.1})")]
-    NoImprovement {
-        /// Worst aspect ratio over the remeshed panels before.
-        before: f64,
-        /// ... and after.
-        after: f64,
-    },
 }
 
 /// The end of an optimization: the returned design (variables not yet stored),
@@ -306,193 +278,4 @@ fn start_leg(
     Ok(descend(
         &mut ev, layout, point, &grad, &bvh, run, may_remesh, options,
     ))
-}
-
-/// Largest triangle aspect ratio of a panel ([`aspect`]: 1 for equilateral).
-fn panel_aspect(panel: &Panel) -> f64 {
-    panel
-        .triangles
-        .iter()
-        .map(|t| aspect(&t.map(|k| Vector2::from(panel.vertices_2d[k]))))
-        .fold(1.0, f64::max)
-}
-
-/// The remeshed design of `leg`'s last point, with its transfer and record.
-fn remesh(
-    design: &Design,
-    problem: &Problem,
-    leg: &Leg,
-    options: &OptimizeOptions,
-) -> Result<(Design, Transfer, Remeshing), RestartError> {
-    let mut stored = design.clone();
-    let stability = design.orientation.as_ref().and_then(|o| o.stability);
-    problem.store(&leg.point.params, &mut stored, stability);
-    let aspects: Vec<f64> = stored.panels.iter().map(panel_aspect).collect();
-    let threshold = options.remesh_aspect * leg.max_aspect;
-    let mut chosen: Vec<usize> = (0..aspects.len())
-        .filter(|&p| aspects[p] > threshold)
-        .collect();
-    if chosen.is_empty() {
-        let worst = (0..aspects.len()).fold(0, |w, p| if aspects[p] > aspects[w] { p } else { w });
-        chosen.push(worst);
-    }
-    let (mut new, transfer, panels) = remesh_panels(&stored, &chosen, &RemeshParams::default())?;
-    carry_supports(&stored, &mut new, &transfer)?;
-    new.validate()?;
-    let worst = |d: &Design| {
-        panels
-            .iter()
-            .map(|&p| panel_aspect(&d.panels[p]))
-            .fold(1.0, f64::max)
-    };
-    let (before, after) = (worst(&stored), worst(&new));
-    if after >= before {
-        return Err(RestartError::NoImprovement { before, after });
-    }
-    let record = Remeshing {
-        history_index: 0,
-        vertices_before: stored.mesh.positions.len(),
-        vertices_after: new.mesh.positions.len(),
-        panels,
-        aspect_before: before,
-        aspect_after: after,
-        deviation_before: Deviation::default(),
-        deviation_after: Deviation::default(),
-        kept: true,
-    };
-    Ok((new, transfer, record))
-}
-
-/// `positions` (m, old sewn vertices) carried to the new ones.
-fn carry(transfer: &Transfer, positions: &[Point3<f64>]) -> Vec<Point3<f64>> {
-    let old: Vec<[f64; 3]> = positions.iter().map(|p| [p.x, p.y, p.z]).collect();
-    transfer.apply(&old).into_iter().map(Point3::from).collect()
-}
-
-/// Renumbers `new`'s supports (copied from `old`) to the new sewn vertices.
-fn carry_supports(old: &Design, new: &mut Design, transfer: &Transfer) -> Result<(), RestartError> {
-    let mut kept = vec![None; old.mesh.positions.len()];
-    for (v, src) in transfer.sources.iter().enumerate() {
-        if let [(o, w)] = src[..] {
-            if w == 1.0 {
-                kept[o] = Some(v);
-            }
-        }
-    }
-    let map = |support, index, vertex: usize| {
-        kept[vertex].ok_or(RestartError::SupportDropped {
-            support,
-            index,
-            vertex,
-        })
-    };
-    for (i, s) in new.supports.strings.iter_mut().enumerate() {
-        s.vertex = map("string", i, s.vertex)?;
-    }
-    for (i, c) in new.supports.cables.iter_mut().enumerate() {
-        for v in c.vertices.iter_mut() {
-            *v = map("cable", i, *v)?;
-        }
-    }
-    for p in new.supports.planes.iter_mut() {
-        if p.contact.is_empty() {
-            continue;
-        }
-        let mut region = vec![false; old.mesh.positions.len()];
-        for &v in &p.contact {
-            region[v] = true;
-        }
-        p.contact = (0..transfer.sources.len())
-            .filter(|&v| {
-                let heaviest = transfer.sources[v].iter().fold(
-                    (usize::MAX, f64::NEG_INFINITY),
-                    |b, &(o, w)| {
-                        if w > b.1 {
-                            (o, w)
-                        } else {
-                            b
-                        }
-                    },
-                );
-                heaviest.0 != usize::MAX && region[heaviest.0]
-            })
-            .collect();
-    }
-    Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::mesh::primitives;
-    use crate::model::{PlaneSupport, StringSupport};
-    use crate::panels::{make_panels, vsa::Target, PanelParams};
-
-    fn string_at(vertex: usize) -> StringSupport {
-        StringSupport {
-            anchor: [0.0, 0.0, 1.0],
-            vertex,
-            rest_length: 0.5,
-            stiffness: 100.0,
-        }
-    }
-
-    /// Supports follow the remesh: a string on a seam vertex keeps its point, one
-    /// on a dropped interior vertex refuses the remesh, and a plane's contact
-    /// region stays on the panel it covered.
-    #[test]
-    fn supports_are_renumbered_or_the_remesh_is_refused() {
-        let mut params = PanelParams::default();
-        params.vsa.target = Target::Count(4);
-        let (mut design, _) = make_panels(&primitives::icosphere(0.1, 2), &params).unwrap();
-        let panel = design.panels[0].clone();
-        let on_seam: std::collections::HashSet<usize> = (design.seams.iter())
-            .flat_map(|s| s.sewn_vertices.iter().copied())
-            .collect();
-        let seam_vertex = *(panel.sewn_vertices.iter())
-            .find(|v| on_seam.contains(v))
-            .expect("panel 0 is on a seam");
-        let interior = *(panel.sewn_vertices.iter())
-            .find(|v| !on_seam.contains(v))
-            .expect("panel 0 has an interior vertex");
-        design.supports.strings.push(string_at(seam_vertex));
-        design.supports.planes.push(PlaneSupport {
-            point: [0.0, 0.0, -0.2],
-            normal: [0.0, 0.0, 1.0],
-            stiffness: 1e3,
-            contact: panel.sewn_vertices.clone(),
-        });
-        let (mut new, transfer, remeshed) =
-            remesh_panels(&design, &[0], &RemeshParams::default()).unwrap();
-        assert!(remeshed.contains(&0));
-        carry_supports(&design, &mut new, &transfer).unwrap();
-        new.validate().unwrap();
-        let s = &new.supports.strings[0];
-        assert_eq!(
-            new.mesh.positions[s.vertex],
-            design.mesh.positions[seam_vertex]
-        );
-        let contact = &new.supports.planes[0].contact;
-        let panel0: std::collections::HashSet<usize> =
-            new.panels[0].sewn_vertices.iter().copied().collect();
-        assert!(
-            contact.len() >= panel0.len() / 2,
-            "{} of {}",
-            contact.len(),
-            panel0.len()
-        );
-        assert!(contact.iter().all(|v| panel0.contains(v)));
-
-        design.supports.strings.push(string_at(interior));
-        let (mut new, transfer, _) =
-            remesh_panels(&design, &[0], &RemeshParams::default()).unwrap();
-        match carry_supports(&design, &mut new, &transfer) {
-            Err(RestartError::SupportDropped {
-                index: 1, vertex, ..
-            }) => {
-                assert_eq!(vertex, interior)
-            }
-            other => panic!("expected the interior string to refuse: {other:?}"),
-        }
-    }
 }
