@@ -1,6 +1,8 @@
 //! The local optimizer as `formwork plan` runs it (strain-compensated start,
 //! predicted warm starts) on a small hung egg: the objective decreases across accepted
-//! steps (compensation passes included), the shape moves towards the target, and two runs agree bit for bit.
+//! steps (compensation passes included), the shape moves towards the target, trials
+//! that move the suspension set are retried with the orientation held, and two runs
+//! agree bit for bit.
 
 mod design_support;
 
@@ -24,12 +26,13 @@ fn objective_decreases_and_shape_improves_deterministically() {
     let up = Unit::new_normalize(Vector3::new(0.1, -0.05, 1.0));
     let a = optimize(&design, up, &options()).expect("optimize");
     eprintln!(
-        "O {:.4e} -> {:.4e} in {} iterations, {} forward solves ({:?}); deviation max {:.3e} -> {:.3e} m, mean {:.3e} -> {:.3e} m",
+        "O {:.4e} -> {:.4e} in {} iterations, {} forward solves ({:?}), {} orientation holds; deviation max {:.3e} -> {:.3e} m, mean {:.3e} -> {:.3e} m",
         a.initial_objective,
         a.final_objective,
         a.iterations,
         a.forward_solves,
         a.stop,
+        a.orientation_holds,
         a.naive_deviation.max_m,
         a.deviation.max_m,
         a.naive_deviation.mean_m,
@@ -42,6 +45,12 @@ fn objective_decreases_and_shape_improves_deterministically() {
         a.stop
     );
     assert_ne!(a.stop, StopReason::LineSearchFailed);
+    // The first orientation steps of this tilted start move vertices across the
+    // suspension band's edge; the trials that failed for it went on with d held.
+    assert!(
+        a.orientation_holds > 0,
+        "no line search held the orientation"
+    );
     let o = options();
     assert!(
         a.residual_rel <= o.newton.tolerance,

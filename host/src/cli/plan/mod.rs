@@ -324,6 +324,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
         stop: best.stop,
         remeshes: best.remeshes.len(),
         remeshes_kept: best.remeshes.iter().filter(|r| r.kept).count(),
+        orientation_holds: best.orientation_holds,
         compensation: best.compensation.clone(),
         runs: found.runs.clone(),
         supports: supported

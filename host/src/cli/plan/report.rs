@@ -152,6 +152,9 @@ pub(super) struct Report {
     /// Of those, the ones the returned design carries (fewer when a remeshed
     /// design ended worse than the one before it).
     pub remeshes_kept: usize,
+    /// Line searches of the best start that held the orientation because a
+    /// trial moved the suspension set.
+    pub orientation_holds: usize,
     pub compensation: formwork::design::optimize::compensate::Compensation,
     pub runs: Vec<RunSummary>,
     /// Null with --no-supports.

@@ -10,6 +10,14 @@
 //! nothing from the trial enters the curvature memory. Only the accepted point's
 //! gradient is computed (one adjoint solve per iteration), and each trial's forward
 //! solve is warm started from the accepted equilibrium.
+//!
+//! The suspension set Ψ is piecewise constant in d: where a trial moves a vertex
+//! into or out of the suspension band, the hang changes by a whole attachment
+//! point and the shape jumps, which the gradient (it sees only the smooth part of
+//! d: gravity and fill level) cannot foresee. A trial that moves Ψ and fails is
+//! therefore retried at the same length with the orientation held, so the panel
+//! part of the step is not lost to the jump; a trial that moves Ψ and passes is
+//! taken.
 
 use nalgebra::Point3;
 
@@ -20,11 +28,13 @@ use super::variables::Layout;
 use super::OptimizeOptions;
 
 /// What one line search found: the accepted variables, point and whether the
-/// first trial was taken whole (None: nothing acceptable), and whether a trial
-/// was refused for the aspect limit.
+/// first trial was taken whole (None: nothing acceptable), whether a trial
+/// was refused for the aspect limit and whether the orientation was held because
+/// a trial moved Ψ.
 pub(super) struct Found {
     pub(super) step: Option<(Vec<f64>, Point, bool)>,
     pub(super) aspect_refused: bool,
+    pub(super) orientation_held: bool,
 }
 
 /// One backtracking line search from `cur` (variables `z`, gradient `g`), its
@@ -41,9 +51,10 @@ pub(super) fn line_search(
     move_cap: Option<f64>,
     options: &OptimizeOptions,
 ) -> Found {
-    let none = |aspect_refused| Found {
+    let none = |aspect_refused, orientation_held| Found {
         step: None,
         aspect_refused,
+        orientation_held,
     };
     let mut dir = match smoother {
         Some(sm) => memory.preconditioned_direction(g, &mut |v| sm.apply(v)),
@@ -55,7 +66,7 @@ pub(super) fn line_search(
         slope = -dot(g, g);
     }
     if slope == 0.0 {
-        return none(false);
+        return none(false, false);
     }
     let moves = layout.panel_move(&dir);
     let cap = if memory.is_empty() {
@@ -69,16 +80,18 @@ pub(super) fn line_search(
     // The predictor is linear in the step, so one solve serves every trial: the
     // warm start of trial α is x + (α/α₀)·Δx₀.
     let alpha0 = alpha;
-    let predicted = if options.predictor {
-        let zt: Vec<f64> = z.iter().zip(&dir).map(|(a, d)| a + alpha0 * d).collect();
-        ev.predict(cur, &layout.decode(&zt))
-    } else {
-        None
+    let predict = |ev: &mut Evaluator<'_>, dir: &[f64]| {
+        options.predictor.then(|| {
+            let zt: Vec<f64> = z.iter().zip(dir).map(|(a, d)| a + alpha0 * d).collect();
+            ev.predict(cur, &layout.decode(&zt))
+        })?
     };
+    let mut predicted = predict(ev, &dir);
     let mut aspect_refused = false;
+    let mut orientation_held = false;
     for _ in 0..options.max_trials {
         if ev.forward_solves >= options.max_forward_solves {
-            return none(aspect_refused);
+            return none(aspect_refused, orientation_held);
         }
         let zt: Vec<f64> = z.iter().zip(&dir).map(|(a, d)| a + alpha * d).collect();
         let params = layout.decode(&zt);
@@ -87,6 +100,9 @@ pub(super) fn line_search(
             alpha *= 0.3;
             continue;
         }
+        let crosses = layout.orientation_slots().is_some()
+            && !orientation_held
+            && problem.suspended(&params.up) != cur.suspended;
         let warm: Vec<Point3<f64>> = match &predicted {
             Some(dx) => cur
                 .equilibrium
@@ -97,11 +113,26 @@ pub(super) fn line_search(
                 .collect(),
             None => cur.equilibrium.positions.clone(),
         };
-        match ev.point(&params, Some(&warm), None) {
-            Ok(p) if p.eval.value <= cur.eval.value + options.armijo * alpha * slope => {
+        let result = ev.point(&params, Some(&warm), None);
+        let bound = cur.eval.value + options.armijo * alpha * slope;
+        if crosses && !matches!(&result, Ok(p) if p.eval.value <= bound) {
+            orientation_held = true;
+            for k in layout.orientation_slots().into_iter().flatten() {
+                dir[k] = 0.0;
+            }
+            slope = dot(&dir, g);
+            if slope.is_nan() || slope >= 0.0 {
+                return none(aspect_refused, orientation_held);
+            }
+            predicted = predict(ev, &dir);
+            continue;
+        }
+        match result {
+            Ok(p) if p.eval.value <= bound => {
                 return Found {
                     step: Some((zt, p, alpha == alpha0)),
                     aspect_refused,
+                    orientation_held,
                 };
             }
             Ok(p) => {
@@ -121,7 +152,7 @@ pub(super) fn line_search(
             }
         }
     }
-    none(aspect_refused)
+    none(aspect_refused, orientation_held)
 }
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {

@@ -128,6 +128,9 @@ pub struct Optimized {
     pub stop: StopReason,
     /// Adjoint solves that used the projected Hessian.
     pub projected_adjoints: usize,
+    /// Line searches whose trial moved a vertex into or out of the suspension set
+    /// Ψ, failed, and went on with the orientation held ([`line_search`]).
+    pub orientation_holds: usize,
     /// What the strain compensation of the start did.
     pub compensation: Compensation,
     /// Deviation after the compensation (the L-BFGS start).
@@ -191,6 +194,7 @@ pub fn optimize_from(
         iterations: 0,
         forward_solves: 0,
         projected_adjoints: 0,
+        orientation_holds: 0,
         remeshes: Vec::new(),
     };
     let leg = descend(
@@ -235,6 +239,7 @@ pub fn optimize_from(
         visited: run.visited,
         stop: done.stop,
         projected_adjoints: run.projected_adjoints,
+        orientation_holds: run.orientation_holds,
         compensation,
         compensated_deviation,
         residual_rel: cur.equilibrium.residual_rel,
@@ -251,6 +256,7 @@ struct Run {
     iterations: usize,
     forward_solves: usize,
     projected_adjoints: usize,
+    orientation_holds: usize,
     remeshes: Vec<restart::Remeshing>,
 }
 
@@ -327,10 +333,12 @@ fn descend(
             };
         }
         let mut refused = false;
+        let mut holds = 0;
         let mut search = |ev: &mut Evaluator<'_>, memory: &Memory, move_cap: Option<f64>| {
             let sm = smoother.as_ref();
             let found = line_search(&layout, ev, &cur, &z, &g, memory, sm, move_cap, options);
             refused |= found.aspect_refused;
+            holds += usize::from(found.orientation_held);
             found.step
         };
         let mut step = search(ev, &memory, last_move.map(|m| 2.0 * m));
@@ -338,6 +346,7 @@ fn descend(
             memory.clear();
             step = search(ev, &memory, None);
         }
+        run.orientation_holds += holds;
         let Some((z_new, point, whole)) = step else {
             break if refused && may_remesh {
                 LegEnd::Remesh {

@@ -112,6 +112,13 @@ impl Layout {
         out
     }
 
+    /// The slots of the orientation chart (a, b) in the variable vector, if d is a
+    /// variable.
+    pub(super) fn orientation_slots(&self) -> Option<std::ops::Range<usize>> {
+        self.orientation
+            .then(|| 2 * self.n_panel..2 * self.n_panel + 2)
+    }
+
     /// Largest panel-vertex move of step `dz`, in units of D.
     pub(super) fn panel_move(&self, dz: &[f64]) -> f64 {
         (0..self.n_panel)
