@@ -160,22 +160,38 @@ impl<'a> Evaluator<'a> {
         }
     }
 
-    /// The adjoint gradient at `point` (see [`Evaluator::factor`]).
+    /// The adjoint gradient at `point` (see [`Evaluator::factor`]). Where the
+    /// exact Hessian factorizes but is too ill-conditioned for its solve to reach
+    /// `tolerance` (compressed fabric near a fold), the projected Hessian's
+    /// Gauss–Newton-like gradient stands in, as it does where the exact one does
+    /// not factorize: an approximate descent direction the line search can still
+    /// use, where stopping would end the optimization.
     pub fn gradient(&mut self, point: &Point, tolerance: f64) -> Result<Gradient, EvalError> {
-        let factor = self.factor(point)?;
-        let tolerance = match factor {
-            Cow::Borrowed(_) => tolerance,
-            Cow::Owned(_) => tolerance.max(1e-6),
+        let problem = self.problem;
+        let pull_back = |factor: &Factor, tolerance: f64| {
+            adjoint::gradient(
+                problem,
+                &point.params,
+                &point.model,
+                &point.equilibrium,
+                &point.eval,
+                factor,
+                tolerance,
+            )
         };
-        Ok(adjoint::gradient(
-            self.problem,
-            &point.params,
-            &point.model,
-            &point.equilibrium,
-            &point.eval,
-            &factor,
-            tolerance,
-        )?)
+        let projected_tolerance = tolerance.max(1e-6);
+        match self.factor(point)? {
+            Cow::Borrowed(exact) => match pull_back(exact, tolerance) {
+                Err(FactorError::Residual { residual, .. }) => {
+                    tracing::debug!(residual, "exact adjoint too inaccurate; projected Hessian");
+                    self.projected_adjoints += 1;
+                    let projected = self.projected_factor(point)?;
+                    Ok(pull_back(&projected, projected_tolerance)?)
+                }
+                done => Ok(done?),
+            },
+            Cow::Owned(projected) => Ok(pull_back(&projected, projected_tolerance)?),
+        }
     }
 
     /// The first-order change of `point`'s equilibrium for the variables `next`

@@ -54,6 +54,12 @@ pub use problem::{Params, Physical, Problem};
 use smooth::Smoother;
 use variables::Layout;
 
+/// Relative residual the optimizer's adjoint solves must reach: that of the forward
+/// solves themselves ([`forward_defaults`]), since a gradient more exact than the
+/// equilibrium it linearizes gains nothing, and a tighter bound stopped runs whose
+/// one refinement step left 2e-8 (hand at 0.5 m, after 8 iterations).
+const ADJOINT_TOLERANCE: f64 = 1e-6;
+
 /// Why the optimizer stopped.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -177,7 +183,7 @@ pub fn optimize_from(
     let (start, compensation) = compensate(&mut ev, start, &bvh, &options.compensate);
     let compensated_deviation =
         Deviation::measure(&problem.target, &bvh, &start.equilibrium.positions);
-    let grad0 = ev.gradient(&start, 1e-8)?;
+    let grad0 = ev.gradient(&start, ADJOINT_TOLERANCE)?;
 
     // The objective of the naive start, then of each kept compensation pass.
     let mut history = vec![initial.0];
@@ -356,7 +362,7 @@ fn descend(
                 LegEnd::Stop(StopReason::LineSearchFailed)
             };
         };
-        let grad = match ev.gradient(&point, 1e-8) {
+        let grad = match ev.gradient(&point, ADJOINT_TOLERANCE) {
             Ok(grad) => grad,
             Err(e) => {
                 tracing::warn!(%e, "adjoint failed at an accepted point; stopping there");

@@ -51,7 +51,7 @@ use super::problem::{Params, Problem};
 pub use super::remesh::RestartError;
 use super::remesh::{carry, remesh};
 use super::variables::Layout;
-use super::{descend, Leg, LegEnd, OptimizeOptions, Run, StopReason};
+use super::{descend, Leg, LegEnd, OptimizeOptions, Run, StopReason, ADJOINT_TOLERANCE};
 use crate::mesh::Bvh;
 use crate::model::Design;
 
@@ -263,7 +263,7 @@ fn start_leg(
     ev.projected_adjoints = run.projected_adjoints;
     let started = ev
         .point(params, Some(warm), None)
-        .and_then(|p| Ok((ev.gradient(&p, 1e-8)?, p)));
+        .and_then(|p| Ok((ev.gradient(&p, ADJOINT_TOLERANCE)?, p)));
     run.forward_solves = ev.forward_solves;
     run.projected_adjoints = ev.projected_adjoints;
     let (grad, point) = started?;
