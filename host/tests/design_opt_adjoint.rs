@@ -110,3 +110,39 @@ fn total_derivative_matches_central_differences() {
         assert!(sum.norm() <= 1e-9 * scale.max(1e-300));
     }
 }
+
+/// Where the exact Hessian's solve cannot reach the asked residual (here: none at
+/// all), the gradient comes from the projected Hessian instead of failing, is
+/// counted, and still points downhill.
+#[test]
+fn an_exact_adjoint_short_of_its_tolerance_falls_back_to_the_projected_hessian() {
+    let (design, up) = design();
+    let problem = problem(&design);
+    let params = problem.params_of(&design, up);
+    let mut ev = Evaluator::new(&problem, newton());
+    let point = ev.point(&params, None, None).expect("forward solve");
+    assert!(point.equilibrium.factor.is_some());
+    let exact = ev.gradient(&point, 1e-10).expect("exact adjoint");
+    assert_eq!(ev.projected_adjoints, 0);
+    let fallback = ev.gradient(&point, 0.0).expect("projected adjoint");
+    assert_eq!(ev.projected_adjoints, 1);
+    assert!(
+        fallback.adjoint_residual <= 1e-6,
+        "projected adjoint residual {:e}",
+        fallback.adjoint_residual
+    );
+    let along: f64 = exact
+        .panel
+        .iter()
+        .zip(&fallback.panel)
+        .map(|(a, b)| a.dot(b))
+        .sum();
+    let norm =
+        |g: &[nalgebra::Vector2<f64>]| g.iter().map(|v| v.norm_squared()).sum::<f64>().sqrt();
+    let cosine = along / (norm(&exact.panel) * norm(&fallback.panel));
+    eprintln!("cosine between the exact and the fallback panel gradients: {cosine:.6}");
+    assert!(
+        cosine > 0.5,
+        "fallback gradient is no descent direction: cosine {cosine}"
+    );
+}
