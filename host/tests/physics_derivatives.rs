@@ -107,6 +107,20 @@ fn hydrostatic_gradient_and_hessian_match_finite_differences() {
     }
 }
 
+/// The corner heights of the triangle `x` along `up`, sorted, and the two between
+/// which a fill level cuts it: the lowest and middle corner (one corner wet) for
+/// even `trial`, the middle and highest (two wet) for odd.
+fn wet_band(x: &[Vector3<f64>; 3], up: &Vector3<f64>, trial: usize) -> ([f64; 3], f64, f64) {
+    let mut h = x.map(|p| p.dot(up));
+    h.sort_by(f64::total_cmp);
+    let (lo, hi) = if trial.is_multiple_of(2) {
+        (h[0], h[1])
+    } else {
+        (h[1], h[2])
+    };
+    (h, lo, hi)
+}
+
 /// Triangles the liquid surface cuts (one or two corners wet, some within a
 /// micrometre of the surface): derivatives against finite differences, the
 /// energy against a quadrature of ½ρg(d·n)∫φ₊² dA, and the force on a corner
@@ -117,15 +131,7 @@ fn hydrostatic_energy_is_exact_and_smooth_across_the_waterline() {
     let up = Vector3::new(0.1, -0.2, 1.0).normalize();
     for trial in 0..40 {
         let x = [0; 3].map(|_| rng.vec3(0.2));
-        let mut h: Vec<f64> = x.iter().map(|p| p.dot(&up)).collect();
-        h.sort_by(f64::total_cmp);
-        // Between the lowest and the middle corner (one wet) or the middle and
-        // the highest (two wet), at times right at a corner.
-        let (lo, hi) = if trial % 2 == 0 {
-            (h[0], h[1])
-        } else {
-            (h[1], h[2])
-        };
+        let (h, lo, hi) = wet_band(&x, &up, trial);
         let t = [rng.range(0.05, 0.95), 1e-5, 1.0 - 1e-5][trial % 3];
         let hy = Hydrostatic {
             density: 1800.0,
@@ -354,13 +360,7 @@ fn hydrostatic_direction_derivatives_hold_across_the_waterline() {
     for trial in 0..20 {
         let x = [0; 3].map(|_| rng.vec3(0.2));
         let up = (Vector3::z() + rng.vec3(0.3)).normalize();
-        let mut h: Vec<f64> = x.iter().map(|p| p.dot(&up)).collect();
-        h.sort_by(f64::total_cmp);
-        let (lo, hi) = if trial % 2 == 0 {
-            (h[0], h[1])
-        } else {
-            (h[1], h[2])
-        };
+        let (_, lo, hi) = wet_band(&x, &up, trial);
         let at = |up: Vector3<f64>, level: f64| Hydrostatic {
             density: 1800.0,
             gravity: 9.81,
