@@ -1,10 +1,13 @@
 //! `formwork plan` end to end on a small lopsided egg (remeshed to about 300 working
-//! vertices): the JSON report carries the issue's fields, the files are written, and an unmet --max-deviation exits with 5
-//! after writing the best design.
+//! vertices): the JSON report carries the issue's fields and the physics it used,
+//! the files are written, and an unmet --max-deviation exits with 5 after writing
+//! the best design. On S_round, an orientation the compactness filter removed is
+//! reported as filtered, not as unstable.
 
 mod export_support;
 
-use export_support::egg;
+use export_support::{egg, meshes};
+use formwork::physics::{plate_stiffness, Material};
 use std::process::Command;
 
 fn plan(model: &std::path::Path, out: &std::path::Path, extra: &[&str]) -> std::process::Output {
@@ -74,6 +77,17 @@ fn plan_reports_the_issue_fields_and_writes_the_design() {
     assert!(
         v["objective"]["final"].as_f64().unwrap() <= v["objective"]["initial"].as_f64().unwrap()
     );
+    let st = &v["stability"];
+    let filtered = st["filtered"].as_bool().unwrap();
+    assert_eq!(
+        filtered,
+        st["compactness"].as_f64().unwrap() > st["max_compactness"].as_f64().unwrap(),
+        "{st}"
+    );
+    assert_eq!(
+        v["physics"],
+        serde_json::json!({"membrane": "stvk", "bending": "off", "bending_stiffness_n_m": 0.0})
+    );
     // The working mesh is the egg remeshed to about --resolution vertices.
     let n = v["vertices"].as_u64().unwrap();
     assert!((200..=400).contains(&n), "{n} working vertices");
@@ -98,4 +112,92 @@ fn unmet_deviation_bound_exits_5_with_the_design_written() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("formwork: deviation:"), "{err}");
     assert!(out.join("design.json").exists());
+}
+
+#[test]
+fn the_membrane_law_and_the_bending_stiffness_are_recorded() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = egg(dir.path());
+    let out = dir.path().join("out");
+    let o = plan(
+        &model,
+        &out,
+        &[
+            "--no-supports",
+            "--bending",
+            "on",
+            "--membrane",
+            "tension_field",
+        ],
+    );
+    assert!(
+        o.status.success(),
+        "stderr: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("one JSON object");
+    let p = &v["physics"];
+    assert_eq!(p["membrane"], "tension_field");
+    assert_eq!(p["bending"], "material");
+    let d = plate_stiffness(&Material::cotton());
+    assert_eq!(p["bending_stiffness_n_m"].as_f64().unwrap(), d);
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    let row = format!("membrane tension_field, bending D = {d:.3e} N·m");
+    assert!(html.contains(&row), "no {row:?} in report.html");
+}
+
+/// S_round at 0.5 m on a 600-vertex working mesh: the optimizer turns the
+/// orientation onto a sample whose suspension region (compactness ≈ 3.2) the
+/// filter removed, where Φ̂ = 0 although Φ ≈ 0.58.
+#[test]
+fn an_orientation_the_filter_removed_is_reported_as_filtered() {
+    let Some(meshes) = meshes() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let o = Command::new(env!("CARGO_BIN_EXE_formwork"))
+        .arg("plan")
+        .arg(meshes.join("S_round.stl"))
+        .args(["--units", "mm", "--size", "0.5", "--resolution", "600"])
+        .args([
+            "--starts",
+            "1",
+            "--iterations",
+            "10",
+            "--no-supports",
+            "--json",
+        ])
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "stderr: {stderr}");
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("one JSON object");
+    let st = &v["stability"];
+    assert!(
+        st["filtered"].as_bool().unwrap(),
+        "this input no longer ends on a filtered orientation ({st}): pick another"
+    );
+    let compactness = st["compactness"].as_f64().unwrap();
+    assert!(
+        compactness > st["max_compactness"].as_f64().unwrap(),
+        "{st}"
+    );
+    assert_eq!(st["phi_hat"].as_f64().unwrap(), 0.0);
+    assert!(st["phi"].as_f64().unwrap() > 0.0, "{st}");
+    let warnings: Vec<&str> = v["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|w| w.as_str().unwrap())
+        .collect();
+    assert!(
+        warnings
+            .iter()
+            .any(|w| w.contains("compactness filter") && w.contains("unfiltered it is stable")),
+        "{warnings:?}"
+    );
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    let said = format!("filtered: suspension region compactness {compactness:.2}");
+    assert!(html.contains(&said), "no {said:?} in report.html");
 }

@@ -162,6 +162,14 @@ impl StabilityMap {
         &self.samples
     }
 
+    /// The sample nearest the orientation `d` (unit vector, model frame): Φ, Φ̂ and
+    /// the compactness filter's decision there. A filtered sample has Φ̂ = 0 whatever
+    /// its Φ, so a report of Φ̂ alone cannot tell a rejected suspension region from
+    /// an unstable one; `filtered` and `stability.compactness` can.
+    pub fn at(&self, d: &Vector3<f64>) -> &MapSample {
+        &self.samples[self.sphere.nearest(d)]
+    }
+
     /// Indices of the immediate neighbours of sample `i` (within 1.8 lattice spacings).
     pub fn neighbours(&self, i: usize) -> &[usize] {
         &self.neighbours[i]
@@ -218,6 +226,7 @@ impl StabilityMap {
 mod tests {
     use super::*;
     use crate::mesh::primitives;
+    use std::f64::consts::PI;
 
     #[test]
     fn a_box_is_most_stable_hung_from_a_face() {
@@ -265,6 +274,34 @@ mod tests {
             .map(|s| s.stability.phi)
             .fold(0.0, f64::min);
         assert!(worst < -0.5);
+    }
+
+    #[test]
+    fn a_filtered_orientation_keeps_its_phi_and_says_it_was_filtered() {
+        // Hung from its top face the box is stable (Φ ≈ 1), but that face's region is
+        // a 0.5 × 0.4 rectangle (compactness 1.8²/(4π·0.2) ≈ 1.29), so a limit of 1
+        // removes it; a limit of 3 keeps it. 10 000 samples put one within the tilt
+        // that keeps the whole face suspended (a_box_is_most_stable_hung_from_a_face).
+        let mesh = primitives::cuboid(Vector3::new(0.5, 0.4, 0.3));
+        let up = Vector3::z();
+        let strict = StabilityMap::compute(
+            &mesh,
+            &MapParams {
+                max_compactness: 1.0,
+                ..MapParams::default()
+            },
+        )
+        .unwrap();
+        let s = strict.at(&up);
+        assert!(s.direction.dot(&up) > 0.99);
+        assert!(s.filtered, "compactness {}", s.stability.compactness);
+        assert!((s.stability.compactness - 1.8f64.powi(2) / (4.0 * PI * 0.2)).abs() < 1e-9);
+        assert_eq!(s.phi_hat, 0.0);
+        assert!(s.stability.phi > 0.9, "Φ = {}", s.stability.phi);
+        let loose = StabilityMap::compute(&mesh, &MapParams::default()).unwrap();
+        let s = loose.at(&up);
+        assert!(!s.filtered);
+        assert!(s.phi_hat > 0.9, "Φ̂ = {}", s.phi_hat);
     }
 
     #[test]

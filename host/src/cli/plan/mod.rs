@@ -32,7 +32,7 @@ use formwork::solve::Solver;
 use formwork::supports::{place_and_optimize, SupportArgs, SupportError};
 use report::{
     metrics, supports_out, worst_spot, write_human, DeviationOut, EqualizationOut, ObjectiveOut,
-    OrientationOut, Report, Seconds, StabilityOut,
+    OrientationOut, PhysicsOut, Report, Seconds, StabilityOut,
 };
 use std::path::PathBuf;
 use std::time::Instant;
@@ -251,12 +251,15 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
     let before_equalization = Deviation::measure(&sewn, &sewn_bvh, last_predicted);
     let final_deviation = settled.deviation;
 
+    let stability = StabilityOut::new(&found.stability, &map);
     let mut warnings = Vec::new();
     if !map.stable() {
-        warnings.push(
-            "no stable orientation: the centre of mass hangs outside every suspension polygon; supports are needed".to_string(),
-        );
+        warnings.push(format!(
+            "no stable orientation passes the compactness filter: the centre of mass hangs outside the suspension polygon of every orientation whose suspension region has compactness ≤ {:.2}; supports are needed",
+            stability.max_compactness
+        ));
     }
+    warnings.extend(stability.filtered_warning());
     if final_deviation.max_rel_diag > 0.015 || final_deviation.mean_rel_diag > 0.003 {
         let remedy = if supported.is_some() {
             "more supports or a finer panel set are needed"
@@ -290,11 +293,8 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
             polar_deg: theta.to_degrees(),
             azimuth_deg: phi.to_degrees(),
         },
-        stability: StabilityOut {
-            phi: found.stability_phi,
-            phi_hat: found.stability_phi_hat,
-            any_stable_orientation: map.stable(),
-        },
+        stability,
+        physics: PhysicsOut::new(&options.physical),
         objective: ObjectiveOut {
             initial: best.initial_objective,
             final_: best.final_objective,

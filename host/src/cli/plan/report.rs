@@ -6,6 +6,7 @@
 use formwork::design::optimize::figures::Deviation;
 use formwork::design::optimize::search::RunSummary;
 use formwork::design::settle::Settled;
+use formwork::design::stability_map::{MapSample, StabilityMap};
 use formwork::export::report::Metric;
 use formwork::mesh::TriMesh;
 use formwork::supports::{support_figures, Attempt, ReoptimizeStats, SupportFigures, Supported};
@@ -21,11 +22,106 @@ pub(super) struct OrientationOut {
     pub azimuth_deg: f64,
 }
 
+/// The stability map at the final orientation d (its nearest sample).
 #[derive(Serialize)]
 pub(super) struct StabilityOut {
     pub phi: f64,
+    /// Φ̂(d) of the filtered, normalized map: 0 both where d is unstable and
+    /// where the compactness filter removed d, which `filtered` tells apart.
     pub phi_hat: f64,
+    /// Whether the compactness filter removed d: its suspension region is too long,
+    /// thin or branched (`compactness` > `max_compactness`) to hang from a simple
+    /// frame, so Φ̂(d) = 0 whatever Φ(d) says.
+    pub filtered: bool,
+    /// L²/(4πA) of d's suspended region (1 for a disk).
+    pub compactness: f64,
+    /// The filter's limit.
+    pub max_compactness: f64,
     pub any_stable_orientation: bool,
+}
+
+impl StabilityOut {
+    /// The stability figures of the search's final map sample `s` on `map`.
+    pub fn new(s: &MapSample, map: &StabilityMap) -> Self {
+        Self {
+            phi: s.stability.phi,
+            phi_hat: s.phi_hat,
+            filtered: s.filtered,
+            compactness: s.stability.compactness,
+            max_compactness: map.params().max_compactness,
+            any_stable_orientation: map.stable(),
+        }
+    }
+
+    /// The warning due when the filter removed d, naming the region and whether d
+    /// is stable all the same.
+    pub fn filtered_warning(&self) -> Option<String> {
+        self.filtered.then(|| {
+            format!(
+                "the orientation found hangs from a suspension region of compactness {:.2}, above the limit {:.2} (long, thin or branched: the frame must hold all of it), so the compactness filter gives it Φ̂ = 0; unfiltered it is {} (Φ {:+.3})",
+                self.compactness,
+                self.max_compactness,
+                if self.phi > 0.0 { "stable" } else { "unstable" },
+                self.phi
+            )
+        })
+    }
+
+    /// Φ̂(d) as the report and the summary print it: the value, and when the
+    /// filter zeroed it, why.
+    pub fn describe(&self) -> String {
+        if self.filtered {
+            format!(
+                "{:.3} (filtered: suspension region compactness {:.2} > {:.2})",
+                self.phi_hat, self.compactness, self.max_compactness
+            )
+        } else {
+            format!("{:.3}", self.phi_hat)
+        }
+    }
+}
+
+/// The physics every forward solve of the plan used.
+#[derive(Serialize)]
+pub(super) struct PhysicsOut {
+    /// `stvk` or `tension_field` (`--membrane`).
+    pub membrane: &'static str,
+    /// `off`, `material` (`--bending on`: the fabric's plate stiffness) or
+    /// `given` (`--bending D`).
+    pub bending: &'static str,
+    /// The bending stiffness D the solves used, N·m (0 when off).
+    pub bending_stiffness_n_m: f64,
+}
+
+impl PhysicsOut {
+    pub fn new(physical: &formwork::design::optimize::problem::Physical) -> Self {
+        use formwork::physics::BendingStiffness;
+        Self {
+            membrane: physical.membrane.name(),
+            bending: match physical.bending {
+                BendingStiffness::Off => "off",
+                BendingStiffness::Material => "material",
+                BendingStiffness::Value(_) => "given",
+            },
+            bending_stiffness_n_m: physical.bending.resolve(&physical.material).unwrap_or(0.0),
+        }
+    }
+
+    fn describe(&self) -> String {
+        let bending = match self.bending {
+            "off" => "bending off".to_string(),
+            mode => format!(
+                "bending D = {:.3e} N·m ({})",
+                self.bending_stiffness_n_m,
+                if mode == "material" {
+                    "the fabric's plate stiffness"
+                } else {
+                    "given"
+                }
+            ),
+        };
+        format!("membrane {}, {bending}", self.membrane)
+    }
 }
 
 #[derive(Serialize)]
@@ -136,6 +232,7 @@ pub(super) struct Report {
     pub panels: usize,
     pub orientation: OrientationOut,
     pub stability: StabilityOut,
+    pub physics: PhysicsOut,
     pub objective: ObjectiveOut,
     pub deviation: DeviationOut,
     pub seam_mismatch_max_m: f64,
@@ -306,7 +403,11 @@ pub(super) fn metrics(r: &Report) -> Vec<Metric> {
         Metric::new("deviation (naive panels)", mm(&r.deviation.naive)),
         Metric::new("deviation (optimized)", mm(&r.deviation.optimized)),
         Metric::new("deviation (written design)", mm(&r.deviation.final_)),
-        Metric::new("stability Φ̂(d)", format!("{:.3}", r.stability.phi_hat)),
+        Metric::new(
+            "stability Φ(d), Φ̂(d)",
+            format!("{:+.3}, {}", r.stability.phi, r.stability.describe()),
+        ),
+        Metric::new("physics", r.physics.describe()),
     ];
     if let Some(s) = &r.supports {
         out.push(Metric::new("deviation without supports", mm(&s.without)));
@@ -328,15 +429,16 @@ pub(super) fn write_human(w: &mut dyn Write, r: &Report) -> std::io::Result<()> 
     )?;
     writeln!(
         w,
-        "orientation   d = ({:+.3}, {:+.3}, {:+.3})  θ {:.1}°  φ {:.1}°  Φ {:+.3}  Φ̂ {:.3}",
+        "orientation   d = ({:+.3}, {:+.3}, {:+.3})  θ {:.1}°  φ {:.1}°  Φ {:+.3}  Φ̂ {}",
         r.orientation.up[0],
         r.orientation.up[1],
         r.orientation.up[2],
         r.orientation.polar_deg,
         r.orientation.azimuth_deg,
         r.stability.phi,
-        r.stability.phi_hat
+        r.stability.describe()
     )?;
+    writeln!(w, "physics       {}", r.physics.describe())?;
     let dev = |d: &Deviation| {
         format!(
             "max {:.2} mm ({:.2} %), mean {:.2} mm ({:.3} %), rms {:.2} mm",

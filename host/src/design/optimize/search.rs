@@ -7,7 +7,7 @@ use nalgebra::{Unit, Vector3};
 
 use super::{optimize, OptimizeOptions, Optimized};
 use crate::design::sampling::{sample_orientations, LocalRun, LocalSearch, SamplingParams};
-use crate::design::stability_map::StabilityMap;
+use crate::design::stability_map::{MapSample, StabilityMap};
 use crate::model::{Design, Orientation};
 
 /// One run of the search, for reports.
@@ -30,10 +30,9 @@ pub struct RunSummary {
 pub struct SearchResult {
     /// The best local optimum.
     pub best: Optimized,
-    /// Φ(d) of its final orientation (nearest map sample).
-    pub stability_phi: f64,
-    /// Φ̂(d) of its final orientation.
-    pub stability_phi_hat: f64,
+    /// The map sample nearest its final orientation d: Φ(d), Φ̂(d) and whether the
+    /// compactness filter removed it (then Φ̂ = 0 however stable d is).
+    pub stability: MapSample,
     /// Every run, best first.
     pub runs: Vec<RunSummary>,
 }
@@ -119,13 +118,12 @@ pub fn search(
             first: first_error.unwrap_or_else(|| "no start above τ".into()),
         });
     };
-    let s = &samples[map.sphere().nearest(&best.params.up)];
+    let s = map.at(&best.params.up).clone();
     if let Some(o) = best.design.orientation.as_mut() {
         o.stability = Some(s.phi_hat);
     }
     Ok(SearchResult {
-        stability_phi: s.stability.phi,
-        stability_phi_hat: s.phi_hat,
+        stability: s,
         best,
         runs,
     })
