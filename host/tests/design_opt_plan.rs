@@ -98,6 +98,47 @@ fn plan_reports_the_issue_fields_and_writes_the_design() {
 }
 
 #[test]
+fn every_start_reports_its_deviation_and_a_closer_one_is_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = egg(dir.path());
+    let out = dir.path().join("out");
+    let o = Command::new(env!("CARGO_BIN_EXE_formwork"))
+        .arg("plan")
+        .arg(&model)
+        .args(["--panels", "4", "--starts", "2", "--iterations", "3"])
+        .args(["--resolution", "300", "--json", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("one JSON object");
+    let runs = v["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 2, "{}", v["runs"]);
+    let max = |r: &serde_json::Value| r["deviation"]["max_rel_diag"].as_f64().unwrap();
+    for r in runs {
+        assert!(max(r).is_finite() && max(r) > 0.0, "{r}");
+    }
+    assert_eq!(
+        max(&runs[0]),
+        v["deviation"]["optimized"]["max_rel_diag"]
+            .as_f64()
+            .unwrap(),
+        "the first run is the chosen design"
+    );
+    let named = v["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|w| w.as_str().unwrap().contains("ended closer to the target"));
+    assert_eq!(named, max(&runs[1]) < max(&runs[0]), "{}", v["warnings"]);
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(
+        html.contains("starts (best first)"),
+        "report.html lists the starts"
+    );
+}
+
+#[test]
 fn unmet_deviation_bound_exits_5_with_the_design_written() {
     let dir = tempfile::tempdir().unwrap();
     let model = egg(dir.path());

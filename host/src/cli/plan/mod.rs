@@ -31,8 +31,8 @@ use formwork::physics::{BendingStiffness, MembraneModel, Model};
 use formwork::solve::Solver;
 use formwork::supports::{place_and_optimize, SupportArgs, SupportError};
 use report::{
-    metrics, supports_out, worst_spot, write_human, DeviationOut, EqualizationOut, ObjectiveOut,
-    OrientationOut, PhysicsOut, Report, Seconds, StabilityOut,
+    closer_start_warning, metrics, supports_out, worst_spot, write_human, DeviationOut,
+    EqualizationOut, ObjectiveOut, OrientationOut, PhysicsOut, Report, Seconds, StabilityOut,
 };
 use std::path::PathBuf;
 use std::time::Instant;
@@ -260,6 +260,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
         ));
     }
     warnings.extend(stability.filtered_warning());
+    warnings.extend(closer_start_warning(&found.runs));
     if final_deviation.max_rel_diag > 0.015 || final_deviation.mean_rel_diag > 0.003 {
         let remedy = if supported.is_some() {
             "more supports or a finer panel set are needed"

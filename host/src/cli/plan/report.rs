@@ -390,6 +390,52 @@ fn mm(d: &Deviation) -> String {
     format!("max {:.2} mm, mean {:.2} mm", d.max_m * 1e3, d.mean_m * 1e3)
 }
 
+/// One clause per start of the orientation search: where it began, its final
+/// objective and the deviation it reached (or why it failed).
+fn starts(runs: &[RunSummary]) -> String {
+    runs.iter()
+        .map(|run| {
+            let [x, y, z] = run.start;
+            let end = match (&run.deviation, &run.error) {
+                (Some(d), _) => format!(
+                    "objective {:.4e}, max {:.2} %, mean {:.2} %",
+                    run.objective,
+                    100.0 * d.max_rel_diag,
+                    100.0 * d.mean_rel_diag
+                ),
+                (None, Some(e)) => format!("failed: {e}"),
+                (None, None) => "failed".into(),
+            };
+            format!("d₀ ({x:+.2}, {y:+.2}, {z:+.2}): {end}")
+        })
+        .collect::<Vec<_>>()
+        .join("; ")
+}
+
+/// A warning when a start other than the chosen one (the first, best by the
+/// objective) ended with a smaller largest deviation: the objective also weighs
+/// suspension stability, seams and spans, so the user should know the closer
+/// match exists and what it costs.
+pub(super) fn closer_start_warning(runs: &[RunSummary]) -> Option<String> {
+    let chosen = runs.first()?.deviation?;
+    let (run, d) = runs[1..]
+        .iter()
+        .filter_map(|r| r.deviation.map(|d| (r, d)))
+        .min_by(|a, b| a.1.max_rel_diag.total_cmp(&b.1.max_rel_diag))?;
+    (d.max_rel_diag < chosen.max_rel_diag).then(|| {
+        let [x, y, z] = run.start;
+        format!(
+            "the start from d₀ ({x:+.2}, {y:+.2}, {z:+.2}) ended closer to the target (max {:.2} %, mean {:.2} %) than the chosen design (max {:.2} %, mean {:.2} %), but with a higher objective ({:.4e} against {:.4e}): the objective also weighs suspension stability, seams and spans",
+            100.0 * d.max_rel_diag,
+            100.0 * d.mean_rel_diag,
+            100.0 * chosen.max_rel_diag,
+            100.0 * chosen.mean_rel_diag,
+            run.objective,
+            runs[0].objective
+        )
+    })
+}
+
 /// The report's metric rows.
 pub(super) fn metrics(r: &Report) -> Vec<Metric> {
     let mut out = vec![
@@ -408,6 +454,7 @@ pub(super) fn metrics(r: &Report) -> Vec<Metric> {
             format!("{:+.3}, {}", r.stability.phi, r.stability.describe()),
         ),
         Metric::new("physics", r.physics.describe()),
+        Metric::new("starts (best first)", starts(&r.runs)),
     ];
     if let Some(s) = &r.supports {
         out.push(Metric::new("deviation without supports", mm(&s.without)));
@@ -508,4 +555,42 @@ pub(super) fn write_human(w: &mut dyn Write, r: &Report) -> std::io::Result<()> 
         writeln!(w, "wrote {f}")?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn run(max: f64, objective: f64) -> RunSummary {
+        RunSummary {
+            start: [0.0, 0.0, 1.0],
+            end: [0.0, 0.0, 1.0],
+            start_phi_hat: 1.0,
+            objective,
+            deviation: Some(Deviation {
+                max_rel_diag: max,
+                mean_rel_diag: max / 5.0,
+                ..Deviation::default()
+            }),
+            error: None,
+        }
+    }
+
+    #[test]
+    fn a_closer_start_is_named_only_when_it_beats_the_chosen_one() {
+        assert_eq!(
+            closer_start_warning(&[run(0.03, 1e-3), run(0.04, 2e-3)]),
+            None
+        );
+        assert_eq!(closer_start_warning(&[run(0.03, 1e-3)]), None);
+        let mut failed = run(0.0, f64::INFINITY);
+        failed.deviation = None;
+        failed.error = Some("forward solve".into());
+        assert_eq!(closer_start_warning(&[run(0.03, 1e-3), failed]), None);
+        let w = closer_start_warning(&[run(0.05, 1e-3), run(0.04, 3e-3), run(0.045, 2e-3)])
+            .expect("a closer start");
+        assert!(w.contains("max 4.00 %, mean 0.80 %"), "{w}");
+        assert!(w.contains("max 5.00 %"), "{w}");
+        assert!(w.contains("3.0000e-3 against 1.0000e-3"), "{w}");
+    }
 }

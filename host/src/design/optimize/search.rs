@@ -5,6 +5,7 @@
 
 use nalgebra::{Unit, Vector3};
 
+use super::figures::Deviation;
 use super::{optimize, OptimizeOptions, Optimized};
 use crate::design::sampling::{sample_orientations, LocalRun, LocalSearch, SamplingParams};
 use crate::design::stability_map::{MapSample, StabilityMap};
@@ -21,6 +22,9 @@ pub struct RunSummary {
     pub start_phi_hat: f64,
     /// Final objective (infinite when the run failed).
     pub objective: f64,
+    /// Deviation of the run's optimized shape from the target (None when the run
+    /// failed): the figure the objective's ranking trades against stability.
+    pub deviation: Option<Deviation>,
     /// Why the run failed, if it did.
     pub error: Option<String>,
 }
@@ -95,15 +99,16 @@ pub fn search(
     let mut first_error = None;
     for c in candidates {
         let start = samples[c.start_index].direction;
-        let (end, error) = match &c.run.outcome {
-            Ok(o) => (o.params.up.into_inner(), None),
-            Err(e) => (start, Some(e.clone())),
+        let (end, deviation, error) = match &c.run.outcome {
+            Ok(o) => (o.params.up.into_inner(), Some(o.deviation), None),
+            Err(e) => (start, None, Some(e.clone())),
         };
         runs.push(RunSummary {
             start: start.into(),
             end: end.into(),
             start_phi_hat: samples[c.start_index].phi_hat,
             objective: c.run.objective,
+            deviation,
             error: error.clone(),
         });
         match c.run.outcome {
