@@ -88,6 +88,27 @@ fn plan_reports_the_issue_fields_and_writes_the_design() {
         v["physics"],
         serde_json::json!({"membrane": "stvk", "bending": "off", "bending_stiffness_n_m": 0.0})
     );
+    // The robustness check of the written design: ±2 % density and a 1 % lower
+    // fill, each solved from the design's equilibrium with finite figures.
+    let rb = &v["robustness"];
+    let cases = rb["cases"].as_array().expect("robustness.cases");
+    let loads: Vec<&str> = cases.iter().map(|c| c["load"].as_str().unwrap()).collect();
+    assert_eq!(loads, ["density+2%", "density-2%", "level-1%"]);
+    for c in cases {
+        assert_eq!(c["converged"], true, "{c}");
+        for k in [
+            "max_move_m",
+            "max_move_rel_diag",
+            "linear_move_m",
+            "height_fraction",
+        ] {
+            let x = c[k].as_f64().unwrap_or_else(|| panic!("{k} in {c}"));
+            assert!(x.is_finite() && x >= 0.0, "{k} in {c}");
+        }
+        assert!(c["vertex"].as_u64().is_some(), "{c}");
+    }
+    assert!(rb["near_fold"].is_boolean());
+    assert!(v["seconds"]["robustness"].as_f64().unwrap() >= 0.0);
     // The working mesh is the egg remeshed to about --resolution vertices.
     let n = v["vertices"].as_u64().unwrap();
     assert!((200..=400).contains(&n), "{n} working vertices");

@@ -180,6 +180,27 @@ fn hydrostatic_direction_and_level_derivatives_match_finite_differences() {
 }
 
 #[test]
+fn hydrostatic_density_derivative_matches_finite_differences() {
+    let mut rng = Rng::new(14);
+    let (mut m, x) = model(&mut rng);
+    let Load::Hydrostatic(hy) = m.load else {
+        unreachable!()
+    };
+    let an = flat(&m.hydrostatic_density_derivative(&x, 1.0).unwrap());
+    // A step of 1 kg/m³ (about 1e-3 of ρ): the gradient is linear in ρ, so the
+    // difference is exact up to the membrane's round-off.
+    let fd = central_gradient(1.0, |s| {
+        m.load = Load::Hydrostatic(Hydrostatic {
+            density: hy.density + s,
+            ..hy
+        });
+        gradient(&m, &x)
+    });
+    assert!(rel(&fd, &an) < TOL, "rho: {}", rel(&fd, &an));
+    assert!(an.iter().any(|v| *v != 0.0), "the fill loads the square");
+}
+
+#[test]
 fn rest_length_derivatives_match_finite_differences() {
     let mut rng = Rng::new(13);
     let (mut m, x) = model(&mut rng);

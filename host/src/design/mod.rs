@@ -12,6 +12,7 @@
 //! - [`adjoint`]: the total derivative of solve-then-evaluate (adjoint method).
 //! - [`optimize`]: L-BFGS on panels, orientation and string lengths; the orientation search.
 //! - [`settle`]: the equilibrium and figures of a finished design as it is written.
+//! - [`robustness`]: its response to a slightly different plaster density or fill level.
 
 pub mod adjoint;
 pub mod centroid;
@@ -19,6 +20,7 @@ pub mod hull2d;
 pub mod objective;
 pub mod optimize;
 pub mod render;
+pub mod robustness;
 pub mod sampling;
 pub mod settle;
 pub mod sphere;

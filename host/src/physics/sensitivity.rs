@@ -13,6 +13,9 @@
 //!   caller chains its own parametrization) and the fill level, from
 //!   differentiating the gradient in [`super::hydrostatic`] (the wet integral Q̃
 //!   of the depths φⱼ = h₀ − x̄ⱼ·d) with ∂φⱼ/∂d = −x̄ⱼ, ∂φⱼ/∂h₀ = 1.
+//! * ∂g/∂ρ — the liquid density: the fill's gradient is c·(…) with c = ρg/24
+//!   and nothing else depends on ρ, so ∂g/∂ρ = g_fill/ρ (the fill's own share
+//!   of g, not the membrane's or the supports').
 //! * ∂g/∂ℓ — string and cable rest lengths, κ = EA/ℓ included (in
 //!   [`super::supports`]).
 //! * ∂g/∂δ — a plane moved by δ along its normal n (origin o + δn): the
@@ -121,6 +124,13 @@ impl Hydrostatic {
         }
         (gd, gh)
     }
+
+    /// ∂g/∂ρ of one triangle at load factor `load`: its fill gradient over ρ,
+    /// N·m³/kg.
+    pub fn density_derivative(&self, x: &[Vector3<f64>; 3], load: f64) -> Vec9 {
+        let (_, grad, _) = self.energy_gradient_hessian(x, load);
+        grad / self.density
+    }
 }
 
 /// Corner positions of a face as vectors.
@@ -202,6 +212,26 @@ impl Model {
             }
         }
         Some((gd, gh))
+    }
+
+    /// Per vertex, ∂g/∂ρ of the hydrostatic load at load factor `load`,
+    /// N·m³/kg (see [`Hydrostatic::density_derivative`]); `None` without one.
+    pub fn hydrostatic_density_derivative(
+        &self,
+        x: &[Point3<f64>],
+        load: f64,
+    ) -> Option<Vec<Vector3<f64>>> {
+        let Load::Hydrostatic(hy) = &self.load else {
+            return None;
+        };
+        let mut g = vec![Vector3::zeros(); self.n_vertices];
+        for f in &self.faces {
+            let d = hy.density_derivative(&face_corners(x, f), load);
+            for (i, &v) in f.iter().enumerate() {
+                g[v] += d.fixed_rows::<3>(3 * i);
+            }
+        }
+        Some(g)
     }
 
     /// ∂g/∂ℓ of string `j` as (vertex, N/m) pairs.

@@ -18,6 +18,7 @@ use super::Ctx;
 use formwork::design::optimize::figures::Deviation;
 use formwork::design::optimize::search::search;
 use formwork::design::optimize::OptimizeOptions;
+use formwork::design::robustness::{check, Robustness, RobustnessOptions};
 use formwork::design::sampling::SamplingParams;
 use formwork::design::settle::{settle, SettleError};
 use formwork::design::sphere::to_angles;
@@ -85,8 +86,25 @@ pub struct Args {
     /// quarter above its worst.
     #[arg(long, value_name = "A", default_value_t = 40.0, value_parser = parse_aspect)]
     pub max_aspect: f64,
+    /// Robustness check of the written design: relative plaster density change
+    /// tried both ways (0 skips it).
+    #[arg(long, value_name = "F", default_value_t = 0.02, value_parser = parse_fraction)]
+    pub robustness_density: f64,
+    /// Robustness check: fill-level drop as a fraction of the model's height (0
+    /// skips it).
+    #[arg(long, value_name = "F", default_value_t = 0.01, value_parser = parse_fraction)]
+    pub robustness_level: f64,
     #[command(flatten)]
     pub supports: SupportArgs,
+}
+
+fn parse_fraction(s: &str) -> Result<f64, String> {
+    let v: f64 = s.parse().map_err(|e| format!("{e}"))?;
+    if (0.0..0.5).contains(&v) {
+        Ok(v)
+    } else {
+        Err(format!("must be a fraction in [0, 0.5), got {v}"))
+    }
 }
 
 fn parse_membrane(s: &str) -> Result<MembraneModel, String> {
@@ -247,6 +265,14 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
     spin.finish_and_clear();
     let equalization_s = t.elapsed().as_secs_f64();
     let predicted = &settled.equilibrium.positions;
+
+    // The written design against a slightly different plaster density or fill
+    // level: three warm solves from its equilibrium.
+    let t = Instant::now();
+    let spin = spinner("robustness check");
+    let robustness = robustness_check(args, &settled, &options)?;
+    spin.finish_and_clear();
+    let robustness_s = t.elapsed().as_secs_f64();
     let sewn_bvh = formwork::mesh::Bvh::new(&sewn);
     let before_equalization = Deviation::measure(&sewn, &sewn_bvh, last_predicted);
     let final_deviation = settled.deviation;
@@ -276,6 +302,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
             worst_spot(&sewn, predicted, &[up.x, up.y, up.z])
         ));
     }
+    warnings.extend(robustness.warnings());
     for w in &warnings {
         tracing::warn!("{w}");
     }
@@ -331,6 +358,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
         supports: supported
             .as_ref()
             .map(|s| supports_out(s, &settled, &sewn, &sewn_bvh)),
+        robustness,
         warnings,
         files: Vec::new(),
         seconds: Seconds {
@@ -341,6 +369,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
             optimization: optimization_s,
             supports: supports_s,
             equalization: equalization_s,
+            robustness: robustness_s,
             outputs: 0.0,
             write: 0.0,
             total: 0.0,
@@ -415,6 +444,30 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
         )),
         _ => Ok(()),
     }
+}
+
+/// The robustness check of the written design ([`formwork::design::robustness`]);
+/// a perturbed solve that fails is reported in its case, not raised.
+fn robustness_check(
+    args: &Args,
+    settled: &formwork::design::settle::Settled,
+    options: &OptimizeOptions,
+) -> Result<Robustness, Failure> {
+    let failure = |e: &dyn std::fmt::Display| Failure::new(Exit::Io, "robustness check", e);
+    let mut solver = Solver::new(&settled.model).map_err(|e| failure(&e))?;
+    let o = RobustnessOptions {
+        density_rel: args.robustness_density,
+        level_rel: args.robustness_level,
+        ..RobustnessOptions::default()
+    };
+    check(
+        &settled.model,
+        &settled.equilibrium,
+        &mut solver,
+        &options.newton,
+        &o,
+    )
+    .map_err(|e| failure(&e))
 }
 
 /// A placement failure: a support option out of range is a usage error, a

@@ -217,6 +217,8 @@ pub(super) struct Seconds {
     pub supports: f64,
     /// Seam equalization and the solve of the equalized design.
     pub equalization: f64,
+    /// The robustness check's perturbed solves.
+    pub robustness: f64,
     /// Rendering every output in memory and the rig plan's partial fills.
     pub outputs: f64,
     pub write: f64,
@@ -256,6 +258,8 @@ pub(super) struct Report {
     pub runs: Vec<RunSummary>,
     /// Null with --no-supports.
     pub supports: Option<SupportsOut>,
+    /// The written design under a slightly different density or fill level.
+    pub robustness: formwork::design::robustness::Robustness,
     pub warnings: Vec<String>,
     pub files: Vec<String>,
     pub seconds: Seconds,
@@ -465,7 +469,40 @@ pub(super) fn metrics(r: &Report) -> Vec<Metric> {
         "wrinkle-prone area",
         format!("{:.1} %", 100.0 * r.wrinkle_area_fraction),
     ));
+    out.extend(
+        robustness_lines(&r.robustness)
+            .into_iter()
+            .map(|(k, v)| Metric::new(k, v)),
+    );
     out
+}
+
+/// One row per robustness case: the move, its linear prediction and where.
+fn robustness_lines(r: &formwork::design::robustness::Robustness) -> Vec<(String, String)> {
+    r.cases
+        .iter()
+        .map(|c| {
+            let value = match (c.max_move_m, c.vertex, c.height_fraction) {
+                (Some(m), Some(v), Some(h)) => format!(
+                    "moves {:.2} mm (linear {}) at vertex {v}, {:.0} % of the height{}",
+                    m * 1e3,
+                    c.linear_move_m
+                        .map_or("n/a".to_string(), |l| format!("{:.2} mm", l * 1e3)),
+                    100.0 * h,
+                    if c.near_fold {
+                        ": near a snap-through"
+                    } else {
+                        ""
+                    }
+                ),
+                _ => format!(
+                    "not solved: {}",
+                    c.error.as_deref().unwrap_or("no equilibrium")
+                ),
+            };
+            (format!("robustness {}", c.load), value)
+        })
+        .collect()
 }
 
 pub(super) fn write_human(w: &mut dyn Write, r: &Report) -> std::io::Result<()> {
@@ -534,16 +571,20 @@ pub(super) fn write_human(w: &mut dyn Write, r: &Report) -> std::io::Result<()> 
         r.equalization.shape_moved_m * 1e3,
         100.0 * r.wrinkle_area_fraction
     )?;
+    for (k, v) in robustness_lines(&r.robustness) {
+        writeln!(w, "{k:<13} {v}")?;
+    }
     let s = &r.seconds;
     writeln!(
         w,
-        "seconds       load {:.2}, panels {:.2}, orientation {:.2}, optimization {:.2}, supports {:.2}, equalization {:.2}, outputs {:.2}, write {:.2}, total {:.2}",
+        "seconds       load {:.2}, panels {:.2}, orientation {:.2}, optimization {:.2}, supports {:.2}, equalization {:.2}, robustness {:.2}, outputs {:.2}, write {:.2}, total {:.2}",
         s.load,
         s.panels,
         s.orientation,
         s.optimization,
         s.supports,
         s.equalization,
+        s.robustness,
         s.outputs,
         s.write,
         s.total

@@ -1,0 +1,359 @@
+//! Robustness of a finished design to the two load uncertainties of a cast: the
+//! plaster's density ρ (a mix's water ratio moves it by about 2 %) and the fill
+//! level h₀ (the pour stops a little short of the rim).
+//!
+//! For each perturbed load p + Δp the equilibrium is solved again, warm started
+//! from the design's equilibrium x* (same suspension, same solver), and compared
+//! with its first-order prediction from the factorized Hessian H at x*:
+//!
+//!   Δx_lin = −H⁻¹·(∂g/∂p·Δp),  ∂g/∂ρ = g_fill/ρ,  ∂g/∂h₀ from the wet integral
+//!
+//! ([`crate::physics::sensitivity`]). On a smooth branch Δx = x(p + Δp) − x* agrees
+//! with Δx_lin to O(Δp²). Near a fold (a limit point, where the smallest eigenvalue
+//! of H tends to 0) it does not: past the fold the fabric snaps to another branch,
+//! and just before it the response grows like √Δp. A compressed StVK membrane has
+//! several nearby equilibria, and a design optimized hard towards its target can
+//! end close to such a point although H is positive definite there.
+//!
+//! **Criterion.** With e = maxᵥ |Δxᵥ − Δx_lin,ᵥ| (the nonlinear part of the
+//! response) and L = maxᵥ |Δx_lin,ᵥ|, a case is flagged when e > 2·L and
+//! e > 0.5 % of the bounding-box diagonal D: the response departs from the
+//! linear one by more than twice the linear move itself (so a move more than 3×
+//! the prediction is always flagged), and by a distance a caster would see.
+//! Below 0.5 % of D (2.5 mm on a 0.5 m model) a mismatch is harmless whatever
+//! its ratio. A case whose solve fails, or whose linear prediction cannot be
+//! made (H not positive definite at x*), is reported as such and not flagged.
+
+use nalgebra::{Point3, Vector3};
+use serde::Serialize;
+
+use crate::physics::{Hydrostatic, Load, Model};
+use crate::solve::{Equilibrium, NewtonParams, Solver};
+
+/// Relative residual the linear predictions' solves must meet (that of the
+/// optimizer's forward solves).
+const LINEAR_TOLERANCE: f64 = 1e-6;
+
+/// Which perturbations to try.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RobustnessOptions {
+    /// Relative density change δ: ρ(1 + δ) and ρ(1 − δ) are tried; 0 skips them.
+    /// Default 0.02.
+    pub density_rel: f64,
+    /// Fill-level drop as a fraction of the equilibrium's height along up: h₀ −
+    /// λ·H is tried; 0 skips it. Default 0.01.
+    pub level_rel: f64,
+    /// Flag when the nonlinear part of the response exceeds this multiple of the
+    /// linear move. Default 2.
+    pub nonlinear_ratio: f64,
+    /// ... and this fraction of the bounding-box diagonal. Default 0.005.
+    pub min_rel_diag: f64,
+}
+
+impl Default for RobustnessOptions {
+    fn default() -> Self {
+        Self {
+            density_rel: 0.02,
+            level_rel: 0.01,
+            nonlinear_ratio: 2.0,
+            min_rel_diag: 0.005,
+        }
+    }
+}
+
+/// Why the check could not run.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum RobustnessError {
+    /// The model carries no hydrostatic fill to perturb.
+    #[error("the model has no hydrostatic fill")]
+    NoFill,
+    /// The given state is not a converged equilibrium.
+    #[error("the design's solve did not converge (relative residual {0:e})")]
+    NotEquilibrium(f64),
+    /// A perturbation outside [0, 0.5).
+    #[error("{what} = {value} must be a fraction in [0, 0.5)")]
+    BadOption {
+        /// The option.
+        what: &'static str,
+        /// Its value.
+        value: f64,
+    },
+}
+
+/// The response to one perturbed load.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Case {
+    /// The change, e.g. `density+2%` or `level-1%` (of the height).
+    pub load: String,
+    /// The same as a caster would say it, e.g. "2 % denser plaster".
+    pub description: String,
+    /// The perturbed density, kg/m³.
+    pub density_kg_m3: f64,
+    /// The perturbed fill level along up, m.
+    pub fill_level_m: f64,
+    /// Whether the perturbed solve reached its tolerance.
+    pub converged: bool,
+    /// Its relative force residual.
+    pub residual_rel: f64,
+    /// Its Newton iterations.
+    pub newton_iterations: usize,
+    /// Largest vertex move from the design's equilibrium, m (None: no solve).
+    pub max_move_m: Option<f64>,
+    /// The same over the bounding-box diagonal of the equilibrium.
+    pub max_move_rel_diag: Option<f64>,
+    /// Largest vertex move of the linear prediction, m (None: H not positive
+    /// definite, or its solve missed the tolerance).
+    pub linear_move_m: Option<f64>,
+    /// Largest distance between the solved and the predicted positions, m.
+    pub nonlinear_move_m: Option<f64>,
+    /// The vertex that moves most.
+    pub vertex: Option<usize>,
+    /// Its position in the design's equilibrium, m.
+    pub position_m: Option<[f64; 3]>,
+    /// Its height along up, 0 at the bottom and 1 at the top of the equilibrium.
+    pub height_fraction: Option<f64>,
+    /// Whether the response marks a nearby fold (module doc).
+    pub near_fold: bool,
+    /// Why the solve failed, if it did.
+    pub error: Option<String>,
+}
+
+/// The responses of one design.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Robustness {
+    /// One per perturbation tried.
+    pub cases: Vec<Case>,
+    /// Whether any case is flagged.
+    pub near_fold: bool,
+}
+
+/// A perturbation: its name, its description and the perturbed fill.
+struct Perturbation {
+    name: String,
+    description: String,
+    fill: Hydrostatic,
+}
+
+/// The perturbations of `options` for fill `hy` and height `height` (m).
+fn perturbations(hy: &Hydrostatic, height: f64, o: &RobustnessOptions) -> Vec<Perturbation> {
+    let pct = |f: f64| (1e4 * f).round() / 1e2;
+    let mut out = Vec::new();
+    if o.density_rel > 0.0 {
+        let p = pct(o.density_rel);
+        for (sign, word, s) in [('+', "denser", 1.0), ('-', "lighter", -1.0)] {
+            out.push(Perturbation {
+                name: format!("density{sign}{p}%"),
+                description: format!("{p} % {word} plaster"),
+                fill: Hydrostatic {
+                    density: hy.density * (1.0 + s * o.density_rel),
+                    ..*hy
+                },
+            });
+        }
+    }
+    if o.level_rel > 0.0 {
+        let drop = o.level_rel * height;
+        out.push(Perturbation {
+            name: format!("level-{}%", pct(o.level_rel)),
+            description: format!(
+                "stopping the pour {:.1} mm ({} % of the height) short of the rim",
+                drop * 1e3,
+                pct(o.level_rel)
+            ),
+            fill: Hydrostatic {
+                fill_level: hy.fill_level - drop,
+                ..*hy
+            },
+        });
+    }
+    out
+}
+
+/// ∂g/∂p·Δp per vertex (N) for the change from `hy` to `to`.
+fn load_change(
+    model: &Model,
+    x: &[Point3<f64>],
+    hy: &Hydrostatic,
+    to: &Hydrostatic,
+) -> Vec<Vector3<f64>> {
+    let mut dg = vec![Vector3::zeros(); model.n_vertices];
+    let (d_rho, d_h) = (to.density - hy.density, to.fill_level - hy.fill_level);
+    if d_rho != 0.0 {
+        for (g, r) in dg.iter_mut().zip(
+            model
+                .hydrostatic_density_derivative(x, 1.0)
+                .unwrap_or_default(),
+        ) {
+            *g += r * d_rho;
+        }
+    }
+    if d_h != 0.0 {
+        if let Some((_, gh)) = model.hydrostatic_derivatives(x, 1.0) {
+            for (g, h) in dg.iter_mut().zip(gh) {
+                *g += h * d_h;
+            }
+        }
+    }
+    dg
+}
+
+fn max_norm(v: impl Iterator<Item = Vector3<f64>>) -> (f64, usize) {
+    v.enumerate().fold((0.0, 0), |best, (i, d)| {
+        if d.norm() > best.0 {
+            (d.norm(), i)
+        } else {
+            best
+        }
+    })
+}
+
+/// Checks the equilibrium `eq` of `model` (its solver `solver`, Newton settings
+/// `newton`) against the perturbations of `options`: one warm solve each.
+pub fn check(
+    model: &Model,
+    eq: &Equilibrium,
+    solver: &mut Solver,
+    newton: &NewtonParams,
+    options: &RobustnessOptions,
+) -> Result<Robustness, RobustnessError> {
+    for (what, value) in [
+        ("density_rel", options.density_rel),
+        ("level_rel", options.level_rel),
+    ] {
+        if !(0.0..0.5).contains(&value) {
+            return Err(RobustnessError::BadOption { what, value });
+        }
+    }
+    let Load::Hydrostatic(hy) = model.load else {
+        return Err(RobustnessError::NoFill);
+    };
+    if !eq.converged {
+        return Err(RobustnessError::NotEquilibrium(eq.residual_rel));
+    }
+    let x = &eq.positions;
+    let h = |p: &Point3<f64>| p.coords.dot(&hy.up);
+    let (lo, hi) = x
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+            (a.min(h(p)), b.max(h(p)))
+        });
+    let (bmin, bmax) = x.iter().fold(
+        (
+            Vector3::repeat(f64::INFINITY),
+            Vector3::repeat(f64::NEG_INFINITY),
+        ),
+        |(a, b), p| (a.inf(&p.coords), b.sup(&p.coords)),
+    );
+    let diag = (bmax - bmin).norm();
+    let mut cases = Vec::new();
+    for Perturbation {
+        name,
+        description,
+        fill: to,
+    } in perturbations(&hy, hi - lo, options)
+    {
+        let linear = eq.factor.as_ref().and_then(|f| {
+            eq.predict_step(f, &load_change(model, x, &hy, &to), LINEAR_TOLERANCE)
+                .map_err(|e| tracing::debug!(%e, case = name, "no linear prediction"))
+                .ok()
+                .map(|(step, _)| step)
+        });
+        let mut perturbed = model.clone();
+        let mut case = Case {
+            load: name,
+            description,
+            density_kg_m3: to.density,
+            fill_level_m: to.fill_level,
+            converged: false,
+            residual_rel: f64::NAN,
+            newton_iterations: 0,
+            max_move_m: None,
+            max_move_rel_diag: None,
+            linear_move_m: linear.as_ref().map(|l| max_norm(l.iter().copied()).0),
+            nonlinear_move_m: None,
+            vertex: None,
+            position_m: None,
+            height_fraction: None,
+            near_fold: false,
+            error: None,
+        };
+        let solved = perturbed
+            .set_load(Load::Hydrostatic(to))
+            .map_err(|e| e.to_string())
+            .and_then(|()| {
+                solver
+                    .solve(&perturbed, x, newton)
+                    .map_err(|e| e.to_string())
+            });
+        match solved {
+            Err(e) => case.error = Some(e),
+            Ok(next) => {
+                case.converged = next.converged;
+                case.residual_rel = next.residual_rel;
+                case.newton_iterations = next.stats.iterations;
+                if !next.converged {
+                    case.error = Some(format!(
+                        "did not converge (relative residual {:e}, load factor {})",
+                        next.residual_rel, next.load_factor
+                    ));
+                } else {
+                    let moves: Vec<Vector3<f64>> =
+                        next.positions.iter().zip(x).map(|(a, b)| a - b).collect();
+                    let (m, v) = max_norm(moves.iter().copied());
+                    case.max_move_m = Some(m);
+                    case.max_move_rel_diag = Some(m / diag);
+                    case.vertex = Some(v);
+                    case.position_m = Some([x[v].x, x[v].y, x[v].z]);
+                    case.height_fraction = Some((h(&x[v]) - lo) / (hi - lo).max(f64::MIN_POSITIVE));
+                    if let (Some(l), Some(lin)) = (case.linear_move_m, &linear) {
+                        let e = max_norm(moves.iter().zip(lin).map(|(a, b)| a - b)).0;
+                        case.nonlinear_move_m = Some(e);
+                        case.near_fold =
+                            e > options.nonlinear_ratio * l && e > options.min_rel_diag * diag;
+                    }
+                }
+            }
+        }
+        tracing::info!(
+            case = case.load,
+            converged = case.converged,
+            max_move_mm = case.max_move_m.map(|m| m * 1e3),
+            linear_mm = case.linear_move_m.map(|m| m * 1e3),
+            near_fold = case.near_fold,
+            "robustness"
+        );
+        cases.push(case);
+    }
+    Ok(Robustness {
+        near_fold: cases.iter().any(|c| c.near_fold),
+        cases,
+    })
+}
+
+impl Robustness {
+    /// One warning per flagged or failed case, e.g. "the design is near a
+    /// snap-through: 2 % denser plaster moves the fabric 17.5 mm at vertex 812
+    /// (40 % of the height) …".
+    pub fn warnings(&self) -> Vec<String> {
+        self.cases
+            .iter()
+            .filter_map(|c| {
+                if c.near_fold {
+                    Some(format!(
+                        "the design is near a snap-through: {} moves the fabric {:.1} mm at vertex {} ({:.0} % of the height; {:.1} mm predicted by the linear response); a cast may not match the prediction",
+                        c.description,
+                        c.max_move_m.unwrap_or(f64::NAN) * 1e3,
+                        c.vertex.unwrap_or(0),
+                        100.0 * c.height_fraction.unwrap_or(f64::NAN),
+                        c.linear_move_m.unwrap_or(f64::NAN) * 1e3
+                    ))
+                } else {
+                    c.error.as_ref().map(|e| format!(
+                        "the robustness check could not solve the design under {} ({e}): how a cast responds to a small load change is unknown",
+                        c.description
+                    ))
+                }
+            })
+            .collect()
+    }
+}
