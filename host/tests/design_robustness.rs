@@ -52,14 +52,15 @@ fn smooth_branch_responds_as_predicted() {
     let names: Vec<&str> = r.cases.iter().map(|c| c.load.as_str()).collect();
     assert_eq!(names, ["density+2%", "density-2%", "level-1%"]);
     for c in &r.cases {
-        let (moved, linear) = (c.max_move_m.unwrap(), c.linear_move_m.unwrap());
-        let nonlinear = c.nonlinear_move_m.unwrap();
+        let m = c.response.as_ref().expect("solved");
+        let (moved, linear) = (m.max_move_m, c.linear_move_m.unwrap());
+        let nonlinear = m.nonlinear_move_m.unwrap();
         eprintln!(
             "{}: moved {:.4} mm (vertex {:?} at {:.0} % of the height), linear {:.4} mm, nonlinear part {:.2e} mm, {} Newton iterations, residual {:.1e}",
             c.load,
             moved * 1e3,
-            c.vertex,
-            100.0 * c.height_fraction.unwrap(),
+            m.vertex,
+            100.0 * m.height_fraction,
             linear * 1e3,
             nonlinear * 1e3,
             c.newton_iterations,
@@ -75,14 +76,12 @@ fn smooth_branch_responds_as_predicted() {
         );
         // The second-order remainder of a 2 % change: a few % of the move.
         assert!(nonlinear < 0.05 * linear, "{}: {nonlinear:e} m", c.load);
-        let h = c.height_fraction.unwrap();
+        let h = m.height_fraction;
         assert!((0.0..=1.0).contains(&h));
     }
     // Denser and lighter plaster move the fabric by nearly the same amount.
-    let (up, down) = (
-        r.cases[0].max_move_m.unwrap(),
-        r.cases[1].max_move_m.unwrap(),
-    );
+    let moved = |k: usize| r.cases[k].response.as_ref().unwrap().max_move_m;
+    let (up, down) = (moved(0), moved(1));
     assert!((up / down - 1.0).abs() < 0.05, "{up:e} vs {down:e}");
     assert!(
         !r.near_fold && r.warnings().is_empty(),

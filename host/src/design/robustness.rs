@@ -8,7 +8,7 @@
 //!
 //!   Δx_lin = −H⁻¹·(∂g/∂p·Δp),  ∂g/∂ρ = g_fill/ρ,  ∂g/∂h₀ from the wet integral
 //!
-//! ([`crate::physics::sensitivity`]). On a smooth branch Δx = x(p + Δp) − x* agrees
+//! ([`crate::physics::sensitivity`], [`Model::fill_change`]). On a smooth branch Δx = x(p + Δp) − x* agrees
 //! with Δx_lin to O(Δp²). Near a fold (a limit point, where the smallest eigenvalue
 //! of H tends to 0) it does not: past the fold the fabric snaps to another branch,
 //! and just before it the response grows like √Δp. A compressed StVK membrane has
@@ -24,7 +24,7 @@
 //! its ratio. A case whose solve fails, or whose linear prediction cannot be
 //! made (H not positive definite at x*), is reported as such and not flagged.
 
-use nalgebra::{Point3, Vector3};
+use nalgebra::Vector3;
 use serde::Serialize;
 
 use crate::physics::{Hydrostatic, Load, Model};
@@ -93,29 +93,38 @@ pub struct Case {
     pub fill_level_m: f64,
     /// Whether the perturbed solve reached its tolerance.
     pub converged: bool,
-    /// Its relative force residual.
+    /// Its relative force residual (NaN when it could not run).
     pub residual_rel: f64,
     /// Its Newton iterations.
     pub newton_iterations: usize,
-    /// Largest vertex move from the design's equilibrium, m (None: no solve).
-    pub max_move_m: Option<f64>,
-    /// The same over the bounding-box diagonal of the equilibrium.
-    pub max_move_rel_diag: Option<f64>,
     /// Largest vertex move of the linear prediction, m (None: H not positive
     /// definite, or its solve missed the tolerance).
     pub linear_move_m: Option<f64>,
-    /// Largest distance between the solved and the predicted positions, m.
-    pub nonlinear_move_m: Option<f64>,
-    /// The vertex that moves most.
-    pub vertex: Option<usize>,
-    /// Its position in the design's equilibrium, m.
-    pub position_m: Option<[f64; 3]>,
-    /// Its height along up, 0 at the bottom and 1 at the top of the equilibrium.
-    pub height_fraction: Option<f64>,
+    /// The solved response (absent when the solve failed).
+    #[serde(flatten)]
+    pub response: Option<Response>,
     /// Whether the response marks a nearby fold (module doc).
     pub near_fold: bool,
     /// Why the solve failed, if it did.
     pub error: Option<String>,
+}
+
+/// Where and how far a perturbed equilibrium moved from the design's.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Response {
+    /// Largest vertex move, m.
+    pub max_move_m: f64,
+    /// The same over the bounding-box diagonal of the design's equilibrium.
+    pub max_move_rel_diag: f64,
+    /// Largest distance between the solved and the predicted positions, m
+    /// (None without a linear prediction).
+    pub nonlinear_move_m: Option<f64>,
+    /// The vertex that moves most.
+    pub vertex: usize,
+    /// Its position in the design's equilibrium, m.
+    pub position_m: [f64; 3],
+    /// Its height along up, 0 at the bottom and 1 at the top of the equilibrium.
+    pub height_fraction: f64,
 }
 
 /// The responses of one design.
@@ -169,42 +178,22 @@ fn perturbations(hy: &Hydrostatic, height: f64, o: &RobustnessOptions) -> Vec<Pe
     out
 }
 
-/// ∂g/∂p·Δp per vertex (N) for the change from `hy` to `to`.
-fn load_change(
-    model: &Model,
-    x: &[Point3<f64>],
-    hy: &Hydrostatic,
-    to: &Hydrostatic,
-) -> Vec<Vector3<f64>> {
-    let mut dg = vec![Vector3::zeros(); model.n_vertices];
-    let (d_rho, d_h) = (to.density - hy.density, to.fill_level - hy.fill_level);
-    if d_rho != 0.0 {
-        for (g, r) in dg.iter_mut().zip(
-            model
-                .hydrostatic_density_derivative(x, 1.0)
-                .unwrap_or_default(),
-        ) {
-            *g += r * d_rho;
-        }
-    }
-    if d_h != 0.0 {
-        if let Some((_, gh)) = model.hydrostatic_derivatives(x, 1.0) {
-            for (g, h) in dg.iter_mut().zip(gh) {
-                *g += h * d_h;
-            }
-        }
-    }
-    dg
+/// The largest norm of a per-vertex field and its vertex.
+fn max_norm(v: impl Iterator<Item = Vector3<f64>>) -> (f64, usize) {
+    v.enumerate()
+        .map(|(i, d)| (d.norm(), i))
+        .fold((0.0, 0), |a, b| if b.0 > a.0 { b } else { a })
 }
 
-fn max_norm(v: impl Iterator<Item = Vector3<f64>>) -> (f64, usize) {
-    v.enumerate().fold((0.0, 0), |best, (i, d)| {
-        if d.norm() > best.0 {
-            (d.norm(), i)
-        } else {
-            best
-        }
-    })
+/// The design's equilibrium and what the cases are measured against.
+struct Base<'a> {
+    model: &'a Model,
+    eq: &'a Equilibrium,
+    fill: Hydrostatic,
+    /// Lowest and highest height along up, m.
+    heights: (f64, f64),
+    /// Bounding-box diagonal, m.
+    diag: f64,
 }
 
 /// Checks the equilibrium `eq` of `model` (its solver `solver`, Newton settings
@@ -224,110 +213,120 @@ pub fn check(
             return Err(RobustnessError::BadOption { what, value });
         }
     }
-    let Load::Hydrostatic(hy) = model.load else {
+    let Load::Hydrostatic(fill) = model.load else {
         return Err(RobustnessError::NoFill);
     };
     if !eq.converged {
         return Err(RobustnessError::NotEquilibrium(eq.residual_rel));
     }
     let x = &eq.positions;
-    let h = |p: &Point3<f64>| p.coords.dot(&hy.up);
-    let (lo, hi) = x
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
-            (a.min(h(p)), b.max(h(p)))
-        });
-    let (bmin, bmax) = x.iter().fold(
-        (
-            Vector3::repeat(f64::INFINITY),
-            Vector3::repeat(f64::NEG_INFINITY),
-        ),
-        |(a, b), p| (a.inf(&p.coords), b.sup(&p.coords)),
+    let (mut lo, mut hi) = (
+        Vector3::repeat(f64::INFINITY),
+        -Vector3::repeat(f64::INFINITY),
     );
-    let diag = (bmax - bmin).norm();
-    let mut cases = Vec::new();
-    for Perturbation {
-        name,
-        description,
-        fill: to,
-    } in perturbations(&hy, hi - lo, options)
-    {
+    let (mut low, mut high) = (f64::INFINITY, f64::NEG_INFINITY);
+    for p in x {
+        (lo, hi) = (lo.inf(&p.coords), hi.sup(&p.coords));
+        let h = p.coords.dot(&fill.up);
+        (low, high) = (low.min(h), high.max(h));
+    }
+    let base = Base {
+        model,
+        eq,
+        fill,
+        heights: (low, high),
+        diag: (hi - lo).norm(),
+    };
+    let cases: Vec<Case> = perturbations(&fill, high - low, options)
+        .into_iter()
+        .map(|p| base.case(p, solver, newton, options))
+        .collect();
+    Ok(Robustness {
+        near_fold: cases.iter().any(|c| c.near_fold),
+        cases,
+    })
+}
+
+impl Base<'_> {
+    /// Solves one perturbation and measures it.
+    fn case(
+        &self,
+        p: Perturbation,
+        solver: &mut Solver,
+        newton: &NewtonParams,
+        options: &RobustnessOptions,
+    ) -> Case {
+        let (model, eq, x) = (self.model, self.eq, &self.eq.positions);
+        let dg = model.fill_change(x, &self.fill, &p.fill);
         let linear = eq.factor.as_ref().and_then(|f| {
-            eq.predict_step(f, &load_change(model, x, &hy, &to), LINEAR_TOLERANCE)
-                .map_err(|e| tracing::debug!(%e, case = name, "no linear prediction"))
+            eq.predict_step(f, &dg, LINEAR_TOLERANCE)
+                .map_err(|e| tracing::debug!(%e, case = p.name, "no linear prediction"))
                 .ok()
                 .map(|(step, _)| step)
         });
-        let mut perturbed = model.clone();
+        let linear_move_m = linear.as_ref().map(|l| max_norm(l.iter().copied()).0);
         let mut case = Case {
-            load: name,
-            description,
-            density_kg_m3: to.density,
-            fill_level_m: to.fill_level,
+            load: p.name,
+            description: p.description,
+            density_kg_m3: p.fill.density,
+            fill_level_m: p.fill.fill_level,
             converged: false,
             residual_rel: f64::NAN,
             newton_iterations: 0,
-            max_move_m: None,
-            max_move_rel_diag: None,
-            linear_move_m: linear.as_ref().map(|l| max_norm(l.iter().copied()).0),
-            nonlinear_move_m: None,
-            vertex: None,
-            position_m: None,
-            height_fraction: None,
+            linear_move_m,
+            response: None,
             near_fold: false,
             error: None,
         };
+        let mut perturbed = model.clone();
         let solved = perturbed
-            .set_load(Load::Hydrostatic(to))
+            .set_load(Load::Hydrostatic(p.fill))
             .map_err(|e| e.to_string())
             .and_then(|()| {
                 solver
                     .solve(&perturbed, x, newton)
                     .map_err(|e| e.to_string())
             });
-        match solved {
-            Err(e) => case.error = Some(e),
+        let next = match solved {
+            Ok(next) if next.converged => next,
             Ok(next) => {
-                case.converged = next.converged;
-                case.residual_rel = next.residual_rel;
                 case.newton_iterations = next.stats.iterations;
-                if !next.converged {
-                    case.error = Some(format!(
-                        "did not converge (relative residual {:e}, load factor {})",
-                        next.residual_rel, next.load_factor
-                    ));
-                } else {
-                    let moves: Vec<Vector3<f64>> =
-                        next.positions.iter().zip(x).map(|(a, b)| a - b).collect();
-                    let (m, v) = max_norm(moves.iter().copied());
-                    case.max_move_m = Some(m);
-                    case.max_move_rel_diag = Some(m / diag);
-                    case.vertex = Some(v);
-                    case.position_m = Some([x[v].x, x[v].y, x[v].z]);
-                    case.height_fraction = Some((h(&x[v]) - lo) / (hi - lo).max(f64::MIN_POSITIVE));
-                    if let (Some(l), Some(lin)) = (case.linear_move_m, &linear) {
-                        let e = max_norm(moves.iter().zip(lin).map(|(a, b)| a - b)).0;
-                        case.nonlinear_move_m = Some(e);
-                        case.near_fold =
-                            e > options.nonlinear_ratio * l && e > options.min_rel_diag * diag;
-                    }
-                }
+                case.residual_rel = next.residual_rel;
+                case.error = Some(format!(
+                    "did not converge (relative residual {:e}, load factor {})",
+                    next.residual_rel, next.load_factor
+                ));
+                return case;
             }
+            Err(e) => {
+                case.error = Some(e);
+                return case;
+            }
+        };
+        case.converged = true;
+        case.residual_rel = next.residual_rel;
+        case.newton_iterations = next.stats.iterations;
+        let moves: Vec<Vector3<f64>> = next.positions.iter().zip(x).map(|(a, b)| a - b).collect();
+        let (m, v) = max_norm(moves.iter().copied());
+        let nonlinear = linear
+            .as_ref()
+            .map(|lin| max_norm(moves.iter().zip(lin).map(|(a, b)| a - b)).0);
+        if let (Some(e), Some(l)) = (nonlinear, linear_move_m) {
+            case.near_fold =
+                e > options.nonlinear_ratio * l && e > options.min_rel_diag * self.diag;
         }
-        tracing::info!(
-            case = case.load,
-            converged = case.converged,
-            max_move_mm = case.max_move_m.map(|m| m * 1e3),
-            linear_mm = case.linear_move_m.map(|m| m * 1e3),
-            near_fold = case.near_fold,
-            "robustness"
-        );
-        cases.push(case);
+        let (low, high) = self.heights;
+        case.response = Some(Response {
+            max_move_m: m,
+            max_move_rel_diag: m / self.diag,
+            nonlinear_move_m: nonlinear,
+            vertex: v,
+            position_m: [x[v].x, x[v].y, x[v].z],
+            height_fraction: (x[v].coords.dot(&self.fill.up) - low)
+                / (high - low).max(f64::MIN_POSITIVE),
+        });
+        case
     }
-    Ok(Robustness {
-        near_fold: cases.iter().any(|c| c.near_fold),
-        cases,
-    })
 }
 
 impl Robustness {
@@ -335,24 +334,28 @@ impl Robustness {
     /// snap-through: 2 % denser plaster moves the fabric 17.5 mm at vertex 812
     /// (40 % of the height) …".
     pub fn warnings(&self) -> Vec<String> {
+        let flagged = |c: &Case, r: &Response| {
+            format!(
+                "the design is near a snap-through: {} moves the fabric {:.1} mm at vertex {} ({:.0} % of the height; the linear response predicts {:.1} mm); a cast may not match the prediction",
+                c.description,
+                r.max_move_m * 1e3,
+                r.vertex,
+                100.0 * r.height_fraction,
+                c.linear_move_m.unwrap_or(f64::NAN) * 1e3
+            )
+        };
+        let failed = |c: &Case, e: &str| {
+            format!(
+                "the robustness check could not solve the design under {} ({e}): how a cast responds to a small load change is unknown",
+                c.description
+            )
+        };
         self.cases
             .iter()
-            .filter_map(|c| {
-                if c.near_fold {
-                    Some(format!(
-                        "the design is near a snap-through: {} moves the fabric {:.1} mm at vertex {} ({:.0} % of the height; {:.1} mm predicted by the linear response); a cast may not match the prediction",
-                        c.description,
-                        c.max_move_m.unwrap_or(f64::NAN) * 1e3,
-                        c.vertex.unwrap_or(0),
-                        100.0 * c.height_fraction.unwrap_or(f64::NAN),
-                        c.linear_move_m.unwrap_or(f64::NAN) * 1e3
-                    ))
-                } else {
-                    c.error.as_ref().map(|e| format!(
-                        "the robustness check could not solve the design under {} ({e}): how a cast responds to a small load change is unknown",
-                        c.description
-                    ))
-                }
+            .filter_map(|c| match (&c.response, &c.error) {
+                (Some(r), _) if c.near_fold => Some(flagged(c, r)),
+                (_, Some(e)) => Some(failed(c, e)),
+                _ => None,
             })
             .collect()
     }

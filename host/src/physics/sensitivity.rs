@@ -234,6 +234,32 @@ impl Model {
         Some(g)
     }
 
+    /// ∂g/∂ρ·Δρ + ∂g/∂h₀·Δh₀ per vertex (N) at `x` for the change of the fill
+    /// from `from` to `to` (density and fill level; the same up vector).
+    pub fn fill_change(
+        &self,
+        x: &[Point3<f64>],
+        from: &Hydrostatic,
+        to: &Hydrostatic,
+    ) -> Vec<Vector3<f64>> {
+        let mut dg = vec![Vector3::zeros(); self.n_vertices];
+        let (d_rho, d_h) = (to.density - from.density, to.fill_level - from.fill_level);
+        if d_rho != 0.0 {
+            let g_rho = self.hydrostatic_density_derivative(x, 1.0);
+            for (g, r) in dg.iter_mut().zip(g_rho.unwrap_or_default()) {
+                *g += r * d_rho;
+            }
+        }
+        if d_h != 0.0 {
+            if let Some((_, gh)) = self.hydrostatic_derivatives(x, 1.0) {
+                for (g, h) in dg.iter_mut().zip(gh) {
+                    *g += h * d_h;
+                }
+            }
+        }
+        dg
+    }
+
     /// ∂g/∂ℓ of string `j` as (vertex, N/m) pairs.
     pub fn string_rest_length_derivative(
         &self,

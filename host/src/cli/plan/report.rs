@@ -482,20 +482,21 @@ fn robustness_lines(r: &formwork::design::robustness::Robustness) -> Vec<(String
     r.cases
         .iter()
         .map(|c| {
-            let value = match (c.max_move_m, c.vertex, c.height_fraction) {
-                (Some(m), Some(v), Some(h)) => format!(
-                    "moves {:.2} mm (linear {}) at vertex {v}, {:.0} % of the height{}",
-                    m * 1e3,
+            let value = match &c.response {
+                Some(m) => format!(
+                    "moves {:.2} mm (linear {}) at vertex {}, {:.0} % of the height{}",
+                    m.max_move_m * 1e3,
                     c.linear_move_m
                         .map_or("n/a".to_string(), |l| format!("{:.2} mm", l * 1e3)),
-                    100.0 * h,
+                    m.vertex,
+                    100.0 * m.height_fraction,
                     if c.near_fold {
                         ": near a snap-through"
                     } else {
                         ""
                     }
                 ),
-                _ => format!(
+                None => format!(
                     "not solved: {}",
                     c.error.as_deref().unwrap_or("no equilibrium")
                 ),
