@@ -146,6 +146,11 @@ pub struct Orientation {
     pub up: [f64; 3],
     /// Normalized suspension stability Φ̂(d) in [0, 1], if computed.
     pub stability: Option<f64>,
+    /// Whether the compactness filter removed d from the stability map (its
+    /// suspended region is too elongated to hang from a simple frame), which
+    /// makes `stability` 0 however stable d is; absent when not computed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub filtered: Option<bool>,
 }
 
 /// A string from a frame anchor to a sewn vertex (one-sided spring, design.md §3).
@@ -485,6 +490,7 @@ mod tests {
             orientation: Some(Orientation {
                 up: [0.0, 0.0, 1.0],
                 stability: None,
+                filtered: None,
             }),
             supports: Supports::default(),
         }

@@ -262,4 +262,26 @@ fn an_orientation_the_filter_removed_is_reported_as_filtered() {
     let html = std::fs::read_to_string(out.join("report.html")).unwrap();
     let said = format!("filtered: suspension region compactness {compactness:.2}");
     assert!(html.contains(&said), "no {said:?} in report.html");
+    // design.json keeps the filter's verdict, so `formwork export` reads Φ̂ = 0 as
+    // filtered rather than as unstable.
+    let design = formwork::model::Design::load(&out.join("design.json")).unwrap();
+    let orientation = design.orientation.expect("an orientation");
+    assert_eq!(
+        (orientation.stability, orientation.filtered),
+        (Some(0.0), Some(true))
+    );
+    let exported = dir.path().join("export");
+    let o = Command::new(env!("CARGO_BIN_EXE_formwork"))
+        .arg("export")
+        .arg(out.join("design.json"))
+        .args(["--no-stability-map", "--out"])
+        .arg(&exported)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let html = std::fs::read_to_string(exported.join("report.html")).unwrap();
+    assert!(
+        html.contains("removed by the compactness filter"),
+        "export's report reads the stored Φ̂ as filtered"
+    );
 }

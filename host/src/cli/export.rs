@@ -107,7 +107,12 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
             format!("({:.4}, {:.4}, {:.4})", o.up[0], o.up[1], o.up[2]),
         ));
         if let Some(phi) = o.stability {
-            metrics.push(Metric::new("stability Φ̂(d)", format!("{phi:.3}")));
+            let note = if o.filtered == Some(true) {
+                " (d is removed by the compactness filter: its suspended region is too elongated, not unstable)"
+            } else {
+                ""
+            };
+            metrics.push(Metric::new("stability Φ̂(d)", format!("{phi:.3}{note}")));
         }
     }
     let stability = if args.no_stability_map {

@@ -72,6 +72,7 @@ impl DesignReoptimizer {
         base.orientation = Some(Orientation {
             up: [up.x, up.y, up.z],
             stability: design.orientation.as_ref().and_then(|o| o.stability),
+            filtered: design.orientation.as_ref().and_then(|o| o.filtered),
         });
         let mut weights = optimize.weights;
         weights.stability = 0.0;

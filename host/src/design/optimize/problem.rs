@@ -233,6 +233,7 @@ impl Problem {
         design.orientation = Some(crate::model::Orientation {
             up: [params.up.x, params.up.y, params.up.z],
             stability,
+            filtered: None,
         });
         let supports = &mut design.supports;
         // Strings, then cables: a cord's length and its stiffness EA/ℓ.

@@ -68,6 +68,7 @@ impl LocalSearch for Local<'_> {
         d.orientation = Some(Orientation {
             up: [up.x, up.y, up.z],
             stability: None,
+            filtered: None,
         });
         match optimize(&d, up, self.options) {
             Ok(o) => LocalRun {
@@ -126,6 +127,7 @@ pub fn search(
     let s = map.at(&best.params.up).clone();
     if let Some(o) = best.design.orientation.as_mut() {
         o.stability = Some(s.phi_hat);
+        o.filtered = Some(s.filtered);
     }
     Ok(SearchResult {
         stability: s,
