@@ -105,7 +105,10 @@ fn plan_reports_the_issue_fields_and_writes_the_design() {
             let x = c[k].as_f64().unwrap_or_else(|| panic!("{k} in {c}"));
             assert!(x.is_finite() && x >= 0.0, "{k} in {c}");
         }
-        assert!(c["vertex"].as_u64().is_some(), "{c}");
+        assert!(
+            c["vertex"].as_u64().is_some() && c["stable"].is_boolean(),
+            "{c}"
+        );
     }
     assert!(rb["near_fold"].is_boolean());
     assert!(v["seconds"]["robustness"].as_f64().unwrap() >= 0.0);

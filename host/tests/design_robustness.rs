@@ -1,11 +1,13 @@
 //! The robustness check of a finished design (design::robustness) on the paper's
 //! calibration cylinder (coarse: 24 segments, 12 wall rings), hung from its rim and
 //! filled to it: a smooth branch, so the responses to ±2 % density and a 1 % lower
-//! fill agree with their first-order predictions, and nothing is flagged.
+//! fill agree with their first-order predictions, and nothing is flagged; and a
+//! shallow bowl pressed on its convex side 1 % below its critical load, where 2 %
+//! denser plaster leaves the stable branch, is flagged.
 
 mod physics_support;
 
-use formwork::design::robustness::{check, RobustnessError, RobustnessOptions};
+use formwork::design::robustness::{check, Robustness, RobustnessError, RobustnessOptions};
 use formwork::physics::rest::rest_from_surface_field;
 use formwork::physics::{Hydrostatic, Load, Material, Model, STANDARD_GRAVITY};
 use formwork::solve::{Equilibrium, NewtonParams, Solver};
@@ -67,7 +69,7 @@ fn smooth_branch_responds_as_predicted() {
             c.residual_rel
         );
         assert!(c.converged && c.residual_rel <= newton.tolerance, "{c:?}");
-        assert!(c.error.is_none() && !c.near_fold, "{c:?}");
+        assert!(c.error.is_none() && !c.near_fold && m.stable, "{c:?}");
         assert!(moved > 0.0, "{}: the fabric moves", c.load);
         assert!(
             (moved / linear - 1.0).abs() < 0.05,
@@ -117,4 +119,137 @@ fn disabled_cases_and_bad_inputs() {
         check(&m, &eq, &mut solver, &newton, &RobustnessOptions::default()),
         Err(RobustnessError::NoFill)
     );
+}
+
+/// A shallow bowl: a clamped square of 0.2 m sagging 5 mm at its centre, with
+/// the cotton's plate bending stiffness frozen at that shape, filled from its
+/// convex side (below, normals +z) to 50 mm above its rim. Pressing a shallow
+/// shell on its convex side is the classic snap-through: past a critical load
+/// the sagging branch loses its stability and the bowl jumps to the inverted,
+/// inflated one (centre at +5 mm). Solved with the trust region, which also
+/// converges onto the sagging branch's unstable continuation past the
+/// critical load (where the line search stalls).
+struct Bowl {
+    model: Model,
+    solver: Solver,
+    x0: Vec<nalgebra::Point3<f64>>,
+    newton: NewtonParams,
+}
+
+impl Bowl {
+    fn new() -> Self {
+        let g = formwork::mesh::primitives::grid_square(0.2, 16);
+        let bump = |t: f64| (std::f64::consts::PI * (t / 0.2 + 0.5)).sin();
+        let x0: Vec<_> = (g.positions.iter())
+            .map(|p| nalgebra::Point3::new(p.x, p.y, -0.005 * bump(p.x) * bump(p.y)))
+            .collect();
+        let rest = rest_from_surface_field(&x0, &g.faces, |_| Vector3::x());
+        let border = formwork::physics::boundary_vertices(x0.len(), &g.faces);
+        let material = Material::cotton();
+        let mut model = Model::new(&x0, g.faces.clone(), rest, &material, &border).unwrap();
+        let d = formwork::physics::plate_stiffness(&material);
+        model.set_bending(&x0, Some(d)).unwrap();
+        let solver = Solver::new(&model).unwrap();
+        let newton = NewtonParams {
+            method: formwork::solve::Method::TrustRegion,
+            ..formwork::design::optimize::forward_defaults()
+        };
+        Self {
+            model,
+            solver,
+            x0,
+            newton,
+        }
+    }
+
+    /// The equilibrium at density `rho` (kg/m³) warm started from `from`;
+    /// None unless it converged to a strictly stable state on the sagging
+    /// branch: no vertex moved by more than a fifth of the sag (the steps
+    /// asked for are small).
+    fn solve(&mut self, rho: f64, from: &[nalgebra::Point3<f64>]) -> Option<Equilibrium> {
+        self.model
+            .set_load(Load::Hydrostatic(Hydrostatic {
+                density: rho,
+                gravity: STANDARD_GRAVITY,
+                up: Vector3::z(),
+                fill_level: 0.05,
+            }))
+            .unwrap();
+        let eq = self.solver.solve(&self.model, from, &self.newton).unwrap();
+        let moved = (eq.positions.iter().zip(from))
+            .map(|(a, b)| (a - b).norm())
+            .fold(0.0, f64::max);
+        (eq.converged && eq.factor.is_some() && moved < 1e-3).then_some(eq)
+    }
+
+    /// The robustness check of the stable equilibrium at `rho`, continued from
+    /// `from`.
+    fn check_at(&mut self, rho: f64, from: &[nalgebra::Point3<f64>]) -> Robustness {
+        let eq = self
+            .solve(rho, from)
+            .expect("stable below the critical load");
+        let o = RobustnessOptions::default();
+        let r = check(&self.model, &eq, &mut self.solver, &self.newton, &o).unwrap();
+        for c in &r.cases {
+            eprintln!(
+                "rho {rho:.2}: {} moved {:?} mm, linear {:?} mm, stable {:?}, near fold {}",
+                c.load,
+                c.response.as_ref().map(|m| m.max_move_m * 1e3),
+                c.linear_move_m.map(|l| l * 1e3),
+                c.response.as_ref().map(|m| m.stable),
+                c.near_fold
+            );
+        }
+        r
+    }
+}
+
+#[test]
+fn bowl_near_its_snap_through_is_flagged() {
+    let mut bowl = Bowl::new();
+    let x0 = bowl.x0.clone();
+    // The critical load by bisection on the density, each solve continued
+    // from the last stable equilibrium on the sagging branch: 10 kg/m³ holds,
+    // 20 snaps.
+    let (mut lo, mut hi) = (10.0, 20.0);
+    let mut on_branch = bowl.solve(lo, &x0).expect("the bowl holds at 10 kg/m³");
+    assert!(
+        bowl.solve(hi, &on_branch.positions).is_none(),
+        "20 kg/m³ snaps"
+    );
+    while hi - lo > 1e-3 * lo {
+        let mid = 0.5 * (lo + hi);
+        match bowl.solve(mid, &on_branch.positions) {
+            Some(eq) => (lo, on_branch) = (mid, eq),
+            None => hi = mid,
+        }
+    }
+    eprintln!("the sagging bowl loses its stability between {lo:.3} and {hi:.3} kg/m³");
+    // 1 % below the critical load, 2 % denser plaster crosses it: the
+    // perturbed equilibrium the solver finds is not stable.
+    let x = on_branch.positions.clone();
+    let near = bowl.check_at(0.99 * lo, &x);
+    let (up, down) = (&near.cases[0], &near.cases[1]);
+    assert_eq!(up.load, "density+2%");
+    assert!(
+        up.converged && up.residual_rel <= bowl.newton.tolerance,
+        "{up:?}"
+    );
+    assert!(up.near_fold && near.near_fold, "{up:?}");
+    assert!(!up.response.as_ref().unwrap().stable, "{up:?}");
+    let warnings = near.warnings();
+    assert!(
+        warnings.len() == 1
+            && warnings[0].contains("2 % denser plaster")
+            && warnings[0].contains("not stable"),
+        "{warnings:?}"
+    );
+    // Lighter plaster stays on the stable branch.
+    assert!(
+        !down.near_fold && down.response.as_ref().unwrap().stable,
+        "{down:?}"
+    );
+    // At half the critical load nothing is near a fold.
+    let far = bowl.check_at(0.5 * lo, &x);
+    assert!(!far.near_fold && far.warnings().is_empty(), "{far:?}");
 }

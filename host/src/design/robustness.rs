@@ -21,8 +21,12 @@
 //! linear one by more than twice the linear move itself (so a move more than 3×
 //! the prediction is always flagged), and by a distance a caster would see.
 //! Below 0.5 % of D (2.5 mm on a 0.5 m model) a mismatch is harmless whatever
-//! its ratio. A case whose solve fails, or whose linear prediction cannot be
-//! made (H not positive definite at x*), is reported as such and not flagged.
+//! its ratio. A case is flagged too when its equilibrium is not strictly stable
+//! (its exact Hessian not positive definite): the branch lost its stability
+//! within the perturbation (a fold or a bifurcation, where the solver may still
+//! find the unstable continuation), and a cast would not stay there. A case whose
+//! solve fails, or whose linear prediction cannot be made (H not positive
+//! definite at x*), is reported as such and not flagged.
 
 use nalgebra::Vector3;
 use serde::Serialize;
@@ -125,6 +129,9 @@ pub struct Response {
     pub position_m: [f64; 3],
     /// Its height along up, 0 at the bottom and 1 at the top of the equilibrium.
     pub height_fraction: f64,
+    /// Whether the perturbed equilibrium is strictly stable (its exact Hessian
+    /// positive definite).
+    pub stable: bool,
 }
 
 /// The responses of one design.
@@ -311,8 +318,10 @@ impl Base<'_> {
         let nonlinear = linear
             .as_ref()
             .map(|lin| max_norm(moves.iter().zip(lin).map(|(a, b)| a - b)).0);
+        let stable = next.factor.is_some();
+        case.near_fold = !stable;
         if let (Some(e), Some(l)) = (nonlinear, linear_move_m) {
-            case.near_fold =
+            case.near_fold |=
                 e > options.nonlinear_ratio * l && e > options.min_rel_diag * self.diag;
         }
         let (low, high) = self.heights;
@@ -324,6 +333,7 @@ impl Base<'_> {
             position_m: [x[v].x, x[v].y, x[v].z],
             height_fraction: (x[v].coords.dot(&self.fill.up) - low)
                 / (high - low).max(f64::MIN_POSITIVE),
+            stable,
         });
         case
     }
@@ -336,12 +346,13 @@ impl Robustness {
     pub fn warnings(&self) -> Vec<String> {
         let flagged = |c: &Case, r: &Response| {
             format!(
-                "the design is near a snap-through: {} moves the fabric {:.1} mm at vertex {} ({:.0} % of the height; the linear response predicts {:.1} mm); a cast may not match the prediction",
+                "the design is near a snap-through: {} moves the fabric {:.1} mm at vertex {} ({:.0} % of the height; the linear response predicts {:.1} mm){}; a cast may not match the prediction",
                 c.description,
                 r.max_move_m * 1e3,
                 r.vertex,
                 100.0 * r.height_fraction,
-                c.linear_move_m.unwrap_or(f64::NAN) * 1e3
+                c.linear_move_m.unwrap_or(f64::NAN) * 1e3,
+                if r.stable { "" } else { " to an equilibrium that is not stable" }
             )
         };
         let failed = |c: &Case, e: &str| {
