@@ -38,7 +38,21 @@ pub struct PlanarRegion {
     pub flatness_m: f64,
 }
 
-/// The flat regions of `target` (conservative VSA, then the flatness test).
+/// Largest angle between the normals of two adjacent flat regions that
+/// [`planar_regions`] merges: 10°, well below the bend of any edge a plate could
+/// not span, well above the scatter of VSA proxies on one flat face.
+const MERGE_COS: f64 = 0.984_807_753_012_208;
+
+/// The flat regions of `target` (conservative VSA, then the flatness test), with
+/// adjacent flat regions merged while their union stays flat.
+///
+/// The VSA needs many proxies for the curved parts of a model under its tight
+/// error bound, and Lloyd's iteration then shares a large flat face among several
+/// of them with the same normal: the face of a letter comes out in pieces of 1 %
+/// of the surface each, none of which reaches τ_A. Merging restores the face:
+/// adjacent regions whose normals lie within 10° of each other are joined, most
+/// parallel first, whenever every vertex of the union stays within the flatness
+/// bound of the union's area-weighted plane.
 pub fn planar_regions(
     target: &TriMesh,
     topo: &Topology,
@@ -54,13 +68,102 @@ pub fn planar_regions(
     for (f, &l) in part.labels.iter().enumerate() {
         faces_of[l].push(f);
     }
-    faces_of
+    let mut label = part.labels.clone();
+    let mut regions: Vec<Option<PlanarRegion>> = faces_of
         .into_iter()
-        .zip(&part.proxies)
-        .filter(|(faces, _)| !faces.is_empty())
-        .map(|(faces, n)| region(target, faces, *n))
-        .filter(|r| r.flatness_m <= tol)
-        .collect()
+        .map(|faces| flat_part(target, faces, tol))
+        .collect();
+    for (l, r) in regions.iter().enumerate() {
+        for f in r.iter().flat_map(|r| &r.faces) {
+            label[*f] = l;
+        }
+    }
+    for (f, l) in label.iter_mut().enumerate() {
+        if regions[*l]
+            .as_ref()
+            .is_none_or(|r| r.faces.binary_search(&f).is_err())
+        {
+            *l = usize::MAX;
+        }
+    }
+    while let Some((a, b, merged)) = best_merge(target, topo, &label, &regions, tol) {
+        for &f in &merged.faces {
+            label[f] = a;
+        }
+        regions[a] = Some(merged);
+        regions[b] = None;
+    }
+    regions.into_iter().flatten().collect()
+}
+
+/// The most parallel pair of adjacent flat regions (labels a < b) whose union is
+/// flat, with that union (labelled a).
+fn best_merge(
+    target: &TriMesh,
+    topo: &Topology,
+    label: &[usize],
+    regions: &[Option<PlanarRegion>],
+    tol: f64,
+) -> Option<(usize, usize, PlanarRegion)> {
+    let mut pairs: Vec<(f64, usize, usize)> = Vec::new();
+    for f in 0..label.len() {
+        for i in 0..3 {
+            let Some(g) = topo.face_neighbor(f, i) else {
+                continue;
+            };
+            let (a, b) = (label[f].min(label[g]), label[f].max(label[g]));
+            if a == b || b == usize::MAX {
+                continue;
+            }
+            if let (Some(ra), Some(rb)) = (&regions[a], &regions[b]) {
+                let cos = ra.normal.dot(&rb.normal);
+                if cos >= MERGE_COS {
+                    pairs.push((cos, a, b));
+                }
+            }
+        }
+    }
+    pairs.sort_by(|x, y| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1)).then(x.2.cmp(&y.2)));
+    pairs.dedup_by(|x, y| x.1 == y.1 && x.2 == y.2);
+    pairs.into_iter().find_map(|(_, a, b)| {
+        let (ra, rb) = (regions[a].as_ref()?, regions[b].as_ref()?);
+        let mut faces: Vec<usize> = ra.faces.iter().chain(&rb.faces).copied().collect();
+        faces.sort_unstable();
+        let merged = region(target, faces, mean_normal(target, &ra.faces, &rb.faces));
+        (merged.flatness_m <= tol).then_some((a, b, merged))
+    })
+}
+
+/// The area-weighted mean unit normal of the faces in `a` and `b`.
+fn mean_normal(target: &TriMesh, a: &[usize], b: &[usize]) -> Vector3<f64> {
+    let sum: Vector3<f64> = a
+        .iter()
+        .chain(b)
+        .map(|&f| target.face_normal(f) * target.face_area(f))
+        .sum();
+    sum.normalize()
+}
+
+/// The flat part of one VSA region: its faces whose corners all lie within half
+/// of `tol` of the region's plane (half, so that regions trimmed this way still
+/// merge within `tol`), the plane refitted once to them (area-weighted centroid
+/// and mean normal), so that the strip where a flat face runs into a fillet does
+/// not disqualify the face; None when nothing flat is left.
+fn flat_part(target: &TriMesh, faces: Vec<usize>, tol: f64) -> Option<PlanarRegion> {
+    let mut faces = faces;
+    for _ in 0..2 {
+        if faces.is_empty() {
+            return None;
+        }
+        let plane = region(target, faces.clone(), mean_normal(target, &faces, &[]));
+        let near = |p: &Point3<f64>| (p - plane.origin).dot(&plane.normal).abs() <= 0.5 * tol;
+        faces.retain(|&f| target.corners(f).iter().all(near));
+    }
+    if faces.is_empty() {
+        return None;
+    }
+    let r = region(target, faces.clone(), mean_normal(target, &faces, &[]));
+    (r.flatness_m <= tol).then_some(r)
 }
 
 fn region(target: &TriMesh, faces: Vec<usize>, normal: Vector3<f64>) -> PlanarRegion {
