@@ -8,10 +8,10 @@
 //!
 //!   Δx_lin = −H⁻¹·(∂g/∂p·Δp),  ∂g/∂ρ = g_fill/ρ,  ∂g/∂h₀ from the wet integral
 //!
-//! ([`crate::physics::sensitivity`], [`Model::fill_change`]). On a smooth branch Δx = x(p + Δp) − x* agrees
-//! with Δx_lin to O(Δp²). Near a fold (a limit point, where the smallest eigenvalue
-//! of H tends to 0) it does not: past the fold the fabric snaps to another branch,
-//! and just before it the response grows like √Δp. A compressed StVK membrane has
+//! ([`crate::physics::sensitivity`], [`Model::fill_change`]). On a smooth branch
+//! Δx = x(p + Δp) − x* agrees with Δx_lin to O(Δp²). Near a fold (a limit point,
+//! where the smallest eigenvalue of H tends to 0) it does not: past the fold the
+//! fabric snaps to another branch, and just before it the response grows like √Δp. A compressed StVK membrane has
 //! several nearby equilibria, and a design optimized hard towards its target can
 //! end close to such a point although H is positive definite there.
 //!
@@ -29,10 +29,14 @@
 //! definite at x*), is reported as such and not flagged.
 
 use nalgebra::Vector3;
-use serde::Serialize;
 
 use crate::physics::{Hydrostatic, Load, Model};
 use crate::solve::{Equilibrium, NewtonParams, Solver};
+
+mod cases;
+
+use cases::{perturbations, Perturbation};
+pub use cases::{Case, Response, Robustness};
 
 /// Relative residual the linear predictions' solves must meet (that of the
 /// optimizer's forward solves).
@@ -82,107 +86,6 @@ pub enum RobustnessError {
         /// Its value.
         value: f64,
     },
-}
-
-/// The response to one perturbed load.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct Case {
-    /// The change, e.g. `density+2%` or `level-1%` (of the height).
-    pub load: String,
-    /// The same as a caster would say it, e.g. "2 % denser plaster".
-    pub description: String,
-    /// The perturbed density, kg/m³.
-    pub density_kg_m3: f64,
-    /// The perturbed fill level along up, m.
-    pub fill_level_m: f64,
-    /// Whether the perturbed solve reached its tolerance.
-    pub converged: bool,
-    /// Its relative force residual (NaN when it could not run).
-    pub residual_rel: f64,
-    /// Its Newton iterations.
-    pub newton_iterations: usize,
-    /// Largest vertex move of the linear prediction, m (None: H not positive
-    /// definite, or its solve missed the tolerance).
-    pub linear_move_m: Option<f64>,
-    /// The solved response (absent when the solve failed).
-    #[serde(flatten)]
-    pub response: Option<Response>,
-    /// Whether the response marks a nearby fold (module doc).
-    pub near_fold: bool,
-    /// Why the solve failed, if it did.
-    pub error: Option<String>,
-}
-
-/// Where and how far a perturbed equilibrium moved from the design's.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct Response {
-    /// Largest vertex move, m.
-    pub max_move_m: f64,
-    /// The same over the bounding-box diagonal of the design's equilibrium.
-    pub max_move_rel_diag: f64,
-    /// Largest distance between the solved and the predicted positions, m
-    /// (None without a linear prediction).
-    pub nonlinear_move_m: Option<f64>,
-    /// The vertex that moves most.
-    pub vertex: usize,
-    /// Its position in the design's equilibrium, m.
-    pub position_m: [f64; 3],
-    /// Its height along up, 0 at the bottom and 1 at the top of the equilibrium.
-    pub height_fraction: f64,
-    /// Whether the perturbed equilibrium is strictly stable (its exact Hessian
-    /// positive definite).
-    pub stable: bool,
-}
-
-/// The responses of one design.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct Robustness {
-    /// One per perturbation tried.
-    pub cases: Vec<Case>,
-    /// Whether any case is flagged.
-    pub near_fold: bool,
-}
-
-/// A perturbation: its name, its description and the perturbed fill.
-struct Perturbation {
-    name: String,
-    description: String,
-    fill: Hydrostatic,
-}
-
-/// The perturbations of `options` for fill `hy` and height `height` (m).
-fn perturbations(hy: &Hydrostatic, height: f64, o: &RobustnessOptions) -> Vec<Perturbation> {
-    let pct = |f: f64| (1e4 * f).round() / 1e2;
-    let mut out = Vec::new();
-    if o.density_rel > 0.0 {
-        let p = pct(o.density_rel);
-        for (sign, word, s) in [('+', "denser", 1.0), ('-', "lighter", -1.0)] {
-            out.push(Perturbation {
-                name: format!("density{sign}{p}%"),
-                description: format!("{p} % {word} plaster"),
-                fill: Hydrostatic {
-                    density: hy.density * (1.0 + s * o.density_rel),
-                    ..*hy
-                },
-            });
-        }
-    }
-    if o.level_rel > 0.0 {
-        let drop = o.level_rel * height;
-        out.push(Perturbation {
-            name: format!("level-{}%", pct(o.level_rel)),
-            description: format!(
-                "stopping the pour {:.1} mm ({} % of the height) short of the rim",
-                drop * 1e3,
-                pct(o.level_rel)
-            ),
-            fill: Hydrostatic {
-                fill_level: hy.fill_level - drop,
-                ..*hy
-            },
-        });
-    }
-    out
 }
 
 /// The largest norm of a per-vertex field and its vertex.
@@ -336,38 +239,5 @@ impl Base<'_> {
             stable,
         });
         case
-    }
-}
-
-impl Robustness {
-    /// One warning per flagged or failed case, e.g. "the design is near a
-    /// snap-through: 2 % denser plaster moves the fabric 17.5 mm at vertex 812
-    /// (40 % of the height) …".
-    pub fn warnings(&self) -> Vec<String> {
-        let flagged = |c: &Case, r: &Response| {
-            format!(
-                "the design is near a snap-through: {} moves the fabric {:.1} mm at vertex {} ({:.0} % of the height; the linear response predicts {:.1} mm){}; a cast may not match the prediction",
-                c.description,
-                r.max_move_m * 1e3,
-                r.vertex,
-                100.0 * r.height_fraction,
-                c.linear_move_m.unwrap_or(f64::NAN) * 1e3,
-                if r.stable { "" } else { " to an equilibrium that is not stable" }
-            )
-        };
-        let failed = |c: &Case, e: &str| {
-            format!(
-                "the robustness check could not solve the design under {} ({e}): how a cast responds to a small load change is unknown",
-                c.description
-            )
-        };
-        self.cases
-            .iter()
-            .filter_map(|c| match (&c.response, &c.error) {
-                (Some(r), _) if c.near_fold => Some(flagged(c, r)),
-                (_, Some(e)) => Some(failed(c, e)),
-                _ => None,
-            })
-            .collect()
     }
 }
