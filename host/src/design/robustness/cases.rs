@@ -118,13 +118,16 @@ impl Robustness {
     /// (40 % of the height) …".
     pub fn warnings(&self) -> Vec<String> {
         let flagged = |c: &Case, r: &Response| {
+            let linear = match c.linear_move_m {
+                Some(l) => format!("the linear response predicts {:.1} mm", l * 1e3),
+                None => "no linear prediction: the design's own equilibrium is not strictly stable (its Hessian is not positive definite)".into(),
+            };
             format!(
-                "the design is near a snap-through: {} moves the fabric {:.1} mm at vertex {} ({:.0} % of the height; the linear response predicts {:.1} mm){}; a cast may not match the prediction",
+                "the design is near a snap-through: {} moves the fabric {:.1} mm at vertex {} ({:.0} % of the height; {linear}){}; a cast may not match the prediction",
                 c.description,
                 r.max_move_m * 1e3,
                 r.vertex,
                 100.0 * r.height_fraction,
-                c.linear_move_m.unwrap_or(f64::NAN) * 1e3,
                 if r.stable { "" } else { " to an equilibrium that is not stable" }
             )
         };
@@ -142,5 +145,60 @@ impl Robustness {
                 _ => None,
             })
             .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn flagged_case(linear_move_m: Option<f64>) -> Robustness {
+        Robustness {
+            cases: vec![Case {
+                load: "density-2%".into(),
+                description: "2 % lighter plaster".into(),
+                density_kg_m3: 1764.0,
+                fill_level_m: 0.25,
+                converged: true,
+                residual_rel: 1e-8,
+                newton_iterations: 28,
+                linear_move_m,
+                response: Some(Response {
+                    max_move_m: 6.3e-4,
+                    max_move_rel_diag: 8e-4,
+                    nonlinear_move_m: None,
+                    vertex: 2023,
+                    position_m: [0.0; 3],
+                    height_fraction: 0.58,
+                    stable: false,
+                }),
+                near_fold: true,
+                error: None,
+            }],
+            near_fold: true,
+        }
+    }
+
+    #[test]
+    fn a_flag_without_a_linear_prediction_says_why_instead_of_nan() {
+        let w = flagged_case(None).warnings();
+        assert_eq!(w.len(), 1);
+        assert!(!w[0].contains("NaN"), "{}", w[0]);
+        assert!(
+            w[0].contains("own equilibrium is not strictly stable"),
+            "{}",
+            w[0]
+        );
+        assert!(
+            w[0].contains("0.6 mm at vertex 2023 (58 % of the height"),
+            "{}",
+            w[0]
+        );
+        let w = flagged_case(Some(2e-4)).warnings();
+        assert!(
+            w[0].contains("the linear response predicts 0.2 mm"),
+            "{}",
+            w[0]
+        );
     }
 }
