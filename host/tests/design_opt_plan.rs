@@ -10,26 +10,36 @@ use export_support::{egg, meshes};
 use formwork::physics::{plate_stiffness, Material};
 use std::process::Command;
 
-fn plan(model: &std::path::Path, out: &std::path::Path, extra: &[&str]) -> std::process::Output {
+/// `formwork plan MODEL --json --out OUT ARGS…`.
+fn plan_with(
+    model: &std::path::Path,
+    out: &std::path::Path,
+    args: &[&str],
+) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_formwork"))
         .arg("plan")
         .arg(model)
-        .args([
-            "--panels",
-            "4",
-            "--starts",
-            "1",
-            "--iterations",
-            "4",
-            "--resolution",
-            "300",
-            "--json",
-            "--out",
-        ])
+        .args(["--json", "--out"])
         .arg(out)
-        .args(extra)
+        .args(args)
         .output()
         .unwrap()
+}
+
+/// [`plan_with`] on the egg's small budget (4 panels, one start, 4 iterations,
+/// about 300 working vertices) plus `extra`.
+fn plan(model: &std::path::Path, out: &std::path::Path, extra: &[&str]) -> std::process::Output {
+    let base = [
+        "--panels",
+        "4",
+        "--starts",
+        "1",
+        "--iterations",
+        "4",
+        "--resolution",
+        "300",
+    ];
+    plan_with(model, out, &[&base[..], extra].concat())
 }
 
 #[test]
@@ -126,14 +136,20 @@ fn every_start_reports_its_deviation_and_a_closer_one_is_named() {
     let dir = tempfile::tempdir().unwrap();
     let model = egg(dir.path());
     let out = dir.path().join("out");
-    let o = Command::new(env!("CARGO_BIN_EXE_formwork"))
-        .arg("plan")
-        .arg(&model)
-        .args(["--panels", "4", "--starts", "2", "--iterations", "3"])
-        .args(["--resolution", "300", "--json", "--out"])
-        .arg(&out)
-        .output()
-        .unwrap();
+    let o = plan_with(
+        &model,
+        &out,
+        &[
+            "--panels",
+            "4",
+            "--starts",
+            "2",
+            "--iterations",
+            "3",
+            "--resolution",
+            "300",
+        ],
+    );
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("one JSON object");
     let runs = v["runs"].as_array().unwrap();
@@ -219,22 +235,23 @@ fn an_orientation_the_filter_removed_is_reported_as_filtered() {
     let Some(meshes) = meshes() else { return };
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
-    let o = Command::new(env!("CARGO_BIN_EXE_formwork"))
-        .arg("plan")
-        .arg(meshes.join("S_round.stl"))
-        .args(["--units", "mm", "--size", "0.5", "--resolution", "600"])
-        .args([
+    let o = plan_with(
+        &meshes.join("S_round.stl"),
+        &out,
+        &[
+            "--units",
+            "mm",
+            "--size",
+            "0.5",
+            "--resolution",
+            "600",
             "--starts",
             "1",
             "--iterations",
             "10",
             "--no-supports",
-            "--json",
-        ])
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .unwrap();
+        ],
+    );
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "stderr: {stderr}");
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("one JSON object");
