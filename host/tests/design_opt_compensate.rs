@@ -3,7 +3,8 @@
 //! by exactly 1/s² (closed form, relative to the pass on the unstretched state), an
 //! equilibrium on the target is a fixed point, the first-order predictor of the
 //! equilibrium after a panel change is second-order accurate, and the Sobolev
-//! smoother keeps each panel's mean (the translation gauge) while spreading a spike.
+//! smoother keeps each panel's mean (the translation gauge) while spreading a spike;
+//! a line-search trial's solve is capped at full load.
 
 mod design_support;
 
@@ -168,6 +169,48 @@ fn predictor_is_second_order_accurate() {
     }
     // Halving the step quarters the error (second order), within slack.
     assert!(errors[1] < 0.35 * errors[0], "errors {errors:?}");
+}
+
+/// A line-search trial gets a capped solve at full load: too few iterations fail
+/// without falling back to load continuation (no lower load level is reached),
+/// and enough give the same equilibrium as the uncapped solve. Each solve gets a
+/// fresh evaluator: the solver carries its last diagonal shift from solve to
+/// solve, and on compressed fabric another path may end at another equilibrium.
+#[test]
+fn trial_solve_is_capped_at_full_load() {
+    use formwork::design::optimize::evaluate::EvalError;
+    let design = egg_in_four_panels(true);
+    let problem = problem(&design);
+    let params = problem.params_of(&design, up());
+    let full = Evaluator::new(&problem, newton())
+        .point(&params, None, None)
+        .expect("solve");
+    let iterations = full.equilibrium.stats.iterations;
+    eprintln!(
+        "uncapped solve: {iterations} Newton iterations, {} load levels",
+        full.equilibrium.stats.load_levels
+    );
+    assert!(iterations > 2, "the egg needs more than two iterations");
+    let target = problem.target.positions.clone();
+    match Evaluator::new(&problem, newton()).trial(&params, &target, 2) {
+        Err(EvalError::NotConverged { load_factor, .. }) => assert_eq!(load_factor, 0.0),
+        other => panic!(
+            "a trial with 2 iterations: {:?}",
+            other.map(|p| p.eval.value)
+        ),
+    }
+    let trial = Evaluator::new(&problem, newton())
+        .trial(&params, &target, iterations + 5)
+        .expect("trial with room");
+    assert!(trial.equilibrium.residual_rel <= 1e-12);
+    let moved = trial
+        .equilibrium
+        .positions
+        .iter()
+        .zip(&full.equilibrium.positions)
+        .map(|(a, b)| (a - b).norm())
+        .fold(0.0, f64::max);
+    assert!(moved < 1e-9, "trial and full solve differ by {moved:e} m");
 }
 
 #[test]

@@ -100,6 +100,37 @@ impl<'a> Evaluator<'a> {
         warm: Option<&[Point3<f64>]>,
         suspended: Option<&[usize]>,
     ) -> Result<Point, EvalError> {
+        let newton = self.newton.clone();
+        self.solve_point(params, warm, suspended, &newton)
+    }
+
+    /// [`Evaluator::point`] for a line-search trial, which the caller may refuse:
+    /// the solve gets `max_iterations` Newton iterations at
+    /// full load and no load continuation. A converged trial is the same point;
+    /// one that needs more has jumped to a far equilibrium (plan's failed trials
+    /// on G_round went on for 400 iterations through halved loads and still
+    /// failed), and a shorter step is the cheaper answer.
+    pub fn trial(
+        &mut self,
+        params: &Params,
+        warm: &[Point3<f64>],
+        max_iterations: usize,
+    ) -> Result<Point, EvalError> {
+        let newton = NewtonParams {
+            max_iterations,
+            stage_iterations: max_iterations,
+            ..self.newton.clone()
+        };
+        self.solve_point(params, Some(warm), None, &newton)
+    }
+
+    fn solve_point(
+        &mut self,
+        params: &Params,
+        warm: Option<&[Point3<f64>]>,
+        suspended: Option<&[usize]>,
+        newton: &NewtonParams,
+    ) -> Result<Point, EvalError> {
         let problem = self.problem;
         let sus = suspended.map_or_else(|| problem.suspended(&params.up), <[usize]>::to_vec);
         let model = problem.model(params, &sus)?;
@@ -118,7 +149,7 @@ impl<'a> Evaluator<'a> {
         }
         self.forward_solves += 1;
         let t = std::time::Instant::now();
-        let eq = piece.solver.solve(&model, &x0, &self.newton)?;
+        let eq = piece.solver.solve(&model, &x0, newton)?;
         tracing::debug!(
             newton_iterations = eq.stats.iterations,
             factorizations = eq.stats.factorizations,

@@ -113,7 +113,7 @@ pub(super) fn line_search(
                 .collect(),
             None => cur.equilibrium.positions.clone(),
         };
-        let result = ev.point(&params, Some(&warm), None);
+        let result = ev.trial(&params, &warm, options.trial_iterations);
         let bound = cur.eval.value + options.armijo * alpha * slope;
         if crosses && !matches!(&result, Ok(p) if p.eval.value <= bound) {
             orientation_held = true;

@@ -47,6 +47,11 @@ pub struct OptimizeOptions {
     pub armijo: f64,
     /// Trials per line search. Default 8.
     pub max_trials: usize,
+    /// Newton iterations a line-search trial's solve may take, at full load
+    /// only, before the trial counts as failed and the step is shortened
+    /// ([`super::evaluate::Evaluator::trial`]). Default 150: the longest
+    /// converged trial of plan on S, bunny and G_round took 116.
+    pub trial_iterations: usize,
     /// L-BFGS memory. Default 8.
     pub memory: usize,
     /// Whether trial solves start from the first-order prediction of the
@@ -81,6 +86,7 @@ impl Default for OptimizeOptions {
             remesh_aspect: 0.8,
             armijo: 1e-4,
             max_trials: 8,
+            trial_iterations: 150,
             memory: 8,
             predictor: false,
             smoothing_edges: 0.0,
