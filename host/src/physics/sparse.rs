@@ -78,18 +78,7 @@ impl SymmetricCsc {
 
     /// y = (A + shift·I)·x using both triangles.
     pub fn mul_vec(&self, x: &[f64], shift: f64) -> Vec<f64> {
-        let mut y: Vec<f64> = x.iter().map(|v| v * shift).collect();
-        for c in 0..self.n {
-            for k in self.col_ptr[c]..self.col_ptr[c + 1] {
-                let r = self.row_idx[k];
-                let v = self.values[k];
-                y[r] += v * x[c];
-                if r != c {
-                    y[c] += v * x[r];
-                }
-            }
-        }
-        y
+        lower_mul_vec(&self.col_ptr, &self.row_idx, &self.values, x, shift)
     }
 
     /// Mean absolute diagonal entry (0 for an empty matrix).
@@ -111,6 +100,30 @@ impl SymmetricCsc {
         }
         m
     }
+}
+
+/// y = (A + shift·I)·x for the symmetric A whose lower triangle is `values` on
+/// the CSC pattern (`col_ptr`, `row_idx`), using both triangles; A's
+/// dimension is `x.len()`.
+pub fn lower_mul_vec(
+    col_ptr: &[usize],
+    row_idx: &[usize],
+    values: &[f64],
+    x: &[f64],
+    shift: f64,
+) -> Vec<f64> {
+    let mut y: Vec<f64> = x.iter().map(|v| v * shift).collect();
+    for c in 0..x.len() {
+        for k in col_ptr[c]..col_ptr[c + 1] {
+            let r = row_idx[k];
+            let v = values[k];
+            y[r] += v * x[c];
+            if r != c {
+                y[c] += v * x[r];
+            }
+        }
+    }
+    y
 }
 
 /// Slot table of one element over its vertices: entry (a·3+p, b·3+q) of the

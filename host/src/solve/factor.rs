@@ -1,13 +1,15 @@
-//! Sparse Cholesky of the symmetric Hessian with faer: symbolic analysis once
-//! per pattern, numeric factorization per Newton step with a diagonal shift,
-//! and every solve's residual checked (faer returns Ok on singular matrices).
+//! Numeric sparse Cholesky factors of the shifted Hessian (made by
+//! [`super::SymbolicFactor`]) and their solves, every solve's residual checked
+//! (faer returns Ok on singular matrices).
 
-use faer::linalg::solvers::Solve;
-use faer::sparse::linalg::solvers::{Llt, SymbolicLlt};
-use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
-use faer::{Mat, Side};
+use std::sync::{Arc, Weak};
 
-use crate::physics::sparse::SymmetricCsc;
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::sparse::linalg::cholesky::{simplicial, supernodal, SymbolicCholeskyRaw};
+use faer::{Conj, MatMut, Par};
+
+use super::symbolic::{Analysis, Pool};
+use crate::physics::sparse::lower_mul_vec;
 
 /// Why a factorization or solve failed.
 #[derive(Debug, thiserror::Error, Clone, PartialEq)]
@@ -34,63 +36,54 @@ pub enum FactorError {
     BadRhs(String),
 }
 
-/// Symbolic Cholesky of one pattern, reused for every numeric factorization.
-#[derive(Clone, Debug)]
-pub struct SymbolicFactor {
-    pattern: SymbolicSparseColMat<usize>,
-    symbolic: SymbolicLlt<usize>,
-}
-
-/// A numeric factorization of A + σI, with A kept for residual checks.
+/// A numeric factorization of A + σI, with A's values kept for residual checks.
 #[derive(Clone, Debug)]
 pub struct Factor {
-    llt: Llt<usize, f64>,
-    matrix: SymmetricCsc,
+    analysis: Arc<Analysis>,
+    /// Where the factor values go when this factor is dropped.
+    pool: Weak<Pool>,
+    /// faer's factor values of P(A + σI)Pᵀ.
+    l: Vec<f64>,
+    /// A's lower triangle on the analysed pattern (without the shift).
+    values: Vec<f64>,
     /// The diagonal shift σ the factorization holds, N/m.
     pub shift: f64,
+}
+
+impl Drop for Factor {
+    fn drop(&mut self) {
+        if let Some(pool) = self.pool.upgrade() {
+            pool.give(std::mem::take(&mut self.l));
+        }
+    }
 }
 
 fn norm(v: &[f64]) -> f64 {
     v.iter().map(|x| x * x).sum::<f64>().sqrt()
 }
 
-impl SymbolicFactor {
-    /// Analyses `a`'s lower-triangle pattern (fill-reducing ordering included).
-    pub fn new(a: &SymmetricCsc) -> Result<Self, FactorError> {
-        let pattern =
-            SymbolicSparseColMat::new_checked(a.n, a.n, a.col_ptr.clone(), None, a.row_idx.clone());
-        let symbolic = SymbolicLlt::try_new(pattern.as_ref(), Side::Lower)
-            .map_err(|e| FactorError::Faer(format!("{e:?}")))?;
-        Ok(Self { pattern, symbolic })
-    }
-
-    /// Numeric Cholesky of a + shift·I (a must have this pattern).
-    pub fn factor(&self, a: &SymmetricCsc, shift: f64) -> Result<Factor, FactorError> {
-        let mut values = a.values.clone();
-        for &k in &a.diag {
-            values[k] += shift;
-        }
-        let mat = SparseColMatRef::new(self.pattern.as_ref(), &values);
-        match Llt::try_new_with_symbolic(self.symbolic.clone(), mat, Side::Lower) {
-            Ok(llt) => Ok(Factor {
-                llt,
-                matrix: a.clone(),
-                shift,
-            }),
-            Err(faer::sparse::linalg::LltError::Numeric(_)) => {
-                Err(FactorError::NotPositiveDefinite { shift })
-            }
-            Err(e) => Err(FactorError::Faer(format!("{e:?}"))),
-        }
-    }
-}
-
 impl Factor {
+    pub(super) fn new(
+        analysis: Arc<Analysis>,
+        pool: Weak<Pool>,
+        l: Vec<f64>,
+        values: Vec<f64>,
+        shift: f64,
+    ) -> Self {
+        Self {
+            analysis,
+            pool,
+            l,
+            values,
+            shift,
+        }
+    }
+
     /// Solves (A + σI)·x = b (refined once when the first residual is above
     /// `tolerance`), and returns x with its relative
     /// residual ‖(A + σI)x − b‖/‖b‖; errors when that exceeds `tolerance`.
     pub fn solve(&self, b: &[f64], tolerance: f64) -> Result<(Vec<f64>, f64), FactorError> {
-        let n = self.matrix.n;
+        let n = self.analysis.n;
         if b.len() != n {
             return Err(FactorError::BadRhs(format!(
                 "length {} for a {n}×{n} system",
@@ -130,23 +123,29 @@ impl Factor {
         self.raw_solve(b)
     }
 
+    /// x = Pᵀ·(L·Lᴴ)⁻¹·P·b.
     fn raw_solve(&self, b: &[f64]) -> Vec<f64> {
-        let rhs = Mat::<f64>::from_fn(b.len(), 1, |i, _| b[i]);
-        let sol = self.llt.solve(&rhs);
-        (0..b.len()).map(|i| sol[(i, 0)]).collect()
+        let an = &self.analysis;
+        let mut x: Vec<f64> = an.fwd.iter().map(|&i| b[i]).collect();
+        let mut mem = MemBuffer::new(an.solve_req);
+        let stack = MemStack::new(&mut mem);
+        let rhs = MatMut::from_column_major_slice_mut(&mut x, an.n, 1);
+        match an.symbolic.raw() {
+            SymbolicCholeskyRaw::Simplicial(s) => simplicial::SimplicialLltRef::new(s, &self.l)
+                .solve_in_place_with_conj(Conj::No, rhs, Par::Seq, stack),
+            SymbolicCholeskyRaw::Supernodal(s) => supernodal::SupernodalLltRef::new(s, &self.l)
+                .solve_in_place_with_conj(Conj::No, rhs, Par::Seq, stack),
+        }
+        an.inv.iter().map(|&i| x[i]).collect()
     }
 
     /// (A + σI)x − b.
     fn residual(&self, x: &[f64], b: &[f64]) -> Vec<f64> {
-        let mut ax = self.matrix.mul_vec(x, self.shift);
+        let an = &self.analysis;
+        let mut ax = lower_mul_vec(&an.col_ptr, &an.row_idx, &self.values, x, self.shift);
         for (a, bi) in ax.iter_mut().zip(b) {
             *a -= bi;
         }
         ax
-    }
-
-    /// The matrix A this factorization was built from (without the shift).
-    pub fn matrix(&self) -> &SymmetricCsc {
-        &self.matrix
     }
 }

@@ -8,13 +8,17 @@ pub mod newton;
 pub mod params;
 pub mod relax;
 mod step;
+mod symbolic;
+#[cfg(test)]
+mod symbolic_tests;
 pub mod trust;
 
 pub use equilibrium::Equilibrium;
-pub use factor::{Factor, FactorError, SymbolicFactor};
+pub use factor::{Factor, FactorError};
 pub use newton::Solver;
 pub use params::{Method, NewtonParams, SolveStats};
 pub use relax::RelaxParams;
+pub use symbolic::SymbolicFactor;
 
 use crate::physics::PhysicsError;
 

@@ -12,9 +12,10 @@ use std::ops::ControlFlow;
 use nalgebra::{Point3, Vector3};
 
 use super::equilibrium::Equilibrium;
-use super::factor::{Factor, FactorError, SymbolicFactor};
+use super::factor::{Factor, FactorError};
 pub use super::params::{Method, NewtonParams, SolveStats};
 use super::step::cap_step;
+use super::symbolic::SymbolicFactor;
 use super::SolveError;
 use crate::physics::{Assembler, Evaluation, HessianKind, Model};
 
