@@ -89,6 +89,11 @@ impl DesignReoptimizer {
             max_forward_solves: supports.reoptimize_forward_solves,
             optimize_orientation: false,
             optimize_rest_lengths: true,
+            // Placement compares the configurations it tries by their deviation
+            // after a bounded budget; a walk-back would shift each by a different
+            // number of iterations (and cost up to nine checks per support). The
+            // written design's own check reports on the final result.
+            robustness: None,
             ..optimize.clone()
         };
         let problem = Problem::new(&base, options.physical.clone(), options.weights);

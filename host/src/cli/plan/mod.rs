@@ -32,8 +32,9 @@ use formwork::physics::{BendingStiffness, MembraneModel, Model};
 use formwork::solve::Solver;
 use formwork::supports::{place_and_optimize, SupportArgs, SupportError};
 use report::{
-    closer_start_warning, metrics, supports_out, worst_spot, write_human, DeviationOut,
-    EqualizationOut, ObjectiveOut, OrientationOut, PhysicsOut, Report, Seconds, StabilityOut,
+    closer_start_warning, metrics, supports_out, walk_back_warning, worst_spot, write_human,
+    DeviationOut, EqualizationOut, ObjectiveOut, OrientationOut, PhysicsOut, Report, Seconds,
+    StabilityOut,
 };
 use std::path::PathBuf;
 use std::time::Instant;
@@ -286,6 +287,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
         ));
     }
     warnings.extend(stability.filtered_warning());
+    warnings.extend(walk_back_warning(&best.walk_back, &best.deviation));
     warnings.extend(closer_start_warning(&found.runs));
     if final_deviation.max_rel_diag > 0.015 || final_deviation.mean_rel_diag > 0.003 {
         let remedy = if supported.is_some() {
@@ -354,6 +356,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
         remeshes_kept: best.remeshes.iter().filter(|r| r.kept).count(),
         orientation_holds: best.orientation_holds,
         compensation: best.compensation.clone(),
+        walk_back: best.walk_back.clone(),
         runs: found.runs.clone(),
         supports: supported
             .as_ref()

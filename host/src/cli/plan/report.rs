@@ -4,6 +4,7 @@
 //! equalization, solved again); the figures before equalization sit beside them.
 
 use formwork::design::optimize::figures::Deviation;
+use formwork::design::optimize::robust::WalkBack;
 use formwork::design::optimize::search::RunSummary;
 use formwork::design::settle::Settled;
 use formwork::design::stability_map::{MapSample, StabilityMap};
@@ -255,6 +256,9 @@ pub(super) struct Report {
     /// trial moved the suspension set.
     pub orientation_holds: usize,
     pub compensation: formwork::design::optimize::compensate::Compensation,
+    /// The robustness check of the best start's optimized design (before
+    /// supports and equalization) and the iterations it walked back.
+    pub walk_back: WalkBack,
     pub runs: Vec<RunSummary>,
     /// Null with --no-supports.
     pub supports: Option<SupportsOut>,
@@ -400,9 +404,15 @@ fn starts(runs: &[RunSummary]) -> String {
     runs.iter()
         .map(|run| {
             let [x, y, z] = run.start;
+            let robust = match (run.robust, run.walked_back) {
+                (Some(true), 0) => String::new(),
+                (Some(true), n) => format!(", {n} iterations walked back"),
+                (Some(false), _) => ", near a snap-through".into(),
+                (None, _) => String::new(),
+            };
             let end = match (&run.deviation, &run.error) {
                 (Some(d), _) => format!(
-                    "objective {:.4e}, max {:.2} %, mean {:.2} %",
+                    "objective {:.4e}, max {:.2} %, mean {:.2} %{robust}",
                     run.objective,
                     100.0 * d.max_rel_diag,
                     100.0 * d.mean_rel_diag
@@ -440,6 +450,96 @@ pub(super) fn closer_start_warning(runs: &[RunSummary]) -> Option<String> {
     })
 }
 
+/// The first flagged case of `r` as a clause: what moves the fabric how far
+/// against the linear prediction.
+fn flagged_move(r: &formwork::design::robustness::Robustness) -> String {
+    r.cases
+        .iter()
+        .find_map(|c| {
+            let m = c.response.as_ref().filter(|_| c.near_fold)?;
+            let linear = c
+                .linear_move_m
+                .map_or("no linear prediction".to_string(), |l| {
+                    format!("{:.2} mm predicted", l * 1e3)
+                });
+            Some(format!(
+                "{} moves it {:.2} mm against {linear}{}",
+                c.description,
+                m.max_move_m * 1e3,
+                if m.stable {
+                    ""
+                } else {
+                    ", to an unstable equilibrium"
+                }
+            ))
+        })
+        .unwrap_or_else(|| "a perturbed load leaves its branch".into())
+}
+
+/// The optimizer's robustness check as one report row (None when it did not run).
+pub(super) fn walk_back_line(w: &WalkBack) -> Option<String> {
+    if let Some(e) = &w.error {
+        return Some(format!("not checked: {e}"));
+    }
+    let robust = w.robust()?;
+    let checked = match w.checked {
+        1 => "1 design checked".to_string(),
+        n => format!("{n} designs checked"),
+    };
+    Some(match (&w.dropped, robust) {
+        (Some(d), true) => format!(
+            "passes after {} dropped ({checked}; the dropped design: max {:.2} mm, mean {:.2} mm, {})",
+            match w.walked_back {
+                1 => "the last iteration was".to_string(),
+                n => format!("the last {n} iterations were"),
+            },
+            d.deviation.max_m * 1e3,
+            d.deviation.mean_m * 1e3,
+            flagged_move(&d.robustness)
+        ),
+        (_, true) => format!("passes ({checked})"),
+        (_, false) => format!(
+            "near a snap-through, no earlier iterate passes ({checked}): {}",
+            w.robustness.as_ref().map_or(String::new(), flagged_move)
+        ),
+    })
+}
+
+/// The warning due when the optimizer had to walk back, or found no iterate
+/// that passes its robustness check.
+pub(super) fn walk_back_warning(w: &WalkBack, optimized: &Deviation) -> Option<String> {
+    if let Some(e) = &w.error {
+        return Some(format!(
+            "the robustness check of the optimized design could not run ({e}): whether it lies near a snap-through is unknown"
+        ));
+    }
+    match (&w.dropped, w.robust()?) {
+        (Some(d), true) => Some(format!(
+            "{}: {} near a snap-through ({}); the design returned is the newest earlier iterate that passes the robustness check (max {:.2} % instead of {:.2} %, mean {:.2} % instead of {:.2} % of the diagonal)",
+            match w.walked_back {
+                1 => "the last iteration was dropped".to_string(),
+                n => format!("the last {n} iterations were dropped"),
+            },
+            if w.walked_back == 1 { "it lies" } else { "they lie" },
+            flagged_move(&d.robustness),
+            100.0 * optimized.max_rel_diag,
+            100.0 * d.deviation.max_rel_diag,
+            100.0 * optimized.mean_rel_diag,
+            100.0 * d.deviation.mean_rel_diag
+        )),
+        (_, true) => None,
+        (_, false) => Some(format!(
+            "the optimized design lies near a snap-through ({}) and {}: it is returned as optimized; a cast may not match the prediction",
+            w.robustness.as_ref().map_or(String::new(), flagged_move),
+            match w.checked.saturating_sub(1) {
+                0 => "no earlier iterate was checked".to_string(),
+                1 => "the one earlier iterate checked does not pass either".to_string(),
+                n => format!("none of the {n} earlier iterates checked passes"),
+            }
+        )),
+    }
+}
+
 /// The report's metric rows.
 pub(super) fn metrics(r: &Report) -> Vec<Metric> {
     let mut out = vec![
@@ -452,6 +552,11 @@ pub(super) fn metrics(r: &Report) -> Vec<Metric> {
         ),
         Metric::new("deviation (naive panels)", mm(&r.deviation.naive)),
         Metric::new("deviation (optimized)", mm(&r.deviation.optimized)),
+    ];
+    if let Some(line) = walk_back_line(&r.walk_back) {
+        out.push(Metric::new("robustness (optimized)", line));
+    }
+    out.extend([
         Metric::new("deviation (written design)", mm(&r.deviation.final_)),
         Metric::new(
             "stability Φ(d), Φ̂(d)",
@@ -459,7 +564,7 @@ pub(super) fn metrics(r: &Report) -> Vec<Metric> {
         ),
         Metric::new("physics", r.physics.describe()),
         Metric::new("starts (best first)", starts(&r.runs)),
-    ];
+    ]);
     if let Some(s) = &r.supports {
         out.push(Metric::new("deviation without supports", mm(&s.without)));
         out.push(Metric::new("deviation with supports", mm(&s.with)));
@@ -543,6 +648,9 @@ pub(super) fn write_human(w: &mut dyn Write, r: &Report) -> std::io::Result<()> 
         r.compensation.passes.len()
     )?;
     writeln!(w, "optimized     {}", dev(&r.deviation.optimized))?;
+    if let Some(line) = walk_back_line(&r.walk_back) {
+        writeln!(w, "robust (opt.) {line}")?;
+    }
     if let Some(s) = &r.supports {
         writeln!(w, "unsupported   {}", dev(&s.without))?;
         writeln!(w, "supported     {}", dev(&s.with_before_equalization))?;
@@ -615,7 +723,125 @@ mod tests {
                 ..Deviation::default()
             }),
             error: None,
+            robust: Some(true),
+            walked_back: 0,
+            robustness_checks: 1,
         }
+    }
+
+    fn checked(near_fold: bool) -> formwork::design::robustness::Robustness {
+        use formwork::design::robustness::{Case, Response, Robustness};
+        let moved = if near_fold { 0.0058 } else { 0.0004 };
+        Robustness {
+            cases: vec![Case {
+                load: "density+2%".into(),
+                description: "2 % denser plaster".into(),
+                density_kg_m3: 1152.6,
+                fill_level_m: 0.4,
+                converged: true,
+                residual_rel: 1e-7,
+                newton_iterations: 6,
+                linear_move_m: Some(0.00041),
+                response: Some(Response {
+                    max_move_m: moved,
+                    max_move_rel_diag: moved / 0.5,
+                    nonlinear_move_m: Some(moved - 0.00041),
+                    vertex: 380,
+                    position_m: [0.0; 3],
+                    height_fraction: 0.3,
+                    stable: true,
+                }),
+                near_fold,
+                error: None,
+            }],
+            near_fold,
+        }
+    }
+
+    fn deviation(max_rel: f64, mean_rel: f64) -> Deviation {
+        Deviation {
+            max_m: 0.5 * max_rel,
+            mean_m: 0.5 * mean_rel,
+            rms_m: 0.5 * mean_rel,
+            max_rel_diag: max_rel,
+            mean_rel_diag: mean_rel,
+        }
+    }
+
+    #[test]
+    fn the_walk_back_is_reported_and_warned_about() {
+        use formwork::design::optimize::robust::Dropped;
+        let kept = deviation(0.0352, 0.0068);
+        let off = WalkBack::default();
+        assert_eq!(
+            (walk_back_line(&off), walk_back_warning(&off, &kept)),
+            (None, None)
+        );
+        let passes = WalkBack {
+            robustness: Some(checked(false)),
+            checked: 1,
+            ..WalkBack::default()
+        };
+        assert_eq!(
+            walk_back_line(&passes).as_deref(),
+            Some("passes (1 design checked)")
+        );
+        assert_eq!(walk_back_warning(&passes, &kept), None);
+        let walked = WalkBack {
+            robustness: Some(checked(false)),
+            walked_back: 3,
+            checked: 4,
+            dropped: Some(Dropped {
+                objective: 1e-3,
+                deviation: deviation(0.0334, 0.0068),
+                robustness: checked(true),
+            }),
+            ..WalkBack::default()
+        };
+        let w = walk_back_warning(&walked, &kept).expect("a warning");
+        assert!(w.starts_with("the last 3 iterations were dropped: they lie near a snap-through (2 % denser plaster moves it 5.80 mm against 0.41 mm predicted)"), "{w}");
+        assert!(
+            w.contains("max 3.52 % instead of 3.34 %, mean 0.68 % instead of 0.68 %"),
+            "{w}"
+        );
+        let line = walk_back_line(&walked).expect("a row");
+        assert!(
+            line.starts_with("passes after the last 3 iterations were dropped (4 designs checked"),
+            "{line}"
+        );
+        let one = WalkBack {
+            walked_back: 1,
+            ..walked.clone()
+        };
+        let w = walk_back_warning(&one, &kept).unwrap();
+        assert!(
+            w.starts_with("the last iteration was dropped: it lies near"),
+            "{w}"
+        );
+        let none = WalkBack {
+            robustness: Some(checked(true)),
+            checked: 9,
+            ..WalkBack::default()
+        };
+        let w = walk_back_warning(&none, &kept).expect("a warning");
+        assert!(
+            w.contains("none of the 8 earlier iterates checked passes"),
+            "{w}"
+        );
+        assert!(walk_back_line(&none)
+            .unwrap()
+            .starts_with("near a snap-through, no earlier iterate passes (9 designs checked)"));
+        let failed = WalkBack {
+            error: Some("the model has no hydrostatic fill".into()),
+            ..WalkBack::default()
+        };
+        assert!(walk_back_warning(&failed, &kept)
+            .unwrap()
+            .contains("could not run (the model has no hydrostatic fill)"));
+        assert_eq!(
+            walk_back_line(&failed).as_deref(),
+            Some("not checked: the model has no hydrostatic fill")
+        );
     }
 
     #[test]

@@ -33,6 +33,7 @@ mod options;
 pub mod problem;
 mod remesh;
 pub mod restart;
+pub mod robust;
 pub mod search;
 pub mod smooth;
 mod variables;
@@ -51,6 +52,7 @@ use lbfgs::Memory;
 use line_search::line_search;
 pub use options::{forward_defaults, OptimizeOptions};
 pub use problem::{Params, Physical, Problem};
+use robust::{remember, Trail, Trailed, WalkBack};
 use smooth::Smoother;
 use variables::Layout;
 
@@ -124,9 +126,10 @@ pub struct Optimized {
     /// the remeshed design's objective, a new baseline (its index is
     /// [`restart::Remeshing::history_index`]), then that design's iterations.
     pub history: Vec<f64>,
-    /// Index in `history` of the returned design's last accepted objective: the
-    /// last entry, or one before a remesh whose design ended worse
-    /// ([`restart`]: the returned design is the leg end that deviates least).
+    /// Index in `history` of the returned design's objective: the last entry,
+    /// one before a remesh whose design ended worse ([`restart`]: the returned
+    /// design is the leg end that deviates least), or an earlier iterate when
+    /// the leg's end was near a snap-through ([`robust`]).
     pub history_index: usize,
     /// Orientations of the accepted iterates (the start first).
     pub visited: Vec<Vector3<f64>>,
@@ -146,6 +149,9 @@ pub struct Optimized {
     /// The remeshes tried, in order; `design` carries those marked
     /// [`restart::Remeshing::kept`] (a prefix).
     pub remeshes: Vec<restart::Remeshing>,
+    /// The robustness check of the result and the walk-back to an earlier
+    /// iterate ([`robust`]; empty when [`OptimizeOptions::robustness`] is None).
+    pub walk_back: WalkBack,
 }
 
 /// Optimizes `design` from its own panels and orientation (or `start_up` when it has
@@ -211,10 +217,13 @@ pub fn optimize_from(
         &bvh,
         &mut run,
         options.max_remeshes > 0,
+        Trail::new(),
         options,
     );
     drop(ev);
+    let target = problem.target.clone();
     let done = restart::continue_remeshed(design.clone(), problem, leg, &mut run, options);
+    let (done, walk_back) = robust::walk_back(done, &target, &bvh, options);
     let (problem, cur) = (&done.problem, done.point);
     let mut out = done.design;
     problem.store(
@@ -251,6 +260,7 @@ pub fn optimize_from(
         residual_rel: cur.equilibrium.residual_rel,
         params: cur.params,
         remeshes: run.remeshes,
+        walk_back,
     })
 }
 
@@ -279,16 +289,21 @@ enum LegEnd {
     },
 }
 
-/// The last point of a leg, its aspect limit and how it ended.
+/// The last point of a leg, its aspect limit, how it ended and the accepted
+/// iterates before its last point that [`robust`] may walk back to.
 struct Leg {
     point: Point,
     max_aspect: f64,
     end: LegEnd,
+    trail: Trail,
 }
 
 /// L-BFGS from `start` (gradient `grad`) on the evaluator's problem until a stop,
 /// or with `may_remesh` until the aspect limit holds it back. Accepted iterates
-/// go into `run`; the evaluator's counters are `run`'s on entry and exit.
+/// go into `run`, and the points they replace into `trail` (the leg's, or the
+/// one of the same design's leg before it; at most
+/// [`OptimizeOptions::walk_back`] and only with the robustness check on); the
+/// evaluator's counters are `run`'s on entry and exit.
 #[allow(clippy::too_many_arguments)]
 fn descend(
     ev: &mut Evaluator<'_>,
@@ -298,8 +313,10 @@ fn descend(
     bvh: &Bvh,
     run: &mut Run,
     may_remesh: bool,
+    mut trail: Trail,
     options: &OptimizeOptions,
 ) -> Leg {
+    let keep = options.robustness.map_or(0, |_| options.walk_back);
     let problem = ev.problem();
     let smoother = if options.smoothing_edges > 0.0 {
         match Smoother::new(problem, options.smoothing_edges) {
@@ -368,7 +385,16 @@ fn descend(
                 tracing::warn!(%e, "adjoint failed at an accepted point; stopping there");
                 let decrease = cur.eval.value - point.eval.value;
                 if decrease > 0.0 {
-                    cur = point;
+                    let previous = std::mem::replace(&mut cur, point);
+                    let history_index = run.history.len() - 1;
+                    remember(
+                        &mut trail,
+                        Trailed {
+                            point: previous,
+                            history_index,
+                        },
+                        keep,
+                    );
                     run.iterations += 1;
                     run.history.push(cur.eval.value);
                     run.visited.push(cur.params.up.into_inner());
@@ -391,7 +417,16 @@ fn descend(
         );
         z = z_new;
         g = g_new;
-        cur = point;
+        let previous = std::mem::replace(&mut cur, point);
+        let history_index = run.history.len() - 1;
+        remember(
+            &mut trail,
+            Trailed {
+                point: previous,
+                history_index,
+            },
+            keep,
+        );
         held = refused && worn(&cur.params);
         run.iterations += 1;
         run.history.push(cur.eval.value);
@@ -411,5 +446,6 @@ fn descend(
         point: cur,
         max_aspect: layout.max_aspect,
         end,
+        trail,
     }
 }

@@ -5,6 +5,7 @@
 use super::compensate::CompensateOptions;
 use super::problem::Physical;
 use crate::design::objective::Weights;
+use crate::design::robustness::RobustnessOptions;
 use crate::solve::NewtonParams;
 
 /// Every tunable of the local optimization.
@@ -64,6 +65,14 @@ pub struct OptimizeOptions {
     /// Strain compensation of the start (see [`super::compensate`]); default: no passes
     /// (see [`OptimizeOptions::compensated`]).
     pub compensate: CompensateOptions,
+    /// The robustness check of the result ([`crate::design::robustness`]) and the
+    /// walk-back to an earlier iterate when it is flagged ([`super::robust`]);
+    /// None: no check. Default None (see [`OptimizeOptions::compensated`]).
+    pub robustness: Option<RobustnessOptions>,
+    /// Earlier accepted iterates checked at most, newest first, when the result
+    /// is flagged; 0 checks the result alone. Each check costs one warm
+    /// solve per perturbation (0.4–2 s at 3000 vertices). Default 8.
+    pub walk_back: usize,
 }
 
 impl Default for OptimizeOptions {
@@ -94,6 +103,8 @@ impl Default for OptimizeOptions {
                 passes: 0,
                 ..CompensateOptions::default()
             },
+            robustness: None,
+            walk_back: 8,
         }
     }
 }
@@ -104,12 +115,14 @@ impl OptimizeOptions {
     /// the trial solves and a Sobolev-smoothed panel gradient (4 edge lengths). Both change the path the optimizer takes through a
     /// non-convex landscape (wrinkled, compressed fabric has several equilibria),
     /// so the plain defaults stay as they were for callers whose figures rest on
-    /// them.
+    /// them. The result is checked for robustness ([`RobustnessOptions::default`])
+    /// and walked back when it lies near a snap-through ([`super::robust`]).
     pub fn compensated() -> Self {
         Self {
             predictor: true,
             smoothing_edges: 4.0,
             compensate: CompensateOptions::default(),
+            robustness: Some(RobustnessOptions::default()),
             ..Self::default()
         }
     }

@@ -50,6 +50,7 @@ use super::figures::Deviation;
 use super::problem::{Params, Problem};
 pub use super::remesh::RestartError;
 use super::remesh::{carry, remesh};
+use super::robust::Trail;
 use super::variables::Layout;
 use super::{descend, Leg, LegEnd, OptimizeOptions, Run, StopReason, ADJOINT_TOLERANCE};
 use crate::mesh::Bvh;
@@ -84,7 +85,8 @@ pub struct Remeshing {
 /// The end of an optimization: the returned design (variables not yet stored),
 /// that design's problem, its point, why the optimization stopped, the point's
 /// deviation from the starting design's target, how many remeshes the design
-/// carries and the index in the history of its objective.
+/// carries, the index in the history of its objective and the accepted iterates
+/// of its leg before it ([`super::robust`]).
 pub(super) struct Done {
     pub design: Design,
     pub problem: Problem,
@@ -93,6 +95,7 @@ pub(super) struct Done {
     pub deviation: Deviation,
     pub remeshes_kept: usize,
     pub history_index: usize,
+    pub trail: Trail,
 }
 
 /// Follows `leg` (run on `design`, whose problem is `problem`) through the
@@ -107,14 +110,15 @@ pub(super) fn continue_remeshed(
 ) -> Done {
     let target = problem.target.clone();
     let bvh = Bvh::new(&target);
-    let end = |design, problem, point: Point, stop, run: &Run| Done {
-        deviation: Deviation::measure(&target, &bvh, &point.equilibrium.positions),
+    let end = |design, problem, leg: Leg, stop, run: &Run| Done {
+        deviation: Deviation::measure(&target, &bvh, &leg.point.equilibrium.positions),
         remeshes_kept: run.remeshes.len(),
         history_index: run.history.len() - 1,
         design,
         problem,
-        point,
+        point: leg.point,
         stop,
+        trail: leg.trail,
     };
     let (last, handed_over) = follow(design, problem, leg, run, options, &end);
     let last_deviation = last.deviation;
@@ -154,12 +158,12 @@ fn follow(
     mut leg: Leg,
     run: &mut Run,
     options: &OptimizeOptions,
-    end: &dyn Fn(Design, Problem, Point, StopReason, &Run) -> Done,
+    end: &dyn Fn(Design, Problem, Leg, StopReason, &Run) -> Done,
 ) -> (Done, Option<Done>) {
     let mut handed_over: Option<Done> = None;
     loop {
         let failed_search = match leg.end {
-            LegEnd::Stop(stop) => return (end(design, problem, leg.point, stop, run), handed_over),
+            LegEnd::Stop(stop) => return (end(design, problem, leg, stop, run), handed_over),
             LegEnd::Remesh { failed_search } => failed_search,
         };
         let held_stop = if failed_search {
@@ -169,7 +173,7 @@ fn follow(
         };
         // The remeshed design's solve and at least one trial.
         if run.forward_solves + 2 > options.max_forward_solves {
-            return (end(design, problem, leg.point, held_stop, run), handed_over);
+            return (end(design, problem, leg, held_stop, run), handed_over);
         }
         match remesh(&design, &problem, &leg, options) {
             Ok((new_design, transfer, remeshing)) => {
@@ -188,6 +192,7 @@ fn follow(
                     None,
                     true,
                     may_remesh,
+                    &mut Trail::new(),
                     run,
                     options,
                 ) {
@@ -202,7 +207,7 @@ fn follow(
                         let old_design = std::mem::replace(&mut design, new_design);
                         let old_problem = std::mem::replace(&mut problem, new_problem);
                         let old = std::mem::replace(&mut leg, next);
-                        let mut before = end(old_design, old_problem, old.point, held_stop, run);
+                        let mut before = end(old_design, old_problem, old, held_stop, run);
                         before.remeshes_kept = kept_remeshes;
                         before.history_index = history_index - 1;
                         run.remeshes.push(Remeshing {
@@ -227,18 +232,21 @@ fn follow(
         }
         if failed_search {
             let stop = StopReason::LineSearchFailed;
-            return (end(design, problem, leg.point, stop, run), handed_over);
+            return (end(design, problem, leg, stop, run), handed_over);
         }
         let (params, positions) = (&leg.point.params, &leg.point.equilibrium.positions);
         let limit = Some(leg.max_aspect);
+        // The same design goes on: its iterates stay candidates for the walk-back.
+        let mut trail = std::mem::take(&mut leg.trail);
         match start_leg(
-            &problem, params, positions, limit, false, false, run, options,
+            &problem, params, positions, limit, false, false, &mut trail, run, options,
         ) {
             Ok(next) => leg = next,
             Err(e) => {
                 tracing::warn!(%e, "re-solving the current design failed; stopping there");
+                leg.trail = trail;
                 let stop = StopReason::LineSearchFailed;
-                return (end(design, problem, leg.point, stop, run), handed_over);
+                return (end(design, problem, leg, stop, run), handed_over);
             }
         }
     }
@@ -246,7 +254,7 @@ fn follow(
 
 /// Solves `params` of `problem` warm started from `warm`, pushes its objective to
 /// the history when it is a `baseline`, and runs a leg from there (its aspect
-/// limit `limit` when given).
+/// limit `limit` when given) that takes over `trail` once the solve succeeded.
 #[allow(clippy::too_many_arguments)]
 fn start_leg(
     problem: &Problem,
@@ -255,6 +263,7 @@ fn start_leg(
     limit: Option<f64>,
     baseline: bool,
     may_remesh: bool,
+    trail: &mut Trail,
     run: &mut Run,
     options: &OptimizeOptions,
 ) -> Result<Leg, EvalError> {
@@ -275,7 +284,8 @@ fn start_leg(
         layout.max_aspect = limit;
     }
     let bvh = Bvh::new(&problem.target);
+    let trail = std::mem::take(trail);
     Ok(descend(
-        &mut ev, layout, point, &grad, &bvh, run, may_remesh, options,
+        &mut ev, layout, point, &grad, &bvh, run, may_remesh, trail, options,
     ))
 }

@@ -1,7 +1,11 @@
 //! The orientation search of paper §6.3 with the real local optimization: the
 //! sampling loop of [`crate::design::sampling`] picks starts from the stability map,
 //! each start runs [`super::optimize`] (runs of a batch in parallel through rayon,
-//! each forward solve sequential inside), and the smallest final objective wins.
+//! each forward solve sequential inside, the robustness check and walk-back of
+//! [`super::robust`] too), and the smallest final objective wins — among the
+//! starts whose returned design passes the robustness check when any does: a
+//! design near a snap-through is ranked after every one that is not (then
+//! those whose check did not run, then failed starts), each group by objective.
 
 use nalgebra::{Unit, Vector3};
 
@@ -27,6 +31,13 @@ pub struct RunSummary {
     pub deviation: Option<Deviation>,
     /// Why the run failed, if it did.
     pub error: Option<String>,
+    /// Whether the run's design passes the robustness check (None: not
+    /// checked, or the run failed).
+    pub robust: Option<bool>,
+    /// Accepted iterations the walk-back dropped ([`super::robust`]).
+    pub walked_back: usize,
+    /// Designs the robustness check looked at.
+    pub robustness_checks: usize,
 }
 
 /// What the search returns.
@@ -93,16 +104,28 @@ pub fn search(
     options: &OptimizeOptions,
 ) -> Result<SearchResult, SearchError> {
     let local = Local { design, options };
-    let candidates = sample_orientations(map, &local, sampling);
+    let mut candidates = sample_orientations(map, &local, sampling);
+    // Stable: each group keeps the sampling's order by objective.
+    candidates.sort_by_key(|c| match &c.run.outcome {
+        Ok(o) if o.walk_back.robust() == Some(true) => 0,
+        Ok(o) if o.walk_back.robust().is_none() => 1,
+        Ok(_) => 2,
+        Err(_) => 3,
+    });
     let samples = map.samples();
     let mut runs = Vec::with_capacity(candidates.len());
     let mut best = None;
     let mut first_error = None;
     for c in candidates {
         let start = samples[c.start_index].direction;
-        let (end, deviation, error) = match &c.run.outcome {
-            Ok(o) => (o.params.up.into_inner(), Some(o.deviation), None),
-            Err(e) => (start, None, Some(e.clone())),
+        let (end, deviation, error, walk) = match &c.run.outcome {
+            Ok(o) => (
+                o.params.up.into_inner(),
+                Some(o.deviation),
+                None,
+                Some(&o.walk_back),
+            ),
+            Err(e) => (start, None, Some(e.clone()), None),
         };
         runs.push(RunSummary {
             start: start.into(),
@@ -111,6 +134,9 @@ pub fn search(
             objective: c.run.objective,
             deviation,
             error: error.clone(),
+            robust: walk.and_then(|w| w.robust()),
+            walked_back: walk.map_or(0, |w| w.walked_back),
+            robustness_checks: walk.map_or(0, |w| w.checked),
         });
         match c.run.outcome {
             Ok(o) if best.is_none() => best = Some(o),
