@@ -12,7 +12,9 @@
 //! which is indefinite (the failed first try at shift 0 of every step).
 //! Prints, per matrix, factorizations (+ one solve) per CPU second with both
 //! paths, their ratio and the largest difference of the two solutions
-//! (0 = identical to the last bit).
+//! (0 = identical to the last bit); then what the parts of one Newton
+//! iteration cost at the equilibrium (assembly with and without a Hessian,
+//! the energy of a line-search trial, a factorization, a checked solve).
 //!
 //! `cargo bench -p formwork --bench factor`. Prints `SKIP` when the meshes are
 //! missing.
@@ -119,6 +121,20 @@ fn compare(a: &SymmetricCsc, shift: f64, round_s: f64) -> (f64, f64, f64, bool) 
     (rate(totals[0]), rate(totals[1]), diff, ok)
 }
 
+/// CPU milliseconds per call of `f`, over at least `total_s` CPU seconds.
+fn per_call_ms(total_s: f64, mut f: impl FnMut()) -> f64 {
+    let c = thread_cpu_seconds();
+    let mut n = 0;
+    loop {
+        f();
+        n += 1;
+        let t = thread_cpu_seconds() - c;
+        if t >= total_s {
+            return 1e3 * t / n as f64;
+        }
+    }
+}
+
 fn main() {
     faer::set_global_parallelism(faer::Par::Seq);
     let mesh = meshes().join("S.stl");
@@ -189,4 +205,52 @@ fn main() {
         );
     }
     println!("comparison CPU time {:.1} s", process_cpu_seconds() - c0);
+    let x = &eq.positions;
+    let exact = &cases[2].1;
+    let sym = SymbolicFactor::new(exact).unwrap();
+    let factor = sym.factor(exact, 0.0).unwrap();
+    let g = vec![1.0; exact.n];
+    let asm = &mut solver.assembler;
+    let parts = [
+        (
+            "evaluate, exact Hessian",
+            per_call_ms(0.5, || {
+                asm.evaluate(&model, x, 1.0, Some(HessianKind::Exact));
+            }),
+        ),
+        (
+            "evaluate, projected Hessian",
+            per_call_ms(0.5, || {
+                asm.evaluate(&model, x, 1.0, Some(HessianKind::Projected));
+            }),
+        ),
+        (
+            "evaluate, gradient only",
+            per_call_ms(0.5, || {
+                asm.evaluate(&model, x, 1.0, None);
+            }),
+        ),
+        (
+            "energy only",
+            per_call_ms(0.5, || {
+                asm.energy(&model, x, 1.0);
+            }),
+        ),
+        (
+            "numeric factorization",
+            per_call_ms(0.5, || {
+                sym.factor(exact, 0.0).unwrap();
+            }),
+        ),
+        (
+            "solve + residual check",
+            per_call_ms(0.5, || {
+                factor.solve(&g, 1e-8).unwrap();
+            }),
+        ),
+    ];
+    println!("one Newton iteration's parts at the equilibrium, CPU ms per call:");
+    for (name, ms) in parts {
+        println!("  {name:<40} {ms:>8.3}");
+    }
 }

@@ -10,7 +10,7 @@ use nalgebra::{Point3, Vector3};
 use super::bending::Bending;
 use super::membrane::subtract_geometric;
 use super::model::{Load, Model};
-use super::sparse::{element_pairs, element_slots, scatter, SymmetricCsc};
+use super::sparse::{element_pairs, element_slots, scatter, SlotTable, SymmetricCsc};
 
 /// Which Hessian to assemble.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -68,10 +68,10 @@ pub struct Assembler {
     /// The projected Hessian on the same pattern, filled by
     /// [`Assembler::evaluate_pair`] (which puts the exact one in `hessian`).
     pub projected: SymmetricCsc,
-    tri_slots: Vec<u32>,
-    string_slots: Vec<Vec<u32>>,
-    cable_slots: Vec<Vec<u32>>,
-    vertex_slots: Vec<u32>,
+    tri_slots: SlotTable,
+    string_slots: SlotTable,
+    cable_slots: SlotTable,
+    vertex_slots: SlotTable,
     /// The bending Hessian on the pattern (constant; empty when bending is off).
     bending_values: Vec<f64>,
 }
@@ -111,35 +111,33 @@ impl Assembler {
             element_pairs(&block, &s.vertices, &mut pairs);
         }
         let hessian = SymmetricCsc::from_block_pattern(free, &mut pairs);
-        let tri_slots = model
-            .faces
-            .iter()
-            .flat_map(|f| element_slots(&hessian, &block, f))
-            .collect();
-        let string_slots = string_vertices
-            .iter()
-            .map(|vs| element_slots(&hessian, &block, vs))
-            .collect();
-        let cable_slots = model
-            .cables
-            .iter()
-            .map(|c| element_slots(&hessian, &block, &c.vertices))
-            .collect();
-        let vertex_slots = (0..model.n_vertices)
-            .flat_map(|v| element_slots(&hessian, &block, &[v]))
-            .collect();
+        let tri_slots = SlotTable::new(
+            model
+                .faces
+                .iter()
+                .map(|f| element_slots(&hessian, &block, f)),
+        );
+        let string_slots = SlotTable::new(
+            string_vertices
+                .iter()
+                .map(|vs| element_slots(&hessian, &block, vs)),
+        );
+        let cable_slots = SlotTable::new(
+            model
+                .cables
+                .iter()
+                .map(|c| element_slots(&hessian, &block, &c.vertices)),
+        );
+        let vertex_slots =
+            SlotTable::new((0..model.n_vertices).map(|v| element_slots(&hessian, &block, &[v])));
         let mut bending_values = Vec::new();
         if !stencils.is_empty() {
             bending_values = vec![0.0; hessian.nnz()];
             for s in stencils {
                 let slots = element_slots(&hessian, &block, &s.vertices);
-                let m = 3 * s.vertices.len();
-                scatter(
-                    &mut bending_values,
-                    &slots,
-                    |i, j| Bending::element_entry(s, i, j),
-                    m,
-                );
+                scatter(&mut bending_values, &slots, |i, j| {
+                    Bending::element_entry(s, i, j)
+                });
             }
         }
         Self {
@@ -285,28 +283,27 @@ impl Assembler {
                 h += hl;
             }
             if hessian.is_some() {
-                let slots = &self.tri_slots[81 * t..81 * t + 81];
-                scatter(values, slots, |i, j| h[(i, j)], 9);
+                scatter(values, self.tri_slots.get(t), |i, j| h[(i, j)]);
             }
         }
-        for (s, slots) in model.strings.iter().zip(&self.string_slots) {
+        for (k, s) in model.strings.iter().enumerate() {
             let ((we, g, h), _) = s.evaluate(x);
             terms.strings += we;
             for (a, &(v, _)) in s.attachment.iter().enumerate() {
                 ext[v] += g.fixed_rows::<3>(3 * a);
             }
             if hessian.is_some() {
-                scatter(values, slots, |i, j| h[(i, j)], h.nrows());
+                scatter(values, self.string_slots.get(k), |i, j| h[(i, j)]);
             }
         }
-        for (c, slots) in model.cables.iter().zip(&self.cable_slots) {
+        for (k, c) in model.cables.iter().enumerate() {
             let ((we, g, h), _) = c.evaluate(x);
             terms.cables += we;
             for (a, &v) in c.vertices.iter().enumerate() {
                 ext[v] += g.fixed_rows::<3>(3 * a);
             }
             if hessian.is_some() {
-                scatter(values, slots, |i, j| h[(i, j)], h.nrows());
+                scatter(values, self.cable_slots.get(k), |i, j| h[(i, j)]);
             }
         }
         for p in &model.planes {
@@ -318,8 +315,7 @@ impl Assembler {
                 terms.planes += we;
                 ext[v] += g;
                 if hessian.is_some() {
-                    let slots = &self.vertex_slots[9 * v..9 * v + 9];
-                    scatter(values, slots, |i, j| h[(i, j)], 3);
+                    scatter(values, self.vertex_slots.get(v), |i, j| h[(i, j)]);
                 }
             }
         }
@@ -334,20 +330,15 @@ impl Assembler {
         if pair {
             self.projected.values.copy_from_slice(&self.hessian.values);
             for (t, gneg) in &corrections {
-                let slots = &self.tri_slots[81 * t..81 * t + 81];
+                let slots = self.tri_slots.get(*t);
                 let minus = -gneg;
-                scatter(
-                    &mut self.projected.values,
-                    slots,
-                    |i, j| {
-                        if i % 3 == j % 3 {
-                            minus[(i / 3, j / 3)]
-                        } else {
-                            0.0
-                        }
-                    },
-                    9,
-                );
+                scatter(&mut self.projected.values, slots, |i, j| {
+                    if i % 3 == j % 3 {
+                        minus[(i / 3, j / 3)]
+                    } else {
+                        0.0
+                    }
+                });
             }
         }
         let mut external_force = 0.0;

@@ -1,10 +1,6 @@
 //! The sparse symmetric Hessian: lower triangle in compressed sparse columns,
 //! its pattern built once per model and element-to-slot tables for assembly.
 
-/// Marks an element-matrix entry that is not stored (upper triangle or a
-/// fixed degree of freedom).
-pub const NO_SLOT: u32 = u32::MAX;
-
 /// A symmetric matrix stored as its lower triangle (row ≥ column) in CSC.
 /// Units are those of the Hessian it holds (N/m).
 #[derive(Clone, Debug)]
@@ -126,29 +122,65 @@ pub fn lower_mul_vec(
     y
 }
 
-/// Slot table of one element over its vertices: entry (a·3+p, b·3+q) of the
-/// element matrix goes to `slots[(a·3+p)·3n + b·3+q]`, or nowhere.
-pub fn element_slots(h: &SymmetricCsc, block: &[Option<usize>], vertices: &[usize]) -> Vec<u32> {
-    let m = 3 * vertices.len();
-    let mut slots = vec![NO_SLOT; m * m];
+/// Where one element matrix goes in the Hessian: (i, j, slot) for every entry
+/// (i, j) of the element matrix (row a·3+p for corner a's component p) that
+/// the lower triangle stores, in row-major order. Entries of the upper
+/// triangle and of fixed vertices are left out, so assembly visits only what
+/// it adds.
+pub type ElementSlots = Vec<(u16, u16, u32)>;
+
+/// The [`ElementSlots`] of one element over `vertices` (`block`: free index of
+/// each vertex).
+pub fn element_slots(
+    h: &SymmetricCsc,
+    block: &[Option<usize>],
+    vertices: &[usize],
+) -> ElementSlots {
+    let mut slots = Vec::new();
     for (a, &va) in vertices.iter().enumerate() {
-        for (b, &vb) in vertices.iter().enumerate() {
-            let (Some(ka), Some(kb)) = (block[va], block[vb]) else {
-                continue;
-            };
-            let (da, db) = (3 * ka, 3 * kb);
-            for p in 0..3 {
+        for p in 0..3 {
+            for (b, &vb) in vertices.iter().enumerate() {
+                let (Some(ka), Some(kb)) = (block[va], block[vb]) else {
+                    continue;
+                };
                 for q in 0..3 {
-                    let (r, c) = (da + p, db + q);
+                    let (r, c) = (3 * ka + p, 3 * kb + q);
                     if r >= c {
                         let s = h.slot(r, c).expect("pattern holds every element pair");
-                        slots[(3 * a + p) * m + 3 * b + q] = s as u32;
+                        slots.push(((3 * a + p) as u16, (3 * b + q) as u16, s as u32));
                     }
                 }
             }
         }
     }
     slots
+}
+
+/// The [`ElementSlots`] of a list of elements, in one array.
+#[derive(Clone, Debug, Default)]
+pub struct SlotTable {
+    start: Vec<usize>,
+    slots: Vec<(u16, u16, u32)>,
+}
+
+impl SlotTable {
+    /// The table of `elements`' slots, in order.
+    pub fn new(elements: impl IntoIterator<Item = ElementSlots>) -> Self {
+        let mut table = Self {
+            start: vec![0],
+            slots: Vec::new(),
+        };
+        for e in elements {
+            table.slots.extend(e);
+            table.start.push(table.slots.len());
+        }
+        table
+    }
+
+    /// Element k's slots.
+    pub fn get(&self, k: usize) -> &[(u16, u16, u32)] {
+        &self.slots[self.start[k]..self.start[k + 1]]
+    }
 }
 
 /// Every pair of free vertex blocks an element couples.
@@ -162,14 +194,10 @@ pub fn element_pairs(block: &[Option<usize>], vertices: &[usize], out: &mut Vec<
     }
 }
 
-/// Adds a dense element matrix (row-major, m×m) into `values` through `slots`.
-pub fn scatter(values: &mut [f64], slots: &[u32], local: impl Fn(usize, usize) -> f64, m: usize) {
-    for i in 0..m {
-        for j in 0..m {
-            let s = slots[i * m + j];
-            if s != NO_SLOT {
-                values[s as usize] += local(i, j);
-            }
-        }
+/// Adds an element matrix, entry (i, j) given by `local`, into `values`
+/// through its `slots`.
+pub fn scatter(values: &mut [f64], slots: &[(u16, u16, u32)], local: impl Fn(usize, usize) -> f64) {
+    for &(i, j, s) in slots {
+        values[s as usize] += local(i as usize, j as usize);
     }
 }

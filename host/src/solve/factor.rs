@@ -98,9 +98,10 @@ impl Factor {
             return Ok((vec![0.0; n], 0.0));
         }
         let mut x = self.raw_solve(b);
-        let mut rel = norm(&self.residual(&x, b)) / bn;
+        let r = self.residual(&x, b);
+        let mut rel = norm(&r) / bn;
         if rel > tolerance {
-            let dx = self.raw_solve(&self.residual(&x, b));
+            let dx = self.raw_solve(&r);
             let refined: Vec<f64> = x.iter().zip(&dx).map(|(a, d)| a - d).collect();
             let rel2 = norm(&self.residual(&refined, b)) / bn;
             if rel2 < rel {
