@@ -122,6 +122,23 @@ fn plan_reports_the_issue_fields_and_writes_the_design() {
     }
     assert!(rb["near_fold"].is_boolean());
     assert!(v["seconds"]["robustness"].as_f64().unwrap() >= 0.0);
+    // The pour check: four levels up to the design's fill level, each converged,
+    // and the end state against the prediction and the target.
+    let pour = &v["pour"];
+    let levels = pour["levels"].as_array().expect("pour.levels");
+    assert_eq!(levels.len(), 4, "{pour}");
+    let heights: Vec<f64> = levels
+        .iter()
+        .map(|l| l["fill_level_m"].as_f64().unwrap())
+        .collect();
+    assert!(heights.windows(2).all(|w| w[0] < w[1]), "{heights:?}");
+    assert!(levels.iter().all(|l| l["converged"] == true), "{pour}");
+    let poured = &pour["poured"];
+    let departure = poured["max_departure_m"].as_f64().unwrap();
+    assert!(departure.is_finite() && departure >= 0.0, "{pour}");
+    assert!(poured["deviation"]["max_rel_diag"].as_f64().unwrap() >= 0.0);
+    assert!(pour["departs"].is_boolean());
+    assert!(v["seconds"]["pour"].as_f64().unwrap() >= 0.0);
     // The working mesh is the egg remeshed to about --resolution vertices.
     let n = v["vertices"].as_u64().unwrap();
     assert!((200..=400).contains(&n), "{n} working vertices");
@@ -148,10 +165,17 @@ fn every_start_reports_its_deviation_and_a_closer_one_is_named() {
             "3",
             "--resolution",
             "300",
+            "--pour-steps",
+            "0",
         ],
     );
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("one JSON object");
+    assert!(
+        v["pour"].is_null(),
+        "--pour-steps 0 skips the pour: {}",
+        v["pour"]
+    );
     let runs = v["runs"].as_array().unwrap();
     assert_eq!(runs.len(), 2, "{}", v["runs"]);
     let max = |r: &serde_json::Value| r["deviation"]["max_rel_diag"].as_f64().unwrap();

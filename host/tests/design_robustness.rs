@@ -12,29 +12,11 @@ use formwork::physics::rest::rest_from_surface_field;
 use formwork::physics::{Hydrostatic, Load, Material, Model, STANDARD_GRAVITY};
 use formwork::solve::{Equilibrium, NewtonParams, Solver};
 use nalgebra::Vector3;
-use physics_support::cup;
-
-const R: f64 = 0.042;
-const H: f64 = 0.21;
+use physics_support::filled_calibration_cylinder;
 
 /// The filled cylinder (hoop warp on the wall), its solver and its equilibrium.
 fn filled_cylinder() -> (Model, Solver, Equilibrium) {
-    let (x0, faces, rim) = cup(R, H, 24, 12, 4);
-    let rest = rest_from_surface_field(&x0, &faces, |c| {
-        if c.z > 1e-9 {
-            Vector3::new(-c.y, c.x, 0.0)
-        } else {
-            Vector3::x()
-        }
-    });
-    let mut m = Model::new(&x0, faces, rest, &Material::cotton(), &rim).unwrap();
-    m.set_load(Load::Hydrostatic(Hydrostatic {
-        density: 1130.0,
-        gravity: STANDARD_GRAVITY,
-        up: Vector3::z(),
-        fill_level: H,
-    }))
-    .unwrap();
+    let (m, x0, _) = filled_calibration_cylinder();
     let mut solver = Solver::new(&m).unwrap();
     let eq = solver.solve(&m, &x0, &NewtonParams::default()).unwrap();
     assert!(

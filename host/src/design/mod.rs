@@ -13,12 +13,14 @@
 //! - [`optimize`]: L-BFGS on panels, orientation and string lengths; the orientation search.
 //! - [`settle`]: the equilibrium and figures of a finished design as it is written.
 //! - [`robustness`]: its response to a slightly different plaster density or fill level.
+//! - [`pour`]: the equilibrium it reaches when filled level by level, as a cast is.
 
 pub mod adjoint;
 pub mod centroid;
 pub mod hull2d;
 pub mod objective;
 pub mod optimize;
+pub mod pour;
 pub mod render;
 pub mod robustness;
 pub mod sampling;

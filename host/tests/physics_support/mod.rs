@@ -1,12 +1,15 @@
 //! Shared helpers of the physics tests: a seeded generator, the cup mesh (a
 //! cylinder with a ringed bottom disk and an open rim, which `mesh::primitives`
-//! does not make) and the CalculiX runner.
+//! does not make), the paper's calibration cylinder filled to its rim, and the
+//! CalculiX runner.
 #![allow(dead_code)]
 
 pub mod calculix;
 pub mod naive;
 
 use formwork::physics::membrane::{Mat9, Vec9};
+use formwork::physics::rest::rest_from_surface_field;
+use formwork::physics::{Hydrostatic, Load, Material, Model, STANDARD_GRAVITY};
 use nalgebra::{DMatrix, DVector, Point3, Vector3};
 
 /// xorshift64*: deterministic, seeded, good enough for test states.
@@ -76,6 +79,30 @@ pub fn cup(
 }
 
 /// Relative difference ‖a − b‖ / ‖b‖.
+/// The paper's calibration cylinder, coarse (radius 42 mm, height 210 mm, 24
+/// segments, 12 wall rings, 4 bottom rings), cotton with the warp along the hoop
+/// on the wall, hung from its rim and filled to it with ρ = 1130 kg/m³. Returns
+/// the model, its rest (and target) positions and faces.
+pub fn filled_calibration_cylinder() -> (Model, Vec<Point3<f64>>, Vec<[usize; 3]>) {
+    let (x0, faces, rim) = cup(0.042, 0.21, 24, 12, 4);
+    let rest = rest_from_surface_field(&x0, &faces, |c| {
+        if c.z > 1e-9 {
+            Vector3::new(-c.y, c.x, 0.0)
+        } else {
+            Vector3::x()
+        }
+    });
+    let mut m = Model::new(&x0, faces.clone(), rest, &Material::cotton(), &rim).unwrap();
+    m.set_load(Load::Hydrostatic(Hydrostatic {
+        density: 1130.0,
+        gravity: STANDARD_GRAVITY,
+        up: Vector3::z(),
+        fill_level: 0.21,
+    }))
+    .unwrap();
+    (m, x0, faces)
+}
+
 pub fn rel(a: &[f64], b: &[f64]) -> f64 {
     let d: f64 = a
         .iter()

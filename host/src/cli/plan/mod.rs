@@ -18,6 +18,7 @@ use super::Ctx;
 use formwork::design::optimize::figures::Deviation;
 use formwork::design::optimize::search::search;
 use formwork::design::optimize::OptimizeOptions;
+use formwork::design::pour::{pour, Pour, PourOptions};
 use formwork::design::robustness::{check, Robustness, RobustnessOptions};
 use formwork::design::sampling::SamplingParams;
 use formwork::design::settle::{settle, SettleError};
@@ -95,6 +96,11 @@ pub struct Args {
     /// skips it).
     #[arg(long, value_name = "F", default_value_t = 0.01, value_parser = parse_fraction)]
     pub robustness_level: f64,
+    /// Pour check of the written design: fill levels, equally spaced from the
+    /// container's bottom to the fill level, solved in turn from the target
+    /// shape (0 skips it).
+    #[arg(long, value_name = "N", default_value_t = 4)]
+    pub pour_steps: u32,
     #[command(flatten)]
     pub supports: SupportArgs,
 }
@@ -268,12 +274,22 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
     let predicted = &settled.equilibrium.positions;
 
     // The written design against a slightly different plaster density or fill
-    // level: three warm solves from its equilibrium.
-    let t = Instant::now();
-    let spin = spinner("robustness check");
-    let robustness = robustness_check(args, &settled, &options)?;
+    // level (three warm solves from its equilibrium), and filled level by level
+    // as the cast will be (whether it ends on the predicted equilibrium): two
+    // independent checks, run side by side.
+    let spin = spinner("robustness and pour checks");
+    let (robustness, pour) = rayon::join(
+        || {
+            let t = Instant::now();
+            robustness_check(args, &settled, &options).map(|r| (r, t.elapsed().as_secs_f64()))
+        },
+        || {
+            let t = Instant::now();
+            pour_check(args, &design, &settled, &options).map(|p| (p, t.elapsed().as_secs_f64()))
+        },
+    );
+    let ((robustness, robustness_s), (pour, pour_s)) = (robustness?, pour?);
     spin.finish_and_clear();
-    let robustness_s = t.elapsed().as_secs_f64();
     let sewn_bvh = formwork::mesh::Bvh::new(&sewn);
     let before_equalization = Deviation::measure(&sewn, &sewn_bvh, last_predicted);
     let final_deviation = settled.deviation;
@@ -305,6 +321,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
         ));
     }
     warnings.extend(robustness.warnings());
+    warnings.extend(pour.as_ref().and_then(|p| p.warning(&final_deviation)));
     for w in &warnings {
         tracing::warn!("{w}");
     }
@@ -362,6 +379,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
             .as_ref()
             .map(|s| supports_out(s, &settled, &sewn, &sewn_bvh)),
         robustness,
+        pour,
         warnings,
         files: Vec::new(),
         seconds: Seconds {
@@ -373,6 +391,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
             supports: supports_s,
             equalization: equalization_s,
             robustness: robustness_s,
+            pour: pour_s,
             outputs: 0.0,
             write: 0.0,
             total: 0.0,
@@ -470,6 +489,38 @@ fn robustness_check(
         &options.newton,
         &o,
     )
+    .map_err(|e| failure(&e))
+}
+
+/// The pour check of the written design ([`formwork::design::pour`]), from the
+/// target shape of its sewn mesh; None with `--pour-steps 0`. A level that does
+/// not converge is reported in the result, not raised.
+fn pour_check(
+    args: &Args,
+    design: &formwork::model::Design,
+    settled: &formwork::design::settle::Settled,
+    options: &OptimizeOptions,
+) -> Result<Option<Pour>, Failure> {
+    if args.pour_steps == 0 {
+        return Ok(None);
+    }
+    let failure = |e: &dyn std::fmt::Display| Failure::new(Exit::Io, "pour check", e);
+    let target = formwork::export::from_design::target_mesh(design);
+    let mut solver = Solver::new(&settled.model).map_err(|e| failure(&e))?;
+    let o = PourOptions {
+        steps: args.pour_steps as usize,
+        ..PourOptions::default()
+    };
+    pour(
+        &settled.model,
+        &settled.equilibrium.positions,
+        &target.positions,
+        &target,
+        &mut solver,
+        &options.newton,
+        &o,
+    )
+    .map(Some)
     .map_err(|e| failure(&e))
 }
 

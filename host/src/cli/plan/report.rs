@@ -220,6 +220,8 @@ pub(super) struct Seconds {
     pub equalization: f64,
     /// The robustness check's perturbed solves.
     pub robustness: f64,
+    /// The pour check's level solves.
+    pub pour: f64,
     /// Rendering every output in memory and the rig plan's partial fills.
     pub outputs: f64,
     pub write: f64,
@@ -264,6 +266,8 @@ pub(super) struct Report {
     pub supports: Option<SupportsOut>,
     /// The written design under a slightly different density or fill level.
     pub robustness: formwork::design::robustness::Robustness,
+    /// The written design filled level by level (null with --pour-steps 0).
+    pub pour: Option<formwork::design::pour::Pour>,
     pub warnings: Vec<String>,
     pub files: Vec<String>,
     pub seconds: Seconds,
@@ -579,7 +583,27 @@ pub(super) fn metrics(r: &Report) -> Vec<Metric> {
             .into_iter()
             .map(|(k, v)| Metric::new(k, v)),
     );
+    out.extend(r.pour.as_ref().map(|p| Metric::new("pour", pour_line(p))));
     out
+}
+
+/// The pour check in one line: where the poured shape ends against the
+/// prediction, and how it misses the target.
+fn pour_line(p: &formwork::design::pour::Pour) -> String {
+    match &p.poured {
+        Some(e) => format!(
+            "{} levels: ends {:.2} mm from the prediction at vertex {} ({:.0} % of the height), mean {:.2} mm; deviation max {:.2} %, mean {:.3} %{}",
+            p.levels.len(),
+            e.max_departure_m * 1e3,
+            e.vertex,
+            100.0 * e.height_fraction,
+            e.mean_departure_m * 1e3,
+            100.0 * e.deviation.max_rel_diag,
+            100.0 * e.deviation.mean_rel_diag,
+            if p.departs { ": another equilibrium" } else { "" }
+        ),
+        None => format!("level {} did not converge", p.levels.len()),
+    }
 }
 
 /// One row per robustness case: the move, its linear prediction and where.
@@ -683,10 +707,13 @@ pub(super) fn write_human(w: &mut dyn Write, r: &Report) -> std::io::Result<()> 
     for (k, v) in robustness_lines(&r.robustness) {
         writeln!(w, "{k:<13} {v}")?;
     }
+    if let Some(p) = &r.pour {
+        writeln!(w, "pour          {}", pour_line(p))?;
+    }
     let s = &r.seconds;
     writeln!(
         w,
-        "seconds       load {:.2}, panels {:.2}, orientation {:.2}, optimization {:.2}, supports {:.2}, equalization {:.2}, robustness {:.2}, outputs {:.2}, write {:.2}, total {:.2}",
+        "seconds       load {:.2}, panels {:.2}, orientation {:.2}, optimization {:.2}, supports {:.2}, equalization {:.2}, robustness {:.2}, pour {:.2}, outputs {:.2}, write {:.2}, total {:.2}",
         s.load,
         s.panels,
         s.orientation,
@@ -694,6 +721,7 @@ pub(super) fn write_human(w: &mut dyn Write, r: &Report) -> std::io::Result<()> 
         s.supports,
         s.equalization,
         s.robustness,
+        s.pour,
         s.outputs,
         s.write,
         s.total
