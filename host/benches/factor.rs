@@ -5,7 +5,8 @@
 //! workspace allocated per call, the matrix cloned into the factor), measured
 //! in the same run on the same matrices, alternating.
 //!
-//! Matrices: the naive design of S.stl (../shared/meshes, mm, scaled to 0.5 m,
+//! Matrices: the naive design of S.stl (or the mesh named by the first
+//! argument; ../shared/meshes, mm, scaled to 0.5 m,
 //! default working mesh, 8 panels, StVK, no supports) hung along its most
 //! stable direction — the projected Hessian at the target (the first Newton
 //! step), the exact one at the equilibrium, and the exact one at the target,
@@ -16,8 +17,8 @@
 //! iteration cost at the equilibrium (assembly with and without a Hessian,
 //! the energy of a line-search trial, a factorization, a checked solve).
 //!
-//! `cargo bench -p formwork --bench factor`. Prints `SKIP` when the meshes are
-//! missing.
+//! `cargo bench -p formwork --bench factor [-- G_round.stl]`. Prints `SKIP`
+//! when the mesh is missing.
 
 mod support;
 
@@ -28,7 +29,7 @@ use faer::{Mat, Side};
 use formwork::design::optimize::{OptimizeOptions, Problem};
 use formwork::mesh::intake::Units;
 use formwork::physics::sparse::SymmetricCsc;
-use formwork::physics::HessianKind;
+use formwork::physics::{HessianKind, Load};
 use formwork::solve::{Solver, SymbolicFactor};
 use support::{meshes, plan_design, process_cpu_seconds};
 
@@ -137,7 +138,11 @@ fn per_call_ms(total_s: f64, mut f: impl FnMut()) -> f64 {
 
 fn main() {
     faer::set_global_parallelism(faer::Par::Seq);
-    let mesh = meshes().join("S.stl");
+    let name = std::env::args()
+        .skip(1)
+        .find(|a| !a.starts_with('-'))
+        .unwrap_or_else(|| "S.stl".into());
+    let mesh = meshes().join(&name);
     if !mesh.exists() {
         eprintln!("SKIP: {} missing", mesh.display());
         return;
@@ -180,7 +185,7 @@ fn main() {
         ),
     ];
     println!(
-        "numeric Cholesky + solve, S.stl naive design ({} vertices, {} dofs), one core, CPU time",
+        "numeric Cholesky + solve, {name} naive design ({} vertices, {} dofs), one core, CPU time",
         model.n_vertices, cases[0].1.n
     );
     println!(
@@ -210,8 +215,30 @@ fn main() {
     let sym = SymbolicFactor::new(exact).unwrap();
     let factor = sym.factor(exact, 0.0).unwrap();
     let g = vec![1.0; exact.n];
+    let corners: Vec<[nalgebra::Vector3<f64>; 3]> =
+        model.faces.iter().map(|f| f.map(|v| x[v].coords)).collect();
+    let hydrostatic = match &model.load {
+        Load::Hydrostatic(h) => *h,
+        _ => unreachable!("plan models are filled"),
+    };
     let asm = &mut solver.assembler;
     let parts = [
+        (
+            "membrane element terms, all triangles",
+            per_call_ms(0.5, || {
+                for (e, c) in model.membrane.iter().zip(&corners) {
+                    std::hint::black_box(e.energy_gradient_hessian_split(c));
+                }
+            }),
+        ),
+        (
+            "hydrostatic element terms, all triangles",
+            per_call_ms(0.5, || {
+                for c in &corners {
+                    std::hint::black_box(hydrostatic.energy_gradient_hessian(c, 1.0));
+                }
+            }),
+        ),
         (
             "evaluate, exact Hessian",
             per_call_ms(0.5, || {
