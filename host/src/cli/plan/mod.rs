@@ -101,6 +101,13 @@ pub struct Args {
     /// shape (0 skips it).
     #[arg(long, value_name = "N", default_value_t = 4)]
     pub pour_steps: u32,
+    /// When a start's optimized design lies near a snap-through (the default
+    /// robustness check, inside each start), check at most N of its earlier
+    /// iterates, newest first, and return the newest that passes; 0 checks the
+    /// optimized design alone.
+    #[arg(long, value_name = "N", default_value_t = 8,
+          value_parser = clap::value_parser!(u32).range(0..=1000))]
+    pub walk_back: u32,
     #[command(flatten)]
     pub supports: SupportArgs,
 }
@@ -200,6 +207,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
         max_iterations: args.iterations as usize,
         max_forward_solves: args.forward_solves as usize,
         max_aspect: args.max_aspect,
+        walk_back: args.walk_back as usize,
         target_max_rel: Some(
             args.max_deviation
                 .map_or(0.015, |m| (m / working.diag()).min(0.015)),

@@ -96,6 +96,17 @@ impl LocalSearch for Local<'_> {
     }
 }
 
+/// The ranking group of a run (module doc): 0 its design passes the robustness
+/// check, 1 it was not checked, 2 it was flagged, 3 the run failed.
+fn group<E>(robust: Result<Option<bool>, E>) -> u8 {
+    match robust {
+        Ok(Some(true)) => 0,
+        Ok(None) => 1,
+        Ok(Some(false)) => 2,
+        Err(_) => 3,
+    }
+}
+
 /// Runs the sampling loop on `map` with local optimizations of `design`.
 pub fn search(
     design: &Design,
@@ -106,12 +117,7 @@ pub fn search(
     let local = Local { design, options };
     let mut candidates = sample_orientations(map, &local, sampling);
     // Stable: each group keeps the sampling's order by objective.
-    candidates.sort_by_key(|c| match &c.run.outcome {
-        Ok(o) if o.walk_back.robust() == Some(true) => 0,
-        Ok(o) if o.walk_back.robust().is_none() => 1,
-        Ok(_) => 2,
-        Err(_) => 3,
-    });
+    candidates.sort_by_key(|c| group(c.run.outcome.as_ref().map(|o| o.walk_back.robust())));
     let samples = map.samples();
     let mut runs = Vec::with_capacity(candidates.len());
     let mut best = None;
@@ -160,4 +166,25 @@ pub fn search(
         best,
         runs,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::group;
+
+    #[test]
+    fn a_passing_design_outranks_a_flagged_one_whatever_their_objectives() {
+        // (objective, robust), in the sampling's order: by objective.
+        let mut runs: Vec<(f64, Result<Option<bool>, ()>)> = vec![
+            (1.0, Ok(Some(false))),
+            (2.0, Ok(None)),
+            (3.0, Ok(Some(true))),
+            (4.0, Ok(Some(false))),
+            (5.0, Ok(Some(true))),
+            (f64::INFINITY, Err(())),
+        ];
+        runs.sort_by_key(|r| group(r.1));
+        let order: Vec<f64> = runs.iter().map(|r| r.0).collect();
+        assert_eq!(order, [3.0, 5.0, 2.0, 1.0, 4.0, f64::INFINITY]);
+    }
 }
