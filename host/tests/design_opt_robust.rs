@@ -1,7 +1,7 @@
 //! The walk-back of the local optimizer ([`formwork::design::optimize::robust`])
 //! on the hung egg of `design_opt_lbfgs`, run as `formwork plan` runs it. With
 //! the default criterion nothing on the egg is near a fold, so the check is made
-//! to bite: a 20 % heavier fill, and a nonlinear-response ratio just below the
+//! to bite: a 20 % heavier fill, and a nonlinear-response ratio 1 % below the
 //! one the last iterate shows. The last iterate is then flagged and the
 //! optimizer returns the newest earlier one below the ratio; the returned
 //! design, solved again from scratch, passes the same check, its figures are
@@ -10,6 +10,7 @@
 mod design_support;
 
 use design_support::egg_in_four_panels;
+use formwork::design::optimize::robust::staged_check;
 use formwork::design::optimize::{optimize, OptimizeOptions, Optimized};
 use formwork::design::robustness::{check, Robustness, RobustnessOptions};
 use formwork::design::settle::settle;
@@ -59,7 +60,7 @@ fn a_flagged_result_walks_back_to_a_robust_iterate() {
     let w = &probe.walk_back;
     assert_eq!((w.robust(), w.checked, w.walked_back), (Some(true), 1, 0));
     let last = ratio(w.robustness.as_ref().unwrap());
-    let bar = 0.999 * last;
+    let bar = 0.99 * last;
     eprintln!(
         "last iterate: nonlinear part {last:.4} of the linear move after {} iterations; flagging above {bar:.4}",
         probe.iterations
@@ -115,6 +116,28 @@ fn a_flagged_result_walks_back_to_a_robust_iterate() {
     )
     .unwrap();
     assert!(!r.near_fold, "{r:?}");
+
+    // The staged check of the last iterate stops at its flagged density cases;
+    // of the returned one it solves every case, as the plain check does.
+    let level = RobustnessOptions {
+        level_rel: 0.01,
+        ..heavier(bar)
+    };
+    for (design, flagged) in [(&probe, true), (&a, false)] {
+        let s = settle(&design.design, design.params.up, &design.predicted, &o).unwrap();
+        let fresh = || Solver::new(&s.model).unwrap();
+        let full = check(&s.model, &s.equilibrium, &mut fresh(), &o.newton, &level).unwrap();
+        let staged =
+            staged_check(&s.model, &s.equilibrium, &mut fresh(), &o.newton, &level).unwrap();
+        assert_eq!((full.near_fold, staged.near_fold), (flagged, flagged));
+        assert_eq!(full.cases.len(), 3);
+        // The density cases run first on a fresh solver either way.
+        assert_eq!(staged.cases[..2], full.cases[..2]);
+        assert_eq!(staged.cases.len(), if flagged { 2 } else { 3 });
+        for (s, f) in staged.cases.iter().zip(&full.cases).skip(2) {
+            assert_eq!((&s.load, s.near_fold), (&f.load, f.near_fold));
+        }
+    }
 
     // A cap of 0 checks the last iterate alone and returns it flagged.
     let none = run(&design, up, &options(heavier(bar), 0));

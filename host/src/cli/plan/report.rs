@@ -442,14 +442,23 @@ pub(super) fn closer_start_warning(runs: &[RunSummary]) -> Option<String> {
         .min_by(|a, b| a.1.max_rel_diag.total_cmp(&b.1.max_rel_diag))?;
     (d.max_rel_diag < chosen.max_rel_diag).then(|| {
         let [x, y, z] = run.start;
+        let why = if run.robust == Some(false) && runs[0].robust == Some(true) {
+            format!(
+                "but its design lies near a snap-through and the chosen one does not (objective {:.4e} against {:.4e})",
+                run.objective, runs[0].objective
+            )
+        } else {
+            format!(
+                "but with a higher objective ({:.4e} against {:.4e}): the objective also weighs suspension stability, seams and spans",
+                run.objective, runs[0].objective
+            )
+        };
         format!(
-            "the start from d₀ ({x:+.2}, {y:+.2}, {z:+.2}) ended closer to the target (max {:.2} %, mean {:.2} %) than the chosen design (max {:.2} %, mean {:.2} %), but with a higher objective ({:.4e} against {:.4e}): the objective also weighs suspension stability, seams and spans",
+            "the start from d₀ ({x:+.2}, {y:+.2}, {z:+.2}) ended closer to the target (max {:.2} %, mean {:.2} %) than the chosen design (max {:.2} %, mean {:.2} %), {why}",
             100.0 * d.max_rel_diag,
             100.0 * d.mean_rel_diag,
             100.0 * chosen.max_rel_diag,
             100.0 * chosen.mean_rel_diag,
-            run.objective,
-            runs[0].objective
         )
     })
 }
@@ -888,5 +897,9 @@ mod tests {
         assert!(w.contains("max 4.00 %, mean 0.80 %"), "{w}");
         assert!(w.contains("max 5.00 %"), "{w}");
         assert!(w.contains("3.0000e-3 against 1.0000e-3"), "{w}");
+        let mut flagged = run(0.04, 0.5e-3);
+        flagged.robust = Some(false);
+        let w = closer_start_warning(&[run(0.05, 1e-3), flagged]).expect("a closer start");
+        assert!(w.contains("near a snap-through and the chosen one does not (objective 5.0000e-4 against 1.0000e-3)"), "{w}");
     }
 }

@@ -20,8 +20,12 @@
 //! iterate whose check cannot run is skipped.
 //!
 //! **Cost.** Each check is one warm solve per perturbation (three by default:
-//! 0.4–2 s at 3000 vertices), on a solver built for the candidate's model and
-//! reused while the suspension set stays. The leg keeps its last `walk_back`
+//! 0.3–2 s at 3000 vertices for a design that passes, up to 10 s for one that
+//! snaps: its denser-plaster solve takes 35 Newton iterations instead of 5), on
+//! a solver built for the candidate's model and reused while the suspension set
+//! stays. The density cases are solved first, and the fill-level case only when
+//! neither is flagged ([`staged_check`]): a flagged candidate is rejected either
+//! way, so its record (and a dropped design's) may hold the density cases alone. The leg keeps its last `walk_back`
 //! accepted points (model, equilibrium with its factorization, evaluation;
 //! [`Trailed`]) and nothing when the check is off.
 
@@ -33,9 +37,10 @@ use super::evaluate::Point;
 use super::figures::Deviation;
 use super::restart::Done;
 use super::OptimizeOptions;
-use crate::design::robustness::{self, Robustness};
+use crate::design::robustness::{self, Robustness, RobustnessError, RobustnessOptions};
 use crate::mesh::{Bvh, TriMesh};
-use crate::solve::Solver;
+use crate::physics::Model;
+use crate::solve::{Equilibrium, NewtonParams, Solver};
 
 /// An accepted iterate kept for the walk-back.
 #[derive(Clone, Debug)]
@@ -138,6 +143,36 @@ pub(super) fn newest_passing<T, R>(
     (0, checks)
 }
 
+/// [`robustness::check`] with the density cases first and the fill-level case
+/// only when neither of them is flagged (module doc: cost).
+pub fn staged_check(
+    model: &Model,
+    eq: &Equilibrium,
+    solver: &mut Solver,
+    newton: &NewtonParams,
+    options: &RobustnessOptions,
+) -> Result<Robustness, RobustnessError> {
+    if options.density_rel == 0.0 || options.level_rel == 0.0 {
+        return robustness::check(model, eq, solver, newton, options);
+    }
+    let density = RobustnessOptions {
+        level_rel: 0.0,
+        ..*options
+    };
+    let mut r = robustness::check(model, eq, solver, newton, &density)?;
+    if r.near_fold {
+        return Ok(r);
+    }
+    let level = RobustnessOptions {
+        density_rel: 0.0,
+        ..*options
+    };
+    let l = robustness::check(model, eq, solver, newton, &level)?;
+    r.near_fold = l.near_fold;
+    r.cases.extend(l.cases);
+    Ok(r)
+}
+
 /// Checks `done`'s point and walks back over its trail as the module doc says;
 /// deviations are measured from `target` (through `bvh`), the starting design's.
 pub(super) fn walk_back(
@@ -162,7 +197,7 @@ pub(super) fn walk_back(
         }
         let (_, solver) = solver.as_mut().expect("set above");
         let t = std::time::Instant::now();
-        let r = robustness::check(&p.model, &p.equilibrium, solver, &options.newton, &robust)
+        let r = staged_check(&p.model, &p.equilibrium, solver, &options.newton, &robust)
             .map_err(|e| e.to_string());
         tracing::debug!(
             history_index,
