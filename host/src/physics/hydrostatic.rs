@@ -97,22 +97,28 @@ impl Hydrostatic {
         }
         let dd = d * d.transpose();
         let sk = skew(&d);
+        // D_ij·q per block: −[d]×q, [d]×q, or 0·q on the diagonal.
+        let skq = [(-sk) * q, sk * q, Matrix3::zeros() * q];
         let mut hess = Mat9::zeros();
-        for i in 0..3 {
-            for j in 0..3 {
-                let dij = if j == (i + 1) % 3 {
-                    -sk
+        for j in 0..3 {
+            for i in 0..3 {
+                let dij_q = &skq[if j == (i + 1) % 3 {
+                    0
                 } else if j == (i + 2) % 3 {
-                    sk
+                    1
                 } else {
-                    Matrix3::zeros()
-                };
-                let blk = dij * q
-                    + ai[i] * qi[j].transpose()
-                    + qi[i] * ai[j].transpose()
-                    + dd * (da * ddq[(i, j)]);
-                hess.fixed_view_mut::<3, 3>(3 * i, 3 * j)
-                    .copy_from(&(blk * c));
+                    2
+                }];
+                let s = da * ddq[(i, j)];
+                for col in 0..3 {
+                    for row in 0..3 {
+                        let v = dij_q[(row, col)]
+                            + ai[i][row] * qi[j][col]
+                            + qi[i][row] * ai[j][col]
+                            + dd[(row, col)] * s;
+                        hess[(3 * i + row, 3 * j + col)] = v * c;
+                    }
+                }
             }
         }
         (c * da * q, grad, hess)
