@@ -7,11 +7,14 @@
 //! The predicted shape is the full-fill equilibrium the optimizer tracked,
 //! warm start after warm start, from its first solve. A membrane that wrinkles
 //! (compressed StVK fabric, plan's default) has several equilibria at full
-//! fill, and the one a pour reaches need not be that one: on the default plan
-//! of star_round and bunny at 0.5 m, four to sixteen level steps end 12.5 mm
-//! and 33 mm from the prediction (the end state does not depend on the step
-//! count, 4 against 16 steps: 12.48 against 12.50 mm on star_round), and a
-//! solve from the target at full fill ends elsewhere again. The pour is the
+//! fill, and the one a pour reaches need not be that one. On the default plan
+//! of star_round at 0.5 m the pour ends 13.1, 12.5 and 12.5 mm from the
+//! prediction in 2, 4 and 16 levels; bunny's 40 mm in 2 levels, 33 mm in 8;
+//! blobby's 16.6 and 16.1 mm in 2 and 4 (2 levels cost 5.6 s on blobby, 4
+//! cost 12.8 s under load). A solve from the target at full fill, one level,
+//! ends elsewhere again (11.9 mm from the prediction and 12.4 mm from the
+//! 8-level pour on star_round): the end state depends a little on the path,
+//! hence several levels, and four is where star_round's settles. The pour is the
 //! path the cast itself takes, so its end state is the better guess of what a
 //! cast will look like; this module measures how far it lands from the
 //! prediction and how far it misses the target.
