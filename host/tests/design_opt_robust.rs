@@ -37,6 +37,7 @@ fn heavier(nonlinear_ratio: f64) -> RobustnessOptions {
         level_rel: 0.0,
         nonlinear_ratio,
         min_rel_diag: 0.0,
+        iteration_cap: None,
     }
 }
 

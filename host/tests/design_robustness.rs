@@ -1,7 +1,8 @@
 //! The robustness check of a finished design (design::robustness) on the paper's
 //! calibration cylinder (coarse: 24 segments, 12 wall rings), hung from its rim and
 //! filled to it: a smooth branch, so the responses to ±2 % density and a 1 % lower
-//! fill agree with their first-order predictions, and nothing is flagged; and a
+//! fill agree with their first-order predictions, and nothing is flagged, with or
+//! without the optimizer's iteration cap (a cap too short to settle flags); and a
 //! shallow bowl pressed on its convex side 1 % below its critical load, where 2 %
 //! denser plaster leaves the stable branch, is flagged.
 
@@ -96,10 +97,78 @@ fn disabled_cases_and_bad_inputs() {
             ..
         })
     ));
+    let zero = RobustnessOptions {
+        iteration_cap: Some(0),
+        ..RobustnessOptions::default()
+    };
+    assert_eq!(
+        check(&m, &eq, &mut solver, &newton, &zero),
+        Err(RobustnessError::ZeroIterationCap)
+    );
     m.set_load(Load::None).unwrap();
     assert_eq!(
         check(&m, &eq, &mut solver, &newton, &RobustnessOptions::default()),
         Err(RobustnessError::NoFill)
+    );
+}
+
+#[test]
+fn capped_solves_settle_on_a_smooth_branch_and_flag_what_does_not() {
+    let (m, _, eq) = filled_cylinder();
+    let newton = formwork::design::optimize::forward_defaults();
+    let run = |cap: Option<usize>| {
+        let o = RobustnessOptions {
+            iteration_cap: cap,
+            ..RobustnessOptions::default()
+        };
+        check(&m, &eq, &mut Solver::new(&m).unwrap(), &newton, &o).unwrap()
+    };
+    let full = run(None);
+    let most = full
+        .cases
+        .iter()
+        .map(|c| c.newton_iterations)
+        .max()
+        .unwrap();
+    let cap = formwork::design::optimize::SCREEN_ITERATIONS;
+    assert!(most < cap && !full.near_fold, "{full:?}");
+    // Under the optimizer's cap the smooth responses settle on the same path:
+    // the same figures, marked as capped.
+    let screened = run(Some(cap));
+    assert!(!screened.near_fold && screened.warnings().is_empty());
+    for (s, f) in screened.cases.iter().zip(&full.cases) {
+        assert_eq!((s.iteration_cap, s.unsettled), (Some(cap), false), "{s:?}");
+        assert_eq!(f.iteration_cap, None);
+        assert_eq!(
+            (&s.response, s.newton_iterations, s.residual_rel),
+            (&f.response, f.newton_iterations, f.residual_rel)
+        );
+    }
+    // A cap one iteration short of every case: each counts as a snap, its
+    // move unknown rather than zero, and says so.
+    let least = full
+        .cases
+        .iter()
+        .map(|c| c.newton_iterations)
+        .min()
+        .unwrap();
+    assert!(least >= 2, "{full:?}");
+    let short = run(Some(least - 1));
+    assert!(short.near_fold);
+    for c in &short.cases {
+        assert!(c.unsettled && c.near_fold && !c.converged, "{c:?}");
+        assert!(c.response.is_none() && c.error.is_none(), "{c:?}");
+        assert_eq!(c.newton_iterations, least - 1);
+        assert!(c.residual_rel > newton.tolerance, "{c:?}");
+    }
+    let warnings = short.warnings();
+    assert_eq!(warnings.len(), 3, "{warnings:?}");
+    let within = format!("did not settle within {} Newton iteration", least - 1);
+    assert!(
+        warnings[0].contains("2 % denser plaster")
+            && warnings[0].contains(&within)
+            && warnings[0].contains("how far it moves was not solved"),
+        "{warnings:?}"
     );
 }
 

@@ -108,6 +108,13 @@ pub struct Args {
     #[arg(long, value_name = "N", default_value_t = 8,
           value_parser = clap::value_parser!(u32).range(0..=1000))]
     pub walk_back: u32,
+    /// Newton iterations each perturbed solve of that check may take (at full
+    /// load) before the design counts as near a snap-through; 0 runs the full
+    /// solves. The written design's own check always runs them in full.
+    #[arg(long, value_name = "N",
+          default_value_t = formwork::design::optimize::SCREEN_ITERATIONS as u32,
+          value_parser = clap::value_parser!(u32).range(0..=10000))]
+    pub walk_back_iterations: u32,
     #[command(flatten)]
     pub supports: SupportArgs,
 }
@@ -216,6 +223,10 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
     };
     options.physical.membrane = args.membrane;
     options.physical.bending = args.bending;
+    if let Some(r) = options.robustness.as_mut() {
+        r.iteration_cap =
+            (args.walk_back_iterations > 0).then_some(args.walk_back_iterations as usize);
+    }
     let map_params = MapParams {
         epsilon_rel: options.physical.epsilon_rel,
         ..MapParams::default()

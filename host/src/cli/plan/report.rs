@@ -463,12 +463,26 @@ pub(super) fn closer_start_warning(runs: &[RunSummary]) -> Option<String> {
     })
 }
 
+/// A case whose capped solve did not settle, as a clause: its move is unknown.
+fn unsettled(c: &formwork::design::robustness::Case) -> String {
+    format!(
+        "{} does not settle within {} (it snaps; its move was not solved)",
+        c.description,
+        formwork::design::robustness::newton_iterations(
+            c.iteration_cap.unwrap_or(c.newton_iterations)
+        )
+    )
+}
+
 /// The first flagged case of `r` as a clause: what moves the fabric how far
 /// against the linear prediction.
 fn flagged_move(r: &formwork::design::robustness::Robustness) -> String {
     r.cases
         .iter()
         .find_map(|c| {
+            if c.unsettled {
+                return Some(unsettled(c));
+            }
             let m = c.response.as_ref().filter(|_| c.near_fold)?;
             let linear = c
                 .linear_move_m
@@ -634,6 +648,7 @@ fn robustness_lines(r: &formwork::design::robustness::Robustness) -> Vec<(String
                         ""
                     }
                 ),
+                None if c.unsettled => format!("{}: near a snap-through", unsettled(c)),
                 None => format!(
                     "not solved: {}",
                     c.error.as_deref().unwrap_or("no equilibrium")
@@ -789,6 +804,8 @@ mod tests {
                     stable: true,
                 }),
                 near_fold,
+                iteration_cap: None,
+                unsettled: false,
                 error: None,
             }],
             near_fold,
@@ -868,6 +885,22 @@ mod tests {
         assert!(walk_back_line(&none)
             .unwrap()
             .starts_with("near a snap-through, no earlier iterate passes (9 designs checked)"));
+        // A dropped design whose capped solve did not settle: its move is not
+        // a number.
+        let mut snapped = checked(true);
+        let c = &mut snapped.cases[0];
+        (c.converged, c.response, c.unsettled) = (false, None, true);
+        (c.iteration_cap, c.newton_iterations) = (Some(25), 25);
+        let capped = WalkBack {
+            dropped: Some(Dropped {
+                robustness: snapped,
+                ..walked.dropped.clone().unwrap()
+            }),
+            ..walked.clone()
+        };
+        let w = walk_back_warning(&capped, &kept).unwrap();
+        assert!(w.contains("they lie near a snap-through (2 % denser plaster does not settle within 25 Newton iterations (it snaps; its move was not solved))"), "{w}");
+        assert!(!w.contains("0.00 mm"), "{w}");
         let failed = WalkBack {
             error: Some("the model has no hydrostatic fill".into()),
             ..WalkBack::default()

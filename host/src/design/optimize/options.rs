@@ -115,18 +115,30 @@ impl OptimizeOptions {
     /// the trial solves and a Sobolev-smoothed panel gradient (4 edge lengths). Both change the path the optimizer takes through a
     /// non-convex landscape (wrinkled, compressed fabric has several equilibria),
     /// so the plain defaults stay as they were for callers whose figures rest on
-    /// them. The result is checked for robustness ([`RobustnessOptions::default`])
+    /// them. The result is checked for robustness ([`RobustnessOptions::default`],
+    /// each perturbed solve capped at [`SCREEN_ITERATIONS`] Newton iterations)
     /// and walked back when it lies near a snap-through ([`super::robust`]).
     pub fn compensated() -> Self {
         Self {
             predictor: true,
             smoothing_edges: 4.0,
             compensate: CompensateOptions::default(),
-            robustness: Some(RobustnessOptions::default()),
+            robustness: Some(RobustnessOptions {
+                iteration_cap: Some(SCREEN_ITERATIONS),
+                ..RobustnessOptions::default()
+            }),
             ..Self::default()
         }
     }
 }
+
+/// Newton iterations a perturbed solve of the optimizer's robustness check may
+/// take before its case counts as a snap
+/// ([`RobustnessOptions::iteration_cap`]). 40: of the walk-back checks of plan
+/// on G, star and S_round (0.5 m, no supports) the passing cases took 4–26
+/// iterations and the snapping ones 32–330; 25 flags a star iterate whose
+/// fill-level case settles smoothly after 26 and walks back two iterates more.
+pub const SCREEN_ITERATIONS: usize = 40;
 
 /// Newton parameters for the optimizer's forward solves: a relative residual of
 /// 1e-7 (ample for a gradient whose other errors are larger) and long stages,

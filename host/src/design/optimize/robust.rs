@@ -20,10 +20,13 @@
 //! iterate whose check cannot run is skipped.
 //!
 //! **Cost.** Each check is one warm solve per perturbation (three by default:
-//! 0.3–2 s at 3000 vertices for a design that passes, up to 10 s for one that
-//! snaps: its denser-plaster solve takes 35 Newton iterations instead of 5), on
-//! a solver built for the candidate's model and reused while the suspension set
-//! stays. The density cases are solved first, and the fill-level case only when
+//! 0.3–2 s at 3000 vertices for a design that passes), on a solver built for
+//! the candidate's model and reused while the suspension set stays. A design
+//! that snaps would cost up to 10 s (its denser-plaster solve wanders 35–114
+//! Newton iterations to another branch), so [`OptimizeOptions::compensated`]
+//! caps each perturbed solve ([`crate::design::robustness::RobustnessOptions::iteration_cap`],
+//! [`super::SCREEN_ITERATIONS`]): one that has not settled by then counts as
+//! flagged, its move unknown. The density cases are solved first, and the fill-level case only when
 //! neither is flagged ([`staged_check`]): a flagged candidate is rejected either
 //! way, so its record (and a dropped design's) may hold the density cases alone. The leg keeps its last `walk_back`
 //! accepted points (model, equilibrium with its factorization, evaluation;
@@ -202,6 +205,7 @@ pub(super) fn walk_back(
         tracing::debug!(
             history_index,
             near_fold = r.as_ref().ok().map(|r| r.near_fold),
+            newton_iterations = ?r.as_ref().ok().map(|r| r.cases.iter().map(|c| c.newton_iterations).collect::<Vec<_>>()),
             seconds = t.elapsed().as_secs_f64(),
             "robustness check of an iterate"
         );

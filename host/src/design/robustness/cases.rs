@@ -30,9 +30,17 @@ pub struct Case {
     /// The solved response (absent when the solve failed).
     #[serde(flatten)]
     pub response: Option<Response>,
-    /// Whether the response marks a nearby fold (module doc).
+    /// Whether the response marks a nearby fold (module doc), or the capped
+    /// solve did not settle.
     pub near_fold: bool,
-    /// Why the solve failed, if it did.
+    /// The Newton iterations the solve was allowed, at full load only (None:
+    /// the full solve; [`super::RobustnessOptions::iteration_cap`]).
+    pub iteration_cap: Option<usize>,
+    /// Whether the capped solve did not settle within its cap: counted as a
+    /// snap (`near_fold`), its move unknown (no response).
+    pub unsettled: bool,
+    /// Why the solve failed, if it did (a capped solve that does not settle is
+    /// `unsettled`, not failed).
     pub error: Option<String>,
 }
 
@@ -112,6 +120,11 @@ pub(super) fn perturbations(
     out
 }
 
+/// "1 Newton iteration", "25 Newton iterations".
+pub fn newton_iterations(n: usize) -> String {
+    format!("{n} Newton iteration{}", if n == 1 { "" } else { "s" })
+}
+
 impl Robustness {
     /// One warning per flagged or failed case, e.g. "the design is near a
     /// snap-through: 2 % denser plaster moves the fabric 17.5 mm at vertex 812
@@ -131,6 +144,13 @@ impl Robustness {
                 if r.stable { "" } else { " to an equilibrium that is not stable" }
             )
         };
+        let unsettled = |c: &Case| {
+            format!(
+                "the design is near a snap-through: under {} the fabric did not settle within {} from the design's equilibrium (a smooth response settles in a few), so it leaves its branch; how far it moves was not solved; a cast may not match the prediction",
+                c.description,
+                newton_iterations(c.iteration_cap.unwrap_or(c.newton_iterations))
+            )
+        };
         let failed = |c: &Case, e: &str| {
             format!(
                 "the robustness check could not solve the design under {} ({e}): how a cast responds to a small load change is unknown",
@@ -140,6 +160,7 @@ impl Robustness {
         self.cases
             .iter()
             .filter_map(|c| match (&c.response, &c.error) {
+                _ if c.unsettled => Some(unsettled(c)),
                 (Some(r), _) if c.near_fold => Some(flagged(c, r)),
                 (_, Some(e)) => Some(failed(c, e)),
                 _ => None,
@@ -173,6 +194,8 @@ mod tests {
                     stable: false,
                 }),
                 near_fold: true,
+                iteration_cap: None,
+                unsettled: false,
                 error: None,
             }],
             near_fold: true,

@@ -27,6 +27,16 @@
 //! find the unstable continuation), and a cast would not stay there. A case whose
 //! solve fails, or whose linear prediction cannot be made (H not positive
 //! definite at x*), is reported as such and not flagged.
+//!
+//! **Screening.** With [`RobustnessOptions::iteration_cap`] = N each perturbed
+//! solve gets N Newton iterations at full load and no load continuation, and a
+//! case that has not converged within them is flagged as a snap (its move is
+//! unknown: no response is recorded). On a smooth branch the response to a 2 %
+//! load change is nearly linear, so Newton's method from x* settles in a few
+//! iterations (4–26 at 3000 vertices); a solve that snaps to another branch
+//! wanders for tens or hundreds (32–330). The cap buys the optimizer's walk-back its
+//! verdicts without paying for the jump; the written design's check runs the
+//! full solve.
 
 use nalgebra::Vector3;
 
@@ -35,8 +45,8 @@ use crate::solve::{Equilibrium, NewtonParams, Solver};
 
 mod cases;
 
+pub use cases::{newton_iterations, Case, Response, Robustness};
 use cases::{perturbations, Perturbation};
-pub use cases::{Case, Response, Robustness};
 
 /// Relative residual the linear predictions' solves must meet (that of the
 /// optimizer's forward solves).
@@ -56,6 +66,11 @@ pub struct RobustnessOptions {
     pub nonlinear_ratio: f64,
     /// ... and this fraction of the bounding-box diagonal. Default 0.005.
     pub min_rel_diag: f64,
+    /// Newton iterations each perturbed solve may take, at full load and with
+    /// no load continuation; a case that does not converge within them is
+    /// flagged (module doc: screening). None: the solve of the given Newton
+    /// settings, continued as it needs. Default None.
+    pub iteration_cap: Option<usize>,
 }
 
 impl Default for RobustnessOptions {
@@ -65,6 +80,7 @@ impl Default for RobustnessOptions {
             level_rel: 0.01,
             nonlinear_ratio: 2.0,
             min_rel_diag: 0.005,
+            iteration_cap: None,
         }
     }
 }
@@ -86,6 +102,9 @@ pub enum RobustnessError {
         /// Its value.
         value: f64,
     },
+    /// An iteration cap of 0, which no solve could meet.
+    #[error("iteration_cap must be at least 1")]
+    ZeroIterationCap,
 }
 
 /// The largest norm of a per-vertex field and its vertex.
@@ -123,6 +142,9 @@ pub fn check(
             return Err(RobustnessError::BadOption { what, value });
         }
     }
+    if options.iteration_cap == Some(0) {
+        return Err(RobustnessError::ZeroIterationCap);
+    }
     let Load::Hydrostatic(fill) = model.load else {
         return Err(RobustnessError::NoFill);
     };
@@ -147,6 +169,12 @@ pub fn check(
         heights: (low, high),
         diag: (hi - lo).norm(),
     };
+    let capped = options.iteration_cap.map(|n| NewtonParams {
+        max_iterations: n,
+        stage_iterations: n,
+        ..newton.clone()
+    });
+    let newton = capped.as_ref().unwrap_or(newton);
     let cases: Vec<Case> = perturbations(&fill, high - low, options)
         .into_iter()
         .map(|p| base.case(p, solver, newton, options))
@@ -186,6 +214,8 @@ impl Base<'_> {
             linear_move_m,
             response: None,
             near_fold: false,
+            iteration_cap: options.iteration_cap,
+            unsettled: false,
             error: None,
         };
         let mut perturbed = model.clone();
@@ -202,6 +232,11 @@ impl Base<'_> {
             Ok(next) => {
                 case.newton_iterations = next.stats.iterations;
                 case.residual_rel = next.residual_rel;
+                if options.iteration_cap.is_some() {
+                    case.unsettled = true;
+                    case.near_fold = true;
+                    return case;
+                }
                 case.error = Some(format!(
                     "did not converge (relative residual {:e}, load factor {})",
                     next.residual_rel, next.load_factor
