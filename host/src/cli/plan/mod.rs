@@ -8,6 +8,7 @@
 //! patterns, plan.json and the report, all rendered in memory before the first
 //! file is written.
 
+mod checks;
 mod report;
 
 use super::exit::{Exit, Failure};
@@ -15,6 +16,7 @@ use super::intake_args::IntakeArgs;
 use super::output::emit;
 use super::progress::spinner;
 use super::Ctx;
+use checks::{closer_start_warning, walk_back_warning};
 use formwork::design::optimize::figures::Deviation;
 use formwork::design::optimize::search::search;
 use formwork::design::optimize::OptimizeOptions;
@@ -33,9 +35,8 @@ use formwork::physics::{BendingStiffness, MembraneModel, Model};
 use formwork::solve::Solver;
 use formwork::supports::{place_and_optimize, SupportArgs, SupportError};
 use report::{
-    closer_start_warning, metrics, supports_out, walk_back_warning, worst_spot, write_human,
-    DeviationOut, EqualizationOut, ObjectiveOut, OrientationOut, PhysicsOut, Report, Seconds,
-    StabilityOut,
+    metrics, supports_out, worst_spot, write_human, DeviationOut, EqualizationOut, ObjectiveOut,
+    OrientationOut, PhysicsOut, Report, Seconds, StabilityOut,
 };
 use std::path::PathBuf;
 use std::time::Instant;

@@ -1,0 +1,373 @@
+//! The texts of plan's checks on the optimizer's result: the report rows and
+//! warnings of the robustness check and its walk-back, of the pour check, and of a
+//! start that ended closer to the target than the chosen one.
+
+use formwork::design::optimize::figures::Deviation;
+use formwork::design::optimize::robust::WalkBack;
+use formwork::design::optimize::search::RunSummary;
+
+/// A warning when a start other than the chosen one (the first, best by the
+/// objective) ended with a smaller largest deviation: the objective also weighs
+/// suspension stability, seams and spans, so the user should know the closer
+/// match exists and what it costs.
+pub(super) fn closer_start_warning(runs: &[RunSummary]) -> Option<String> {
+    let chosen = runs.first()?.deviation?;
+    let (run, d) = runs[1..]
+        .iter()
+        .filter_map(|r| r.deviation.map(|d| (r, d)))
+        .min_by(|a, b| a.1.max_rel_diag.total_cmp(&b.1.max_rel_diag))?;
+    (d.max_rel_diag < chosen.max_rel_diag).then(|| {
+        let [x, y, z] = run.start;
+        let why = if run.robust == Some(false) && runs[0].robust == Some(true) {
+            format!(
+                "but its design lies near a snap-through and the chosen one does not (objective {:.4e} against {:.4e})",
+                run.objective, runs[0].objective
+            )
+        } else {
+            format!(
+                "but with a higher objective ({:.4e} against {:.4e}): the objective also weighs suspension stability, seams and spans",
+                run.objective, runs[0].objective
+            )
+        };
+        format!(
+            "the start from d₀ ({x:+.2}, {y:+.2}, {z:+.2}) ended closer to the target (max {:.2} %, mean {:.2} %) than the chosen design (max {:.2} %, mean {:.2} %), {why}",
+            100.0 * d.max_rel_diag,
+            100.0 * d.mean_rel_diag,
+            100.0 * chosen.max_rel_diag,
+            100.0 * chosen.mean_rel_diag,
+        )
+    })
+}
+
+/// A case whose capped solve did not settle, as a clause: its move is unknown.
+fn unsettled(c: &formwork::design::robustness::Case) -> String {
+    format!(
+        "{} does not settle within {} (it snaps; its move was not solved)",
+        c.description,
+        formwork::design::robustness::newton_iterations(
+            c.iteration_cap.unwrap_or(c.newton_iterations)
+        )
+    )
+}
+
+/// The first flagged case of `r` as a clause: what moves the fabric how far
+/// against the linear prediction.
+fn flagged_move(r: &formwork::design::robustness::Robustness) -> String {
+    r.cases
+        .iter()
+        .find_map(|c| {
+            if c.unsettled {
+                return Some(unsettled(c));
+            }
+            let m = c.response.as_ref().filter(|_| c.near_fold)?;
+            let linear = c
+                .linear_move_m
+                .map_or("no linear prediction".to_string(), |l| {
+                    format!("{:.2} mm predicted", l * 1e3)
+                });
+            Some(format!(
+                "{} moves it {:.2} mm against {linear}{}",
+                c.description,
+                m.max_move_m * 1e3,
+                if m.stable {
+                    ""
+                } else {
+                    ", to an unstable equilibrium"
+                }
+            ))
+        })
+        .unwrap_or_else(|| "a perturbed load leaves its branch".into())
+}
+
+/// The optimizer's robustness check as one report row (None when it did not run).
+pub(super) fn walk_back_line(w: &WalkBack) -> Option<String> {
+    if let Some(e) = &w.error {
+        return Some(format!("not checked: {e}"));
+    }
+    let robust = w.robust()?;
+    let checked = match w.checked {
+        1 => "1 design checked".to_string(),
+        n => format!("{n} designs checked"),
+    };
+    Some(match (&w.dropped, robust) {
+        (Some(d), true) => format!(
+            "passes after {} dropped ({checked}; the dropped design: max {:.2} mm, mean {:.2} mm, {})",
+            match w.walked_back {
+                1 => "the last iteration was".to_string(),
+                n => format!("the last {n} iterations were"),
+            },
+            d.deviation.max_m * 1e3,
+            d.deviation.mean_m * 1e3,
+            flagged_move(&d.robustness)
+        ),
+        (_, true) => format!("passes ({checked})"),
+        (_, false) => format!(
+            "near a snap-through, no earlier iterate passes ({checked}): {}",
+            w.robustness.as_ref().map_or(String::new(), flagged_move)
+        ),
+    })
+}
+
+/// The warning due when the optimizer had to walk back, or found no iterate
+/// that passes its robustness check.
+pub(super) fn walk_back_warning(w: &WalkBack, optimized: &Deviation) -> Option<String> {
+    if let Some(e) = &w.error {
+        return Some(format!(
+            "the robustness check of the optimized design could not run ({e}): whether it lies near a snap-through is unknown"
+        ));
+    }
+    match (&w.dropped, w.robust()?) {
+        (Some(d), true) => Some(format!(
+            "{}: {} near a snap-through ({}); the design returned is the newest earlier iterate that passes the robustness check (max {:.2} % instead of {:.2} %, mean {:.2} % instead of {:.2} % of the diagonal)",
+            match w.walked_back {
+                1 => "the last iteration was dropped".to_string(),
+                n => format!("the last {n} iterations were dropped"),
+            },
+            if w.walked_back == 1 { "it lies" } else { "they lie" },
+            flagged_move(&d.robustness),
+            100.0 * optimized.max_rel_diag,
+            100.0 * d.deviation.max_rel_diag,
+            100.0 * optimized.mean_rel_diag,
+            100.0 * d.deviation.mean_rel_diag
+        )),
+        (_, true) => None,
+        (_, false) => Some(format!(
+            "the optimized design lies near a snap-through ({}) and {}: it is returned as optimized; a cast may not match the prediction",
+            w.robustness.as_ref().map_or(String::new(), flagged_move),
+            match w.checked.saturating_sub(1) {
+                0 => "no earlier iterate was checked".to_string(),
+                1 => "the one earlier iterate checked does not pass either".to_string(),
+                n => format!("none of the {n} earlier iterates checked passes"),
+            }
+        )),
+    }
+}
+
+/// The pour check in one line: where the poured shape ends against the
+/// prediction, and how it misses the target.
+pub(super) fn pour_line(p: &formwork::design::pour::Pour) -> String {
+    match &p.poured {
+        Some(e) => format!(
+            "{} levels: ends {:.2} mm from the prediction at vertex {} ({:.0} % of the height), mean {:.2} mm; deviation max {:.2} %, mean {:.3} %{}",
+            p.levels.len(),
+            e.max_departure_m * 1e3,
+            e.vertex,
+            100.0 * e.height_fraction,
+            e.mean_departure_m * 1e3,
+            100.0 * e.deviation.max_rel_diag,
+            100.0 * e.deviation.mean_rel_diag,
+            if p.departs { ": another equilibrium" } else { "" }
+        ),
+        None => format!("level {} did not converge", p.levels.len()),
+    }
+}
+
+/// One row per robustness case: the move, its linear prediction and where.
+pub(super) fn robustness_lines(
+    r: &formwork::design::robustness::Robustness,
+) -> Vec<(String, String)> {
+    r.cases
+        .iter()
+        .map(|c| {
+            let value = match &c.response {
+                Some(m) => format!(
+                    "moves {:.2} mm (linear {}) at vertex {}, {:.0} % of the height{}",
+                    m.max_move_m * 1e3,
+                    c.linear_move_m
+                        .map_or("n/a".to_string(), |l| format!("{:.2} mm", l * 1e3)),
+                    m.vertex,
+                    100.0 * m.height_fraction,
+                    if c.near_fold {
+                        ": near a snap-through"
+                    } else {
+                        ""
+                    }
+                ),
+                None if c.unsettled => format!("{}: near a snap-through", unsettled(c)),
+                None => format!(
+                    "not solved: {}",
+                    c.error.as_deref().unwrap_or("no equilibrium")
+                ),
+            };
+            (format!("robustness {}", c.load), value)
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn run(max: f64, objective: f64) -> RunSummary {
+        RunSummary {
+            start: [0.0, 0.0, 1.0],
+            end: [0.0, 0.0, 1.0],
+            start_phi_hat: 1.0,
+            objective,
+            deviation: Some(Deviation {
+                max_rel_diag: max,
+                mean_rel_diag: max / 5.0,
+                ..Deviation::default()
+            }),
+            error: None,
+            robust: Some(true),
+            walked_back: 0,
+            robustness_checks: 1,
+        }
+    }
+
+    fn checked(near_fold: bool) -> formwork::design::robustness::Robustness {
+        use formwork::design::robustness::{Case, Response, Robustness};
+        let moved = if near_fold { 0.0058 } else { 0.0004 };
+        Robustness {
+            cases: vec![Case {
+                load: "density+2%".into(),
+                description: "2 % denser plaster".into(),
+                density_kg_m3: 1152.6,
+                fill_level_m: 0.4,
+                converged: true,
+                residual_rel: 1e-7,
+                newton_iterations: 6,
+                linear_move_m: Some(0.00041),
+                response: Some(Response {
+                    max_move_m: moved,
+                    max_move_rel_diag: moved / 0.5,
+                    nonlinear_move_m: Some(moved - 0.00041),
+                    vertex: 380,
+                    position_m: [0.0; 3],
+                    height_fraction: 0.3,
+                    stable: true,
+                }),
+                near_fold,
+                iteration_cap: None,
+                unsettled: false,
+                error: None,
+            }],
+            near_fold,
+        }
+    }
+
+    fn deviation(max_rel: f64, mean_rel: f64) -> Deviation {
+        Deviation {
+            max_m: 0.5 * max_rel,
+            mean_m: 0.5 * mean_rel,
+            rms_m: 0.5 * mean_rel,
+            max_rel_diag: max_rel,
+            mean_rel_diag: mean_rel,
+        }
+    }
+
+    #[test]
+    fn the_walk_back_is_reported_and_warned_about() {
+        use formwork::design::optimize::robust::Dropped;
+        let kept = deviation(0.0352, 0.0068);
+        let off = WalkBack::default();
+        assert_eq!(
+            (walk_back_line(&off), walk_back_warning(&off, &kept)),
+            (None, None)
+        );
+        let passes = WalkBack {
+            robustness: Some(checked(false)),
+            checked: 1,
+            ..WalkBack::default()
+        };
+        assert_eq!(
+            walk_back_line(&passes).as_deref(),
+            Some("passes (1 design checked)")
+        );
+        assert_eq!(walk_back_warning(&passes, &kept), None);
+        let walked = WalkBack {
+            robustness: Some(checked(false)),
+            walked_back: 3,
+            checked: 4,
+            dropped: Some(Dropped {
+                objective: 1e-3,
+                deviation: deviation(0.0334, 0.0068),
+                robustness: checked(true),
+            }),
+            ..WalkBack::default()
+        };
+        let w = walk_back_warning(&walked, &kept).expect("a warning");
+        assert!(w.starts_with("the last 3 iterations were dropped: they lie near a snap-through (2 % denser plaster moves it 5.80 mm against 0.41 mm predicted)"), "{w}");
+        assert!(
+            w.contains("max 3.52 % instead of 3.34 %, mean 0.68 % instead of 0.68 %"),
+            "{w}"
+        );
+        let line = walk_back_line(&walked).expect("a row");
+        assert!(
+            line.starts_with("passes after the last 3 iterations were dropped (4 designs checked"),
+            "{line}"
+        );
+        let one = WalkBack {
+            walked_back: 1,
+            ..walked.clone()
+        };
+        let w = walk_back_warning(&one, &kept).unwrap();
+        assert!(
+            w.starts_with("the last iteration was dropped: it lies near"),
+            "{w}"
+        );
+        let none = WalkBack {
+            robustness: Some(checked(true)),
+            checked: 9,
+            ..WalkBack::default()
+        };
+        let w = walk_back_warning(&none, &kept).expect("a warning");
+        assert!(
+            w.contains("none of the 8 earlier iterates checked passes"),
+            "{w}"
+        );
+        assert!(walk_back_line(&none)
+            .unwrap()
+            .starts_with("near a snap-through, no earlier iterate passes (9 designs checked)"));
+        // A dropped design whose capped solve did not settle: its move is not
+        // a number.
+        let mut snapped = checked(true);
+        let c = &mut snapped.cases[0];
+        (c.converged, c.response, c.unsettled) = (false, None, true);
+        (c.iteration_cap, c.newton_iterations) = (Some(25), 25);
+        let capped = WalkBack {
+            dropped: Some(Dropped {
+                robustness: snapped,
+                ..walked.dropped.clone().unwrap()
+            }),
+            ..walked.clone()
+        };
+        let w = walk_back_warning(&capped, &kept).unwrap();
+        assert!(w.contains("they lie near a snap-through (2 % denser plaster does not settle within 25 Newton iterations (it snaps; its move was not solved))"), "{w}");
+        assert!(!w.contains("0.00 mm"), "{w}");
+        let failed = WalkBack {
+            error: Some("the model has no hydrostatic fill".into()),
+            ..WalkBack::default()
+        };
+        assert!(walk_back_warning(&failed, &kept)
+            .unwrap()
+            .contains("could not run (the model has no hydrostatic fill)"));
+        assert_eq!(
+            walk_back_line(&failed).as_deref(),
+            Some("not checked: the model has no hydrostatic fill")
+        );
+    }
+
+    #[test]
+    fn a_closer_start_is_named_only_when_it_beats_the_chosen_one() {
+        assert_eq!(
+            closer_start_warning(&[run(0.03, 1e-3), run(0.04, 2e-3)]),
+            None
+        );
+        assert_eq!(closer_start_warning(&[run(0.03, 1e-3)]), None);
+        let mut failed = run(0.0, f64::INFINITY);
+        failed.deviation = None;
+        failed.error = Some("forward solve".into());
+        assert_eq!(closer_start_warning(&[run(0.03, 1e-3), failed]), None);
+        let w = closer_start_warning(&[run(0.05, 1e-3), run(0.04, 3e-3), run(0.045, 2e-3)])
+            .expect("a closer start");
+        assert!(w.contains("max 4.00 %, mean 0.80 %"), "{w}");
+        assert!(w.contains("max 5.00 %"), "{w}");
+        assert!(w.contains("3.0000e-3 against 1.0000e-3"), "{w}");
+        let mut flagged = run(0.04, 0.5e-3);
+        flagged.robust = Some(false);
+        let w = closer_start_warning(&[run(0.05, 1e-3), flagged]).expect("a closer start");
+        assert!(w.contains("near a snap-through and the chosen one does not (objective 5.0000e-4 against 1.0000e-3)"), "{w}");
+    }
+}
