@@ -276,6 +276,26 @@ struct Run {
     remeshes: Vec<restart::Remeshing>,
 }
 
+impl Run {
+    /// Makes `point` the current iterate: the one it replaces joins `trail` (at
+    /// most `keep` kept) and the run's counters and history take the new one.
+    fn accept(&mut self, cur: &mut Point, point: Point, trail: &mut Trail, keep: usize) {
+        let previous = std::mem::replace(cur, point);
+        let history_index = self.history.len() - 1;
+        remember(
+            trail,
+            Trailed {
+                point: previous,
+                history_index,
+            },
+            keep,
+        );
+        self.iterations += 1;
+        self.history.push(cur.eval.value);
+        self.visited.push(cur.params.up.into_inner());
+    }
+}
+
 /// How a leg ended.
 enum LegEnd {
     /// The optimization is over.
@@ -385,19 +405,7 @@ fn descend(
                 tracing::warn!(%e, "adjoint failed at an accepted point; stopping there");
                 let decrease = cur.eval.value - point.eval.value;
                 if decrease > 0.0 {
-                    let previous = std::mem::replace(&mut cur, point);
-                    let history_index = run.history.len() - 1;
-                    remember(
-                        &mut trail,
-                        Trailed {
-                            point: previous,
-                            history_index,
-                        },
-                        keep,
-                    );
-                    run.iterations += 1;
-                    run.history.push(cur.eval.value);
-                    run.visited.push(cur.params.up.into_inner());
+                    run.accept(&mut cur, point, &mut trail, keep);
                 }
                 break LegEnd::Stop(StopReason::LineSearchFailed);
             }
@@ -417,20 +425,8 @@ fn descend(
         );
         z = z_new;
         g = g_new;
-        let previous = std::mem::replace(&mut cur, point);
-        let history_index = run.history.len() - 1;
-        remember(
-            &mut trail,
-            Trailed {
-                point: previous,
-                history_index,
-            },
-            keep,
-        );
+        run.accept(&mut cur, point, &mut trail, keep);
         held = refused && worn(&cur.params);
-        run.iterations += 1;
-        run.history.push(cur.eval.value);
-        run.visited.push(cur.params.up.into_inner());
         small = if rel < options.rel_decrease {
             small + 1
         } else {
