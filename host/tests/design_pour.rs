@@ -65,6 +65,45 @@ fn a_single_branch_is_reached_by_any_pour() {
     }
 }
 
+/// A level below the full one that does not converge hands its state on: with
+/// 8 Newton iterations per solve, the first of four levels from the rest shape
+/// (which needs 9) stops short, and the pour still ends on the direct solve's
+/// equilibrium.
+#[test]
+fn an_unconverged_lower_level_hands_its_state_on() {
+    let (m, x0, target) = cylinder();
+    let full = Solver::new(&m)
+        .unwrap()
+        .solve(&m, &x0, &NewtonParams::default())
+        .unwrap();
+    let newton = NewtonParams {
+        max_iterations: 8,
+        ..NewtonParams::default()
+    };
+    let mut solver = Solver::new(&m).unwrap();
+    let p = pour(
+        &m,
+        &full.positions,
+        &x0,
+        &target,
+        &mut solver,
+        &newton,
+        &PourOptions::default(),
+    )
+    .unwrap();
+    let tried: Vec<(bool, usize)> = p
+        .levels
+        .iter()
+        .map(|l| (l.converged, l.newton_iterations))
+        .collect();
+    eprintln!("levels: {tried:?}");
+    assert_eq!(p.levels.len(), 4);
+    assert!(!p.levels[0].converged, "{tried:?}");
+    assert!(p.levels[3].converged, "{tried:?}");
+    let e = p.poured.expect("the full level converged");
+    assert!(e.max_departure_m < 1e-6, "{e:?}");
+}
+
 #[test]
 fn bad_requests_are_refused() {
     let (m, x0, target) = cylinder();
@@ -158,5 +197,8 @@ fn warnings_name_the_departure_and_the_failed_level() {
         departs: false,
     };
     let w = failed.warning(&deviation(0.0192)).expect("a warning");
-    assert!(w.contains("level 2") && w.contains("0.120 m"), "{w}");
+    assert!(
+        w.contains("full fill level 0.120 m") && w.contains("level 2"),
+        "{w}"
+    );
 }

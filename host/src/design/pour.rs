@@ -105,9 +105,14 @@ pub struct Poured {
 /// The outcome of a pour.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Pour {
-    /// Every level tried, lowest first (the last is h₀ when all converged).
+    /// Every level, lowest first, the last at h₀. A level below h₀ that does
+    /// not converge hands the next one the state it reached: at a low level the
+    /// small load makes the relative residual criterion strict while the rest
+    /// strains of the target shape are not (bunny's first of four levels, 25 %
+    /// fill, stopped at a relative residual of 5.5e4 after 400 iterations; the
+    /// second converged from there in 95).
     pub levels: Vec<Level>,
-    /// The end state, when every level converged.
+    /// The end state, when the level at h₀ converged.
     pub poured: Option<Poured>,
     /// Whether the end state lies farther from the prediction than the criterion allows.
     pub departs: bool,
@@ -160,7 +165,13 @@ pub fn pour(
         let (converged, newton_iterations, residual_rel) = match solver.solve(&filled, &x, newton) {
             Ok(eq) => {
                 let r = (eq.converged, eq.stats.iterations, eq.residual_rel);
-                if eq.converged {
+                // An unconverged solve returns the state of the highest load
+                // factor it reached, a waypoint as good as any on the way up.
+                if eq
+                    .positions
+                    .iter()
+                    .all(|p| p.coords.iter().all(|c| c.is_finite()))
+                {
                     x = eq.positions;
                 }
                 r
@@ -176,7 +187,7 @@ pub fn pour(
             newton_iterations,
             residual_rel,
         });
-        if !converged {
+        if !converged && k == options.steps {
             return Ok(Pour {
                 levels,
                 poured: None,
@@ -246,7 +257,7 @@ impl Pour {
             None => {
                 let last = self.levels.last()?;
                 Some(format!(
-                    "the pour check could not solve the fill level {:.3} m (level {} of the pour; relative residual {:.1e}): which equilibrium a cast reaches is unknown",
+                    "the pour check could not solve the full fill level {:.3} m (level {} of the pour; relative residual {:.1e}): which equilibrium a cast reaches is unknown",
                     last.fill_level_m,
                     self.levels.len(),
                     last.residual_rel
