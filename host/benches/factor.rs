@@ -31,7 +31,7 @@ use formwork::mesh::intake::Units;
 use formwork::physics::sparse::SymmetricCsc;
 use formwork::physics::{HessianKind, Load};
 use formwork::solve::{Solver, SymbolicFactor};
-use support::{meshes, plan_design, process_cpu_seconds};
+use support::{meshes, peak_up, plan_design, process_cpu_seconds};
 
 /// CPU time of the calling thread, s (nanosecond resolution).
 fn thread_cpu_seconds() -> f64 {
@@ -149,13 +149,7 @@ fn main() {
     }
     let options = OptimizeOptions::compensated();
     let (design, map) = plan_design(&mesh, Units::Mm, options.physical.epsilon_rel);
-    let phi_hat = map.phi_hat();
-    let peak = map
-        .peaks()
-        .into_iter()
-        .max_by(|&a, &b| phi_hat[a].total_cmp(&phi_hat[b]))
-        .unwrap();
-    let up = nalgebra::Unit::new_normalize(map.sphere().directions()[peak]);
+    let up = peak_up(&map);
     let problem = Problem::new(&design, options.physical.clone(), options.weights);
     let params = problem.params_of(&design, up);
     let model = problem.model(&params, &problem.suspended(&up)).unwrap();

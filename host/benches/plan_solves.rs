@@ -23,7 +23,7 @@ use formwork::design::optimize::{OptimizeOptions, Problem};
 use formwork::design::sampling::SamplingParams;
 use formwork::mesh::intake::Units;
 use formwork::solve::Method;
-use support::{meshes, plan_design, process_cpu_seconds};
+use support::{meshes, peak_up, plan_design, process_cpu_seconds};
 
 /// One case; prints `cold_cpu cold_iterations cold_factorizations cold_cg
 /// cold_energy opt_cpu forward_solves iterations objective max_rel mean_rel`
@@ -38,13 +38,7 @@ fn run_case(mesh: &Path, method: Method, exact_below: f64, out: &Path) {
     options.newton.method = method;
     options.newton.exact_below = exact_below;
     let (design, map) = plan_design(mesh, Units::Mm, options.physical.epsilon_rel);
-    let phi_hat = map.phi_hat();
-    let peak = map
-        .peaks()
-        .into_iter()
-        .max_by(|&a, &b| phi_hat[a].total_cmp(&phi_hat[b]))
-        .unwrap();
-    let up = nalgebra::Unit::new_normalize(map.sphere().directions()[peak]);
+    let up = peak_up(&map);
     let problem = Problem::new(&design, options.physical.clone(), options.weights);
     let params = problem.params_of(&design, up);
     let mut ev = Evaluator::new(&problem, options.newton.clone());

@@ -1,5 +1,5 @@
-//! Helpers shared by the bench binaries: the process's CPU time and the test
-//! meshes' folder.
+//! Helpers shared by the bench binaries: the process's CPU time, the test
+//! meshes' folder, plan's first stages and the orientation they start from.
 
 use std::path::PathBuf;
 
@@ -62,4 +62,19 @@ pub fn plan_design(
     )
     .unwrap();
     (design, map)
+}
+
+/// The map's highest peak of Φ̂ as an up vector (the orientation plan's first
+/// start hangs from).
+#[allow(dead_code)]
+pub fn peak_up(
+    map: &formwork::design::stability_map::StabilityMap,
+) -> nalgebra::Unit<nalgebra::Vector3<f64>> {
+    let phi_hat = map.phi_hat();
+    let peak = map
+        .peaks()
+        .into_iter()
+        .max_by(|&a, &b| phi_hat[a].total_cmp(&phi_hat[b]))
+        .unwrap();
+    nalgebra::Unit::new_normalize(map.sphere().directions()[peak])
 }
