@@ -96,7 +96,7 @@ fn plan_reports_the_issue_fields_and_writes_the_design() {
     );
     assert_eq!(
         v["physics"],
-        serde_json::json!({"membrane": "stvk", "bending": "off", "bending_stiffness_n_m": 0.0})
+        serde_json::json!({"membrane": "tension_field", "bending": "off", "bending_stiffness_n_m": 0.0})
     );
     // The robustness check of the written design: ±2 % density and a 1 % lower
     // fill, each solved from the design's equilibrium with finite figures.
@@ -122,8 +122,10 @@ fn plan_reports_the_issue_fields_and_writes_the_design() {
     }
     assert!(rb["near_fold"].is_boolean());
     assert!(v["seconds"]["robustness"].as_f64().unwrap() >= 0.0);
-    // The pour check: four levels up to the design's fill level, each converged,
-    // and the end state against the prediction and the target.
+    // The pour check: four levels up to the design's fill level, the full one
+    // converged (a lower level from the target shape may stop short and hand on
+    // its state: above the free surface the relaxed fabric is slack), and the
+    // end state against the prediction and the target.
     let pour = &v["pour"];
     let levels = pour["levels"].as_array().expect("pour.levels");
     assert_eq!(levels.len(), 4, "{pour}");
@@ -132,7 +134,13 @@ fn plan_reports_the_issue_fields_and_writes_the_design() {
         .map(|l| l["fill_level_m"].as_f64().unwrap())
         .collect();
     assert!(heights.windows(2).all(|w| w[0] < w[1]), "{heights:?}");
-    assert!(levels.iter().all(|l| l["converged"] == true), "{pour}");
+    assert_eq!(levels.last().unwrap()["converged"], true, "{pour}");
+    assert!(
+        levels
+            .iter()
+            .all(|l| l["residual_rel"].as_f64().is_some_and(f64::is_finite)),
+        "{pour}"
+    );
     let poured = &pour["poured"];
     let departure = poured["max_departure_m"].as_f64().unwrap();
     assert!(departure.is_finite() && departure >= 0.0, "{pour}");
@@ -227,13 +235,7 @@ fn the_membrane_law_and_the_bending_stiffness_are_recorded() {
     let o = plan(
         &model,
         &out,
-        &[
-            "--no-supports",
-            "--bending",
-            "on",
-            "--membrane",
-            "tension_field",
-        ],
+        &["--no-supports", "--bending", "on", "--membrane", "stvk"],
     );
     assert!(
         o.status.success(),
@@ -242,18 +244,18 @@ fn the_membrane_law_and_the_bending_stiffness_are_recorded() {
     );
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("one JSON object");
     let p = &v["physics"];
-    assert_eq!(p["membrane"], "tension_field");
+    assert_eq!(p["membrane"], "stvk");
     assert_eq!(p["bending"], "material");
     let d = plate_stiffness(&Material::cotton());
     assert_eq!(p["bending_stiffness_n_m"].as_f64().unwrap(), d);
     let html = std::fs::read_to_string(out.join("report.html")).unwrap();
-    let row = format!("membrane tension_field, bending D = {d:.3e} N·m");
+    let row = format!("membrane stvk, bending D = {d:.3e} N·m");
     assert!(html.contains(&row), "no {row:?} in report.html");
 }
 
-/// S_round at 0.5 m on a 600-vertex working mesh: the optimizer turns the
-/// orientation onto a sample whose suspension region (compactness ≈ 3.2) the
-/// filter removed, where Φ̂ = 0 although Φ ≈ 0.58.
+/// S_round at 0.5 m on a 600-vertex working mesh with the StVK membrane: the
+/// optimizer turns the orientation onto a sample whose suspension region
+/// (compactness ≈ 3.2) the filter removed, where Φ̂ = 0 although Φ ≈ 0.58.
 #[test]
 fn an_orientation_the_filter_removed_is_reported_as_filtered() {
     let Some(meshes) = meshes() else { return };
@@ -274,6 +276,8 @@ fn an_orientation_the_filter_removed_is_reported_as_filtered() {
             "--iterations",
             "10",
             "--no-supports",
+            "--membrane",
+            "stvk",
         ],
     );
     let stderr = String::from_utf8_lossy(&o.stderr);

@@ -1,5 +1,5 @@
 //! `formwork plan` through an optimizer remesh: blobby at 0.5 m on an 800-vertex
-//! working mesh with `--max-aspect 1` (the aspect limit a quarter above the
+//! working mesh with the StVK membrane and `--max-aspect 1` (the aspect limit a quarter above the
 //! start's worst triangle) remeshes its worn panels after three iterations and
 //! keeps the remeshed design, so the written design has more sewn vertices than
 //! the working mesh. Every output must describe that design: the predicted shape
@@ -65,7 +65,7 @@ fn plan_through_a_remesh_writes_outputs_of_the_remeshed_design() {
         .arg(dir.join("blobby.off"))
         .args(["--size", "0.5", "--panels", "8", "--starts", "1"])
         .args(["--resolution", "800", "--iterations", "6", "--no-supports"])
-        .args(["--max-aspect", "1", "--json", "--out"])
+        .args(["--max-aspect", "1", "--membrane", "stvk", "--json", "--out"])
         .arg(&out)
         .output()
         .unwrap();

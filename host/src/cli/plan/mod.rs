@@ -68,10 +68,14 @@ pub struct Args {
     #[arg(long, value_name = "N", default_value_t = 20,
           value_parser = clap::value_parser!(u32).range(0..=10_000))]
     pub iterations: u32,
-    /// Membrane law of the forward solves: `stvk` (the paper's, compression
-    /// projected out of the Newton Hessian) or `tension_field` (the relaxation:
-    /// fabric wrinkles instead of carrying compression).
-    #[arg(long, value_name = "LAW", default_value = "stvk", value_parser = parse_membrane)]
+    /// Membrane law of the forward solves: `tension_field` (the relaxation:
+    /// fabric wrinkles instead of carrying compression) or `stvk` (the paper's,
+    /// compression projected out of the Newton Hessian). The relaxed energy is
+    /// convex in the positions, so a design has one predicted shape, the one
+    /// its pour reaches; compressed StVK fabric without bending folds into one
+    /// of several equilibria at the mesh's scale, 13–38 mm apart on the test
+    /// models at 0.5 m, and the pour ends on another than the optimizer's.
+    #[arg(long, value_name = "LAW", default_value = "tension_field", value_parser = parse_membrane)]
     pub membrane: MembraneModel,
     /// Fabric bending in every forward solve: `off`, `on` (the material's plate
     /// stiffness √(D_warp·D_weft), about 2.5e-3 N·m for cotton) or a stiffness
