@@ -42,6 +42,40 @@ fn plan(model: &std::path::Path, out: &std::path::Path, extra: &[&str]) -> std::
     plan_with(model, out, &[&base[..], extra].concat())
 }
 
+/// The walk-back's record in plan's JSON `v`. Without supports it checked
+/// each design as it is written (seams equalized, or as optimized with the
+/// fallback, which the equalization record repeats), so a design it passed
+/// passes the written design's check too; with supports it checked them as
+/// optimized, and there is no fallback.
+fn walk_back_checked_the_written_form(v: &serde_json::Value, supports: bool) {
+    let wb = &v["walk_back"];
+    let fallback = wb["seams_fallback"]
+        .as_bool()
+        .expect("walk_back.seams_fallback");
+    assert_eq!(
+        v["equalization"]["fallback"].as_bool(),
+        Some(fallback),
+        "{wb}"
+    );
+    if supports {
+        assert_eq!(
+            (&wb["seams"], fallback),
+            (&"as_optimized".into(), false),
+            "{wb}"
+        );
+        return;
+    }
+    let seams = if fallback {
+        "as_optimized"
+    } else {
+        "equalized"
+    };
+    assert_eq!(wb["seams"], seams, "{wb}");
+    if wb["robustness"]["near_fold"] == false {
+        assert_eq!(v["robustness"]["near_fold"], false, "{}", v["robustness"]);
+    }
+}
+
 #[test]
 fn plan_reports_the_issue_fields_and_writes_the_design() {
     let dir = tempfile::tempdir().unwrap();
@@ -121,6 +155,7 @@ fn plan_reports_the_issue_fields_and_writes_the_design() {
         );
     }
     assert!(rb["near_fold"].is_boolean());
+    walk_back_checked_the_written_form(&v, true);
     assert!(v["seconds"]["robustness"].as_f64().unwrap() >= 0.0);
     // The pour check: four levels up to the design's fill level, the full one
     // converged (a lower level from the target shape may stop short and hand on
@@ -248,6 +283,7 @@ fn the_membrane_law_and_the_bending_stiffness_are_recorded() {
     assert_eq!(p["bending"], "material");
     let d = plate_stiffness(&Material::cotton());
     assert_eq!(p["bending_stiffness_n_m"].as_f64().unwrap(), d);
+    walk_back_checked_the_written_form(&v, false);
     let html = std::fs::read_to_string(out.join("report.html")).unwrap();
     let row = format!("membrane stvk, bending D = {d:.3e} N·m");
     assert!(html.contains(&row), "no {row:?} in report.html");

@@ -5,16 +5,20 @@
 //! one the last iterate shows. The last iterate is then flagged and the
 //! optimizer returns the newest earlier one below the ratio; the returned
 //! design, solved again from scratch, passes the same check, its figures are
-//! its own, and the objective decreases along the history up to it.
+//! its own, and the objective decreases along the history up to it. Every
+//! check looks at the iterate as plan writes it (seams equalized, solved
+//! again), and the written form of the returned one passes with the very
+//! figures the walk-back recorded.
 
 mod design_support;
 
 use design_support::egg_in_four_panels;
-use formwork::design::optimize::robust::staged_check;
+use formwork::design::optimize::robust::{staged_check, Seams};
 use formwork::design::optimize::{optimize, OptimizeOptions, Optimized};
 use formwork::design::robustness::{check, Robustness, RobustnessOptions};
-use formwork::design::settle::settle;
+use formwork::design::settle::{settle, Settled};
 use formwork::model::Design;
+use formwork::panels::equalize::{equalize_seams, EqualizeParams};
 use formwork::solve::Solver;
 use nalgebra::{Unit, Vector3};
 
@@ -46,6 +50,14 @@ fn ratio(r: &Robustness) -> f64 {
     let c = &r.cases[0];
     let m = c.response.as_ref().expect("solved");
     m.nonlinear_move_m.expect("a linear prediction") / c.linear_move_m.expect("a prediction")
+}
+
+/// `o`'s design as plan writes it: seams equalized, solved again from its
+/// prediction.
+fn written(o: &Optimized, options: &OptimizeOptions) -> Settled {
+    let mut d = o.design.clone();
+    equalize_seams(&mut d, &EqualizeParams::default()).expect("equalize");
+    settle(&d, o.params.up, &o.predicted, options).expect("settle")
 }
 
 fn run(design: &Design, up: Unit<Vector3<f64>>, o: &OptimizeOptions) -> Optimized {
@@ -102,21 +114,26 @@ fn a_flagged_result_walks_back_to_a_robust_iterate() {
     assert!(a.residual_rel <= o.newton.tolerance);
 
     // Solved again (warm started from its prediction), the returned design
-    // keeps its shape and passes the same check with a fresh solver.
+    // keeps its shape.
     let again = settle(&a.design, a.params.up, &a.predicted, &o).expect("settle");
     assert!(again.moved_m < 1e-6, "moved {:e} m", again.moved_m);
     assert!((again.objective - a.final_objective).abs() <= 1e-6 * a.final_objective);
     assert!((again.deviation.max_m - a.deviation.max_m).abs() < 1e-6);
-    let mut solver = Solver::new(&again.model).unwrap();
+    // It was checked as plan writes it, seams equalized; so written, it passes
+    // the same check with a fresh solver, with the walk-back's very figures.
+    assert_eq!((w.seams, w.seams_fallback), (Some(Seams::Equalized), false));
+    let s = written(&a, &o);
+    let mut solver = Solver::new(&s.model).unwrap();
     let r = check(
-        &again.model,
-        &again.equilibrium,
+        &s.model,
+        &s.equilibrium,
         &mut solver,
         &o.newton,
         &heavier(bar),
     )
     .unwrap();
     assert!(!r.near_fold, "{r:?}");
+    assert_eq!(Some(&r), w.robustness.as_ref());
 
     // The staged check of the last iterate stops at its flagged density cases;
     // of the returned one it solves every case, as the plain check does.
@@ -125,7 +142,7 @@ fn a_flagged_result_walks_back_to_a_robust_iterate() {
         ..heavier(bar)
     };
     for (design, flagged) in [(&probe, true), (&a, false)] {
-        let s = settle(&design.design, design.params.up, &design.predicted, &o).unwrap();
+        let s = written(design, &o);
         let fresh = || Solver::new(&s.model).unwrap();
         let full = check(&s.model, &s.equilibrium, &mut fresh(), &o.newton, &level).unwrap();
         let staged =
@@ -140,10 +157,30 @@ fn a_flagged_result_walks_back_to_a_robust_iterate() {
         }
     }
 
-    // A cap of 0 checks the last iterate alone and returns it flagged.
+    // A cap of 0 checks the last iterate alone, equalized and as optimized,
+    // and returns it flagged.
     let none = run(&design, up, &options(heavier(bar), 0));
     let w = &none.walk_back;
-    assert_eq!((w.robust(), w.checked, w.walked_back), (Some(false), 1, 0));
+    assert_eq!((w.robust(), w.checked, w.walked_back), (Some(false), 2, 0));
+    assert_eq!((w.seams, w.seams_fallback), (Some(Seams::Equalized), false));
+    // Without equalization the check looks at the same iterate as optimized,
+    // whose response differs: the equalized one is what was checked.
+    let o = OptimizeOptions {
+        equalize: None,
+        ..options(heavier(f64::INFINITY), 0)
+    };
+    let raw = run(&design, up, &o);
+    let w = &raw.walk_back;
+    assert_eq!(
+        (w.seams, raw.params.clone()),
+        (Some(Seams::AsOptimized), probe.params.clone())
+    );
+    let as_optimized = ratio(w.robustness.as_ref().unwrap());
+    eprintln!("the last iterate as optimized: nonlinear part {as_optimized:.4}");
+    assert!(
+        (as_optimized - last).abs() > 1e-3 * last,
+        "{as_optimized} against {last}"
+    );
     assert!(w.dropped.is_none());
     assert_eq!(none.params, probe.params);
     assert_eq!(none.history_index, probe.history_index);

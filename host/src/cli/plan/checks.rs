@@ -89,9 +89,14 @@ pub(super) fn walk_back_line(w: &WalkBack) -> Option<String> {
         1 => "1 design checked".to_string(),
         n => format!("{n} designs checked"),
     };
+    let seams = if w.seams_fallback {
+        " with the seams as optimized, not equalized,"
+    } else {
+        ""
+    };
     Some(match (&w.dropped, robust) {
         (Some(d), true) => format!(
-            "passes after {} dropped ({checked}; the dropped design: max {:.2} mm, mean {:.2} mm, {})",
+            "passes{seams} after {} dropped ({checked}; the dropped design: max {:.2} mm, mean {:.2} mm, {})",
             match w.walked_back {
                 1 => "the last iteration was".to_string(),
                 n => format!("the last {n} iterations were"),
@@ -100,7 +105,7 @@ pub(super) fn walk_back_line(w: &WalkBack) -> Option<String> {
             d.deviation.mean_m * 1e3,
             flagged_move(&d.robustness)
         ),
-        (_, true) => format!("passes ({checked})"),
+        (_, true) => format!("passes{} ({checked})", seams.trim_end_matches(',')),
         (_, false) => format!(
             "near a snap-through, no earlier iterate passes ({checked}): {}",
             w.robustness.as_ref().map_or(String::new(), flagged_move)
@@ -141,6 +146,21 @@ pub(super) fn walk_back_warning(w: &WalkBack, optimized: &Deviation) -> Option<S
             }
         )),
     }
+}
+
+/// The warning due when the walk-back's fallback leaves the seams as
+/// optimized ([`WalkBack::seams_fallback`]); `mismatch_m` is the largest seam
+/// mismatch written, m.
+pub(super) fn seams_fallback_warning(w: &WalkBack, mismatch_m: f64) -> String {
+    let cause = w
+        .equalized_check
+        .as_ref()
+        .map_or("its check could not run".to_string(), flagged_move);
+    format!(
+        "the seams are written as optimized, not equalized: their sides differ by up to {:.2} mm, to be eased in when sewing; with equal seams no iterate checked passes the robustness check ({} designs checked; the one written, equalized: {cause})",
+        mismatch_m * 1e3,
+        w.checked
+    )
 }
 
 /// The pour check in one line: where the poured shape ends against the
@@ -346,6 +366,52 @@ mod tests {
         assert_eq!(
             walk_back_line(&failed).as_deref(),
             Some("not checked: the model has no hydrostatic fill")
+        );
+    }
+
+    #[test]
+    fn the_seams_fallback_is_reported_and_warned_about() {
+        use formwork::design::optimize::robust::Seams;
+        let kept = WalkBack {
+            robustness: Some(checked(false)),
+            checked: 4,
+            seams: Some(Seams::AsOptimized),
+            seams_fallback: true,
+            equalized_check: Some(checked(true)),
+            ..WalkBack::default()
+        };
+        assert_eq!(
+            walk_back_line(&kept).as_deref(),
+            Some("passes with the seams as optimized, not equalized (4 designs checked)")
+        );
+        let w = seams_fallback_warning(&kept, 0.00461);
+        assert!(
+            w.starts_with("the seams are written as optimized, not equalized: their sides differ by up to 4.61 mm, to be eased in when sewing; with equal seams no iterate checked passes"),
+            "{w}"
+        );
+        assert!(
+            w.ends_with("(4 designs checked; the one written, equalized: 2 % denser plaster moves it 5.80 mm against 0.41 mm predicted)"),
+            "{w}"
+        );
+        let unknown = WalkBack {
+            equalized_check: None,
+            ..kept.clone()
+        };
+        assert!(seams_fallback_warning(&unknown, 0.00461)
+            .ends_with("equalized: its check could not run)"));
+        let walked = WalkBack {
+            walked_back: 2,
+            dropped: Some(formwork::design::optimize::robust::Dropped {
+                objective: 1e-3,
+                deviation: deviation(0.0334, 0.0068),
+                robustness: checked(true),
+            }),
+            ..kept
+        };
+        let line = walk_back_line(&walked).unwrap();
+        assert!(
+            line.starts_with("passes with the seams as optimized, not equalized, after the last 2 iterations were dropped (4 designs checked"),
+            "{line}"
         );
     }
 

@@ -16,7 +16,7 @@ use super::intake_args::IntakeArgs;
 use super::output::emit;
 use super::progress::spinner;
 use super::Ctx;
-use checks::{closer_start_warning, walk_back_warning};
+use checks::{closer_start_warning, seams_fallback_warning, walk_back_warning};
 use formwork::design::optimize::figures::Deviation;
 use formwork::design::optimize::search::search;
 use formwork::design::optimize::OptimizeOptions;
@@ -30,6 +30,7 @@ use formwork::export::from_design::{pattern_input, target_mesh};
 use formwork::export::plan::{build_plan, PlanBuildError, PlanParams, PlanSource};
 use formwork::export::run::{render, write_rendered, ExportInput, ExportParams, Predicted};
 use formwork::mesh::TriMesh;
+use formwork::panels::equalize::EqualizeReport;
 use formwork::panels::{make_panels, vsa::Target, PanelParams};
 use formwork::physics::{BendingStiffness, MembraneModel, Model};
 use formwork::solve::Solver;
@@ -232,6 +233,12 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
         r.iteration_cap =
             (args.walk_back_iterations > 0).then_some(args.walk_back_iterations as usize);
     }
+    // With supports the written design is the supports' re-optimization of
+    // the optimizer's result, equalized: the walk-back's candidates are never
+    // written equalized as they are, so they are checked as optimized.
+    if !args.supports.no_supports {
+        options.equalize = None;
+    }
     let map_params = MapParams {
         epsilon_rel: options.physical.epsilon_rel,
         ..MapParams::default()
@@ -285,7 +292,15 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
         None => (&best.design, &best.predicted),
     };
     let mut design = last_design.clone();
-    let equalization = super::panels::equalize(&mut design)?;
+    // The walk-back's fallback (its design passes the robustness check only
+    // with the seams as optimized) holds for the design it checked: the one
+    // written without supports.
+    let seams_fallback = supported.is_none() && best.walk_back.seams_fallback;
+    let equalization = if seams_fallback {
+        seams_as_optimized(&design)?
+    } else {
+        super::panels::equalize(&mut design)?
+    };
     let settled = settle(&design, up, last_predicted, &options).map_err(|e| {
         let exit = match e {
             SettleError::Solve(_) => Exit::NotConverged,
@@ -328,6 +343,12 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
     }
     warnings.extend(stability.filtered_warning());
     warnings.extend(walk_back_warning(&best.walk_back, &best.deviation));
+    if seams_fallback {
+        warnings.push(seams_fallback_warning(
+            &best.walk_back,
+            equalization.mismatch_after_m,
+        ));
+    }
     warnings.extend(closer_start_warning(&found.runs));
     if final_deviation.max_rel_diag > 0.015 || final_deviation.mean_rel_diag > 0.003 {
         let remedy = if supported.is_some() {
@@ -384,6 +405,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
         seam_mismatch_max_m: equalization.mismatch_after_m,
         equalization: EqualizationOut {
             report: equalization,
+            fallback: seams_fallback,
             warm_started: settled.warm_started,
             shape_moved_m: settled.moved_m,
             newton_iterations: settled.equilibrium.stats.iterations,
@@ -490,6 +512,19 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
         )),
         _ => Ok(()),
     }
+}
+
+/// The seams of `design` measured and left as they are: what equalization
+/// would have started from, with nothing moved.
+fn seams_as_optimized(design: &formwork::model::Design) -> Result<EqualizeReport, Failure> {
+    let r = super::panels::equalize(&mut design.clone())?;
+    Ok(EqualizeReport {
+        iterations: 0,
+        mismatch_after_m: r.mismatch_before_m,
+        max_move_m: 0.0,
+        rms_move_m: 0.0,
+        ..r
+    })
 }
 
 /// The robustness check of the written design ([`formwork::design::robustness`]);

@@ -179,6 +179,11 @@ pub(super) struct DeviationOut {
 pub(super) struct EqualizationOut {
     #[serde(flatten)]
     pub report: formwork::panels::equalize::EqualizeReport,
+    /// Whether the seams were left as optimized (the walk-back's fallback,
+    /// [`WalkBack::seams_fallback`]: with them equalized, every iterate it
+    /// checked lies near a snap-through); the report then says nothing moved,
+    /// and its mismatch after is the one written.
+    pub fallback: bool,
     /// Whether the solve of the equalized design converged from the last
     /// equilibrium (false: from the target).
     pub warm_started: bool,
@@ -535,7 +540,15 @@ pub(super) fn write_human(w: &mut dyn Write, r: &Report) -> std::io::Result<()> 
         r.stop,
         r.objective.written
     )?;
-    writeln!(
+    if r.equalization.fallback {
+        writeln!(
+            w,
+            "seams         mismatch {:.3} mm, left as optimized (equalized, the design lies near a snap-through); wrinkle-prone area {:.1} %",
+            r.seam_mismatch_max_m * 1e3,
+            100.0 * r.wrinkle_area_fraction
+        )?;
+    } else {
+        writeln!(
         w,
         "seams         mismatch {:.3} → {:.2e} mm (sew lines moved ≤ {:.3} mm, shape ≤ {:.3} mm); wrinkle-prone area {:.1} %",
         r.equalization.report.mismatch_before_m * 1e3,
@@ -544,6 +557,7 @@ pub(super) fn write_human(w: &mut dyn Write, r: &Report) -> std::io::Result<()> 
         r.equalization.shape_moved_m * 1e3,
         100.0 * r.wrinkle_area_fraction
     )?;
+    }
     for (k, v) in robustness_lines(&r.robustness) {
         writeln!(w, "{k:<13} {v}")?;
     }

@@ -35,6 +35,7 @@ mod remesh;
 pub mod restart;
 pub mod robust;
 pub mod search;
+mod selection;
 pub mod smooth;
 mod variables;
 

@@ -6,6 +6,7 @@ use super::compensate::CompensateOptions;
 use super::problem::Physical;
 use crate::design::objective::Weights;
 use crate::design::robustness::RobustnessOptions;
+use crate::panels::equalize::EqualizeParams;
 use crate::solve::NewtonParams;
 
 /// Every tunable of the local optimization.
@@ -73,6 +74,12 @@ pub struct OptimizeOptions {
     /// is flagged; 0 checks the result alone. Each check costs one warm
     /// solve per perturbation (0.4–2 s at 3000 vertices). Default 8.
     pub walk_back: usize,
+    /// Seam equalization of the written design: with it, the robustness check
+    /// looks at each candidate as `formwork plan` writes it, seams equalized
+    /// with these parameters and solved again ([`super::robust`],
+    /// [`super::selection`]); None: as optimized. Default None (see
+    /// [`OptimizeOptions::compensated`]).
+    pub equalize: Option<EqualizeParams>,
 }
 
 impl Default for OptimizeOptions {
@@ -105,6 +112,7 @@ impl Default for OptimizeOptions {
             },
             robustness: None,
             walk_back: 8,
+            equalize: None,
         }
     }
 }
@@ -117,7 +125,8 @@ impl OptimizeOptions {
     /// so the plain defaults stay as they were for callers whose figures rest on
     /// them. The result is checked for robustness ([`RobustnessOptions::default`],
     /// each perturbed solve capped at [`SCREEN_ITERATIONS`] Newton iterations)
-    /// and walked back when it lies near a snap-through ([`super::robust`]).
+    /// and walked back when it lies near a snap-through ([`super::robust`]),
+    /// each candidate checked with its seams equalized as plan writes it.
     pub fn compensated() -> Self {
         Self {
             predictor: true,
@@ -127,6 +136,7 @@ impl OptimizeOptions {
                 iteration_cap: Some(SCREEN_ITERATIONS),
                 ..RobustnessOptions::default()
             }),
+            equalize: Some(EqualizeParams::default()),
             ..Self::default()
         }
     }

@@ -17,11 +17,19 @@
 //! objective is the history entry at [`super::Optimized::history_index`]. When
 //! none passes, the last point is returned as before and [`WalkBack`] says so. A
 //! check that cannot run (no fill) returns the last point unchecked; an earlier
-//! iterate whose check cannot run is skipped.
+//! iterate whose check cannot run is skipped. With
+//! [`OptimizeOptions::equalize`] each candidate is checked as it is written:
+//! seams equalized and solved again ([`written_check`]); when none passes that
+//! way, the candidates are checked again with their seams as optimized, and
+//! the one returned is to be written so ([`super::selection`] has the order).
+//! The figures of [`super::Optimized`] stay those of the optimizer's iterate,
+//! seams as optimized: plan equalizes it again (the same deterministic steps).
 //!
 //! **Cost.** Each check is one warm solve per perturbation (three by default:
 //! 0.3–2 s at 3000 vertices for a design that passes), on a solver built for
-//! the candidate's model and reused while the suspension set stays. A design
+//! the candidate's model and reused while the suspension set stays (a fresh
+//! one for an equalized candidate, as the written design's check has), and for
+//! an equalized candidate the equalization and one warm solve before it. A design
 //! that snaps would cost up to 10 s (its denser-plaster solve wanders 35–114
 //! Newton iterations to another branch), so [`OptimizeOptions::compensated`]
 //! caps each perturbed solve ([`crate::design::robustness::RobustnessOptions::iteration_cap`],
@@ -39,9 +47,14 @@ use serde::Serialize;
 use super::evaluate::Point;
 use super::figures::Deviation;
 use super::restart::Done;
-use super::OptimizeOptions;
+pub use super::selection::Seams;
+use super::selection::{select, Verdict};
+use super::{OptimizeOptions, Problem};
 use crate::design::robustness::{self, Robustness, RobustnessError, RobustnessOptions};
+use crate::design::settle::settle;
 use crate::mesh::{Bvh, TriMesh};
+use crate::model::Design;
+use crate::panels::equalize::{equalize_seams, EqualizeParams};
 use crate::physics::Model;
 use crate::solve::{Equilibrium, NewtonParams, Solver};
 
@@ -92,6 +105,18 @@ pub struct WalkBack {
     pub checked: usize,
     /// The leg's last point, when it was dropped.
     pub dropped: Option<Dropped>,
+    /// The returned design's seams in its check, and as it is to be written
+    /// (None: not checked): [`Seams::Equalized`] as `formwork plan` writes it,
+    /// [`Seams::AsOptimized`] when the options do not equalize or when the
+    /// fallback was taken.
+    pub seams: Option<Seams>,
+    /// Whether the fallback of [`super::selection`] (step 2) was taken: no
+    /// candidate checked passes with its seams equalized, and the returned one
+    /// passes with its seams as optimized, as it is to be written.
+    pub seams_fallback: bool,
+    /// With the fallback, the returned design's check with its seams equalized
+    /// (None: that check could not run).
+    pub equalized_check: Option<Robustness>,
 }
 
 impl WalkBack {
@@ -104,46 +129,6 @@ impl WalkBack {
     pub fn flagged(&self) -> bool {
         self.robust() == Some(false)
     }
-}
-
-/// A candidate's check, as the selection sees it.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(super) enum Verdict {
-    /// Not near a snap-through.
-    Passes,
-    /// Near a snap-through.
-    Flagged,
-    /// The check could not run.
-    Unknown,
-}
-
-/// The newest passing candidate of `candidates` (newest first, index 0 the
-/// leg's last point), checking the last point and then at most `cap` earlier
-/// ones: its index (0 when the last point passes, cannot be checked, or no
-/// checked candidate passes) and every check made, in order.
-pub(super) fn newest_passing<T, R>(
-    candidates: &[T],
-    cap: usize,
-    mut check: impl FnMut(&T) -> R,
-    verdict: impl Fn(&R) -> Verdict,
-) -> (usize, Vec<R>) {
-    let Some(last) = candidates.first() else {
-        return (0, Vec::new());
-    };
-    let first = check(last);
-    if verdict(&first) != Verdict::Flagged {
-        return (0, vec![first]);
-    }
-    let mut checks = vec![first];
-    for (i, c) in candidates.iter().enumerate().skip(1).take(cap) {
-        let r = check(c);
-        let passes = verdict(&r) == Verdict::Passes;
-        checks.push(r);
-        if passes {
-            return (i, checks);
-        }
-    }
-    (0, checks)
 }
 
 /// [`robustness::check`] with the density cases first and the fill-level case
@@ -193,17 +178,26 @@ pub(super) fn walk_back(
         .chain(trail.iter().rev().map(|t| (&t.point, t.history_index)))
         .collect();
     let mut solver: Option<(Vec<usize>, Solver)> = None;
-    let check = |&(p, history_index): &(&Point, usize)| -> Result<Robustness, String> {
-        if solver.as_ref().is_none_or(|(s, _)| *s != p.suspended) {
-            let fresh = Solver::new(&p.model).map_err(|e| e.to_string())?;
-            solver = Some((p.suspended.clone(), fresh));
-        }
-        let (_, solver) = solver.as_mut().expect("set above");
+    let (design, problem) = (&done.design, &done.problem);
+    let check = |&(p, history_index): &(&Point, usize), seams: Seams| {
         let t = std::time::Instant::now();
-        let r = staged_check(&p.model, &p.equilibrium, solver, &options.newton, &robust)
-            .map_err(|e| e.to_string());
+        let r = match (seams, &options.equalize) {
+            (Seams::Equalized, Some(params)) => {
+                written_check(design, problem, p, params, &robust, options)
+            }
+            _ => {
+                if solver.as_ref().is_none_or(|(s, _)| *s != p.suspended) {
+                    let fresh = Solver::new(&p.model).map_err(|e| e.to_string());
+                    solver = Some((p.suspended.clone(), fresh?));
+                }
+                let (_, solver) = solver.as_mut().expect("set above");
+                staged_check(&p.model, &p.equilibrium, solver, &options.newton, &robust)
+                    .map_err(|e| e.to_string())
+            }
+        };
         tracing::debug!(
             history_index,
+            ?seams,
             near_fold = r.as_ref().ok().map(|r| r.near_fold),
             newton_iterations = ?r.as_ref().ok().map(|r| r.cases.iter().map(|c| c.newton_iterations).collect::<Vec<_>>()),
             seconds = t.elapsed().as_secs_f64(),
@@ -216,17 +210,36 @@ pub(super) fn walk_back(
         Ok(_) => Verdict::Passes,
         Err(_) => Verdict::Unknown,
     };
-    let (index, mut checks) = newest_passing(&candidates, options.walk_back, check, verdict);
-    let checked = checks.len();
-    if index == 0 {
-        let (robustness, error) = match checks.swap_remove(0) {
-            Ok(r) => (Some(r), None),
-            Err(e) => (None, Some(e)),
-        };
+    let equalize = options.equalize.is_some();
+    let chosen = select(&candidates, options.walk_back, equalize, check, verdict);
+    let checked = chosen.checks.len();
+    let written = if equalize {
+        Seams::Equalized
+    } else {
+        Seams::AsOptimized
+    };
+    let seams_fallback = chosen.passes && chosen.seams != written;
+    let equalized_check = seams_fallback
+        .then(|| chosen.check_of(chosen.index, Seams::Equalized).cloned())
+        .flatten()
+        .and_then(Result::ok);
+    let (robustness, error) = match chosen.check_of(chosen.index, chosen.seams).cloned() {
+        Some(Ok(r)) => (Some(r), None),
+        Some(Err(e)) => (None, Some(e)),
+        None => (None, None),
+    };
+    let seams = robustness.as_ref().map(|_| chosen.seams);
+    if chosen.index == 0 {
         if robustness.as_ref().is_some_and(|r| r.near_fold) {
             tracing::warn!(
                 checked,
                 "the optimized design is near a snap-through and no earlier iterate checked passes"
+            );
+        }
+        if seams_fallback {
+            tracing::warn!(
+                checked,
+                "the optimized design is near a snap-through with its seams equalized and not with them as optimized; they are kept as optimized"
             );
         }
         let walk = WalkBack {
@@ -235,117 +248,84 @@ pub(super) fn walk_back(
             walked_back: 0,
             checked,
             dropped: None,
+            seams,
+            seams_fallback,
+            equalized_check,
         };
         return (done, walk);
     }
-    let returned = checks.pop().and_then(Result::ok);
-    let last_check = checks.swap_remove(0).ok();
-    let chosen = trail
-        .remove(trail.len() - index)
+    let last_check = chosen.checks[0].result.clone().ok();
+    let chosen_point = trail
+        .remove(trail.len() - chosen.index)
         .expect("candidate i > 0 is the trail's i-th from the back");
-    let last = std::mem::replace(&mut done.point, chosen.point);
-    let walked_back = done.history_index - chosen.history_index;
+    let last = std::mem::replace(&mut done.point, chosen_point.point);
+    let walked_back = done.history_index - chosen_point.history_index;
     let dropped = last_check.map(|robustness| Dropped {
         objective: last.eval.value,
         deviation: done.deviation,
         robustness,
     });
     done.deviation = Deviation::measure(target, bvh, &done.point.equilibrium.positions);
-    done.history_index = chosen.history_index;
+    done.history_index = chosen_point.history_index;
     tracing::info!(
         walked_back,
         checked,
+        seams_fallback,
         dropped_max_m = dropped.as_ref().map(|d| d.deviation.max_m),
         returned_max_m = done.deviation.max_m,
         "the optimized design is near a snap-through; returning the newest earlier iterate that is not"
     );
     let walk = WalkBack {
-        robustness: returned,
-        error: None,
+        robustness,
+        error,
         walked_back,
         checked,
         dropped,
+        seams,
+        seams_fallback,
+        equalized_check,
     };
     (done, walk)
+}
+
+/// The check of `p` as `formwork plan` writes it: `design` with `p`'s
+/// variables, its seams equalized, solved again from `p`'s equilibrium
+/// ([`settle`]), and checked on a fresh solver, as the written design's own
+/// check is; the screening cap of `robust` included.
+fn written_check(
+    design: &Design,
+    problem: &Problem,
+    p: &Point,
+    equalize: &EqualizeParams,
+    robust: &RobustnessOptions,
+    options: &OptimizeOptions,
+) -> Result<Robustness, String> {
+    let t = std::time::Instant::now();
+    let mut d = design.clone();
+    problem.store(&p.params, &mut d, None);
+    equalize_seams(&mut d, equalize).map_err(|e| format!("seam equalization: {e}"))?;
+    let s = settle(&d, p.params.up, &p.equilibrium.positions, options)
+        .map_err(|e| format!("the equalized design: {e}"))?;
+    tracing::debug!(
+        newton_iterations = s.equilibrium.stats.iterations,
+        moved_m = s.moved_m,
+        seconds = t.elapsed().as_secs_f64(),
+        "candidate equalized and settled"
+    );
+    let mut solver = Solver::new(&s.model).map_err(|e| e.to_string())?;
+    staged_check(
+        &s.model,
+        &s.equilibrium,
+        &mut solver,
+        &options.newton,
+        robust,
+    )
+    .map_err(|e| e.to_string())
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// Candidates newest first, flagged or not (None: the check cannot run);
-    /// returns the chosen index and the candidates checked, in order.
-    fn pick(flags: &[Option<bool>], cap: usize) -> (usize, Vec<usize>) {
-        let idx: Vec<usize> = (0..flags.len()).collect();
-        let mut seen = Vec::new();
-        let (i, checks) = newest_passing(
-            &idx,
-            cap,
-            |&k| {
-                seen.push(k);
-                flags[k]
-            },
-            |f| match f {
-                Some(true) => Verdict::Flagged,
-                Some(false) => Verdict::Passes,
-                None => Verdict::Unknown,
-            },
-        );
-        assert_eq!(checks.len(), seen.len());
-        (i, seen)
-    }
-
-    #[test]
-    fn a_passing_last_point_is_kept_and_nothing_else_checked() {
-        assert_eq!(
-            pick(&[Some(false), Some(true), Some(false)], 8),
-            (0, vec![0])
-        );
-    }
-
-    #[test]
-    fn the_newest_passing_iterate_wins_over_older_ones() {
-        let flags = [Some(true), Some(true), Some(false), Some(false), Some(true)];
-        assert_eq!(pick(&flags, 8), (2, vec![0, 1, 2]));
-    }
-
-    #[test]
-    fn flags_need_not_be_monotone() {
-        // Older than a passing one may be flagged again, and a flagged one may
-        // sit between two passing ones.
-        let flags = [Some(true), Some(false), Some(true), Some(false)];
-        assert_eq!(pick(&flags, 8), (1, vec![0, 1]));
-        let flags = [Some(true), Some(true), Some(false), Some(true), Some(false)];
-        assert_eq!(pick(&flags, 8), (2, vec![0, 1, 2]));
-    }
-
-    #[test]
-    fn the_cap_bounds_the_earlier_iterates_checked() {
-        let flags = [Some(true), Some(true), Some(true), Some(false)];
-        assert_eq!(pick(&flags, 2), (0, vec![0, 1, 2]));
-        assert_eq!(pick(&flags, 3), (3, vec![0, 1, 2, 3]));
-        // 0 checks the last point alone.
-        assert_eq!(pick(&flags, 0), (0, vec![0]));
-    }
-
-    #[test]
-    fn none_passing_falls_back_to_the_last_point() {
-        assert_eq!(
-            pick(&[Some(true), Some(true), Some(true)], 8),
-            (0, vec![0, 1, 2])
-        );
-        assert_eq!(pick(&[Some(true)], 8), (0, vec![0]));
-        assert_eq!(pick(&[], 8), (0, vec![]));
-    }
-
-    #[test]
-    fn unknown_checks_stop_at_the_last_point_and_are_skipped_before_it() {
-        assert_eq!(pick(&[None, Some(false)], 8), (0, vec![0]));
-        assert_eq!(
-            pick(&[Some(true), None, Some(false)], 8),
-            (2, vec![0, 1, 2])
-        );
-    }
 
     #[test]
     fn the_trail_keeps_the_newest_within_its_cap() {
