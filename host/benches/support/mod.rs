@@ -26,6 +26,7 @@ pub fn meshes() -> PathBuf {
 /// `formwork plan`'s first stages on the mesh at `path` in `units`: scaled to
 /// 0.5 m, the default working mesh, 8 panels, and the stability map of the sewn
 /// panels with suspension band `epsilon_rel`.
+#[allow(dead_code)]
 pub fn plan_design(
     path: &std::path::Path,
     units: formwork::mesh::intake::Units,

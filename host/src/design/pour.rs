@@ -22,6 +22,27 @@
 //! **Criterion.** With a = maxᵥ |x_pour,ᵥ − x_pred,ᵥ| and D the bounding-box
 //! diagonal of the prediction, the pour departs from the prediction when
 //! a > 0.5 % of D (the threshold of [`super::robustness`]).
+//!
+//! **Waypoints.** Only the level at h₀ must converge, by the Newton tolerance
+//! τ on r = Σ|residual force| / F (F = Σᵥ|f_ext,ᵥ|, N). A level below it only
+//! carries the fabric up the branch to the next, so it is held to the same
+//! bound in newtons as the full level, Σ|residual| ≤ τ·F_full, that is
+//! r ≤ τ·F_full/F_level (F_full on the prediction, F_level on the level's start
+//! state; F_full/F_level is 9–30 at the first of four levels of the default
+//! plans of S, bunny, hand and H_round at 0.5 m without supports):
+//! the full level's solve removes a residual of that size anyway. Held to r ≤ τ
+//! against its own small load, S's first level reached r = 2.2e-6 after 119
+//! iterations (τ = 1e-6) and did not converge in 400. A waypoint gets one Newton
+//! stage at its own load ([`PourOptions::waypoint_iterations`], 150
+//! iterations): the solver's load continuation scales the load of a start that
+//! is no equilibrium of any smaller one, and on S it ended farther from
+//! equilibrium at half and quarter load (relative residual 3.6e-4 and 0.9 at best)
+//! than at the full one. A waypoint that does not settle in its budget hands on
+//! the state it started from (a single stage keeps no intermediate state): the
+//! pour then has one waypoint fewer. On those plans the waypoints that settle
+//! take 43–120 iterations; bunny's and hand's first level (25 % fill, most of
+//! the fabric slack above the liquid) stalls at relative residuals of 1e-3–0.1
+//! and costs the 150.
 
 use nalgebra::{Point3, Vector3};
 use serde::Serialize;
@@ -39,13 +60,25 @@ pub struct PourOptions {
     /// The pour departs from the prediction when its largest vertex distance
     /// exceeds this fraction of the bounding-box diagonal. Default 0.005.
     pub min_rel_diag: f64,
+    /// Newton iterations a waypoint (a level below h₀) may take, in one stage
+    /// at its own load, judged by the full load's force bound (module doc);
+    /// None solves waypoints as the full level (load continuation, the Newton
+    /// parameters' budget, their tolerance against the level's own load).
+    /// Default [`WAYPOINT_ITERATIONS`].
+    pub waypoint_iterations: Option<usize>,
 }
+
+/// Newton iterations of a waypoint level at most: the line-search trials'
+/// budget ([`crate::design::optimize::OptimizeOptions::trial_iterations`]), a
+/// solve from a state that is no equilibrium of its load.
+pub const WAYPOINT_ITERATIONS: usize = 150;
 
 impl Default for PourOptions {
     fn default() -> Self {
         Self {
             steps: 4,
             min_rel_diag: 0.005,
+            waypoint_iterations: Some(WAYPOINT_ITERATIONS),
         }
     }
 }
@@ -62,6 +95,9 @@ pub enum PourError {
     /// Zero steps.
     #[error("the pour needs at least one fill level")]
     NoSteps,
+    /// A waypoint budget of zero Newton iterations.
+    #[error("waypoint_iterations must be at least 1")]
+    NoWaypointIterations,
     /// The positions given do not match the model.
     #[error("{what} has {found} positions for {expected} vertices")]
     Positions {
@@ -83,8 +119,12 @@ pub struct Level {
     pub converged: bool,
     /// Newton iterations it took.
     pub newton_iterations: usize,
-    /// Relative force residual reached.
+    /// Relative force residual reached (against the level's own load).
     pub residual_rel: f64,
+    /// The relative residual it was held to: the Newton tolerance at h₀ (and
+    /// at every level without a waypoint budget); at a waypoint the same force
+    /// bound in newtons as at h₀, tolerance · F_full / F_level.
+    pub tolerance_rel: f64,
 }
 
 /// Where the pour ended, against the prediction and the target.
@@ -105,17 +145,19 @@ pub struct Poured {
 /// The outcome of a pour.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Pour {
-    /// Every level, lowest first, the last at h₀. A level below h₀ that does
-    /// not converge hands the next one the state it reached: at a low level the
-    /// small load makes the relative residual criterion strict while the rest
-    /// strains of the target shape are not (bunny's first of four levels, 25 %
-    /// fill, stopped at a relative residual of 5.5e4 after 400 iterations; the
-    /// second converged from there in 95).
+    /// Every level, lowest first, the last at h₀. A level below h₀ (a
+    /// waypoint, module doc) that does not converge hands the next one the
+    /// state it reached (bunny's first of four levels, 25 % fill, stops at a
+    /// relative residual of 5.5e4: the target shape it started from; the
+    /// second converges from there in 101).
     pub levels: Vec<Level>,
     /// The end state, when the level at h₀ converged.
     pub poured: Option<Poured>,
     /// Whether the end state lies farther from the prediction than the criterion allows.
     pub departs: bool,
+    /// Newton iterations a waypoint level could take ([`PourOptions::waypoint_iterations`],
+    /// at most the Newton budget); None: waypoints were solved as the full level.
+    pub waypoint_iterations: Option<usize>,
 }
 
 /// Fills `model` (its hydrostatic fill at h₀) in `options.steps` levels from
@@ -137,6 +179,9 @@ pub fn pour(
     if options.steps == 0 {
         return Err(PourError::NoSteps);
     }
+    if options.waypoint_iterations == Some(0) {
+        return Err(PourError::NoWaypointIterations);
+    }
     let n = model.n_vertices;
     for (what, x) in [("predicted", predicted), ("start", start)] {
         if x.len() != n {
@@ -152,6 +197,14 @@ pub fn pour(
     let mut x = start.to_vec();
     let mut levels = Vec::with_capacity(options.steps);
     let mut filled = model.clone();
+    let budget = options
+        .waypoint_iterations
+        .map(|cap| cap.min(newton.max_iterations));
+    // F_full: the full load's external force on the prediction, N.
+    let full_force = solver
+        .assembler
+        .evaluate(model, predicted, 1.0, None)
+        .external_force;
     for k in 1..=options.steps {
         let fill = Hydrostatic {
             fill_level: if k == options.steps {
@@ -162,7 +215,23 @@ pub fn pour(
             ..full
         };
         filled.set_load(Load::Hydrostatic(fill))?;
-        let (converged, newton_iterations, residual_rel) = match solver.solve(&filled, &x, newton) {
+        let params = match budget {
+            Some(cap) if k < options.steps => {
+                let force = solver
+                    .assembler
+                    .evaluate(&filled, &x, 1.0, None)
+                    .external_force;
+                NewtonParams {
+                    tolerance: waypoint_tolerance(newton.tolerance, full_force, force),
+                    max_iterations: cap,
+                    stage_iterations: cap,
+                    ..newton.clone()
+                }
+            }
+            _ => newton.clone(),
+        };
+        let (converged, newton_iterations, residual_rel) = match solver.solve(&filled, &x, &params)
+        {
             Ok(eq) => {
                 let r = (eq.converged, eq.stats.iterations, eq.residual_rel);
                 // An unconverged solve returns the state of the highest load
@@ -181,17 +250,27 @@ pub fn pour(
                 (false, 0, f64::NAN)
             }
         };
+        tracing::debug!(
+            level = fill.fill_level,
+            converged,
+            iterations = newton_iterations,
+            residual = residual_rel,
+            tolerance = params.tolerance,
+            "pour level"
+        );
         levels.push(Level {
             fill_level_m: fill.fill_level,
             converged,
             newton_iterations,
             residual_rel,
+            tolerance_rel: params.tolerance,
         });
         if !converged && k == options.steps {
             return Ok(Pour {
                 levels,
                 poured: None,
                 departs: false,
+                waypoint_iterations: budget,
             });
         }
     }
@@ -233,7 +312,19 @@ pub fn pour(
         levels,
         departs: max_departure_m > options.min_rel_diag * (hi - lo).norm(),
         poured: Some(poured),
+        waypoint_iterations: budget,
     })
+}
+
+/// The relative tolerance at a waypoint whose load exerts `force` (N) that
+/// bounds its residual force by the one `tolerance` allows at the full load,
+/// `full_force` (N); `tolerance` itself when either force is not positive.
+fn waypoint_tolerance(tolerance: f64, full_force: f64, force: f64) -> f64 {
+    if full_force > 0.0 && force > 0.0 && full_force.is_finite() && force.is_finite() {
+        tolerance * full_force / force
+    } else {
+        tolerance
+    }
 }
 
 impl Pour {

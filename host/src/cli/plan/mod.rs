@@ -107,6 +107,16 @@ pub struct Args {
     /// shape (0 skips it).
     #[arg(long, value_name = "N", default_value_t = 4)]
     pub pour_steps: u32,
+    /// Newton iterations each pour level below the full one (a waypoint) may
+    /// take, in one stage at its own load, converged once its residual force
+    /// (N) is within the bound the full level is held to; one that does not
+    /// settle hands on the state it started from. 0 solves the waypoints as the
+    /// full level (load continuation, the whole Newton budget, the relative
+    /// residual against their own small load).
+    #[arg(long, value_name = "N",
+          default_value_t = formwork::design::pour::WAYPOINT_ITERATIONS as u32,
+          value_parser = clap::value_parser!(u32).range(0..=10000))]
+    pub pour_waypoint_iterations: u32,
     /// When a start's optimized design lies near a snap-through (the default
     /// robustness check, inside each start), check at most N of its earlier
     /// iterates, newest first, and return the newest that passes; 0 checks the
@@ -568,6 +578,8 @@ fn pour_check(
     let mut solver = Solver::new(&settled.model).map_err(|e| failure(&e))?;
     let o = PourOptions {
         steps: args.pour_steps as usize,
+        waypoint_iterations: (args.pour_waypoint_iterations > 0)
+            .then_some(args.pour_waypoint_iterations as usize),
         ..PourOptions::default()
     };
     pour(

@@ -1,0 +1,153 @@
+//! The pour check of written designs ([`formwork::design::pour`]) with its
+//! waypoint levels solved as the full level (load continuation, the whole
+//! Newton budget, the relative criterion against their own load) and with the
+//! default waypoint budget and force bound, in the same run, on the same
+//! settled design: CPU seconds, Newton iterations per level, and where each
+//! pour ends (departure from the prediction, deviation from the target).
+//!
+//! `cargo bench -p formwork --bench pour -- DIR...` with DIRs written by
+//! `formwork plan MODEL --out DIR` (default options; design.json and
+//! predicted.obj are read). Without DIRs it first plans S, bunny, hand and
+//! H_round of ../shared/meshes at 0.5 m without supports into a temporary
+//! folder (several minutes). Prints `SKIP` when the meshes are missing.
+
+mod support;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use formwork::design::optimize::OptimizeOptions;
+use formwork::design::pour::{pour, Pour, PourOptions};
+use formwork::design::settle::settle;
+use formwork::export::from_design::target_mesh;
+use formwork::model::Design;
+use formwork::solve::Solver;
+use nalgebra::{Point3, Unit, Vector3};
+use support::{meshes, process_cpu_seconds};
+
+/// The vertices of a predicted.obj, m.
+fn predicted(dir: &Path) -> Vec<Point3<f64>> {
+    std::fs::read_to_string(dir.join("predicted.obj"))
+        .unwrap()
+        .lines()
+        .filter_map(|l| l.strip_prefix("v "))
+        .map(|l| {
+            let c: Vec<f64> = l.split_whitespace().map(|c| c.parse().unwrap()).collect();
+            Point3::new(c[0], c[1], c[2])
+        })
+        .collect()
+}
+
+/// Plans the four models into `root`; None when the meshes are missing.
+fn plan_all(root: &Path) -> Option<Vec<PathBuf>> {
+    let models = [
+        ("S.stl", Some("mm")),
+        ("bunny.off", None),
+        ("hand.off", None),
+        ("H_round.stl", Some("mm")),
+    ];
+    let mut dirs = Vec::new();
+    for (file, units) in models {
+        let mesh = meshes().join(file);
+        if !mesh.exists() {
+            eprintln!("SKIP: {} is missing", mesh.display());
+            return None;
+        }
+        let dir = root.join(file);
+        let mut cmd = Command::new(env!("CARGO_BIN_EXE_formwork"));
+        cmd.arg("plan").arg(&mesh);
+        if let Some(u) = units {
+            cmd.args(["--units", u]);
+        }
+        cmd.args(["--size", "0.5", "--no-supports", "--json", "--out"])
+            .arg(&dir);
+        let out = cmd.output().unwrap();
+        assert!(out.status.success(), "plan {file}: {:?}", out.status);
+        dirs.push(dir);
+    }
+    Some(dirs)
+}
+
+fn describe(p: &Pour) -> String {
+    let levels: Vec<String> = p
+        .levels
+        .iter()
+        .map(|l| {
+            format!(
+                "{}{}",
+                l.newton_iterations,
+                if l.converged { "" } else { "!" }
+            )
+        })
+        .collect();
+    let end = p
+        .poured
+        .as_ref()
+        .map_or("did not converge".to_string(), |e| {
+            format!(
+                "departure max {:.2} mm, mean {:.2} mm; deviation max {:.3} %, mean {:.3} %",
+                e.max_departure_m * 1e3,
+                e.mean_departure_m * 1e3,
+                100.0 * e.deviation.max_rel_diag,
+                100.0 * e.deviation.mean_rel_diag
+            )
+        });
+    format!("iterations [{}] ({end})", levels.join(" "))
+}
+
+fn main() {
+    let args: Vec<PathBuf> = std::env::args()
+        .skip(1)
+        .filter(|a| !a.starts_with("--"))
+        .map(PathBuf::from)
+        .collect();
+    let scratch = tempfile::tempdir().unwrap();
+    let dirs = if args.is_empty() {
+        match plan_all(scratch.path()) {
+            Some(d) => d,
+            None => return,
+        }
+    } else {
+        args
+    };
+    println!("design: waypoints as full level s -> default s (ratio); ! = not converged");
+    for dir in dirs {
+        let design = Design::load(&dir.join("design.json")).unwrap();
+        let up = design
+            .orientation
+            .as_ref()
+            .expect("plan writes the orientation")
+            .up;
+        let up = Unit::new_normalize(Vector3::from(up));
+        let options = OptimizeOptions::compensated();
+        let settled = settle(&design, up, &predicted(&dir), &options).unwrap();
+        let target = target_mesh(&design);
+        let run = |waypoint_iterations| {
+            let mut solver = Solver::new(&settled.model).unwrap();
+            let c0 = process_cpu_seconds();
+            let p = pour(
+                &settled.model,
+                &settled.equilibrium.positions,
+                &target.positions,
+                &target,
+                &mut solver,
+                &options.newton,
+                &PourOptions {
+                    waypoint_iterations,
+                    ..PourOptions::default()
+                },
+            )
+            .unwrap();
+            (process_cpu_seconds() - c0, p)
+        };
+        let (before_s, before) = run(None);
+        let (after_s, after) = run(PourOptions::default().waypoint_iterations);
+        println!(
+            "{}: {before_s:.2} s -> {after_s:.2} s ({:.2})\n  full:    {}\n  default: {}",
+            dir.display(),
+            after_s / before_s,
+            describe(&before),
+            describe(&after)
+        );
+    }
+}
