@@ -5,11 +5,12 @@
 //! settled design: CPU seconds, Newton iterations per level, and where each
 //! pour ends (departure from the prediction, deviation from the target).
 //!
-//! `cargo bench -p formwork --bench pour -- DIR...` with DIRs written by
-//! `formwork plan MODEL --out DIR` (default options; design.json and
-//! predicted.obj are read). Without DIRs it first plans S, bunny, hand and
-//! H_round of ../shared/meshes at 0.5 m without supports into a temporary
-//! folder (several minutes). Prints `SKIP` when the meshes are missing.
+//! `cargo bench -p formwork --bench pour -- [stvk] DIR...` with DIRs written by
+//! `formwork plan MODEL --out DIR` (default options, or `--membrane stvk` with
+//! `stvk`; design.json and predicted.obj are read). Without DIRs it first
+//! plans S, bunny, hand and H_round of ../shared/meshes at 0.5 m without
+//! supports into a temporary folder (several minutes). Prints `SKIP` when the
+//! meshes are missing.
 
 mod support;
 
@@ -21,6 +22,7 @@ use formwork::design::pour::{pour, Pour, PourOptions};
 use formwork::design::settle::settle;
 use formwork::export::from_design::target_mesh;
 use formwork::model::Design;
+use formwork::physics::MembraneModel;
 use formwork::solve::Solver;
 use nalgebra::{Point3, Unit, Vector3};
 use support::{meshes, process_cpu_seconds};
@@ -39,7 +41,7 @@ fn predicted(dir: &Path) -> Vec<Point3<f64>> {
 }
 
 /// Plans the four models into `root`; None when the meshes are missing.
-fn plan_all(root: &Path) -> Option<Vec<PathBuf>> {
+fn plan_all(root: &Path, membrane: MembraneModel) -> Option<Vec<PathBuf>> {
     let models = [
         ("S.stl", Some("mm")),
         ("bunny.off", None),
@@ -59,7 +61,9 @@ fn plan_all(root: &Path) -> Option<Vec<PathBuf>> {
         if let Some(u) = units {
             cmd.args(["--units", u]);
         }
-        cmd.args(["--size", "0.5", "--no-supports", "--json", "--out"])
+        cmd.args(["--size", "0.5", "--no-supports", "--json", "--membrane"])
+            .arg(membrane.name())
+            .arg("--out")
             .arg(&dir);
         let out = cmd.output().unwrap();
         assert!(out.status.success(), "plan {file}: {:?}", out.status);
@@ -96,21 +100,31 @@ fn describe(p: &Pour) -> String {
 }
 
 fn main() {
-    let args: Vec<PathBuf> = std::env::args()
+    let mut args: Vec<String> = std::env::args()
         .skip(1)
         .filter(|a| !a.starts_with("--"))
-        .map(PathBuf::from)
         .collect();
+    // plan's default law, or the paper's.
+    let membrane = if args.first().is_some_and(|a| a == "stvk") {
+        args.remove(0);
+        MembraneModel::StVK
+    } else {
+        MembraneModel::TensionField
+    };
+    let args: Vec<PathBuf> = args.into_iter().map(PathBuf::from).collect();
     let scratch = tempfile::tempdir().unwrap();
     let dirs = if args.is_empty() {
-        match plan_all(scratch.path()) {
+        match plan_all(scratch.path(), membrane) {
             Some(d) => d,
             None => return,
         }
     } else {
         args
     };
-    println!("design: waypoints as full level s -> default s (ratio); ! = not converged");
+    println!(
+        "{}: waypoints as the full level s -> default s (ratio); ! = not converged",
+        membrane.name()
+    );
     for dir in dirs {
         let design = Design::load(&dir.join("design.json")).unwrap();
         let up = design
@@ -119,7 +133,8 @@ fn main() {
             .expect("plan writes the orientation")
             .up;
         let up = Unit::new_normalize(Vector3::from(up));
-        let options = OptimizeOptions::compensated();
+        let mut options = OptimizeOptions::compensated();
+        options.physical.membrane = membrane;
         let settled = settle(&design, up, &predicted(&dir), &options).unwrap();
         let target = target_mesh(&design);
         let run = |waypoint_iterations| {
