@@ -40,9 +40,12 @@
 //! than at the full one. A waypoint that does not settle in its budget hands on
 //! the state it started from (a single stage keeps no intermediate state): the
 //! pour then has one waypoint fewer. On those plans the waypoints that settle
-//! take 43–120 iterations; bunny's and hand's first level (25 % fill, most of
-//! the fabric slack above the liquid) stalls at relative residuals of 1e-3–0.1
-//! and costs the 150.
+//! take 43–120 iterations (with `--membrane stvk`); bunny's and hand's first
+//! level (25 % fill, most of the fabric slack above the liquid) stalls at
+//! relative residuals of 1e-3–0.1 and costs the 150. With the tension-field
+//! law, whose slack fabric has no stiffness at all, none of S's three
+//! waypoints settles: each costs the 150 and the full level converges from the
+//! target shape in 34.
 
 use nalgebra::{Point3, Vector3};
 use serde::Serialize;
