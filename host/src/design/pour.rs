@@ -43,9 +43,11 @@
 //! take 43–120 iterations (with `--membrane stvk`); bunny's and hand's first
 //! level (25 % fill, most of the fabric slack above the liquid) stalls at
 //! relative residuals of 1e-3–0.1 and costs the 150. With the tension-field
-//! law, whose slack fabric has no stiffness at all, none of S's three
-//! waypoints settles: each costs the 150 and the full level converges from the
-//! target shape in 34.
+//! law (plan's default), whose slack fabric has no stiffness at all, 9 of the
+//! 12 waypoints of those plans do not settle (their residual still falls,
+//! slowly, to 1e-2–2e-4 at 150); the full level converges in 14–34 (from the
+//! target shape on S and bunny), and the energy being convex, the pour ends on
+//! the prediction whichever waypoints settle.
 
 use nalgebra::{Point3, Vector3};
 use serde::Serialize;
@@ -118,7 +120,7 @@ pub enum PourError {
 pub struct Level {
     /// Height of the free surface along up, m.
     pub fill_level_m: f64,
-    /// Whether its solve converged.
+    /// Whether its solve converged (to `tolerance_rel`).
     pub converged: bool,
     /// Newton iterations it took.
     pub newton_iterations: usize,
