@@ -70,6 +70,31 @@ pub fn settle(
     warm: &[Point3<f64>],
     options: &OptimizeOptions,
 ) -> Result<Settled, SettleError> {
+    solve(design, up, warm, options, None)
+}
+
+/// [`settle`] as a screen: the warm start alone, at full load, at most
+/// `max_iterations` Newton iterations, and no fallback to the target. A design
+/// that settles within them gets the very result of [`settle`] (the same
+/// Newton steps); one that does not errs with [`EvalError::NotConverged`]:
+/// its equilibrium lies far from the warm start.
+pub fn settle_within(
+    design: &Design,
+    up: Unit<Vector3<f64>>,
+    warm: &[Point3<f64>],
+    options: &OptimizeOptions,
+    max_iterations: usize,
+) -> Result<Settled, SettleError> {
+    solve(design, up, warm, options, Some(max_iterations))
+}
+
+fn solve(
+    design: &Design,
+    up: Unit<Vector3<f64>>,
+    warm: &[Point3<f64>],
+    options: &OptimizeOptions,
+    cap: Option<usize>,
+) -> Result<Settled, SettleError> {
     design.validate()?;
     if warm.len() != design.mesh.positions.len() {
         return Err(SettleError::WarmStart {
@@ -80,8 +105,13 @@ pub fn settle(
     let problem = Problem::new(design, options.physical.clone(), options.weights);
     let params = problem.params_of(design, up);
     let mut evaluator = Evaluator::new(&problem, options.newton.clone());
-    let (point, warm_started) = match evaluator.point(&params, Some(warm), None) {
+    let first = match cap {
+        Some(n) => evaluator.trial(&params, warm, n),
+        None => evaluator.point(&params, Some(warm), None),
+    };
+    let (point, warm_started) = match first {
         Ok(p) => (p, true),
+        Err(e) if cap.is_some() => return Err(e.into()),
         Err(e) => {
             tracing::warn!(%e, "the written design did not settle from the last equilibrium; solving it from the target");
             (evaluator.point(&params, None, None)?, false)
@@ -186,6 +216,29 @@ mod tests {
             "the equalized design has its own equilibrium"
         );
         assert!(s.deviation.max_m > 0.0 && s.wrinkles.wrinkled.len() == design.mesh.faces.len());
+    }
+
+    #[test]
+    fn a_capped_settle_is_the_settle_within_its_cap_and_errs_beyond_it() {
+        let up = Unit::new_normalize(Vector3::z());
+        let opts = options();
+        let done = optimize(&sphere_design(), up, &opts).unwrap();
+        let mut design = done.design.clone();
+        equalize_seams(&mut design, &EqualizeParams::default()).unwrap();
+        let full = settle(&design, up, &done.predicted, &opts).unwrap();
+        let n = full.equilibrium.stats.iterations;
+        assert!(n >= 2, "{n} Newton iterations: nothing to cap");
+        let capped = settle_within(&design, up, &done.predicted, &opts, n).unwrap();
+        assert_eq!(capped.equilibrium.positions, full.equilibrium.positions);
+        assert_eq!(
+            (capped.objective, capped.warm_started),
+            (full.objective, true)
+        );
+        let err = settle_within(&design, up, &done.predicted, &opts, n - 1).unwrap_err();
+        assert!(
+            matches!(err, SettleError::Solve(EvalError::NotConverged { .. })),
+            "{err}"
+        );
     }
 
     #[test]

@@ -233,6 +233,7 @@ mod tests {
             robust: Some(true),
             walked_back: 0,
             robustness_checks: 1,
+            seams_fallback: false,
         }
     }
 

@@ -29,7 +29,10 @@
 //! 0.3–2 s at 3000 vertices for a design that passes), on a solver built for
 //! the candidate's model and reused while the suspension set stays (a fresh
 //! one for an equalized candidate, as the written design's check has), and for
-//! an equalized candidate the equalization and one warm solve before it. A design
+//! an equalized candidate the equalization and one warm solve before it, capped
+//! like the perturbed solves: next to a fold the equalized design wanders
+//! 45–117 Newton iterations from its unequalized equilibrium (G at 0.5 m,
+//! StVK), and one that has not settled within the cap counts as flagged. A design
 //! that snaps would cost up to 10 s (its denser-plaster solve wanders 35–114
 //! Newton iterations to another branch), so [`OptimizeOptions::compensated`]
 //! caps each perturbed solve ([`crate::design::robustness::RobustnessOptions::iteration_cap`],
@@ -44,18 +47,19 @@ use std::collections::VecDeque;
 
 use serde::Serialize;
 
+use super::evaluate::EvalError;
 use super::evaluate::Point;
 use super::figures::Deviation;
 use super::restart::Done;
 pub use super::selection::Seams;
 use super::selection::{select, Verdict};
 use super::{OptimizeOptions, Problem};
-use crate::design::robustness::{self, Robustness, RobustnessError, RobustnessOptions};
-use crate::design::settle::settle;
+use crate::design::robustness::{self, Case, Robustness, RobustnessError, RobustnessOptions};
+use crate::design::settle::{settle, settle_within, SettleError};
 use crate::mesh::{Bvh, TriMesh};
 use crate::model::Design;
 use crate::panels::equalize::{equalize_seams, EqualizeParams};
-use crate::physics::Model;
+use crate::physics::{Hydrostatic, Load, Model};
 use crate::solve::{Equilibrium, NewtonParams, Solver};
 
 /// An accepted iterate kept for the walk-back.
@@ -288,10 +292,37 @@ pub(super) fn walk_back(
     (done, walk)
 }
 
+/// The verdict on an equalized candidate that does not settle within `cap`
+/// Newton iterations of its equilibrium as optimized (residual `residual` left;
+/// `fill` its nominal load): flagged like a perturbed solve that does not
+/// settle — equalizing its seams sends the fabric to another branch.
+fn unsettled(cap: usize, residual: f64, fill: &Hydrostatic) -> Robustness {
+    Robustness {
+        cases: vec![Case {
+            load: "equalized".into(),
+            description: "equalizing the seams".into(),
+            density_kg_m3: fill.density,
+            fill_level_m: fill.fill_level,
+            converged: false,
+            residual_rel: residual,
+            newton_iterations: cap,
+            linear_move_m: None,
+            response: None,
+            near_fold: true,
+            iteration_cap: Some(cap),
+            unsettled: true,
+            error: None,
+        }],
+        near_fold: true,
+    }
+}
+
 /// The check of `p` as `formwork plan` writes it: `design` with `p`'s
 /// variables, its seams equalized, solved again from `p`'s equilibrium
 /// ([`settle`]), and checked on a fresh solver, as the written design's own
-/// check is; the screening cap of `robust` included.
+/// check is. With the screening cap of `robust` the solve of the equalized
+/// design gets the cap too ([`settle_within`]): one that needs more counts as
+/// flagged ([`unsettled`]), and one that settles within it is exactly plan's.
 fn written_check(
     design: &Design,
     problem: &Problem,
@@ -304,8 +335,23 @@ fn written_check(
     let mut d = design.clone();
     problem.store(&p.params, &mut d, None);
     equalize_seams(&mut d, equalize).map_err(|e| format!("seam equalization: {e}"))?;
-    let s = settle(&d, p.params.up, &p.equilibrium.positions, options)
-        .map_err(|e| format!("the equalized design: {e}"))?;
+    let warm = &p.equilibrium.positions;
+    let settled = match robust.iteration_cap {
+        Some(n) => settle_within(&d, p.params.up, warm, options, n),
+        None => settle(&d, p.params.up, warm, options),
+    };
+    let s = match settled {
+        Ok(s) => s,
+        Err(SettleError::Solve(EvalError::NotConverged { residual, .. })) => {
+            if let (Some(n), Load::Hydrostatic(fill)) = (robust.iteration_cap, &p.model.load) {
+                return Ok(unsettled(n, residual, fill));
+            }
+            return Err(format!(
+                "the equalized design did not converge (relative residual {residual:e})"
+            ));
+        }
+        Err(e) => return Err(format!("the equalized design: {e}")),
+    };
     tracing::debug!(
         newton_iterations = s.equilibrium.stats.iterations,
         moved_m = s.moved_m,

@@ -6,6 +6,8 @@
 //! starts whose returned design passes the robustness check when any does: a
 //! design near a snap-through is ranked after every one that is not (then
 //! those whose check did not run, then failed starts), each group by objective.
+//! A design that passes only with its seams left as optimized (the walk-back's
+//! fallback) ranks after those that pass with them equalized.
 
 use nalgebra::{Unit, Vector3};
 
@@ -38,6 +40,9 @@ pub struct RunSummary {
     pub walked_back: usize,
     /// Designs the robustness check looked at.
     pub robustness_checks: usize,
+    /// Whether the run's design passes only with its seams as optimized
+    /// ([`super::robust::WalkBack::seams_fallback`]).
+    pub seams_fallback: bool,
 }
 
 /// What the search returns.
@@ -96,14 +101,17 @@ impl LocalSearch for Local<'_> {
     }
 }
 
-/// The ranking group of a run (module doc): 0 its design passes the robustness
-/// check, 1 it was not checked, 2 it was flagged, 3 the run failed.
-fn group<E>(robust: Result<Option<bool>, E>) -> u8 {
+/// The ranking group of a run (module doc) from whether its design passes the
+/// robustness check and whether only with its seams as optimized: 0 it passes,
+/// 1 it passes with the seams as optimized, 2 it was not checked, 3 it was
+/// flagged, 4 the run failed.
+fn group<E>(robust: Result<(Option<bool>, bool), E>) -> u8 {
     match robust {
-        Ok(Some(true)) => 0,
-        Ok(None) => 1,
-        Ok(Some(false)) => 2,
-        Err(_) => 3,
+        Ok((Some(true), false)) => 0,
+        Ok((Some(true), true)) => 1,
+        Ok((None, _)) => 2,
+        Ok((Some(false), _)) => 3,
+        Err(_) => 4,
     }
 }
 
@@ -117,7 +125,9 @@ pub fn search(
     let local = Local { design, options };
     let mut candidates = sample_orientations(map, &local, sampling);
     // Stable: each group keeps the sampling's order by objective.
-    candidates.sort_by_key(|c| group(c.run.outcome.as_ref().map(|o| o.walk_back.robust())));
+    candidates.sort_by_key(|c| {
+        group((c.run.outcome.as_ref()).map(|o| (o.walk_back.robust(), o.walk_back.seams_fallback)))
+    });
     let samples = map.samples();
     let mut runs = Vec::with_capacity(candidates.len());
     let mut best = None;
@@ -143,6 +153,7 @@ pub fn search(
             robust: walk.and_then(|w| w.robust()),
             walked_back: walk.map_or(0, |w| w.walked_back),
             robustness_checks: walk.map_or(0, |w| w.checked),
+            seams_fallback: walk.is_some_and(|w| w.seams_fallback),
         });
         match c.run.outcome {
             Ok(o) if best.is_none() => best = Some(o),
@@ -172,19 +183,36 @@ pub fn search(
 mod tests {
     use super::group;
 
+    /// Whether a run's design passes and whether only with its seams as
+    /// optimized; Err: the run failed.
+    type Checked = Result<(Option<bool>, bool), ()>;
+
     #[test]
     fn a_passing_design_outranks_a_flagged_one_whatever_their_objectives() {
         // (objective, robust), in the sampling's order: by objective.
-        let mut runs: Vec<(f64, Result<Option<bool>, ()>)> = vec![
-            (1.0, Ok(Some(false))),
-            (2.0, Ok(None)),
-            (3.0, Ok(Some(true))),
-            (4.0, Ok(Some(false))),
-            (5.0, Ok(Some(true))),
+        let mut runs: Vec<(f64, Checked)> = vec![
+            (1.0, Ok((Some(false), false))),
+            (2.0, Ok((None, false))),
+            (3.0, Ok((Some(true), false))),
+            (4.0, Ok((Some(false), false))),
+            (5.0, Ok((Some(true), false))),
             (f64::INFINITY, Err(())),
         ];
         runs.sort_by_key(|r| group(r.1));
         let order: Vec<f64> = runs.iter().map(|r| r.0).collect();
         assert_eq!(order, [3.0, 5.0, 2.0, 1.0, 4.0, f64::INFINITY]);
+    }
+
+    #[test]
+    fn equal_seams_outrank_the_fallback_and_the_fallback_an_unchecked_design() {
+        let mut runs: Vec<(f64, Checked)> = vec![
+            (1.0, Ok((None, false))),
+            (2.0, Ok((Some(true), true))),
+            (3.0, Ok((Some(false), false))),
+            (4.0, Ok((Some(true), false))),
+        ];
+        runs.sort_by_key(|r| group(r.1));
+        let order: Vec<f64> = runs.iter().map(|r| r.0).collect();
+        assert_eq!(order, [4.0, 2.0, 1.0, 3.0]);
     }
 }
