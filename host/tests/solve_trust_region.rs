@@ -7,7 +7,7 @@
 mod physics_support;
 
 use formwork::design::objective::Weights;
-use formwork::design::optimize::{Physical, Problem};
+use formwork::design::optimize::{forward_defaults, forward_method, Physical, Problem};
 use formwork::mesh::primitives::cylinder;
 use formwork::physics::rest::rest_from_surface;
 use formwork::physics::{
@@ -106,4 +106,60 @@ fn one_pass_assembles_the_exact_and_the_projected_hessian() {
     assert!(!close(&exact, &projected), "the start is compressed");
     asm.evaluate(&model, x, 1.0, Some(HessianKind::Projected));
     assert!(close(&projected, &asm.hessian.values));
+}
+
+/// The optimizer's forward solves under StVK ([`forward_method`]: the trust
+/// region from the start) on the naive egg, whose start is compressed over more
+/// than a fifth of its area, cold and then warm after a panel change of the
+/// size of an optimizer step: both converge, and factorize at most once per
+/// three iterations, where the line search factorizes more than once per
+/// iteration (its tries of the exact Hessian fail the Cholesky).
+#[test]
+fn optimizer_solves_of_a_compressed_membrane_reuse_their_factorization() {
+    let design = naive_egg(3, 6);
+    let problem = Problem::new(&design, Physical::default(), Weights::default());
+    let up = Unit::new_normalize(Vector3::z());
+    let params = problem.params_of(&design, up);
+    let sus = problem.suspended(&up);
+    let model = problem.model(&params, &sus).unwrap();
+    let x0 = &problem.target.positions;
+    assert!(model.not_taut_area_fraction(x0) > 0.2);
+    let mut moved = params.clone();
+    for (k, p) in moved.panel.iter_mut().enumerate() {
+        *p *= 1.0 + 0.002 * ((k % 7) as f64 - 3.0) / 3.0;
+    }
+    let warm_model = problem.model(&moved, &sus).unwrap();
+    let mut chosen = forward_defaults();
+    forward_method(&mut chosen, MembraneModel::StVK);
+    for method in [Method::LineSearch, Method::TrustRegion] {
+        let newton = NewtonParams {
+            method,
+            ..chosen.clone()
+        };
+        let mut solver = Solver::new(&model).unwrap();
+        let cold = solver.solve(&model, x0, &newton).unwrap();
+        let warm = solver.solve(&warm_model, &cold.positions, &newton).unwrap();
+        for (what, eq) in [("cold", &cold), ("warm", &warm)] {
+            let s = &eq.stats;
+            eprintln!(
+                "{method:?} {what}: residual {:.2e}, {} iterations, {} factorizations ({} refused), {} CG iterations",
+                eq.residual_rel, s.iterations, s.factorizations, s.failed_factorizations, s.cg_iterations
+            );
+            assert!(
+                eq.converged && eq.residual_rel <= newton.tolerance,
+                "{method:?} {what}: residual {}",
+                eq.residual_rel
+            );
+            if method == chosen.method {
+                assert!(
+                    3 * s.factorizations <= s.iterations,
+                    "{what}: {} factorizations in {} iterations",
+                    s.factorizations,
+                    s.iterations
+                );
+            } else {
+                assert!(s.factorizations > s.iterations && s.failed_factorizations > 0);
+            }
+        }
+    }
 }

@@ -339,6 +339,7 @@ impl Solver {
                     return Some(found);
                 }
                 Err(e) => {
+                    stats.failed_factorizations += 1;
                     tracing::debug!(%e, "newton step rejected, raising the diagonal shift");
                     shift = if shift == 0.0 {
                         base.max(self.remembered_shift)

@@ -12,7 +12,9 @@ pub enum Method {
     /// which of a compressed StVK membrane's several equilibria is reached, is
     /// crossed as by the line search; a saddle met later may be left another
     /// way: on plan's S_round solves the equilibria moved by up to 8 mm, so
-    /// this is not the default (plan_solves bench).
+    /// this is not the default (plan_solves bench). The optimizer's forward
+    /// solves run it from the start ([`NewtonParams::exact_below`] infinite,
+    /// [`crate::design::optimize::forward_defaults`]).
     TrustRegion,
     /// A direct solve with the projected (or, after a full step, the exact)
     /// Hessian, raising a diagonal shift until the Cholesky succeeds, and a
@@ -31,7 +33,8 @@ pub struct NewtonParams {
     /// preconditioner at the next iteration (default 12).
     pub refactor_after: usize,
     /// Relative residual at which [`Method::TrustRegion`] hands over from the
-    /// line search to the trust region (default 0.01).
+    /// line search to the trust region (default 0.01; infinite: the trust
+    /// region from the start).
     pub exact_below: f64,
     /// Relative force residual for convergence (default 1e-8).
     pub tolerance: f64,
@@ -84,6 +87,9 @@ pub struct SolveStats {
     pub iterations: usize,
     /// Numeric factorizations (failed ones included).
     pub factorizations: usize,
+    /// Of those, the ones refused: a shifted Hessian that is not positive
+    /// definite, a solve whose residual fails, or a step that does not descend.
+    pub failed_factorizations: usize,
     /// Conjugate-gradient iterations (trust region only).
     pub cg_iterations: usize,
     /// Load levels attempted.

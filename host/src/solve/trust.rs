@@ -1,6 +1,6 @@
-//! Trust-region Newton on the exact Hessian: the end game of
-//! [`super::Method::TrustRegion`], from a relative residual of
-//! [`super::NewtonParams::exact_below`] on.
+//! Trust-region Newton on the exact Hessian: [`super::Method::TrustRegion`]
+//! from a relative residual of [`super::NewtonParams::exact_below`] on (the
+//! whole solve when that is infinite, as in the optimizer's forward solves).
 //!
 //! The StVK Hessian is indefinite where the fabric is compressed, and the
 //! projected one (compressive geometric stiffness dropped) misses exactly that
@@ -20,8 +20,12 @@
 //! zᵀPd ← β(zᵀPd + α dᵀPd), dᵀPd ← rᵀy + β² dᵀPd (y = P⁻¹r).
 //!
 //! A step is accepted when the actual decrease is at least 10⁻⁴ of the
-//! predicted one (ρ), or both are below the energy's rounding; Δ shrinks to a
-//! quarter of the step when ρ < ¼ and doubles when ρ > ¾ on the boundary. The
+//! predicted one (ρ), or both are below the energy's rounding; Δ shrinks to
+//! half the step when ρ < ¼ and doubles when ρ > ¾ on the boundary (in plan's
+//! compressed solves nearly every step ends on the boundary; shrinking to a
+//! quarter made Δ cycle down and back up, and S_round's cold solve ran into
+//! the stage's iteration limit and fell back to the line search: 264
+//! iterations and 195 factorizations, against 130 and 10 with a half). The
 //! preconditioner's factorization is kept across steps while CG needs at most
 //! `refactor_after` iterations (a modified-Newton reuse: a stale P costs CG
 //! iterations, never accuracy, since the model uses the exact H), so a step
@@ -128,7 +132,7 @@ impl Solver {
                 "trust-region step"
             );
             if rho < 0.25 {
-                radius = 0.25 * norm_p;
+                radius = 0.5 * norm_p;
             } else if rho > 0.75 && step.boundary {
                 radius *= 2.0;
             }

@@ -19,7 +19,7 @@ use super::Ctx;
 use checks::{closer_start_warning, seams_fallback_warning, walk_back_warning};
 use formwork::design::optimize::figures::Deviation;
 use formwork::design::optimize::search::search;
-use formwork::design::optimize::OptimizeOptions;
+use formwork::design::optimize::{forward_method, OptimizeOptions};
 use formwork::design::pour::{pour, Pour, PourOptions};
 use formwork::design::robustness::{check, Robustness, RobustnessOptions};
 use formwork::design::sampling::SamplingParams;
@@ -33,7 +33,7 @@ use formwork::mesh::TriMesh;
 use formwork::panels::equalize::EqualizeReport;
 use formwork::panels::{make_panels, vsa::Target, PanelParams};
 use formwork::physics::{BendingStiffness, MembraneModel, Model};
-use formwork::solve::Solver;
+use formwork::solve::{Method, NewtonParams, Solver};
 use formwork::supports::{place_and_optimize, SupportArgs, SupportError};
 use report::{
     metrics, supports_out, worst_spot, write_human, DeviationOut, EqualizationOut, ObjectiveOut,
@@ -238,6 +238,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
         ..OptimizeOptions::compensated()
     };
     options.physical.membrane = args.membrane;
+    forward_method(&mut options.newton, args.membrane);
     options.physical.bending = args.bending;
     if let Some(r) = options.robustness.as_mut() {
         r.iteration_cap =
@@ -582,13 +583,20 @@ fn pour_check(
             .then_some(args.pour_waypoint_iterations as usize),
         ..PourOptions::default()
     };
+    // The pour fills slack fabric from the target shape: cold solves, where
+    // the line search takes fewer iterations than the trust region of the
+    // optimizer's warm ones (plan on G, 4 levels: 257 against 626).
+    let newton = NewtonParams {
+        method: Method::LineSearch,
+        ..options.newton.clone()
+    };
     pour(
         &settled.model,
         &settled.equilibrium.positions,
         &target.positions,
         &target,
         &mut solver,
-        &options.newton,
+        &newton,
         &o,
     )
     .map(Some)

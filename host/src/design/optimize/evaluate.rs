@@ -153,6 +153,8 @@ impl<'a> Evaluator<'a> {
         tracing::debug!(
             newton_iterations = eq.stats.iterations,
             factorizations = eq.stats.factorizations,
+            failed_factorizations = eq.stats.failed_factorizations,
+            cg_iterations = eq.stats.cg_iterations,
             converged = eq.converged,
             residual = eq.residual_rel,
             seconds = t.elapsed().as_secs_f64(),

@@ -51,7 +51,7 @@ use evaluate::{EvalError, Evaluator, Point};
 use figures::Deviation;
 use lbfgs::Memory;
 use line_search::line_search;
-pub use options::{forward_defaults, OptimizeOptions, SCREEN_ITERATIONS};
+pub use options::{forward_defaults, forward_method, OptimizeOptions, SCREEN_ITERATIONS};
 pub use problem::{Params, Physical, Problem};
 use robust::{remember, Trail, Trailed, WalkBack};
 use smooth::Smoother;

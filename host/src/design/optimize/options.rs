@@ -7,7 +7,8 @@ use super::problem::Physical;
 use crate::design::objective::Weights;
 use crate::design::robustness::RobustnessOptions;
 use crate::panels::equalize::EqualizeParams;
-use crate::solve::NewtonParams;
+use crate::physics::MembraneModel;
+use crate::solve::{Method, NewtonParams};
 
 /// Every tunable of the local optimization.
 #[derive(Clone, Debug)]
@@ -151,14 +152,42 @@ impl OptimizeOptions {
 pub const SCREEN_ITERATIONS: usize = 40;
 
 /// Newton parameters for the optimizer's forward solves: a relative residual of
-/// 1e-7 (ample for a gradient whose other errors are larger) and long stages,
+/// 1e-6 (ample for a gradient whose other errors are larger) and long stages,
 /// because a naive panel set can leave the fabric far from equilibrium at the start
 /// (flattening distortion), where progress through compressed regions is slow.
+/// The line search; [`forward_method`] picks the method for a membrane law.
 pub fn forward_defaults() -> NewtonParams {
     NewtonParams {
         tolerance: 1e-6,
         stage_iterations: 150,
         max_iterations: 400,
         ..NewtonParams::default()
+    }
+}
+
+/// Sets the step method of the optimizer's forward solves `newton` for
+/// membrane law `law`.
+///
+/// StVK: the trust region from the start ([`Method::TrustRegion`],
+/// `exact_below` infinite). The warm solves slide along long flat valleys of
+/// the compressed fabric, where the line search factorizes once per
+/// iteration and its tries of the indefinite exact Hessian fail the Cholesky
+/// 0.6 times per iteration, while the trust region reuses one factorization
+/// for ~10 steps. `formwork plan --membrane stvk` at its defaults (G,
+/// S_round, bunny, star_round): factorizations 7329/6858/7475/5054 →
+/// 480/549/687/390, CPU −14 to −17 %, the iterations about the same.
+///
+/// Tension field: the line search. Its exact Hessian is positive
+/// semi-definite, so the line search's steps are already full Newton steps
+/// on one factorization each, and the trust region took 3–4× the iterations
+/// (plan on G and S_round, 1 start, 6 iterations: 613 and 474 against 2032
+/// and 2063, twice the CPU).
+pub fn forward_method(newton: &mut NewtonParams, law: MembraneModel) {
+    match law {
+        MembraneModel::StVK => {
+            newton.method = Method::TrustRegion;
+            newton.exact_below = f64::INFINITY;
+        }
+        MembraneModel::TensionField => newton.method = Method::LineSearch,
     }
 }
