@@ -64,7 +64,7 @@ fn plan_through_a_remesh_writes_outputs_of_the_remeshed_design() {
         .arg("plan")
         .arg(dir.join("blobby.off"))
         .args(["--size", "0.5", "--panels", "8", "--starts", "1"])
-        .args(["--resolution", "800", "--iterations", "6", "--no-supports"])
+        .args(["--resolution", "800", "--iterations", "8", "--no-supports"])
         .args(["--max-aspect", "1", "--membrane", "stvk", "--json", "--out"])
         .arg(&out)
         .output()
