@@ -69,16 +69,22 @@ use serde::Deserialize;
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
 pub enum MembraneModel {
     /// Orthotropic St. Venant–Kirchhoff, compression included (the Newton
-    /// Hessian drops the compressive geometric stiffness). The default: its
-    /// compression stiffness keeps unloaded (slack) regions — the part of a
-    /// container above a partial fill — from being zero-stiffness mechanisms.
+    /// Hessian drops the compressive geometric stiffness). The default of
+    /// scenes and of the library: its compression stiffness keeps unloaded
+    /// (slack) regions — the part of a container above a partial fill — from
+    /// being zero-stiffness mechanisms. Compressed, it folds at the mesh's
+    /// scale into one of several equilibria, which is why `formwork plan`
+    /// (always at full fill) defaults to [`MembraneModel::TensionField`].
     #[default]
     #[serde(rename = "stvk")]
     StVK,
     /// Its tension-field relaxation: no stiffness in compression (module doc).
     /// On naive panel sets, whose compressed share is 25–45 % of the area,
     /// Newton converges where StVK stalls (physics_naive_design.rs); where a
-    /// region is slack it has no stiffness at all.
+    /// region is slack it has no stiffness at all. The relaxed energy is
+    /// convex in the strain and its stress is positive semi-definite, so the
+    /// membrane energy is convex in the positions: plan's default, whose pour
+    /// check ends on the predicted shape.
     #[serde(rename = "tension_field")]
     TensionField,
 }
