@@ -84,6 +84,9 @@ struct Args {
     stall: Vec<UnitFault>,
     /// Tension added for SECONDS (default 0.2): UNIT@TIME[:NEWTONS[:SECONDS]], NEWTONS
     /// negative for a drop, default twice the rating (repeatable).
+    // clap prints this doc verbatim as the option's help: its brackets mark the optional
+    // parts (as in the parser's errors), and escaping them would print the backslashes.
+    #[allow(rustdoc::broken_intra_doc_links)]
     #[arg(long, value_name = "UNIT@TIME[:N[:S]]")]
     tension_spike: Vec<UnitFault>,
     /// Open the e-stop chain of every device at T, move+T or pour+T.

@@ -10,7 +10,7 @@
 //! - [`render`]: the map as an equirectangular PNG.
 //! - [`objective`]: the terms of Eq. 9 with their gradients, scale-free weights.
 //! - [`adjoint`]: the total derivative of solve-then-evaluate (adjoint method).
-//! - [`optimize`]: L-BFGS on panels, orientation and string lengths; the orientation search.
+//! - [`mod@optimize`]: L-BFGS on panels, orientation and string lengths; the orientation search.
 //! - [`settle`]: the equilibrium and figures of a finished design as it is written.
 //! - [`robustness`]: its response to a slightly different plaster density or fill level.
 //! - [`pour`]: the equilibrium it reaches when filled level by level, as a cast is.

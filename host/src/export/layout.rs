@@ -8,7 +8,7 @@
 //! profiles — the smallest and largest x of its outline within each bin (x is
 //! linear in y along an edge, so the extremes of an edge clipped to a bin sit at
 //! the clipped ends), dilated by the gap in y. Placed with its bottom at bin j,
-//! the smallest admissible shift is dx = max_i (sky[j+i] + gap − left[i]); the
+//! the smallest admissible shift is `dx = max_i (sky[j+i] + gap − left[i])`; the
 //! panel takes the (rotation, j) with the smallest dx. Within each bin the new
 //! outline lies strictly right of everything placed before, so no two cut lines
 //! overlap whatever their shapes; the profiles let a 180°-turned panel nest

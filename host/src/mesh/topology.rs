@@ -150,7 +150,7 @@ impl Topology {
         })
     }
 
-    /// The face across the edge (faces[f][i], faces[f][(i+1)%3]), if any.
+    /// The face across the edge (`faces[f][i]`, `faces[f][(i+1) % 3]`), if any.
     pub fn face_neighbor(&self, f: usize, i: usize) -> Option<usize> {
         let t = self.twin[3 * f + i];
         (t != NONE).then_some(t as usize / 3)

@@ -75,7 +75,7 @@ impl Transfer {
     }
 }
 
-/// Σ wᵢ·old[vᵢ] over weighted sources.
+/// Σ wᵢ·`old[vᵢ]` over the weighted sources `(vᵢ, wᵢ)`.
 fn combine(src: &[(usize, f64)], old: &[[f64; 3]]) -> [f64; 3] {
     src.iter().fold([0.0; 3], |p, &(v, w)| {
         [

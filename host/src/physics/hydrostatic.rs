@@ -31,7 +31,7 @@
 //!   ∂Π/∂x̄ᵢ = c·(Q̃ aᵢ − (d·a) Q̃ᵢ d),
 //!   ∂²Π/∂x̄ᵢ∂x̄ⱼ = c·(Q̃ Dᵢⱼ − Q̃ⱼ aᵢdᵀ − Q̃ᵢ d aⱼᵀ + (d·a) Q̃ᵢⱼ ddᵀ),
 //!
-//! where Dᵢ,ᵢ₊₁ = −[d]×, Dᵢ,ᵢ₊₂ = [d]×, Dᵢᵢ = 0. On a fully wet triangle the
+//! where Dᵢ,ᵢ₊₁ = −\[d\]×, Dᵢ,ᵢ₊₂ = \[d\]×, Dᵢᵢ = 0. On a fully wet triangle the
 //! gradient is the consistent nodal pressure load (the paper's ⅓-area lumping
 //! is its low-order version).
 //!

@@ -172,7 +172,7 @@ impl Model {
     }
 
     /// λᵀ·∂g/∂X per triangle (6 numbers: X₁, X₂, X₃), for a per-vertex λ
-    /// (m/N·[O]); the adjoint's dO/dX = ∂O/∂X − this.
+    /// (H·λ = ∂O/∂x̄, so O's unit per newton); the adjoint's dO/dX = ∂O/∂X − this.
     pub fn rest_vjp(&self, x: &[Point3<f64>], lambda: &[Vector3<f64>]) -> Vec<[f64; 6]> {
         let law = self.law_for(self.membrane_model);
         let h = self.material.thickness_m;

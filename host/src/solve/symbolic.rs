@@ -4,10 +4,10 @@
 //! only gathers the values into the permuted pattern and runs faer's
 //! supernodal (or simplicial) kernel on storage kept between factorizations.
 //!
-//! With P the ordering (faer's `perm_fwd`, fwd[i] = original index of
+//! With P the ordering (faer's `perm_fwd`, `fwd[i]` = original index of
 //! permuted index i; `perm_inv` its inverse), the factorized matrix is
-//! M = P(A + σI)Pᵀ, M(i, j) = A(fwd[i], fwd[j]) + σδᵢⱼ, and A's stored entry
-//! (r, c) lands at (inv[r], inv[c]). faer's high-level `Llt` builds M by
+//! M = P(A + σI)Pᵀ, M(i, j) = A(`fwd[i]`, `fwd[j]`) + σδᵢⱼ, and A's stored entry
+//! (r, c) lands at (`inv[r]`, `inv[c]`). faer's high-level `Llt` builds M by
 //! permuting the whole matrix and allocates the factor and its workspace on
 //! every call; this is the same arithmetic on the same kernel, so the factor
 //! is the same to the last bit.
@@ -42,14 +42,14 @@ pub(super) struct Analysis {
     pub(super) row_idx: Vec<usize>,
     /// faer's symbolic factorization of P·A·Pᵀ (it holds P).
     pub(super) symbolic: SymbolicCholesky<usize>,
-    /// fwd[i]: original index of permuted index i.
+    /// `fwd[i]`: original index of permuted index i.
     pub(super) fwd: Vec<usize>,
-    /// inv[r]: permuted index of original index r.
+    /// `inv[r]`: permuted index of original index r.
     pub(super) inv: Vec<usize>,
     /// M's pattern in the triangle faer's kernel reads (lower for supernodal,
     /// upper for simplicial).
     pattern: SymbolicSparseColMat<usize>,
-    /// source[k]: A's slot of M's slot k.
+    /// `source[k]`: A's slot of M's slot k.
     source: Vec<usize>,
     /// M's diagonal slots.
     diagonal: Vec<usize>,

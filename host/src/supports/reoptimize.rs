@@ -1,5 +1,5 @@
 //! Re-optimization after each support (paper §7): the local optimization of
-//! [`crate::design::optimize`] on a [`Design`], with the panels and the support
+//! [`mod@crate::design::optimize`] on a [`Design`], with the panels and the support
 //! variables (string and cable rest lengths, plane offsets) free and the
 //! orientation held, under a bounded budget so that placement stays a small
 //! multiple of one optimization.

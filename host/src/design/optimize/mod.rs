@@ -7,7 +7,9 @@
 //! values in one vector scaled by the target diagonal.
 //!
 //! **Line search** (`line_search`): backtracking Armijo along the L-BFGS
-//! direction, trials too long for the solver or the aspect limit shortened.
+//! direction, trials too long for the solver or the aspect limit shortened; a
+//! trial that moves a vertex into or out of the suspension set Ψ and fails is
+//! retried at the same length with the orientation held.
 //!
 //! **Stops.** The relative objective decrease of an iteration below `rel_decrease`
 //! twice in a row; the deviation bound met; `max_iterations` or `max_forward_solves`
@@ -139,7 +141,7 @@ pub struct Optimized {
     /// Adjoint solves that used the projected Hessian.
     pub projected_adjoints: usize,
     /// Line searches whose trial moved a vertex into or out of the suspension set
-    /// Ψ, failed, and went on with the orientation held ([`line_search`]).
+    /// Ψ, failed, and went on with the orientation held (module doc: line search).
     pub orientation_holds: usize,
     /// What the strain compensation of the start did.
     pub compensation: Compensation,

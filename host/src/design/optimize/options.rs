@@ -64,7 +64,7 @@ pub struct OptimizeOptions {
     /// Sobolev smoothing length of the panel gradient in mean edge lengths
     /// ([`super::smooth`]); 0 turns it off. Default 0 (see [`OptimizeOptions::compensated`]).
     pub smoothing_edges: f64,
-    /// Strain compensation of the start (see [`super::compensate`]); default: no passes
+    /// Strain compensation of the start (see [`mod@super::compensate`]); default: no passes
     /// (see [`OptimizeOptions::compensated`]).
     pub compensate: CompensateOptions,
     /// The robustness check of the result ([`crate::design::robustness`]) and the
@@ -77,9 +77,8 @@ pub struct OptimizeOptions {
     pub walk_back: usize,
     /// Seam equalization of the written design: with it, the robustness check
     /// looks at each candidate as `formwork plan` writes it, seams equalized
-    /// with these parameters and solved again ([`super::robust`],
-    /// [`super::selection`]); None: as optimized. Default None (see
-    /// [`OptimizeOptions::compensated`]).
+    /// with these parameters and solved again ([`super::robust`]); None: as
+    /// optimized. Default None (see [`OptimizeOptions::compensated`]).
     pub equalize: Option<EqualizeParams>,
 }
 

@@ -29,7 +29,7 @@ pub const PLASTER_DENSITY: f64 = 1800.0;
 /// The design variables.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Params {
-    /// Panel vertex coordinates X, m, panels concatenated (see [`Problem::offsets`]).
+    /// Panel vertex coordinates X, m, panels concatenated (see [`Problem::panel_ranges`]).
     pub panel: Vec<Point2<f64>>,
     /// Orientation d: up during the cast, model frame.
     pub up: Unit<Vector3<f64>>,

@@ -2,7 +2,7 @@
 //! optimizer back, the worn panels are re-triangulated and the optimization goes
 //! on from the remeshed design.
 //!
-//! **When.** A leg of [`super::descend`] hands over when a line search refused a
+//! **When.** A leg of the L-BFGS descent hands over when a line search refused a
 //! trial because a panel triangle's aspect ratio would pass the leg's limit A
 //! (`max_aspect`, or 1.25 × the leg start's worst) and either the accepted design
 //! has a triangle above `remesh_aspect` × A, or the search found nothing at all.

@@ -19,9 +19,10 @@
 //! check that cannot run (no fill) returns the last point unchecked; an earlier
 //! iterate whose check cannot run is skipped. With
 //! [`OptimizeOptions::equalize`] each candidate is checked as it is written:
-//! seams equalized and solved again ([`written_check`]); when none passes that
-//! way, the candidates are checked again with their seams as optimized, and
-//! the one returned is to be written so ([`super::selection`] has the order).
+//! seams equalized ([`crate::panels::equalize`]) and solved again from its
+//! equilibrium ([`crate::design::settle`]); when none passes that way, the
+//! candidates are checked again with their seams as optimized, and the one
+//! returned is to be written so (the private module `selection` has the order).
 //! The figures of [`super::Optimized`] stay those of the optimizer's iterate,
 //! seams as optimized: plan equalizes it again (the same deterministic steps).
 //!
@@ -40,8 +41,8 @@
 //! flagged, its move unknown. The density cases are solved first, and the fill-level case only when
 //! neither is flagged ([`staged_check`]): a flagged candidate is rejected either
 //! way, so its record (and a dropped design's) may hold the density cases alone. The leg keeps its last `walk_back`
-//! accepted points (model, equilibrium with its factorization, evaluation;
-//! [`Trailed`]) and nothing when the check is off.
+//! accepted points (model, equilibrium with its factorization, evaluation)
+//! and nothing when the check is off.
 
 use std::collections::VecDeque;
 
@@ -114,9 +115,9 @@ pub struct WalkBack {
     /// [`Seams::AsOptimized`] when the options do not equalize or when the
     /// fallback was taken.
     pub seams: Option<Seams>,
-    /// Whether the fallback of [`super::selection`] (step 2) was taken: no
-    /// candidate checked passes with its seams equalized, and the returned one
-    /// passes with its seams as optimized, as it is to be written.
+    /// Whether the fallback of the module doc was taken: no candidate checked
+    /// passes with its seams equalized, and the returned one passes with its
+    /// seams as optimized, as it is to be written.
     pub seams_fallback: bool,
     /// With the fallback, the returned design's check with its seams equalized
     /// (None: that check could not run).
