@@ -170,8 +170,10 @@ fn waypoints_are_held_to_the_full_loads_force_bound() {
 
 /// A waypoint stops at its Newton budget, in one stage at its own load (no
 /// continuation): with 3 iterations the three lower levels from the rest shape
-/// (which need 8) stop there and hand on the state they started from; the full
-/// level, with the whole budget, converges from it to the direct solve.
+/// (which need 8) stop there, their slack fabric barely moved and its relative
+/// residual a little above the rest shape's 1, so each hands on the state it
+/// started from, the closer one; the full level, with the whole budget,
+/// converges from it to the direct solve.
 #[test]
 fn waypoints_stop_at_their_budget() {
     let c = cylinder();
@@ -303,4 +305,87 @@ fn warnings_name_the_departure_and_the_failed_level() {
         w.contains("full fill level 0.120 m") && w.contains("level 2"),
         "{w}"
     );
+}
+
+/// Relative force residual of `x` under `model`'s load: Σ_free |∂Π/∂x̄ᵥ| / F.
+fn residual(model: &Model, x: &[Point3<f64>]) -> f64 {
+    let mut solver = Solver::new(model).unwrap();
+    let ev = solver.assembler.evaluate(model, x, 1.0, None);
+    let free: f64 = solver
+        .assembler
+        .block
+        .iter()
+        .zip(&ev.gradient)
+        .filter(|(b, _)| b.is_some())
+        .map(|(_, g)| g.norm())
+        .sum();
+    free / ev.external_force
+}
+
+/// A waypoint cut short by its budget hands on the state its stage stopped on
+/// when that is closer to the level's equilibrium than its start: with 6
+/// iterations the first of four levels stops at a relative residual far below
+/// its rest-shape start's, and the second level, from there, converges within
+/// its 6, which from the rest shape it does not.
+#[test]
+fn a_capped_waypoint_hands_on_its_progress() {
+    let c = cylinder();
+    let (m, x0, _) = &c;
+    let newton = NewtonParams::default();
+    let budget = 6;
+    let options = PourOptions {
+        waypoint_iterations: Some(budget),
+        ..PourOptions::default()
+    };
+    let p = pour_cylinder(&c, &direct(&c), &newton, &options);
+    eprintln!("levels {:?}", p.levels);
+    let Load::Hydrostatic(fill) = m.load else {
+        panic!("the cylinder is filled")
+    };
+    let level = |k: usize| {
+        let mut filled = m.clone();
+        filled
+            .set_load(Load::Hydrostatic(Hydrostatic {
+                fill_level: p.levels[k].fill_level_m,
+                ..fill
+            }))
+            .unwrap();
+        filled
+    };
+    let first = &p.levels[0];
+    let start = residual(&level(0), x0);
+    assert!((start - 1.0).abs() < 1e-9, "start residual {start}");
+    assert!(
+        !first.converged && first.newton_iterations == budget,
+        "{first:?}"
+    );
+    assert!(first.residual_rel < 0.1 * start, "{first:?}, start {start}");
+    let second = &p.levels[1];
+    assert!(
+        second.converged && second.residual_rel <= second.tolerance_rel,
+        "{second:?}"
+    );
+    let capped = NewtonParams {
+        tolerance: second.tolerance_rel,
+        max_iterations: budget,
+        stage_iterations: budget,
+        ..newton.clone()
+    };
+    let second_model = level(1);
+    let cold = Solver::new(&second_model)
+        .unwrap()
+        .solve(&second_model, x0, &capped)
+        .unwrap();
+    assert!(
+        !cold.converged && cold.residual_rel > second.tolerance_rel,
+        "from the rest shape: residual {}",
+        cold.residual_rel
+    );
+    let last = &p.levels[3];
+    assert!(
+        last.converged && last.residual_rel <= newton.tolerance,
+        "{last:?}"
+    );
+    let e = p.poured.expect("the full level converged");
+    assert!(e.max_departure_m < 1e-6, "{e:?}");
 }

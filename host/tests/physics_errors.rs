@@ -132,3 +132,63 @@ fn a_solve_out_of_iterations_reports_not_converged() {
         Err(SolveError::NoFactorization)
     ));
 }
+
+/// Relative force residual of `x` under `model`'s load: Σ_free |∂Π/∂x̄ᵥ| / F.
+fn residual(model: &Model, x: &[Point3<f64>]) -> f64 {
+    let mut solver = Solver::new(model).unwrap();
+    let ev = solver.assembler.evaluate(model, x, 1.0, None);
+    let free: f64 = solver
+        .assembler
+        .block
+        .iter()
+        .zip(&ev.gradient)
+        .filter(|(b, _)| b.is_some())
+        .map(|(_, g)| g.norm())
+        .sum();
+    free / ev.external_force
+}
+
+/// A solve cut short at full load (the pressed square needs 7 iterations from
+/// flat; 5 are allowed) returns the state its stage stopped on, closer to
+/// equilibrium than the start, reports that state's residual and a load
+/// factor of 0 (no equilibrium reached), and holds no factorization.
+#[test]
+fn a_solve_cut_short_returns_the_state_it_reached() {
+    let (x, f) = square();
+    let rest = rest_from_flat(&x, &f).unwrap();
+    let border = boundary_vertices(x.len(), &f);
+    let iso = Material::isotropic("iso", 1e9, 0.3, 1e-3).unwrap();
+    let mut m = Model::new(&x, f, rest, &iso, &border).unwrap();
+    m.set_load(Load::Pressure(Pressure { pressure_pa: 1e3 }))
+        .unwrap();
+    let full = Solver::new(&m)
+        .unwrap()
+        .solve(&m, &x, &NewtonParams::default())
+        .unwrap();
+    assert!(
+        full.converged && full.stats.iterations > 5,
+        "{:?}",
+        full.stats
+    );
+    let params = NewtonParams {
+        max_iterations: 5,
+        ..NewtonParams::default()
+    };
+    let eq = Solver::new(&m).unwrap().solve(&m, &x, &params).unwrap();
+    let start = residual(&m, &x);
+    let reached = residual(&m, &eq.positions);
+    eprintln!(
+        "start residual {start:e}, reached {reached:e} (reported {:e})",
+        eq.residual_rel
+    );
+    assert!(!eq.converged && eq.load_factor == 0.0);
+    assert!(
+        (reached - eq.residual_rel).abs() <= 1e-12 * reached,
+        "{reached}"
+    );
+    assert!(
+        reached < 0.1 * start && reached > params.tolerance,
+        "{reached}"
+    );
+    assert!(eq.factor.is_none());
+}

@@ -239,8 +239,9 @@ pub fn pour(
         {
             Ok(eq) => {
                 let r = (eq.converged, eq.stats.iterations, eq.residual_rel);
-                // An unconverged solve returns the state of the highest load
-                // factor it reached, a waypoint as good as any on the way up.
+                // An unconverged solve returns the state closest to
+                // equilibrium it reached (a capped waypoint: where its one
+                // stage stopped), a waypoint as good as any on the way up.
                 if eq
                     .positions
                     .iter()

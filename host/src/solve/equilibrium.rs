@@ -13,14 +13,16 @@ use crate::physics::EnergyTerms;
 /// equilibrium and the exact Hessian there is factorized for adjoint solves.
 #[derive(Clone, Debug)]
 pub struct Equilibrium {
-    /// Deformed positions, m.
+    /// Deformed positions, m: the equilibrium when converged; else the state
+    /// closest to it (lowest `residual_rel`) of the equilibrium at
+    /// `load_factor` and the last states of the solve's stages at full load.
     pub positions: Vec<Point3<f64>>,
     /// Whether the residual reached the tolerance at full load.
     pub converged: bool,
     /// Relative force residual of `positions` under the full load.
     pub residual_rel: f64,
     /// Highest load factor at which an equilibrium was reached (1 = full load;
-    /// `positions` is that equilibrium when not converged).
+    /// 0 when none was).
     pub load_factor: f64,
     /// Energy by term at `positions` under the full load, J.
     pub terms: EnergyTerms,

@@ -33,21 +33,27 @@ pub struct Solver {
 
 pub(super) enum Stage {
     Converged(Vec<Point3<f64>>, Evaluation),
-    Failed,
+    /// Stopped short of the tolerance: the last state the stage reached and its
+    /// evaluation at the stage's load (None when that is not finite).
+    Failed(Option<(Vec<Point3<f64>>, Evaluation)>),
 }
 
 /// Why a Newton stage ends at the head of an iteration ([`Solver::stage_head`]).
 pub(super) enum Stop {
     Converged,
-    Failed,
+    /// Out of iterations, with a finite residual.
+    Exhausted,
+    /// The residual is not finite.
+    Diverged,
 }
 
 impl Stop {
-    /// The stage's outcome, with the state `x` and its evaluation when converged.
+    /// The stage's outcome, with the state `x` it reached and its evaluation.
     pub(super) fn stage(self, x: Vec<Point3<f64>>, ev: Evaluation) -> Stage {
         match self {
             Self::Converged => Stage::Converged(x, ev),
-            Self::Failed => Stage::Failed,
+            Self::Exhausted => Stage::Failed(Some((x, ev))),
+            Self::Diverged => Stage::Failed(None),
         }
     }
 }
@@ -95,11 +101,11 @@ impl Solver {
         if r <= tol {
             return ControlFlow::Break(Stop::Converged);
         }
-        if *stage_iters >= p.stage_iterations
-            || stats.iterations >= p.max_iterations
-            || !r.is_finite()
-        {
-            return ControlFlow::Break(Stop::Failed);
+        if !r.is_finite() {
+            return ControlFlow::Break(Stop::Diverged);
+        }
+        if *stage_iters >= p.stage_iterations || stats.iterations >= p.max_iterations {
+            return ControlFlow::Break(Stop::Exhausted);
         }
         *stage_iters += 1;
         stats.iterations += 1;
@@ -133,7 +139,12 @@ impl Solver {
 
     /// Equilibrium of `model` starting from `x0` (a rest, flat or warm start;
     /// fixed vertices stay where `x0` puts them). Never hangs: gives up after
-    /// `params.max_iterations` and reports `converged = false`.
+    /// `params.max_iterations` and reports `converged = false`, with the state
+    /// of lowest full-load residual among the last equilibrium it reached (at
+    /// [`Equilibrium::load_factor`]) and the states its stages at full load
+    /// stopped on (out of iterations, or with no descent step left): a Newton
+    /// stage cut short at full load has still moved towards equilibrium, and a
+    /// caller that warm starts from the result keeps that progress.
     pub fn solve(
         &mut self,
         model: &Model,
@@ -146,6 +157,8 @@ impl Solver {
         let mut stats = SolveStats::default();
         let (mut done, mut target) = (0.0, 1.0);
         let mut x = x0.to_vec();
+        // The last state of a failed full-load stage closest to equilibrium.
+        let mut closest: Option<(Vec<Point3<f64>>, Evaluation)> = None;
         loop {
             stats.load_levels += 1;
             let tol = if target >= 1.0 {
@@ -161,12 +174,12 @@ impl Solver {
                             match self
                                 .stage_trust(model, &xn, target, tol, max_step, params, &mut stats)
                             {
-                                Stage::Failed => self
+                                Stage::Failed(_) => self
                                     .stage(model, &xn, target, tol, max_step, params, &mut stats),
                                 done => done,
                             }
                         }
-                        Stage::Failed => Stage::Failed,
+                        failed => failed,
                     }
                 }
                 _ => self.stage(model, &x, target, tol, max_step, params, &mut stats),
@@ -181,17 +194,52 @@ impl Solver {
                     done = target;
                     target = (done + inc).min(1.0);
                 }
-                Stage::Failed => {
+                Stage::Failed(last) => {
+                    if let Some(last) = last.filter(|_| target >= 1.0) {
+                        closest = Some(match closest {
+                            Some(c) => self.closer(c, last),
+                            None => last,
+                        });
+                    }
                     let inc = 0.5 * (target - done);
                     if inc < params.min_load_increment || stats.iterations >= params.max_iterations
                     {
-                        // Report the last reached state against the full load.
+                        // Report the last reached equilibrium, or the state a
+                        // full-load stage got to when that is closer to
+                        // equilibrium, against the full load.
                         let ev = self.assembler.evaluate(model, &x, 1.0, None);
+                        let (x, ev) = match closest {
+                            Some(c) => self.closer((x, ev), c),
+                            None => (x, ev),
+                        };
                         return self.finish(model, x, ev, done, false, stats);
                     }
                     target = done + inc;
                 }
             }
+        }
+    }
+
+    /// Of two states with their full-load evaluations, `b` when its relative
+    /// residual is lower than `a`'s, else `a` (a non-finite residual counts as
+    /// infinite).
+    fn closer(
+        &self,
+        a: (Vec<Point3<f64>>, Evaluation),
+        b: (Vec<Point3<f64>>, Evaluation),
+    ) -> (Vec<Point3<f64>>, Evaluation) {
+        let r = |ev: &Evaluation| {
+            let r = residual_rel(&self.assembler, ev);
+            if r.is_finite() {
+                r
+            } else {
+                f64::INFINITY
+            }
+        };
+        if r(&b.1) < r(&a.1) {
+            b
+        } else {
+            a
         }
     }
 
@@ -250,7 +298,7 @@ impl Solver {
             }
             let g = self.assembler.gather(&ev.gradient);
             let Some(mut dx) = self.direction(&g, p, stats) else {
-                return Stage::Failed;
+                return Stage::Failed(Some((x, ev)));
             };
             cap_step(&mut dx, max_step);
             let Some((xn, alpha)) = self.backtrack(
@@ -263,7 +311,7 @@ impl Solver {
                 p.armijo,
                 p.max_backtracks,
             ) else {
-                return Stage::Failed;
+                return Stage::Failed(Some((x, ev)));
             };
             x = xn;
             kind = if alpha == 1.0 && self.last_shift == 0.0 {

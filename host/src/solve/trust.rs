@@ -92,7 +92,7 @@ impl Solver {
             if precond.is_none() {
                 let rhs: Vec<f64> = g.iter().map(|v| -v).collect();
                 let Some((d0, f)) = self.shifted_solve(true, &g, &rhs, p, stats) else {
-                    return Stage::Failed;
+                    return Stage::Failed(Some((x, ev)));
                 };
                 if radius.is_nan() {
                     // ‖−P⁻¹g‖_P = √(gᵀP⁻¹g).
@@ -140,7 +140,7 @@ impl Solver {
                 x = xt;
                 ev = self.assembler.evaluate_pair(model, &x, load);
             } else if radius.is_nan() || radius <= 0.0 {
-                return Stage::Failed;
+                return Stage::Failed(Some((x, ev)));
             }
         }
     }
