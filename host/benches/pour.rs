@@ -1,13 +1,17 @@
-//! The pour check of written designs ([`formwork::design::pour`]) with its
-//! waypoint levels solved as the full level (load continuation, the whole
-//! Newton budget, the relative criterion against their own load) and with the
-//! default waypoint budget and force bound, in the same run, on the same
-//! settled design: CPU seconds, Newton iterations per level, and where each
-//! pour ends (departure from the prediction, deviation from the target).
+//! The pour check of written designs ([`formwork::design::pour`]) under
+//! several settings in the same run, on the same settled design: CPU seconds
+//! (and their ratio to the first setting's), Newton iterations per level, and
+//! where each pour ends (departure from the prediction, deviation from the
+//! target). A setting `STEPS:BUDGET` pours in STEPS levels with BUDGET
+//! Newton iterations per waypoint, or with `full` its waypoints solved as the
+//! full level (load continuation, the whole Newton budget, the relative
+//! criterion against their own load); the default settings are `4:full` and
+//! plan's default, `4:60` (tension field) or `4:150` (`stvk`).
 //!
-//! `cargo bench -p formwork --bench pour -- [stvk] DIR...` with DIRs written by
-//! `formwork plan MODEL --out DIR` (default options, or `--membrane stvk` with
-//! `stvk`; design.json and predicted.obj are read). Without DIRs it first
+//! `cargo bench -p formwork --bench pour -- [stvk] [STEPS:BUDGET...] DIR...`
+//! with DIRs written by `formwork plan MODEL --out DIR` (default options, or
+//! `--membrane stvk` with `stvk`; design.json and predicted.obj are read).
+//! Without DIRs it first
 //! plans S, bunny, hand and H_round of ../shared/meshes at 0.5 m without
 //! supports into a temporary folder (several minutes). Prints `SKIP` when the
 //! meshes are missing.
@@ -77,11 +81,11 @@ fn describe(p: &Pour) -> String {
         .levels
         .iter()
         .map(|l| {
-            format!(
-                "{}{}",
-                l.newton_iterations,
-                if l.converged { "" } else { "!" }
-            )
+            if l.converged {
+                l.newton_iterations.to_string()
+            } else {
+                format!("{}!@{:.1e}", l.newton_iterations, l.residual_rel)
+            }
         })
         .collect();
     let end = p
@@ -111,6 +115,13 @@ fn main() {
     } else {
         MembraneModel::TensionField
     };
+    let (settings, args): (Vec<String>, Vec<String>) =
+        args.into_iter().partition(|a| setting(a).is_some());
+    let settings: Vec<(usize, Option<usize>)> = if settings.is_empty() {
+        vec![(4, None), (4, PourOptions::for_law(membrane).waypoint_iterations)]
+    } else {
+        settings.iter().filter_map(|a| setting(a)).collect()
+    };
     let args: Vec<PathBuf> = args.into_iter().map(PathBuf::from).collect();
     let scratch = tempfile::tempdir().unwrap();
     let dirs = if args.is_empty() {
@@ -121,9 +132,16 @@ fn main() {
     } else {
         args
     };
+    let name = |&(steps, budget): &(usize, Option<usize>)| {
+        format!(
+            "{steps}:{}",
+            budget.map_or("full".to_string(), |b| b.to_string())
+        )
+    };
     println!(
-        "{}: waypoints as the full level s -> default s (ratio); ! = not converged",
-        membrane.name()
+        "{}: settings {} (levels:waypoint budget); CPU s (ratio to the first); N!@r = not converged in N, relative residual r",
+        membrane.name(),
+        settings.iter().map(name).collect::<Vec<_>>().join(" ")
     );
     for dir in dirs {
         let design = Design::load(&dir.join("design.json")).unwrap();
@@ -137,7 +155,7 @@ fn main() {
         options.physical.membrane = membrane;
         let settled = settle(&design, up, &predicted(&dir), &options).unwrap();
         let target = target_mesh(&design);
-        let run = |waypoint_iterations| {
+        let run = |&(steps, waypoint_iterations): &(usize, Option<usize>)| {
             let mut solver = Solver::new(&settled.model).unwrap();
             let c0 = process_cpu_seconds();
             let p = pour(
@@ -148,21 +166,36 @@ fn main() {
                 &mut solver,
                 &options.newton,
                 &PourOptions {
+                    steps,
                     waypoint_iterations,
-                    ..PourOptions::default()
+                    ..PourOptions::for_law(membrane)
                 },
             )
             .unwrap();
             (process_cpu_seconds() - c0, p)
         };
-        let (before_s, before) = run(None);
-        let (after_s, after) = run(PourOptions::default().waypoint_iterations);
-        println!(
-            "{}: {before_s:.2} s -> {after_s:.2} s ({:.2})\n  full:    {}\n  default: {}",
-            dir.display(),
-            after_s / before_s,
-            describe(&before),
-            describe(&after)
-        );
+        println!("{}:", dir.display());
+        let mut first = None;
+        for s in &settings {
+            let (seconds, p) = run(s);
+            let base = *first.get_or_insert(seconds);
+            println!(
+                "  {:>8}: {seconds:6.2} s ({:.2}) {}",
+                name(s),
+                seconds / base,
+                describe(&p)
+            );
+        }
     }
+}
+
+/// A setting `STEPS:BUDGET` (module doc): the levels and the waypoint budget
+/// (None: `full`).
+fn setting(arg: &str) -> Option<(usize, Option<usize>)> {
+    let (steps, budget) = arg.split_once(':')?;
+    let budget = match budget {
+        "full" => None,
+        b => Some(b.parse().ok()?),
+    };
+    Some((steps.parse().ok()?, budget))
 }

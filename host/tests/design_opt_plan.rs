@@ -176,9 +176,14 @@ fn plan_reports_the_issue_fields_and_writes_the_design() {
             .all(|l| l["residual_rel"].as_f64().is_some_and(f64::is_finite)),
         "{pour}"
     );
-    // The levels below the full one get plan's default waypoint budget; every
-    // converged level met the tolerance it reports.
-    assert_eq!(pour["waypoint_iterations"], 150, "{pour}");
+    // The levels below the full one get the default waypoint budget of plan's
+    // default law, the tension field; every converged level met the tolerance
+    // it reports.
+    assert_eq!(
+        pour["waypoint_iterations"],
+        formwork::design::pour::WAYPOINT_ITERATIONS_TENSION_FIELD,
+        "{pour}"
+    );
     for l in levels.iter().filter(|l| l["converged"] == true) {
         let r = l["residual_rel"].as_f64().unwrap();
         assert!(r <= l["tolerance_rel"].as_f64().unwrap(), "{l}");

@@ -54,7 +54,7 @@ use serde::Serialize;
 
 use super::optimize::figures::Deviation;
 use crate::mesh::{Bvh, TriMesh};
-use crate::physics::{Hydrostatic, Load, Model, PhysicsError};
+use crate::physics::{Hydrostatic, Load, MembraneModel, Model, PhysicsError};
 use crate::solve::{NewtonParams, Solver};
 
 /// How the pour is run and judged.
@@ -69,22 +69,45 @@ pub struct PourOptions {
     /// at its own load, judged by the full load's force bound (module doc);
     /// None solves waypoints as the full level (load continuation, the Newton
     /// parameters' budget, their tolerance against the level's own load).
-    /// Default [`WAYPOINT_ITERATIONS`].
+    /// Default [`waypoint_iterations`] of the membrane law.
     pub waypoint_iterations: Option<usize>,
 }
 
-/// Newton iterations of a waypoint level at most: the line-search trials'
-/// budget ([`crate::design::optimize::OptimizeOptions::trial_iterations`]), a
-/// solve from a state that is no equilibrium of its load.
+/// Newton iterations of a waypoint level at most under StVK: the line-search
+/// trials' budget ([`crate::design::optimize::OptimizeOptions::trial_iterations`]),
+/// a solve from a state that is no equilibrium of its load.
 pub const WAYPOINT_ITERATIONS: usize = 150;
 
-impl Default for PourOptions {
-    fn default() -> Self {
+/// Newton iterations of a waypoint level at most under the tension field
+/// (module doc): its full-fill equilibrium is unique, so the waypoints only
+/// lead the fabric up, and a shorter stage hands on most of the progress a
+/// long one makes.
+pub const WAYPOINT_ITERATIONS_TENSION_FIELD: usize = 60;
+
+/// The default waypoint budget of membrane law `law`, Newton iterations.
+pub fn waypoint_iterations(law: MembraneModel) -> usize {
+    match law {
+        MembraneModel::StVK => WAYPOINT_ITERATIONS,
+        MembraneModel::TensionField => WAYPOINT_ITERATIONS_TENSION_FIELD,
+    }
+}
+
+impl PourOptions {
+    /// The defaults for a model of membrane law `law`: 4 levels, a departure
+    /// criterion of 0.5 % of the diagonal, [`waypoint_iterations`] of `law`.
+    pub fn for_law(law: MembraneModel) -> Self {
         Self {
             steps: 4,
             min_rel_diag: 0.005,
-            waypoint_iterations: Some(WAYPOINT_ITERATIONS),
+            waypoint_iterations: Some(waypoint_iterations(law)),
         }
+    }
+}
+
+impl Default for PourOptions {
+    /// The defaults of the library's default law, StVK.
+    fn default() -> Self {
+        Self::for_law(MembraneModel::default())
     }
 }
 

@@ -110,13 +110,14 @@ pub struct Args {
     /// Newton iterations each pour level below the full one (a waypoint) may
     /// take, in one stage at its own load, converged once its residual force
     /// (N) is within the bound the full level is held to; one that does not
-    /// settle hands on the state it started from. 0 solves the waypoints as the
-    /// full level (load continuation, the whole Newton budget, the relative
-    /// residual against their own small load).
+    /// settle hands on the state its stage reached when that is nearer
+    /// equilibrium than its start. 0 solves the waypoints as the full level
+    /// (load continuation, the whole Newton budget, the relative residual
+    /// against their own small load). Default: 60 under the tension field, 150
+    /// under stvk.
     #[arg(long, value_name = "N",
-          default_value_t = formwork::design::pour::WAYPOINT_ITERATIONS as u32,
           value_parser = clap::value_parser!(u32).range(0..=10000))]
-    pub pour_waypoint_iterations: u32,
+    pub pour_waypoint_iterations: Option<u32>,
     /// When a start's optimized design lies near a snap-through (the default
     /// robustness check, inside each start), check at most N of its earlier
     /// iterates, newest first, and return the newest that passes; 0 checks the
@@ -577,11 +578,15 @@ fn pour_check(
     let failure = |e: &dyn std::fmt::Display| Failure::new(Exit::Io, "pour check", e);
     let target = formwork::export::from_design::target_mesh(design);
     let mut solver = Solver::new(&settled.model).map_err(|e| failure(&e))?;
+    let defaults = PourOptions::for_law(args.membrane);
     let o = PourOptions {
         steps: args.pour_steps as usize,
-        waypoint_iterations: (args.pour_waypoint_iterations > 0)
-            .then_some(args.pour_waypoint_iterations as usize),
-        ..PourOptions::default()
+        waypoint_iterations: match args.pour_waypoint_iterations {
+            Some(0) => None,
+            Some(n) => Some(n as usize),
+            None => defaults.waypoint_iterations,
+        },
+        ..defaults
     };
     // The pour fills slack fabric from the target shape: cold solves, where
     // the line search takes fewer iterations than the trust region of the
