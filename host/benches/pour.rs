@@ -118,7 +118,10 @@ fn main() {
     let (settings, args): (Vec<String>, Vec<String>) =
         args.into_iter().partition(|a| setting(a).is_some());
     let settings: Vec<(usize, Option<usize>)> = if settings.is_empty() {
-        vec![(4, None), (4, PourOptions::for_law(membrane).waypoint_iterations)]
+        vec![
+            (4, None),
+            (4, PourOptions::for_law(membrane).waypoint_iterations),
+        ]
     } else {
         settings.iter().filter_map(|a| setting(a)).collect()
     };

@@ -12,7 +12,7 @@ use formwork::mesh::TriMesh;
 use formwork::physics::{Hydrostatic, Load, Model, Pressure};
 use formwork::solve::{NewtonParams, Solver};
 use nalgebra::Point3;
-use physics_support::filled_calibration_cylinder;
+use physics_support::{filled_calibration_cylinder, residual};
 
 /// The cylinder filled to its rim and its rest (target) shape.
 fn cylinder() -> (Model, Vec<Point3<f64>>, TriMesh) {
@@ -305,21 +305,6 @@ fn warnings_name_the_departure_and_the_failed_level() {
         w.contains("full fill level 0.120 m") && w.contains("level 2"),
         "{w}"
     );
-}
-
-/// Relative force residual of `x` under `model`'s load: Σ_free |∂Π/∂x̄ᵥ| / F.
-fn residual(model: &Model, x: &[Point3<f64>]) -> f64 {
-    let mut solver = Solver::new(model).unwrap();
-    let ev = solver.assembler.evaluate(model, x, 1.0, None);
-    let free: f64 = solver
-        .assembler
-        .block
-        .iter()
-        .zip(&ev.gradient)
-        .filter(|(b, _)| b.is_some())
-        .map(|(_, g)| g.norm())
-        .sum();
-    free / ev.external_force
 }
 
 /// A waypoint cut short by its budget hands on the state its stage stopped on

@@ -1,5 +1,8 @@
 //! Bad models get typed errors naming the problem; a solve that cannot
-//! converge says so instead of hanging or pretending.
+//! converge says so instead of hanging or pretending, and returns the state
+//! nearest equilibrium it reached.
+
+mod physics_support;
 
 use formwork::mesh::primitives::grid_square;
 use formwork::physics::rest::rest_from_flat;
@@ -8,6 +11,7 @@ use formwork::physics::{
 };
 use formwork::solve::{NewtonParams, SolveError, Solver};
 use nalgebra::{Point3, Vector3};
+use physics_support::residual;
 
 fn square() -> (Vec<Point3<f64>>, Vec<[usize; 3]>) {
     let m = grid_square(1.0, 6);
@@ -131,21 +135,6 @@ fn a_solve_out_of_iterations_reports_not_converged() {
         eq.solve_adjoint(&vec![1.0; 3 * 25], 1e-8),
         Err(SolveError::NoFactorization)
     ));
-}
-
-/// Relative force residual of `x` under `model`'s load: Σ_free |∂Π/∂x̄ᵥ| / F.
-fn residual(model: &Model, x: &[Point3<f64>]) -> f64 {
-    let mut solver = Solver::new(model).unwrap();
-    let ev = solver.assembler.evaluate(model, x, 1.0, None);
-    let free: f64 = solver
-        .assembler
-        .block
-        .iter()
-        .zip(&ev.gradient)
-        .filter(|(b, _)| b.is_some())
-        .map(|(_, g)| g.norm())
-        .sum();
-    free / ev.external_force
 }
 
 /// A solve cut short at full load (the pressed square needs 7 iterations from

@@ -6,7 +6,7 @@
 //!
 //! The predicted shape is the full-fill equilibrium the optimizer tracked,
 //! warm start after warm start, from its first solve. A membrane that wrinkles
-//! (compressed StVK fabric, plan's default) has several equilibria at full
+//! (compressed StVK fabric, `--membrane stvk`) has several equilibria at full
 //! fill, and the one a pour reaches need not be that one. On the default plan
 //! of star_round at 0.5 m the pour ends 13.1, 12.5 and 12.5 mm from the
 //! prediction in 2, 4 and 16 levels; bunny's 40 mm in 2 levels, 33 mm in 8;
@@ -33,21 +33,37 @@
 //! the full level's solve removes a residual of that size anyway. Held to r ≤ τ
 //! against its own small load, S's first level reached r = 2.2e-6 after 119
 //! iterations (τ = 1e-6) and did not converge in 400. A waypoint gets one Newton
-//! stage at its own load ([`PourOptions::waypoint_iterations`], 150
-//! iterations): the solver's load continuation scales the load of a start that
-//! is no equilibrium of any smaller one, and on S it ended farther from
-//! equilibrium at half and quarter load (relative residual 3.6e-4 and 0.9 at best)
-//! than at the full one. A waypoint that does not settle in its budget hands on
-//! the state it started from (a single stage keeps no intermediate state): the
-//! pour then has one waypoint fewer. On those plans the waypoints that settle
-//! take 43–120 iterations (with `--membrane stvk`); bunny's and hand's first
-//! level (25 % fill, most of the fabric slack above the liquid) stalls at
-//! relative residuals of 1e-3–0.1 and costs the 150. With the tension-field
-//! law (plan's default), whose slack fabric has no stiffness at all, 9 of the
-//! 12 waypoints of those plans do not settle (their residual still falls,
-//! slowly, to 1e-2–2e-4 at 150); the full level converges in 14–34 (from the
-//! target shape on S and bunny), and the energy being convex, the pour ends on
-//! the prediction whichever waypoints settle.
+//! stage at its own load ([`PourOptions::waypoint_iterations`]): the solver's
+//! load continuation scales the load of a start that is no equilibrium of any
+//! smaller one, and on S it ended farther from equilibrium at half and quarter
+//! load (relative residual 3.6e-4 and 0.9 at best) than at the full one. A
+//! waypoint that does not settle in its budget hands on the state its stage
+//! stopped on when that is nearer equilibrium (lower residual) than its start,
+//! else its start ([`crate::solve::Solver::solve`]).
+//!
+//! Under StVK the budget is 150 iterations ([`WAYPOINT_ITERATIONS`]): on those
+//! plans (`--membrane stvk`) the waypoints that settle take 43–120 iterations;
+//! bunny's and hand's first level (25 % fill, most of the fabric slack above
+//! the liquid) stalls at relative residuals of 1e-3–0.1 and costs the 150.
+//!
+//! Under the tension field (plan's default law), whose slack fabric has no
+//! stiffness at all, most waypoints do not settle in 150 either: on the plans
+//! of S, G, bunny and hand at 0.5 m, 10 of 12 stop there, their residual
+//! falling slowly to 1e-2–1e-4 (S's first level starts at 2.7e3: the target
+//! shape under a quarter of the fill); the energy being convex, the pour ends
+//! on the prediction whichever settle. So there a waypoint gets 60
+//! ([`WAYPOINT_ITERATIONS_TENSION_FIELD`]). On those four plans the pour takes
+//! 4.8, 5.1, 5.7 and 4.5 CPU s against 11.2, 11.4, 12.8 and 9.1 s with 150
+//! (11.3, 11.8, 12.6 and 8.0 s when a capped waypoint handed on its start),
+//! its full level converges in 24, 31, 40 and 14 iterations (34, 31, 27 and
+//! 14 then), hand's third level still settles (in 30), and the end state is
+//! the same: within 0.01 mm of the prediction, its deviation from the target
+//! equal to 0.001 % of the diagonal (`cargo bench -p formwork --bench pour --
+//! 4:150 4:60 DIR…`). Handing the progress on moves the StVK pour's end state
+//! of those four designs (bench `stvk`: settled under StVK) by up to 6 mm,
+//! mostly towards the pour whose waypoints are solved in full (departure max
+//! 52.0, 31.2, 16.9, 94.7 mm → 48.3, 31.2, 22.8, 95.3 mm; fully solved 48.6,
+//! 30.8, 22.2, 95.2 mm), its CPU s 8.1, 8.2, 7.7, 8.0 → 6.7, 7.8, 9.4, 9.4.
 
 use nalgebra::{Point3, Vector3};
 use serde::Serialize;
@@ -175,9 +191,7 @@ pub struct Poured {
 pub struct Pour {
     /// Every level, lowest first, the last at h₀. A level below h₀ (a
     /// waypoint, module doc) that does not converge hands the next one the
-    /// state it reached (bunny's first of four levels, 25 % fill, stops at a
-    /// relative residual of 5.5e4: the target shape it started from; the
-    /// second converges from there in 101).
+    /// state nearest equilibrium it reached (its `residual_rel`).
     pub levels: Vec<Level>,
     /// The end state, when the level at h₀ converged.
     pub poured: Option<Poured>,

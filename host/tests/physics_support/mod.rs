@@ -1,7 +1,7 @@
 //! Shared helpers of the physics tests: a seeded generator, the cup mesh (a
 //! cylinder with a ringed bottom disk and an open rim, which `mesh::primitives`
-//! does not make), the paper's calibration cylinder filled to its rim, and the
-//! CalculiX runner.
+//! does not make), the paper's calibration cylinder filled to its rim, the
+//! relative force residual of a state, and the CalculiX runner.
 #![allow(dead_code)]
 
 pub mod calculix;
@@ -177,4 +177,20 @@ pub fn central_differences(
         hm.set_column(k, &((gp - gm) / (2.0 * h)));
     }
     (g, hm)
+}
+
+/// Relative force residual of `x` under `model`'s load, Σ_free |∂Π/∂x̄ᵥ| / F
+/// (F = Σᵥ |f_ext,ᵥ|, N): the solver's convergence measure.
+pub fn residual(model: &Model, x: &[Point3<f64>]) -> f64 {
+    let mut solver = formwork::solve::Solver::new(model).unwrap();
+    let ev = solver.assembler.evaluate(model, x, 1.0, None);
+    let free: f64 = solver
+        .assembler
+        .block
+        .iter()
+        .zip(&ev.gradient)
+        .filter(|(b, _)| b.is_some())
+        .map(|(_, g)| g.norm())
+        .sum();
+    free / ev.external_force
 }
