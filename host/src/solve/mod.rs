@@ -15,7 +15,7 @@ pub mod trust;
 
 pub use equilibrium::Equilibrium;
 pub use factor::{Factor, FactorError};
-pub use newton::Solver;
+pub use newton::{residual_rel, Solver};
 pub use params::{Method, NewtonParams, SolveStats};
 pub use relax::RelaxParams;
 pub use symbolic::SymbolicFactor;

@@ -58,7 +58,10 @@ impl Stop {
     }
 }
 
-pub(super) fn residual_rel(asm: &Assembler, ev: &Evaluation) -> f64 {
+/// The relative force residual r of evaluation `ev` (module doc): the summed
+/// force norms at the free vertices of `asm` over the external force; 0 with
+/// no load and no residual, infinite with a residual and no load.
+pub fn residual_rel(asm: &Assembler, ev: &Evaluation) -> f64 {
     let free: f64 = asm
         .block
         .iter()

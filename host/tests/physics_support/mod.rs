@@ -184,13 +184,5 @@ pub fn central_differences(
 pub fn residual(model: &Model, x: &[Point3<f64>]) -> f64 {
     let mut solver = formwork::solve::Solver::new(model).unwrap();
     let ev = solver.assembler.evaluate(model, x, 1.0, None);
-    let free: f64 = solver
-        .assembler
-        .block
-        .iter()
-        .zip(&ev.gradient)
-        .filter(|(b, _)| b.is_some())
-        .map(|(_, g)| g.norm())
-        .sum();
-    free / ev.external_force
+    formwork::solve::residual_rel(&solver.assembler, &ev)
 }
