@@ -79,6 +79,18 @@ fn map_is_normalized_and_scale_free() {
     assert_eq!(a.peaks(), b.peaks());
 }
 
+/// The bean's stability map on 3000 samples.
+fn bean_map() -> StabilityMap {
+    StabilityMap::compute(
+        &bean(),
+        &MapParams {
+            samples: 3000,
+            ..MapParams::default()
+        },
+    )
+    .unwrap()
+}
+
 /// A local search that only records where it was started and reports a path of
 /// three orientations around the start.
 struct Recorder(Mutex<Vec<Vector3<f64>>>);
@@ -104,14 +116,7 @@ impl LocalSearch for Recorder {
 /// stops below τ, ranks by objective and is deterministic.
 #[test]
 fn sampling_loop_follows_the_prior() {
-    let map = StabilityMap::compute(
-        &bean(),
-        &MapParams {
-            samples: 3000,
-            ..MapParams::default()
-        },
-    )
-    .unwrap();
+    let map = bean_map();
     let params = SamplingParams {
         batch: 1,
         ..SamplingParams::default()
@@ -138,6 +143,71 @@ fn sampling_loop_follows_the_prior() {
     );
     assert!(batched.iter().all(|c| c.prior >= params.tau));
     assert_eq!(batched[0].start_index, map.peaks()[0]);
+}
+
+/// A local search whose first `bad` runs end unacceptably (near a
+/// snap-through, say) and whose later ones do not; the outcome is the run's
+/// order.
+struct Picky {
+    bad: usize,
+    runs: Mutex<usize>,
+}
+
+impl LocalSearch for Picky {
+    type Outcome = usize;
+    fn run(&self, start: &Vector3<f64>) -> LocalRun<usize> {
+        let mut n = self.runs.lock().unwrap();
+        *n += 1;
+        LocalRun {
+            visited: vec![*start],
+            objective: start.z,
+            outcome: *n,
+        }
+    }
+
+    fn acceptable(&self, outcome: &usize) -> bool {
+        *outcome > self.bad
+    }
+}
+
+/// Rescue runs: while no run is acceptable the loop goes past `max_runs`, by at
+/// most `rescue_runs`, and stops as soon as one is; with every run acceptable
+/// it stops at `max_runs` as before.
+#[test]
+fn sampling_loop_runs_rescue_starts_only_while_no_run_is_acceptable() {
+    let map = bean_map();
+    let params = SamplingParams {
+        batch: 1,
+        max_runs: 2,
+        rescue_runs: 3,
+        tau: 0.0,
+        ..SamplingParams::default()
+    };
+    let count = |bad: usize, params: &SamplingParams| {
+        let picky = Picky {
+            bad,
+            runs: Mutex::new(0),
+        };
+        let runs = sample_orientations(&map, &picky, params);
+        let acceptable = runs
+            .iter()
+            .filter(|c| picky.acceptable(&c.run.outcome))
+            .count();
+        (runs.len(), acceptable)
+    };
+    assert_eq!(count(0, &params), (2, 2), "all acceptable: max_runs");
+    assert_eq!(count(1, &params), (2, 1), "the second run is acceptable");
+    assert_eq!(count(2, &params), (3, 1), "one rescue run, which passes");
+    assert_eq!(count(4, &params), (5, 1), "the last rescue run passes");
+    assert_eq!(count(9, &params), (5, 0), "rescue exhausted");
+    let none = SamplingParams {
+        rescue_runs: 0,
+        ..params.clone()
+    };
+    assert_eq!(count(9, &none), (2, 0), "no rescue runs");
+    // Batches of two: the rescue batch may finish both its runs.
+    let batched = SamplingParams { batch: 2, ..params };
+    assert_eq!(count(2, &batched), (4, 2));
 }
 
 fn formwork(args: &[&str]) -> std::process::Output {

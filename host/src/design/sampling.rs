@@ -23,6 +23,16 @@
 //! result depends on `batch` but not on scheduling, so it is deterministic for given
 //! options and thread count. A sample that has started a run is never started again
 //! (the run would repeat), and `max_runs` bounds the loop.
+//!
+//! **Rescue runs.** A run's outcome may be unacceptable to its search
+//! ([`LocalSearch::acceptable`]: in the design search, a design near a
+//! snap-through). While no finished run is acceptable, the loop may go on past
+//! `max_runs` by up to `rescue_runs` more, still by the prior and still only
+//! while its maximum is at least τ. The letter H at 0.5 m shows why: its two
+//! most stable orientations (Φ̂ 1.0 and 0.99) hang it on its side, one leg a
+//! fluid-filled cantilever that folds when the pour stops 1 % short, and the
+//! next two (Φ̂ 0.99 and 0.98, upright) pass the check and deviate less (2.83 %
+//! of the diagonal at most against 4.05 %).
 
 use super::sphere::{log_map, tangent_frame};
 use super::stability_map::StabilityMap;
@@ -36,6 +46,13 @@ pub trait LocalSearch: Sync {
     type Outcome: Send;
     /// Runs from the unit vector `start` and reports what it visited.
     fn run(&self, start: &Vector3<f64>) -> LocalRun<Self::Outcome>;
+
+    /// Whether `outcome` is good enough to end the loop at `max_runs`; while no
+    /// run's is, [`SamplingParams::rescue_runs`] more may run. Every outcome is,
+    /// unless the search says otherwise.
+    fn acceptable(&self, _outcome: &Self::Outcome) -> bool {
+        true
+    }
 }
 
 /// The result of one local search.
@@ -56,8 +73,11 @@ pub struct SamplingParams {
     pub tau: f64,
     /// Starts run concurrently per batch. Default: rayon's current thread count.
     pub batch: usize,
-    /// Upper bound on the number of runs. Default 16.
+    /// Upper bound on the number of runs while one is acceptable
+    /// ([`LocalSearch::acceptable`]). Default 16.
     pub max_runs: usize,
+    /// Runs allowed past `max_runs` while none is acceptable. Default 0.
+    pub rescue_runs: usize,
     /// Floor σ_min of the fitted normal's standard deviation, rad; `None`: two lattice
     /// spacings of the map.
     pub sigma_min: Option<f64>,
@@ -69,6 +89,7 @@ impl Default for SamplingParams {
             tau: 0.3,
             batch: rayon::current_num_threads().max(1),
             max_runs: 16,
+            rescue_runs: 0,
             sigma_min: None,
         }
     }
@@ -158,10 +179,18 @@ pub fn sample_orientations<L: LocalSearch>(
     let mut prior = map.phi_hat();
     let mut started = vec![false; prior.len()];
     let mut candidates: Vec<Candidate<L::Outcome>> = Vec::new();
-    while candidates.len() < params.max_runs {
+    let limit = |candidates: &[Candidate<L::Outcome>]| {
+        if candidates.iter().any(|c| local.acceptable(&c.run.outcome)) {
+            params.max_runs
+        } else {
+            params.max_runs + params.rescue_runs
+        }
+    };
+    while candidates.len() < limit(&candidates) {
+        let runs_allowed = limit(&candidates);
         let mut provisional = prior.clone();
         let mut starts = Vec::new();
-        while starts.len() < batch && candidates.len() + starts.len() < params.max_runs {
+        while starts.len() < batch && candidates.len() + starts.len() < runs_allowed {
             let i = argmax(&provisional);
             if provisional[i] < params.tau {
                 break;

@@ -64,6 +64,12 @@ pub struct Args {
     #[arg(long, value_name = "K", default_value_t = 2,
           value_parser = clap::value_parser!(u32).range(1..=64))]
     pub starts: u32,
+    /// Starts beyond `--starts` while every finished start's design lies near
+    /// a snap-through (the robustness check flags it and no earlier iterate
+    /// passes) or failed: the next orientations by stability, until one passes.
+    #[arg(long, value_name = "K", default_value_t = 2,
+          value_parser = clap::value_parser!(u32).range(0..=64))]
+    pub rescue_starts: u32,
     /// Accepted optimizer iterations per start at most (the default keeps a
     /// ~3000-vertex plan near a minute on two cores).
     #[arg(long, value_name = "N", default_value_t = 20,
@@ -265,6 +271,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
     let spin = spinner("optimizing panels and orientation");
     let sampling = SamplingParams {
         max_runs: args.starts as usize,
+        rescue_runs: args.rescue_starts as usize,
         ..SamplingParams::default()
     };
     let found = search(&design, &map, &sampling, &options)

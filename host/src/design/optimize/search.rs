@@ -7,7 +7,9 @@
 //! design near a snap-through is ranked after every one that is not (then
 //! those whose check did not run, then failed starts), each group by objective.
 //! A design that passes only with its seams left as optimized (the walk-back's
-//! fallback) ranks after those that pass with them equalized.
+//! fallback) ranks after those that pass with them equalized. While every
+//! finished start is near a snap-through or failed, the sampling may run
+//! [`SamplingParams::rescue_runs`] more starts.
 
 use nalgebra::{Unit, Vector3};
 
@@ -98,6 +100,14 @@ impl LocalSearch for Local<'_> {
                 outcome: Err(e.to_string()),
             },
         }
+    }
+
+    /// A design that passes the robustness check, or was not checked; not one
+    /// near a snap-through, nor a failed run.
+    fn acceptable(&self, outcome: &Self::Outcome) -> bool {
+        outcome
+            .as_ref()
+            .is_ok_and(|o| o.walk_back.robust() != Some(false))
     }
 }
 
