@@ -59,7 +59,12 @@
 //! 14 then), hand's third level still settles (in 30), and the end state is
 //! the same: within 0.01 mm of the prediction, its deviation from the target
 //! equal to 0.001 % of the diagonal (`cargo bench -p formwork --bench pour --
-//! 4:150 4:60 DIR…`). Handing the progress on moves the StVK pour's end state
+//! 4:150 4:60 DIR…`). On H_round, star_round and blobby it takes 4.5, 4.0 and
+//! 7.0 s against 9.1, 5.4 and 15.0 s (a capped waypoint handing on its
+//! start), the end state again unchanged; H_round's third level settles (in
+//! 44), star_round's second and third, which settled in 51 and 48 from the
+//! target shape, stop at 3 and 5 times their bound. Handing the progress on
+//! moves the StVK pour's end state
 //! of those four designs (bench `stvk`: settled under StVK) by up to 6 mm,
 //! mostly towards the pour whose waypoints are solved in full (departure max
 //! 52.0, 31.2, 16.9, 94.7 mm → 48.3, 31.2, 22.8, 95.3 mm; fully solved 48.6,
