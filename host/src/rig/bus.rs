@@ -3,18 +3,29 @@
 //! and registers addressed only through the shared register map.
 //!
 //! Retries cover what a bus loses: a reply that never comes (dropped, or the request
-//! was corrupted and the server stayed silent) and a reply that does not decode
-//! (corrupted: tokio-modbus resynchronises and finally times out). An exception reply
-//! is an answer, never retried here: the caller decides what it means.
+//! was corrupted and the server stayed silent), a reply that does not decode
+//! (corrupted: tokio-modbus resynchronises and finally times out) and a reply of the
+//! wrong size. An exception reply is an answer, never retried here: the caller decides
+//! what it means.
+//!
+//! Modbus RTU has no transaction id, so a reply that comes after its attempt timed out
+//! looks like the answer to whatever is asked next — the 25-register status block
+//! taken for the reply to a 2-register read, or worse, a same-sized block taken for
+//! another. Every request therefore first discards whatever the port has received
+//! and nobody has read ([`Port`]): on a half-duplex bus nothing already received can
+//! answer a request that has not been sent yet.
 
+use std::pin::Pin;
+use std::task::{Context as TaskContext, Poll};
 use std::time::Duration;
 
 use formwork_shared::frame::Exception;
 use formwork_shared::registers::{self as reg, Kind, Register};
+use tokio::io::{AsyncRead, AsyncWrite, ReadBuf};
 use tokio_modbus::client::{Context, Reader, Writer};
 use tokio_modbus::prelude::SlaveContext;
 use tokio_modbus::Slave;
-use tokio_serial::SerialPortBuilderExt;
+use tokio_serial::{ClearBuffer, SerialPort, SerialPortBuilderExt, SerialStream};
 
 use super::description::{BusConfig, ClientConfig, Parity};
 
@@ -144,13 +155,14 @@ impl Bus {
                 source,
             })?;
         // Bytes left in the port by an earlier session are no reply to us.
-        tokio_serial::SerialPort::clear(&stream, tokio_serial::ClearBuffer::All).map_err(
-            |source| BusError::Open {
-                port: port.to_string(),
-                source,
-            },
-        )?;
-        Ok(tokio_modbus::client::rtu::attach_slave(stream, Slave(1)))
+        SerialPort::clear(&stream, ClearBuffer::All).map_err(|source| BusError::Open {
+            port: port.to_string(),
+            source,
+        })?;
+        Ok(tokio_modbus::client::rtu::attach_slave(
+            Port(stream),
+            Slave(1),
+        ))
     }
 
     /// Traffic counters so far.
@@ -170,12 +182,14 @@ impl Bus {
         )
     }
 
-    /// Run one request with timeout and retries. `op` issues it on the context.
+    /// Run one request with timeout and retries. `op` issues it on the context; a
+    /// reply that `check` rejects counts as a bad reply and is retried.
     async fn call<T, F>(
         &mut self,
         unit: u8,
         what: &str,
         sizes: (usize, usize),
+        check: impl Fn(&T) -> Result<(), String>,
         mut op: F,
     ) -> Result<T, BusError>
     where
@@ -230,7 +244,13 @@ impl Bus {
                         code: u8::from(code),
                     });
                 }
-                Ok(Ok(Ok(v))) => return Ok(v),
+                Ok(Ok(Ok(v))) => match check(&v) {
+                    Ok(()) => return Ok(v),
+                    Err(why) => {
+                        self.stats.bad_replies += 1;
+                        last = why;
+                    }
+                },
             }
             tracing::debug!(unit, what, attempt, %last, "request failed");
         }
@@ -251,21 +271,17 @@ impl Bus {
     ) -> Result<Vec<u16>, BusError> {
         let (addr, count) = (first.addr, last.last_addr() - first.addr + 1);
         let what = format!("read {}..={}", first.name, last.name);
-        let words = self
-            .call(unit, &what, (8, 5 + 2 * usize::from(count)), |ctx| {
-                Box::pin(ctx.read_holding_registers(addr, count))
-            })
-            .await?;
-        if words.len() == usize::from(count) {
-            Ok(words)
-        } else {
-            Err(BusError::NoReply {
-                unit,
-                what,
-                attempts: 1,
-                last: format!("{} registers instead of {count}", words.len()),
-            })
-        }
+        let check = |w: &Vec<u16>| {
+            if w.len() == usize::from(count) {
+                Ok(())
+            } else {
+                Err(format!("{} registers instead of {count}", w.len()))
+            }
+        };
+        self.call(unit, &what, (8, 5 + 2 * usize::from(count)), check, |ctx| {
+            Box::pin(ctx.read_holding_registers(addr, count))
+        })
+        .await
     }
 
     /// Write consecutive registers starting at `first` with FC 16.
@@ -278,10 +294,16 @@ impl Bus {
         let what = format!("write {} (+{} words)", first.name, words.len());
         let addr = first.addr;
         let data = words.to_vec();
-        self.call(unit, &what, (9 + 2 * words.len(), 8), move |ctx| {
-            let data = data.clone();
-            Box::pin(async move { ctx.write_multiple_registers(addr, &data).await })
-        })
+        self.call(
+            unit,
+            &what,
+            (9 + 2 * words.len(), 8),
+            |_| Ok(()),
+            move |ctx| {
+                let data = data.clone();
+                Box::pin(async move { ctx.write_multiple_registers(addr, &data).await })
+            },
+        )
         .await
     }
 
@@ -292,9 +314,13 @@ impl Bus {
             Kind::U16 => {
                 let (addr, v) = (r.addr, raw as u16);
                 let what = format!("write {} = {raw}", r.name);
-                self.call(unit, &what, (8, 8), move |ctx| {
-                    Box::pin(ctx.write_single_register(addr, v))
-                })
+                self.call(
+                    unit,
+                    &what,
+                    (8, 8),
+                    |_| Ok(()),
+                    move |ctx| Box::pin(ctx.write_single_register(addr, v)),
+                )
                 .await
             }
         }
@@ -323,3 +349,47 @@ impl Bus {
             + Duration::from_secs_f64(BROADCAST_TURNAROUND_S);
     }
 }
+
+/// The serial port as the RTU client drives it: every write — a request going out —
+/// first discards what the port has received and nobody has read (see the module
+/// doc). A write split over several calls discards again before each part, which
+/// loses nothing: the reply cannot start before the request has ended.
+#[derive(Debug)]
+struct Port(SerialStream);
+
+impl AsyncRead for Port {
+    fn poll_read(
+        mut self: Pin<&mut Self>,
+        cx: &mut TaskContext<'_>,
+        buf: &mut ReadBuf<'_>,
+    ) -> Poll<std::io::Result<()>> {
+        Pin::new(&mut self.0).poll_read(cx, buf)
+    }
+}
+
+impl AsyncWrite for Port {
+    fn poll_write(
+        mut self: Pin<&mut Self>,
+        cx: &mut TaskContext<'_>,
+        buf: &[u8],
+    ) -> Poll<std::io::Result<usize>> {
+        if let Err(e) = SerialPort::clear(&self.0, ClearBuffer::Input) {
+            return Poll::Ready(Err(std::io::Error::other(e)));
+        }
+        Pin::new(&mut self.0).poll_write(cx, buf)
+    }
+
+    fn poll_flush(mut self: Pin<&mut Self>, cx: &mut TaskContext<'_>) -> Poll<std::io::Result<()>> {
+        Pin::new(&mut self.0).poll_flush(cx)
+    }
+
+    fn poll_shutdown(
+        mut self: Pin<&mut Self>,
+        cx: &mut TaskContext<'_>,
+    ) -> Poll<std::io::Result<()>> {
+        Pin::new(&mut self.0).poll_shutdown(cx)
+    }
+}
+
+#[cfg(test)]
+mod tests;

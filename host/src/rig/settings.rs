@@ -55,8 +55,13 @@ impl Default for MotionConfig {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ClientConfig {
-    /// How long to wait for a reply beyond its wire time, s (default 0.02: a
-    /// controller answers within a poll period after the request's t3.5 silence).
+    /// How long to wait for a reply beyond its wire time, s (default 0.1). A
+    /// controller answers within a poll period after the request's t3.5 silence, but
+    /// the reply also waits for a USB adapter's latency timer (16 ms by default on
+    /// FTDI, each way) and for the scheduler of a loaded host — or, with `hil_sim`,
+    /// for the simulated controller's own process, which at a load of 12 on 2 cores
+    /// answered up to 46 ms late. A margin this short there made whole rounds of
+    /// attempts time out; the longer wait costs time only when a reply is lost.
     pub reply_timeout_s: f64,
     /// Further attempts after a failed request (default 6).
     pub retries: u32,
@@ -73,7 +78,7 @@ pub struct ClientConfig {
 impl Default for ClientConfig {
     fn default() -> Self {
         Self {
-            reply_timeout_s: 0.02,
+            reply_timeout_s: 0.1,
             retries: 6,
             backoff_s: 0.002,
             operation_timeout_s: 120.0,
