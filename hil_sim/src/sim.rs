@@ -18,7 +18,7 @@ use formwork_shared::state::State;
 use crate::events::EventLog;
 use crate::faults::FaultPlan;
 use crate::plant::{Rng, SimHal};
-use crate::wire::{Source, Wire};
+use crate::wire::{split_frames, Source, Wire};
 
 /// One device on the bus.
 pub struct Node {
@@ -142,9 +142,17 @@ impl Sim {
         Ok(())
     }
 
+    /// Queue one read of the host's bytes: each frame in it after the first starts a
+    /// t3.5 silence after the one before ([`split_frames`]).
     fn host_sent(&mut self, arrival_us: u64, bytes: Vec<u8>) {
-        let bytes = self.corrupt(bytes);
-        self.wire.send(Source::Host, arrival_us, bytes);
+        for (k, frame) in split_frames(&bytes).into_iter().enumerate() {
+            let ready = match k {
+                0 => arrival_us,
+                _ => arrival_us.max(self.wire.idle_from_us() + self.opts.t35_us + 1),
+            };
+            let frame = self.corrupt(frame.to_vec());
+            self.wire.send(Source::Host, ready, frame);
+        }
     }
 
     fn corrupt(&mut self, mut bytes: Vec<u8>) -> Vec<u8> {

@@ -10,6 +10,44 @@
 
 use std::collections::VecDeque;
 
+use formwork_shared::crc::crc_ok;
+
+/// Shortest Modbus RTU frame: unit, function code and the two CRC bytes.
+const MIN_FRAME: usize = 4;
+
+/// The host's frames in `chunk`, one read of the pseudo-terminal.
+///
+/// A pseudo-terminal keeps no timing, so hil_sim stamps each read with the time it
+/// read it. On a loaded machine the reader can be kept off the CPU for longer than
+/// the host's reply timeout; a request and its retry, written 100 ms apart, then
+/// come as one read, and queued back to back they would reach the firmware as one
+/// frame with a bad CRC — a loss that a real line, which carries the silence between
+/// the two writes, does not have. A chunk that is one valid frame, or holds none (a
+/// part of one, or bytes the host corrupted), stays whole; otherwise it is cut after
+/// each prefix whose CRC checks. A chance CRC match inside a frame (1 in 65536 per
+/// position) can only cut a chunk that would have been lost anyway.
+pub fn split_frames(chunk: &[u8]) -> Vec<&[u8]> {
+    if crc_ok(chunk) {
+        return vec![chunk];
+    }
+    let mut frames = Vec::new();
+    let mut start = 0;
+    let mut end = start + MIN_FRAME;
+    while end <= chunk.len() {
+        if crc_ok(&chunk[start..end]) {
+            frames.push(&chunk[start..end]);
+            start = end;
+            end = start + MIN_FRAME;
+        } else {
+            end += 1;
+        }
+    }
+    if start < chunk.len() {
+        frames.push(&chunk[start..]);
+    }
+    frames
+}
+
 /// Who put a byte on the wire.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Source {
@@ -62,6 +100,11 @@ impl Wire {
         }
     }
 
+    /// When the last byte queued so far has passed, µs.
+    pub fn idle_from_us(&self) -> u64 {
+        self.free_us.ceil() as u64
+    }
+
     /// When the next byte arrives, µs.
     pub fn next_us(&self) -> Option<u64> {
         self.queue.front().map(|b| b.end_us)
@@ -93,5 +136,26 @@ mod tests {
         assert_eq!(w.next_us(), Some(10_096));
         assert_eq!(w.pop_due(10_095), None);
         assert_eq!(w.pop_due(10_096).map(|b| b.byte), Some(4));
+    }
+
+    #[test]
+    fn a_chunk_of_two_requests_is_cut_between_them_and_anything_else_stays_whole() {
+        // FC 03 reads of unit 1: address 0, 2 registers; address 0x10, 1 register.
+        let a = [0x01, 0x03, 0x00, 0x00, 0x00, 0x02, 0xC4, 0x0B];
+        let mut b = [0x01, 0x03, 0x00, 0x10, 0x00, 0x01, 0, 0];
+        let [lo, hi] = formwork_shared::crc::crc16(&b[..6]).to_le_bytes();
+        b[6..].copy_from_slice(&[lo, hi]);
+        assert!(crc_ok(&a) && crc_ok(&b));
+        let two = [a, b].concat();
+        assert_eq!(split_frames(&two), [&a[..], &b[..]]);
+        assert_eq!(split_frames(&a), [&a[..]]);
+        // A part of a frame, and a frame with a bit flipped, hold no valid frame.
+        assert_eq!(split_frames(&a[..5]), [&a[..5]]);
+        let mut bad = a;
+        bad[3] ^= 0x10;
+        assert_eq!(split_frames(&bad), [&bad[..]]);
+        // A valid frame followed by the start of the next: the rest stays together.
+        let torn = [&a[..], &b[..3]].concat();
+        assert_eq!(split_frames(&torn), [&a[..], &b[..3]]);
     }
 }
