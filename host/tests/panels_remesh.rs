@@ -128,3 +128,84 @@ fn well_shaped_panels_are_left_alone() {
     assert!(remeshed.is_empty());
     assert_eq!(after, design);
 }
+
+/// A flat design (z = 0, flat coordinates = positions, m) of three panels meeting at
+/// A = (0, 0): panel 0, a strip 12 mm wide of two slivers (aspect ≈ 50) along A–Y,
+/// Y = (0.6, 0.03); panel 1, the single thin triangle A B Y (aspect ≈ 33, below the
+/// limit), B = (1, 0), whose longest side A–B is not the side it shares with panel 0;
+/// panel 2, a well-shaped triangle under A–B.
+fn thin_partner_design() -> Design {
+    let p = [
+        [0.0, 0.0],
+        [1.0, 0.0],
+        [0.6, 0.03],
+        [0.6, 0.042],
+        [0.0, 0.012],
+        [0.5, -0.3],
+    ];
+    let panel = |id: usize, sewn: Vec<usize>, triangles: Vec<[usize; 3]>, faces: Vec<usize>| {
+        formwork::model::Panel {
+            id,
+            vertices_2d: sewn.iter().map(|&v| p[v]).collect(),
+            triangles,
+            sewn_vertices: sewn,
+            sewn_faces: faces,
+        }
+    };
+    let seam = |id: usize, panels: [usize; 2], sides: [Vec<usize>; 2], sewn: Vec<usize>| {
+        formwork::model::Seam {
+            id,
+            panels,
+            sides,
+            sewn_vertices: sewn,
+            closed: false,
+        }
+    };
+    Design {
+        mesh: formwork::model::SewnMesh {
+            positions: p.iter().map(|q| [q[0], q[1], 0.0]).collect(),
+            faces: vec![[0, 2, 3], [0, 3, 4], [0, 1, 2], [0, 5, 1]],
+        },
+        panels: vec![
+            panel(0, vec![0, 2, 3, 4], vec![[0, 1, 2], [0, 2, 3]], vec![0, 1]),
+            panel(1, vec![0, 1, 2], vec![[0, 1, 2]], vec![2]),
+            panel(2, vec![0, 5, 1], vec![[0, 1, 2]], vec![3]),
+        ],
+        seams: vec![
+            seam(0, [0, 1], [vec![0, 1], vec![0, 2]], vec![0, 2]),
+            seam(1, [1, 2], [vec![0, 1], vec![0, 2]], vec![0, 1]),
+        ],
+        ..Design::default()
+    }
+}
+
+/// Splitting the sliver strip's long side puts seam points on the thin partner's
+/// short side; re-triangulated with its longest side kept whole, the partner would
+/// need a triangle on that side with its apex at a seam point, closer to it than Y:
+/// thinner than before. The remesher splits the partner's longest side as well (so
+/// panel 2 across it is re-triangulated too) and no panel ends worse than it was.
+#[test]
+fn a_thin_partner_is_not_made_thinner_by_seam_points() {
+    let before = thin_partner_design();
+    let old: Vec<f64> = before.panels.iter().map(max_aspect).collect();
+    assert!(
+        old[0] > 40.0 && old[1] > 30.0 && old[1] < 40.0,
+        "fixture: {old:?}"
+    );
+    let (after, _, remeshed) = remesh_where_needed(&before, &RemeshParams::default()).unwrap();
+    let new: Vec<f64> = after.panels.iter().map(max_aspect).collect();
+    eprintln!("aspect per panel {old:.1?} -> {new:.1?}");
+    let goal = 2.0 / 25f64.to_radians().tan();
+    for p in 0..3 {
+        assert!(
+            new[p] <= old[p].max(goal) * (1.0 + 1e-9),
+            "panel {p}: {} -> {}",
+            old[p],
+            new[p]
+        );
+    }
+    assert_eq!(remeshed, vec![0, 1, 2]);
+    assert!(new[0] < 10.0, "the strip's slivers stay: {}", new[0]);
+    assert!(SeamSummary::of(&after).all_paired);
+    assert!(after.seams[1].sewn_vertices.len() > 2, "A–B is not split");
+}

@@ -11,11 +11,15 @@
 //! point for point; the partner panel is then re-triangulated as well. Without that
 //! split, a strip one triangle wide could not lose its slivers: spade is told to keep
 //! constraint edges, and cannot split them itself without breaking the pairing.
+//! Where such seam points would leave the partner thinner than it was, the partner's
+//! longest boundary edge is split too (module `split`).
 //!
 //! The aspect ratio of a triangle is ℓ²_max / (2A): the longest edge over the height
 //! onto it (2/√3 ≈ 1.15 for an equilateral triangle, unbounded for a sliver).
 
 use super::disk::panel_topology;
+
+mod split;
 use crate::model::{Design, Panel};
 use spade::{
     AngleLimit, ConstrainedDelaunayTriangulation, Point2, RefinementParameters, Triangulation,
@@ -149,8 +153,9 @@ fn key(a: usize, b: usize) -> (usize, usize) {
 }
 
 /// A panel's augmented boundary: flat points with the sewn vertex each becomes
-/// (`Ok(old sewn vertex)` or `Err(index into the new seam points)`).
-type Boundary = Vec<([f64; 2], Result<usize, usize>)>;
+/// (`Ok(old sewn vertex)` or `Err(index into the new seam points)`) and the old sewn
+/// edge the boundary segment from this point to the next lies on.
+type Boundary = Vec<([f64; 2], Result<usize, usize>, (usize, usize))>;
 
 /// New flat triangulation of a panel over [boundary…, interior…].
 struct Retriangulation {
@@ -168,7 +173,7 @@ fn retriangulate(
     let mut cdt: ConstrainedDelaunayTriangulation<Point2<f64>> =
         ConstrainedDelaunayTriangulation::new();
     let mut handles = Vec::with_capacity(boundary.len());
-    for (q, _) in boundary {
+    for (q, _, _) in boundary {
         handles.push(cdt.insert(Point2::new(q[0], q[1])).map_err(|_| bad())?);
     }
     if cdt.num_vertices() != boundary.len() {
@@ -252,86 +257,37 @@ pub fn remesh_panels(
         .iter()
         .map(|p| params.max_area.unwrap_or_else(|| mean_area(p)))
         .collect();
-    // Parts per sewn edge (the most any chosen panel asks for).
-    let mut parts: std::collections::BTreeMap<(usize, usize), usize> = Default::default();
-    for (p, lp) in loops.iter().enumerate() {
-        let Some(lp) = lp else { continue };
-        let panel = &design.panels[p];
-        let h = (4.0 * max_area[p] / 3f64.sqrt()).sqrt();
-        for i in 0..lp.len() {
-            let (a, b) = (lp[i], lp[(i + 1) % lp.len()]);
-            let (qa, qb) = (panel.vertices_2d[a], panel.vertices_2d[b]);
-            let m = ((qa[0] - qb[0]).hypot(qa[1] - qb[1]) / h).ceil().max(1.0) as usize;
-            let e = parts
-                .entry(key(panel.sewn_vertices[a], panel.sewn_vertices[b]))
-                .or_insert(1);
-            *e = (*e).max(m);
+    let mut parts = split::initial_parts(design, &loops, &max_area);
+    let goal = split::refinement_goal(params.min_angle_deg);
+    let mut rounds = 0;
+    let layout = loop {
+        let layout = split::Layout::new(design, chosen, &parts, &loops)?;
+        let mut retris = Vec::new();
+        for (&p, b) in layout.affected.iter().zip(&layout.boundaries) {
+            retris.push(retriangulate(&design.panels[p], b, max_area[p], params)?);
         }
-    }
-    parts.retain(|_, m| *m > 1);
-    let mut affected: Vec<usize> = chosen.to_vec();
-    for (p, panel) in design.panels.iter().enumerate() {
-        let touches = panel.triangles.iter().any(|t| {
-            (0..3).any(|i| {
-                parts.contains_key(&key(
-                    panel.sewn_vertices[t[i]],
-                    panel.sewn_vertices[t[(i + 1) % 3]],
-                ))
-            })
-        });
-        if touches && !affected.contains(&p) {
-            affected.push(p);
-        }
-    }
-    affected.sort_unstable();
-    // New seam points, from the smaller sewn vertex of each split edge to the larger.
-    let mut seam_points: Vec<(usize, usize, f64)> = Vec::new();
-    let mut edge_points: std::collections::BTreeMap<(usize, usize), Vec<usize>> =
-        Default::default();
-    for (&(u, v), &m) in &parts {
-        let ids = (1..m)
-            .map(|k| {
-                seam_points.push((u, v, k as f64 / m as f64));
-                seam_points.len() - 1
-            })
+        let worsened: Vec<(usize, usize)> = (layout.affected.iter())
+            .zip(&layout.boundaries)
+            .zip(&retris)
+            .filter_map(|((&p, b), re)| split::worsened_edge(&design.panels[p], b, re, goal))
             .collect();
-        edge_points.insert((u, v), ids);
-    }
-    let boundary_of = |p: usize| -> Result<Boundary, RemeshError> {
-        let panel = &design.panels[p];
-        let lp = match &loops[p] {
-            Some(l) => l.clone(),
-            None => boundary_loop(panel)?,
-        };
-        let mut out = Boundary::new();
-        for i in 0..lp.len() {
-            let (a, b) = (lp[i], lp[(i + 1) % lp.len()]);
-            let (sa, sb) = (panel.sewn_vertices[a], panel.sewn_vertices[b]);
-            let (qa, qb) = (panel.vertices_2d[a], panel.vertices_2d[b]);
-            out.push((qa, Ok(sa)));
-            if let Some(ids) = edge_points.get(&key(sa, sb)) {
-                let forward = sa < sb;
-                let n = ids.len();
-                for j in 0..n {
-                    let id = if forward { ids[j] } else { ids[n - 1 - j] };
-                    let s = seam_points[id].2;
-                    let t = if forward { s } else { 1.0 - s };
-                    out.push((
-                        [qa[0] + t * (qb[0] - qa[0]), qa[1] + t * (qb[1] - qa[1])],
-                        Err(id),
-                    ));
-                }
-            }
+        if worsened.is_empty() || rounds == split::MAX_ROUNDS {
+            break (layout, retris);
         }
-        Ok(out)
+        for e in worsened {
+            *parts.entry(e).or_insert(1) *= 2;
+        }
+        rounds += 1;
     };
-    let mut boundaries = Vec::new();
-    let mut retris = Vec::new();
-    for &p in &affected {
-        let b = boundary_of(p)?;
-        retris.push(retriangulate(&design.panels[p], &b, max_area[p], params)?);
-        boundaries.push(b);
-    }
+    let (
+        split::Layout {
+            affected,
+            seam_points,
+            edge_points,
+            boundaries,
+        },
+        retris,
+    ) = layout;
 
     // Sewn vertices: kept old ones, then seam points, then interiors.
     let nv = design.mesh.positions.len();
@@ -342,7 +298,7 @@ pub fn remesh_panels(
         }
     }
     for b in &boundaries {
-        for (_, s) in b {
+        for (_, s, _) in b {
             if let Ok(v) = s {
                 keep[*v] = true;
             }
@@ -393,8 +349,8 @@ pub fn remesh_panels(
     }
     for ((&p, b), re) in affected.iter().zip(&boundaries).zip(retris) {
         let old = &design.panels[p];
-        let mut vertices_2d: Vec<[f64; 2]> = b.iter().map(|(q, _)| *q).collect();
-        let mut sewn: Vec<usize> = b.iter().map(|(_, s)| sewn_of(s)).collect();
+        let mut vertices_2d: Vec<[f64; 2]> = b.iter().map(|(q, _, _)| *q).collect();
+        let mut sewn: Vec<usize> = b.iter().map(|(_, s, _)| sewn_of(s)).collect();
         for &q in &re.interior {
             let (t, l) = locate(old, q);
             if l.iter().any(|&x| x < -1e-9) {
