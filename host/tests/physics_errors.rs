@@ -110,8 +110,9 @@ fn bad_models_are_rejected_with_the_reason() {
     ));
 }
 
-#[test]
-fn a_solve_out_of_iterations_reports_not_converged() {
+/// The flat square of [`square`], its border held, under 1 kPa: its flat
+/// positions (m) and model.
+fn pressed_square() -> (Vec<Point3<f64>>, Model) {
     let (x, f) = square();
     let rest = rest_from_flat(&x, &f).unwrap();
     let border = boundary_vertices(x.len(), &f);
@@ -119,6 +120,12 @@ fn a_solve_out_of_iterations_reports_not_converged() {
     let mut m = Model::new(&x, f, rest, &iso, &border).unwrap();
     m.set_load(Load::Pressure(Pressure { pressure_pa: 1e3 }))
         .unwrap();
+    (x, m)
+}
+
+#[test]
+fn a_solve_out_of_iterations_reports_not_converged() {
+    let (x, m) = pressed_square();
     let params = NewtonParams {
         max_iterations: 2,
         ..NewtonParams::default()
@@ -143,13 +150,7 @@ fn a_solve_out_of_iterations_reports_not_converged() {
 /// factor of 0 (no equilibrium reached), and holds no factorization.
 #[test]
 fn a_solve_cut_short_returns_the_state_it_reached() {
-    let (x, f) = square();
-    let rest = rest_from_flat(&x, &f).unwrap();
-    let border = boundary_vertices(x.len(), &f);
-    let iso = Material::isotropic("iso", 1e9, 0.3, 1e-3).unwrap();
-    let mut m = Model::new(&x, f, rest, &iso, &border).unwrap();
-    m.set_load(Load::Pressure(Pressure { pressure_pa: 1e3 }))
-        .unwrap();
+    let (x, m) = pressed_square();
     let full = Solver::new(&m)
         .unwrap()
         .solve(&m, &x, &NewtonParams::default())
