@@ -12,7 +12,7 @@
 //! looks like the answer to whatever is asked next — the 25-register status block
 //! taken for the reply to a 2-register read, or worse, a same-sized block taken for
 //! another. Every request therefore first discards whatever the port has received
-//! and nobody has read ([`Port`]): on a half-duplex bus nothing already received can
+//! and nobody has read (`Port`): on a half-duplex bus nothing already received can
 //! answer a request that has not been sent yet.
 
 use std::pin::Pin;
