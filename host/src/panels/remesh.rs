@@ -17,9 +17,9 @@
 //! The aspect ratio of a triangle is ℓ²_max / (2A): the longest edge over the height
 //! onto it (2/√3 ≈ 1.15 for an equilateral triangle, unbounded for a sliver).
 
-use super::disk::panel_topology;
-
 mod split;
+
+use super::disk::panel_topology;
 use crate::model::{Design, Panel};
 use spade::{
     AngleLimit, ConstrainedDelaunayTriangulation, Point2, RefinementParameters, Triangulation,
