@@ -1,6 +1,7 @@
 //! Orientation search on real models: the stability map, its peaks, the compactness
 //! filter and the sampling loop; and `formwork orient` through the real binary.
 
+use formwork::design::race::{Lane, RaceParams};
 use formwork::design::sampling::{
     sample_orientations, LocalRun, LocalSearch, MapBasin, SamplingParams,
 };
@@ -97,7 +98,7 @@ struct Recorder(Mutex<Vec<Vector3<f64>>>);
 
 impl LocalSearch for Recorder {
     type Outcome = ();
-    fn run(&self, start: &Vector3<f64>) -> LocalRun<()> {
+    fn run(&self, start: &Vector3<f64>, _lane: &Lane<'_>) -> LocalRun<()> {
         self.0.lock().unwrap().push(*start);
         let side = start.cross(&Vector3::new(0.3, 0.5, 0.8)).normalize();
         LocalRun {
@@ -155,7 +156,7 @@ struct Picky {
 
 impl LocalSearch for Picky {
     type Outcome = usize;
-    fn run(&self, start: &Vector3<f64>) -> LocalRun<usize> {
+    fn run(&self, start: &Vector3<f64>, _lane: &Lane<'_>) -> LocalRun<usize> {
         let mut n = self.runs.lock().unwrap();
         *n += 1;
         LocalRun {
@@ -208,6 +209,79 @@ fn sampling_loop_runs_rescue_starts_only_while_no_run_is_acceptable() {
     // Batches of two: the rescue batch may finish both its runs.
     let batched = SamplingParams { batch: 2, ..params };
     assert_eq!(count(2, &batched), (4, 2));
+}
+
+/// A local search whose objective at the race's checkpoint is `2 + z` of its
+/// start (z the up component, so the starts differ), ten times that for a
+/// start below the equator, and which halves it if it goes on; the outcome says
+/// whether the race stopped it.
+struct Racer;
+
+impl LocalSearch for Racer {
+    type Outcome = bool;
+    fn run(&self, start: &Vector3<f64>, lane: &Lane<'_>) -> LocalRun<bool> {
+        let at_checkpoint = (2.0 + start.z) * if start.z < 0.0 { 10.0 } else { 1.0 };
+        let outpaced = lane.checkpoint().is_some() && lane.outpaced(at_checkpoint);
+        LocalRun {
+            visited: vec![*start],
+            objective: if outpaced {
+                at_checkpoint
+            } else {
+                0.5 * at_checkpoint
+            },
+            outcome: outpaced,
+        }
+    }
+}
+
+/// The race: a start far behind the best of its batch (or of an earlier
+/// batch) at the checkpoint stops there, one close to it does not, and the
+/// verdicts are the same whatever order the threads run in.
+#[test]
+fn sampling_loop_stops_starts_far_behind_in_the_race() {
+    let map = bean_map();
+    let params = SamplingParams {
+        batch: 2,
+        max_runs: 6,
+        tau: 0.0,
+        race: RaceParams {
+            after: 2,
+            ratio: 3.0,
+        },
+        ..SamplingParams::default()
+    };
+    let verdicts = |params: &SamplingParams| {
+        let mut v: Vec<(usize, usize, bool)> = sample_orientations(&map, &Racer, params)
+            .iter()
+            .map(|c| (c.order, c.start_index, c.run.outcome))
+            .collect();
+        v.sort();
+        v
+    };
+    let raced = verdicts(&params);
+    let at = |i: usize| {
+        let z = map.samples()[i].direction.z;
+        (2.0 + z) * if z < 0.0 { 10.0 } else { 1.0 }
+    };
+    // Run k is in batch k / 2 and races its batch and every earlier run.
+    for &(k, i, outpaced) in &raced {
+        let best = (raced.iter())
+            .filter(|r| r.0 / 2 <= k / 2)
+            .map(|r| at(r.1))
+            .fold(f64::INFINITY, f64::min);
+        assert_eq!(outpaced, at(i) > 3.0 * best, "run {k}");
+    }
+    assert!(raced.iter().any(|r| r.2) && raced.iter().any(|r| !r.2));
+    for _ in 0..5 {
+        assert_eq!(verdicts(&params), raced, "deterministic");
+    }
+    let off = verdicts(&SamplingParams {
+        race: RaceParams::default(),
+        ..params
+    });
+    let starts = |v: &[(usize, usize, bool)]| v.iter().map(|r| r.1).collect::<Vec<_>>();
+    assert_eq!(starts(&off), starts(&raced));
+    assert!(off.iter().all(|r| !r.2), "no race, no stop");
 }
 
 fn formwork(args: &[&str]) -> std::process::Output {

@@ -7,6 +7,7 @@
 //! - [`stability`]: suspension set, suspension polygon and Φ(d) of Eq. 10.
 //! - [`stability_map`]: Φ and Φ̂ on the sphere, the compactness filter, the peaks.
 //! - [`sampling`]: the sampling loop that turns the map into ranked orientations.
+//! - [`race`]: starts of one batch compared at a checkpoint; one far behind stops.
 //! - [`render`]: the map as an equirectangular PNG.
 //! - [`objective`]: the terms of Eq. 9 with their gradients, scale-free weights.
 //! - [`adjoint`]: the total derivative of solve-then-evaluate (adjoint method).
@@ -21,6 +22,7 @@ pub mod hull2d;
 pub mod objective;
 pub mod optimize;
 pub mod pour;
+pub mod race;
 pub mod render;
 pub mod robustness;
 pub mod sampling;

@@ -22,7 +22,11 @@
 //! runs themselves. With `batch` = 1 this is exactly the paper's sequential loop; the
 //! result depends on `batch` but not on scheduling, so it is deterministic for given
 //! options and thread count. A sample that has started a run is never started again
-//! (the run would repeat), and `max_runs` bounds the loop.
+//! (the run would repeat), and `max_runs` bounds the loop. The runs of a batch
+//! each get a thread of their own and a lane in the batch's [`Race`]
+//! ([`super::race`]): with [`SamplingParams::race`] on, a run far behind the best
+//! of its batch, or of the earlier batches' acceptable runs, at the race's
+//! checkpoint stops there.
 //!
 //! **Rescue runs.** A run's outcome may be unacceptable to its search
 //! ([`LocalSearch::acceptable`]: in the design search, a design near a
@@ -34,6 +38,7 @@
 //! next two (Φ̂ 0.99 and 0.98, upright) pass the check and deviate less (2.83 %
 //! of the diagonal at most against 4.05 %).
 
+use super::race::{Lane, Race, RaceParams};
 use super::sphere::{log_map, tangent_frame};
 use super::stability_map::StabilityMap;
 use nalgebra::{Matrix2, Unit, Vector3};
@@ -44,8 +49,10 @@ use std::collections::VecDeque;
 pub trait LocalSearch: Sync {
     /// What a run produces besides its objective and path (a design, for example).
     type Outcome: Send;
-    /// Runs from the unit vector `start` and reports what it visited.
-    fn run(&self, start: &Vector3<f64>) -> LocalRun<Self::Outcome>;
+    /// Runs from the unit vector `start` and reports what it visited; a search
+    /// that can stop early asks `lane` at its checkpoint whether it is outpaced
+    /// ([`Lane::outpaced`]), and may ignore it.
+    fn run(&self, start: &Vector3<f64>, lane: &Lane<'_>) -> LocalRun<Self::Outcome>;
 
     /// Whether `outcome` is good enough to end the loop at `max_runs`; while no
     /// run's is, [`SamplingParams::rescue_runs`] more may run. Every outcome is,
@@ -81,6 +88,8 @@ pub struct SamplingParams {
     /// Floor σ_min of the fitted normal's standard deviation, rad; `None`: two lattice
     /// spacings of the map.
     pub sigma_min: Option<f64>,
+    /// The race among a batch's runs ([`super::race`]). Default: off.
+    pub race: RaceParams,
 }
 
 impl Default for SamplingParams {
@@ -91,6 +100,7 @@ impl Default for SamplingParams {
             max_runs: 16,
             rescue_runs: 0,
             sigma_min: None,
+            race: RaceParams::default(),
         }
     }
 }
@@ -161,6 +171,38 @@ impl SphericalNormal {
     }
 }
 
+/// Runs `local` from each of `starts` (lattice index, prior) on a thread of its
+/// own, each with its lane of `race`, and returns the runs in order. Threads,
+/// not pool tasks: a run waiting at the race's checkpoint holds its thread, and
+/// a pool could have queued the run it waits for behind it. A panicking run
+/// panics the search, as it would in a pool.
+fn run_batch<L: LocalSearch>(
+    local: &L,
+    map: &StabilityMap,
+    starts: &[(usize, f64)],
+    race: &Race,
+) -> Vec<LocalRun<L::Outcome>> {
+    std::thread::scope(|s| {
+        let handles: Vec<_> = starts
+            .iter()
+            .enumerate()
+            .map(|(slot, &(i, _))| {
+                let direction = map.samples()[i].direction;
+                s.spawn(move || {
+                    let lane = race.lane(slot);
+                    let run = local.run(&direction, &lane);
+                    lane.finish(run.objective);
+                    run
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+            .collect()
+    })
+}
+
 fn argmax(values: &[f64]) -> usize {
     (0..values.len())
         .max_by(|&a, &b| values[a].total_cmp(&values[b]).then(b.cmp(&a)))
@@ -179,6 +221,8 @@ pub fn sample_orientations<L: LocalSearch>(
     let mut prior = map.phi_hat();
     let mut started = vec![false; prior.len()];
     let mut candidates: Vec<Candidate<L::Outcome>> = Vec::new();
+    // The smallest race post of an acceptable run so far.
+    let mut baseline = f64::INFINITY;
     let limit = |candidates: &[Candidate<L::Outcome>]| {
         if candidates.iter().any(|c| local.acceptable(&c.run.outcome)) {
             params.max_runs
@@ -204,11 +248,13 @@ pub fn sample_orientations<L: LocalSearch>(
         if starts.is_empty() {
             break;
         }
-        let runs: Vec<LocalRun<L::Outcome>> = starts
-            .par_iter()
-            .map(|&(i, _)| local.run(&map.samples()[i].direction))
-            .collect();
-        for ((i, p), run) in starts.into_iter().zip(runs) {
+        let race = Race::new(starts.len(), baseline, params.race);
+        let runs = run_batch(local, map, &starts, &race);
+        let posts = race.posts();
+        for (((i, p), run), post) in starts.into_iter().zip(runs).zip(posts) {
+            if local.acceptable(&run.outcome) {
+                baseline = baseline.min(post.unwrap_or(f64::INFINITY));
+            }
             let mut visited = run.visited.clone();
             visited.push(map.samples()[i].direction);
             let normal = SphericalNormal::fit(&visited, sigma_min).unwrap_or_else(|| {
@@ -257,7 +303,7 @@ impl<'a> MapBasin<'a> {
 impl LocalSearch for MapBasin<'_> {
     type Outcome = f64;
 
-    fn run(&self, start: &Vector3<f64>) -> LocalRun<f64> {
+    fn run(&self, start: &Vector3<f64>, _lane: &Lane<'_>) -> LocalRun<f64> {
         let samples = self.map.samples();
         let s0 = self.map.sphere().nearest(start);
         let floor = 0.5 * samples[s0].phi_hat;

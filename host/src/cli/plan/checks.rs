@@ -224,6 +224,7 @@ mod tests {
             end: [0.0, 0.0, 1.0],
             start_phi_hat: 1.0,
             objective,
+            stop: Some(formwork::design::optimize::StopReason::MaxIterations),
             deviation: Some(Deviation {
                 max_rel_diag: max,
                 mean_rel_diag: max / 5.0,

@@ -21,6 +21,7 @@ use formwork::design::optimize::figures::Deviation;
 use formwork::design::optimize::search::search;
 use formwork::design::optimize::{forward_method, OptimizeOptions};
 use formwork::design::pour::{pour, Pour, PourOptions};
+use formwork::design::race::RaceParams;
 use formwork::design::robustness::{check, Robustness, RobustnessOptions};
 use formwork::design::sampling::SamplingParams;
 use formwork::design::settle::{settle, SettleError};
@@ -70,6 +71,16 @@ pub struct Args {
     #[arg(long, value_name = "K", default_value_t = 2,
           value_parser = clap::value_parser!(u32).range(0..=64))]
     pub rescue_starts: u32,
+    /// The race among the starts run together: one whose objective after
+    /// `--race-after` iterations exceeds this many times the best of its batch
+    /// (or of an earlier batch's acceptable starts) stops there; 0 turns the
+    /// race off. Dimensionless.
+    #[arg(long, value_name = "R", default_value_t = 3.0, value_parser = parse_race_ratio)]
+    pub race_ratio: f64,
+    /// Accepted iterations before the race compares the starts.
+    #[arg(long, value_name = "N", default_value_t = 2,
+          value_parser = clap::value_parser!(u32).range(1..=10_000))]
+    pub race_after: u32,
     /// Accepted optimizer iterations per start at most (the default keeps a
     /// ~3000-vertex plan near a minute on two cores).
     #[arg(long, value_name = "N", default_value_t = 20,
@@ -164,6 +175,15 @@ fn parse_aspect(s: &str) -> Result<f64, String> {
         Ok(v)
     } else {
         Err(format!("must be an aspect ratio of at least 1, got {v}"))
+    }
+}
+
+fn parse_race_ratio(s: &str) -> Result<f64, String> {
+    let v: f64 = s.parse().map_err(|e| format!("{e}"))?;
+    if v == 0.0 || (v.is_finite() && v >= 1.0) {
+        Ok(v)
+    } else {
+        Err(format!("must be 0 (off) or a ratio of at least 1, got {v}"))
     }
 }
 
@@ -272,6 +292,14 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
     let sampling = SamplingParams {
         max_runs: args.starts as usize,
         rescue_runs: args.rescue_starts as usize,
+        race: RaceParams {
+            after: args.race_after as usize,
+            ratio: if args.race_ratio == 0.0 {
+                f64::INFINITY
+            } else {
+                args.race_ratio
+            },
+        },
         ..SamplingParams::default()
     };
     let found = search(&design, &map, &sampling, &options)

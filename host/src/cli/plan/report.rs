@@ -6,6 +6,7 @@
 use formwork::design::optimize::figures::Deviation;
 use formwork::design::optimize::robust::WalkBack;
 use formwork::design::optimize::search::RunSummary;
+use formwork::design::optimize::StopReason;
 use formwork::design::settle::Settled;
 use formwork::design::stability_map::{MapSample, StabilityMap};
 use formwork::export::report::Metric;
@@ -416,6 +417,9 @@ fn starts(runs: &[RunSummary]) -> String {
         .map(|run| {
             let [x, y, z] = run.start;
             let robust = match (run.robust, run.walked_back) {
+                _ if run.stop == Some(StopReason::Outpaced) => {
+                    ", stopped by the race: far behind another start".into()
+                }
                 (Some(true), 0) => String::new(),
                 (Some(true), n) => format!(", {n} iterations walked back"),
                 (Some(false), _) => ", near a snap-through".into(),

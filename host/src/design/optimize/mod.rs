@@ -13,7 +13,10 @@
 //!
 //! **Stops.** The relative objective decrease of an iteration below `rel_decrease`
 //! twice in a row; the deviation bound met; `max_iterations` or `max_forward_solves`
-//! reached; or no acceptable step along the direction or along −g.
+//! reached; no acceptable step along the direction or along −g; or, in the
+//! orientation search, the start is outpaced by another at the race's
+//! checkpoint ([`crate::design::race`]: the result is then not checked for
+//! robustness, since it will not be written unless every other start failed).
 //!
 //! **Remeshing.** A step that would make a panel triangle's aspect ratio exceed
 //! `max_aspect` is shortened instead. When that holds the optimizer back (see
@@ -46,6 +49,7 @@ use serde::Serialize;
 
 use crate::design::adjoint::Gradient;
 use crate::design::objective::Terms;
+use crate::design::race::Lane;
 use crate::mesh::Bvh;
 use crate::model::Design;
 use compensate::{compensate, Compensation};
@@ -79,6 +83,9 @@ pub enum StopReason {
     MaxForwardSolves,
     /// No step along the search direction or the gradient was acceptable.
     LineSearchFailed,
+    /// Another start of the orientation search was far ahead at the race's
+    /// checkpoint ([`crate::design::race`]).
+    Outpaced,
 }
 
 /// Why the optimizer could not start.
@@ -165,7 +172,19 @@ pub fn optimize(
     start_up: Unit<Vector3<f64>>,
     options: &OptimizeOptions,
 ) -> Result<Optimized, OptimizeError> {
-    optimize_from(design, start_up, None, options)
+    optimize_with(design, start_up, None, None, options)
+}
+
+/// [`optimize`] as one start of the orientation search: at `lane`'s checkpoint
+/// the run asks whether another start is far ahead, and stops there if so
+/// ([`StopReason::Outpaced`]).
+pub fn optimize_in_race(
+    design: &Design,
+    start_up: Unit<Vector3<f64>>,
+    lane: &Lane<'_>,
+    options: &OptimizeOptions,
+) -> Result<Optimized, OptimizeError> {
+    optimize_with(design, start_up, None, Some(lane), options)
 }
 
 /// [`optimize`] with the first forward solve warm started from `warm` (m, one
@@ -176,6 +195,16 @@ pub fn optimize_from(
     design: &Design,
     start_up: Unit<Vector3<f64>>,
     warm: Option<&[Point3<f64>]>,
+    options: &OptimizeOptions,
+) -> Result<Optimized, OptimizeError> {
+    optimize_with(design, start_up, warm, None, options)
+}
+
+fn optimize_with(
+    design: &Design,
+    start_up: Unit<Vector3<f64>>,
+    warm: Option<&[Point3<f64>]>,
+    lane: Option<&Lane<'_>>,
     options: &OptimizeOptions,
 ) -> Result<Optimized, OptimizeError> {
     design.validate()?;
@@ -211,6 +240,7 @@ pub fn optimize_from(
         projected_adjoints: 0,
         orientation_holds: 0,
         remeshes: Vec::new(),
+        lane,
     };
     let leg = descend(
         &mut ev,
@@ -226,7 +256,11 @@ pub fn optimize_from(
     drop(ev);
     let target = problem.target.clone();
     let done = restart::continue_remeshed(design.clone(), problem, leg, &mut run, options);
-    let (done, walk_back) = robust::walk_back(done, &target, &bvh, options);
+    let (done, walk_back) = if done.stop == StopReason::Outpaced {
+        (done, WalkBack::default())
+    } else {
+        robust::walk_back(done, &target, &bvh, options)
+    };
     let (problem, cur) = (&done.problem, done.point);
     let mut out = done.design;
     problem.store(
@@ -268,8 +302,9 @@ pub fn optimize_from(
 }
 
 /// What accumulates over the legs of one optimization (one leg per design: the
-/// start's, then each remeshed one's).
-struct Run {
+/// start's, then each remeshed one's), and the run's lane in the orientation
+/// search's race.
+struct Run<'a> {
     history: Vec<f64>,
     visited: Vec<Vector3<f64>>,
     iterations: usize,
@@ -277,9 +312,19 @@ struct Run {
     projected_adjoints: usize,
     orientation_holds: usize,
     remeshes: Vec<restart::Remeshing>,
+    lane: Option<&'a Lane<'a>>,
 }
 
-impl Run {
+impl Run<'_> {
+    /// Whether the run has reached its race checkpoint with `objective` and is
+    /// outpaced there ([`Lane::outpaced`]).
+    fn outpaced(&self, objective: f64) -> bool {
+        self.lane.is_some_and(|lane| {
+            lane.checkpoint()
+                .is_some_and(|k| self.iterations >= k && lane.outpaced(objective))
+        })
+    }
+
     /// Makes `point` the current iterate: the one it replaces joins `trail` (at
     /// most `keep` kept) and the run's counters and history take the new one.
     fn accept(&mut self, cur: &mut Point, point: Point, trail: &mut Trail, keep: usize) {
@@ -334,7 +379,7 @@ fn descend(
     start: Point,
     grad: &Gradient,
     bvh: &Bvh,
-    run: &mut Run,
+    run: &mut Run<'_>,
     may_remesh: bool,
     mut trail: Trail,
     options: &OptimizeOptions,
@@ -366,6 +411,9 @@ fn descend(
             if dev.max_rel_diag <= max_rel && dev.mean_rel_diag <= options.target_mean_rel {
                 break LegEnd::Stop(StopReason::DeviationReached);
             }
+        }
+        if run.outpaced(cur.eval.value) {
+            break LegEnd::Stop(StopReason::Outpaced);
         }
         if run.iterations >= options.max_iterations {
             break LegEnd::Stop(StopReason::MaxIterations);

@@ -105,12 +105,12 @@ pub(super) fn continue_remeshed(
     design: Design,
     problem: Problem,
     leg: Leg,
-    run: &mut Run,
+    run: &mut Run<'_>,
     options: &OptimizeOptions,
 ) -> Done {
     let target = problem.target.clone();
     let bvh = Bvh::new(&target);
-    let end = |design, problem, leg: Leg, stop, run: &Run| Done {
+    let end = |design, problem, leg: Leg, stop, run: &Run<'_>| Done {
         deviation: Deviation::measure(&target, &bvh, &leg.point.equilibrium.positions),
         remeshes_kept: run.remeshes.len(),
         history_index: run.history.len() - 1,
@@ -156,9 +156,9 @@ fn follow(
     mut design: Design,
     mut problem: Problem,
     mut leg: Leg,
-    run: &mut Run,
+    run: &mut Run<'_>,
     options: &OptimizeOptions,
-    end: &dyn Fn(Design, Problem, Leg, StopReason, &Run) -> Done,
+    end: &dyn Fn(Design, Problem, Leg, StopReason, &Run<'_>) -> Done,
 ) -> (Done, Option<Done>) {
     let mut handed_over: Option<Done> = None;
     loop {
@@ -264,7 +264,7 @@ fn start_leg(
     baseline: bool,
     may_remesh: bool,
     trail: &mut Trail,
-    run: &mut Run,
+    run: &mut Run<'_>,
     options: &OptimizeOptions,
 ) -> Result<Leg, EvalError> {
     let mut ev = Evaluator::new(problem, options.newton.clone());

@@ -9,12 +9,17 @@
 //! A design that passes only with its seams left as optimized (the walk-back's
 //! fallback) ranks after those that pass with them equalized. While every
 //! finished start is near a snap-through or failed, the sampling may run
-//! [`SamplingParams::rescue_runs`] more starts.
+//! [`SamplingParams::rescue_runs`] more starts. A start the race stopped
+//! ([`crate::design::race`], [`StopReason::Outpaced`]) is not checked and ranks
+//! after the flagged ones: it is far behind a start of its batch, and is
+//! written only when every other start failed; it does not end the loop
+//! either, so while the others are flagged rescue starts still run.
 
 use nalgebra::{Unit, Vector3};
 
 use super::figures::Deviation;
-use super::{optimize, OptimizeOptions, Optimized};
+use super::{optimize_in_race, OptimizeOptions, Optimized, StopReason};
+use crate::design::race::Lane;
 use crate::design::sampling::{sample_orientations, LocalRun, LocalSearch, SamplingParams};
 use crate::design::stability_map::{MapSample, StabilityMap};
 use crate::model::{Design, Orientation};
@@ -30,6 +35,8 @@ pub struct RunSummary {
     pub start_phi_hat: f64,
     /// Final objective (infinite when the run failed).
     pub objective: f64,
+    /// Why the run's optimization stopped (None when it failed).
+    pub stop: Option<StopReason>,
     /// Deviation of the run's optimized shape from the target (None when the run
     /// failed): the figure the objective's ranking trades against stability.
     pub deviation: Option<Deviation>,
@@ -80,7 +87,7 @@ struct Local<'a> {
 impl LocalSearch for Local<'_> {
     type Outcome = Result<Optimized, String>;
 
-    fn run(&self, start: &Vector3<f64>) -> LocalRun<Self::Outcome> {
+    fn run(&self, start: &Vector3<f64>, lane: &Lane<'_>) -> LocalRun<Self::Outcome> {
         let up = Unit::new_normalize(*start);
         let mut d = self.design.clone();
         d.orientation = Some(Orientation {
@@ -88,7 +95,7 @@ impl LocalSearch for Local<'_> {
             stability: None,
             filtered: None,
         });
-        match optimize(&d, up, self.options) {
+        match optimize_in_race(&d, up, lane, self.options) {
             Ok(o) => LocalRun {
                 visited: o.visited.clone(),
                 objective: o.final_objective,
@@ -103,25 +110,47 @@ impl LocalSearch for Local<'_> {
     }
 
     /// A design that passes the robustness check, or was not checked; not one
-    /// near a snap-through, nor a failed run.
+    /// near a snap-through, nor one the race stopped, nor a failed run.
     fn acceptable(&self, outcome: &Self::Outcome) -> bool {
         outcome
             .as_ref()
-            .is_ok_and(|o| o.walk_back.robust() != Some(false))
+            .is_ok_and(|o| o.walk_back.robust() != Some(false) && o.stop != StopReason::Outpaced)
     }
 }
 
-/// The ranking group of a run (module doc) from whether its design passes the
-/// robustness check and whether only with its seams as optimized: 0 it passes,
-/// 1 it passes with the seams as optimized, 2 it was not checked, 3 it was
-/// flagged, 4 the run failed.
-fn group<E>(robust: Result<(Option<bool>, bool), E>) -> u8 {
-    match robust {
-        Ok((Some(true), false)) => 0,
-        Ok((Some(true), true)) => 1,
-        Ok((None, _)) => 2,
-        Ok((Some(false), _)) => 3,
-        Err(_) => 4,
+/// How a finished run stands for the ranking: whether its design passes the
+/// robustness check (None: not checked), whether only with its seams as
+/// optimized, and whether the race stopped it.
+#[derive(Clone, Copy, Debug)]
+struct Standing {
+    robust: Option<bool>,
+    seams_fallback: bool,
+    outpaced: bool,
+}
+
+impl Standing {
+    fn of(o: &Optimized) -> Self {
+        Self {
+            robust: o.walk_back.robust(),
+            seams_fallback: o.walk_back.seams_fallback,
+            outpaced: o.stop == StopReason::Outpaced,
+        }
+    }
+}
+
+/// The ranking group of a run (module doc): 0 it passes, 1 it passes with the
+/// seams as optimized, 2 it was not checked, 3 it was flagged, 4 the race
+/// stopped it, 5 the run failed.
+fn group<E>(standing: Result<Standing, E>) -> u8 {
+    match standing {
+        Ok(s) if s.outpaced => 4,
+        Ok(s) => match (s.robust, s.seams_fallback) {
+            (Some(true), false) => 0,
+            (Some(true), true) => 1,
+            (None, _) => 2,
+            (Some(false), _) => 3,
+        },
+        Err(_) => 5,
     }
 }
 
@@ -135,29 +164,29 @@ pub fn search(
     let local = Local { design, options };
     let mut candidates = sample_orientations(map, &local, sampling);
     // Stable: each group keeps the sampling's order by objective.
-    candidates.sort_by_key(|c| {
-        group((c.run.outcome.as_ref()).map(|o| (o.walk_back.robust(), o.walk_back.seams_fallback)))
-    });
+    candidates.sort_by_key(|c| group(c.run.outcome.as_ref().map(Standing::of)));
     let samples = map.samples();
     let mut runs = Vec::with_capacity(candidates.len());
     let mut best = None;
     let mut first_error = None;
     for c in candidates {
         let start = samples[c.start_index].direction;
-        let (end, deviation, error, walk) = match &c.run.outcome {
+        let (end, deviation, error, walk, stop) = match &c.run.outcome {
             Ok(o) => (
                 o.params.up.into_inner(),
                 Some(o.deviation),
                 None,
                 Some(&o.walk_back),
+                Some(o.stop),
             ),
-            Err(e) => (start, None, Some(e.clone()), None),
+            Err(e) => (start, None, Some(e.clone()), None, None),
         };
         runs.push(RunSummary {
             start: start.into(),
             end: end.into(),
             start_phi_hat: samples[c.start_index].phi_hat,
             objective: c.run.objective,
+            stop,
             deviation,
             error: error.clone(),
             robust: walk.and_then(|w| w.robust()),
@@ -191,11 +220,19 @@ pub fn search(
 
 #[cfg(test)]
 mod tests {
-    use super::group;
+    use super::{group, Standing};
 
     /// Whether a run's design passes and whether only with its seams as
     /// optimized; Err: the run failed.
     type Checked = Result<(Option<bool>, bool), ()>;
+
+    fn finished(checked: Checked) -> Result<Standing, ()> {
+        checked.map(|(robust, seams_fallback)| Standing {
+            robust,
+            seams_fallback,
+            outpaced: false,
+        })
+    }
 
     #[test]
     fn a_passing_design_outranks_a_flagged_one_whatever_their_objectives() {
@@ -208,7 +245,7 @@ mod tests {
             (5.0, Ok((Some(true), false))),
             (f64::INFINITY, Err(())),
         ];
-        runs.sort_by_key(|r| group(r.1));
+        runs.sort_by_key(|r| group(finished(r.1)));
         let order: Vec<f64> = runs.iter().map(|r| r.0).collect();
         assert_eq!(order, [3.0, 5.0, 2.0, 1.0, 4.0, f64::INFINITY]);
     }
@@ -221,8 +258,19 @@ mod tests {
             (3.0, Ok((Some(false), false))),
             (4.0, Ok((Some(true), false))),
         ];
-        runs.sort_by_key(|r| group(r.1));
+        runs.sort_by_key(|r| group(finished(r.1)));
         let order: Vec<f64> = runs.iter().map(|r| r.0).collect();
         assert_eq!(order, [4.0, 2.0, 1.0, 3.0]);
+    }
+
+    #[test]
+    fn a_run_the_race_stopped_ranks_after_the_flagged_and_before_the_failed() {
+        let outpaced: Result<Standing, ()> = Ok(Standing {
+            robust: None,
+            seams_fallback: false,
+            outpaced: true,
+        });
+        assert!(group(outpaced) > group(finished(Ok((Some(false), false)))));
+        assert!(group(outpaced) < group(finished(Err(()))));
     }
 }
