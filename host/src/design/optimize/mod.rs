@@ -11,6 +11,9 @@
 //! trial that moves a vertex into or out of the suspension set Ψ and fails is
 //! retried at the same length with the orientation held.
 //!
+//! **Descent** (`descent`): one leg of L-BFGS on one design, until a stop or a
+//! remesh.
+//!
 //! **Stops.** The relative objective decrease of an iteration below `rel_decrease`
 //! twice in a row; the deviation bound met; `max_iterations` or `max_forward_solves`
 //! reached; no acceptable step along the direction or along −g; or, in the
@@ -30,6 +33,7 @@
 //! and options.
 
 pub mod compensate;
+mod descent;
 pub mod evaluate;
 pub mod figures;
 pub mod lbfgs;
@@ -47,20 +51,17 @@ mod variables;
 use nalgebra::{Point3, Unit, Vector3};
 use serde::Serialize;
 
-use crate::design::adjoint::Gradient;
 use crate::design::objective::Terms;
 use crate::design::race::Lane;
 use crate::mesh::Bvh;
 use crate::model::Design;
 use compensate::{compensate, Compensation};
-use evaluate::{EvalError, Evaluator, Point};
+use descent::{descend, Run};
+use evaluate::{EvalError, Evaluator};
 use figures::Deviation;
-use lbfgs::Memory;
-use line_search::line_search;
 pub use options::{forward_defaults, forward_method, OptimizeOptions, SCREEN_ITERATIONS};
 pub use problem::{Params, Physical, Problem};
-use robust::{remember, Trail, Trailed, WalkBack};
-use smooth::Smoother;
+use robust::{Trail, WalkBack};
 use variables::Layout;
 
 /// Relative residual the optimizer's adjoint solves must reach: that of the forward
@@ -299,200 +300,4 @@ fn optimize_with(
         remeshes: run.remeshes,
         walk_back,
     })
-}
-
-/// What accumulates over the legs of one optimization (one leg per design: the
-/// start's, then each remeshed one's), and the run's lane in the orientation
-/// search's race.
-struct Run<'a> {
-    history: Vec<f64>,
-    visited: Vec<Vector3<f64>>,
-    iterations: usize,
-    forward_solves: usize,
-    projected_adjoints: usize,
-    orientation_holds: usize,
-    remeshes: Vec<restart::Remeshing>,
-    lane: Option<&'a Lane<'a>>,
-}
-
-impl Run<'_> {
-    /// Whether the run has reached its race checkpoint with `objective` and is
-    /// outpaced there ([`Lane::outpaced`]).
-    fn outpaced(&self, objective: f64) -> bool {
-        self.lane.is_some_and(|lane| {
-            lane.checkpoint()
-                .is_some_and(|k| self.iterations >= k && lane.outpaced(objective))
-        })
-    }
-
-    /// Makes `point` the current iterate: the one it replaces joins `trail` (at
-    /// most `keep` kept) and the run's counters and history take the new one.
-    fn accept(&mut self, cur: &mut Point, point: Point, trail: &mut Trail, keep: usize) {
-        let previous = std::mem::replace(cur, point);
-        let history_index = self.history.len() - 1;
-        remember(
-            trail,
-            Trailed {
-                point: previous,
-                history_index,
-            },
-            keep,
-        );
-        self.iterations += 1;
-        self.history.push(cur.eval.value);
-        self.visited.push(cur.params.up.into_inner());
-    }
-}
-
-/// How a leg ended.
-enum LegEnd {
-    /// The optimization is over.
-    Stop(StopReason),
-    /// The aspect limit holds it back: after an accepted step that left a worn
-    /// panel (`failed_search` false) or in a line search that found nothing
-    /// (`failed_search` true).
-    Remesh {
-        /// Whether the last line search failed.
-        failed_search: bool,
-    },
-}
-
-/// The last point of a leg, its aspect limit, how it ended and the accepted
-/// iterates before its last point that [`robust`] may walk back to.
-struct Leg {
-    point: Point,
-    max_aspect: f64,
-    end: LegEnd,
-    trail: Trail,
-}
-
-/// L-BFGS from `start` (gradient `grad`) on the evaluator's problem until a stop,
-/// or with `may_remesh` until the aspect limit holds it back. Accepted iterates
-/// go into `run`, and the points they replace into `trail` (the leg's, or the
-/// one of the same design's leg before it; at most
-/// [`OptimizeOptions::walk_back`] and only with the robustness check on); the
-/// evaluator's counters are `run`'s on entry and exit.
-#[allow(clippy::too_many_arguments)]
-fn descend(
-    ev: &mut Evaluator<'_>,
-    layout: Layout,
-    start: Point,
-    grad: &Gradient,
-    bvh: &Bvh,
-    run: &mut Run<'_>,
-    may_remesh: bool,
-    mut trail: Trail,
-    options: &OptimizeOptions,
-) -> Leg {
-    let keep = options.robustness.map_or(0, |_| options.walk_back);
-    let problem = ev.problem();
-    let smoother = if options.smoothing_edges > 0.0 {
-        match Smoother::new(problem, options.smoothing_edges) {
-            Ok(s) => Some(s),
-            Err(e) => {
-                tracing::warn!(%e, "gradient smoother unavailable; using the plain gradient");
-                None
-            }
-        }
-    } else {
-        None
-    };
-    let worn = |p: &Params| problem.worst_aspect(p) > options.remesh_aspect * layout.max_aspect;
-    let mut z = layout.encode(&start.params);
-    let mut g = layout.gradient(&z, grad);
-    let mut cur = start;
-    let mut memory = Memory::new(options.memory);
-    let mut small = 0;
-    let mut last_move: Option<f64> = None;
-    let mut held = false;
-    let end = loop {
-        if let Some(max_rel) = options.target_max_rel {
-            let dev = Deviation::measure(&problem.target, bvh, &cur.equilibrium.positions);
-            if dev.max_rel_diag <= max_rel && dev.mean_rel_diag <= options.target_mean_rel {
-                break LegEnd::Stop(StopReason::DeviationReached);
-            }
-        }
-        if run.outpaced(cur.eval.value) {
-            break LegEnd::Stop(StopReason::Outpaced);
-        }
-        if run.iterations >= options.max_iterations {
-            break LegEnd::Stop(StopReason::MaxIterations);
-        }
-        if ev.forward_solves >= options.max_forward_solves {
-            break LegEnd::Stop(StopReason::MaxForwardSolves);
-        }
-        if held && may_remesh {
-            break LegEnd::Remesh {
-                failed_search: false,
-            };
-        }
-        let mut refused = false;
-        let mut holds = 0;
-        let mut search = |ev: &mut Evaluator<'_>, memory: &Memory, move_cap: Option<f64>| {
-            let sm = smoother.as_ref();
-            let found = line_search(&layout, ev, &cur, &z, &g, memory, sm, move_cap, options);
-            refused |= found.aspect_refused;
-            holds += usize::from(found.orientation_held);
-            found.step
-        };
-        let mut step = search(ev, &memory, last_move.map(|m| 2.0 * m));
-        if step.is_none() && !memory.is_empty() {
-            memory.clear();
-            step = search(ev, &memory, None);
-        }
-        run.orientation_holds += holds;
-        let Some((z_new, point, whole)) = step else {
-            break if refused && may_remesh {
-                LegEnd::Remesh {
-                    failed_search: true,
-                }
-            } else {
-                LegEnd::Stop(StopReason::LineSearchFailed)
-            };
-        };
-        let grad = match ev.gradient(&point, ADJOINT_TOLERANCE) {
-            Ok(grad) => grad,
-            Err(e) => {
-                tracing::warn!(%e, "adjoint failed at an accepted point; stopping there");
-                let decrease = cur.eval.value - point.eval.value;
-                if decrease > 0.0 {
-                    run.accept(&mut cur, point, &mut trail, keep);
-                }
-                break LegEnd::Stop(StopReason::LineSearchFailed);
-            }
-        };
-        let g_new = layout.gradient(&z_new, &grad);
-        let s: Vec<f64> = z_new.iter().zip(&z).map(|(a, b)| a - b).collect();
-        last_move = (!whole).then(|| layout.panel_move(&s));
-        let y: Vec<f64> = g_new.iter().zip(&g).map(|(a, b)| a - b).collect();
-        memory.push(s, y);
-        let rel = (cur.eval.value - point.eval.value) / cur.eval.value.abs().max(f64::MIN_POSITIVE);
-        tracing::debug!(
-            iteration = run.iterations,
-            objective = point.eval.value,
-            rel,
-            forward_solves = ev.forward_solves,
-            "accepted step"
-        );
-        z = z_new;
-        g = g_new;
-        run.accept(&mut cur, point, &mut trail, keep);
-        held = refused && worn(&cur.params);
-        small = if rel < options.rel_decrease {
-            small + 1
-        } else {
-            0
-        };
-        if small >= 2 {
-            break LegEnd::Stop(StopReason::Converged);
-        }
-    };
-    run.forward_solves = ev.forward_solves;
-    run.projected_adjoints = ev.projected_adjoints;
-    Leg {
-        point: cur,
-        max_aspect: layout.max_aspect,
-        end,
-        trail,
-    }
 }

@@ -5,10 +5,11 @@
 
 use nalgebra::{Point3, Vector2};
 
+use super::descent::Leg;
 use super::figures::Deviation;
 use super::problem::{aspect, Problem};
 use super::restart::Remeshing;
-use super::{Leg, OptimizeOptions};
+use super::OptimizeOptions;
 use crate::model::{Design, ModelError, Panel};
 use crate::panels::remesh::{remesh_panels, RemeshError, RemeshParams, Transfer};
 

@@ -45,6 +45,7 @@
 use nalgebra::Point3;
 use serde::Serialize;
 
+use super::descent::{descend, Leg, LegEnd, Run};
 use super::evaluate::{EvalError, Evaluator, Point};
 use super::figures::Deviation;
 use super::problem::{Params, Problem};
@@ -52,7 +53,7 @@ pub use super::remesh::RestartError;
 use super::remesh::{carry, remesh};
 use super::robust::Trail;
 use super::variables::Layout;
-use super::{descend, Leg, LegEnd, OptimizeOptions, Run, StopReason, ADJOINT_TOLERANCE};
+use super::{OptimizeOptions, StopReason, ADJOINT_TOLERANCE};
 use crate::mesh::Bvh;
 use crate::model::Design;
 
