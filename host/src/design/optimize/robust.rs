@@ -27,9 +27,11 @@
 //! seams as optimized: plan equalizes it again (the same deterministic steps).
 //!
 //! **Cost.** Each check is one warm solve per perturbation (three by default:
-//! 0.3–2 s at 3000 vertices for a design that passes), on a solver built for
-//! the candidate's model and reused while the suspension set stays (a fresh
-//! one for an equalized candidate, as the written design's check has), and for
+//! 0.3–2 s at 3000 vertices for a design that passes), on a fresh solver for
+//! each candidate (a solver keeps its last diagonal shift from one solve to the
+//! next: with one shared solver a candidate's verdict would depend on the
+//! candidates checked before it, and the checks could not be spread over
+//! threads), and for
 //! an equalized candidate the equalization and one warm solve before it, capped
 //! like the perturbed solves: next to a fold the equalized design wanders
 //! 45–117 Newton iterations from its unequalized equilibrium (G at 0.5 m,
@@ -40,28 +42,47 @@
 //! [`super::SCREEN_ITERATIONS`]): one that has not settled by then counts as
 //! flagged, its move unknown. The density cases are solved first, and the fill-level case only when
 //! neither is flagged ([`staged_check`]): a flagged candidate is rejected either
-//! way, so its record (and a dropped design's) may hold the density cases alone. The leg keeps its last `walk_back`
+//! way, so its record (and a dropped design's) may hold the density cases alone.
+//! The last point is checked alone; the checks after a flagged one are
+//! independent, and they run in their order on every free thread (the private
+//! module `ordered`), with the same verdicts, record and choice as one after
+//! the other. H at 0.5 m (plan's defaults, no supports): both ±x starts end
+//! flagged and make all 18 checks (1.0–1.5 s each, every one flagged); the
+//! second start's walk-back, alone on the machine once the first's is over,
+//! took 15.0 s of the batch's 63.9 s and takes 8.2 s of 57.7 s on two threads
+//! (user CPU 136.8 → 137.2 s, every check's verdict and Newton iterations the
+//! same).
+//!
+//! **Not skipped.** A walk-back in which nothing passes has to make every
+//! check to know it, and no cheaper sign was found. The compensated ±x starts themselves pass (+2 % density moves
+//! 0.47 and 0.50 mm, linear 0.47 and 0.50; a 1 % lower fill 2.43 and 2.56 mm,
+//! linear 2.25 and 2.23; 0.55–1.2 s a check), so the fold comes from the
+//! descent, not from the orientation, and a check of the start would end
+//! nothing early. Nor does a run of flags bound the walk-back: they are not
+//! monotone, and G once walked back 8 iterates (the cap) after 8 flagged ones
+//! to a design that passes (commit 1d8ab0c).
+//!
+//! The leg keeps its last `walk_back`
 //! accepted points (model, equilibrium with its factorization, evaluation)
 //! and nothing when the check is off.
+
+mod written;
 
 use std::collections::VecDeque;
 
 use serde::Serialize;
 
-use super::evaluate::EvalError;
 use super::evaluate::Point;
 use super::figures::Deviation;
 use super::restart::Done;
 pub use super::selection::Seams;
 use super::selection::{select, Verdict};
-use super::{OptimizeOptions, Problem};
-use crate::design::robustness::{self, Case, Robustness, RobustnessError, RobustnessOptions};
-use crate::design::settle::{settle, settle_within, SettleError};
+use super::OptimizeOptions;
+use crate::design::robustness::{self, Robustness, RobustnessError, RobustnessOptions};
 use crate::mesh::{Bvh, TriMesh};
-use crate::model::Design;
-use crate::panels::equalize::{equalize_seams, EqualizeParams};
-use crate::physics::{Hydrostatic, Load, Model};
+use crate::physics::Model;
 use crate::solve::{Equilibrium, NewtonParams, Solver};
+use written::written_check;
 
 /// An accepted iterate kept for the walk-back.
 #[derive(Clone, Debug)]
@@ -182,7 +203,6 @@ pub(super) fn walk_back(
     let candidates: Vec<(&Point, usize)> = std::iter::once((&done.point, done.history_index))
         .chain(trail.iter().rev().map(|t| (&t.point, t.history_index)))
         .collect();
-    let mut solver: Option<(Vec<usize>, Solver)> = None;
     let (design, problem) = (&done.design, &done.problem);
     let check = |&(p, history_index): &(&Point, usize), seams: Seams| {
         let t = std::time::Instant::now();
@@ -190,15 +210,18 @@ pub(super) fn walk_back(
             (Seams::Equalized, Some(params)) => {
                 written_check(design, problem, p, params, &robust, options)
             }
-            _ => {
-                if solver.as_ref().is_none_or(|(s, _)| *s != p.suspended) {
-                    let fresh = Solver::new(&p.model).map_err(|e| e.to_string());
-                    solver = Some((p.suspended.clone(), fresh?));
-                }
-                let (_, solver) = solver.as_mut().expect("set above");
-                staged_check(&p.model, &p.equilibrium, solver, &options.newton, &robust)
+            _ => Solver::new(&p.model)
+                .map_err(|e| e.to_string())
+                .and_then(|mut solver| {
+                    staged_check(
+                        &p.model,
+                        &p.equilibrium,
+                        &mut solver,
+                        &options.newton,
+                        &robust,
+                    )
                     .map_err(|e| e.to_string())
-            }
+                }),
         };
         tracing::debug!(
             history_index,
@@ -291,83 +314,6 @@ pub(super) fn walk_back(
         equalized_check,
     };
     (done, walk)
-}
-
-/// The verdict on an equalized candidate that does not settle within `cap`
-/// Newton iterations of its equilibrium as optimized (residual `residual` left;
-/// `fill` its nominal load): flagged like a perturbed solve that does not
-/// settle — equalizing its seams sends the fabric to another branch.
-fn unsettled(cap: usize, residual: f64, fill: &Hydrostatic) -> Robustness {
-    Robustness {
-        cases: vec![Case {
-            load: "equalized".into(),
-            description: "equalizing the seams".into(),
-            density_kg_m3: fill.density,
-            fill_level_m: fill.fill_level,
-            converged: false,
-            residual_rel: residual,
-            newton_iterations: cap,
-            linear_move_m: None,
-            response: None,
-            near_fold: true,
-            iteration_cap: Some(cap),
-            unsettled: true,
-            error: None,
-        }],
-        near_fold: true,
-    }
-}
-
-/// The check of `p` as `formwork plan` writes it: `design` with `p`'s
-/// variables, its seams equalized, solved again from `p`'s equilibrium
-/// ([`settle`]), and checked on a fresh solver, as the written design's own
-/// check is. With the screening cap of `robust` the solve of the equalized
-/// design gets the cap too ([`settle_within`]): one that needs more counts as
-/// flagged ([`unsettled`]), and one that settles within it is exactly plan's.
-fn written_check(
-    design: &Design,
-    problem: &Problem,
-    p: &Point,
-    equalize: &EqualizeParams,
-    robust: &RobustnessOptions,
-    options: &OptimizeOptions,
-) -> Result<Robustness, String> {
-    let t = std::time::Instant::now();
-    let mut d = design.clone();
-    problem.store(&p.params, &mut d, None);
-    equalize_seams(&mut d, equalize).map_err(|e| format!("seam equalization: {e}"))?;
-    let warm = &p.equilibrium.positions;
-    let settled = match robust.iteration_cap {
-        Some(n) => settle_within(&d, p.params.up, warm, options, n),
-        None => settle(&d, p.params.up, warm, options),
-    };
-    let s = match settled {
-        Ok(s) => s,
-        Err(SettleError::Solve(EvalError::NotConverged { residual, .. })) => {
-            if let (Some(n), Load::Hydrostatic(fill)) = (robust.iteration_cap, &p.model.load) {
-                return Ok(unsettled(n, residual, fill));
-            }
-            return Err(format!(
-                "the equalized design did not converge (relative residual {residual:e})"
-            ));
-        }
-        Err(e) => return Err(format!("the equalized design: {e}")),
-    };
-    tracing::debug!(
-        newton_iterations = s.equilibrium.stats.iterations,
-        moved_m = s.moved_m,
-        seconds = t.elapsed().as_secs_f64(),
-        "candidate equalized and settled"
-    );
-    let mut solver = Solver::new(&s.model).map_err(|e| e.to_string())?;
-    staged_check(
-        &s.model,
-        &s.equilibrium,
-        &mut solver,
-        &options.newton,
-        robust,
-    )
-    .map_err(|e| e.to_string())
 }
 
 #[cfg(test)]

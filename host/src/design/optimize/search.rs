@@ -1,8 +1,9 @@
 //! The orientation search of paper §6.3 with the real local optimization: the
 //! sampling loop of [`crate::design::sampling`] picks starts from the stability map,
 //! each start runs [`super::optimize`] (runs of a batch in parallel through rayon,
-//! each forward solve sequential inside, the robustness check and walk-back of
-//! [`super::robust`] too), and the smallest final objective wins — among the
+//! each forward solve sequential inside, the robustness check of
+//! [`super::robust`] too; a walk-back's later checks take any free thread),
+//! and the smallest final objective wins — among the
 //! starts whose returned design passes the robustness check when any does: a
 //! design near a snap-through is ranked after every one that is not (then
 //! those whose check did not run, then failed starts), each group by objective.

@@ -26,6 +26,10 @@
 
 use serde::Serialize;
 
+mod ordered;
+
+use ordered::first_deciding;
+
 /// How a candidate's seams are when it is checked, and when it is written.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -81,82 +85,72 @@ impl<R> Selection<R> {
     }
 }
 
-/// The newest passing candidate of `candidates` (module doc: step 1): its
-/// index (0 when the last point passes, cannot be checked, or no checked
-/// candidate passes) and every check made, one per candidate in order.
-pub(super) fn newest_passing<T, R>(
-    candidates: &[T],
-    cap: usize,
-    mut check: impl FnMut(&T) -> R,
-    verdict: impl Fn(&R) -> Verdict,
-) -> (usize, Vec<R>) {
-    let Some(last) = candidates.first() else {
-        return (0, Vec::new());
-    };
-    let first = check(last);
-    if verdict(&first) != Verdict::Flagged {
-        return (0, vec![first]);
-    }
-    let mut checks = vec![first];
-    for (i, c) in candidates.iter().enumerate().skip(1).take(cap) {
-        let r = check(c);
-        let passes = verdict(&r) == Verdict::Passes;
-        checks.push(r);
-        if passes {
-            return (i, checks);
-        }
-    }
-    (0, checks)
-}
-
 /// Picks the candidate to return as the module doc says; `equalize` says
-/// whether the written form is [`Seams::Equalized`].
+/// whether the written form is [`Seams::Equalized`]. The last point is checked
+/// alone; when it is flagged, the checks after it are independent of each
+/// other and made in their order on every free thread
+/// ([`first_deciding`]), the first that passes deciding: the same checks are
+/// returned, and the same candidate chosen, as by a loop over them.
 pub(super) fn select<T, R>(
     candidates: &[T],
     cap: usize,
     equalize: bool,
-    mut check: impl FnMut(&T, Seams) -> R,
-    verdict: impl Fn(&R) -> Verdict,
-) -> Selection<R> {
+    check: impl Fn(&T, Seams) -> R + Sync,
+    verdict: impl Fn(&R) -> Verdict + Sync,
+) -> Selection<R>
+where
+    T: Sync,
+    R: Send,
+{
     let written = if equalize {
         Seams::Equalized
     } else {
         Seams::AsOptimized
     };
-    let (index, first) = newest_passing(candidates, cap, |c| check(c, written), &verdict);
-    let verdicts: Vec<Verdict> = first.iter().map(&verdict).collect();
-    let mut checks: Vec<Check<R>> = first
-        .into_iter()
-        .enumerate()
-        .map(|(candidate, result)| Check {
-            candidate,
-            seams: written,
-            result,
-        })
-        .collect();
     let chosen = |index, seams, passes, checks| Selection {
         index,
         seams,
         passes,
         checks,
     };
-    let passes = verdicts.get(index) == Some(&Verdict::Passes);
-    if passes || !equalize || verdicts.first() != Some(&Verdict::Flagged) {
-        return chosen(index, written, passes, checks);
+    let Some(last) = candidates.first() else {
+        return chosen(0, written, false, Vec::new());
+    };
+    let result = check(last, written);
+    let first = verdict(&result);
+    let mut checks = vec![Check {
+        candidate: 0,
+        seams: written,
+        result,
+    }];
+    if first != Verdict::Flagged {
+        return chosen(0, written, first == Verdict::Passes, checks);
     }
-    for (i, c) in candidates.iter().enumerate().take(cap.saturating_add(1)) {
-        let result = check(c, Seams::AsOptimized);
-        let passes = verdict(&result) == Verdict::Passes;
-        checks.push(Check {
-            candidate: i,
-            seams: Seams::AsOptimized,
-            result,
-        });
-        if passes {
-            return chosen(i, Seams::AsOptimized, true, checks);
-        }
+    // Step 1's earlier iterates, then step 2's round.
+    let n = candidates.len().min(cap.saturating_add(1));
+    let mut order: Vec<(usize, Seams)> = (1..n).map(|i| (i, written)).collect();
+    if equalize {
+        order.extend((0..n).map(|i| (i, Seams::AsOptimized)));
     }
-    chosen(0, written, false, checks)
+    let (results, found) = first_deciding(
+        &order,
+        |&(i, seams)| check(&candidates[i], seams),
+        |r| verdict(r) == Verdict::Passes,
+    );
+    checks.extend(
+        order
+            .iter()
+            .zip(results)
+            .map(|(&(candidate, seams), result)| Check {
+                candidate,
+                seams,
+                result,
+            }),
+    );
+    match found {
+        Some(k) => chosen(order[k].0, order[k].1, true, checks),
+        None => chosen(0, written, false, checks),
+    }
 }
 
 #[cfg(test)]
@@ -171,22 +165,14 @@ mod tests {
         }
     }
 
-    /// Candidates newest first, flagged or not (None: the check cannot run);
-    /// returns the chosen index and the candidates checked, in order.
+    /// Candidates newest first, flagged or not (None: the check cannot run),
+    /// checked in one round (no equalization); returns the chosen index and
+    /// the candidates checked, in order.
     fn pick(flags: &[Option<bool>], cap: usize) -> (usize, Vec<usize>) {
         let idx: Vec<usize> = (0..flags.len()).collect();
-        let mut seen = Vec::new();
-        let (i, checks) = newest_passing(
-            &idx,
-            cap,
-            |&k| {
-                seen.push(k);
-                flags[k]
-            },
-            verdict,
-        );
-        assert_eq!(checks.len(), seen.len());
-        (i, seen)
+        let s = select(&idx, cap, false, |&k, _| flags[k], verdict);
+        assert!(s.checks.iter().all(|c| c.seams == Seams::AsOptimized));
+        (s.index, s.checks.iter().map(|c| c.candidate).collect())
     }
 
     #[test]
