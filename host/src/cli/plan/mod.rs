@@ -8,11 +8,14 @@
 //! patterns, plan.json and the report, all rendered in memory before the first
 //! file is written.
 
+mod args;
 mod checks;
 mod report;
+mod written;
+
+pub use args::Args;
 
 use super::exit::{Exit, Failure};
-use super::intake_args::IntakeArgs;
 use super::output::emit;
 use super::progress::spinner;
 use super::Ctx;
@@ -20,212 +23,22 @@ use checks::{closer_start_warning, seams_fallback_warning, walk_back_warning};
 use formwork::design::optimize::figures::Deviation;
 use formwork::design::optimize::search::search;
 use formwork::design::optimize::{forward_method, OptimizeOptions};
-use formwork::design::pour::{pour, Pour, PourOptions};
 use formwork::design::race::RaceParams;
-use formwork::design::robustness::{check, Robustness, RobustnessOptions};
 use formwork::design::sampling::SamplingParams;
 use formwork::design::settle::{settle, SettleError};
 use formwork::design::sphere::to_angles;
 use formwork::design::stability_map::{MapParams, StabilityMap};
 use formwork::export::from_design::{pattern_input, target_mesh};
-use formwork::export::plan::{build_plan, PlanBuildError, PlanParams, PlanSource};
 use formwork::export::run::{render, write_rendered, ExportInput, ExportParams, Predicted};
 use formwork::mesh::TriMesh;
-use formwork::panels::equalize::EqualizeReport;
 use formwork::panels::{make_panels, vsa::Target, PanelParams};
-use formwork::physics::{BendingStiffness, MembraneModel, Model};
-use formwork::solve::{Method, NewtonParams, Solver};
-use formwork::supports::{place_and_optimize, SupportArgs, SupportError};
+use formwork::supports::{place_and_optimize, SupportError};
 use report::{
     metrics, supports_out, worst_spot, write_human, DeviationOut, EqualizationOut, ObjectiveOut,
     OrientationOut, PhysicsOut, Report, Seconds, StabilityOut,
 };
-use std::path::PathBuf;
 use std::time::Instant;
-
-/// Compute panels, hanging orientation and optimized panel shapes for a model, and
-/// write design.json, the predicted shape, the cutting patterns, the rig plan
-/// (plan.json) and a report.
-#[derive(Clone, Debug, clap::Args)]
-pub struct Args {
-    #[command(flatten)]
-    pub intake: IntakeArgs,
-    /// Number of panels requested (raised when a panel would not flatten).
-    #[arg(long, value_name = "N", default_value_t = 8,
-          value_parser = clap::value_parser!(u32).range(1..=500))]
-    pub panels: u32,
-    /// Output directory; created if missing.
-    #[arg(long, value_name = "DIR", default_value = ".")]
-    pub out: PathBuf,
-    /// Largest acceptable deviation of the predicted shape from the target, m; exit
-    /// code 5 when the best design does not meet it.
-    #[arg(long, value_name = "M", value_parser = parse_positive)]
-    pub max_deviation: Option<f64>,
-    /// Local optimizations (orientation starts) at most.
-    #[arg(long, value_name = "K", default_value_t = 2,
-          value_parser = clap::value_parser!(u32).range(1..=64))]
-    pub starts: u32,
-    /// Starts beyond `--starts` while every finished start's design lies near
-    /// a snap-through (the robustness check flags it and no earlier iterate
-    /// passes) or failed: the next orientations by stability, until one passes.
-    #[arg(long, value_name = "K", default_value_t = 2,
-          value_parser = clap::value_parser!(u32).range(0..=64))]
-    pub rescue_starts: u32,
-    /// The race among the starts run together: one whose objective after
-    /// `--race-after` iterations exceeds this many times the best of its batch
-    /// (or of an earlier batch's acceptable starts) stops there; 0 turns the
-    /// race off. Dimensionless.
-    #[arg(long, value_name = "R", default_value_t = 3.0, value_parser = parse_race_ratio)]
-    pub race_ratio: f64,
-    /// Accepted iterations before the race compares the starts.
-    #[arg(long, value_name = "N", default_value_t = 2,
-          value_parser = clap::value_parser!(u32).range(1..=10_000))]
-    pub race_after: u32,
-    /// Accepted optimizer iterations per start at most (the default keeps a
-    /// ~3000-vertex plan near a minute on two cores).
-    #[arg(long, value_name = "N", default_value_t = 20,
-          value_parser = clap::value_parser!(u32).range(0..=10_000))]
-    pub iterations: u32,
-    /// Membrane law of the forward solves: `tension_field` (the relaxation:
-    /// fabric wrinkles instead of carrying compression) or `stvk` (the paper's,
-    /// compression projected out of the Newton Hessian). The relaxed energy is
-    /// convex in the positions, so a design has one predicted shape, the one
-    /// its pour reaches; compressed StVK fabric without bending folds into one
-    /// of several equilibria at the mesh's scale, 13–38 mm apart on the test
-    /// models at 0.5 m, and the pour ends on another than the optimizer's.
-    #[arg(long, value_name = "LAW", default_value = "tension_field", value_parser = parse_membrane)]
-    pub membrane: MembraneModel,
-    /// Fabric bending in every forward solve: `off`, `on` (the material's plate
-    /// stiffness √(D_warp·D_weft), about 2.5e-3 N·m for cotton) or a stiffness
-    /// in N·m.
-    #[arg(long, value_name = "off|on|N·m", default_value = "off",
-          value_parser = BendingStiffness::parse)]
-    pub bending: BendingStiffness,
-    /// Forward solves per start at most.
-    #[arg(long, value_name = "N", default_value_t = 40,
-          value_parser = clap::value_parser!(u32).range(1..=100_000))]
-    pub forward_solves: u32,
-    /// Largest panel-triangle aspect ratio (longest edge over the height onto
-    /// it, scaled to 1 for an equilateral triangle) an optimizer step may create;
-    /// panels it holds back are remeshed. A start already past it may go a
-    /// quarter above its worst.
-    #[arg(long, value_name = "A", default_value_t = 40.0, value_parser = parse_aspect)]
-    pub max_aspect: f64,
-    /// Robustness check of the written design: relative plaster density change
-    /// tried both ways (0 skips it).
-    #[arg(long, value_name = "F", default_value_t = 0.02, value_parser = parse_fraction)]
-    pub robustness_density: f64,
-    /// Robustness check: fill-level drop as a fraction of the model's height (0
-    /// skips it).
-    #[arg(long, value_name = "F", default_value_t = 0.01, value_parser = parse_fraction)]
-    pub robustness_level: f64,
-    /// Pour check of the written design: fill levels, equally spaced from the
-    /// container's bottom to the fill level, solved in turn from the target
-    /// shape (0 skips it).
-    #[arg(long, value_name = "N", default_value_t = 4)]
-    pub pour_steps: u32,
-    /// Newton iterations each pour level below the full one (a waypoint) may
-    /// take, in one stage at its own load, converged once its residual force
-    /// (N) is within the bound the full level is held to; one that does not
-    /// settle hands on the state its stage reached when that is nearer
-    /// equilibrium than its start. 0 solves the waypoints as the full level
-    /// (load continuation, the whole Newton budget, the relative residual
-    /// against their own small load). Default: 60 under the tension field, 150
-    /// under stvk.
-    #[arg(long, value_name = "N",
-          value_parser = clap::value_parser!(u32).range(0..=10000))]
-    pub pour_waypoint_iterations: Option<u32>,
-    /// When a start's optimized design lies near a snap-through (the default
-    /// robustness check, inside each start), check at most N of its earlier
-    /// iterates, newest first, and return the newest that passes; 0 checks the
-    /// optimized design alone.
-    #[arg(long, value_name = "N", default_value_t = 8,
-          value_parser = clap::value_parser!(u32).range(0..=1000))]
-    pub walk_back: u32,
-    /// Newton iterations each perturbed solve of that check may take (at full
-    /// load) before the design counts as near a snap-through; 0 runs the full
-    /// solves. The written design's own check always runs them in full.
-    #[arg(long, value_name = "N",
-          default_value_t = formwork::design::optimize::SCREEN_ITERATIONS as u32,
-          value_parser = clap::value_parser!(u32).range(0..=10000))]
-    pub walk_back_iterations: u32,
-    #[command(flatten)]
-    pub supports: SupportArgs,
-}
-
-fn parse_fraction(s: &str) -> Result<f64, String> {
-    let v: f64 = s.parse().map_err(|e| format!("{e}"))?;
-    if (0.0..0.5).contains(&v) {
-        Ok(v)
-    } else {
-        Err(format!("must be a fraction in [0, 0.5), got {v}"))
-    }
-}
-
-fn parse_membrane(s: &str) -> Result<MembraneModel, String> {
-    [MembraneModel::StVK, MembraneModel::TensionField]
-        .into_iter()
-        .find(|m| m.name() == s)
-        .ok_or_else(|| format!("expected stvk or tension_field, got {s:?}"))
-}
-
-fn parse_aspect(s: &str) -> Result<f64, String> {
-    let v: f64 = s.parse().map_err(|e| format!("{e}"))?;
-    if v.is_finite() && v >= 1.0 {
-        Ok(v)
-    } else {
-        Err(format!("must be an aspect ratio of at least 1, got {v}"))
-    }
-}
-
-fn parse_race_ratio(s: &str) -> Result<f64, String> {
-    let v: f64 = s.parse().map_err(|e| format!("{e}"))?;
-    if v == 0.0 || (v.is_finite() && v >= 1.0) {
-        Ok(v)
-    } else {
-        Err(format!("must be 0 (off) or a ratio of at least 1, got {v}"))
-    }
-}
-
-fn parse_positive(s: &str) -> Result<f64, String> {
-    let v: f64 = s.parse().map_err(|e| format!("{e}"))?;
-    if v.is_finite() && v > 0.0 {
-        Ok(v)
-    } else {
-        Err(format!("must be a positive length in metres, got {v}"))
-    }
-}
-
-/// The rig plan of the finished design at its full-fill equilibrium `full` (m), with
-/// each string's tension at ten fill levels by partial-fill forward solves.
-fn rig_plan(
-    name: &str,
-    args: &Args,
-    design: &formwork::model::Design,
-    model: &Model,
-    full: &[nalgebra::Point3<f64>],
-    options: &OptimizeOptions,
-) -> Result<formwork::rig::plan::RigPlan, Failure> {
-    let failure = |e: &dyn std::fmt::Display| Failure::new(Exit::NotConverged, "rig plan", e);
-    let mut solver = Solver::new(model).map_err(|e| failure(&e))?;
-    let source = PlanSource {
-        name,
-        source_units: args.intake.units.symbol(),
-        design,
-        model,
-        full,
-    };
-    build_plan(
-        &source,
-        &mut solver,
-        &options.newton,
-        &PlanParams::default(),
-    )
-    .map_err(|e| match e {
-        PlanBuildError::Solve { .. } => failure(&e),
-        other => Failure::new(Exit::Io, "rig plan", other),
-    })
-}
+use written::{pour_check, rig_plan, robustness_check, seams_as_optimized};
 
 /// Run `plan`: every stage and every output in memory first, then all files
 /// written together (checked first, each atomically), so a failure of any stage
@@ -559,88 +372,6 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
         )),
         _ => Ok(()),
     }
-}
-
-/// The seams of `design` measured and left as they are: what equalization
-/// would have started from, with nothing moved.
-fn seams_as_optimized(design: &formwork::model::Design) -> Result<EqualizeReport, Failure> {
-    let r = super::panels::equalize(&mut design.clone())?;
-    Ok(EqualizeReport {
-        iterations: 0,
-        mismatch_after_m: r.mismatch_before_m,
-        max_move_m: 0.0,
-        rms_move_m: 0.0,
-        ..r
-    })
-}
-
-/// The robustness check of the written design ([`formwork::design::robustness`]);
-/// a perturbed solve that fails is reported in its case, not raised.
-fn robustness_check(
-    args: &Args,
-    settled: &formwork::design::settle::Settled,
-    options: &OptimizeOptions,
-) -> Result<Robustness, Failure> {
-    let failure = |e: &dyn std::fmt::Display| Failure::new(Exit::Io, "robustness check", e);
-    let mut solver = Solver::new(&settled.model).map_err(|e| failure(&e))?;
-    let o = RobustnessOptions {
-        density_rel: args.robustness_density,
-        level_rel: args.robustness_level,
-        ..RobustnessOptions::default()
-    };
-    check(
-        &settled.model,
-        &settled.equilibrium,
-        &mut solver,
-        &options.newton,
-        &o,
-    )
-    .map_err(|e| failure(&e))
-}
-
-/// The pour check of the written design ([`formwork::design::pour`]), from the
-/// target shape of its sewn mesh; None with `--pour-steps 0`. A level that does
-/// not converge is reported in the result, not raised.
-fn pour_check(
-    args: &Args,
-    design: &formwork::model::Design,
-    settled: &formwork::design::settle::Settled,
-    options: &OptimizeOptions,
-) -> Result<Option<Pour>, Failure> {
-    if args.pour_steps == 0 {
-        return Ok(None);
-    }
-    let failure = |e: &dyn std::fmt::Display| Failure::new(Exit::Io, "pour check", e);
-    let target = formwork::export::from_design::target_mesh(design);
-    let mut solver = Solver::new(&settled.model).map_err(|e| failure(&e))?;
-    let defaults = PourOptions::for_law(args.membrane);
-    let o = PourOptions {
-        steps: args.pour_steps as usize,
-        waypoint_iterations: match args.pour_waypoint_iterations {
-            Some(0) => None,
-            Some(n) => Some(n as usize),
-            None => defaults.waypoint_iterations,
-        },
-        ..defaults
-    };
-    // The pour fills slack fabric from the target shape: cold solves, where
-    // the line search takes fewer iterations than the trust region of the
-    // optimizer's warm ones (plan on G, 4 levels: 257 against 626).
-    let newton = NewtonParams {
-        method: Method::LineSearch,
-        ..options.newton.clone()
-    };
-    pour(
-        &settled.model,
-        &settled.equilibrium.positions,
-        &target.positions,
-        &target,
-        &mut solver,
-        &newton,
-        &o,
-    )
-    .map(Some)
-    .map_err(|e| failure(&e))
 }
 
 /// A placement failure: a support option out of range is a usage error, a

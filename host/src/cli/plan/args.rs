@@ -1,0 +1,160 @@
+//! The command line of `formwork plan`: its options, their defaults and units, and
+//! the parsers that check their ranges.
+
+use crate::cli::intake_args::IntakeArgs;
+use formwork::physics::{BendingStiffness, MembraneModel};
+use formwork::supports::SupportArgs;
+use std::path::PathBuf;
+
+/// Compute panels, hanging orientation and optimized panel shapes for a model, and
+/// write design.json, the predicted shape, the cutting patterns, the rig plan
+/// (plan.json) and a report.
+#[derive(Clone, Debug, clap::Args)]
+pub struct Args {
+    #[command(flatten)]
+    pub intake: IntakeArgs,
+    /// Number of panels requested (raised when a panel would not flatten).
+    #[arg(long, value_name = "N", default_value_t = 8,
+          value_parser = clap::value_parser!(u32).range(1..=500))]
+    pub panels: u32,
+    /// Output directory; created if missing.
+    #[arg(long, value_name = "DIR", default_value = ".")]
+    pub out: PathBuf,
+    /// Largest acceptable deviation of the predicted shape from the target, m; exit
+    /// code 5 when the best design does not meet it.
+    #[arg(long, value_name = "M", value_parser = parse_positive)]
+    pub max_deviation: Option<f64>,
+    /// Local optimizations (orientation starts) at most.
+    #[arg(long, value_name = "K", default_value_t = 2,
+          value_parser = clap::value_parser!(u32).range(1..=64))]
+    pub starts: u32,
+    /// Starts beyond `--starts` while every finished start's design lies near
+    /// a snap-through (the robustness check flags it and no earlier iterate
+    /// passes) or failed: the next orientations by stability, until one passes.
+    #[arg(long, value_name = "K", default_value_t = 2,
+          value_parser = clap::value_parser!(u32).range(0..=64))]
+    pub rescue_starts: u32,
+    /// The race among the starts run together: one whose objective after
+    /// `--race-after` iterations exceeds this many times the best of its batch
+    /// (or of an earlier batch's acceptable starts) stops there; 0 turns the
+    /// race off. Dimensionless.
+    #[arg(long, value_name = "R", default_value_t = 3.0, value_parser = parse_race_ratio)]
+    pub race_ratio: f64,
+    /// Accepted iterations before the race compares the starts.
+    #[arg(long, value_name = "N", default_value_t = 2,
+          value_parser = clap::value_parser!(u32).range(1..=10_000))]
+    pub race_after: u32,
+    /// Accepted optimizer iterations per start at most (the default keeps a
+    /// ~3000-vertex plan near a minute on two cores).
+    #[arg(long, value_name = "N", default_value_t = 20,
+          value_parser = clap::value_parser!(u32).range(0..=10_000))]
+    pub iterations: u32,
+    /// Membrane law of the forward solves: `tension_field` (the relaxation:
+    /// fabric wrinkles instead of carrying compression) or `stvk` (the paper's,
+    /// compression projected out of the Newton Hessian). The relaxed energy is
+    /// convex in the positions, so a design has one predicted shape, the one
+    /// its pour reaches; compressed StVK fabric without bending folds into one
+    /// of several equilibria at the mesh's scale, 13–38 mm apart on the test
+    /// models at 0.5 m, and the pour ends on another than the optimizer's.
+    #[arg(long, value_name = "LAW", default_value = "tension_field", value_parser = parse_membrane)]
+    pub membrane: MembraneModel,
+    /// Fabric bending in every forward solve: `off`, `on` (the material's plate
+    /// stiffness √(D_warp·D_weft), about 2.5e-3 N·m for cotton) or a stiffness
+    /// in N·m.
+    #[arg(long, value_name = "off|on|N·m", default_value = "off",
+          value_parser = BendingStiffness::parse)]
+    pub bending: BendingStiffness,
+    /// Forward solves per start at most.
+    #[arg(long, value_name = "N", default_value_t = 40,
+          value_parser = clap::value_parser!(u32).range(1..=100_000))]
+    pub forward_solves: u32,
+    /// Largest panel-triangle aspect ratio (longest edge over the height onto
+    /// it, scaled to 1 for an equilateral triangle) an optimizer step may create;
+    /// panels it holds back are remeshed. A start already past it may go a
+    /// quarter above its worst.
+    #[arg(long, value_name = "A", default_value_t = 40.0, value_parser = parse_aspect)]
+    pub max_aspect: f64,
+    /// Robustness check of the written design: relative plaster density change
+    /// tried both ways (0 skips it).
+    #[arg(long, value_name = "F", default_value_t = 0.02, value_parser = parse_fraction)]
+    pub robustness_density: f64,
+    /// Robustness check: fill-level drop as a fraction of the model's height (0
+    /// skips it).
+    #[arg(long, value_name = "F", default_value_t = 0.01, value_parser = parse_fraction)]
+    pub robustness_level: f64,
+    /// Pour check of the written design: fill levels, equally spaced from the
+    /// container's bottom to the fill level, solved in turn from the target
+    /// shape (0 skips it).
+    #[arg(long, value_name = "N", default_value_t = 4)]
+    pub pour_steps: u32,
+    /// Newton iterations each pour level below the full one (a waypoint) may
+    /// take, in one stage at its own load, converged once its residual force
+    /// (N) is within the bound the full level is held to; one that does not
+    /// settle hands on the state its stage reached when that is nearer
+    /// equilibrium than its start. 0 solves the waypoints as the full level
+    /// (load continuation, the whole Newton budget, the relative residual
+    /// against their own small load). Default: 60 under the tension field, 150
+    /// under stvk.
+    #[arg(long, value_name = "N",
+          value_parser = clap::value_parser!(u32).range(0..=10000))]
+    pub pour_waypoint_iterations: Option<u32>,
+    /// When a start's optimized design lies near a snap-through (the default
+    /// robustness check, inside each start), check at most N of its earlier
+    /// iterates, newest first, and return the newest that passes; 0 checks the
+    /// optimized design alone.
+    #[arg(long, value_name = "N", default_value_t = 8,
+          value_parser = clap::value_parser!(u32).range(0..=1000))]
+    pub walk_back: u32,
+    /// Newton iterations each perturbed solve of that check may take (at full
+    /// load) before the design counts as near a snap-through; 0 runs the full
+    /// solves. The written design's own check always runs them in full.
+    #[arg(long, value_name = "N",
+          default_value_t = formwork::design::optimize::SCREEN_ITERATIONS as u32,
+          value_parser = clap::value_parser!(u32).range(0..=10000))]
+    pub walk_back_iterations: u32,
+    #[command(flatten)]
+    pub supports: SupportArgs,
+}
+
+fn parse_fraction(s: &str) -> Result<f64, String> {
+    let v: f64 = s.parse().map_err(|e| format!("{e}"))?;
+    if (0.0..0.5).contains(&v) {
+        Ok(v)
+    } else {
+        Err(format!("must be a fraction in [0, 0.5), got {v}"))
+    }
+}
+
+fn parse_membrane(s: &str) -> Result<MembraneModel, String> {
+    [MembraneModel::StVK, MembraneModel::TensionField]
+        .into_iter()
+        .find(|m| m.name() == s)
+        .ok_or_else(|| format!("expected stvk or tension_field, got {s:?}"))
+}
+
+fn parse_aspect(s: &str) -> Result<f64, String> {
+    let v: f64 = s.parse().map_err(|e| format!("{e}"))?;
+    if v.is_finite() && v >= 1.0 {
+        Ok(v)
+    } else {
+        Err(format!("must be an aspect ratio of at least 1, got {v}"))
+    }
+}
+
+fn parse_race_ratio(s: &str) -> Result<f64, String> {
+    let v: f64 = s.parse().map_err(|e| format!("{e}"))?;
+    if v == 0.0 || (v.is_finite() && v >= 1.0) {
+        Ok(v)
+    } else {
+        Err(format!("must be 0 (off) or a ratio of at least 1, got {v}"))
+    }
+}
+
+fn parse_positive(s: &str) -> Result<f64, String> {
+    let v: f64 = s.parse().map_err(|e| format!("{e}"))?;
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(format!("must be a positive length in metres, got {v}"))
+    }
+}
