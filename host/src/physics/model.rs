@@ -1,6 +1,10 @@
 //! The physical model of one cast: membrane triangles with their rest shapes,
 //! the load, the supports and the suspension (fixed vertices), validated once.
 
+mod vertex_sets;
+
+pub use vertex_sets::{boundary_vertices, top_vertices};
+
 use nalgebra::{Point3, Vector2, Vector3};
 
 use super::bending::Bending;
@@ -373,38 +377,4 @@ fn spans_a_plane(p: &[Vector3<f64>]) -> bool {
     let ab = b - a;
     let scale = ab.norm_squared();
     scale > 0.0 && p.iter().any(|c| ab.cross(&(c - a)).norm() > 1e-9 * scale)
-}
-
-/// Vertices on the mesh boundary (on an edge used by exactly one face).
-pub fn boundary_vertices(n_vertices: usize, faces: &[[usize; 3]]) -> Vec<usize> {
-    let mut edges: Vec<(usize, usize)> = faces
-        .iter()
-        .flat_map(|f| (0..3).map(move |i| (f[i].min(f[(i + 1) % 3]), f[i].max(f[(i + 1) % 3]))))
-        .collect();
-    edges.sort_unstable();
-    let mut on = vec![false; n_vertices];
-    let mut i = 0;
-    while i < edges.len() {
-        let mut j = i;
-        while j < edges.len() && edges[j] == edges[i] {
-            j += 1;
-        }
-        if j - i == 1 {
-            on[edges[i].0] = true;
-            on[edges[i].1] = true;
-        }
-        i = j;
-    }
-    (0..n_vertices).filter(|&v| on[v]).collect()
-}
-
-/// The paper's suspension set: vertices within `eps` (m) of the topmost one along `up`.
-pub fn top_vertices(x: &[Point3<f64>], up: &Vector3<f64>, eps: f64) -> Vec<usize> {
-    let top = x
-        .iter()
-        .map(|p| p.coords.dot(up))
-        .fold(f64::NEG_INFINITY, f64::max);
-    (0..x.len())
-        .filter(|&v| x[v].coords.dot(up) >= top - eps)
-        .collect()
 }

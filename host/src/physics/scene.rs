@@ -5,20 +5,20 @@
 //! Lengths are metres unless `mesh.units` says otherwise for the mesh file;
 //! pressures Pa, densities kg/m³, forces N. The format is documented in README.md.
 
-use std::path::{Path, PathBuf};
+mod sections;
+
+use std::path::Path;
 
 use nalgebra::{Point3, Vector3};
-use serde::Deserialize;
 
 use super::hydrostatic::{Hydrostatic, Pressure, STANDARD_GRAVITY};
-use super::material::{MaterialSpec, MaterialTable};
+use super::material::MaterialTable;
 use super::model::{boundary_vertices, top_vertices, Load, Model};
 use super::rest::{rest_from_flat, rest_from_surface};
 use super::supports::{Cable, PlaneSupport, StringSupport};
-use super::tension_field::MembraneModel;
 use super::PhysicsError;
-use crate::mesh::intake::{self, LoadOptions, Units};
-use crate::mesh::{primitives, MeshError, TriMesh};
+use crate::mesh::{MeshError, TriMesh};
+use sections::{load_mesh, Either, LoadSection, SceneFile};
 
 /// Why a scene was rejected.
 #[derive(Debug, thiserror::Error)]
@@ -69,109 +69,6 @@ impl SceneError {
             _ => true,
         }
     }
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct SceneFile {
-    mesh: MeshSection,
-    material: MaterialSection,
-    #[serde(default)]
-    membrane: MembraneSection,
-    load: LoadSection,
-    fixed: FixedSection,
-    #[serde(default, rename = "string")]
-    strings: Vec<StringSection>,
-    #[serde(default, rename = "cable")]
-    cables: Vec<CableSection>,
-    #[serde(default, rename = "plane")]
-    planes: Vec<PlaneSection>,
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct MeshSection {
-    path: Option<PathBuf>,
-    units: Option<String>,
-    primitive: Option<String>,
-    size_m: Option<f64>,
-    radius_m: Option<f64>,
-    height_m: Option<f64>,
-    n: Option<usize>,
-    segments: Option<usize>,
-    rings: Option<usize>,
-    subdivisions: Option<usize>,
-    capped: Option<bool>,
-    warp: Option<[f64; 3]>,
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct MaterialSection {
-    preset: Option<String>,
-    file: Option<PathBuf>,
-    #[serde(flatten)]
-    explicit: Option<MaterialSpec>,
-}
-
-/// `[membrane] model = "stvk" | "tension_field"` (default: stvk) and
-/// `bending_n_m = D` (bending stiffness in N·m, frozen at the scene mesh;
-/// default: none).
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct MembraneSection {
-    #[serde(default)]
-    model: MembraneModel,
-    bending_n_m: Option<f64>,
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields, tag = "kind", rename_all = "lowercase")]
-enum LoadSection {
-    Uniform {
-        pressure_pa: f64,
-    },
-    Hydrostatic {
-        density_kg_m3: f64,
-        up: [f64; 3],
-        fill_level_m: Option<f64>,
-        gravity_m_s2: Option<f64>,
-    },
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct FixedSection {
-    boundary: Option<bool>,
-    vertices: Option<Vec<usize>>,
-    top_within_m: Option<f64>,
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct StringSection {
-    anchor_m: [f64; 3],
-    vertex: Option<usize>,
-    face: Option<usize>,
-    barycentric: Option<[f64; 3]>,
-    rest_length_m: f64,
-    ea_n: f64,
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct CableSection {
-    vertices: Vec<usize>,
-    rest_length_m: Option<f64>,
-    ea_n: f64,
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct PlaneSection {
-    point_m: [f64; 3],
-    normal: [f64; 3],
-    stiffness_n_per_m: f64,
 }
 
 /// A loaded scene: the rest mesh (also the start state) and its model.
@@ -372,72 +269,6 @@ impl Scene {
         (0..x.len())
             .min_by(|&a, &b| (x[a] - c).norm().total_cmp(&(x[b] - c).norm()))
             .unwrap_or(0)
-    }
-}
-
-enum Either {
-    Mesh(MeshError),
-    Msg(String),
-}
-
-fn need<T>(v: Option<T>, key: &str, prim: &str) -> Result<T, Either> {
-    v.ok_or_else(|| Either::Msg(format!("[mesh] primitive `{prim}` needs `{key}`")))
-}
-
-fn load_mesh(m: &MeshSection, base: &Path) -> Result<(TriMesh, String), Either> {
-    match (&m.path, &m.primitive) {
-        (Some(p), None) => {
-            let units: Units = match &m.units {
-                Some(u) => u
-                    .parse()
-                    .map_err(|e: String| Either::Msg(format!("[mesh] units: {e}")))?,
-                None => Units::M,
-            };
-            let path = base.join(p);
-            let opts = LoadOptions {
-                units,
-                size: None,
-                open_top: true,
-            };
-            let loaded = intake::load(&path, &opts).map_err(Either::Mesh)?;
-            Ok((loaded.mesh, loaded.file))
-        }
-        (None, Some(name)) => {
-            let pos = |v: Option<f64>, key: &str| match v {
-                Some(x) if x.is_finite() && x > 0.0 => Ok(x),
-                Some(x) => Err(Either::Msg(format!(
-                    "[mesh] `{key}` must be positive (got {x})"
-                ))),
-                None => Err(Either::Msg(format!(
-                    "[mesh] primitive `{name}` needs `{key}`"
-                ))),
-            };
-            let mesh = match name.as_str() {
-                "grid_square" => {
-                    primitives::grid_square(pos(m.size_m, "size_m")?, need(m.n, "n", name)?)
-                }
-                "icosphere" => primitives::icosphere(
-                    pos(m.radius_m, "radius_m")?,
-                    need(m.subdivisions, "subdivisions", name)?,
-                ),
-                "cylinder" => primitives::cylinder(
-                    pos(m.radius_m, "radius_m")?,
-                    pos(m.height_m, "height_m")?,
-                    need(m.segments, "segments", name)?,
-                    need(m.rings, "rings", name)?,
-                    m.capped.unwrap_or(true),
-                ),
-                other => {
-                    return Err(Either::Msg(format!(
-                        "[mesh] unknown primitive `{other}` (grid_square, icosphere, cylinder)"
-                    )))
-                }
-            };
-            Ok((mesh, format!("<primitive {name}>")))
-        }
-        _ => Err(Either::Msg(
-            "[mesh] needs exactly one of `path` or `primitive`".into(),
-        )),
     }
 }
 

@@ -2,6 +2,7 @@
 //! sparse Cholesky (faer) whose symbolic analysis is done once per topology, and
 //! implicit viscous relaxation for states with much slack fabric.
 
+mod direction;
 pub mod equilibrium;
 pub mod factor;
 pub mod newton;
