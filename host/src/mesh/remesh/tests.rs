@@ -2,6 +2,7 @@
 
 use super::*;
 use crate::mesh::primitives::cuboid_subdivided;
+use nalgebra::Vector3;
 
 fn closed(w: &Work) -> Result<(), String> {
     w.check()?;
