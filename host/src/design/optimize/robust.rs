@@ -44,9 +44,9 @@
 //! neither is flagged ([`staged_check`]): a flagged candidate is rejected either
 //! way, so its record (and a dropped design's) may hold the density cases alone.
 //! The last point is checked alone; the checks after a flagged one are
-//! independent, and they run in their order on every free thread (the private
-//! module `ordered`), with the same verdicts, record and choice as one after
-//! the other. H at 0.5 m (plan's defaults, no supports): both ±x starts end
+//! independent, and they run in their order shared with helper threads (one
+//! fewer than rayon's pool; the private module `ordered`), with the same
+//! verdicts, record and choice as one after the other. H at 0.5 m (plan's defaults, no supports): both ±x starts end
 //! flagged and make all 18 checks (1.0–1.5 s each, every one flagged); the
 //! second start's walk-back, alone on the machine once the first's is over,
 //! took 15.0 s of the batch's 63.9 s and takes 8.2 s of 57.7 s on two threads

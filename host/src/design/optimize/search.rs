@@ -2,7 +2,7 @@
 //! sampling loop of [`crate::design::sampling`] picks starts from the stability map,
 //! each start runs [`super::optimize`] (runs of a batch in parallel through rayon,
 //! each forward solve sequential inside, the robustness check of
-//! [`super::robust`] too; a walk-back's later checks take any free thread),
+//! [`super::robust`] too; a walk-back's later checks share helper threads),
 //! and the smallest final objective wins — among the
 //! starts whose returned design passes the robustness check when any does: a
 //! design near a snap-through is ranked after every one that is not (then

@@ -1,21 +1,25 @@
 //! The first item of an ordered list that decides, with the items evaluated on
-//! every idle rayon thread: the walk-back's candidate checks
+//! as many threads as rayon's pool has: the walk-back's candidate checks
 //! ([`super::selection`]) are independent of each other, and a flagged start's
 //! walk-back ran 18 of them (1.0–1.5 s each) on one core while the other had
 //! nothing left to do (H at 0.5 m: 15 s of the ±x batch).
 //!
 //! **How.** Items are handed out in their order, one at a time, from a shared
-//! counter: the calling thread takes them in a loop, and one helper job at a
-//! time is offered to the pool, which takes one item and offers the next job
-//! before it returns. An item is taken only while no earlier item has decided,
-//! so every item before the deciding one is evaluated, and with one thread free
-//! (the other still busy with its own start) the loop is the sequential one.
-//! With two, an item after the deciding one may be evaluated too; its result is
-//! dropped, so what is returned depends neither on the thread count nor on the
-//! scheduling. The cost of that is at most one evaluation per free thread,
-//! which the caller waits for: the pool's jobs finish before the scope returns.
-//! A helper evaluates one item per job, so a thread that picks one up while it
-//! waits inside its own parallel loop is held back by one item at most.
+//! counter, to the calling thread and to helper threads (one fewer than the
+//! pool's), each taking the next in a loop. An item is taken only while no
+//! earlier item has decided, so every item before the deciding one is
+//! evaluated, and an item after it may be evaluated too, by a helper; its result
+//! is dropped, so what is returned depends neither on the thread count nor on
+//! the scheduling. The cost of that is at most one evaluation per helper, which
+//! the caller waits for.
+//!
+//! **Why threads of its own.** The starts of a batch run on threads of their
+//! own, and their forward solves' parallel loops (the deviation term) are
+//! rayon jobs: a pool thread busy with a check cannot take them, and a rayon
+//! scope over the checks held both pool threads until the walk-back was over
+//! (H: the other ±x start's descent stood still for 29 s). Threads of its own
+//! share the cores with the other start instead, which the operating system
+//! divides between them.
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Mutex, PoisonError};
@@ -57,19 +61,6 @@ where
     }
 }
 
-/// One item on whichever thread takes this job, then the next job offered.
-fn help<'s, I, R, E, D>(shared: &'s Shared<'s, I, R, E, D>, scope: &rayon::Scope<'s>)
-where
-    I: Sync,
-    R: Send,
-    E: Fn(&I) -> R + Sync,
-    D: Fn(&R) -> bool + Sync,
-{
-    if shared.take_one() {
-        scope.spawn(move |s| help(shared, s));
-    }
-}
-
 /// Evaluates `items` in order with `eval` until a result `decides` (module
 /// doc): the results of the items up to and including the deciding one (of
 /// all, when none decides) and its index.
@@ -90,9 +81,12 @@ where
         decided: AtomicUsize::new(usize::MAX),
         results: items.iter().map(|_| Mutex::new(None)).collect(),
     };
-    rayon::scope(|s| {
-        if rayon::current_num_threads() > 1 && items.len() > 1 {
-            s.spawn(|s| help(&shared, s));
+    let helpers = rayon::current_num_threads()
+        .min(items.len())
+        .saturating_sub(1);
+    std::thread::scope(|s| {
+        for _ in 0..helpers {
+            s.spawn(|| while shared.take_one() {});
         }
         while shared.take_one() {}
     });
