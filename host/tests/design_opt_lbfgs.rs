@@ -70,3 +70,20 @@ fn objective_decreases_and_shape_improves_deterministically() {
     assert_eq!(a.history, b.history);
     assert_eq!(a.params, b.params);
 }
+
+/// The line search's outline check: the egg's flattened panels pass, and a
+/// panel whose outline is folded over itself in the plane (one boundary vertex
+/// pulled across to beyond the opposite side) does not.
+#[test]
+fn an_outline_folded_over_itself_is_caught() {
+    let design = egg_in_four_panels(true);
+    let problem = design_support::problem(&design);
+    let mut params = problem.params_of(&design, Unit::new_normalize(Vector3::z()));
+    assert!(problem.outlines_simple(&params));
+    let outline = &problem.boundaries[0];
+    assert!(outline.len() >= 4, "panel 0 has an outline");
+    let (a, b) = (outline[0], outline[outline.len() / 2]);
+    let (pa, pb) = (params.panel[a], params.panel[b]);
+    params.panel[a] = pb + (pb - pa) * 0.5;
+    assert!(!problem.outlines_simple(&params));
+}

@@ -23,8 +23,9 @@
 //!
 //! Each pass's forward solve starts from the first-order prediction of its
 //! equilibrium. A pass is kept only when it lowers the objective; the passes stop at the first
-//! that does not (or fails to solve), so the result is never worse than the naive
-//! panels.
+//! that does not (or fails to solve, or re-flattens a panel whose outline overlaps
+//! itself in the plane: [`super::Problem::outlines_simple`]), so the result is never
+//! worse than the naive panels.
 
 use std::collections::HashMap;
 
@@ -112,6 +113,10 @@ pub fn compensate(
             panel,
             ..cur.params.clone()
         };
+        if !problem.outlines_simple(&params) {
+            tracing::debug!("compensation: a re-flattened outline overlaps itself");
+            break;
+        }
         let warm: Vec<Point3<f64>> = match ev.predict(&cur, &params) {
             Some(dx) => cur
                 .equilibrium

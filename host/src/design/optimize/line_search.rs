@@ -6,7 +6,8 @@
 //! most twice the move it accepted: a trial beyond that costs a long forward
 //! solve through wrinkled fabric and is usually refused). A trial whose
 //! forward solve fails, whose model is invalid or whose panels get a triangle of
-//! aspect ratio above `max_aspect` is treated as "too long": the step shrinks and
+//! aspect ratio above `max_aspect` or an outline that overlaps itself in the plane
+//! ([`super::Problem::outlines_simple`]) is treated as "too long": the step shrinks and
 //! nothing from the trial enters the curvature memory. Only the accepted point's
 //! gradient is computed (one adjoint solve per iteration), and each trial's forward
 //! solve is warm started from the accepted equilibrium.
@@ -97,6 +98,10 @@ pub(super) fn line_search(
         let params = layout.decode(&zt);
         if problem.worst_aspect(&params) > layout.max_aspect {
             aspect_refused = true;
+            alpha *= 0.3;
+            continue;
+        }
+        if !problem.outlines_simple(&params) {
             alpha *= 0.3;
             continue;
         }

@@ -122,6 +122,9 @@ pub struct Problem {
     pub face_rest: Vec<[usize; 3]>,
     /// Seams with sides as indices into [`Params::panel`].
     pub seams: Vec<objective::Seam>,
+    /// Each panel's boundary loop, counter-clockwise, as indices into
+    /// [`Params::panel`] (empty for a panel that is not a disk).
+    pub boundaries: Vec<Vec<usize>>,
     strings: Vec<StringTemplate>,
     cables: Vec<CableTemplate>,
     /// Planes at offset 0.
@@ -156,6 +159,14 @@ impl Problem {
             .map(|(p, t)| design.panels[p].triangles[t].map(|k| layout.index(p, k)))
             .collect();
         let seams = layout.seams(design);
+        let boundaries = (design.panels.iter().enumerate())
+            .map(|(p, panel)| {
+                crate::panels::remesh::boundary_loop(panel).map_or_else(
+                    |_| Vec::new(),
+                    |l| l.into_iter().map(|k| layout.index(p, k)).collect(),
+                )
+            })
+            .collect();
         let strings = design
             .supports
             .strings
@@ -194,6 +205,7 @@ impl Problem {
             panel_ranges,
             face_rest,
             seams,
+            boundaries,
             strings,
             cables,
             planes,
@@ -348,6 +360,17 @@ impl Problem {
             self.weights,
             Orientation { up, suspended },
         )
+    }
+
+    /// Whether every panel's outline under `params` is a simple counter-clockwise
+    /// polygon: no triangle flips (see [`Problem::worst_aspect`]) and yet two far
+    /// parts of a panel can come to overlap in the plane, a pattern that cannot be
+    /// cut from one piece of fabric.
+    pub fn outlines_simple(&self, params: &Params) -> bool {
+        self.boundaries.iter().filter(|b| !b.is_empty()).all(|b| {
+            let poly: Vec<Vector2<f64>> = b.iter().map(|&k| params.panel[k].coords).collect();
+            crate::panels::metrics::is_simple_ccw_polygon(&poly)
+        })
     }
 
     /// Largest aspect ratio (longest edge² / (2·area)·(√3/2)⁻¹, 1 for equilateral)
