@@ -2,11 +2,14 @@
 //! line and attachment marks, laid out on the fabric. Geometry here is in metres
 //! and panel coordinates (x = warp); the SVG and DXF writers convert to mm.
 
+mod runs;
+
 use super::layout::{layout, Layout, LayoutError, LayoutParams};
 use super::notches::{interval_count, notches_along, seam_letter, NotchMark};
 use super::outline::{offset_outward, OutlineError};
 use super::polygon::{centroid, contains, polyline_length, signed_area};
 use nalgebra::Point2;
+use runs::{sew_runs, side_direction};
 
 /// One panel as the pattern needs it.
 #[derive(Clone, Debug, PartialEq)]
@@ -230,65 +233,6 @@ fn chord(poly: &[Point2<f64>], y: f64) -> Option<(f64, f64)> {
     xs.chunks_exact(2)
         .map(|w| (w[0], w[1]))
         .max_by(|p, q| (p.1 - p.0).total_cmp(&(q.1 - q.0)))
-}
-
-/// Checks a seam side and returns its direction along the loop (+1 forward).
-fn side_direction(side: &SeamSide, n: usize) -> Result<i64, String> {
-    if side.vertices.len() < 2 {
-        return Err(format!(
-            "has {} vertices, needs at least 2",
-            side.vertices.len()
-        ));
-    }
-    if let Some(v) = side.vertices.iter().find(|&&v| v >= n) {
-        return Err(format!("vertex {v} is beyond the outline's {n} vertices"));
-    }
-    let step = |a: usize, b: usize| -> Option<i64> {
-        if (a + 1) % n == b {
-            Some(1)
-        } else if (b + 1) % n == a {
-            Some(-1)
-        } else {
-            None
-        }
-    };
-    let dir = step(side.vertices[0], side.vertices[1])
-        .ok_or_else(|| "vertices are not consecutive along the outline".to_owned())?;
-    for w in side.vertices.windows(2) {
-        if step(w[0], w[1]) != Some(dir) {
-            return Err(format!(
-                "vertices {} → {} do not continue along the outline",
-                w[0], w[1]
-            ));
-        }
-    }
-    if side.vertices.len() > n + 1 {
-        return Err("runs more than once around the outline".to_owned());
-    }
-    Ok(dir)
-}
-
-/// Splits the outline loop into runs at the seam sides; `owner[e]` is the seam
-/// side label of outline edge e → e+1, if any.
-fn sew_runs(outline: &[Point2<f64>], owner: &[Option<String>]) -> Vec<SewRun> {
-    let n = outline.len();
-    // Start at an edge whose owner differs from its predecessor's, so no run wraps.
-    let start = (0..n)
-        .find(|&e| owner[e] != owner[(e + n - 1) % n])
-        .unwrap_or(0);
-    let mut runs: Vec<SewRun> = Vec::new();
-    for k in 0..n {
-        let e = (start + k) % n;
-        let (a, b) = (outline[e], outline[(e + 1) % n]);
-        match runs.last_mut() {
-            Some(run) if k > 0 && run.label == owner[e] => run.points.push(b),
-            _ => runs.push(SewRun {
-                label: owner[e].clone(),
-                points: vec![a, b],
-            }),
-        }
-    }
-    runs
 }
 
 const PANEL_TEXT: f64 = 0.020;
