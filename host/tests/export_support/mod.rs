@@ -2,6 +2,8 @@
 //! headless Chromium), the shared meshes, export_check.py, and a small curved model.
 #![allow(dead_code)]
 
+pub mod designs;
+
 use formwork::mesh::primitives;
 use formwork::mesh::write::{encode, Encoding};
 use std::path::{Path, PathBuf};
