@@ -1,0 +1,123 @@
+//! The periodic control tick of the simulation: the scheduled faults (reboots,
+//! stalls, e-stop, tension spikes) injected when they fall due, and the pour's fill
+//! level, started once every planned device holds.
+
+use formwork_firmware::Controller;
+use formwork_shared::state::State;
+
+use super::Sim;
+use crate::plant::SimHal;
+
+impl Sim {
+    fn fill(&self, t: u64) -> f64 {
+        match (self.opts.fill_seconds, self.fill_start_us) {
+            (Some(secs), Some(start)) if secs > 0.0 => {
+                ((t.saturating_sub(start)) as f64 * 1e-6 / secs).min(1.0)
+            }
+            (Some(_), Some(_)) => 1.0,
+            _ => 0.0,
+        }
+    }
+
+    /// Faults and the pour, at the control tick.
+    pub(super) fn tick(&mut self, t: u64) {
+        let any_move = self.nodes.iter().filter_map(|n| n.first_move_us).min();
+        let faults = self.opts.faults.clone();
+        let mut slot = 0;
+        for f in &faults.reboots {
+            if let Some(i) = self.node_index(f.unit) {
+                if !self.applied[slot]
+                    && f.when
+                        .resolve(self.nodes[i].first_move_us, self.fill_start_us)
+                        .is_some_and(|at| at <= t)
+                {
+                    self.applied[slot] = true;
+                    self.power_cycle(i, t);
+                }
+            }
+            slot += 1;
+        }
+        for f in &faults.stalls {
+            if let Some(i) = self.node_index(f.unit) {
+                if !self.applied[slot]
+                    && f.when
+                        .resolve(self.nodes[i].first_move_us, self.fill_start_us)
+                        .is_some_and(|at| at <= t)
+                {
+                    self.applied[slot] = true;
+                    self.events
+                        .log(t, Some(&self.nodes[i]), "stall_injected", &[]);
+                    self.hal(i, |h| h.stalled = true);
+                }
+            }
+            slot += 1;
+        }
+        if let Some(w) = faults.estop {
+            if !self.applied[slot]
+                && w.resolve(any_move, self.fill_start_us)
+                    .is_some_and(|at| at <= t)
+            {
+                self.applied[slot] = true;
+                self.events.log(t, None, "estop_injected", &[]);
+                for i in 0..self.nodes.len() {
+                    self.hal(i, |h| h.estop = true);
+                }
+            }
+        }
+        for i in 0..self.nodes.len() {
+            let rating = self.nodes[i].rating_n;
+            let first_move = self.nodes[i].first_move_us;
+            let unit = self.nodes[i].config.unit_id;
+            let spike: f64 = faults
+                .spikes
+                .iter()
+                .filter(|f| f.unit == unit)
+                .filter_map(|f| {
+                    let at = f.when.resolve(first_move, self.fill_start_us)?;
+                    (at <= t && t < at + f.duration_us).then(|| f.value.unwrap_or(2.0 * rating))
+                })
+                .sum();
+            self.hal(i, |h| h.spike_n = spike);
+        }
+        if self.fill_start_us.is_none()
+            && self.opts.fill_seconds.is_some()
+            && self.nodes.iter().any(|n| n.in_plan)
+            && self
+                .nodes
+                .iter()
+                .filter(|n| n.in_plan)
+                .all(|n| n.state == State::Holding)
+        {
+            self.fill_start_us = Some(t);
+            self.events.log(t, None, "pour_started", &[]);
+        }
+        let fill = self.fill(t);
+        for i in 0..self.nodes.len() {
+            self.hal(i, |h| h.fill = fill);
+        }
+    }
+
+    fn node_index(&self, unit: u8) -> Option<usize> {
+        self.nodes.iter().position(|n| n.config.unit_id == unit)
+    }
+
+    fn hal(&mut self, i: usize, f: impl FnOnce(&mut SimHal)) {
+        if let Some(ctl) = self.nodes[i].ctl.as_mut() {
+            f(ctl.hal_mut());
+        }
+    }
+
+    /// Power off and on: the drum stays where it is, the controller boots afresh.
+    fn power_cycle(&mut self, i: usize, t: u64) {
+        let node = &mut self.nodes[i];
+        if let Some(ctl) = node.ctl.take() {
+            let mut hal = ctl.into_hal();
+            hal.power_cycle();
+            hal.now_us = t;
+            node.ctl = Controller::new(hal, node.config).ok();
+            node.state = State::Boot;
+        }
+        self.events
+            .log(t, Some(&self.nodes[i]), "reboot_injected", &[]);
+    }
+}
