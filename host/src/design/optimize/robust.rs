@@ -46,21 +46,22 @@
 //! The last point is checked alone; the checks after a flagged one are
 //! independent, and they run in their order shared with helper threads (one
 //! fewer than rayon's pool; the private module `ordered`), with the same
-//! verdicts, record and choice as one after the other. H at 0.5 m (plan's defaults, no supports): both ±x starts end
-//! flagged and make all 18 checks (1.0–1.5 s each, every one flagged); the
-//! second start's walk-back, alone on the machine once the first's is over,
-//! took 15.0 s of the batch's 63.9 s and takes 8.2 s of 57.7 s on two threads
-//! (user CPU 136.8 → 137.2 s, every check's verdict and Newton iterations the
-//! same).
+//! verdicts, record and choice as one after the other. H at 0.5 m (plan's
+//! defaults, no supports, one plan at a time at low load): both ±x starts end
+//! flagged and make all 18 checks (1.0–1.5 s each, every one flagged), and the
+//! second one's walk-back had a core alone once the first one's was over;
+//! shared with a helper, the ±x batch takes 59.7 s instead of 66.8 and the plan
+//! 77.9 s instead of 84.8 (user CPU 137.4 and 143.1 s), every check's verdict
+//! and the written design the same.
 //!
 //! **Not skipped.** A walk-back in which nothing passes has to make every
-//! check to know it, and no cheaper sign was found. The compensated ±x starts themselves pass (+2 % density moves
-//! 0.47 and 0.50 mm, linear 0.47 and 0.50; a 1 % lower fill 2.43 and 2.56 mm,
-//! linear 2.25 and 2.23; 0.55–1.2 s a check), so the fold comes from the
-//! descent, not from the orientation, and a check of the start would end
-//! nothing early. Nor does a run of flags bound the walk-back: they are not
-//! monotone, and G once walked back 8 iterates (the cap) after 8 flagged ones
-//! to a design that passes (commit 1d8ab0c).
+//! check to know it, and no cheaper sign was found. The compensated ±x starts
+//! themselves pass (+2 % density moves 0.47 and 0.50 mm, linear 0.47 and 0.50;
+//! a 1 % lower fill 2.43 and 2.56 mm, linear 2.25 and 2.23; 0.55–1.2 s a
+//! check), so the fold comes from the descent, not from the orientation, and a
+//! check of the start would end nothing early. Nor does a run of flags bound
+//! the walk-back: they are not monotone, and G once walked back 8 iterates
+//! (the cap) after 8 flagged ones to a design that passes (commit 1d8ab0c).
 //!
 //! The leg keeps its last `walk_back`
 //! accepted points (model, equilibrium with its factorization, evaluation)

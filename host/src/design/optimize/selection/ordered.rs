@@ -1,6 +1,6 @@
 //! The first item of an ordered list that decides, with the items evaluated on
 //! as many threads as rayon's pool has: the walk-back's candidate checks
-//! ([`super::selection`]) are independent of each other, and a flagged start's
+//! ([`super`]) are independent of each other, and a flagged start's
 //! walk-back ran 18 of them (1.0–1.5 s each) on one core while the other had
 //! nothing left to do (H at 0.5 m: 15 s of the ±x batch).
 //!
