@@ -25,8 +25,8 @@ impl Solver {
             .map(|(dx, _)| dx)
     }
 
-    /// Factorizes the Hessian (`projected`: [`Assembler::projected`], else
-    /// [`Assembler::hessian`]) plus the smallest shift of the schedule
+    /// Factorizes the Hessian (`projected`: [`crate::physics::Assembler::projected`], else
+    /// [`crate::physics::Assembler::hessian`]) plus the smallest shift of the schedule
     /// ([`Solver::direction`]) for which the solve of `rhs` passes and its
     /// result x satisfies xᵀg < 0 (a descent direction for gradient g);
     /// returns x and the factorization.

@@ -76,7 +76,7 @@ pub(super) enum LegEnd {
 }
 
 /// The last point of a leg, its aspect limit, how it ended and the accepted
-/// iterates before its last point that [`robust`] may walk back to.
+/// iterates before its last point that [`super::robust`] may walk back to.
 pub(super) struct Leg {
     pub(super) point: Point,
     pub(super) max_aspect: f64,
