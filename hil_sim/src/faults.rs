@@ -127,6 +127,9 @@ pub struct FaultPlan {
     pub delay_rate: f64,
     /// The delay of a delayed reply, µs.
     pub delay_us: u64,
+    /// The reply to the first write of this value to the COMMAND register is
+    /// lost: the command takes effect and the host never hears so.
+    pub drop_command_reply: Option<u16>,
     /// Power cycles.
     pub reboots: Vec<UnitFault>,
     /// Stalled motors (from then on).

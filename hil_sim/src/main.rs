@@ -69,6 +69,11 @@ struct Args {
     /// Probability that a reply is lost.
     #[arg(long, value_parser = probability, default_value_t = 0.0)]
     drop_rate: f64,
+    /// Lose the reply to the first write of command V (1 Home, 2 Stop, 3
+    /// ClearFault, 4 Disarm) to the COMMAND register; the command still takes
+    /// effect.
+    #[arg(long, value_name = "V")]
+    drop_command_reply: Option<u16>,
     /// Probability that a reply is delayed by --delay-ms.
     #[arg(long, value_parser = probability, default_value_t = 0.0)]
     delay_rate: f64,
@@ -230,6 +235,7 @@ fn run(args: Args) -> Result<(), String> {
         faults: FaultPlan {
             corrupt_rate: args.corrupt_rate,
             drop_rate: args.drop_rate,
+            drop_command_reply: args.drop_command_reply,
             delay_rate: args.delay_rate,
             delay_us: args.delay_ms * 1000,
             reboots: args.reboot.clone(),

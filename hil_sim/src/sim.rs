@@ -89,6 +89,8 @@ pub struct Sim {
     fill_start_us: Option<u64>,
     to_host: Vec<u8>,
     events: EventLog,
+    /// Whether the reply [`FaultPlan::drop_command_reply`] names was lost.
+    command_reply_dropped: bool,
 }
 
 impl Sim {
@@ -107,6 +109,7 @@ impl Sim {
             fill_start_us: None,
             to_host: Vec::new(),
             events,
+            command_reply_dropped: false,
             opts,
         }
     }
@@ -268,7 +271,14 @@ impl Sim {
                 );
             }
             if !tx.is_empty() {
-                let drop = self.rng.chance(self.opts.faults.drop_rate);
+                let command = !self.command_reply_dropped
+                    && self
+                        .opts
+                        .faults
+                        .drop_command_reply
+                        .is_some_and(|v| is_command_write_reply(&tx, v));
+                self.command_reply_dropped |= command;
+                let drop = command || self.rng.chance(self.opts.faults.drop_rate);
                 let delay = !drop && self.rng.chance(self.opts.faults.delay_rate);
                 if drop {
                     self.events
@@ -290,4 +300,13 @@ impl Sim {
             .map(|n| (n.id.clone(), n.config.unit_id, n.state.name()))
             .collect()
     }
+}
+
+/// Whether `reply` answers a write of `value` to the COMMAND register
+/// (function 06 echoes the address and value it wrote).
+fn is_command_write_reply(reply: &[u8], value: u16) -> bool {
+    reply.len() >= 6
+        && reply[1] == 6
+        && u16::from_be_bytes([reply[2], reply[3]]) == reg::COMMAND.addr
+        && u16::from_be_bytes([reply[4], reply[5]]) == value
 }

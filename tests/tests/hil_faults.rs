@@ -107,4 +107,45 @@ fn over_tension_faults_one_winch_the_host_reports_it_and_the_others_hold() {
         .expect("a fault event");
     assert_eq!(fault["unit"], 2);
     assert_eq!(fault["fault"], "OverTension");
+    assert_cleared(&hil);
+}
+
+/// `rig clear` after the over-tension: W2's latched fault is cleared (the
+/// spike is over), the others are left alone, and W2 is no longer in Fault.
+fn assert_cleared(hil: &Hil) {
+    let cleared = hil.run("clear", &[]);
+    let rows = cleared.ok()["devices"].as_array().unwrap().clone();
+    assert_eq!(rows.len(), 4);
+    for (i, row) in rows.iter().enumerate() {
+        let result = row["result"].as_str().unwrap();
+        if i == 1 {
+            assert!(result.starts_with("OverTension cleared"), "{row}");
+        } else {
+            assert!(result.starts_with("no fault"), "{row}");
+        }
+    }
+    let after = hil.status();
+    let w2 = &after.devices()[1];
+    assert_ne!(w2["status"]["state"], "Fault", "{w2:#}");
+}
+
+/// A lost reply to ClearFault: the bus retries the write, the controller,
+/// already cleared, accepts it again (ClearFault outside Fault does nothing),
+/// and `rig clear` reports the fault cleared rather than a failure.
+#[test]
+fn a_lost_reply_to_clear_fault_still_reports_the_fault_cleared() {
+    let hil = Hil::ring(
+        4,
+        |rig| rig.motion.max_velocity_m_s = 0.2,
+        &["--tension-spike", "2@move+0.1", "--drop-command-reply", "3"],
+    );
+    assert_eq!(hil.apply().code, Some(7));
+    assert_cleared(&hil);
+    assert!(
+        hil.sim
+            .events()
+            .iter()
+            .any(|e| e["event"] == "reply_dropped" && e["unit"] == 2),
+        "the reply to W2's ClearFault was lost"
+    );
 }
