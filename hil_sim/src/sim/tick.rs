@@ -6,9 +6,22 @@ use formwork_firmware::Controller;
 use formwork_shared::state::State;
 
 use super::Sim;
+use crate::faults::UnitFault;
 use crate::plant::SimHal;
 
 impl Sim {
+    /// The node of unit fault `f` (in `slot` of the applied list) when it falls
+    /// due at `t` and has not been applied yet; it counts as applied from then on.
+    fn take_due(&mut self, f: &UnitFault, slot: usize, t: u64) -> Option<usize> {
+        let i = self.node_index(f.unit)?;
+        let due = !self.applied[slot]
+            && f.when
+                .resolve(self.nodes[i].first_move_us, self.fill_start_us)
+                .is_some_and(|at| at <= t);
+        self.applied[slot] |= due;
+        due.then_some(i)
+    }
+
     fn fill(&self, t: u64) -> f64 {
         match (self.opts.fill_seconds, self.fill_start_us) {
             (Some(secs), Some(start)) if secs > 0.0 => {
@@ -25,30 +38,16 @@ impl Sim {
         let faults = self.opts.faults.clone();
         let mut slot = 0;
         for f in &faults.reboots {
-            if let Some(i) = self.node_index(f.unit) {
-                if !self.applied[slot]
-                    && f.when
-                        .resolve(self.nodes[i].first_move_us, self.fill_start_us)
-                        .is_some_and(|at| at <= t)
-                {
-                    self.applied[slot] = true;
-                    self.power_cycle(i, t);
-                }
+            if let Some(i) = self.take_due(f, slot, t) {
+                self.power_cycle(i, t);
             }
             slot += 1;
         }
         for f in &faults.stalls {
-            if let Some(i) = self.node_index(f.unit) {
-                if !self.applied[slot]
-                    && f.when
-                        .resolve(self.nodes[i].first_move_us, self.fill_start_us)
-                        .is_some_and(|at| at <= t)
-                {
-                    self.applied[slot] = true;
-                    self.events
-                        .log(t, Some(&self.nodes[i]), "stall_injected", &[]);
-                    self.hal(i, |h| h.stalled = true);
-                }
+            if let Some(i) = self.take_due(f, slot, t) {
+                self.events
+                    .log(t, Some(&self.nodes[i]), "stall_injected", &[]);
+                self.hal(i, |h| h.stalled = true);
             }
             slot += 1;
         }
