@@ -1,7 +1,11 @@
-//! The command line of `formwork plan`: its options, their defaults and units, and
-//! the parsers that check their ranges.
+//! The command line of `formwork plan`: its options, their defaults and units, the
+//! parsers that check their ranges, and the optimizer's and the orientation
+//! search's settings they make.
 
 use crate::cli::intake_args::IntakeArgs;
+use formwork::design::optimize::{forward_method, OptimizeOptions};
+use formwork::design::race::RaceParams;
+use formwork::design::sampling::SamplingParams;
 use formwork::physics::{BendingStiffness, MembraneModel};
 use formwork::supports::SupportArgs;
 use std::path::PathBuf;
@@ -114,6 +118,58 @@ pub struct Args {
     pub walk_back_iterations: u32,
     #[command(flatten)]
     pub supports: SupportArgs,
+}
+
+impl Args {
+    /// The optimizer's settings for a working mesh of diagonal `diag_m` (m): the
+    /// compensated defaults with this command line's budgets, physics and
+    /// deviation goal (1.5 % of the diagonal, less when `--max-deviation` asks
+    /// for less).
+    pub(super) fn optimize_options(&self, diag_m: f64) -> OptimizeOptions {
+        let mut options = OptimizeOptions {
+            max_iterations: self.iterations as usize,
+            max_forward_solves: self.forward_solves as usize,
+            max_aspect: self.max_aspect,
+            walk_back: self.walk_back as usize,
+            target_max_rel: Some(
+                self.max_deviation
+                    .map_or(0.015, |m| (m / diag_m).min(0.015)),
+            ),
+            ..OptimizeOptions::compensated()
+        };
+        options.physical.membrane = self.membrane;
+        forward_method(&mut options.newton, self.membrane);
+        options.physical.bending = self.bending;
+        if let Some(r) = options.robustness.as_mut() {
+            r.iteration_cap =
+                (self.walk_back_iterations > 0).then_some(self.walk_back_iterations as usize);
+        }
+        // With supports the written design is the supports' re-optimization of
+        // the optimizer's result, equalized: the walk-back's candidates are never
+        // written equalized as they are, so they are checked as optimized.
+        if !self.supports.no_supports {
+            options.equalize = None;
+        }
+        options
+    }
+
+    /// The orientation search's starts, rescue starts and race (`--race-ratio 0`
+    /// is no race: an infinite ratio).
+    pub(super) fn sampling(&self) -> SamplingParams {
+        SamplingParams {
+            max_runs: self.starts as usize,
+            rescue_runs: self.rescue_starts as usize,
+            race: RaceParams {
+                after: self.race_after as usize,
+                ratio: if self.race_ratio == 0.0 {
+                    f64::INFINITY
+                } else {
+                    self.race_ratio
+                },
+            },
+            ..SamplingParams::default()
+        }
+    }
 }
 
 fn parse_fraction(s: &str) -> Result<f64, String> {

@@ -1,12 +1,16 @@
-//! What `formwork plan` reports: the `--json` object, the caster's description of
-//! the worst spot, and (in [`summary`]) the human summary on stdout and the
-//! report's metric rows (the checks' texts are [`super::checks`]). Every "final"
-//! figure describes the design as written (after seam equalization, solved
-//! again); the figures before equalization sit beside them.
+//! What `formwork plan` reports: the `--json` object (assembled from the stages'
+//! results in [`from_stages`]), the caster's description of the worst spot, the
+//! warnings (in [`warnings`]), and (in [`summary`]) the human summary on stdout
+//! and the report's metric rows (the checks' texts are [`super::checks`]). Every
+//! "final" figure describes the design as written (after seam equalization,
+//! solved again); the figures before equalization sit beside them.
 
+mod from_stages;
 mod summary;
+mod warnings;
 
 pub(super) use summary::{metrics, write_human};
+pub(super) use warnings::warnings;
 
 use formwork::design::optimize::figures::Deviation;
 use formwork::design::optimize::robust::WalkBack;

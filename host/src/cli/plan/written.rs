@@ -1,23 +1,122 @@
-//! The stages `formwork plan` runs on the design it writes, after the seams are
-//! equalized: the seams measured as optimized (the fallback), the robustness and
-//! pour checks, and the rig plan.
+//! The stages `formwork plan` runs on the design it writes: seam equalization
+//! (or the seams measured as optimized, the fallback) and the solve of the
+//! equalized design, the robustness and pour checks, and the rig plan.
 
+use super::stages::Designed;
 use super::Args;
 use crate::cli::exit::{Exit, Failure};
+use crate::cli::progress::spinner;
 use formwork::design::optimize::OptimizeOptions;
 use formwork::design::pour::{pour, Pour, PourOptions};
 use formwork::design::robustness::{check, Robustness, RobustnessOptions};
+use formwork::design::settle::{settle, SettleError, Settled};
 use formwork::export::plan::{build_plan, PlanBuildError, PlanParams, PlanSource};
+use formwork::model::Design;
 use formwork::panels::equalize::EqualizeReport;
 use formwork::physics::Model;
 use formwork::solve::{Method, NewtonParams, Solver};
+use std::time::Instant;
+
+/// The design as written and its equilibrium: what every figure and file after
+/// equalization describes.
+pub(super) struct Written {
+    /// The last design before equalization with its seams equalized (or, with
+    /// `seams_fallback`, as optimized).
+    pub design: Design,
+    /// What equalization did (nothing moved with `seams_fallback`).
+    pub equalization: EqualizeReport,
+    /// Whether the seams were left as optimized
+    /// ([`formwork::design::optimize::robust::WalkBack::seams_fallback`]).
+    pub seams_fallback: bool,
+    /// Its full-fill equilibrium, warm started from the last one.
+    pub settled: Settled,
+}
+
+/// Seams equalized on the design that is written, after the supports'
+/// re-optimization has moved its panels for the last time, and the equalized
+/// design solved again from the last equilibrium: that solve is what every
+/// later figure and file describes.
+pub(super) fn equalize_and_settle(
+    designed: &Designed,
+    options: &OptimizeOptions,
+) -> Result<Written, Failure> {
+    let spin = spinner("equalizing seams");
+    let (last_design, last_predicted) = designed.last();
+    let best = &designed.found.best;
+    let mut design = last_design.clone();
+    // The walk-back's fallback (its design passes the robustness check only
+    // with the seams as optimized) holds for the design it checked: the one
+    // written without supports.
+    let seams_fallback = designed.supported.is_none() && best.walk_back.seams_fallback;
+    let equalization = if seams_fallback {
+        seams_as_optimized(&design)?
+    } else {
+        crate::cli::panels::equalize(&mut design)?
+    };
+    let settled = settle(&design, best.params.up, last_predicted, options).map_err(|e| {
+        let exit = match e {
+            SettleError::Solve(_) => Exit::NotConverged,
+            SettleError::Design(_) | SettleError::WarmStart { .. } => Exit::Io,
+        };
+        Failure::new(exit, "predicted shape", e)
+    })?;
+    spin.finish_and_clear();
+    Ok(Written {
+        design,
+        equalization,
+        seams_fallback,
+        settled,
+    })
+}
+
+/// The robustness and pour checks of the written design and the wall time of
+/// each, s.
+pub(super) struct Checks {
+    pub robustness: Robustness,
+    /// None with `--pour-steps 0`.
+    pub pour: Option<Pour>,
+    pub robustness_s: f64,
+    pub pour_s: f64,
+}
+
+/// The written design against a slightly different plaster density or fill
+/// level (three warm solves from its equilibrium), and filled level by level as
+/// the cast will be (whether it ends on the predicted equilibrium): two
+/// independent checks, run side by side.
+pub(super) fn check_written(
+    args: &Args,
+    written: &Written,
+    options: &OptimizeOptions,
+) -> Result<Checks, Failure> {
+    let spin = spinner("robustness and pour checks");
+    let (robustness, pour) = rayon::join(
+        || {
+            let t = Instant::now();
+            robustness_check(args, &written.settled, options)
+                .map(|r| (r, t.elapsed().as_secs_f64()))
+        },
+        || {
+            let t = Instant::now();
+            pour_check(args, &written.design, &written.settled, options)
+                .map(|p| (p, t.elapsed().as_secs_f64()))
+        },
+    );
+    let ((robustness, robustness_s), (pour, pour_s)) = (robustness?, pour?);
+    spin.finish_and_clear();
+    Ok(Checks {
+        robustness,
+        pour,
+        robustness_s,
+        pour_s,
+    })
+}
 
 /// The rig plan of the finished design at its full-fill equilibrium `full` (m), with
 /// each string's tension at ten fill levels by partial-fill forward solves.
 pub(super) fn rig_plan(
     name: &str,
     args: &Args,
-    design: &formwork::model::Design,
+    design: &Design,
     model: &Model,
     full: &[nalgebra::Point3<f64>],
     options: &OptimizeOptions,
@@ -45,9 +144,7 @@ pub(super) fn rig_plan(
 
 /// The seams of `design` measured and left as they are: what equalization
 /// would have started from, with nothing moved.
-pub(super) fn seams_as_optimized(
-    design: &formwork::model::Design,
-) -> Result<EqualizeReport, Failure> {
+fn seams_as_optimized(design: &Design) -> Result<EqualizeReport, Failure> {
     let r = crate::cli::panels::equalize(&mut design.clone())?;
     Ok(EqualizeReport {
         iterations: 0,
@@ -60,9 +157,9 @@ pub(super) fn seams_as_optimized(
 
 /// The robustness check of the written design ([`formwork::design::robustness`]);
 /// a perturbed solve that fails is reported in its case, not raised.
-pub(super) fn robustness_check(
+fn robustness_check(
     args: &Args,
-    settled: &formwork::design::settle::Settled,
+    settled: &Settled,
     options: &OptimizeOptions,
 ) -> Result<Robustness, Failure> {
     let failure = |e: &dyn std::fmt::Display| Failure::new(Exit::Io, "robustness check", e);
@@ -85,10 +182,10 @@ pub(super) fn robustness_check(
 /// The pour check of the written design ([`formwork::design::pour`]), from the
 /// target shape of its sewn mesh; None with `--pour-steps 0`. A level that does
 /// not converge is reported in the result, not raised.
-pub(super) fn pour_check(
+fn pour_check(
     args: &Args,
-    design: &formwork::model::Design,
-    settled: &formwork::design::settle::Settled,
+    design: &Design,
+    settled: &Settled,
     options: &OptimizeOptions,
 ) -> Result<Option<Pour>, Failure> {
     if args.pour_steps == 0 {

@@ -1,0 +1,97 @@
+//! The report assembled from what plan's stages produced, before the outputs
+//! are rendered: its warnings, files and the last two timings are filled in
+//! after.
+
+use super::{
+    supports_out, DeviationOut, EqualizationOut, ObjectiveOut, OrientationOut, PhysicsOut, Report,
+    Seconds, StabilityOut,
+};
+use crate::cli::plan::stages::Designed;
+use crate::cli::plan::written::{Checks, Written};
+use formwork::design::optimize::figures::Deviation;
+use formwork::design::optimize::OptimizeOptions;
+use formwork::design::sphere::to_angles;
+use formwork::mesh::TriMesh;
+
+impl Report {
+    /// The report of the plan of `file` on the working mesh `working`: the
+    /// optimizer's figures from `designed`, every final one from the design as
+    /// `written` and its `checks`; `seconds` (s) holds the stages run so far.
+    pub(in crate::cli::plan) fn new(
+        file: &str,
+        working: &TriMesh,
+        options: &OptimizeOptions,
+        designed: &Designed,
+        written: &Written,
+        checks: Checks,
+        seconds: Seconds,
+    ) -> Self {
+        let found = &designed.found;
+        let best = &found.best;
+        let up = best.params.up;
+        let (theta, phi) = to_angles(&up);
+        let settled = &written.settled;
+        let sewn = &designed.sewn;
+        let sewn_bvh = formwork::mesh::Bvh::new(sewn);
+        let (_, last_predicted) = designed.last();
+        Self {
+            file: file.to_string(),
+            vertices: working.positions.len(),
+            faces: working.faces.len(),
+            diag_m: working.diag(),
+            panels: written.design.panels.len(),
+            orientation: OrientationOut {
+                up: [up.x, up.y, up.z],
+                polar_rad: theta,
+                azimuth_rad: phi,
+                polar_deg: theta.to_degrees(),
+                azimuth_deg: phi.to_degrees(),
+            },
+            stability: StabilityOut::new(&found.stability, &designed.map),
+            physics: PhysicsOut::new(&options.physical),
+            objective: ObjectiveOut {
+                initial: best.initial_objective,
+                final_: best.final_objective,
+                initial_terms: best.initial_terms.into(),
+                final_terms: best.final_terms.into(),
+                written: settled.objective,
+                written_terms: settled.terms.into(),
+            },
+            deviation: DeviationOut {
+                naive: best.naive_deviation,
+                compensated: best.compensated_deviation,
+                optimized: best.deviation,
+                before_equalization: Deviation::measure(sewn, &sewn_bvh, last_predicted),
+                final_: settled.deviation,
+            },
+            seam_mismatch_max_m: written.equalization.mismatch_after_m,
+            equalization: EqualizationOut {
+                report: written.equalization.clone(),
+                fallback: written.seams_fallback,
+                warm_started: settled.warm_started,
+                shape_moved_m: settled.moved_m,
+                newton_iterations: settled.equilibrium.stats.iterations,
+            },
+            wrinkle_area_fraction: settled.wrinkles.area_fraction,
+            wrinkle_area_fraction_optimized: best.wrinkle_area_fraction,
+            iterations: best.iterations,
+            forward_solves: best.forward_solves,
+            stop: best.stop,
+            remeshes: best.remeshes.len(),
+            remeshes_kept: best.remeshes.iter().filter(|r| r.kept).count(),
+            orientation_holds: best.orientation_holds,
+            compensation: best.compensation.clone(),
+            walk_back: best.walk_back.clone(),
+            runs: found.runs.clone(),
+            supports: designed
+                .supported
+                .as_ref()
+                .map(|s| supports_out(s, settled, sewn, &sewn_bvh)),
+            robustness: checks.robustness,
+            pour: checks.pour,
+            warnings: Vec::new(),
+            files: Vec::new(),
+            seconds,
+        }
+    }
+}
