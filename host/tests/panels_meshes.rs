@@ -67,3 +67,38 @@ fn letters_with_the_default_count_are_injective_with_bounded_stretch() {
         run(name, None);
     }
 }
+
+/// The hand and the bunny at plan's working resolution (about 3000 vertices) and
+/// plan's 8 panels: their fingers and ears split the panels many times, and
+/// without the merge of fragments 15 of the hand's 51 panels had under 20
+/// triangles and two of the bunny's 33 one triangle. Every panel now holds at
+/// least the merge's share of the surface.
+#[test]
+fn curved_models_leave_no_fragment_panels() {
+    use formwork::mesh::{remesh, RemeshOptions};
+    for name in ["hand.off", "bunny.off"] {
+        let Some(mesh) = load_scaled(name) else {
+            return;
+        };
+        let working = remesh(&mesh, &RemeshOptions::default()).unwrap().mesh;
+        let mut params = PanelParams::default();
+        params.vsa.target = Target::Count(8);
+        let (design, report) = make_panels(&working, &params).unwrap();
+        check_invariants(&design, &report);
+        let total: f64 = report.panels.iter().map(|p| p.area_3d_m2).sum();
+        let least = report
+            .panels
+            .iter()
+            .map(|p| p.area_3d_m2 / total)
+            .fold(f64::INFINITY, f64::min);
+        eprintln!(
+            "{name}: {} panels, the smallest {:.2} % of the surface",
+            design.panels.len(),
+            100.0 * least
+        );
+        assert!(least >= params.min_panel_area_rel, "{name}: {least}");
+        for p in &report.panels {
+            assert!(p.max_stretch <= STRETCH_BOUND && p.min_stretch >= 1.0 / STRETCH_BOUND);
+        }
+    }
+}

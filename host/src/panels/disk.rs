@@ -82,7 +82,8 @@ pub fn region_topologies(
         .collect()
 }
 
-fn region_topology(
+/// Topology of the region made of `faces` (ascending) under `labels`.
+pub fn region_topology(
     mesh: &TriMesh,
     topo: &Topology,
     labels: &[usize],

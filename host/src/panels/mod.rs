@@ -5,13 +5,15 @@
 //! [`make_panels`] runs the whole stage: VSA ([`vsa`]) to a count or an error bound,
 //! label clean-up and disk enforcement ([`disk`]), seam straightening ([`smooth`]),
 //! flattening ([`flatten`]) with every panel checked for flips, boundary overlap and
-//! stretch ([`metrics`]) — a panel that fails is split and flattened again — and seam
-//! extraction ([`seams`]). The result is a [`Design`] and a [`PanelReport`].
+//! stretch ([`metrics`]) — a panel that fails is split and flattened again, and a
+//! fragment too small to cut is merged into a neighbour that can take it
+//! ([`merge`]) — and seam extraction ([`seams`]). The result is a [`Design`] and a [`PanelReport`].
 //! [`equalize`] is applied where a design is finished (after optimization), not here.
 
 pub mod disk;
 pub mod equalize;
 pub mod flatten;
+pub mod merge;
 pub mod metrics;
 pub mod remesh;
 pub mod report;
@@ -28,7 +30,7 @@ use flatten::{FlattenError, FlattenParams, Patch};
 use metrics::FlatMetrics;
 pub use report::{PanelInfo, PanelReport, SeamSummary};
 use smooth::SmoothParams;
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 use vsa::{Target, VsaParams};
 
 /// Every tunable of the panel stage.
@@ -42,6 +44,10 @@ pub struct PanelParams {
     pub smooth: SmoothParams,
     /// A panel whose principal stretches leave [1/s, s] is split (default 1.2).
     pub max_stretch: f64,
+    /// A panel smaller than this fraction of the surface area is merged into a
+    /// neighbour where the union passes the checks ([`merge`]; default 0.005:
+    /// 28 cm² of the 0.55 m² of the bunny at 0.5 m). Dimensionless; 0 merges nothing.
+    pub min_panel_area_rel: f64,
 }
 
 impl Default for PanelParams {
@@ -51,6 +57,7 @@ impl Default for PanelParams {
             flatten: FlattenParams::default(),
             smooth: SmoothParams::default(),
             max_stretch: 1.2,
+            min_panel_area_rel: 0.005,
         }
     }
 }
@@ -99,8 +106,9 @@ fn acceptable(m: &FlatMetrics, max_stretch: f64) -> bool {
         && m.min_stretch >= 1.0 / max_stretch
 }
 
-/// Flattens every region, splitting those that fail until all pass. Flattenings are
-/// cached by face set, so only the regions a split touched are redone.
+/// Flattens every region, splitting those that fail until all pass, then merges
+/// fragments ([`merge`]) one at a time while one can be merged. Flattenings are
+/// cached by face set, so only the regions a split or a merge touched are redone.
 fn flatten_all(
     mesh: &TriMesh,
     topo: &Topology,
@@ -109,6 +117,8 @@ fn flatten_all(
     params: &PanelParams,
 ) -> Result<(usize, Vec<RegionTopology>, Vec<Flat>), PanelError> {
     let mut cache: HashMap<Vec<usize>, Flat> = HashMap::new();
+    let mut unmergeable: HashSet<Vec<usize>> = HashSet::new();
+    let min_area = params.min_panel_area_rel * mesh.area();
     loop {
         let tops = region_topologies(mesh, topo, labels, count);
         let mut failed = Vec::new();
@@ -116,29 +126,34 @@ fn flatten_all(
             if cache.contains_key(&top.faces) {
                 continue;
             }
-            let patch = patch_of(mesh, top);
-            let result = flatten::flatten(&patch, &params.flatten);
-            let flat = match result {
-                Ok(uv) => {
-                    let m = metrics::measure(&patch, &uv);
-                    Some((uv.iter().map(|p| [p.x, p.y]).collect::<Vec<_>>(), m))
+            match flatten_region(mesh, top, params)? {
+                Some(flat) => {
+                    cache.insert(top.faces.clone(), flat);
                 }
-                Err(cause) if top.faces.len() == 1 => {
-                    return Err(PanelError::Unflattenable {
-                        face: top.faces[0],
-                        cause,
-                    })
-                }
-                Err(_) => None,
-            };
-            match flat {
-                Some((uv, m)) if acceptable(&m, params.max_stretch) || top.faces.len() == 1 => {
-                    cache.insert(top.faces.clone(), (uv, m));
-                }
-                _ => failed.push(r),
+                None => failed.push(r),
             }
         }
         if failed.is_empty() {
+            let merge = merge::find_merge(mesh, topo, labels, &tops, min_area, |union| {
+                if unmergeable.contains(&union.faces) {
+                    return false;
+                }
+                match flatten_region(mesh, union, params) {
+                    Ok(Some(flat)) => {
+                        cache.insert(union.faces.clone(), flat);
+                        true
+                    }
+                    _ => {
+                        unmergeable.insert(union.faces.clone());
+                        false
+                    }
+                }
+            });
+            if let Some(m) = merge {
+                tracing::debug!(from = m.from, into = m.into, "merging a small panel");
+                count = merge::apply(labels, &m, count);
+                continue;
+            }
             let flats = tops.iter().map(|t| cache[&t.faces].clone()).collect();
             return Ok((count, tops, flats));
         }
@@ -153,6 +168,29 @@ fn flatten_all(
         }
         count = enforce_disks(mesh, topo, labels, count);
     }
+}
+
+/// Flattens one region and checks it: None when it fails the checks (or its
+/// flattening fails) and has more than one face, which can be split.
+fn flatten_region(
+    mesh: &TriMesh,
+    top: &RegionTopology,
+    params: &PanelParams,
+) -> Result<Option<Flat>, PanelError> {
+    let patch = patch_of(mesh, top);
+    let uv = match flatten::flatten(&patch, &params.flatten) {
+        Ok(uv) => uv,
+        Err(cause) if top.faces.len() == 1 => {
+            return Err(PanelError::Unflattenable {
+                face: top.faces[0],
+                cause,
+            })
+        }
+        Err(_) => return Ok(None),
+    };
+    let m = metrics::measure(&patch, &uv);
+    let ok = acceptable(&m, params.max_stretch) || top.faces.len() == 1;
+    Ok(ok.then(|| (uv.iter().map(|p| [p.x, p.y]).collect(), m)))
 }
 
 /// Renumbers regions by their smallest face, so panel ids do not depend on the order
