@@ -3,6 +3,7 @@
 //! search's settings they make.
 
 use crate::cli::intake_args::IntakeArgs;
+use formwork::design::objective::Weights;
 use formwork::design::optimize::{forward_method, OptimizeOptions};
 use formwork::design::race::RaceParams;
 use formwork::design::sampling::SamplingParams;
@@ -116,8 +117,45 @@ pub struct Args {
           default_value_t = formwork::design::optimize::SCREEN_ITERATIONS as u32,
           value_parser = clap::value_parser!(u32).range(0..=10000))]
     pub walk_back_iterations: u32,
+    /// Objective weight of one term, `TERM=W` (repeatable): deviation (default
+    /// 0.005), stability (0.05), seam_length (1), seam_smoothness (0.03) or
+    /// span (0.005), the paper's. The terms are scale-free, so a weight means
+    /// the same for a 0.3 m or a 3 m model. Dimensionless, finite, ≥ 0.
+    #[arg(long = "weight", value_name = "TERM=W", value_parser = parse_weight)]
+    pub weights: Vec<(Term, f64)>,
     #[command(flatten)]
     pub supports: SupportArgs,
+}
+
+/// An objective term of `--weight`, by its name in the JSON report's `terms`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Term {
+    Deviation,
+    Stability,
+    SeamLength,
+    SeamSmoothness,
+    Span,
+}
+
+impl Term {
+    const NAMES: [(&'static str, Term); 5] = [
+        ("deviation", Term::Deviation),
+        ("stability", Term::Stability),
+        ("seam_length", Term::SeamLength),
+        ("seam_smoothness", Term::SeamSmoothness),
+        ("span", Term::Span),
+    ];
+
+    /// This term's weight in `w`.
+    fn weight(self, w: &mut Weights) -> &mut f64 {
+        match self {
+            Term::Deviation => &mut w.deviation,
+            Term::Stability => &mut w.stability,
+            Term::SeamLength => &mut w.seam_length,
+            Term::SeamSmoothness => &mut w.seam_smoothness,
+            Term::Span => &mut w.span,
+        }
+    }
 }
 
 impl Args {
@@ -137,6 +175,9 @@ impl Args {
             ),
             ..OptimizeOptions::compensated()
         };
+        for &(term, w) in &self.weights {
+            *term.weight(&mut options.weights) = w;
+        }
         options.physical.membrane = self.membrane;
         forward_method(&mut options.newton, self.membrane);
         options.physical.bending = self.bending;
@@ -212,5 +253,32 @@ fn parse_positive(s: &str) -> Result<f64, String> {
         Ok(v)
     } else {
         Err(format!("must be a positive length in metres, got {v}"))
+    }
+}
+
+fn parse_weight(s: &str) -> Result<(Term, f64), String> {
+    let (name, value) = s
+        .split_once('=')
+        .ok_or_else(|| format!("expected TERM=W, got {s:?}"))?;
+    let term = Term::NAMES
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|&(_, t)| t)
+        .ok_or_else(|| {
+            let names: Vec<&str> = Term::NAMES.iter().map(|(n, _)| *n).collect();
+            format!(
+                "unknown term {name:?}: expected one of {}",
+                names.join(", ")
+            )
+        })?;
+    let w: f64 = value
+        .parse()
+        .map_err(|e| format!("weight of {name}: {e}"))?;
+    if w.is_finite() && w >= 0.0 {
+        Ok((term, w))
+    } else {
+        Err(format!(
+            "weight of {name} must be finite and at least 0, got {w}"
+        ))
     }
 }

@@ -132,6 +132,8 @@ impl PhysicsOut {
     }
 }
 
+/// The five objective terms (normalized, unweighted) or their weights;
+/// dimensionless.
 #[derive(Serialize)]
 pub(super) struct TermsOut {
     deviation: f64,
@@ -139,6 +141,18 @@ pub(super) struct TermsOut {
     seam_length: f64,
     seam_smoothness: f64,
     span: f64,
+}
+
+impl From<formwork::design::objective::Weights> for TermsOut {
+    fn from(w: formwork::design::objective::Weights) -> Self {
+        Self {
+            deviation: w.deviation,
+            stability: w.stability,
+            seam_length: w.seam_length,
+            seam_smoothness: w.seam_smoothness,
+            span: w.span,
+        }
+    }
 }
 
 impl From<formwork::design::objective::Terms> for TermsOut {
@@ -164,6 +178,8 @@ pub(super) struct ObjectiveOut {
     /// At the written design (plan's weights; supports and equalization included).
     pub written: f64,
     pub written_terms: TermsOut,
+    /// The weights of every objective above (`--weight`).
+    pub weights: TermsOut,
 }
 
 #[derive(Serialize)]

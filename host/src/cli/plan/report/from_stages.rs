@@ -56,6 +56,7 @@ impl Report {
                 final_terms: best.final_terms.into(),
                 written: settled.objective,
                 written_terms: settled.terms.into(),
+                weights: options.weights.into(),
             },
             deviation: DeviationOut {
                 naive: best.naive_deviation,

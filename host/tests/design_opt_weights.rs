@@ -1,0 +1,108 @@
+//! `formwork plan --weight TERM=W`: the weights reach the objective the plan
+//! reports (its written objective is the weighted sum of its written terms), and
+//! an unknown term or a negative weight is a usage error.
+
+mod export_support;
+
+use export_support::egg;
+use std::process::Command;
+
+fn plan(model: &std::path::Path, out: &std::path::Path, extra: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_formwork"))
+        .arg("plan")
+        .arg(model)
+        .args(["--json", "--out"])
+        .arg(out)
+        .args([
+            "--panels",
+            "4",
+            "--starts",
+            "1",
+            "--iterations",
+            "3",
+            "--resolution",
+            "300",
+            "--no-supports",
+        ])
+        .args(extra)
+        .output()
+        .unwrap()
+}
+
+/// The written objective of report `v` recomputed from its terms and weights.
+fn weighted_sum(v: &serde_json::Value) -> f64 {
+    let o = &v["objective"];
+    [
+        "deviation",
+        "stability",
+        "seam_length",
+        "seam_smoothness",
+        "span",
+    ]
+    .iter()
+    .map(|t| o["weights"][t].as_f64().unwrap() * o["written_terms"][t].as_f64().unwrap())
+    .sum()
+}
+
+#[test]
+fn given_weights_are_the_objective_s() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = egg(dir.path());
+    let run = |name: &str, extra: &[&str]| {
+        let o = plan(&model, &dir.path().join(name), extra);
+        assert!(
+            o.status.success(),
+            "stderr: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        serde_json::from_slice::<serde_json::Value>(&o.stdout).expect("one JSON object")
+    };
+    let paper = run("paper", &[]);
+    let w = &paper["objective"]["weights"];
+    assert_eq!(w["deviation"], 0.005);
+    assert_eq!(w["stability"], 0.05);
+    assert_eq!(w["seam_length"], 1.0);
+    assert_eq!(w["seam_smoothness"], 0.03);
+    assert_eq!(w["span"], 0.005);
+    let given = run(
+        "given",
+        &["--weight", "stability=0", "--weight", "deviation=0.02"],
+    );
+    let w = &given["objective"]["weights"];
+    assert_eq!(w["deviation"], 0.02);
+    assert_eq!(w["stability"], 0.0);
+    assert_eq!(w["span"], 0.005);
+    for v in [&paper, &given] {
+        let written = v["objective"]["written"].as_f64().unwrap();
+        let sum = weighted_sum(v);
+        assert!(
+            (written - sum).abs() <= 1e-9 * written.abs().max(1e-12),
+            "written {written} against Σ w·M {sum}"
+        );
+    }
+    assert!(
+        given["objective"]["written_terms"]["stability"]
+            .as_f64()
+            .unwrap()
+            > 0.0,
+        "a weight of 0 drops the term from the objective, not from the report"
+    );
+}
+
+#[test]
+fn an_unknown_term_or_a_negative_weight_is_a_usage_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = egg(dir.path());
+    for (arg, says) in [
+        ("stiffness=1", "unknown term \"stiffness\""),
+        ("span=-1", "weight of span must be finite and at least 0"),
+        ("span", "expected TERM=W"),
+        ("span=NaN", "weight of span must be finite"),
+    ] {
+        let o = plan(&model, &dir.path().join("out"), &["--weight", arg]);
+        assert_eq!(o.status.code(), Some(2), "{arg}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(says), "{arg}: {err}");
+        assert!(!dir.path().join("out").exists(), "{arg}: nothing written");
+    }
+}
