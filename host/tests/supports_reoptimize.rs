@@ -79,8 +79,11 @@ fn slab_on_legs_gets_a_plate_under_the_slab_and_deviates_1_5x_less() {
         offset * 1e3,
         under.load_full_n
     );
+    // The slab sags onto the plate, which the re-optimization moves by a few
+    // millimetres (−2.0 mm on 37 panels, −2.6 mm on the 31 left once the
+    // fragments on the legs are merged), not by centimetres.
     assert!(
-        offset.abs() < 2e-3,
+        offset.abs() < 3e-3,
         "the plate stays at the slab's underside"
     );
     assert!(offset != 0.0, "its offset is a variable");

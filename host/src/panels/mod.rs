@@ -280,7 +280,18 @@ pub fn make_panels(
             let mid = lo + (hi - lo) / 2;
             let mut p = params.clone();
             p.vsa.target = Target::Count(mid);
-            let trial = build(mesh, &topo, &p)?;
+            // A count whose cascade cuts a region down to one triangle that
+            // cannot be flattened (a seam slid flat across it) is one that
+            // needs a raise; the result in hand stays valid.
+            let trial = match build(mesh, &topo, &p) {
+                Ok(trial) => trial,
+                Err(e @ PanelError::Unflattenable { .. }) => {
+                    tracing::debug!(count = mid, %e, "panel count skipped");
+                    lo = mid + 1;
+                    continue;
+                }
+                Err(e) => return Err(e),
+            };
             if trial.count <= mid {
                 hi = mid;
             } else {
