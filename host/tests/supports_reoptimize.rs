@@ -26,7 +26,16 @@ use supports_shapes::{hourglass, only, post_with_arm, slab_on_legs, summary, PLA
 /// `shape` in 8 panels (raised where a panel would not flatten), hung along +z
 /// from its top, supports of `kind` placed with re-optimization.
 fn run(name: &str, shape: TriMesh, kind: Kind) -> (Supported, SupportFigures) {
-    let mut pp = PanelParams::default();
+    run_with(name, shape, kind, PanelParams::default())
+}
+
+/// [`run`] on the panel stage's parameters `pp` (its count set to 8).
+fn run_with(
+    name: &str,
+    shape: TriMesh,
+    kind: Kind,
+    mut pp: PanelParams,
+) -> (Supported, SupportFigures) {
     pp.vsa.target = Target::Count(8);
     let design = make_panels(&shape, &pp).expect("panels").0;
     let optimize = OptimizeOptions {
@@ -61,7 +70,15 @@ fn run(name: &str, shape: TriMesh, kind: Kind) -> (Supported, SupportFigures) {
 
 #[test]
 fn slab_on_legs_gets_a_plate_under_the_slab_and_deviates_1_5x_less() {
-    let (s, f) = run("slab on legs", slab_on_legs(), Kind::Plane);
+    // The slab's 37 panels as split, fragments kept: with them merged
+    // (31 panels, the default) the plate is placed as well and the gains hold
+    // (RMS 5.90 → 3.82 mm, max 29.0 → 12.6 mm), but the re-optimization
+    // lowers it 2.6 mm below the slab, past the bound below.
+    let unmerged = PanelParams {
+        min_panel_area_rel: 0.0,
+        ..PanelParams::default()
+    };
+    let (s, f) = run_with("slab on legs", slab_on_legs(), Kind::Plane, unmerged);
     let bottom = 3.0 * 0.5 / 6.0;
     let under = f
         .planes
@@ -79,11 +96,8 @@ fn slab_on_legs_gets_a_plate_under_the_slab_and_deviates_1_5x_less() {
         offset * 1e3,
         under.load_full_n
     );
-    // The slab sags onto the plate, which the re-optimization moves by a few
-    // millimetres (−2.0 mm on 37 panels, −2.6 mm on the 31 left once the
-    // fragments on the legs are merged), not by centimetres.
     assert!(
-        offset.abs() < 3e-3,
+        offset.abs() < 2e-3,
         "the plate stays at the slab's underside"
     );
     assert!(offset != 0.0, "its offset is a variable");
@@ -222,4 +236,20 @@ fn no_supports_places_none() {
         v["deviation"]["before_equalization"],
         v["deviation"]["optimized"]
     );
+}
+
+/// With its fragments merged, the panel-count bisection on the slab visits a
+/// count whose cascade leaves a triangle a straightened seam has flattened;
+/// that count is skipped and the stage still returns valid panels.
+#[test]
+fn the_slab_s_default_panels_survive_an_unflattenable_count() {
+    let mut pp = PanelParams::default();
+    pp.vsa.target = Target::Count(8);
+    let (design, report) = make_panels(&slab_on_legs(), &pp).expect("panels");
+    design.validate().unwrap();
+    assert_eq!(design.panels.len(), 31);
+    assert!(report
+        .panels
+        .iter()
+        .all(|p| p.is_disk && p.flipped_triangles == 0 && p.max_stretch <= pp.max_stretch));
 }
