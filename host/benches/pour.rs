@@ -24,7 +24,6 @@ use std::process::Command;
 use formwork::design::optimize::OptimizeOptions;
 use formwork::design::pour::{pour, Pour, PourOptions};
 use formwork::design::settle::settle;
-use formwork::export::from_design::target_mesh;
 use formwork::model::Design;
 use formwork::physics::MembraneModel;
 use formwork::solve::Solver;
@@ -157,7 +156,7 @@ fn main() {
         let mut options = OptimizeOptions::compensated();
         options.physical.membrane = membrane;
         let settled = settle(&design, up, &predicted(&dir), &options).unwrap();
-        let target = target_mesh(&design);
+        let target = design.mesh.to_trimesh();
         let run = |&(steps, waypoint_iterations): &(usize, Option<usize>)| {
             let mut solver = Solver::new(&settled.model).unwrap();
             let c0 = process_cpu_seconds();

@@ -16,6 +16,8 @@ mod validate;
 
 pub use support_check::{SupportField, SupportId, SupportRef, ValueProblem, UNIT_NORMAL_TOLERANCE};
 
+use crate::mesh::TriMesh;
+use nalgebra::Point3;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -98,6 +100,16 @@ pub struct SewnMesh {
     pub positions: Vec<[f64; 3]>,
     /// Triangles as indices into `positions`, counter-clockwise seen from outside.
     pub faces: Vec<[usize; 3]>,
+}
+
+impl SewnMesh {
+    /// The surface as a [`TriMesh`], m.
+    pub fn to_trimesh(&self) -> TriMesh {
+        TriMesh::new(
+            self.positions.iter().map(|p| Point3::from(*p)).collect(),
+            self.faces.clone(),
+        )
+    }
 }
 
 /// One flat fabric panel.

@@ -10,7 +10,6 @@
 mod meshes_support;
 
 use formwork::design::optimize::figures::Deviation;
-use formwork::export::from_design::target_mesh;
 use formwork::mesh::Bvh;
 use formwork::model::Design;
 use formwork::rig::plan::RigPlan;
@@ -104,7 +103,7 @@ fn plan_through_a_remesh_writes_outputs_of_the_remeshed_design() {
     assert!(plan.suspension.points_m.len() >= 3);
     assert!(plan.fill.volume_m3 > 0.0);
 
-    let target = target_mesh(&design);
+    let target = design.mesh.to_trimesh();
     let written = Deviation::measure(&target, &Bvh::new(&target), &predicted);
     let reported = v["deviation"]["final"]["max_m"].as_f64().unwrap();
     assert!(

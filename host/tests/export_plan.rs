@@ -174,7 +174,7 @@ fn plane_support_of_a_design_is_posed_in_the_rig_frame() {
     let up = Unit::new_normalize(Vector3::z());
     let params = problem.params_of(&design, up);
     let model = problem.model(&params, &problem.suspended(&up)).unwrap();
-    let x0 = formwork::export::from_design::target_mesh(&design).positions;
+    let x0 = design.mesh.to_trimesh().positions;
     let (full, plan) = solve_and_plan("sphere on a plate", &design, &model, &x0);
     assert_eq!(plan.planes.len(), 1);
     let PlanePlan {

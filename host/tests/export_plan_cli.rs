@@ -10,7 +10,6 @@ mod export_support;
 
 use export_support::{chromium, egg, missing, peer_check, python_with_ezdxf};
 use formwork::design::optimize::figures::Deviation;
-use formwork::export::from_design::target_mesh;
 use formwork::mesh::Bvh;
 use formwork::model::Design;
 use formwork::rig::plan::RigPlan;
@@ -119,7 +118,7 @@ fn plan_writes_plan_json_patterns_shape_and_report_into_out() {
     let design = Design::load(&out.join("design.json")).unwrap();
     // The final figures describe the written shape: predicted.obj measured
     // against design.json's target gives the reported final deviation.
-    let target = target_mesh(&design);
+    let target = design.mesh.to_trimesh();
     let written = Deviation::measure(
         &target,
         &Bvh::new(&target),

@@ -55,7 +55,7 @@ pub fn plan_design(
     pp.vsa.target = Target::Count(8);
     let (design, _) = make_panels(&working, &pp).unwrap();
     let map = StabilityMap::compute(
-        &formwork::export::from_design::target_mesh(&design),
+        &design.mesh.to_trimesh(),
         &MapParams {
             epsilon_rel,
             ..MapParams::default()

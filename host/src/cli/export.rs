@@ -5,7 +5,7 @@ use super::exit::{Exit, Failure};
 use super::output::emit;
 use super::Ctx;
 use formwork::design::stability_map::{MapParams, StabilityMap};
-use formwork::export::from_design::{pattern_input, target_mesh};
+use formwork::export::from_design::pattern_input;
 use formwork::export::layout::LayoutParams;
 use formwork::export::pattern::PatternParams;
 use formwork::export::report::{stability_samples, Metric};
@@ -91,7 +91,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
     let design = Design::load(&args.design).map_err(|e| design_failure(&args.design, e))?;
     let shown = args.design.display().to_string();
     let input = pattern_input(&design).map_err(|e| Failure::new(Exit::Invalid, &shown, e))?;
-    let target = target_mesh(&design);
+    let target = design.mesh.to_trimesh();
     let name = args
         .design
         .file_stem()

@@ -1,12 +1,12 @@
 //! Directions on the unit sphere: the Fibonacci sampling of the orientation space,
-//! spherical angles, tangent frames and the logarithmic map used to fit normal
-//! distributions to sets of orientations.
+//! spherical angles, tangent frames, the logarithmic map, and the normal
+//! distribution fitted through it to a set of orientations ([`SphericalNormal`]).
 //!
 //! Orientations are unit vectors `d` in the model frame (`d` = up during the cast).
 //! Angles are radians: the polar angle θ ∈ [0, π] is measured from +z, the azimuth
 //! φ ∈ (−π, π] from +x towards +y, so d = (sin θ cos φ, sin θ sin φ, cos θ).
 
-use nalgebra::{Unit, Vector2, Vector3};
+use nalgebra::{Matrix2, Unit, Vector2, Vector3};
 use std::f64::consts::PI;
 
 /// `n` nearly uniform directions on the unit sphere (the spherical Fibonacci lattice).
@@ -138,6 +138,51 @@ pub fn log_map(
         return Vector2::zeros();
     }
     t * (s.atan2(c) / s)
+}
+
+/// A normal distribution on the sphere, in the tangent plane at its mean direction.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SphericalNormal {
+    mean: Unit<Vector3<f64>>,
+    frame: (Vector3<f64>, Vector3<f64>),
+    precision: Matrix2<f64>,
+}
+
+impl SphericalNormal {
+    /// Fits `points` (unit vectors, at least one, not summing to zero) with the
+    /// covariance floor σ_min (rad); `None` when the points have no mean direction.
+    pub fn fit(points: &[Vector3<f64>], sigma_min: f64) -> Option<Self> {
+        let mean = Unit::try_new(points.iter().sum::<Vector3<f64>>(), 1e-12)?;
+        let frame = tangent_frame(&mean);
+        let logs: Vec<_> = points.iter().map(|p| log_map(&mean, &frame, p)).collect();
+        let centre = logs.iter().sum::<nalgebra::Vector2<f64>>() / logs.len() as f64;
+        let mut cov = Matrix2::identity() * sigma_min * sigma_min;
+        for v in &logs {
+            let r = v - centre;
+            cov += r * r.transpose() / logs.len() as f64;
+        }
+        Some(Self {
+            mean,
+            frame,
+            precision: cov.try_inverse()?,
+        })
+    }
+
+    /// An isotropic normal of standard deviation σ (rad) about `mean`.
+    pub fn isotropic(mean: &Vector3<f64>, sigma: f64) -> Self {
+        let mean = Unit::new_normalize(*mean);
+        Self {
+            frame: tangent_frame(&mean),
+            mean,
+            precision: Matrix2::identity() / (sigma * sigma),
+        }
+    }
+
+    /// exp(−½ vᵀ Σ⁻¹ v) at the unit vector `d`, in [0, 1] (1 at the mean).
+    pub fn weight(&self, d: &Vector3<f64>) -> f64 {
+        let v = log_map(&self.mean, &self.frame, d);
+        (-0.5 * (v.transpose() * self.precision * v)[(0, 0)]).exp()
+    }
 }
 
 #[cfg(test)]

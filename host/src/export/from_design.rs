@@ -9,9 +9,8 @@ use super::notches::seam_letter;
 use super::pattern::{
     AttachmentInput, CableInput, PanelOutline, PatternInput, SeamInput, SeamSide,
 };
-use crate::mesh::TriMesh;
 use crate::model::{Design, Panel};
-use nalgebra::{Point2, Point3};
+use nalgebra::Point2;
 use std::collections::HashMap;
 
 /// A design whose panels or seams cannot be drawn.
@@ -99,19 +98,6 @@ pub fn boundary_loop(panel: &Panel) -> Result<Vec<usize>, DesignShapeError> {
         )));
     }
     Ok(lp)
-}
-
-/// The sewn (target) surface as a [`TriMesh`], m.
-pub fn target_mesh(design: &Design) -> TriMesh {
-    TriMesh::new(
-        design
-            .mesh
-            .positions
-            .iter()
-            .map(|p| Point3::from(*p))
-            .collect(),
-        design.mesh.faces.clone(),
-    )
 }
 
 /// The first panel (lowest id) holding sewn vertex `v`, and its 2-D position there.

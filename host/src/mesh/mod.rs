@@ -13,6 +13,7 @@ pub mod hausdorff;
 pub mod intake;
 pub mod primitives;
 pub mod remesh;
+pub mod symmetry;
 pub mod topology;
 pub mod write;
 

@@ -49,6 +49,11 @@ pub struct Args {
     #[arg(long, value_name = "N", default_value_t = 2,
           value_parser = clap::value_parser!(u32).range(1..=10_000))]
     pub race_after: u32,
+    /// Run a start even when a symmetry of the target (a mirror, a half turn
+    /// or the inversion about its centroid) maps an earlier start onto it; by
+    /// default such a twin is skipped and the next distinct orientation runs.
+    #[arg(long)]
+    pub run_twins: bool,
     /// Accepted optimizer iterations per start at most (the default keeps a
     /// ~3000-vertex plan near a minute on two cores).
     #[arg(long, value_name = "N", default_value_t = 20,
@@ -200,6 +205,7 @@ impl Args {
         SamplingParams {
             max_runs: self.starts as usize,
             rescue_runs: self.rescue_starts as usize,
+            skip_twins: !self.run_twins,
             race: RaceParams {
                 after: self.race_after as usize,
                 ratio: if self.race_ratio == 0.0 {

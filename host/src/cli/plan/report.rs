@@ -14,7 +14,7 @@ pub(super) use warnings::warnings;
 
 use formwork::design::optimize::figures::Deviation;
 use formwork::design::optimize::robust::WalkBack;
-use formwork::design::optimize::search::RunSummary;
+use formwork::design::optimize::search::{RunSummary, TwinSummary};
 use formwork::design::settle::Settled;
 use formwork::design::stability_map::{MapSample, StabilityMap};
 use formwork::mesh::TriMesh;
@@ -290,6 +290,9 @@ pub(super) struct Report {
     /// supports and equalization) and the iterations it walked back.
     pub walk_back: WalkBack,
     pub runs: Vec<RunSummary>,
+    /// Starts not run because a symmetry of the target maps a run's start
+    /// onto them (`--run-twins` runs them).
+    pub twins: Vec<TwinSummary>,
     /// Null with --no-supports.
     pub supports: Option<SupportsOut>,
     /// The written design under a slightly different density or fill level.

@@ -10,7 +10,6 @@ use crate::cli::progress::spinner;
 use formwork::design::optimize::search::{search, SearchResult};
 use formwork::design::optimize::{OptimizeOptions, Optimized};
 use formwork::design::stability_map::{MapParams, StabilityMap};
-use formwork::export::from_design::target_mesh;
 use formwork::mesh::TriMesh;
 use formwork::model::Design;
 use formwork::panels::{make_panels, vsa::Target, PanelParams};
@@ -66,7 +65,7 @@ pub(super) fn stability_map(
         epsilon_rel: options.physical.epsilon_rel,
         ..MapParams::default()
     };
-    let sewn = target_mesh(design);
+    let sewn = design.mesh.to_trimesh();
     let map = StabilityMap::compute(&sewn, &map_params)
         .map_err(|e| Failure::new(Exit::Invalid, file, e))?;
     spin.finish_and_clear();

@@ -192,7 +192,7 @@ fn pour_check(
         return Ok(None);
     }
     let failure = |e: &dyn std::fmt::Display| Failure::new(Exit::Io, "pour check", e);
-    let target = formwork::export::from_design::target_mesh(design);
+    let target = design.mesh.to_trimesh();
     let mut solver = Solver::new(&settled.model).map_err(|e| failure(&e))?;
     let defaults = PourOptions::for_law(args.membrane);
     let o = PourOptions {

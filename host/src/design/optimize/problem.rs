@@ -11,7 +11,7 @@
 //! (D = bounding-box diagonal), held at their target positions, and the fill level
 //! h₀ = max over Ψ of x̂·d is the top of that rim.
 
-use nalgebra::{Point2, Point3, Unit, Vector2, Vector3};
+use nalgebra::{Point2, Unit, Vector2, Vector3};
 
 use crate::design::objective::layout::PanelLayout;
 use crate::design::objective::{self, Objective, ObjectiveError, Orientation, Weights};
@@ -134,15 +134,7 @@ pub struct Problem {
 impl Problem {
     /// The problem of `design` (assumed valid, see [`Design::validate`]).
     pub fn new(design: &Design, physical: Physical, weights: Weights) -> Self {
-        let target = TriMesh {
-            positions: design
-                .mesh
-                .positions
-                .iter()
-                .map(|p| Point3::new(p[0], p[1], p[2]))
-                .collect(),
-            faces: design.mesh.faces.clone(),
-        };
+        let target = design.mesh.to_trimesh();
         let layout = PanelLayout::of(design);
         let panel_ranges = design
             .panels

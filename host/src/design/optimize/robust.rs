@@ -47,7 +47,9 @@
 //! independent, and they run in their order shared with helper threads (one
 //! fewer than rayon's pool; the private module `ordered`), with the same
 //! verdicts, record and choice as one after the other. H at 0.5 m (plan's
-//! defaults, no supports, one plan at a time at low load): both ±x starts end
+//! defaults with `--run-twins`, no supports, one plan at a time at low load;
+//! by default the −x start is skipped as the +x one's twin, and the +x
+//! walk-back shares the batch with an upright start): both ±x starts end
 //! flagged and make all 18 checks (1.0–1.5 s each, every one flagged), and the
 //! second one's walk-back had a core alone once the first one's was over;
 //! shared with a helper, the ±x batch takes 59.7 s instead of 66.8 and the plan

@@ -15,15 +15,40 @@
 //! after the flagged ones: it is far behind a start of its batch, and is
 //! written only when every other start failed; it does not end the loop
 //! either, so while the others are flagged rescue starts still run.
+//!
+//! **Twins.** When a symmetry of the target (a mirror, a half turn or the
+//! inversion about its centroid, [`crate::mesh::symmetry`]) maps an earlier
+//! start onto a new one, the two problems are the same up to that map — the
+//! target, its suspension band and its fill level map over — except for the
+//! panels, which are cut before the search and need not be symmetric. The
+//! sampling skips such a start ([`crate::design::sampling`], twins), so a
+//! batch explores distinct orientations: H at 0.5 m used to run its two
+//! sideways starts (mirror images, objectives 0.00210 and 0.00214 after
+//! optimization), both flagged by the robustness check, before the upright
+//! ones. A design with supports has no twins (its supports are not mapped).
+//! The symmetry must hold to [`TWIN_TOLERANCE_REL`]; a twin nearly as stable
+//! as the next distinct start still runs ([`SamplingParams::twin_ratio`]).
 
-use nalgebra::{Unit, Vector3};
+use nalgebra::{Matrix3, Unit, Vector3};
 
 use super::figures::Deviation;
 use super::{optimize_in_race, OptimizeOptions, Optimized, StopReason};
 use crate::design::race::Lane;
-use crate::design::sampling::{sample_orientations, LocalRun, LocalSearch, SamplingParams};
+use crate::design::sampling::{sample, LocalRun, LocalSearch, SamplingParams};
 use crate::design::stability_map::{MapSample, StabilityMap};
+use crate::mesh::symmetry::{symmetry_between, Surface, Tolerance};
 use crate::model::{Design, Orientation};
+
+/// How far the vertices may land from the target surface under a symmetry
+/// for two starts to count as twins, shares of the bounding-box diagonal: 1 %
+/// at most and 0.3 % in root mean square. The letters' own asymmetries are
+/// larger (H's crossbar sits 2.3 % off its middle, the S is 4 % from a half
+/// turn); the sag of the chords of a remeshed curved surface is smaller (an
+/// ellipsoid of 300 working vertices: about 0.1 % in root mean square).
+pub const TWIN_TOLERANCE_REL: Tolerance = Tolerance {
+    max_m: 1e-2,
+    rms_m: 3e-3,
+};
 
 /// One run of the search, for reports.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
@@ -65,6 +90,19 @@ pub struct SearchResult {
     pub stability: MapSample,
     /// Every run, best first.
     pub runs: Vec<RunSummary>,
+    /// The starts skipped as twins of a run (module doc).
+    pub twins: Vec<TwinSummary>,
+}
+
+/// A start skipped as the twin of a run, for reports.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct TwinSummary {
+    /// Its orientation (unit vector).
+    pub start: [f64; 3],
+    /// Φ̂ there.
+    pub start_phi_hat: f64,
+    /// The start of the run it is the image of (unit vector).
+    pub twin_of: [f64; 3],
 }
 
 /// Why the search produced nothing.
@@ -83,6 +121,35 @@ pub enum SearchError {
 struct Local<'a> {
     design: &'a Design,
     options: &'a OptimizeOptions,
+    symmetry: Option<Symmetry>,
+}
+
+/// What [`LocalSearch::twin`] tests a map against: the target surface and
+/// the tolerance, and how far (rad) the map may carry one start from the
+/// other: the map's peak radius, within which two starts would be one peak.
+struct Symmetry {
+    surface: Surface,
+    tolerance: Tolerance,
+    max_angle: f64,
+}
+
+impl Symmetry {
+    /// None for a design with supports, which are not mapped.
+    fn of(design: &Design, map: &StabilityMap) -> Option<Self> {
+        let s = &design.supports;
+        if !(s.strings.is_empty() && s.cables.is_empty() && s.planes.is_empty()) {
+            return None;
+        }
+        let surface = Surface::new(design.mesh.to_trimesh());
+        Some(Self {
+            tolerance: Tolerance {
+                max_m: TWIN_TOLERANCE_REL.max_m * surface.diag(),
+                rms_m: TWIN_TOLERANCE_REL.rms_m * surface.diag(),
+            },
+            max_angle: map.params().peak_radius,
+            surface,
+        })
+    }
 }
 
 impl LocalSearch for Local<'_> {
@@ -116,6 +183,11 @@ impl LocalSearch for Local<'_> {
         outcome
             .as_ref()
             .is_ok_and(|o| o.walk_back.robust() != Some(false) && o.stop != StopReason::Outpaced)
+    }
+
+    fn twin(&self, a: &Vector3<f64>, b: &Vector3<f64>) -> Option<Matrix3<f64>> {
+        let s = self.symmetry.as_ref()?;
+        symmetry_between(&s.surface, a, b, &s.tolerance, s.max_angle)
     }
 }
 
@@ -162,11 +234,28 @@ pub fn search(
     sampling: &SamplingParams,
     options: &OptimizeOptions,
 ) -> Result<SearchResult, SearchError> {
-    let local = Local { design, options };
-    let mut candidates = sample_orientations(map, &local, sampling);
+    let local = Local {
+        design,
+        options,
+        symmetry: sampling
+            .skip_twins
+            .then(|| Symmetry::of(design, map))
+            .flatten(),
+    };
+    let sampled = sample(map, &local, sampling);
+    let mut candidates = sampled.runs;
     // Stable: each group keeps the sampling's order by objective.
     candidates.sort_by_key(|c| group(c.run.outcome.as_ref().map(Standing::of)));
     let samples = map.samples();
+    let twins = sampled
+        .twins
+        .iter()
+        .map(|t| TwinSummary {
+            start: samples[t.start_index].direction.into(),
+            start_phi_hat: samples[t.start_index].phi_hat,
+            twin_of: samples[t.of_start_index].direction.into(),
+        })
+        .collect();
     let mut runs = Vec::with_capacity(candidates.len());
     let mut best = None;
     let mut first_error = None;
@@ -216,6 +305,7 @@ pub fn search(
         stability: s,
         best,
         runs,
+        twins,
     })
 }
 

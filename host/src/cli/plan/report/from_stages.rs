@@ -84,6 +84,7 @@ impl Report {
             compensation: best.compensation.clone(),
             walk_back: best.walk_back.clone(),
             runs: found.runs.clone(),
+            twins: found.twins.clone(),
             supports: designed
                 .supported
                 .as_ref()

@@ -4,7 +4,7 @@
 use super::super::checks::{pour_line, robustness_lines, walk_back_line};
 use super::{Report, SupportsOut};
 use formwork::design::optimize::figures::Deviation;
-use formwork::design::optimize::search::RunSummary;
+use formwork::design::optimize::search::{RunSummary, TwinSummary};
 use formwork::design::optimize::StopReason;
 use formwork::export::report::Metric;
 use std::io::Write;
@@ -88,6 +88,19 @@ fn starts(runs: &[RunSummary]) -> String {
         .join("; ")
 }
 
+/// One clause per start skipped as a symmetric twin: where it is and whose
+/// image it is.
+fn twins(twins: &[TwinSummary]) -> String {
+    twins
+        .iter()
+        .map(|t| {
+            let ([x, y, z], [a, b, c]) = (t.start, t.twin_of);
+            format!("d₀ ({x:+.2}, {y:+.2}, {z:+.2}): a symmetry of the target maps ({a:+.2}, {b:+.2}, {c:+.2}) onto it")
+        })
+        .collect::<Vec<_>>()
+        .join("; ")
+}
+
 /// The report's metric rows.
 pub(in crate::cli::plan) fn metrics(r: &Report) -> Vec<Metric> {
     let mut out = vec![
@@ -113,6 +126,9 @@ pub(in crate::cli::plan) fn metrics(r: &Report) -> Vec<Metric> {
         Metric::new("physics", r.physics.describe()),
         Metric::new("starts (best first)", starts(&r.runs)),
     ]);
+    if !r.twins.is_empty() {
+        out.push(Metric::new("starts skipped as twins", twins(&r.twins)));
+    }
     if let Some(s) = &r.supports {
         out.push(Metric::new("deviation without supports", mm(&s.without)));
         out.push(Metric::new("deviation with supports", mm(&s.with)));

@@ -2,7 +2,7 @@
 //! as many threads as rayon's pool has: the walk-back's candidate checks
 //! ([`super`]) are independent of each other, and a flagged start's
 //! walk-back ran 18 of them (1.0–1.5 s each) on one core while the other had
-//! nothing left to do (H at 0.5 m: 15 s of the ±x batch).
+//! nothing left to do (H at 0.5 m with `--run-twins`: 15 s of the ±x batch).
 //!
 //! **How.** Items are handed out in their order, one at a time, from a shared
 //! counter, to the calling thread and to helper threads (one fewer than the

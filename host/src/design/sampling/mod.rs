@@ -28,21 +28,41 @@
 //! of its batch, or of the earlier batches' acceptable runs, at the race's
 //! checkpoint stops there.
 //!
+//! **Twins.** A search may know that the run from one start is the run from
+//! another mapped by a symmetry of the problem ([`LocalSearch::twin`]: a
+//! letter H hung from its left or its right side). With
+//! [`SamplingParams::skip_twins`] such a start is not run when a distinct one
+//! nearly as stable is left ([`SamplingParams::twin_ratio`] of its
+//! provisional Φ̂, and at τ): the twin counts as visited, the provisional
+//! prior is damped around it like a chosen start's, and once its origin has
+//! run the prior is damped with the normal fitted to the origin's path mapped
+//! by the symmetry, as if the twin had run itself. The batch's place goes to
+//! the distinct start. When only much less stable ones are left, the twin
+//! runs after all: the symmetry is the target's, and the panels (cut before
+//! the search) need not share it, so a twin is a second try at nearly the
+//! same problem — the star's twins end 2 % apart, and its next distinct start
+//! (Φ̂ 0.45 against 0.99) 30 % behind. Skipped twins are reported
+//! ([`Sampled::twins`]), never ranked.
+//!
 //! **Rescue runs.** A run's outcome may be unacceptable to its search
 //! ([`LocalSearch::acceptable`]: in the design search, a design near a
 //! snap-through). While no finished run is acceptable, the loop may go on past
 //! `max_runs` by up to `rescue_runs` more, still by the prior and still only
-//! while its maximum is at least τ. The letter H at 0.5 m shows why: its two
-//! most stable orientations (Φ̂ 1.0 and 0.99) hang it on its side, one leg a
-//! fluid-filled cantilever that folds when the pour stops 1 % short, and the
-//! next two (Φ̂ 0.99 and 0.98, upright) pass the check and deviate less (2.83 %
-//! of the diagonal at most against 4.05 %).
+//! while its maximum is at least τ. The letter H at 0.5 m showed why while its
+//! twins ran: its two most stable orientations (Φ̂ 1.0 and 0.99) hang it on
+//! either side, one leg a fluid-filled cantilever that folds when the pour
+//! stops 1 % short, and the next two (Φ̂ 0.99 and 0.98, upright) pass the check
+//! and deviate less (2.83 % of the diagonal at most against 4.05 %).
 
 use super::race::{Lane, Race, RaceParams};
-use super::sphere::{log_map, tangent_frame};
+use super::sphere::SphericalNormal;
 use super::stability_map::StabilityMap;
-use nalgebra::{Matrix2, Unit, Vector3};
+use nalgebra::{Matrix3, Vector3};
 use rayon::prelude::*;
+pub use twins::Twin;
+use twins::{distinct_alternative, twin_of};
+
+mod twins;
 use std::collections::VecDeque;
 
 /// One local search from a starting orientation.
@@ -59,6 +79,13 @@ pub trait LocalSearch: Sync {
     /// unless the search says otherwise.
     fn acceptable(&self, _outcome: &Self::Outcome) -> bool {
         true
+    }
+
+    /// An orthogonal map Q of directions with Q·`a` = `b` (unit vectors) under
+    /// which the run from `b` is the run from `a` mapped by Q, if the search
+    /// knows one; `None` (the default) treats every start as distinct.
+    fn twin(&self, _a: &Vector3<f64>, _b: &Vector3<f64>) -> Option<Matrix3<f64>> {
+        None
     }
 }
 
@@ -90,6 +117,12 @@ pub struct SamplingParams {
     pub sigma_min: Option<f64>,
     /// The race among a batch's runs ([`super::race`]). Default: off.
     pub race: RaceParams,
+    /// Whether a start the search calls a twin of an earlier one
+    /// ([`LocalSearch::twin`]) is skipped (module doc). Default: true.
+    pub skip_twins: bool,
+    /// A twin is skipped only for a distinct start whose provisional Φ̂ is at
+    /// least this share of the twin's. Default 0.8.
+    pub twin_ratio: f64,
 }
 
 impl Default for SamplingParams {
@@ -101,6 +134,8 @@ impl Default for SamplingParams {
             rescue_runs: 0,
             sigma_min: None,
             race: RaceParams::default(),
+            skip_twins: true,
+            twin_ratio: 0.8,
         }
     }
 }
@@ -118,57 +153,21 @@ pub struct Candidate<T> {
     pub run: LocalRun<T>,
 }
 
-/// A normal distribution on the sphere, in the tangent plane at its mean direction.
+/// What the sampling loop did.
 #[derive(Clone, Debug, PartialEq)]
-pub struct SphericalNormal {
-    mean: Unit<Vector3<f64>>,
-    frame: (Vector3<f64>, Vector3<f64>),
-    precision: Matrix2<f64>,
+pub struct Sampled<T> {
+    /// Every run, best first (smallest objective; ties by start order).
+    pub runs: Vec<Candidate<T>>,
+    /// The starts skipped as twins, in the order they came up.
+    pub twins: Vec<Twin>,
 }
 
-impl SphericalNormal {
-    /// Fits `points` (unit vectors, at least one, not summing to zero) with the
-    /// covariance floor σ_min (rad); `None` when the points have no mean direction.
-    pub fn fit(points: &[Vector3<f64>], sigma_min: f64) -> Option<Self> {
-        let mean = Unit::try_new(points.iter().sum::<Vector3<f64>>(), 1e-12)?;
-        let frame = tangent_frame(&mean);
-        let logs: Vec<_> = points.iter().map(|p| log_map(&mean, &frame, p)).collect();
-        let centre = logs.iter().sum::<nalgebra::Vector2<f64>>() / logs.len() as f64;
-        let mut cov = Matrix2::identity() * sigma_min * sigma_min;
-        for v in &logs {
-            let r = v - centre;
-            cov += r * r.transpose() / logs.len() as f64;
-        }
-        Some(Self {
-            mean,
-            frame,
-            precision: cov.try_inverse()?,
-        })
-    }
-
-    /// An isotropic normal of standard deviation σ (rad) about `mean`.
-    pub fn isotropic(mean: &Vector3<f64>, sigma: f64) -> Self {
-        let mean = Unit::new_normalize(*mean);
-        Self {
-            frame: tangent_frame(&mean),
-            mean,
-            precision: Matrix2::identity() / (sigma * sigma),
-        }
-    }
-
-    /// exp(−½ vᵀ Σ⁻¹ v) at the unit vector `d`, in [0, 1] (1 at the mean).
-    pub fn weight(&self, d: &Vector3<f64>) -> f64 {
-        let v = log_map(&self.mean, &self.frame, d);
-        (-0.5 * (v.transpose() * self.precision * v)[(0, 0)]).exp()
-    }
-
-    /// Multiplies `prior[i]` by 1 − weight(direction i).
-    pub fn damp(&self, map: &StabilityMap, prior: &mut [f64]) {
-        prior
-            .par_iter_mut()
-            .zip(map.samples().par_iter())
-            .for_each(|(p, s)| *p *= 1.0 - self.weight(&s.direction));
-    }
+/// Multiplies `prior[i]` by 1 − `normal`'s weight at direction i.
+pub(super) fn damp(normal: &SphericalNormal, map: &StabilityMap, prior: &mut [f64]) {
+    prior
+        .par_iter_mut()
+        .zip(map.samples().par_iter())
+        .for_each(|(p, s)| *p *= 1.0 - normal.weight(&s.direction));
 }
 
 /// Runs `local` from each of `starts` (lattice index, prior) on a thread of its
@@ -203,7 +202,7 @@ fn run_batch<L: LocalSearch>(
     })
 }
 
-fn argmax(values: &[f64]) -> usize {
+pub(super) fn argmax(values: &[f64]) -> usize {
     (0..values.len())
         .max_by(|&a, &b| values[a].total_cmp(&values[b]).then(b.cmp(&a)))
         .unwrap_or(0)
@@ -216,11 +215,40 @@ pub fn sample_orientations<L: LocalSearch>(
     local: &L,
     params: &SamplingParams,
 ) -> Vec<Candidate<L::Outcome>> {
+    sample(map, local, params).runs
+}
+
+/// The normal the prior is damped with after a run from sample `start` that
+/// visited `visited`, each direction mapped by `q`.
+fn path_normal(
+    map: &StabilityMap,
+    start: usize,
+    visited: &[Vector3<f64>],
+    q: &Matrix3<f64>,
+    sigma_min: f64,
+) -> SphericalNormal {
+    let mut path: Vec<Vector3<f64>> = visited.iter().map(|v| q * v).collect();
+    let start = q * map.samples()[start].direction;
+    path.push(start);
+    SphericalNormal::fit(&path, sigma_min)
+        .unwrap_or_else(|| SphericalNormal::isotropic(&start, sigma_min))
+}
+
+/// The sampling loop of the module doc: every run, and the twins it skipped.
+pub fn sample<L: LocalSearch>(
+    map: &StabilityMap,
+    local: &L,
+    params: &SamplingParams,
+) -> Sampled<L::Outcome> {
     let sigma_min = params.sigma_min.unwrap_or(2.0 * map.sphere().spacing());
     let batch = params.batch.max(1);
     let mut prior = map.phi_hat();
     let mut started = vec![false; prior.len()];
     let mut candidates: Vec<Candidate<L::Outcome>> = Vec::new();
+    let mut twins: Vec<Twin> = Vec::new();
+    // Every start run or chosen so far: (its order, lattice index).
+    let mut origins: Vec<(usize, usize)> = Vec::new();
+    let mut damped_twins = 0;
     // The smallest race post of an acceptable run so far.
     let mut baseline = f64::INFINITY;
     let limit = |candidates: &[Candidate<L::Outcome>]| {
@@ -239,11 +267,27 @@ pub fn sample_orientations<L: LocalSearch>(
             if provisional[i] < params.tau {
                 break;
             }
-            starts.push((i, prior[i]));
+            let d = map.samples()[i].direction;
+            let twin = if params.skip_twins {
+                twin_of(local, map, &origins, i)
+                    .filter(|_| distinct_alternative(local, map, &origins, &provisional, i, params))
+            } else {
+                None
+            };
+            match twin {
+                Some(t) => twins.push(t),
+                None => {
+                    origins.push((candidates.len() + starts.len(), i));
+                    starts.push((i, prior[i]));
+                }
+            }
             started[i] = true;
             provisional[i] = 0.0;
-            SphericalNormal::isotropic(&map.samples()[i].direction, map.params().peak_radius)
-                .damp(map, &mut provisional);
+            damp(
+                &SphericalNormal::isotropic(&d, map.params().peak_radius),
+                map,
+                &mut provisional,
+            );
         }
         if starts.is_empty() {
             break;
@@ -255,12 +299,8 @@ pub fn sample_orientations<L: LocalSearch>(
             if local.acceptable(&run.outcome) {
                 baseline = baseline.min(post.unwrap_or(f64::INFINITY));
             }
-            let mut visited = run.visited.clone();
-            visited.push(map.samples()[i].direction);
-            let normal = SphericalNormal::fit(&visited, sigma_min).unwrap_or_else(|| {
-                SphericalNormal::isotropic(&map.samples()[i].direction, sigma_min)
-            });
-            normal.damp(map, &mut prior);
+            let normal = path_normal(map, i, &run.visited, &Matrix3::identity(), sigma_min);
+            damp(&normal, map, &mut prior);
             candidates.push(Candidate {
                 order: candidates.len(),
                 start_index: i,
@@ -268,6 +308,20 @@ pub fn sample_orientations<L: LocalSearch>(
                 run,
             });
         }
+        // Every twin's run has finished now: an origin is an earlier run or one
+        // of this batch's.
+        for t in &twins[damped_twins..] {
+            let source = &candidates[t.of];
+            let normal = path_normal(
+                map,
+                source.start_index,
+                &source.run.visited,
+                &t.map,
+                sigma_min,
+            );
+            damp(&normal, map, &mut prior);
+        }
+        damped_twins = twins.len();
         for (p, s) in prior.iter_mut().zip(&started) {
             if *s {
                 *p = 0.0;
@@ -280,7 +334,10 @@ pub fn sample_orientations<L: LocalSearch>(
             .total_cmp(&b.run.objective)
             .then(a.order.cmp(&b.order))
     });
-    candidates
+    Sampled {
+        runs: candidates,
+        twins,
+    }
 }
 
 /// The prior-only local search, used where no forward simulation is available (the
