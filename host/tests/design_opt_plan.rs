@@ -97,11 +97,16 @@ fn plan_reports_the_issue_fields_and_writes_the_design() {
         "deviation",
         "seam_mismatch_max_m",
         "wrinkle_area_fraction",
+        "not_taut_area_fraction",
         "iterations",
         "forward_solves",
         "seconds",
     ] {
         assert!(v.get(key).is_some(), "missing {key}");
+    }
+    for key in ["wrinkle_area_fraction", "not_taut_area_fraction"] {
+        let share = v[key].as_f64().unwrap();
+        assert!((0.0..=1.0).contains(&share), "{key} {share}");
     }
     let up: Vec<f64> = v["orientation"]["up"]
         .as_array()

@@ -55,6 +55,9 @@ pub struct Settled {
     pub deviation: Deviation,
     /// Wrinkle flags and the wrinkle-prone share of the deformed area (§8.6).
     pub wrinkles: WrinkleMap,
+    /// Share of the rest area (0..1) the tension-field law finds wrinkled or
+    /// slack there ([`Model::not_taut_area_fraction`]).
+    pub not_taut_area_fraction: f64,
     /// Whether the warm start converged (false: solved from the target).
     pub warm_started: bool,
     /// Largest vertex distance between the warm start and the equilibrium, m.
@@ -133,6 +136,7 @@ fn solve(
     );
     Ok(Settled {
         wrinkles: predict_wrinkles(&point.model, x),
+        not_taut_area_fraction: point.model.not_taut_area_fraction(x),
         objective: point.eval.value,
         terms: point.eval.terms,
         deviation,

@@ -272,6 +272,9 @@ pub(super) struct Report {
     pub equalization: EqualizationOut,
     /// Of the written design.
     pub wrinkle_area_fraction: f64,
+    /// Share of the written design's rest area the tension-field law finds
+    /// wrinkled or slack (its own verdict, beside §8.6's stretch criterion).
+    pub not_taut_area_fraction: f64,
     /// Of the optimizer's result (before supports and equalization).
     pub wrinkle_area_fraction_optimized: f64,
     pub iterations: usize,

@@ -74,6 +74,7 @@ impl Report {
                 newton_iterations: settled.equilibrium.stats.iterations,
             },
             wrinkle_area_fraction: settled.wrinkles.area_fraction,
+            not_taut_area_fraction: settled.not_taut_area_fraction,
             wrinkle_area_fraction_optimized: best.wrinkle_area_fraction,
             iterations: best.iterations,
             forward_solves: best.forward_solves,

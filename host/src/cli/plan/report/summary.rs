@@ -136,7 +136,11 @@ pub(in crate::cli::plan) fn metrics(r: &Report) -> Vec<Metric> {
     }
     out.push(Metric::new(
         "wrinkle-prone area",
-        format!("{:.1} %", 100.0 * r.wrinkle_area_fraction),
+        format!(
+            "{:.1} % (§8.6); not taut under the tension field {:.1} %",
+            100.0 * r.wrinkle_area_fraction,
+            100.0 * r.not_taut_area_fraction
+        ),
     ));
     out.extend(
         robustness_lines(&r.robustness)
