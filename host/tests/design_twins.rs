@@ -93,6 +93,56 @@ fn the_sampling_loop_skips_mirror_images_and_fills_the_batch_with_distinct_start
     );
 }
 
+/// A search on a model every map of which is a symmetry (a sphere, say):
+/// every start is a twin of the first.
+struct Round;
+
+impl LocalSearch for Round {
+    type Outcome = ();
+    fn run(&self, start: &Vector3<f64>, lane: &Lane<'_>) -> LocalRun<()> {
+        Mirrored.run(start, lane)
+    }
+
+    fn twin(&self, _a: &Vector3<f64>, _b: &Vector3<f64>) -> Option<Matrix3<f64>> {
+        Some(Matrix3::identity())
+    }
+}
+
+/// When every start is a twin there is no distinct start to run instead, so
+/// the twins run and the loop is the paper's, ending as it does.
+#[test]
+fn when_every_start_is_a_twin_the_twins_run() {
+    let map = StabilityMap::compute(
+        &icosphere(0.2, 3),
+        &MapParams {
+            samples: 2000,
+            ..MapParams::default()
+        },
+    )
+    .unwrap();
+    let params = SamplingParams {
+        batch: 2,
+        max_runs: 3,
+        tau: 0.0,
+        ..SamplingParams::default()
+    };
+    let skipped = sample(&map, &Round, &params);
+    let paper = sample(
+        &map,
+        &Round,
+        &SamplingParams {
+            skip_twins: false,
+            ..params
+        },
+    );
+    assert!(skipped.twins.is_empty());
+    let key = |s: &formwork::design::sampling::Sampled<()>| {
+        s.runs.iter().map(|c| c.start_index).collect::<Vec<_>>()
+    };
+    assert_eq!(key(&skipped), key(&paper));
+    assert_eq!(skipped.runs.len(), 3);
+}
+
 /// `formwork plan MODEL --json --out OUT` on a small budget plus `extra`.
 fn plan(model: &std::path::Path, out: &std::path::Path, extra: &[&str]) -> serde_json::Value {
     let o = Command::new(env!("CARGO_BIN_EXE_formwork"))

@@ -41,10 +41,16 @@ pub(super) fn twin_of<L: LocalSearch>(
     })
 }
 
+/// Twins set aside at most while looking for a distinct start: a surface of
+/// revolution has a twin in every direction around its axis (36 peak radii of
+/// 10°), and each costs a symmetry test against every origin.
+const LOOKAHEAD: usize = 16;
+
 /// Whether, with twin `i` set aside, the provisional prior still holds a start
 /// that is not a twin and stands at least [`SamplingParams::twin_ratio`] times
 /// as high as `i` (and at τ, and above zero): the twins met on the way are
-/// set aside and damped around like chosen starts.
+/// set aside and damped around like chosen starts, [`LOOKAHEAD`] of them at
+/// most.
 pub(super) fn distinct_alternative<L: LocalSearch>(
     local: &L,
     map: &StabilityMap,
@@ -56,7 +62,7 @@ pub(super) fn distinct_alternative<L: LocalSearch>(
     let floor = params.tau.max(params.twin_ratio * provisional[i]);
     let mut rest = provisional.to_vec();
     let mut set_aside = i;
-    loop {
+    for _ in 0..LOOKAHEAD {
         rest[set_aside] = 0.0;
         damp(
             &SphericalNormal::isotropic(
@@ -67,7 +73,6 @@ pub(super) fn distinct_alternative<L: LocalSearch>(
             &mut rest,
         );
         let j = argmax(&rest);
-        // Every step zeroes a sample, so this ends even when all are twins.
         if rest[j] < floor || rest[j] <= 0.0 {
             return false;
         }
@@ -76,4 +81,5 @@ pub(super) fn distinct_alternative<L: LocalSearch>(
         }
         set_aside = j;
     }
+    false
 }
