@@ -26,8 +26,8 @@
 //! sideways starts (mirror images, objectives 0.00210 and 0.00214 after
 //! optimization), both flagged by the robustness check, before the upright
 //! ones. A design with supports has no twins (its supports are not mapped).
-//! The symmetry must hold to [`TWIN_TOLERANCE_REL`]; a twin nearly as stable
-//! as the next distinct start still runs ([`SamplingParams::twin_ratio`]).
+//! The symmetry must hold to [`TWIN_TOLERANCE_REL`]; a twin still runs when
+//! the next distinct start is much less stable ([`SamplingParams::twin_ratio`]).
 
 use nalgebra::{Matrix3, Unit, Vector3};
 
@@ -43,8 +43,8 @@ use crate::model::{Design, Orientation};
 /// for two starts to count as twins, shares of the bounding-box diagonal: 1 %
 /// at most and 0.3 % in root mean square. The letters' own asymmetries are
 /// larger (H's crossbar sits 2.3 % off its middle, the S is 4 % from a half
-/// turn); the sag of the chords of a remeshed curved surface is smaller (an
-/// ellipsoid of 300 working vertices: about 0.1 % in root mean square).
+/// turn). A distance counts only beyond the sag of the chords there
+/// ([`crate::mesh::symmetry`]; 4 mm on an ellipsoid of 300 working vertices).
 pub const TWIN_TOLERANCE_REL: Tolerance = Tolerance {
     max_m: 1e-2,
     rms_m: 3e-3,

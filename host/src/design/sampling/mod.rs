@@ -59,11 +59,11 @@ use super::sphere::SphericalNormal;
 use super::stability_map::StabilityMap;
 use nalgebra::{Matrix3, Vector3};
 use rayon::prelude::*;
+use std::collections::VecDeque;
 pub use twins::Twin;
 use twins::{distinct_alternative, twin_of};
 
 mod twins;
-use std::collections::VecDeque;
 
 /// One local search from a starting orientation.
 pub trait LocalSearch: Sync {
@@ -81,9 +81,10 @@ pub trait LocalSearch: Sync {
         true
     }
 
-    /// An orthogonal map Q of directions with Q·`a` = `b` (unit vectors) under
-    /// which the run from `b` is the run from `a` mapped by Q, if the search
-    /// knows one; `None` (the default) treats every start as distinct.
+    /// An orthogonal map Q of directions carrying `a` near `b` (unit vectors,
+    /// lattice samples) under which the run from `b` is the run from `a`
+    /// mapped by Q, if the search knows one; `None` (the default) treats every
+    /// start as distinct.
     fn twin(&self, _a: &Vector3<f64>, _b: &Vector3<f64>) -> Option<Matrix3<f64>> {
         None
     }
@@ -202,6 +203,7 @@ fn run_batch<L: LocalSearch>(
     })
 }
 
+/// The index of the largest value, the lowest on a tie.
 pub(super) fn argmax(values: &[f64]) -> usize {
     (0..values.len())
         .max_by(|&a, &b| values[a].total_cmp(&values[b]).then(b.cmp(&a)))
