@@ -4,29 +4,11 @@
 
 mod export_support;
 
-use export_support::egg;
-use std::process::Command;
+use export_support::{egg, plan_small};
 
+/// [`plan_small`] with one start.
 fn plan(model: &std::path::Path, out: &std::path::Path, extra: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_formwork"))
-        .arg("plan")
-        .arg(model)
-        .args(["--json", "--out"])
-        .arg(out)
-        .args([
-            "--panels",
-            "4",
-            "--starts",
-            "1",
-            "--iterations",
-            "3",
-            "--resolution",
-            "300",
-            "--no-supports",
-        ])
-        .args(extra)
-        .output()
-        .unwrap()
+    plan_small(model, out, &[&["--starts", "1"][..], extra].concat())
 }
 
 /// The written objective of report `v` recomputed from its terms and weights.

@@ -2,13 +2,15 @@
 //! its search calls the image of an earlier one, and `formwork plan` does so on
 //! a symmetric model, where every skipped start is a mirror image of a run's.
 
+mod export_support;
+
+use export_support::plan_small;
 use formwork::design::race::Lane;
 use formwork::design::sampling::{sample, LocalRun, LocalSearch, SamplingParams};
 use formwork::design::stability_map::{MapParams, StabilityMap};
 use formwork::mesh::primitives::{cuboid_subdivided, icosphere};
 use formwork::mesh::write::{encode, Encoding};
 use nalgebra::{Matrix3, Vector3};
-use std::process::Command;
 
 /// The mirror across the plane x = 0, acting on directions.
 fn mirror_x() -> Matrix3<f64> {
@@ -143,29 +145,11 @@ fn when_every_start_is_a_twin_the_twins_run() {
     assert_eq!(skipped.runs.len(), 3);
 }
 
-/// `formwork plan MODEL --json --out OUT` on a small budget plus `extra`.
+/// [`plan_small`] with two starts and no rescue starts, plus `extra`; its
+/// report.
 fn plan(model: &std::path::Path, out: &std::path::Path, extra: &[&str]) -> serde_json::Value {
-    let o = Command::new(env!("CARGO_BIN_EXE_formwork"))
-        .arg("plan")
-        .arg(model)
-        .args(["--json", "--out"])
-        .arg(out)
-        .args([
-            "--panels",
-            "4",
-            "--starts",
-            "2",
-            "--rescue-starts",
-            "0",
-            "--iterations",
-            "3",
-            "--resolution",
-            "300",
-            "--no-supports",
-        ])
-        .args(extra)
-        .output()
-        .unwrap();
+    let flags = ["--starts", "2", "--rescue-starts", "0"];
+    let o = plan_small(model, out, &[&flags[..], extra].concat());
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     serde_json::from_slice(&o.stdout).unwrap()
 }

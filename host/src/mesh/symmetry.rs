@@ -21,7 +21,10 @@
 //! the vertices x land near the surface — the largest and the root mean
 //! square of |c + Q(x − c) − closest| within a [`Tolerance`] — and Q·d₁ is
 //! within `max_angle` of d₂. For an involution on a surface sampled densely
-//! enough, that is the surface mapped onto itself. On a curved part a vertex
+//! enough, that is the surface mapped onto itself; only the vertices are
+//! sampled, so the test is for a remeshed surface (plan's working mesh, about
+//! 3000 vertices), not for an intake mesh whose big faces have vertices only
+//! at their corners (H's 24 corners would pass a mirror its crossbar breaks). On a curved part a vertex
 //! maps onto the smooth surface, which the chords of a remeshed mesh miss by
 //! their sag (4 mm on an ellipsoid of 300 vertices), so the distance counts
 //! only beyond the sag of the face it reaches, estimated from the vertex
@@ -30,8 +33,9 @@
 //! ℓ²/6r inside it at its centre, its deepest point; zero on a flat face.
 //!
 //! Two bounds, because a real asymmetry moves a whole region while a sag
-//! estimate off at a sharp edge moves a few vertices. Other rotations (a five-pointed star's fifth turn) are
-//! not tried: its tips are also related by the mirrors between them, which are.
+//! estimate off at a sharp edge moves a few vertices. Other rotations (a
+//! five-pointed star's fifth turn) are not tried: its tips are also related by
+//! the mirrors between them, which are.
 
 use nalgebra::{Matrix3, Point3, Vector3};
 

@@ -14,6 +14,28 @@ mod meshes_support;
 #[allow(unused_imports)]
 pub use meshes_support::meshes;
 
+/// `formwork plan MODEL --json --out OUT` on a small budget (4 panels, 3
+/// iterations, about 300 working vertices, no supports) plus `extra`.
+pub fn plan_small(model: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_formwork"))
+        .arg("plan")
+        .arg(model)
+        .args(["--json", "--out"])
+        .arg(out)
+        .args([
+            "--panels",
+            "4",
+            "--iterations",
+            "3",
+            "--resolution",
+            "300",
+            "--no-supports",
+        ])
+        .args(extra)
+        .output()
+        .unwrap()
+}
+
 /// The workspace root.
 pub fn workspace() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
