@@ -7,14 +7,15 @@
 //! The predicted shape is the full-fill equilibrium the optimizer tracked,
 //! warm start after warm start, from its first solve. A membrane that wrinkles
 //! (compressed StVK fabric, `--membrane stvk`) has several equilibria at full
-//! fill, and the one a pour reaches need not be that one. On the default plan
-//! of star_round at 0.5 m the pour ends 13.1, 12.5 and 12.5 mm from the
-//! prediction in 2, 4 and 16 levels; bunny's 40 mm in 2 levels, 33 mm in 8;
-//! blobby's 16.6 and 16.1 mm in 2 and 4 (2 levels cost 5.6 s on blobby, 4
-//! cost 12.8 s under load). A solve from the target at full fill, one level,
-//! ends elsewhere again (11.9 mm from the prediction and 12.4 mm from the
-//! 8-level pour on star_round): the end state depends a little on the path,
-//! hence several levels, and four is where star_round's settles. The pour is the
+//! fill, and the one a pour reaches need not be that one. On the plan of
+//! star_round at 0.5 m under StVK the pour ends 12.4, 14.2, 14.3 and 14.2 mm
+//! from the prediction in 2, 4, 8 and 16 levels; bunny's 25.9 mm in 2 levels
+//! and 26.6 mm in 4 to 16; blobby's 21.5, 20.3, 19.8 and 19.6 mm (4.2, 8.5,
+//! 21.2 and 28.3 CPU s). A solve from the target at full fill, one level, ends
+//! elsewhere again (11.7 mm from the prediction on star_round, 45.3 mm on
+//! bunny): the end state depends on the path, hence several levels, and four
+//! is where star_round's and bunny's settle (`cargo bench -p formwork --bench
+//! pour -- stvk 4:150 2:150 8:150 16:150 1:150 DIR…`). The pour is the
 //! path the cast itself takes, so its end state is the better guess of what a
 //! cast will look like; this module measures how far it lands from the
 //! prediction and how far it misses the target.
@@ -42,33 +43,30 @@
 //! else its start ([`crate::solve::Solver::solve`]).
 //!
 //! Under StVK the budget is 150 iterations ([`WAYPOINT_ITERATIONS`]): on those
-//! plans (`--membrane stvk`) the waypoints that settle take 43–120 iterations;
-//! bunny's and hand's first level (25 % fill, most of the fabric slack above
-//! the liquid) stalls at relative residuals of 1e-3–0.1 and costs the 150.
+//! plans (`--membrane stvk`) the waypoints that settle take 44–141 iterations;
+//! S's and bunny's first level (25 % fill, most of the fabric slack above the
+//! liquid) stalls at a relative residual of 0.99 and 0.53 and costs the 150 —
+//! solved in full it stalls there through the whole budget of 400. The capped
+//! pour ends where the fully solved one does (departure max 35.6, 26.6, 17.6
+//! and 25.7 mm on S, bunny, hand and H_round either way) in 6.5,
+//! 8.3, 11.8 and 4.8 CPU s against 10.7, 12.7, 11.7 and 4.8 s (bench `stvk`:
+//! settings `4:full 4:150`).
 //!
 //! Under the tension field (plan's default law), whose slack fabric has no
 //! stiffness at all, most waypoints do not settle in 150 either: on the plans
-//! of S, G, bunny and hand at 0.5 m, 10 of 12 stop there, their residual
-//! falling slowly to 1e-2–1e-4 (S's first level starts at 2.7e3: the target
-//! shape under a quarter of the fill); the energy being convex, the pour ends
-//! on the prediction whichever settle. So there a waypoint gets 60
-//! ([`WAYPOINT_ITERATIONS_TENSION_FIELD`]). On those four plans the pour takes
-//! 4.8, 5.1, 5.7 and 4.5 CPU s against 11.2, 11.4, 12.8 and 9.1 s with 150
-//! (11.3, 11.8, 12.6 and 8.0 s when a capped waypoint handed on its start),
-//! its full level converges in 24, 31, 40 and 14 iterations (34, 31, 27 and
-//! 14 then), hand's third level still settles (in 30), and the end state is
-//! the same: within 0.01 mm of the prediction, its deviation from the target
-//! equal to 0.001 % of the diagonal (`cargo bench -p formwork --bench pour --
-//! 4:150 4:60 DIR…`). On H_round, star_round and blobby it takes 4.5, 4.0 and
-//! 7.0 s against 9.1, 5.4 and 15.0 s (a capped waypoint handing on its
-//! start), the end state again unchanged; H_round's third level settles (in
-//! 44), star_round's second and third, which settled in 51 and 48 from the
-//! target shape, stop at 3 and 5 times their bound. Handing the progress on
-//! moves the StVK pour's end state
-//! of those four designs (bench `stvk`: settled under StVK) by up to 6 mm,
-//! mostly towards the pour whose waypoints are solved in full (departure max
-//! 52.0, 31.2, 16.9, 94.7 mm → 48.3, 31.2, 22.8, 95.3 mm; fully solved 48.6,
-//! 30.8, 22.2, 95.2 mm), its CPU s 8.1, 8.2, 7.7, 8.0 → 6.7, 7.8, 9.4, 9.4.
+//! of S, G, bunny and hand at 0.5 m, 11 of 12 stop there (hand's third level
+//! settles in 141), their relative residual falling slowly to 1e-1–1e-5; the
+//! energy being convex, the pour ends on the prediction whichever settle. So
+//! there a waypoint gets 60 ([`WAYPOINT_ITERATIONS_TENSION_FIELD`]). On those
+//! four plans the pour takes 4.5, 4.8, 4.9 and 6.9 CPU s against 10.5, 10.9,
+//! 11.5 and 15.5 s with 150, its full level converges in 24, 31, 22 and 23
+//! iterations (24, 41, 28 and 22 with 150), and the end state is the same:
+//! within 0.01 mm of the prediction, its deviation from the target equal to
+//! 0.001 % of the diagonal (`cargo bench -p formwork --bench pour -- 4:150
+//! 4:60 DIR…`). On H_round, star_round and blobby it takes 4.3, 4.0 and 6.7 s
+//! against 8.5, 6.1 and 15.5 s, the end state again unchanged; H_round's third
+//! level settles (in 44; 41 with 150), star_round's second and third, which
+//! settle in 74 and 65 with 150, stop at relative residuals of 1e-5.
 
 mod outcome;
 

@@ -64,7 +64,7 @@ pub struct Args {
     /// compression projected out of the Newton Hessian). The relaxed energy is
     /// convex in the positions, so a design has one predicted shape, the one
     /// its pour reaches; compressed StVK fabric without bending folds into one
-    /// of several equilibria at the mesh's scale, 13–38 mm apart on the test
+    /// of several equilibria at the mesh's scale, 14–36 mm apart on six test
     /// models at 0.5 m, and the pour ends on another than the optimizer's.
     #[arg(long, value_name = "LAW", default_value = "tension_field", value_parser = parse_membrane)]
     pub membrane: MembraneModel,
