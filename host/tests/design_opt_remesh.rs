@@ -6,24 +6,11 @@
 
 mod design_support;
 
-use design_support::egg_in_four_panels;
+use design_support::sheared_egg;
 use formwork::design::optimize::problem::aspect;
 use formwork::design::optimize::{optimize, OptimizeOptions, Optimized};
 use formwork::model::Design;
 use nalgebra::{Unit, Vector2, Vector3};
-
-/// The egg with panel 0's flat coordinates sheared by x += k·y about its centroid
-/// (k = 4: worst aspect ratio 39.4, so the limit is 1.25 × that, 49).
-fn sheared_egg(k: f64) -> Design {
-    let mut design = egg_in_four_panels(true);
-    let panel = &mut design.panels[0];
-    let n = panel.vertices_2d.len() as f64;
-    let cy = panel.vertices_2d.iter().map(|q| q[1]).sum::<f64>() / n;
-    for q in &mut panel.vertices_2d {
-        q[0] += k * (q[1] - cy);
-    }
-    design
-}
 
 /// The plain defaults (no strain compensation, which would undo the shear).
 fn options(max_remeshes: usize) -> OptimizeOptions {

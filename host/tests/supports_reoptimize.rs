@@ -10,14 +10,17 @@
 //! deviation with and without supports and every support's figures, design.json
 //! carries the supports, and `--no-supports` (on an egg) places none.
 
+mod design_support;
 mod supports_shapes;
 
+use design_support::sheared_egg;
 use formwork::design::optimize::{OptimizeOptions, Physical};
 use formwork::mesh::write::{encode, Encoding};
 use formwork::mesh::{primitives, Bvh, TriMesh};
 use formwork::model::Design;
 use formwork::panels::{make_panels, vsa::Target, PanelParams};
 use formwork::supports::strings::string_candidates;
+use formwork::supports::SupportOptions;
 use formwork::supports::{place_and_optimize, Kind, SupportFigures, Supported};
 use nalgebra::{Unit, Vector3};
 use std::process::Command;
@@ -252,4 +255,35 @@ fn the_slab_s_default_panels_survive_an_unflattenable_count() {
         .panels
         .iter()
         .all(|p| p.is_disk && p.flipped_triangles == 0 && p.max_stretch <= pp.max_stretch));
+}
+
+/// Placement measures every configuration vertex by vertex against one target,
+/// so its re-optimizations keep the design's mesh: the sheared egg, which the
+/// optimizer alone remeshes (design_opt_remesh), keeps its vertices through
+/// placement and through the unsupported design's extra runs. (A remesh there
+/// renumbered the bunny's vertices at 0.5 m, and `plan` panicked.)
+#[test]
+fn support_reoptimization_keeps_the_mesh_a_remesh_would_renumber() {
+    let design = sheared_egg(4.0);
+    let mut optimize = OptimizeOptions {
+        target_max_rel: None,
+        ..OptimizeOptions::default()
+    };
+    optimize.physical.epsilon_rel = 0.06;
+    let opts = SupportOptions {
+        reoptimize_iterations: 12,
+        ..only(Kind::String)
+    };
+    let up = Unit::new_normalize(Vector3::new(0.1, -0.05, 1.0));
+    let s = place_and_optimize(&design, up, None, &optimize, &opts).expect("placement");
+    let n = design.mesh.positions.len();
+    for (what, d) in [
+        ("supported", &s.design),
+        ("unsupported", &s.unsupported_design),
+    ] {
+        d.validate().unwrap_or_else(|e| panic!("{what}: {e}"));
+        assert_eq!(d.mesh.positions.len(), n, "{what}");
+    }
+    assert_eq!(s.placement.supported.equilibrium.positions.len(), n);
+    assert!(s.stats.iterations > 0, "the optimizer must have moved");
 }

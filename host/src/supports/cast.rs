@@ -165,6 +165,12 @@ impl Cast {
         reopt: &mut dyn Reoptimize,
     ) -> Result<Outcome, SupportError> {
         let (model, equilibrium) = reopt.reoptimize(self, model, previous)?;
+        if equilibrium.positions.len() != self.target.positions.len() {
+            return Err(SupportError::TargetMismatch {
+                model: equilibrium.positions.len(),
+                target: self.target.positions.len(),
+            });
+        }
         let (residuals, deviation) = self.measure(&equilibrium.positions);
         tracing::debug!(
             strings = model.strings.len(),

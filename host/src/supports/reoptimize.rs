@@ -89,6 +89,10 @@ impl DesignReoptimizer {
             max_forward_solves: supports.reoptimize_forward_solves,
             optimize_orientation: false,
             optimize_rest_lengths: true,
+            // Placement measures each configuration vertex by vertex against the
+            // cast's target, and the supports hang on sewn vertices: a remesh
+            // would renumber both. A step the aspect limit holds back is shortened.
+            max_remeshes: 0,
             // Placement compares the configurations it tries by their deviation
             // after a bounded budget; a walk-back would shift each by a different
             // number of iterations (and cost up to nine checks per support). The

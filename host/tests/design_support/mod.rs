@@ -26,6 +26,20 @@ pub fn egg_in_four_panels(lopsided: bool) -> Design {
     make_panels(&mesh, &params).expect("panels").0
 }
 
+/// The lopsided egg with panel 0's flat coordinates sheared by x += k·y about
+/// its centroid (k = 4: worst aspect ratio 39.4, so an optimizer at the default
+/// limit of 40 may go to 1.25 × that, 49, and remeshes on the way).
+pub fn sheared_egg(k: f64) -> Design {
+    let mut design = egg_in_four_panels(true);
+    let panel = &mut design.panels[0];
+    let n = panel.vertices_2d.len() as f64;
+    let cy = panel.vertices_2d.iter().map(|q| q[1]).sum::<f64>() / n;
+    for q in &mut panel.vertices_2d {
+        q[0] += k * (q[1] - cy);
+    }
+    design
+}
+
 /// The forward solve of the adjoint tests: relative residual 1e-12.
 pub fn newton() -> NewtonParams {
     NewtonParams {
