@@ -27,21 +27,8 @@ use formwork::design::settle::settle;
 use formwork::model::Design;
 use formwork::physics::MembraneModel;
 use formwork::solve::Solver;
-use nalgebra::{Point3, Unit, Vector3};
-use support::{meshes, process_cpu_seconds};
-
-/// The vertices of a predicted.obj, m.
-fn predicted(dir: &Path) -> Vec<Point3<f64>> {
-    std::fs::read_to_string(dir.join("predicted.obj"))
-        .unwrap()
-        .lines()
-        .filter_map(|l| l.strip_prefix("v "))
-        .map(|l| {
-            let c: Vec<f64> = l.split_whitespace().map(|c| c.parse().unwrap()).collect();
-            Point3::new(c[0], c[1], c[2])
-        })
-        .collect()
-}
+use nalgebra::{Unit, Vector3};
+use support::{meshes, predicted, process_cpu_seconds};
 
 /// Plans the four models into `root`; None when the meshes are missing.
 fn plan_all(root: &Path, membrane: MembraneModel) -> Option<Vec<PathBuf>> {

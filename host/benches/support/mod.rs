@@ -1,7 +1,10 @@
 //! Helpers shared by the bench binaries: the process's CPU time, the test
-//! meshes' folder, plan's first stages and the orientation they start from.
+//! meshes' folder, plan's first stages and the orientation they start from,
+//! and the predicted shape a plan wrote.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+
+use nalgebra::Point3;
 
 /// User + system CPU seconds of this process so far (from /proc/self/stat).
 pub fn process_cpu_seconds() -> f64 {
@@ -13,6 +16,20 @@ pub fn process_cpu_seconds() -> f64 {
         .map(|x| x.parse().unwrap_or(f64::NAN))
         .collect();
     (f[11] + f[12]) / 100.0
+}
+
+/// The vertices of the predicted.obj in the plan output `dir`, m.
+#[allow(dead_code)]
+pub fn predicted(dir: &Path) -> Vec<Point3<f64>> {
+    std::fs::read_to_string(dir.join("predicted.obj"))
+        .unwrap()
+        .lines()
+        .filter_map(|l| l.strip_prefix("v "))
+        .map(|l| {
+            let c: Vec<f64> = l.split_whitespace().map(|c| c.parse().unwrap()).collect();
+            Point3::new(c[0], c[1], c[2])
+        })
+        .collect()
 }
 
 /// `FORMWORK_MESHES`, else `<workspace>/../shared/meshes`.

@@ -41,6 +41,14 @@ pub struct PlanParams {
     /// Steps of the viscous relaxation where Newton stalls at a partial fill
     /// level (default 2000).
     pub relax_iterations: usize,
+    /// Relative force residual a partial fill level is held to, unless the
+    /// full level's Newton tolerance is looser (default 1e-4). A level's only
+    /// product is each string's tension, which the rig monitor compares within
+    /// ±25 % (at least 2 N); slack fabric above the liquid makes the last
+    /// decades of residual the slowest. On the supported plans of S and bunny
+    /// at 0.5 m the tensions held to 1e-4 differ from those held to 1e-6 by at
+    /// most 0.1 % (`cargo bench -p formwork --bench rig_table -- DIR…`).
+    pub level_tolerance: f64,
 }
 
 impl Default for PlanParams {
@@ -52,6 +60,7 @@ impl Default for PlanParams {
             volume_tolerance: 0.005,
             max_level_corrections: 4,
             relax_iterations: 2000,
+            level_tolerance: 1e-4,
         }
     }
 }

@@ -6,7 +6,8 @@
 //! below h_f) is warm-started from the previous level, going down from full;
 //! its own wet volume is then measured and h_f corrected by the secant
 //! Δh = (f·V − V(h_f))/A(h_f), A the wet cross-section dV/dh, until the volume is
-//! within `volume_tolerance`·V (at most `max_level_corrections` times). Where
+//! within `volume_tolerance`·V (at most `max_level_corrections` times), each
+//! solve held to [`PlanParams::level_tolerance`]. Where
 //! Newton stalls (slack fabric above a low fill) the level is relaxed instead
 //! ([`crate::solve::relax`]); a level neither converges at has no tensions
 //! (`None`: "not computed") rather than failing the whole plan.
@@ -46,6 +47,7 @@ pub fn tension_by_fill(
     // start taken from another fill level leads nowhere near an equilibrium.
     let newton = &NewtonParams {
         max_iterations: newton.stage_iterations.min(newton.max_iterations),
+        tolerance: newton.tolerance.max(params.level_tolerance),
         ..newton.clone()
     };
     let relax = RelaxParams {

@@ -1,0 +1,122 @@
+//! The rig plan's table of string tensions through the pour
+//! ([`formwork::export::plan::tension_by_fill`]) with its partial fill levels
+//! held to several relative residuals in the same run, on the same settled
+//! design: CPU seconds (and their ratio to the first setting's) and the
+//! largest relative difference of any tension from the first setting's.
+//!
+//! `cargo bench -p formwork --bench rig_table -- [TOLERANCE...] DIR...` with
+//! DIRs written by `formwork plan MODEL --out DIR` (default options: supports
+//! placed, tension field; design.json and predicted.obj are read; a design
+//! without strings has no table). The default settings are 1e-6 (the Newton
+//! tolerance) and plan's [`PlanParams::level_tolerance`]. Without DIRs it
+//! first plans S and bunny of ../shared/meshes at 0.5 m into a temporary
+//! folder (several minutes). Prints `SKIP` when the meshes are missing.
+
+mod support;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use formwork::design::optimize::OptimizeOptions;
+use formwork::design::settle::settle;
+use formwork::export::plan::{tension_by_fill, PlanParams};
+use formwork::model::Design;
+use formwork::physics::MembraneModel;
+use formwork::solve::Solver;
+use nalgebra::{Unit, Vector3};
+use support::{meshes, predicted, process_cpu_seconds};
+
+/// Plans S and bunny into `root` with plan's defaults; None when the meshes
+/// are missing.
+fn plan_all(root: &Path) -> Option<Vec<PathBuf>> {
+    let mut dirs = Vec::new();
+    for (file, units) in [("S.stl", Some("mm")), ("bunny.off", None)] {
+        let mesh = meshes().join(file);
+        if !mesh.exists() {
+            eprintln!("SKIP: {} is missing", mesh.display());
+            return None;
+        }
+        let dir = root.join(file);
+        let mut cmd = Command::new(env!("CARGO_BIN_EXE_formwork"));
+        cmd.arg("plan").arg(&mesh);
+        if let Some(u) = units {
+            cmd.args(["--units", u]);
+        }
+        cmd.args(["--size", "0.5", "--json", "--out"]).arg(&dir);
+        let out = cmd.output().unwrap();
+        assert!(out.status.success(), "plan {file}: {:?}", out.status);
+        dirs.push(dir);
+    }
+    Some(dirs)
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args()
+        .skip(1)
+        .filter(|a| !a.starts_with("--"))
+        .collect();
+    let (settings, args): (Vec<String>, Vec<String>) = args
+        .into_iter()
+        .partition(|a| a.parse::<f64>().is_ok_and(|t| t > 0.0));
+    let settings: Vec<f64> = if settings.is_empty() {
+        vec![1e-6, PlanParams::default().level_tolerance]
+    } else {
+        settings.iter().map(|a| a.parse().unwrap()).collect()
+    };
+    let scratch = tempfile::tempdir().unwrap();
+    let dirs = if args.is_empty() {
+        match plan_all(scratch.path()) {
+            Some(d) => d,
+            None => return,
+        }
+    } else {
+        args.into_iter().map(PathBuf::from).collect()
+    };
+    println!(
+        "level tolerances {settings:?}; CPU s (ratio to the first); largest tension difference from the first's"
+    );
+    for dir in dirs {
+        let design = Design::load(&dir.join("design.json")).unwrap();
+        let up = design
+            .orientation
+            .as_ref()
+            .expect("plan writes the orientation")
+            .up;
+        let up = Unit::new_normalize(Vector3::from(up));
+        let mut options = OptimizeOptions::compensated();
+        options.physical.membrane = MembraneModel::TensionField;
+        let settled = settle(&design, up, &predicted(&dir), &options).unwrap();
+        println!("{}: {} strings", dir.display(), settled.model.strings.len());
+        let mut first: Option<(f64, Vec<[Option<f64>; 10]>)> = None;
+        for &level_tolerance in &settings {
+            let mut solver = Solver::new(&settled.model).unwrap();
+            let params = PlanParams {
+                level_tolerance,
+                ..PlanParams::default()
+            };
+            let c0 = process_cpu_seconds();
+            let table = tension_by_fill(
+                &settled.model,
+                &settled.equilibrium.positions,
+                &mut solver,
+                &options.newton,
+                &params,
+            )
+            .unwrap();
+            let seconds = process_cpu_seconds() - c0;
+            let (base, reference) = first.get_or_insert_with(|| (seconds, table.clone()));
+            let differs = table
+                .iter()
+                .flatten()
+                .zip(reference.iter().flatten())
+                .filter_map(|(a, b)| Some((a.as_ref()? - b.as_ref()?).abs() / b.as_ref()?.abs()))
+                .fold(0.0, f64::max);
+            let missing = table.iter().flatten().filter(|t| t.is_none()).count();
+            println!(
+                "  {level_tolerance:>8.0e}: {seconds:7.2} s ({:.2}) tensions within {:.3} % ({missing} not computed)",
+                seconds / *base,
+                100.0 * differs
+            );
+        }
+    }
+}
