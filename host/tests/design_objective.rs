@@ -183,6 +183,16 @@ fn bad_input_is_rejected() {
     assert!(err.contains("seam 0"), "{err}");
     let p = problem(1.0);
     let orientation = Orientation::from_target(&p.target, p.up, 0.05);
+    for power in [1.5, f64::NAN, f64::INFINITY] {
+        let bad = Weights {
+            deviation_power: power,
+            ..Weights::default()
+        };
+        let err = Objective::new(p.target.clone(), p.seams.clone(), bad, orientation.clone())
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("deviation power"), "{err}");
+    }
     let bad = Weights {
         span: -1.0,
         ..Weights::default()

@@ -128,6 +128,12 @@ pub struct Args {
     /// the same for a 0.3 m or a 3 m model. Dimensionless, finite, ≥ 0.
     #[arg(long = "weight", value_name = "TERM=W", value_parser = parse_weight)]
     pub weights: Vec<(Term, f64)>,
+    /// Exponent p of the deviation term, N·((1/N) Σ rᵢᵖ)^(2/p) over the
+    /// vertices' distances rᵢ to the target: 2 is the paper's sum of squares
+    /// (it ranks designs by their mean); larger p weighs the worst vertices
+    /// more and tends to the maximum. Dimensionless, finite, ≥ 2.
+    #[arg(long, value_name = "P", default_value_t = 2.0, value_parser = parse_deviation_power)]
+    pub deviation_power: f64,
     #[command(flatten)]
     pub supports: SupportArgs,
 }
@@ -183,6 +189,7 @@ impl Args {
         for &(term, w) in &self.weights {
             *term.weight(&mut options.weights) = w;
         }
+        options.weights.deviation_power = self.deviation_power;
         options.physical.membrane = self.membrane;
         forward_method(&mut options.newton, self.membrane);
         options.physical.bending = self.bending;
@@ -285,6 +292,17 @@ fn parse_weight(s: &str) -> Result<(Term, f64), String> {
     } else {
         Err(format!(
             "weight of {name} must be finite and at least 0, got {w}"
+        ))
+    }
+}
+
+fn parse_deviation_power(s: &str) -> Result<f64, String> {
+    let p: f64 = s.parse().map_err(|e| format!("deviation power: {e}"))?;
+    if p.is_finite() && p >= 2.0 {
+        Ok(p)
+    } else {
+        Err(format!(
+            "deviation power must be finite and at least 2, got {p}"
         ))
     }
 }

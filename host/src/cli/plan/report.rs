@@ -180,6 +180,8 @@ pub(super) struct ObjectiveOut {
     pub written_terms: TermsOut,
     /// The weights of every objective above (`--weight`).
     pub weights: TermsOut,
+    /// The exponent p of the deviation term (`--deviation-power`; 2: Eq. 4).
+    pub deviation_power: f64,
 }
 
 #[derive(Serialize)]

@@ -41,6 +41,10 @@ pub struct Weights {
     pub seam_smoothness: f64,
     /// w_e, local-span similarity. Default 0.005.
     pub span: f64,
+    /// Not a weight: the exponent p ≥ 2 of the deviation term's power mean
+    /// ([`deviation`] module doc), dimensionless. Default 2, Eq. 4 itself;
+    /// larger p weighs the worst vertices more.
+    pub deviation_power: f64,
 }
 
 impl Default for Weights {
@@ -51,6 +55,7 @@ impl Default for Weights {
             seam_length: 1.0,
             seam_smoothness: 0.03,
             span: 0.005,
+            deviation_power: 2.0,
         }
     }
 }
@@ -131,6 +136,9 @@ pub enum ObjectiveError {
         /// Entries available.
         len: usize,
     },
+    /// The deviation power is not a finite number ≥ 2.
+    #[error("deviation power {0} is not a finite number ≥ 2")]
+    DeviationPower(f64),
     /// A coordinate or weight is NaN or infinite (or a weight negative).
     #[error("{what} {index} is not finite (or a weight is negative)")]
     NonFinite {
@@ -210,6 +218,10 @@ impl Objective {
                 what: "weight",
                 index: k,
             });
+        }
+        let p = weights.deviation_power;
+        if !(p.is_finite() && p >= 2.0) {
+            return Err(ObjectiveError::DeviationPower(p));
         }
         let edges = target.edges();
         let rest = edges
@@ -308,7 +320,7 @@ impl Objective {
             .first()
             .map_or(mesh.positions[0], |&i| mesh.positions[i]);
         let terms_raw = (
-            self.target.deviation(x, &mut g_dev),
+            self.target.deviation(x, w.deviation_power, &mut g_dev),
             suspension::suspension(
                 mesh,
                 x,

@@ -57,6 +57,7 @@ impl Report {
                 written: settled.objective,
                 written_terms: settled.terms.into(),
                 weights: options.weights.into(),
+                deviation_power: options.weights.deviation_power,
             },
             deviation: DeviationOut {
                 naive: best.naive_deviation,
