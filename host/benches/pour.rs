@@ -18,49 +18,12 @@
 
 mod support;
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::path::PathBuf;
 
-use formwork::design::optimize::OptimizeOptions;
 use formwork::design::pour::{pour, Pour, PourOptions};
-use formwork::design::settle::settle;
-use formwork::model::Design;
 use formwork::physics::MembraneModel;
 use formwork::solve::Solver;
-use nalgebra::{Unit, Vector3};
-use support::{meshes, predicted, process_cpu_seconds};
-
-/// Plans the four models into `root`; None when the meshes are missing.
-fn plan_all(root: &Path, membrane: MembraneModel) -> Option<Vec<PathBuf>> {
-    let models = [
-        ("S.stl", Some("mm")),
-        ("bunny.off", None),
-        ("hand.off", None),
-        ("H_round.stl", Some("mm")),
-    ];
-    let mut dirs = Vec::new();
-    for (file, units) in models {
-        let mesh = meshes().join(file);
-        if !mesh.exists() {
-            eprintln!("SKIP: {} is missing", mesh.display());
-            return None;
-        }
-        let dir = root.join(file);
-        let mut cmd = Command::new(env!("CARGO_BIN_EXE_formwork"));
-        cmd.arg("plan").arg(&mesh);
-        if let Some(u) = units {
-            cmd.args(["--units", u]);
-        }
-        cmd.args(["--size", "0.5", "--no-supports", "--json", "--membrane"])
-            .arg(membrane.name())
-            .arg("--out")
-            .arg(&dir);
-        let out = cmd.output().unwrap();
-        assert!(out.status.success(), "plan {file}: {:?}", out.status);
-        dirs.push(dir);
-    }
-    Some(dirs)
-}
+use support::{plan_models, process_cpu_seconds, settled_plan};
 
 fn describe(p: &Pour) -> String {
     let levels: Vec<String> = p
@@ -114,7 +77,16 @@ fn main() {
     let args: Vec<PathBuf> = args.into_iter().map(PathBuf::from).collect();
     let scratch = tempfile::tempdir().unwrap();
     let dirs = if args.is_empty() {
-        match plan_all(scratch.path(), membrane) {
+        match plan_models(
+            scratch.path(),
+            &[
+                ("S.stl", Some("mm")),
+                ("bunny.off", None),
+                ("hand.off", None),
+                ("H_round.stl", Some("mm")),
+            ],
+            &["--no-supports", "--membrane", membrane.name()],
+        ) {
             Some(d) => d,
             None => return,
         }
@@ -133,16 +105,7 @@ fn main() {
         settings.iter().map(name).collect::<Vec<_>>().join(" ")
     );
     for dir in dirs {
-        let design = Design::load(&dir.join("design.json")).unwrap();
-        let up = design
-            .orientation
-            .as_ref()
-            .expect("plan writes the orientation")
-            .up;
-        let up = Unit::new_normalize(Vector3::from(up));
-        let mut options = OptimizeOptions::compensated();
-        options.physical.membrane = membrane;
-        let settled = settle(&design, up, &predicted(&dir), &options).unwrap();
+        let (design, settled, options) = settled_plan(&dir, membrane);
         let target = design.mesh.to_trimesh();
         let run = |&(steps, waypoint_iterations): &(usize, Option<usize>)| {
             let mut solver = Solver::new(&settled.model).unwrap();

@@ -14,41 +14,12 @@
 
 mod support;
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::path::PathBuf;
 
-use formwork::design::optimize::OptimizeOptions;
-use formwork::design::settle::settle;
 use formwork::export::plan::{tension_by_fill, PlanParams};
-use formwork::model::Design;
 use formwork::physics::MembraneModel;
 use formwork::solve::Solver;
-use nalgebra::{Unit, Vector3};
-use support::{meshes, predicted, process_cpu_seconds};
-
-/// Plans S and bunny into `root` with plan's defaults; None when the meshes
-/// are missing.
-fn plan_all(root: &Path) -> Option<Vec<PathBuf>> {
-    let mut dirs = Vec::new();
-    for (file, units) in [("S.stl", Some("mm")), ("bunny.off", None)] {
-        let mesh = meshes().join(file);
-        if !mesh.exists() {
-            eprintln!("SKIP: {} is missing", mesh.display());
-            return None;
-        }
-        let dir = root.join(file);
-        let mut cmd = Command::new(env!("CARGO_BIN_EXE_formwork"));
-        cmd.arg("plan").arg(&mesh);
-        if let Some(u) = units {
-            cmd.args(["--units", u]);
-        }
-        cmd.args(["--size", "0.5", "--json", "--out"]).arg(&dir);
-        let out = cmd.output().unwrap();
-        assert!(out.status.success(), "plan {file}: {:?}", out.status);
-        dirs.push(dir);
-    }
-    Some(dirs)
-}
+use support::{plan_models, process_cpu_seconds, settled_plan};
 
 fn main() {
     let args: Vec<String> = std::env::args()
@@ -65,7 +36,11 @@ fn main() {
     };
     let scratch = tempfile::tempdir().unwrap();
     let dirs = if args.is_empty() {
-        match plan_all(scratch.path()) {
+        match plan_models(
+            scratch.path(),
+            &[("S.stl", Some("mm")), ("bunny.off", None)],
+            &[],
+        ) {
             Some(d) => d,
             None => return,
         }
@@ -76,16 +51,7 @@ fn main() {
         "level tolerances {settings:?}; CPU s (ratio to the first); largest tension difference from the first's"
     );
     for dir in dirs {
-        let design = Design::load(&dir.join("design.json")).unwrap();
-        let up = design
-            .orientation
-            .as_ref()
-            .expect("plan writes the orientation")
-            .up;
-        let up = Unit::new_normalize(Vector3::from(up));
-        let mut options = OptimizeOptions::compensated();
-        options.physical.membrane = MembraneModel::TensionField;
-        let settled = settle(&design, up, &predicted(&dir), &options).unwrap();
+        let (_, settled, options) = settled_plan(&dir, MembraneModel::TensionField);
         println!("{}: {} strings", dir.display(), settled.model.strings.len());
         let mut first: Option<(f64, Vec<[Option<f64>; 10]>)> = None;
         for &level_tolerance in &settings {

@@ -3,8 +3,13 @@
 //! and the predicted shape a plan wrote.
 
 use std::path::{Path, PathBuf};
+use std::process::Command;
 
-use nalgebra::Point3;
+use formwork::design::optimize::OptimizeOptions;
+use formwork::design::settle::{settle, Settled};
+use formwork::model::Design;
+use formwork::physics::MembraneModel;
+use nalgebra::{Point3, Unit, Vector3};
 
 /// User + system CPU seconds of this process so far (from /proc/self/stat).
 pub fn process_cpu_seconds() -> f64 {
@@ -30,6 +35,55 @@ pub fn predicted(dir: &Path) -> Vec<Point3<f64>> {
             Point3::new(c[0], c[1], c[2])
         })
         .collect()
+}
+
+/// Runs `formwork plan MESH --size 0.5 --json --out ROOT/MESH EXTRA…` on each
+/// of `models` (file in ../shared/meshes, its `--units` if any) and returns the
+/// output folders; None (after a `SKIP`) when a mesh is missing.
+#[allow(dead_code)]
+pub fn plan_models(
+    root: &Path,
+    models: &[(&str, Option<&str>)],
+    extra: &[&str],
+) -> Option<Vec<PathBuf>> {
+    let mut dirs = Vec::new();
+    for &(file, units) in models {
+        let mesh = meshes().join(file);
+        if !mesh.exists() {
+            eprintln!("SKIP: {} is missing", mesh.display());
+            return None;
+        }
+        let dir = root.join(file);
+        let mut cmd = Command::new(env!("CARGO_BIN_EXE_formwork"));
+        cmd.arg("plan").arg(&mesh);
+        if let Some(u) = units {
+            cmd.args(["--units", u]);
+        }
+        cmd.args(["--size", "0.5", "--json", "--out"])
+            .arg(&dir)
+            .args(extra);
+        let out = cmd.output().unwrap();
+        assert!(out.status.success(), "plan {file}: {:?}", out.status);
+        dirs.push(dir);
+    }
+    Some(dirs)
+}
+
+/// The design a plan wrote into `dir` (design.json), settled under `membrane`
+/// from its predicted shape, and the options it was settled with.
+#[allow(dead_code)]
+pub fn settled_plan(dir: &Path, membrane: MembraneModel) -> (Design, Settled, OptimizeOptions) {
+    let design = Design::load(&dir.join("design.json")).unwrap();
+    let up = design
+        .orientation
+        .as_ref()
+        .expect("plan writes the orientation")
+        .up;
+    let up = Unit::new_normalize(Vector3::from(up));
+    let mut options = OptimizeOptions::compensated();
+    options.physical.membrane = membrane;
+    let settled = settle(&design, up, &predicted(dir), &options).unwrap();
+    (design, settled, options)
 }
 
 /// `FORMWORK_MESHES`, else `<workspace>/../shared/meshes`.
