@@ -73,6 +73,8 @@ impl DeviationTarget {
             .enumerate()
             .map(|(i, p)| p - self.corresponding(i, p))
             .collect();
+        // Eq. 4 summed as it is written: the general form below equals it at
+        // p = 2 only up to rounding, and the default designs stay the paper's.
         if power == 2.0 {
             let mut total = 0.0;
             for (g, r) in grad.iter_mut().zip(&residuals) {
