@@ -344,5 +344,29 @@ pub fn equalize_seams(
     })
 }
 
+/// The seams of `design` measured as they are, nothing moved: what
+/// [`equalize_seams`] would start from (its mismatch before and after both the
+/// present one, m).
+pub fn measure_seams(design: &Design) -> EqualizeReport {
+    let unk = Unknowns::of(design);
+    let u: Vec<[f64; 2]> = unk
+        .vars
+        .iter()
+        .map(|&(p, v)| design.panels[p].vertices_2d[v])
+        .collect();
+    let mismatch = residuals(&u, &unk)
+        .iter()
+        .fold(0.0_f64, |m, x| m.max(x.abs()));
+    EqualizeReport {
+        seams: design.seams.len(),
+        vertices: unk.vars.len(),
+        iterations: 0,
+        mismatch_before_m: mismatch,
+        mismatch_after_m: mismatch,
+        max_move_m: 0.0,
+        rms_move_m: 0.0,
+    }
+}
+
 #[cfg(test)]
 mod tests;

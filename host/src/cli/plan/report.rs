@@ -207,6 +207,10 @@ pub(super) struct EqualizationOut {
     /// checked lies near a snap-through); the report then says nothing moved,
     /// and its mismatch after is the one written.
     pub fallback: bool,
+    /// Why equalization could not run, if it could not (a triangle beside a
+    /// seam would flip, …): the seams are then written as optimized and the
+    /// report says nothing moved.
+    pub failed: Option<String>,
     /// Whether the solve of the equalized design converged from the last
     /// equilibrium (false: from the target).
     pub warm_started: bool,

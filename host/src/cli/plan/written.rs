@@ -1,5 +1,6 @@
 //! The stages `formwork plan` runs on the design it writes: seam equalization
-//! (or the seams measured as optimized, the fallback) and the solve of the
+//! (or the seams measured as optimized: the walk-back's fallback, or where
+//! equalization fails) and the solve of the
 //! equalized design, the robustness and pour checks, and the rig plan.
 
 use super::stages::Designed;
@@ -12,7 +13,7 @@ use formwork::design::robustness::{check, Robustness, RobustnessOptions};
 use formwork::design::settle::{settle, SettleError, Settled};
 use formwork::export::plan::{build_plan, PlanBuildError, PlanParams, PlanSource};
 use formwork::model::Design;
-use formwork::panels::equalize::EqualizeReport;
+use formwork::panels::equalize::{equalize_seams, measure_seams, EqualizeParams, EqualizeReport};
 use formwork::physics::Model;
 use formwork::solve::{Method, NewtonParams, Solver};
 use std::time::Instant;
@@ -28,6 +29,9 @@ pub(super) struct Written {
     /// Whether the seams were left as optimized
     /// ([`formwork::design::optimize::robust::WalkBack::seams_fallback`]).
     pub seams_fallback: bool,
+    /// Why equalization could not run, if it could not: the seams are then
+    /// written as optimized too.
+    pub equalize_failed: Option<String>,
     /// Its full-fill equilibrium, warm started from the last one.
     pub settled: Settled,
 }
@@ -48,10 +52,10 @@ pub(super) fn equalize_and_settle(
     // with the seams as optimized) holds for the design it checked: the one
     // written without supports.
     let seams_fallback = designed.supported.is_none() && best.walk_back.seams_fallback;
-    let equalization = if seams_fallback {
-        seams_as_optimized(&design)?
+    let (equalization, equalize_failed) = if seams_fallback {
+        (measure_seams(&design), None)
     } else {
-        crate::cli::panels::equalize(&mut design)?
+        equalize_or_keep(&mut design)
     };
     let settled = settle(&design, best.params.up, last_predicted, options).map_err(|e| {
         let exit = match e {
@@ -65,6 +69,7 @@ pub(super) fn equalize_and_settle(
         design,
         equalization,
         seams_fallback,
+        equalize_failed,
         settled,
     })
 }
@@ -142,17 +147,16 @@ pub(super) fn rig_plan(
     })
 }
 
-/// The seams of `design` measured and left as they are: what equalization
-/// would have started from, with nothing moved.
-fn seams_as_optimized(design: &Design) -> Result<EqualizeReport, Failure> {
-    let r = crate::cli::panels::equalize(&mut design.clone())?;
-    Ok(EqualizeReport {
-        iterations: 0,
-        mismatch_after_m: r.mismatch_before_m,
-        max_move_m: 0.0,
-        rms_move_m: 0.0,
-        ..r
-    })
+/// The seams of `design` equalized, or, when equalization cannot (a triangle
+/// beside a seam would collapse or flip, dependent seams, no convergence; the
+/// design is then left as it is), kept as optimized: still a pattern that
+/// sews, its seam sides off by the mismatch the report gives. Returns the
+/// report and why equalization failed.
+fn equalize_or_keep(design: &mut Design) -> (EqualizeReport, Option<String>) {
+    match equalize_seams(design, &EqualizeParams::default()) {
+        Ok(r) => (r, None),
+        Err(e) => (measure_seams(design), Some(e.to_string())),
+    }
 }
 
 /// The robustness check of the written design ([`formwork::design::robustness`]);
@@ -222,4 +226,37 @@ fn pour_check(
     )
     .map(Some)
     .map_err(|e| failure(&e))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use formwork::mesh::primitives::icosphere;
+    use formwork::panels::{make_panels, vsa::Target, PanelParams};
+
+    /// A seam side with a zero-length edge cannot be equalized (its direction
+    /// is undefined): the design is kept as it is, with its mismatch and the
+    /// reason, instead of failing the plan.
+    #[test]
+    fn seams_that_cannot_be_equalized_are_kept_as_optimized() {
+        let mut params = PanelParams::default();
+        params.vsa.target = Target::Count(4);
+        let (mut design, _) = make_panels(&icosphere(0.1, 2), &params).unwrap();
+        let (r, failed) = equalize_or_keep(&mut design.clone());
+        assert!(
+            failed.is_none() && r.mismatch_after_m <= 1e-7,
+            "{r:?} {failed:?}"
+        );
+        let seam = &design.seams[0];
+        let (p, a, b) = (seam.panels[0], seam.sides[0][0], seam.sides[0][1]);
+        design.panels[p].vertices_2d[b] = design.panels[p].vertices_2d[a];
+        let before = design.clone();
+        let (r, failed) = equalize_or_keep(&mut design);
+        let why = failed.expect("equalization fails on a zero-length seam edge");
+        assert!(why.contains("zero-length edge"), "{why}");
+        assert_eq!(design, before, "nothing moved");
+        assert_eq!((r.iterations, r.max_move_m), (0, 0.0));
+        assert_eq!(r.mismatch_after_m, measure_seams(&before).mismatch_before_m);
+        assert!(r.mismatch_after_m > 0.0);
+    }
 }

@@ -157,3 +157,16 @@ fn a_step_that_would_collapse_triangles_is_refused_and_nothing_changes() {
     assert!(e.to_string().contains("would collapse or flip"));
     assert_eq!(design, grown);
 }
+
+#[test]
+fn measured_seams_are_what_equalization_starts_from() {
+    let mut design = box_design();
+    grow(&mut design, 0, 0.01);
+    let m = measure_seams(&design);
+    let r = equalize_seams(&mut design.clone(), &EqualizeParams::default()).unwrap();
+    assert!(m.mismatch_before_m > 1e-4, "{m:?}");
+    assert_eq!(m.mismatch_before_m, r.mismatch_before_m);
+    assert_eq!(m.mismatch_after_m, m.mismatch_before_m);
+    assert_eq!((m.seams, m.vertices), (r.seams, r.vertices));
+    assert_eq!((m.iterations, m.max_move_m, m.rms_move_m), (0, 0.0, 0.0));
+}

@@ -70,6 +70,7 @@ impl Report {
             equalization: EqualizationOut {
                 report: written.equalization.clone(),
                 fallback: written.seams_fallback,
+                failed: written.equalize_failed.clone(),
                 warm_started: settled.warm_started,
                 shape_moved_m: settled.moved_m,
                 newton_iterations: settled.equilibrium.stats.iterations,

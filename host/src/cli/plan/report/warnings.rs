@@ -26,6 +26,12 @@ pub(in crate::cli::plan) fn warnings(
     if r.equalization.fallback {
         warnings.push(seams_fallback_warning(&r.walk_back, r.seam_mismatch_max_m));
     }
+    if let Some(why) = &r.equalization.failed {
+        warnings.push(format!(
+            "the seam lengths could not be equalized ({why}): the seams are written as optimized, the two sides of one differing by up to {:.2} mm; ease them when sewing",
+            r.seam_mismatch_max_m * 1e3
+        ));
+    }
     warnings.extend(closer_start_warning(&r.runs));
     let last = &r.deviation.final_;
     if last.max_rel_diag > 0.015 || last.mean_rel_diag > 0.003 {
