@@ -6,6 +6,7 @@
 mod export_support;
 
 use export_support::{egg, plan_small};
+use formwork::model::Design;
 
 /// [`plan_small`] with one start.
 fn plan(model: &std::path::Path, out: &std::path::Path, extra: &[&str]) -> std::process::Output {
@@ -107,17 +108,11 @@ fn written_distances(out: &std::path::Path) -> (Vec<f64>, f64) {
         .take(n)
         .map(|l| l.split_whitespace().nth(3).unwrap().parse().unwrap())
         .collect();
-    let design: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("design.json")).unwrap()).unwrap();
-    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
-    for p in design["mesh"]["positions"].as_array().unwrap() {
-        for k in 0..3 {
-            let c = p[k].as_f64().unwrap();
-            lo[k] = lo[k].min(c);
-            hi[k] = hi[k].max(c);
-        }
-    }
-    let diag = (0..3).map(|k| (hi[k] - lo[k]).powi(2)).sum::<f64>().sqrt();
+    let diag = Design::load(&out.join("design.json"))
+        .unwrap()
+        .mesh
+        .to_trimesh()
+        .diag();
     (r, diag)
 }
 
