@@ -45,7 +45,7 @@ pub trait LoadCell {
     fn tension_n(&mut self) -> f64;
 }
 
-/// The e-stop chain as seen by the controller (it is also hard-wired; see the README).
+/// The e-stop chain as seen by the controller (it is also hard-wired; see docs/protocol.md).
 pub trait EStop {
     /// Whether the e-stop is active (chain open).
     fn estop_active(&mut self) -> bool;

@@ -8,7 +8,7 @@
 //!   and stops on e-stop, comm loss, travel limits, end stop, over-tension and stall.
 //!
 //! `#![no_std]`, no allocation, no panic on any input (bytes, sensor values, clock).
-//! The protocol is written down in the repository README ("Rig protocol").
+//! The protocol is written down in `docs/protocol.md`.
 #![no_std]
 #![warn(missing_docs)]
 

@@ -20,8 +20,8 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use clap::Parser;
-use formwork::rig::description::RigDescription;
-use formwork::rig::plan::RigPlan;
+use formwork_rig::description::RigDescription;
+use formwork_rig::plan::RigPlan;
 use formwork_firmware::{Config, Controller};
 
 use faults::{probability, FaultPlan, UnitFault, When};
@@ -129,13 +129,13 @@ fn nodes(args: &Args, rig: &RigDescription, plan: Option<&RigPlan>) -> Result<Ve
         let load = match (string, plane) {
             (Some(s), _) => LoadModel {
                 // A level the plan did not compute follows the bridge across it.
-                tension_by_fill_n: formwork::rig::plan::FILL_FRACTIONS
+                tension_by_fill_n: formwork_rig::plan::FILL_FRACTIONS
                     .map(|f| s.bridged_tension_n(f)),
                 planned_length_m: s.unloaded_length_m,
                 stiffness_n_m: args.load_stiffness,
             },
             (None, Some(p)) => LoadModel {
-                tension_by_fill_n: formwork::rig::plan::FILL_FRACTIONS.map(|f| f * p.load_full_n),
+                tension_by_fill_n: formwork_rig::plan::FILL_FRACTIONS.map(|f| f * p.load_full_n),
                 planned_length_m: p.height_above_base_m,
                 stiffness_n_m: args.load_stiffness,
             },

@@ -7,13 +7,13 @@
 //!
 //! All quantities are SI (m, N, Pa, kg, s) unless a name says otherwise.
 
-pub mod atomic;
+pub use formwork_atomic as atomic;
 pub mod design;
 pub mod export;
 pub mod mesh;
 pub mod model;
 pub mod panels;
 pub mod physics;
-pub mod rig;
+pub use formwork_rig as rig;
 pub mod solve;
 pub mod supports;

@@ -219,7 +219,7 @@ pub fn check_range(start: u16, count: u16) -> Result<(), RangeError> {
     Ok(())
 }
 
-/// Write the register map as a Markdown table (the one in the README and the crate docs).
+/// Write the register map as a Markdown table (the one in docs/protocol.md and the crate docs).
 pub fn write_markdown_table<W: fmt::Write>(w: &mut W) -> fmt::Result {
     writeln!(
         w,

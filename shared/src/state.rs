@@ -49,7 +49,7 @@ impl State {
         self as u16
     }
 
-    /// Human-readable name (as in the README's state table).
+    /// Human-readable name (as in docs/protocol.md's state table).
     pub fn name(self) -> &'static str {
         match self {
             State::Boot => "Boot",
@@ -110,7 +110,7 @@ impl FaultCode {
         self as u16
     }
 
-    /// Human-readable name (as in the README's fault table).
+    /// Human-readable name (as in docs/protocol.md's fault table).
     pub fn name(self) -> &'static str {
         match self {
             FaultCode::None => "None",

@@ -1,4 +1,4 @@
-//! The register table in the crate docs and in the README is the one the code serves:
+//! The register table in the crate docs and in docs/protocol.md is the one the code serves:
 //! both are rendered from `REGISTERS` and must match it byte for byte.
 //! Run with `FORMWORK_BLESS=1` to rewrite the crate-doc copy after changing the map.
 
@@ -25,12 +25,12 @@ fn crate_docs_carry_the_served_table() {
 }
 
 #[test]
-fn readme_carries_the_served_table() {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../README.md");
-    let readme = std::fs::read_to_string(path).expect("read README.md");
+fn protocol_doc_carries_the_served_table() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/protocol.md");
+    let doc = std::fs::read_to_string(path).expect("read docs/protocol.md");
     let table = rendered();
     assert!(
-        readme.contains(&table),
-        "README.md's register table differs from the map; paste this:\n{table}"
+        doc.contains(&table),
+        "docs/protocol.md's register table differs from the map; paste this:\n{table}"
     );
 }

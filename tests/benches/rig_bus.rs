@@ -10,8 +10,8 @@
 
 use std::time::Instant;
 
-use formwork::rig::client::RigClient;
-use formwork::rig::validate::validate;
+use formwork_rig::client::RigClient;
+use formwork_rig::validate::validate;
 use formwork_shared::profile::Trapezoid;
 use formwork_shared::registers as reg;
 use formwork_tests::Hil;

@@ -2,7 +2,7 @@
 //!
 //! `cargo test --workspace` builds them next to the test executables
 //! (`target/<profile>/`), but `cargo test -p formwork-tests` does not: this package
-//! only links the `formwork` library, and a stable manifest cannot depend on another
+//! only links the rig client (`formwork-rig`), and a stable manifest cannot depend on another
 //! package's binary. So before a test runs one, [`bin`] checks it against the
 //! dependency list cargo wrote beside it (`<name>.d`: every source file of the
 //! workspace it was built from), and when one of them is newer — or the binary is
@@ -13,8 +13,8 @@
 //! while the tests run, so the nested build does not wait on its parent.
 //!
 //! The nested build selects `formwork-tests` along with the binaries' packages, so
-//! that `formwork` gets the same features (`fixtures`) as in the build of the tests
-//! and the library is not compiled a second time; only the binaries are linked.
+//! that `formwork-rig` gets the same features (`fixtures`) as in the build of the tests
+//! and the libraries are not compiled a second time; only the binaries are linked.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};

@@ -7,9 +7,9 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Output, Stdio};
 use std::time::{Duration, Instant};
 
-use formwork::rig::description::RigDescription;
-use formwork::rig::fixtures::ring_plan;
-use formwork::rig::plan::RigPlan;
+use formwork_rig::description::RigDescription;
+use formwork_rig::fixtures::ring_plan;
+use formwork_rig::plan::RigPlan;
 
 use crate::{bin, fast_rig, save_fixture};
 

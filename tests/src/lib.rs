@@ -1,7 +1,7 @@
 //! Cross-crate end-to-end and hardware-in-the-loop tests live in `tests/tests/`; this
 //! library holds what they share: the rig fixture, `hil_sim` as a child process with
 //! the real `formwork` client run against it ([`hil`]), and the Python Modbus peer
-//! ([`peer`]). The plans come from `formwork::rig::fixtures`, the same ones the host's
+//! ([`peer`]). The plans come from `formwork_rig::fixtures`, the same ones the host's
 //! own tests use.
 //!
 //! The binaries (`hil_sim`, `formwork`) are the ones cargo builds next to the test
@@ -14,9 +14,9 @@ pub mod peer;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use formwork::rig::description::RigDescription;
-use formwork::rig::layout::{layout, LayoutDefaults};
-use formwork::rig::plan::RigPlan;
+use formwork_rig::description::RigDescription;
+use formwork_rig::layout::{layout, LayoutDefaults};
+use formwork_rig::plan::RigPlan;
 
 pub use bins::bin;
 pub use hil::{Hil, HilSim, Outcome};

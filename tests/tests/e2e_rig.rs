@@ -1,4 +1,4 @@
-//! End to end through the command line, exactly as the README's "From a model to a
+//! End to end through the command line, exactly as docs/rig.md's "From a model to a
 //! set rig" runs it: `formwork plan` on the default model writes plan.json →
 //! `formwork rig layout plan.json --write rig.toml` → `hil_sim` on that rig, linked
 //! at a path → `formwork rig apply` → `formwork rig status --json` shows every device
@@ -13,11 +13,11 @@
 
 use std::process::Command;
 
-use formwork::rig::description::RigDescription;
-use formwork::rig::plan::RigPlan;
+use formwork_rig::description::RigDescription;
+use formwork_rig::plan::RigPlan;
 use formwork_tests::{bin, HilSim, Outcome};
 
-/// The `formwork plan` flags of the README's flow.
+/// The `formwork plan` flags of docs/rig.md's flow.
 const PLAN_FLAGS: [&str; 24] = [
     "--resolution",
     "1000",
@@ -48,7 +48,7 @@ const PLAN_FLAGS: [&str; 24] = [
 #[test]
 fn plan_then_layout_then_apply_then_status_on_the_simulated_rig() {
     let dir = tempfile::tempdir().unwrap();
-    // Every `formwork` command runs in the directory with the README's relative paths.
+    // Every `formwork` command runs in the directory with docs/rig.md's relative paths.
     let run = |args: &[&str]| -> Outcome {
         Command::new(bin("formwork"))
             .current_dir(dir.path())

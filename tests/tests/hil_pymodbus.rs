@@ -6,9 +6,9 @@ use std::io::{BufRead, BufReader};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-use formwork::rig::bus::BusError;
-use formwork::rig::client::RigClient;
-use formwork::rig::fixtures::ring_plan;
+use formwork_rig::bus::BusError;
+use formwork_rig::client::RigClient;
+use formwork_rig::fixtures::ring_plan;
 use formwork_shared::registers as reg;
 use formwork_shared::state::{status, FaultCode, State};
 use formwork_tests::peer::{have_program, peer_script, python_with, register_map_json};
@@ -151,7 +151,7 @@ fn host_client_drives_a_pymodbus_winch() {
 
         drop(client);
         let mut bus =
-            formwork::rig::bus::Bus::open(b.to_str().unwrap(), &rig.bus, &rig.client).unwrap();
+            formwork_rig::bus::Bus::open(b.to_str().unwrap(), &rig.bus, &rig.client).unwrap();
         let words = rig.config_words(&rig.devices[0], 0x1234_5678).unwrap();
         bus.write_words(1, &reg::PLAN_ID, &words).await.unwrap();
         let back = bus

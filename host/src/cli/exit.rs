@@ -2,7 +2,7 @@
 //!
 //! 0 ok · 1 I/O or internal error · 2 usage (clap) · 3 invalid input · 4 solver did
 //! not converge · 5 a requested bound not met · 6 rig refused the plan · 7 rig fault
-//! or communication failure. Documented in README.md.
+//! or communication failure. Documented in docs/exit-codes.md.
 
 use formwork::mesh::MeshError;
 use std::process::ExitCode;
@@ -29,7 +29,7 @@ pub enum Exit {
 
 impl Exit {
     /// Every code with its meaning, in order: the single source of the table that
-    /// `--help` and README.md show.
+    /// `--help` and docs/exit-codes.md show.
     pub const TABLE: [(Exit, &'static str); 7] = [
         (Exit::Io, "I/O or internal error"),
         (Exit::Usage, "usage error (bad arguments)"),

@@ -16,7 +16,7 @@ use std::time::Instant;
 /// Exits with 4 (after printing the figures) when the solve does not converge.
 #[derive(Clone, Debug, clap::Args)]
 pub struct Args {
-    /// Scene file (TOML; the format is in README.md).
+    /// Scene file (TOML; the format is in docs/simulate.md).
     #[arg(value_name = "SCENE")]
     pub scene: PathBuf,
     /// Write the deformed mesh with displacements and principal stretches to

@@ -3,7 +3,7 @@
 //! material, load, fixed set and supports — turned into a validated [`Model`].
 //!
 //! Lengths are metres unless `mesh.units` says otherwise for the mesh file;
-//! pressures Pa, densities kg/m³, forces N. The format is documented in README.md.
+//! pressures Pa, densities kg/m³, forces N. The format is documented in docs/simulate.md.
 
 mod sections;
 

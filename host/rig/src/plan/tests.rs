@@ -1,5 +1,5 @@
 use super::*;
-use crate::rig::fixtures::{ring_plan, with_cable, with_plane};
+use crate::fixtures::{ring_plan, with_cable, with_plane};
 
 /// A small but complete plan: two strings, one plane, one cable.
 fn fixture() -> RigPlan {

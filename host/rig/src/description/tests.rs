@@ -1,7 +1,7 @@
 use super::*;
-use crate::rig::fixtures::{ring_plan, with_plane};
-use crate::rig::layout::{layout, LayoutDefaults};
-use crate::rig::validate::{validate, Violation};
+use crate::fixtures::{ring_plan, with_plane};
+use crate::layout::{layout, LayoutDefaults};
+use crate::validate::{validate, Violation};
 
 const EXAMPLE: &str = r#"
 [bus]

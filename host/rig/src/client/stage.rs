@@ -5,9 +5,9 @@ use formwork_shared::registers as reg;
 use formwork_shared::state::{Command, State, ARM_KEY_VALUE};
 
 use super::{DeviceReport, RigClient};
-use crate::rig::bus::BusError;
-use crate::rig::description::Device;
-use crate::rig::status::{Block, DeviceStatus, CONFIG_FIRST, CONFIG_LAST};
+use crate::bus::BusError;
+use crate::description::Device;
+use crate::status::{Block, DeviceStatus, CONFIG_FIRST, CONFIG_LAST};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(super) enum Stage {

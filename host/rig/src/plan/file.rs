@@ -7,7 +7,7 @@ use std::path::Path;
 use serde::Deserialize;
 
 use super::{PlanError, PlanIssue, RigPlan, PLAN_SCHEMA_VERSION};
-use crate::atomic::write_atomic;
+use formwork_atomic::write_atomic;
 
 /// Only the version, read before anything else so that a future layout gets a
 /// version error rather than a confusing field error.

@@ -203,13 +203,13 @@ mod tests {
         assert!(home <= 0.4 * short && home > 0.4 * short - 1e-6, "{home}");
         assert!(min <= 0.8 * short && min > 0.8 * short - 1e-6, "{min}");
 
-        let mut plan = crate::rig::fixtures::ring_plan(2);
+        let mut plan = crate::fixtures::ring_plan(2);
         plan.strings[1].unloaded_length_m = short;
         let plan = plan.seal();
         let rig = layout(&plan, &LayoutDefaults::default());
         assert_eq!(rig.devices[0].min_length_m, default_min_length());
         assert_eq!(rig.devices[1].min_length_m, min);
-        let assignments = crate::rig::validate::validate(&plan, &rig).unwrap();
+        let assignments = crate::validate::validate(&plan, &rig).unwrap();
         assert_eq!(assignments[1].target_m, short);
     }
 }

@@ -2,11 +2,11 @@ use formwork_shared::registers as reg;
 use formwork_shared::state::State;
 
 use super::*;
-use crate::rig::fixtures::ring_plan;
-use crate::rig::layout::{layout, LayoutDefaults};
-use crate::rig::plan::StringSupport;
-use crate::rig::status::{STATUS_FIRST, STATUS_LAST};
-use crate::rig::validate::validate;
+use crate::fixtures::ring_plan;
+use crate::layout::{layout, LayoutDefaults};
+use crate::plan::StringSupport;
+use crate::status::{STATUS_FIRST, STATUS_LAST};
+use crate::validate::validate;
 
 /// A Holding device's status words with tension `t` N.
 fn holding(t: f64) -> DeviceStatus {

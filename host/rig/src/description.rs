@@ -296,7 +296,7 @@ impl RigDescription {
                 problems,
             });
         }
-        crate::atomic::write_atomic(path, self.to_toml().as_bytes()).map_err(|source| {
+        formwork_atomic::write_atomic(path, self.to_toml().as_bytes()).map_err(|source| {
             RigDescriptionError::Io {
                 path: path.to_path_buf(),
                 source,

@@ -7,7 +7,7 @@ use tokio::io::{AsyncReadExt, AsyncWriteExt};
 use tokio_serial::{SerialPort, SerialStream};
 
 use super::{Bus, BusError};
-use crate::rig::description::{BusConfig, ClientConfig, Parity};
+use crate::description::{BusConfig, ClientConfig, Parity};
 
 /// A bus on one end of a fresh pseudo-terminal, and the other end (the "controller").
 /// The host's end is kept open alongside, so the pair lives as long as the test.
