@@ -20,9 +20,9 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use clap::Parser;
+use formwork_firmware::{Config, Controller};
 use formwork_rig::description::RigDescription;
 use formwork_rig::plan::RigPlan;
-use formwork_firmware::{Config, Controller};
 
 use faults::{probability, FaultPlan, UnitFault, When};
 use plant::{LoadModel, SimHal};

@@ -46,7 +46,13 @@ fn layout_prints_mounts_and_writes_a_rig_that_validates() {
     let rig = RigDescription::load(&rig_path).unwrap();
     assert_eq!(rig.devices.len(), 2);
     assert_eq!(rig.devices[1].kind, DeviceKind::Winch);
-    assert_eq!(rig.devices[1].mount_m, ring_plan(2).strings[1].anchor_m);
+    // At the anchor, to the 0.1 mm a mount is written with.
+    let anchor = ring_plan(2).strings[1].anchor_m;
+    assert!(
+        (0..3).all(|k| (rig.devices[1].mount_m[k] - anchor[k]).abs() <= 0.5e-4),
+        "{:?} vs {anchor:?}",
+        rig.devices[1].mount_m
+    );
     assert!(formwork::rig::validate::validate(&ring_plan(2), &rig).is_ok());
 
     let out = formwork(&["--json", "rig", "layout", plan_path.to_str().unwrap()]);

@@ -282,14 +282,10 @@ impl RigDescription {
         Self::from_toml(&text, path)
     }
 
-    /// The description as TOML.
-    pub fn to_toml(&self) -> String {
-        toml::to_string_pretty(self).unwrap_or_default()
-    }
-
-    /// Check, then write atomically.
+    /// Check the [rounded](RigDescription::rounded) description, then write
+    /// it atomically ([`RigDescription::to_toml`]).
     pub fn save(&self, path: &Path) -> Result<(), RigDescriptionError> {
-        let problems = self.check();
+        let problems = self.rounded().check();
         if !problems.is_empty() {
             return Err(RigDescriptionError::Invalid {
                 path: path.to_path_buf(),
@@ -394,3 +390,4 @@ impl RigDescription {
 
 #[cfg(test)]
 mod tests;
+mod written;

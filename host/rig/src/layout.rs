@@ -97,7 +97,8 @@ fn device_defaults() -> Device {
 /// travel is the set length × margin rounded up to 0.25 m, the rating the highest
 /// expected load × margin rounded up in the 1–2–5 series (at least 10 N), home and
 /// shortest length the firmware's defaults or, for a shorter set length, 40 % and
-/// 80 % of it.
+/// 80 % of it; every value at the resolution `rig.toml` is written with
+/// ([`RigDescription::rounded`]).
 pub fn layout(plan: &RigPlan, defaults: &LayoutDefaults) -> RigDescription {
     let mut devices = Vec::new();
     for (i, s) in plan.strings.iter().enumerate() {
@@ -154,6 +155,7 @@ pub fn layout(plan: &RigPlan, defaults: &LayoutDefaults) -> RigDescription {
         client: ClientConfig::default(),
         devices,
     }
+    .rounded()
 }
 
 /// A human-readable table of where to mount each device (mm, N).
@@ -207,7 +209,8 @@ mod tests {
         plan.strings[1].unloaded_length_m = short;
         let plan = plan.seal();
         let rig = layout(&plan, &LayoutDefaults::default());
-        assert_eq!(rig.devices[0].min_length_m, default_min_length());
+        // The register default 100 000 µm, written as the decimal 0.1 m.
+        assert_eq!(rig.devices[0].min_length_m, 0.1);
         assert_eq!(rig.devices[1].min_length_m, min);
         let assignments = crate::validate::validate(&plan, &rig).unwrap();
         assert_eq!(assignments[1].target_m, short);

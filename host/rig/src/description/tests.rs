@@ -147,3 +147,77 @@ fn two_winches_on_one_string_are_refused() {
         id: "S2".into()
     }));
 }
+
+/// Every number in `text` (outside comments) has at most `digits` decimals.
+fn decimals_at_most(text: &str, digits: usize) -> Result<(), String> {
+    for line in text.lines() {
+        let value = line.split('#').next().unwrap_or("");
+        for word in value.split(|c: char| !(c.is_ascii_digit() || c == '.' || c == 'e')) {
+            if let Some((_, frac)) = word.split_once('.') {
+                if frac.len() > digits {
+                    return Err(format!("{word} in {line:?}"));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+#[test]
+fn written_file_is_rounded_and_names_every_unit() {
+    let plan = with_plane(ring_plan(3));
+    let mut rig = layout(&plan, &LayoutDefaults::default());
+    rig.bus.stop_bits = Some(2);
+    rig.devices[0].cord_length_m = Some(1.0 + 1.0 / 3.0);
+    rig.devices[0].encoder_counts_per_rev = Some(4096);
+    let text = rig.to_toml();
+    // The register defaults in SI are not round doubles (0.05 m/s² came out as
+    // 0.049999999999999996); written, they are.
+    assert!(text.contains("max_accel_m_s2 = 0.05  # m/s²"), "{text}");
+    assert!(text.contains("cord_length_m = 1.333333  # m"), "{text}");
+    decimals_at_most(&text, 9).unwrap();
+    for line in text.lines().filter(|l| l.contains(" = ")) {
+        assert!(line.contains("  # "), "no unit comment on {line:?}");
+    }
+    let back = RigDescription::from_toml(&text, Path::new("rig.toml")).unwrap();
+    assert_eq!(back, rig.rounded());
+    assert_eq!(back.rounded(), back, "rounding twice changes nothing");
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
+
+    /// Every rig.toml `rig layout --write` writes parses back to the same rig,
+    /// over ring plans of any size, lengths, tensions and hardware defaults.
+    #[test]
+    fn every_written_layout_parses_back_to_the_same_rig(
+        n in 1usize..7,
+        length in 0.02f64..3.0,
+        tension in 0.1f64..500.0,
+        radius in 0.005f64..0.05,
+        lead in 0.001f64..0.02,
+        plane in proptest::bool::ANY,
+    ) {
+        let mut plan = ring_plan(n);
+        for (i, s) in plan.strings.iter_mut().enumerate() {
+            s.unloaded_length_m = length * (1.0 + 0.1 * i as f64) / 3.0;
+            s.tension_full_n = tension * (1.0 + 0.07 * i as f64);
+            s.anchor_m[0] += length / 7.0;
+        }
+        let plan = if plane { with_plane(plan.seal()) } else { plan.seal() };
+        let defaults = LayoutDefaults {
+            spool_radius_m: radius,
+            actuator_lead_m: lead,
+            ..LayoutDefaults::default()
+        };
+        let rig = layout(&plan, &defaults);
+        proptest::prop_assert_eq!(&rig, &rig.rounded());
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("rig.toml");
+        rig.save(&path).unwrap();
+        let text = std::fs::read_to_string(&path).unwrap();
+        proptest::prop_assert!(decimals_at_most(&text, 9).is_ok(), "{:?}", decimals_at_most(&text, 9));
+        proptest::prop_assert_eq!(RigDescription::load(&path).unwrap(), rig.clone());
+        validate(&plan, &rig).unwrap();
+    }
+}
