@@ -10,6 +10,7 @@
 //! `#![no_std]`, no allocation, no panic on any input (bytes, sensor values, clock).
 //! The protocol is written down in `docs/protocol.md`.
 #![no_std]
+#![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
 #[cfg(test)]

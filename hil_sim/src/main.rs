@@ -7,6 +7,8 @@
 //! (`RUST_LOG`), events also to `--events FILE` as JSON lines. SIGINT or SIGTERM end it
 //! cleanly (exit 0).
 
+#![forbid(unsafe_code)]
+
 mod events;
 mod faults;
 mod plant;

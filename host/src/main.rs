@@ -1,6 +1,8 @@
 //! The `formwork` command line: argument parsing, logging, error printing and exit
 //! codes. Every subcommand lives in its own file under `cli/` and calls library code.
 
+#![forbid(unsafe_code)]
+
 mod cli;
 
 use clap::{CommandFactory, FromArgMatches, Subcommand};

@@ -166,7 +166,7 @@ pub struct Orientation {
     pub filtered: Option<bool>,
 }
 
-/// A string from a frame anchor to a sewn vertex (one-sided spring, design.md §3).
+/// A string from a frame anchor to a sewn vertex (one-sided spring, docs/architecture.md §3).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct StringSupport {
     /// Anchor point on the frame, m (design frame).

@@ -8,7 +8,7 @@ use formwork::panels::remesh::{max_aspect, remesh_where_needed, RemeshParams};
 use formwork::panels::{make_panels, PanelParams, SeamSummary};
 use panels_support::check_invariants;
 
-/// A capped cylinder with one band of tall slivers on its side (aspect ≈ 51).
+/// A capped cylinder with one band of tall slivers on its side (aspect ≈ 44).
 fn sliver_design() -> Design {
     let mesh = primitives::cylinder(0.1, 0.5, 64, 1, true);
     let (design, report) = make_panels(&mesh, &PanelParams::default()).unwrap();
@@ -20,14 +20,18 @@ fn sliver_design() -> Design {
 fn slivers_are_remeshed_and_seams_stay_paired_exactly() {
     let before = sliver_design();
     let worst_before = before.panels.iter().map(max_aspect).fold(0.0, f64::max);
-    assert!(worst_before > 40.0, "fixture has no sliver: {worst_before}");
+    let limit = RemeshParams::default().max_aspect;
+    assert!(
+        worst_before > limit,
+        "fixture has no sliver: {worst_before}"
+    );
     let (after, transfer, remeshed) =
         remesh_where_needed(&before, &RemeshParams::default()).unwrap();
     assert!(!remeshed.is_empty());
     after.validate().unwrap();
     let worst_after = after.panels.iter().map(max_aspect).fold(0.0, f64::max);
     eprintln!("remeshed {remeshed:?}: aspect {worst_before:.1} -> {worst_after:.1}");
-    assert!(worst_after <= 40.0, "aspect after remeshing {worst_after}");
+    assert!(worst_after <= limit, "aspect after remeshing {worst_after}");
 
     // Every seam keeps its old points, in order and with identical flat coordinates;
     // points added on a split edge come from exactly two old seam points, and sit at
@@ -130,8 +134,8 @@ fn well_shaped_panels_are_left_alone() {
 }
 
 /// A flat design (z = 0, flat coordinates = positions, m) of three panels meeting at
-/// A = (0, 0): panel 0, a strip 12 mm wide of two slivers (aspect ≈ 50) along A–Y,
-/// Y = (0.6, 0.03); panel 1, the single thin triangle A B Y (aspect ≈ 33, below the
+/// A = (0, 0): panel 0, a strip 12 mm wide of two slivers (aspect ≈ 43) along A–Y,
+/// Y = (0.6, 0.03); panel 1, the single thin triangle A B Y (aspect ≈ 29, below the
 /// limit), B = (1, 0), whose longest side A–B is not the side it shares with panel 0;
 /// panel 2, a well-shaped triangle under A–B.
 fn thin_partner_design() -> Design {
@@ -188,14 +192,15 @@ fn thin_partner_design() -> Design {
 fn a_thin_partner_is_not_made_thinner_by_seam_points() {
     let before = thin_partner_design();
     let old: Vec<f64> = before.panels.iter().map(max_aspect).collect();
+    let limit = RemeshParams::default().max_aspect;
     assert!(
-        old[0] > 40.0 && old[1] > 30.0 && old[1] < 40.0,
+        old[0] > limit && old[1] > 0.75 * limit && old[1] < limit,
         "fixture: {old:?}"
     );
     let (after, _, remeshed) = remesh_where_needed(&before, &RemeshParams::default()).unwrap();
     let new: Vec<f64> = after.panels.iter().map(max_aspect).collect();
     eprintln!("aspect per panel {old:.1?} -> {new:.1?}");
-    let goal = 2.0 / 25f64.to_radians().tan();
+    let goal = 3f64.sqrt() / 25f64.to_radians().tan();
     for p in 0..3 {
         assert!(
             new[p] <= old[p].max(goal) * (1.0 + 1e-9),
@@ -205,7 +210,7 @@ fn a_thin_partner_is_not_made_thinner_by_seam_points() {
         );
     }
     assert_eq!(remeshed, vec![0, 1, 2]);
-    assert!(new[0] < 10.0, "the strip's slivers stay: {}", new[0]);
+    assert!(new[0] < 8.7, "the strip's slivers stay: {}", new[0]);
     assert!(SeamSummary::of(&after).all_paired);
     assert!(after.seams[1].sewn_vertices.len() > 2, "A–B is not split");
 }

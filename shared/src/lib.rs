@@ -5,6 +5,7 @@
 //! No allocation, no panics on any input; SI units (m, m/s, m/s², N, s) everywhere except
 //! in register values, whose fixed-point units the [`registers`] table states.
 #![no_std]
+#![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
 #[cfg(test)]

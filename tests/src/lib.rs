@@ -7,6 +7,8 @@
 //! The binaries (`hil_sim`, `formwork`) are the ones cargo builds next to the test
 //! executables (`target/<profile>/`), rebuilt when stale ([`bins`]).
 
+#![forbid(unsafe_code)]
+
 pub mod bins;
 pub mod hil;
 pub mod peer;

@@ -7,6 +7,8 @@
 //! that is missing or refuses new files), so the common failures leave nothing;
 //! [`write_set`] does both for a run's whole set of outputs.
 
+#![forbid(unsafe_code)]
+
 use std::io::Write;
 use std::path::{Path, PathBuf};
 

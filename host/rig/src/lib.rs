@@ -1,5 +1,7 @@
 //! The support rig: the plan it executes, its description, and the Modbus RTU client
-//! that commands its winches and actuators (design.md §5).
+//! that commands its winches and actuators (docs/architecture.md §5).
+
+#![forbid(unsafe_code)]
 
 pub mod bus;
 pub mod client;

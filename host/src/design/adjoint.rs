@@ -1,4 +1,4 @@
-//! The adjoint gradient of solve-then-evaluate (design.md §4).
+//! The adjoint gradient of solve-then-evaluate (docs/architecture.md §4).
 //!
 //! With the equilibrium g(x̄; p) = ∂Π/∂x̄ = 0 over the free vertices, x̄ = x̄(p), and
 //! O(x̄, p) the objective,

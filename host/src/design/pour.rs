@@ -7,18 +7,12 @@
 //! The predicted shape is the full-fill equilibrium the optimizer tracked,
 //! warm start after warm start, from its first solve. A membrane that wrinkles
 //! (compressed StVK fabric, `--membrane stvk`) has several equilibria at full
-//! fill, and the one a pour reaches need not be that one. On the plan of
-//! star_round at 0.5 m under StVK the pour ends 12.4, 14.2, 14.3 and 14.2 mm
-//! from the prediction in 2, 4, 8 and 16 levels; bunny's 25.9 mm in 2 levels
-//! and 26.6 mm in 4 to 16; blobby's 21.5, 20.3, 19.8 and 19.6 mm (4.2, 8.5,
-//! 21.2 and 28.3 CPU s). A solve from the target at full fill, one level, ends
-//! elsewhere again (11.7 mm from the prediction on star_round, 45.3 mm on
-//! bunny): the end state depends on the path, hence several levels, and four
-//! is where star_round's and bunny's settle (`cargo bench -p formwork --bench
-//! pour -- stvk 4:150 2:150 8:150 16:150 1:150 DIR…`). The pour is the
-//! path the cast itself takes, so its end state is the better guess of what a
-//! cast will look like; this module measures how far it lands from the
-//! prediction and how far it misses the target.
+//! fill, and the one a pour reaches need not be that one: the end state depends
+//! on the path, so the pour climbs through several levels (four by default, the
+//! count past which the end state stops moving; `docs/benchmarks.md`, "The pour").
+//! The pour is the path the cast itself takes, so its end state is the better
+//! guess of what a cast will look like; this module measures how far it lands
+//! from the prediction and how far it misses the target.
 //!
 //! **Criterion.** With a = maxᵥ |x_pour,ᵥ − x_pred,ᵥ| and D the bounding-box
 //! diagonal of the prediction, the pour departs from the prediction when
@@ -29,44 +23,24 @@
 //! carries the fabric up the branch to the next, so it is held to the same
 //! bound in newtons as the full level, Σ|residual| ≤ τ·F_full, that is
 //! r ≤ τ·F_full/F_level (F_full on the prediction, F_level on the level's start
-//! state; F_full/F_level is 9–30 at the first of four levels of the default
-//! plans of S, bunny, hand and H_round at 0.5 m without supports):
-//! the full level's solve removes a residual of that size anyway. Held to r ≤ τ
-//! against its own small load, S's first level reached r = 2.2e-6 after 119
-//! iterations (τ = 1e-6) and did not converge in 400. A waypoint gets one Newton
-//! stage at its own load ([`PourOptions::waypoint_iterations`]): the solver's
-//! load continuation scales the load of a start that is no equilibrium of any
-//! smaller one, and on S it ended farther from equilibrium at half and quarter
-//! load (relative residual 3.6e-4 and 0.9 at best) than at the full one. A
-//! waypoint that does not settle in its budget hands on the state its stage
-//! stopped on when that is nearer equilibrium (lower residual) than its start,
-//! else its start ([`crate::solve::Solver::solve`]).
+//! state; the ratio is large at the first levels, whose load is small): the full
+//! level's solve removes a residual of that size anyway, while a waypoint held
+//! to r ≤ τ against its own small load may not converge at all. A waypoint gets
+//! one Newton stage at its own load ([`PourOptions::waypoint_iterations`]): the
+//! solver's load continuation scales the load of a start that is no equilibrium
+//! of any smaller one, and can end farther from equilibrium at a fraction of the
+//! load than at the full one. A waypoint that does not settle in its budget hands
+//! on the state its stage stopped on when that is nearer equilibrium (lower
+//! residual) than its start, else its start ([`crate::solve::Solver::solve`]).
 //!
-//! Under StVK the budget is 150 iterations ([`WAYPOINT_ITERATIONS`]): on those
-//! plans (`--membrane stvk`) the waypoints that settle take 44–141 iterations;
-//! S's and bunny's first level (25 % fill, most of the fabric slack above the
-//! liquid) stalls at a relative residual of 0.99 and 0.53 and costs the 150 —
-//! solved in full it stalls there through the whole budget of 400. The capped
-//! pour ends where the fully solved one does (departure max 35.6, 26.6, 17.6
-//! and 25.7 mm on S, bunny, hand and H_round either way) in 6.5,
-//! 8.3, 11.8 and 4.8 CPU s against 10.7, 12.7, 11.7 and 4.8 s (bench `stvk`:
-//! settings `4:full 4:150`).
-//!
-//! Under the tension field (plan's default law), whose slack fabric has no
-//! stiffness at all, most waypoints do not settle in 150 either: on the plans
-//! of S, G, bunny and hand at 0.5 m, 11 of 12 stop there (hand's third level
-//! settles in 141), their relative residual falling slowly to 1e-1–1e-5; the
-//! energy being convex, the pour ends on the prediction whichever settle. So
-//! there a waypoint gets 60 ([`WAYPOINT_ITERATIONS_TENSION_FIELD`]). On those
-//! four plans the pour takes 4.5, 4.8, 4.9 and 6.9 CPU s against 10.5, 10.9,
-//! 11.5 and 15.5 s with 150, its full level converges in 24, 31, 22 and 23
-//! iterations (24, 41, 28 and 22 with 150), and the end state is the same:
-//! within 0.01 mm of the prediction, its deviation from the target equal to
-//! 0.001 % of the diagonal (`cargo bench -p formwork --bench pour -- 4:150
-//! 4:60 DIR…`). On H_round, star_round and blobby it takes 4.3, 4.0 and 6.7 s
-//! against 8.5, 6.1 and 15.5 s, the end state again unchanged; H_round's third
-//! level settles (in 44; 41 with 150), star_round's second and third, which
-//! settle in 74 and 65 with 150, stop at relative residuals of 1e-5.
+//! Under StVK the budget is [`WAYPOINT_ITERATIONS`]: enough for the waypoints
+//! that settle, while a first level with most of its fabric slack above the
+//! liquid stalls whatever the budget, and the capped pour ends where the fully
+//! solved one does. Under the tension field (plan's default law), whose slack
+//! fabric has no stiffness at all, most waypoints do not settle in that budget
+//! either, and the energy being convex the pour ends on the prediction whichever
+//! settle, so a waypoint gets the smaller [`WAYPOINT_ITERATIONS_TENSION_FIELD`].
+//! The measured end states and costs are in `docs/benchmarks.md` ("The pour").
 
 mod outcome;
 

@@ -5,13 +5,11 @@
 //! **Why.** The sampling loop ([`super::sampling`]) runs the starts of a batch
 //! concurrently and keeps the best. A start at a poor orientation is not only
 //! worse but slower: its fabric hangs far from the target, so each warm solve
-//! takes 100–150 Newton iterations against 5–15 for the winner's. Under the
-//! default plan at 0.5 m the letter G's second start (objective 0.146 after two
-//! iterations against 0.0049) ran alone for 50 of the 72 s of the search and
-//! ended 32 times worse. Across the eleven models of issue 5 the ratio after two
-//! iterations is 1.0–1.6 where the final order can go either way (blobby's
-//! start ahead at 1.36× ends behind) and 4.8–24 where the start behind ended 4.4–
-//! 32× behind.
+//! takes many times the Newton iterations of the winner's, and one such start
+//! can run alone for most of a batch's time. The objective ratio after two
+//! iterations separates the starts whose final order is still open (a ratio
+//! near 1) from those that end far behind (a ratio of several); the measured
+//! ratios are in `docs/benchmarks.md` ("The orientation race").
 //!
 //! **Rule.** Each run posts its objective once: at its checkpoint (after
 //! [`RaceParams::after`] accepted iterations) or, if it ends before that, at its

@@ -104,6 +104,22 @@ fn segments_touch(a: &Vector2<f64>, b: &Vector2<f64>, c: &Vector2<f64>, d: &Vect
     on(a, b, c, o1) || on(a, b, d, o2) || on(c, d, a, o3) || on(c, d, b, o4)
 }
 
+/// Aspect ratio of a flat triangle `abc` (m): its longest edge ℓ over the height h onto
+/// it, ℓ/h = ℓ²/(2A), divided by the equilateral triangle's 2/√3 so that an equilateral
+/// triangle has 1 and a sliver grows without bound. Infinite when the triangle is
+/// degenerate or clockwise (flipped). Every aspect limit in formwork is in this unit.
+pub fn aspect_ratio(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
+    let (ab, ac) = ([b[0] - a[0], b[1] - a[1]], [c[0] - a[0], c[1] - a[1]]);
+    let twice_area = ab[0] * ac[1] - ab[1] * ac[0];
+    if twice_area <= 0.0 {
+        return f64::INFINITY;
+    }
+    let norm2 =
+        |p: [f64; 2], q: [f64; 2]| (q[0] - p[0]) * (q[0] - p[0]) + (q[1] - p[1]) * (q[1] - p[1]);
+    let longest = norm2(a, b).max(norm2(b, c)).max(norm2(c, a));
+    longest / twice_area * (3f64.sqrt() / 2.0)
+}
+
 /// True when the closed polygon is simple (no two non-adjacent edges touch, no
 /// repeated vertex) and counter-clockwise. Edges are sorted by their x-extent so only
 /// overlapping extents are tested.

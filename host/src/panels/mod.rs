@@ -1,4 +1,4 @@
-//! Panel initialization (paper §6.4–6.5, design.md §4): segmentation of the working
+//! Panel initialization (paper §6.4–6.5, docs/architecture.md §4): segmentation of the working
 //! mesh into near-planar disk patches, their flattening, the seams between them, and
 //! the remeshing of flat panels.
 //!

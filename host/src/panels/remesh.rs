@@ -1,4 +1,4 @@
-//! Remeshing of flat panels (paper §6.5): when a triangle's aspect ratio exceeds 40,
+//! Remeshing of flat panels (paper §6.5): when a triangle's aspect ratio is too large,
 //! the panel is re-triangulated by a constrained Delaunay triangulation (spade) of its
 //! boundary polygon, refined to a 25° minimum angle, dropping the old interior
 //! vertices. Each new interior vertex takes its 3-D position by barycentric
@@ -14,13 +14,14 @@
 //! Where such seam points would leave the partner thinner than it was, the partner's
 //! longest boundary edge is split too (module `split`).
 //!
-//! The aspect ratio of a triangle is ℓ²_max / (2A): the longest edge over the height
-//! onto it (2/√3 ≈ 1.15 for an equilateral triangle, unbounded for a sliver).
+//! The aspect ratio of a triangle is [`aspect_ratio`]: the longest edge over the height
+//! onto it, normalized so that an equilateral triangle has 1 (unbounded for a sliver).
 
 mod retriangulate;
 mod split;
 
 use super::disk::panel_topology;
+use super::metrics::aspect_ratio;
 use crate::model::{Design, Panel};
 use retriangulate::{retriangulate, Boundary, Retriangulation};
 use std::collections::HashSet;
@@ -28,7 +29,9 @@ use std::collections::HashSet;
 /// Tunables of the remeshing.
 #[derive(Clone, Debug)]
 pub struct RemeshParams {
-    /// Remesh a panel when one of its triangles exceeds this aspect ratio (default 40).
+    /// Remesh a panel when one of its triangles exceeds this aspect ratio
+    /// ([`aspect_ratio`]; default 20√3 ≈ 34.6, a longest edge 40 times the height
+    /// onto it).
     pub max_aspect: f64,
     /// Minimum angle the refinement aims for, degrees (default 25; spade may not
     /// terminate above 30).
@@ -41,7 +44,7 @@ pub struct RemeshParams {
 impl Default for RemeshParams {
     fn default() -> Self {
         Self {
-            max_aspect: 40.0,
+            max_aspect: 20.0 * 3f64.sqrt(),
             min_angle_deg: 25.0,
             max_area: None,
         }
@@ -89,19 +92,7 @@ fn combine(src: &[(usize, f64)], old: &[[f64; 3]]) -> [f64; 3] {
     })
 }
 
-/// Aspect ratio ℓ²_max / (2A) of a flat triangle (infinite when degenerate or flipped).
-pub fn aspect_ratio(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
-    let d2 = |p: [f64; 2], q: [f64; 2]| (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2);
-    let area2 = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
-    let longest = d2(a, b).max(d2(b, c)).max(d2(c, a));
-    if area2 <= 0.0 {
-        f64::INFINITY
-    } else {
-        longest / area2
-    }
-}
-
-/// Largest aspect ratio over a panel's triangles.
+/// Largest aspect ratio ([`aspect_ratio`]) over a panel's triangles.
 pub fn max_aspect(panel: &Panel) -> f64 {
     panel
         .triangles

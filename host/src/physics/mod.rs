@@ -1,5 +1,5 @@
 //! Physics of the filled fabric container as one total potential energy
-//! (design.md §3): Π(x̄) = Σ membrane + load (hydrostatic fill or pressure)
+//! (docs/architecture.md §3): Π(x̄) = Σ membrane + load (hydrostatic fill or pressure)
 //! + strings + cables + planes, with the suspension vertices held fixed.
 //!
 //! Everything works on plain arrays: deformed positions x̄ (m, one

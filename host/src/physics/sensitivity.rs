@@ -1,5 +1,5 @@
 //! Mixed derivatives of the equilibrium residual g = ∂Π/∂x̄ with respect to the
-//! design variables, for the adjoint method (design.md §4): with H·λ = ∂O/∂x̄,
+//! design variables, for the adjoint method (docs/architecture.md §4): with H·λ = ∂O/∂x̄,
 //! dO/dθ = ∂O/∂θ − λᵀ·∂g/∂θ.
 //!
 //! * ∂g/∂X — X the rest corners of every triangle (6 per triangle, m): only the

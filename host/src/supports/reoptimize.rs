@@ -14,8 +14,7 @@
 //! them. With d held, the suspension-stability term M_p (Eq. 5) has one lever
 //! left — moving the filled shape's centre of mass under the suspension, i.e.
 //! away from the target — so its weight is zero here: otherwise the optimizer
-//! buys stability with deviation (measured: on the post with an arm, four
-//! iterations took the RMS deviation from 8.6 to 12.8 mm while O fell), and the
+//! buys stability with deviation (the RMS deviation grows while O falls), and the
 //! supports, which hold the cast in place, are what answers for its stability.
 
 use nalgebra::{Point2, Point3, Unit, Vector3};

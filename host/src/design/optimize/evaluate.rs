@@ -107,9 +107,9 @@ impl<'a> Evaluator<'a> {
     /// [`Evaluator::point`] for a line-search trial, which the caller may refuse:
     /// the solve gets `max_iterations` Newton iterations at
     /// full load and no load continuation. A converged trial is the same point;
-    /// one that needs more has jumped to a far equilibrium (plan's failed trials
-    /// on G_round went on for 400 iterations through halved loads and still
-    /// failed), and a shorter step is the cheaper answer.
+    /// one that needs more has jumped to a far equilibrium, which load
+    /// continuation through halved loads rarely reaches either, and a shorter
+    /// step is the cheaper answer.
     pub fn trial(
         &mut self,
         params: &Params,

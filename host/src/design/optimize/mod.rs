@@ -66,8 +66,8 @@ use variables::Layout;
 
 /// Relative residual the optimizer's adjoint solves must reach: that of the forward
 /// solves themselves ([`forward_defaults`]), since a gradient more exact than the
-/// equilibrium it linearizes gains nothing, and a tighter bound stopped runs whose
-/// one refinement step left 2e-8 (hand at 0.5 m, after 8 iterations).
+/// equilibrium it linearizes gains nothing, and a tighter bound stops runs whose
+/// iterative refinement cannot reach it.
 const ADJOINT_TOLERANCE: f64 = 1e-6;
 
 /// Why the optimizer stopped.

@@ -52,8 +52,9 @@ pub struct OptimizeOptions {
     pub max_trials: usize,
     /// Newton iterations a line-search trial's solve may take, at full load
     /// only, before the trial counts as failed and the step is shortened
-    /// ([`super::evaluate::Evaluator::trial`]). Default 150: the longest
-    /// converged trial of plan on S, bunny and G_round took 116.
+    /// ([`super::evaluate::Evaluator::trial`]). Default 150, above the longest
+    /// converged trial measured on the shared models (`docs/benchmarks.md`,
+    /// "Optimizer budgets").
     pub trial_iterations: usize,
     /// L-BFGS memory. Default 8.
     pub memory: usize,
@@ -73,7 +74,7 @@ pub struct OptimizeOptions {
     pub robustness: Option<RobustnessOptions>,
     /// Earlier accepted iterates checked at most, newest first, when the result
     /// is flagged; 0 checks the result alone. Each check costs one warm
-    /// solve per perturbation (0.4–2 s at 3000 vertices). Default 8.
+    /// solve per perturbation. Default 8.
     pub walk_back: usize,
     /// Seam equalization of the written design: with it, the robustness check
     /// looks at each candidate as `formwork plan` writes it, seams equalized
@@ -144,10 +145,10 @@ impl OptimizeOptions {
 
 /// Newton iterations a perturbed solve of the optimizer's robustness check may
 /// take before its case counts as a snap
-/// ([`RobustnessOptions::iteration_cap`]). 40: of the walk-back checks of plan
-/// on G, star and S_round (0.5 m, no supports) the passing cases took 4–26
-/// iterations and the snapping ones 32–330; 25 flags a star iterate whose
-/// fill-level case settles smoothly after 26 and walks back two iterates more.
+/// ([`RobustnessOptions::iteration_cap`]). 40: between the iterations the passing
+/// cases of the walk-back checks take and those of the snapping ones, with room
+/// for a fill-level case that settles smoothly but slowly (`docs/benchmarks.md`,
+/// "Optimizer budgets").
 pub const SCREEN_ITERATIONS: usize = 40;
 
 /// Newton parameters for the optimizer's forward solves: a relative residual of
@@ -170,17 +171,13 @@ pub fn forward_defaults() -> NewtonParams {
 /// StVK: the trust region from the start ([`Method::TrustRegion`],
 /// `exact_below` infinite). The warm solves slide along long flat valleys of
 /// the compressed fabric, where the line search factorizes once per
-/// iteration and its tries of the indefinite exact Hessian fail the Cholesky
-/// 0.6 times per iteration, while the trust region reuses one factorization
-/// for ~10 steps. `formwork plan --membrane stvk` at its defaults (G,
-/// S_round, bunny, star_round): factorizations 7329/6858/7475/5054 →
-/// 480/549/687/390, CPU −14 to −17 %, the iterations about the same.
+/// iteration and its tries of the indefinite exact Hessian often fail the
+/// Cholesky, while the trust region reuses one factorization for several steps.
 ///
 /// Tension field: the line search. Its exact Hessian is positive
 /// semi-definite, so the line search's steps are already full Newton steps
-/// on one factorization each, and the trust region took 3–4× the iterations
-/// (plan on G and S_round, 1 start, 6 iterations: 613 and 474 against 2032
-/// and 2063, twice the CPU).
+/// on one factorization each, and the trust region only adds iterations.
+/// Both choices are measured in `docs/benchmarks.md` ("Optimizer budgets").
 pub fn forward_method(newton: &mut NewtonParams, law: MembraneModel) {
     match law {
         MembraneModel::StVK => {

@@ -365,22 +365,15 @@ impl Problem {
         })
     }
 
-    /// Largest aspect ratio (longest edge² / (2·area)·(√3/2)⁻¹, 1 for equilateral)
+    /// Largest aspect ratio ([`aspect`], 1 for equilateral)
     /// over the panel triangles under `params`; infinite for a flipped one.
     pub fn worst_aspect(&self, params: &Params) -> f64 {
         self.rest(params).iter().map(aspect).fold(1.0, f64::max)
     }
 }
 
-/// Aspect ratio of a 2-D triangle: longest edge over the height onto it, scaled so
-/// that an equilateral triangle has 1. Infinite when clockwise or degenerate.
+/// Aspect ratio of a 2-D triangle ([`crate::panels::metrics::aspect_ratio`]: 1 for
+/// equilateral, infinite when clockwise or degenerate).
 pub fn aspect(r: &[Vector2<f64>; 3]) -> f64 {
-    let e = [r[1] - r[0], r[2] - r[1], r[0] - r[2]];
-    let twice_area = e[0].x * (r[2] - r[0]).y - e[0].y * (r[2] - r[0]).x;
-    if twice_area <= 0.0 {
-        return f64::INFINITY;
-    }
-    let longest = e.iter().map(|v| v.norm_squared()).fold(0.0, f64::max);
-    // height = 2A/longest; equilateral: longest/height = 2/√3.
-    longest / twice_area * (3f64.sqrt() / 2.0)
+    crate::panels::metrics::aspect_ratio(r[0].into(), r[1].into(), r[2].into())
 }

@@ -3,15 +3,15 @@
 //! vertices (or the remesh refused), and positions carried from the old sewn
 //! vertices to the new ones.
 
-use nalgebra::{Point3, Vector2};
+use nalgebra::Point3;
 
 use super::descent::Leg;
 use super::figures::Deviation;
-use super::problem::{aspect, Problem};
+use super::problem::Problem;
 use super::restart::Remeshing;
 use super::OptimizeOptions;
-use crate::model::{Design, ModelError, Panel};
-use crate::panels::remesh::{remesh_panels, RemeshError, RemeshParams, Transfer};
+use crate::model::{Design, ModelError};
+use crate::panels::remesh::{max_aspect, remesh_panels, RemeshError, RemeshParams, Transfer};
 
 /// Why a remesh was refused.
 #[derive(Debug, thiserror::Error)]
@@ -42,15 +42,6 @@ pub enum RestartError {
     },
 }
 
-/// Largest triangle aspect ratio of a panel ([`aspect`]: 1 for equilateral).
-fn panel_aspect(panel: &Panel) -> f64 {
-    panel
-        .triangles
-        .iter()
-        .map(|t| aspect(&t.map(|k| Vector2::from(panel.vertices_2d[k]))))
-        .fold(1.0, f64::max)
-}
-
 /// The remeshed design of `leg`'s last point, with its transfer and record.
 pub(super) fn remesh(
     design: &Design,
@@ -61,7 +52,7 @@ pub(super) fn remesh(
     let mut stored = design.clone();
     let stability = design.orientation.as_ref().and_then(|o| o.stability);
     problem.store(&leg.point.params, &mut stored, stability);
-    let aspects: Vec<f64> = stored.panels.iter().map(panel_aspect).collect();
+    let aspects: Vec<f64> = stored.panels.iter().map(max_aspect).collect();
     let threshold = options.remesh_aspect * leg.max_aspect;
     let mut chosen: Vec<usize> = (0..aspects.len())
         .filter(|&p| aspects[p] > threshold)
@@ -76,7 +67,7 @@ pub(super) fn remesh(
     let worst = |d: &Design| {
         panels
             .iter()
-            .map(|&p| panel_aspect(&d.panels[p]))
+            .map(|&p| max_aspect(&d.panels[p]))
             .fold(1.0, f64::max)
     };
     let (before, after) = (worst(&stored), worst(&new));

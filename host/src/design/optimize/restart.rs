@@ -30,8 +30,7 @@
 //! one forward solve, the old limit kept) without further remeshing.
 //!
 //! **Which design is returned.** A remeshed leg can end worse than the design it
-//! started from (blobby at 0.5 m did: 5.74 % of the diagonal at most against
-//! 5.44 %), so the last point of every leg that handed over to a remesh stays a
+//! started from, so the last point of every leg that handed over to a remesh stays a
 //! candidate, and the result is the candidate with the smallest largest
 //! deviation from the starting design's target surface (the latest design on a
 //! tie). The objective cannot decide: its terms are sums per vertex, per edge and

@@ -26,44 +26,34 @@
 //! The figures of [`super::Optimized`] stay those of the optimizer's iterate,
 //! seams as optimized: plan equalizes it again (the same deterministic steps).
 //!
-//! **Cost.** Each check is one warm solve per perturbation (three by default:
-//! 0.3–2 s at 3000 vertices for a design that passes), on a fresh solver for
-//! each candidate (a solver keeps its last diagonal shift from one solve to the
-//! next: with one shared solver a candidate's verdict would depend on the
-//! candidates checked before it, and the checks could not be spread over
-//! threads), and for
-//! an equalized candidate the equalization and one warm solve before it, capped
-//! like the perturbed solves: next to a fold the equalized design wanders
-//! 45–117 Newton iterations from its unequalized equilibrium (G at 0.5 m,
-//! StVK), and one that has not settled within the cap counts as flagged. A design
-//! that snaps would cost up to 10 s (its denser-plaster solve wanders 35–114
-//! Newton iterations to another branch), so [`OptimizeOptions::compensated`]
-//! caps each perturbed solve ([`crate::design::robustness::RobustnessOptions::iteration_cap`],
+//! **Cost.** Each check is one warm solve per perturbation (three by default),
+//! on a fresh solver for each candidate (a solver keeps its last diagonal shift
+//! from one solve to the next: with one shared solver a candidate's verdict would
+//! depend on the candidates checked before it, and the checks could not be spread
+//! over threads), and for an equalized candidate the equalization and one warm
+//! solve before it, capped like the perturbed solves: next to a fold the
+//! equalized design wanders far from its unequalized equilibrium, and one that
+//! has not settled within the cap counts as flagged. A design that snaps would
+//! wander to another branch in its denser-plaster solve, so
+//! [`OptimizeOptions::compensated`] caps each perturbed solve
+//! ([`crate::design::robustness::RobustnessOptions::iteration_cap`],
 //! [`super::SCREEN_ITERATIONS`]): one that has not settled by then counts as
-//! flagged, its move unknown. The density cases are solved first, and the fill-level case only when
-//! neither is flagged ([`staged_check`]): a flagged candidate is rejected either
-//! way, so its record (and a dropped design's) may hold the density cases alone.
-//! The last point is checked alone; the checks after a flagged one are
-//! independent, and they run in their order shared with helper threads (one
-//! fewer than rayon's pool; the private module `ordered`), with the same
-//! verdicts, record and choice as one after the other. H at 0.5 m (plan's
-//! defaults with `--run-twins`, no supports, one plan at a time at low load;
-//! by default the −x start is skipped as the +x one's twin, and the +x
-//! walk-back shares the batch with an upright start): both ±x starts end
-//! flagged and make all 18 checks (1.0–1.5 s each, every one flagged), and the
-//! second one's walk-back had a core alone once the first one's was over;
-//! shared with a helper, the ±x batch takes 59.7 s instead of 66.8 and the plan
-//! 77.9 s instead of 84.8 (user CPU 137.4 and 143.1 s), every check's verdict
-//! and the written design the same.
+//! flagged, its move unknown. The density cases are solved first, and the
+//! fill-level case only when neither is flagged ([`staged_check`]): a flagged
+//! candidate is rejected either way, so its record (and a dropped design's) may
+//! hold the density cases alone. The last point is checked alone; the checks
+//! after a flagged one are independent, and they run in their order shared with
+//! helper threads (one fewer than rayon's pool; the private module `ordered`),
+//! with the same verdicts, record and choice as one after the other.
 //!
 //! **Not skipped.** A walk-back in which nothing passes has to make every
-//! check to know it, and no cheaper sign was found. The compensated ±x starts
-//! themselves pass (+2 % density moves 0.47 and 0.50 mm, linear 0.47 and 0.50;
-//! a 1 % lower fill 2.43 and 2.56 mm, linear 2.25 and 2.23; 0.55–1.2 s a
-//! check), so the fold comes from the descent, not from the orientation, and a
-//! check of the start would end nothing early. Nor does a run of flags bound
-//! the walk-back: they are not monotone, and G once walked back 8 iterates
-//! (the cap) after 8 flagged ones to a design that passes (commit 1d8ab0c).
+//! check to know it, and no cheaper sign is known: the compensated start of a
+//! walk-back that ends flagged can itself pass, so the fold comes from the
+//! descent, not from the orientation, and a check of the start would end
+//! nothing early. Nor does a run of flags bound the walk-back: flags are not
+//! monotone along the descent, and a design that passes can follow as many
+//! flagged ones as the cap allows. Measured costs are in `docs/benchmarks.md`
+//! ("The robustness walk-back").
 //!
 //! The leg keeps its last `walk_back`
 //! accepted points (model, equilibrium with its factorization, evaluation)

@@ -7,9 +7,7 @@
 //! again ([`Seams::Equalized`]) when the options equalize, as optimized
 //! ([`Seams::AsOptimized`]) otherwise. The equalization moves sew-line vertices
 //! by up to about a millimetre, and next to a fold that is enough to tip a
-//! passing iterate over (blobby at 0.5 m: the iterate the walk-back chose
-//! passed, its equalized design moved 1.66 mm for 2 % denser plaster where
-//! 0.25 mm were predicted). The order:
+//! passing iterate over. The order:
 //!
 //! 1. the last point, then at most `cap` earlier iterates, newest first, each
 //!    in its written form; the first that passes is returned;

@@ -18,6 +18,7 @@
 
 use super::{boundary_loop, key, Boundary, RemeshError, Retriangulation};
 use crate::model::{Design, Panel};
+use crate::panels::metrics::aspect_ratio;
 use std::collections::BTreeMap;
 
 /// Trial re-triangulations after the first one, at most.
@@ -26,10 +27,11 @@ pub(super) const MAX_ROUNDS: usize = 6;
 /// Relative slack before a panel counts as made worse (rounding of equal shapes).
 const WORSE: f64 = 1e-9;
 
-/// The largest aspect ratio ℓ/h of a triangle whose angles are all at least
-/// `min_angle_deg`: the isosceles one with two such angles, h = (ℓ/2)·tan θ.
+/// The largest aspect ratio ([`aspect_ratio`]) of a triangle whose angles are all at
+/// least `min_angle_deg`: the isosceles one with two such angles, h = (ℓ/2)·tan θ, so
+/// ℓ/h = 2/tan θ, times √3/2 for the normalization.
 pub(super) fn refinement_goal(min_angle_deg: f64) -> f64 {
-    2.0 / min_angle_deg.to_radians().tan()
+    3f64.sqrt() / min_angle_deg.to_radians().tan()
 }
 
 /// Parts per sewn edge `(smaller, larger sewn vertex)`: the most any chosen panel
@@ -168,12 +170,7 @@ pub(super) fn worsened_edge(
         }
     };
     let (worst, aspect) = (re.triangles.iter())
-        .map(|t| {
-            (
-                t,
-                super::aspect_ratio(point(t[0]), point(t[1]), point(t[2])),
-            )
-        })
+        .map(|t| (t, aspect_ratio(point(t[0]), point(t[1]), point(t[2]))))
         .fold(
             (None, 0.0),
             |w, (t, a)| if a > w.1 { (Some(t), a) } else { w },

@@ -1,8 +1,8 @@
 //! The first item of an ordered list that decides, with the items evaluated on
 //! as many threads as rayon's pool has: the walk-back's candidate checks
 //! ([`super`]) are independent of each other, and a flagged start's
-//! walk-back ran 18 of them (1.0–1.5 s each) on one core while the other had
-//! nothing left to do (H at 0.5 m with `--run-twins`: 15 s of the ±x batch).
+//! walk-back runs up to its cap of them, which on one core would leave the
+//! other idle.
 //!
 //! **How.** Items are handed out in their order, one at a time, from a shared
 //! counter, to the calling thread and to helper threads (one fewer than the
@@ -16,8 +16,8 @@
 //! **Why threads of its own.** The starts of a batch run on threads of their
 //! own, and their forward solves' parallel loops (the deviation term) are
 //! rayon jobs: a pool thread busy with a check cannot take them, and a rayon
-//! scope over the checks held both pool threads until the walk-back was over
-//! (H: the other ±x start's descent stood still for 29 s). Threads of its own
+//! scope over the checks would hold both pool threads until the walk-back is
+//! over, stalling the other start's descent. Threads of its own
 //! share the cores with the other start instead, which the operating system
 //! divides between them.
 
