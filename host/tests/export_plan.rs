@@ -134,11 +134,11 @@ fn hung_sphere_plan_has_tensions_at_ten_fill_levels_and_round_trips() {
         RigPlan::from_json(&tampered),
         Err(PlanError::Checksum { .. })
     ));
-    let future = text.replacen("\"schema_version\": 2", "\"schema_version\": 3", 1);
+    let future = text.replacen("\"schema_version\": 3", "\"schema_version\": 4", 1);
     assert_ne!(future, text, "the edit must hit");
     assert!(matches!(
         RigPlan::from_json(&future),
-        Err(PlanError::UnknownVersion { found: 3, .. })
+        Err(PlanError::UnknownVersion { found: 4, .. })
     ));
 }
 

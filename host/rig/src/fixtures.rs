@@ -4,9 +4,13 @@
 
 use super::plan::*;
 
+/// The pour duration [`ring_plan`] assumes, s: its `fill.pour_rate_m3_s` pours the
+/// volume in this time.
+pub const RING_POUR_S: f64 = 1.0;
+
 /// A plan with `n` strings on a ring of radius 0.4 m, anchors 0.5 m above the
 /// suspension; string i is `S{i+1}` with unloaded length 0.3 + 0.04·i m and full
-/// tension 20 + 5·i N, rising quadratically with the fill. No planes or cables (add
+/// tension 20 + 5·i N, rising quadratically with the fill; a pour of [`RING_POUR_S`]. No planes or cables (add
 /// them with [`with_plane`] and [`with_cable`]). Sealed.
 pub fn ring_plan(n: usize) -> RigPlan {
     let strings = (0..n)
@@ -51,6 +55,7 @@ pub fn ring_plan(n: usize) -> RigPlan {
             volume_m3: 0.02,
             density_kg_m3: 1500.0,
             mass_kg: 30.0,
+            pour_rate_m3_s: 0.02 / RING_POUR_S,
         },
         strings,
         planes: vec![],

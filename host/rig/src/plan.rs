@@ -19,8 +19,9 @@ use std::path::PathBuf;
 use serde::{Deserialize, Serialize};
 
 /// The schema version this build reads and writes (2: a fill level's expected
-/// tension may be `null`, not computed).
-pub const PLAN_SCHEMA_VERSION: u32 = 2;
+/// tension may be `null`, not computed; 3: the fill carries the pour rate the plan
+/// assumes, `fill.pour_rate_m3_s`, which the pour monitor tracks the fill with).
+pub const PLAN_SCHEMA_VERSION: u32 = 3;
 
 /// The fill fractions (of the full fill volume) at which each string's expected
 /// tension is given in [`StringSupport::tension_by_fill_n`]: 10 %, 20 %, …, 100 %.
@@ -111,6 +112,18 @@ pub struct Fill {
     pub density_kg_m3: f64,
     /// Plaster mass at full fill, kg (= density · volume).
     pub mass_kg: f64,
+    /// The pour rate the plan assumes, m³/s (positive): the pour monitor's prior on
+    /// how fast the fill rises (`pour_rate_m3_s / volume_m3` of the volume per
+    /// second) and the rate its "ahead of the plan" alarm is measured against.
+    pub pour_rate_m3_s: f64,
+}
+
+impl Fill {
+    /// The fill fraction the planned pour adds per second, 1/s
+    /// (`pour_rate_m3_s / volume_m3`; `None` for an empty fill volume).
+    pub fn planned_fill_rate_per_s(&self) -> Option<f64> {
+        (self.volume_m3 > 0.0).then(|| self.pour_rate_m3_s / self.volume_m3)
+    }
 }
 
 /// A point on the fabric: where to sew it (panel coordinates) and where it ends up
@@ -277,8 +290,12 @@ pub enum PlanError {
     /// Not JSON, or not shaped like a plan (serde's message names line and column).
     #[error("not a valid rig plan: {0}")]
     Syntax(#[from] serde_json::Error),
-    /// A schema version this build does not read.
-    #[error("unsupported plan schema version {found} (this formwork reads version {supported})")]
+    /// A schema version this build does not read (an older one: write the plan again
+    /// with this formwork).
+    #[error(
+        "unsupported plan schema version {found} (this formwork reads version {supported}{})",
+        older_hint(.found, .supported)
+    )]
     UnknownVersion {
         /// The version in the file.
         found: u64,
@@ -296,6 +313,15 @@ pub enum PlanError {
     /// The content is well-formed but wrong; every issue found is listed.
     #[error("invalid plan: {}", join_issues(.0))]
     Invalid(Vec<PlanIssue>),
+}
+
+/// What to do about a plan older than this build reads.
+fn older_hint(found: &u64, supported: &u32) -> &'static str {
+    if *found < u64::from(*supported) {
+        "; write the plan again with `formwork plan`"
+    } else {
+        ""
+    }
 }
 
 fn join_issues(issues: &[PlanIssue]) -> String {

@@ -49,7 +49,15 @@ pub struct PlanParams {
     /// at 0.5 m the tensions held to 1e-4 differ from those held to 1e-6 by at
     /// most 0.1 % (`cargo bench -p formwork --bench rig_table -- DIR…`).
     pub level_tolerance: f64,
+    /// The pour rate the plan assumes, m³/s (default [`DEFAULT_POUR_RATE_M3_S`]):
+    /// written as `fill.pour_rate_m3_s`, the pour monitor's prior on how fast the
+    /// fill rises.
+    pub pour_rate_m3_s: f64,
 }
+
+/// The pour rate a plan assumes unless told, m³/s: 10 L/min, plaster poured by
+/// hand from buckets.
+pub const DEFAULT_POUR_RATE_M3_S: f64 = 10e-3 / 60.0;
 
 impl Default for PlanParams {
     fn default() -> Self {
@@ -61,6 +69,7 @@ impl Default for PlanParams {
             max_level_corrections: 4,
             relax_iterations: 2000,
             level_tolerance: 1e-4,
+            pour_rate_m3_s: DEFAULT_POUR_RATE_M3_S,
         }
     }
 }
@@ -319,6 +328,7 @@ pub fn build_plan(
             volume_m3: volume,
             density_kg_m3: hy.density,
             mass_kg: hy.density * volume,
+            pour_rate_m3_s: params.pour_rate_m3_s,
         },
         strings,
         planes,

@@ -27,6 +27,7 @@ impl RigPlan {
         c.non_negative("fill.volume_m3", self.fill.volume_m3);
         c.positive("fill.density_kg_m3", self.fill.density_kg_m3);
         c.non_negative("fill.mass_kg", self.fill.mass_kg);
+        c.positive("fill.pour_rate_m3_s", self.fill.pour_rate_m3_s);
         let mut ids = BTreeSet::new();
         for (i, s) in self.strings.iter().enumerate() {
             let at = format!("strings[{i}]");

@@ -53,12 +53,41 @@ fn unknown_schema_version_is_refused_before_field_errors() {
             err,
             PlanError::UnknownVersion {
                 found: 7,
-                supported: 2
+                supported: 3
             }
         ),
         "{err}"
     );
     assert!(err.to_string().contains("schema version 7"));
+}
+
+#[test]
+fn an_older_schema_version_is_refused_naming_both_versions() {
+    let mut value: serde_json::Value = serde_json::from_str(&fixture().seal().to_json()).unwrap();
+    value["schema_version"] = 2.into();
+    value["fill"]
+        .as_object_mut()
+        .unwrap()
+        .remove("pour_rate_m3_s");
+    let err = RigPlan::from_json(&value.to_string()).unwrap_err();
+    let text = err.to_string();
+    assert!(
+        text.contains("schema version 2") && text.contains("reads version 3"),
+        "{text}"
+    );
+    assert!(text.contains("write the plan again"), "{text}");
+}
+
+#[test]
+fn a_pour_rate_that_is_not_positive_is_refused() {
+    let mut plan = fixture();
+    plan.fill.pour_rate_m3_s = 0.0;
+    let issues = plan.check();
+    assert!(
+        issues.iter().any(|i| i.field == "fill.pour_rate_m3_s"),
+        "{issues:?}"
+    );
+    assert!((fixture().fill.planned_fill_rate_per_s().unwrap() - 1.0).abs() < 1e-12);
 }
 
 #[test]

@@ -7,6 +7,7 @@ use formwork::design::objective::Weights;
 use formwork::design::optimize::{forward_method, OptimizeOptions};
 use formwork::design::race::RaceParams;
 use formwork::design::sampling::SamplingParams;
+use formwork::export::plan::DEFAULT_POUR_RATE_M3_S;
 use formwork::physics::{BendingStiffness, MembraneModel};
 use formwork::supports::SupportArgs;
 use std::path::PathBuf;
@@ -134,6 +135,11 @@ pub struct Args {
     /// more and tends to the maximum. Dimensionless, finite, ≥ 2.
     #[arg(long, value_name = "P", default_value_t = 2.0, value_parser = parse_deviation_power)]
     pub deviation_power: f64,
+    /// The pour rate the plan assumes, litres per minute: written to plan.json
+    /// (`fill.pour_rate_m3_s`), where `rig monitor` tracks the fill with it and
+    /// alarms when the fill rises faster.
+    #[arg(long, value_name = "L/MIN", default_value_t = DEFAULT_POUR_RATE_M3_S * 60e3, value_parser = parse_rate)]
+    pub pour_rate_l_min: f64,
     #[command(flatten)]
     pub supports: SupportArgs,
 }
@@ -266,6 +272,17 @@ fn parse_positive(s: &str) -> Result<f64, String> {
         Ok(v)
     } else {
         Err(format!("must be a positive length in metres, got {v}"))
+    }
+}
+
+fn parse_rate(s: &str) -> Result<f64, String> {
+    let v: f64 = s.parse().map_err(|e| format!("{e}"))?;
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(format!(
+            "must be a positive rate in litres per minute, got {v}"
+        ))
     }
 }
 

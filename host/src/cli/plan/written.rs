@@ -139,7 +139,10 @@ pub(super) fn rig_plan(
         &source,
         &mut solver,
         &options.newton,
-        &PlanParams::default(),
+        &PlanParams {
+            pour_rate_m3_s: args.pour_rate_l_min * 1e-3 / 60.0,
+            ..PlanParams::default()
+        },
     )
     .map_err(|e| match e {
         PlanBuildError::Solve { .. } => failure(&e),
