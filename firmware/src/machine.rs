@@ -272,10 +272,18 @@ impl Machine {
 
     /// Tension at or below the limit; a NaN reading (failed sensor) is not.
     fn tension_ok(&self) -> bool {
+        self.tension_at_most(self.settings.tension_limit_si())
+    }
+
+    /// Tension at or below the homing limit (NaN is not): the cord carries no load that
+    /// homing would lift.
+    pub(crate) fn unloaded(&self) -> bool {
+        self.tension_at_most(self.settings.homing_tension_limit_si())
+    }
+
+    fn tension_at_most(&self, limit_n: f64) -> bool {
         matches!(
-            self.sensors
-                .tension_n
-                .partial_cmp(&self.settings.tension_limit_si()),
+            self.sensors.tension_n.partial_cmp(&limit_n),
             Some(core::cmp::Ordering::Less | core::cmp::Ordering::Equal)
         )
     }
@@ -311,6 +319,10 @@ impl Machine {
         }
         if !self.tension_ok() {
             self.latch(FaultCode::OverTension, Stop::Controlled);
+        }
+        if self.state == State::Homing && !self.unloaded() {
+            // Reeling in a loaded cord lifts what hangs on it: hold where it is now.
+            self.latch(FaultCode::HomingUnderLoad, Stop::Immediate);
         }
         let positioned = matches!(
             self.state,

@@ -31,6 +31,8 @@ pub struct Settings {
     pub watchdog_ms: i32,
     /// `ARM_TIMEOUT`, ms.
     pub arm_timeout_ms: i32,
+    /// `HOMING_TENSION_LIMIT`, mN.
+    pub homing_tension_limit: i32,
 }
 
 impl Default for Settings {
@@ -48,6 +50,7 @@ impl Default for Settings {
             stall_tolerance: reg::STALL_TOLERANCE.default,
             watchdog_ms: reg::WATCHDOG_TIMEOUT.default,
             arm_timeout_ms: reg::ARM_TIMEOUT.default,
+            homing_tension_limit: reg::HOMING_TENSION_LIMIT.default,
         }
     }
 }
@@ -89,6 +92,8 @@ impl Settings {
             &mut self.watchdog_ms
         } else if a == reg::ARM_TIMEOUT.addr {
             &mut self.arm_timeout_ms
+        } else if a == reg::HOMING_TENSION_LIMIT.addr {
+            &mut self.homing_tension_limit
         } else {
             return None;
         })
@@ -112,11 +117,13 @@ impl Settings {
     }
 
     /// Check the relations between registers: `HOME_LENGTH < TRAVEL_MIN < TRAVEL_MAX ≤`
-    /// the cord length (µm).
+    /// the cord length (µm), and `HOMING_TENSION_LIMIT ≤ TENSION_LIMIT` (a homing limit
+    /// above the over-tension limit would never act).
     pub fn validate(&self, cord_length_um: i64) -> Result<(), Exception> {
         let ok = self.home_length < self.travel_min
             && self.travel_min < self.travel_max
-            && i64::from(self.travel_max) <= cord_length_um;
+            && i64::from(self.travel_max) <= cord_length_um
+            && self.homing_tension_limit <= self.tension_limit;
         if ok {
             Ok(())
         } else {
@@ -142,6 +149,11 @@ impl Settings {
     /// Tension limit, N.
     pub fn tension_limit_si(&self) -> f64 {
         reg::TENSION_LIMIT.to_si(self.tension_limit)
+    }
+
+    /// Homing tension limit, N.
+    pub fn homing_tension_limit_si(&self) -> f64 {
+        reg::HOMING_TENSION_LIMIT.to_si(self.homing_tension_limit)
     }
 
     /// Home length, m.

@@ -50,6 +50,10 @@ struct Args {
     /// once); without it there is no pour.
     #[arg(long, value_name = "T")]
     fill_seconds: Option<f64>,
+    /// Fill fraction of the cast at start, 0..=1 (a host restarted mid-pour); the pour
+    /// of --fill-seconds goes on from it to full.
+    #[arg(long, value_parser = probability, default_value_t = 0.0)]
+    initial_fill: f64,
     /// Load stiffness at full fill, N/m.
     #[arg(long, default_value_t = 2000.0)]
     load_stiffness: f64,
@@ -234,6 +238,7 @@ fn run(args: Args) -> Result<(), String> {
         t35_us: (rig.bus.t35_s() * 1e6).ceil() as u64,
         tick_us: args.tick_us.max(50),
         fill_seconds: args.fill_seconds.filter(|t| t.is_finite() && *t >= 0.0),
+        initial_fill: args.initial_fill,
         faults: FaultPlan {
             corrupt_rate: args.corrupt_rate,
             drop_rate: args.drop_rate,

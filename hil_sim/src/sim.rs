@@ -69,6 +69,8 @@ pub struct SimOptions {
     pub tick_us: u64,
     /// Pour duration, s (`None`: no pour).
     pub fill_seconds: Option<f64>,
+    /// Fill fraction before the pour starts (a cast already partly filled), 0..=1.
+    pub initial_fill: f64,
     /// What to inject.
     pub faults: FaultPlan,
     /// Seed of the fault generator.
@@ -233,7 +235,10 @@ impl Sim {
             let fault = ctl.fault();
             let frames = ctl.counters().server_message;
             let velocity = ctl.register(&reg::CURRENT_VELOCITY);
+            let plan_id = ctl.register(&reg::PLAN_ID);
+            let target = reg::TARGET_LENGTH.to_si(ctl.register(&reg::TARGET_LENGTH));
             let length = ctl.hal().length_m();
+            let tension = ctl.hal().true_tension_n();
             let node = &mut self.nodes[i];
             if frames != node.frames_seen {
                 node.frames_seen = frames;
@@ -256,6 +261,9 @@ impl Sim {
                         ("to", state.name().into()),
                         ("fault", fault.name().into()),
                         ("length_m", length.into()),
+                        ("tension_n", tension.into()),
+                        ("plan_id", plan_id.into()),
+                        ("target_m", target.into()),
                         ("last_frame_s", last_frame.into()),
                     ],
                 );

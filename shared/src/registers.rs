@@ -316,7 +316,7 @@ mod tests {
         );
         assert_eq!(check_range(0x0018, 2), Err(RangeError::Unmapped(0x0019)));
         assert_eq!(check_range(0xFFFF, 2), Err(RangeError::Unmapped(u16::MAX)));
-        assert_eq!(check_range(PLAN_ID.addr, 0x1A), Ok(()));
+        assert_eq!(check_range(PLAN_ID.addr, 0x1C), Ok(()));
     }
 
     #[test]

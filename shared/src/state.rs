@@ -85,11 +85,14 @@ pub enum FaultCode {
     Stall = 6,
     /// Homing travelled the whole configured span without reaching the end stop.
     HomingFailed = 7,
+    /// The load cell read above the homing tension limit while homing: the cord being
+    /// reeled in carries a load (homing it would lift the cast).
+    HomingUnderLoad = 8,
 }
 
 impl FaultCode {
     /// Every fault code, in register-value order.
-    pub const ALL: [FaultCode; 8] = [
+    pub const ALL: [FaultCode; 9] = [
         FaultCode::None,
         FaultCode::EStop,
         FaultCode::CommLoss,
@@ -98,6 +101,7 @@ impl FaultCode {
         FaultCode::OverTension,
         FaultCode::Stall,
         FaultCode::HomingFailed,
+        FaultCode::HomingUnderLoad,
     ];
 
     /// The fault for a register value, if it names one.
@@ -121,6 +125,7 @@ impl FaultCode {
             FaultCode::OverTension => "OverTension",
             FaultCode::Stall => "Stall",
             FaultCode::HomingFailed => "HomingFailed",
+            FaultCode::HomingUnderLoad => "HomingUnderLoad",
         }
     }
 
@@ -129,7 +134,11 @@ impl FaultCode {
     pub fn loses_position(self) -> bool {
         matches!(
             self,
-            FaultCode::EStop | FaultCode::Stall | FaultCode::EndStop | FaultCode::HomingFailed
+            FaultCode::EStop
+                | FaultCode::Stall
+                | FaultCode::EndStop
+                | FaultCode::HomingFailed
+                | FaultCode::HomingUnderLoad
         )
     }
 }
@@ -137,7 +146,8 @@ impl FaultCode {
 /// Values accepted by the [`COMMAND`](crate::registers::COMMAND) register.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Command {
-    /// Start homing (from `NeedsHoming` or `Ready`).
+    /// Start homing (from `NeedsHoming` or `Ready`, and only while the cord is not
+    /// loaded beyond [`HOMING_TENSION_LIMIT`](crate::registers::HOMING_TENSION_LIMIT)).
     Home = 1,
     /// Controlled stop: `Moving → Holding`, `Homing → NeedsHoming`; harmless elsewhere.
     Stop = 2,
@@ -215,7 +225,7 @@ mod tests {
             assert_eq!(Command::from_u16(c.as_u16()), Some(c));
         }
         assert_eq!(State::from_u16(8), None);
-        assert_eq!(FaultCode::from_u16(8), None);
+        assert_eq!(FaultCode::from_u16(9), None);
         assert_eq!(Command::from_u16(0), None);
         assert_eq!(Command::from_u16(5), None);
     }

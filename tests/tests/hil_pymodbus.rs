@@ -155,7 +155,7 @@ fn host_client_drives_a_pymodbus_winch() {
         let words = rig.config_words(&rig.devices[0], 0x1234_5678).unwrap();
         bus.write_words(1, &reg::PLAN_ID, &words).await.unwrap();
         let back = bus
-            .read_range(1, &reg::PLAN_ID, &reg::ARM_TIMEOUT)
+            .read_range(1, &reg::PLAN_ID, &formwork_rig::status::CONFIG_LAST)
             .await
             .unwrap();
         assert_eq!(

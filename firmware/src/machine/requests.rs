@@ -131,6 +131,9 @@ impl Machine {
     fn command(&mut self, c: Command) -> Result<(), Exception> {
         match c {
             Command::Home => match self.state {
+                State::NeedsHoming | State::Ready if !self.unloaded() => {
+                    Err(Exception::ServerDeviceFailure)
+                }
                 State::NeedsHoming | State::Ready => self.start_homing(),
                 State::Homing | State::Moving => Err(Exception::ServerDeviceBusy),
                 _ => Err(Exception::ServerDeviceFailure),

@@ -13,7 +13,7 @@ fn exception(pdu: &[u8]) -> Option<(u8, u8)> {
 #[test]
 fn fc03_and_fc04_read_the_whole_map_alike() {
     let mut rig = Rig::new(115_200);
-    for count_from in [(0x0000, 0x19), (0x0100, 0x1A)] {
+    for count_from in [(0x0000, 0x19), (0x0100, 0x1C)] {
         let (addr, count) = count_from;
         let a = rig.call(&Request::ReadHolding { addr, count });
         let b = rig.call(&Request::ReadInput { addr, count });
@@ -22,7 +22,10 @@ fn fc03_and_fc04_read_the_whole_map_alike() {
         assert_eq!(usize::from(a[1]), 2 * usize::from(count));
         assert_eq!(a[1..], b[1..]);
     }
-    assert_eq!(rig.read(&reg::PROTOCOL_VERSION), 1);
+    assert_eq!(
+        rig.read(&reg::PROTOCOL_VERSION),
+        i32::from(reg::PROTOCOL_REVISION)
+    );
     assert_eq!(
         rig.read(&reg::FIRMWARE_VERSION),
         i32::from(FIRMWARE_VERSION)

@@ -14,6 +14,8 @@ use std::vec::Vec;
 pub const UNIT: u8 = 5;
 pub const STEPS_PER_REV: u32 = 3200;
 pub const COUNTS_PER_REV: u32 = 4096;
+/// Tension of an unloaded cord (N), below the default homing tension limit.
+pub const UNLOADED_N: f64 = 0.5;
 
 #[derive(Debug, Default)]
 pub struct MockUart {
@@ -94,7 +96,7 @@ impl MockHal {
             switch_length: 0.05,
             switch_stuck_open: false,
             switch_forced_closed: false,
-            tension_n: 50.0,
+            tension_n: UNLOADED_N,
             estop: false,
             flash: None,
             stores: 0,

@@ -100,7 +100,7 @@ proptest! {
         steps in vec(
             (
                 0u64..3_000_000,
-                prop_oneof![Just(50.0f64), Just(f64::NAN), Just(f64::INFINITY), any::<f64>()],
+                prop_oneof![Just(super::mock::UNLOADED_N), Just(f64::NAN), Just(f64::INFINITY), any::<f64>()],
                 any::<bool>(), any::<bool>(), any::<bool>(), any::<i64>(),
                 0usize..REGISTERS.len(), any::<i32>(),
             ),

@@ -214,7 +214,7 @@ fn the_first_fault_stays_latched_and_history_keeps_eight() {
     assert_eq!(rig.ctl.fault(), FaultCode::OverTension);
     rig.hal().stalled = false;
     for _ in 0..8 {
-        rig.hal().tension_n = 50.0;
+        rig.hal().tension_n = super::mock::UNLOADED_N;
         rig.run(300_000);
         rig.command(Command::ClearFault).unwrap();
         rig.hal().estop = true;
@@ -238,8 +238,78 @@ fn an_estop_during_another_fault_releases_the_driver_and_forces_rehoming() {
     assert!(!rig.hal().enabled);
     assert_immediate_stop(&mut rig);
     rig.hal().estop = false;
-    rig.hal().tension_n = 50.0;
+    rig.hal().tension_n = super::mock::UNLOADED_N;
     rig.command(Command::ClearFault).unwrap();
     assert_eq!(rig.ctl.fault(), FaultCode::None);
     assert_eq!(rig.state(), State::NeedsHoming);
+}
+
+/// Default HOMING_TENSION_LIMIT, N.
+const HOMING_LIMIT: f64 = 2.0;
+
+#[test]
+fn home_is_refused_while_the_cord_is_loaded() {
+    let mut rig = Rig::new(115_200);
+    let steps = rig.hal().commanded_steps;
+    for loaded in [HOMING_LIMIT + 0.01, 13.6, 150.0] {
+        rig.hal().tension_n = loaded;
+        rig.run(1_000);
+        assert_eq!(rig.command(Command::Home), Err(4), "at {loaded} N");
+        assert_eq!(rig.state(), State::NeedsHoming);
+    }
+    rig.run(200_000);
+    assert_eq!(rig.hal().commanded_steps, steps, "nothing moved");
+    assert_eq!(
+        rig.ctl.fault(),
+        FaultCode::None,
+        "a refusal latches nothing"
+    );
+    // At the limit itself the cord counts as unloaded.
+    rig.hal().tension_n = HOMING_LIMIT;
+    rig.run(1_000);
+    rig.home();
+    // Homed and Ready: a re-homing under load is refused just the same.
+    rig.hal().tension_n = 13.6;
+    rig.run(1_000);
+    assert_eq!(rig.command(Command::Home), Err(4));
+    assert_eq!(rig.state(), State::Ready);
+    assert_ne!(rig.read(&reg::STATUS_FLAGS) & 1, 0, "still homed");
+    // A higher limit the host configured lets it home (at once: it is at the end stop).
+    rig.write(&reg::HOMING_TENSION_LIMIT, 20_000).unwrap();
+    rig.home();
+}
+
+#[test]
+fn homing_that_meets_load_stops_at_once_and_latches_why() {
+    let mut rig = Rig::new(115_200);
+    rig.command(Command::Home).unwrap();
+    rig.run(500_000);
+    assert_eq!(rig.state(), State::Homing);
+    assert_ne!(rig.ctl.register(&reg::CURRENT_VELOCITY), 0, "reeling in");
+    // The cord goes taut against the cast.
+    rig.hal().tension_n = 3.0;
+    detected_within_one_poll(&mut rig, FaultCode::HomingUnderLoad);
+    assert_immediate_stop(&mut rig);
+    assert_eq!(rig.ctl.register(&reg::CURRENT_VELOCITY), 0);
+    // Clearing leaves the position unknown; homing stays refused while loaded.
+    rig.command(Command::ClearFault).unwrap();
+    assert_eq!(rig.state(), State::NeedsHoming);
+    assert_eq!(rig.command(Command::Home), Err(4));
+    rig.hal().tension_n = super::mock::UNLOADED_N;
+    rig.run(1_000);
+    rig.home();
+}
+
+#[test]
+fn the_homing_limit_cannot_exceed_the_tension_limit() {
+    let mut rig = Rig::new(115_200);
+    let over = reg::TENSION_LIMIT.default + 1;
+    assert_eq!(rig.write(&reg::HOMING_TENSION_LIMIT, over), Err(3));
+    assert_eq!(
+        rig.read(&reg::HOMING_TENSION_LIMIT),
+        reg::HOMING_TENSION_LIMIT.default
+    );
+    rig.write(&reg::HOMING_TENSION_LIMIT, reg::TENSION_LIMIT.default)
+        .unwrap();
+    assert_eq!(rig.write(&reg::TENSION_LIMIT, 1_000), Err(3));
 }

@@ -145,7 +145,7 @@ fn power_cycle_counts_the_boot_and_forgets_the_homing() {
     assert_eq!(rig.ctl.fault(), FaultCode::OverTension);
     let mut hal: MockHal = rig.ctl.into_hal();
     hal.power_cycle();
-    hal.tension_n = 50.0;
+    hal.tension_n = super::mock::UNLOADED_N;
     let mut rig = Rig::with_hal(hal, 115_200);
     assert_eq!(rig.state(), State::NeedsHoming);
     assert_eq!(rig.read(&reg::BOOT_COUNT), 2);

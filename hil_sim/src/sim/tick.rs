@@ -22,14 +22,18 @@ impl Sim {
         due.then_some(i)
     }
 
+    /// Fill fraction at `t`: the initial fill f₀, then during the pour
+    /// f₀ + (1 − f₀)·min(1, elapsed / duration).
     fn fill(&self, t: u64) -> f64 {
-        match (self.opts.fill_seconds, self.fill_start_us) {
+        let f0 = self.opts.initial_fill;
+        let progress = match (self.opts.fill_seconds, self.fill_start_us) {
             (Some(secs), Some(start)) if secs > 0.0 => {
                 ((t.saturating_sub(start)) as f64 * 1e-6 / secs).min(1.0)
             }
             (Some(_), Some(_)) => 1.0,
             _ => 0.0,
-        }
+        };
+        f0 + (1.0 - f0) * progress
     }
 
     /// Faults and the pour, at the control tick.

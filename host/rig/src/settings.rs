@@ -34,6 +34,11 @@ pub struct MotionConfig {
     pub arm_timeout_s: f64,
     /// Largest |measured − planned| length accepted when verifying a plan, m.
     pub verify_tolerance_m: f64,
+    /// Homing interlock, N: a device whose cord pulls more than this is never homed
+    /// (the firmware refuses Home and stops a homing move that meets it; the host
+    /// refuses first, exit 6). Above the tension of a slack cord, below any load a cast
+    /// puts on it; at most every device's `tension_rating_n`.
+    pub homing_tension_limit_n: f64,
 }
 
 impl Default for MotionConfig {
@@ -47,6 +52,7 @@ impl Default for MotionConfig {
             watchdog_s: 5.0,
             arm_timeout_s: reg::ARM_TIMEOUT.to_si(reg::ARM_TIMEOUT.max),
             verify_tolerance_m: 0.5e-3,
+            homing_tension_limit_n: reg_si(&reg::HOMING_TENSION_LIMIT),
         }
     }
 }
@@ -98,6 +104,7 @@ impl MotionConfig {
             ("watchdog_s", self.watchdog_s),
             ("arm_timeout_s", self.arm_timeout_s),
             ("verify_tolerance_m", self.verify_tolerance_m),
+            ("homing_tension_limit_n", self.homing_tension_limit_n),
         ];
         fields
             .iter()
@@ -125,10 +132,17 @@ impl ClientConfig {
 impl RigDescription {
     /// The raw configuration register values for `device` (settings from
     /// `[motion]`, its own travel and rating, and `plan_id`), in register order
-    /// `PLAN_ID..=ARM_TIMEOUT`; the error names the first value out of its range.
+    /// `PLAN_ID..=HOMING_TENSION_LIMIT`; the error names the first value out of its
+    /// range.
     pub fn config_words(&self, device: &Device, plan_id: i32) -> Result<Vec<u16>, String> {
         let m = &self.motion;
-        let values: [(&reg::Register, f64); 12] = [
+        if m.homing_tension_limit_n > device.tension_rating_n {
+            return Err(format!(
+                "device {}: motion.homing_tension_limit_n {} N exceeds its tension_rating_n {} N",
+                device.id, m.homing_tension_limit_n, device.tension_rating_n
+            ));
+        }
+        let values: [(&reg::Register, f64); 13] = [
             (&reg::PLAN_ID, f64::from(plan_id)),
             (&reg::MAX_VELOCITY, m.max_velocity_m_s),
             (&reg::MAX_ACCEL, m.max_accel_m_s2),
@@ -141,6 +155,7 @@ impl RigDescription {
             (&reg::STALL_TOLERANCE, m.stall_tolerance_m),
             (&reg::WATCHDOG_TIMEOUT, m.watchdog_s),
             (&reg::ARM_TIMEOUT, m.arm_timeout_s),
+            (&reg::HOMING_TENSION_LIMIT, m.homing_tension_limit_n),
         ];
         let mut words = Vec::new();
         for (r, si) in values {

@@ -12,7 +12,7 @@ pub const STATUS_LAST: Register = reg::FAULT_HISTORY_7;
 /// The first register of the configuration block.
 pub const CONFIG_FIRST: Register = reg::PLAN_ID;
 /// The last register of the configuration block.
-pub const CONFIG_LAST: Register = reg::ARM_TIMEOUT;
+pub const CONFIG_LAST: Register = reg::HOMING_TENSION_LIMIT;
 
 /// Raw register values of a block that starts at `base`.
 pub struct Block<'a> {
@@ -161,7 +161,7 @@ mod tests {
                 Kind::I32 => words[i..i + 2].copy_from_slice(&reg::i32_to_words(raw)),
             }
         };
-        put(&reg::PROTOCOL_VERSION, 1);
+        put(&reg::PROTOCOL_VERSION, 2);
         put(&reg::FIRMWARE_VERSION, 0x0102);
         put(&reg::STATE, State::Holding.as_u16().into());
         put(&reg::STATUS_FLAGS, status::HOMED.into());

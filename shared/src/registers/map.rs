@@ -54,7 +54,7 @@ pub const PROTOCOL_VERSION: Register = ro(
     "PROTOCOL_VERSION",
     U16,
     Unit::None,
-    "Register-map revision (currently 1); the host refuses to drive any other.",
+    "Register-map revision (currently 2); the host refuses to drive any other.",
 );
 /// Firmware version.
 pub const FIRMWARE_VERSION: Register = ro(
@@ -278,11 +278,13 @@ pub const STALL_TOLERANCE: Register = rw(0x0112, "STALL_TOLERANCE", I32, Unit::M
 pub const WATCHDOG_TIMEOUT: Register = rw(0x0114, "WATCHDOG_TIMEOUT", U16, Unit::Millisecond, 50, 60_000, 1_000, "Comm-loss watchdog: in Homing, Armed, Moving and Holding, no valid frame for this unit (or broadcast) for this long → controlled stop and CommLoss fault.");
 /// Arming duration.
 pub const ARM_TIMEOUT: Register = rw(0x0115, "ARM_TIMEOUT", U16, Unit::Millisecond, 100, 60_000, 10_000, "How long an arming (or the end of a move) stays valid without a new target before the state falls back to Ready.");
+/// Homing interlock.
+pub const HOMING_TENSION_LIMIT: Register = rw(0x0116, "HOMING_TENSION_LIMIT", I32, Unit::Millinewton, 1, 10_000_000, 2_000, "Homing interlock: homing reels the cord in to its end stop, which on a loaded cord lifts what hangs on it, so COMMAND = Home is refused (exception 04) while TENSION is above this, and a homing move whose TENSION rises above it stops at once and latches HomingUnderLoad. At most TENSION_LIMIT.");
 /// Command.
-pub const COMMAND: Register = rw(0x0116, "COMMAND", U16, Unit::None, 0, 4, 0, "Write 1 Home, 2 Stop, 3 ClearFault, 4 Disarm (0 does nothing); reads 0. A command the state forbids gets exception 04 (06 while a motion is in progress).");
+pub const COMMAND: Register = rw(0x0118, "COMMAND", U16, Unit::None, 0, 4, 0, "Write 1 Home, 2 Stop, 3 ClearFault, 4 Disarm (0 does nothing); reads 0. A command the state forbids gets exception 04 (06 while a motion is in progress).");
 /// Arming key.
 pub const ARM_KEY: Register = rw(
-    0x0117,
+    0x0119,
     "ARM_KEY",
     U16,
     Unit::None,
@@ -292,7 +294,7 @@ pub const ARM_KEY: Register = rw(
     "Write 0xA55A in Ready to arm (other values: exception 03); reads 0.",
 );
 /// Target length.
-pub const TARGET_LENGTH: Register = rw(0x0118, "TARGET_LENGTH", I32, Unit::Micrometre, 0, i32::MAX, 0, "Writing it while Armed or Holding starts a move there (TRAVEL_MIN..=TRAVEL_MAX, else exception 03); otherwise exception 04 (06 while moving). Reads the last accepted target.");
+pub const TARGET_LENGTH: Register = rw(0x011A, "TARGET_LENGTH", I32, Unit::Micrometre, 0, i32::MAX, 0, "Writing it while Armed or Holding starts a move there (TRAVEL_MIN..=TRAVEL_MAX, else exception 03); otherwise exception 04 (06 while moving). Reads the last accepted target.");
 
 /// The whole map, in address order.
 pub const REGISTERS: &[Register] = &[
@@ -328,13 +330,14 @@ pub const REGISTERS: &[Register] = &[
     STALL_TOLERANCE,
     WATCHDOG_TIMEOUT,
     ARM_TIMEOUT,
+    HOMING_TENSION_LIMIT,
     COMMAND,
     ARM_KEY,
     TARGET_LENGTH,
 ];
 
 /// The value of [`PROTOCOL_VERSION`] this crate speaks.
-pub const PROTOCOL_REVISION: u16 = 1;
+pub const PROTOCOL_REVISION: u16 = 2;
 
 /// The fault-history registers, most recent first.
 pub const FAULT_HISTORY: [Register; 8] = [
