@@ -71,7 +71,7 @@ fn main() {
     let report = rt.block_on(async {
         let mut client = RigClient::open(rig, &hil.sim.port).expect("open the pty");
         client
-            .apply(&assignments, plan.plan_id())
+            .apply(&assignments, plan.plan_id(), &Default::default())
             .await
             .expect("apply")
     });

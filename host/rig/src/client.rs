@@ -13,7 +13,7 @@
 use std::time::{Duration, Instant};
 
 use formwork_shared::registers as reg;
-use formwork_shared::state::Command;
+use formwork_shared::state::{Command, State};
 use serde::Serialize;
 
 use super::bus::{Bus, BusError, BusStats};
@@ -48,14 +48,34 @@ pub enum RigError {
     /// A setting the controller cannot hold.
     #[error("{0}")]
     Setting(String),
+    /// Devices hold another plan or carry a load, so that the operation would replace
+    /// a running cast or home under load; nothing was sent to any device.
+    #[error("nothing moved:\n{}", .0.iter().map(|r| format!("  - {r}")).collect::<Vec<_>>().join("\n"))]
+    Refused(Vec<String>),
 }
 
 impl RigError {
     /// Whether nothing was moved and the rig refused the request as such (exit 6)
     /// rather than failing during it (exit 7).
     pub fn is_refusal(&self) -> bool {
-        matches!(self, RigError::Protocol { .. } | RigError::Setting(_))
+        matches!(
+            self,
+            RigError::Protocol { .. } | RigError::Setting(_) | RigError::Refused(_)
+        )
     }
+}
+
+/// How [`RigClient::apply`] treats a rig that is already set.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ApplyOptions {
+    /// Replace what the devices hold: a device holding another plan, or loaded beyond
+    /// the homing limit, is reconfigured and moved to this plan — a loaded one only if
+    /// it is still homed, and without homing it. Without it such a rig is refused.
+    pub replace: bool,
+    /// The boot counter each unit had when this plan was last applied (from the
+    /// [`AppliedRecord`](crate::applied::AppliedRecord)); a device whose counter moved on
+    /// rebooted since and is not taken as still holding the plan.
+    pub expected_boots: std::collections::BTreeMap<u8, u16>,
 }
 
 /// What an operation ends in for one device.
@@ -75,6 +95,9 @@ pub struct DeviceReport {
     pub error_m: Option<f64>,
     /// Times it rebooted and was recovered.
     pub recoveries: u32,
+    /// It already held this plan at its target (same plan id and boot counter, length
+    /// within the verify tolerance): verified, nothing written, nothing moved.
+    pub resumed: bool,
     /// `None` when it succeeded, else what went wrong.
     pub failure: Option<String>,
 }
@@ -204,18 +227,43 @@ impl RigClient {
                 recoveries: 0,
                 misses: 0,
                 tries: 0,
+                keep_homing: false,
+                resumed: false,
                 status: None,
                 failure: None,
             })
             .collect()
     }
 
+    /// Whether a status shows a cord pulling more than the homing limit (a failed load
+    /// cell reads as the largest tension, so it counts as loaded).
+    pub(super) fn loaded(&self, s: &DeviceStatus) -> bool {
+        s.tension_n > self.rig.motion.homing_tension_limit_n
+    }
+
+    fn load_refusal(&self, t: &Track, s: &DeviceStatus) -> String {
+        format!(
+            "device {} is loaded: {:.2} N on its cord, above motion.homing_tension_limit_n \
+             {:.2} N; homing would lift what hangs on it",
+            t.dev.id, s.tension_n, self.rig.motion.homing_tension_limit_n
+        )
+    }
+
     /// Home, arm and move every assigned device to its target, then verify lengths and
     /// plan id. `assignments` come from [`validate`](super::validate::validate).
+    ///
+    /// A device that already holds this plan — its `PLAN_ID` is `plan_id` (which a
+    /// reboot resets to 0), its boot counter is the one `opts` expects (if known), it is
+    /// homed and at rest within the verify tolerance of its target — is only verified:
+    /// nothing is written to it and it does not move. A device holding another plan, or
+    /// loaded beyond the homing limit, makes the whole apply refuse
+    /// ([`RigError::Refused`], nothing sent) unless `opts.replace`; even then a loaded
+    /// device is never homed (one that lost its homing is refused).
     pub async fn apply(
         &mut self,
         assignments: &[Assignment],
         plan_id: u32,
+        opts: &ApplyOptions,
     ) -> Result<OpReport, RigError> {
         let jobs = assignments
             .iter()
@@ -224,10 +272,60 @@ impl RigClient {
         // The register holds the id's bits as a signed 32-bit value.
         let mut tracks = self.tracks(jobs, plan_id as i32);
         self.check_settings(&tracks)?;
-        self.run(&mut tracks, Goal::Apply).await
+        let start = Instant::now();
+        let before = self.bus.stats();
+        self.survey(&mut tracks).await?;
+        let mut refusals = Vec::new();
+        for t in tracks.iter_mut() {
+            let Some(s) = t.status.clone() else { continue };
+            let held = self.plan_id(t.dev.unit).await?;
+            let at_target = t.target_m.is_some_and(|target| {
+                (s.measured_length_m - target).abs() <= self.rig.motion.verify_tolerance_m
+            });
+            let same_boot = opts
+                .expected_boots
+                .get(&t.dev.unit)
+                .is_none_or(|b| *b == s.boot_count);
+            let at_rest = matches!(
+                s.state(),
+                Some(State::Holding | State::Ready | State::Armed)
+            ) && !s.in_motion();
+            if held == t.plan_id && same_boot && s.homed() && at_rest && at_target {
+                tracing::info!(device = %t.dev.id, "already holds this plan; verified, not moved");
+                t.resumed = true;
+                t.stage = Stage::Done;
+                continue;
+            }
+            let loaded = self.loaded(&s);
+            if held != 0 && held != t.plan_id && !opts.replace {
+                refusals.push(format!(
+                    "device {} holds plan {:#010x}, not this plan {:#010x}; \
+                     `--replace` replaces it",
+                    t.dev.id, held as u32, t.plan_id as u32
+                ));
+            }
+            if loaded && !opts.replace {
+                refusals.push(format!(
+                    "{}; unload it, or `--replace` to move it to this plan without homing",
+                    self.load_refusal(t, &s)
+                ));
+            } else if loaded && !s.homed() {
+                refusals.push(format!(
+                    "{}, and it is not homed: it cannot be moved until unloaded",
+                    self.load_refusal(t, &s)
+                ));
+            } else if loaded {
+                t.keep_homing = true;
+            }
+        }
+        if !refusals.is_empty() {
+            return Err(RigError::Refused(refusals));
+        }
+        Ok(self.run(&mut tracks, Goal::Apply, start, before).await)
     }
 
     /// Home `devices` (all when empty) and leave them Ready; keeps each device's plan id.
+    /// A loaded device is refused ([`RigError::Refused`], nothing sent).
     pub async fn home(&mut self, units: &[u8]) -> Result<OpReport, RigError> {
         let mut jobs = Vec::new();
         for d in self.rig.devices.clone() {
@@ -240,7 +338,20 @@ impl RigClient {
             t.plan_id = self.plan_id(t.dev.unit).await?;
         }
         self.check_settings(&tracks)?;
-        self.run(&mut tracks, Goal::Home).await
+        let start = Instant::now();
+        let before = self.bus.stats();
+        self.survey(&mut tracks).await?;
+        let refusals: Vec<String> = tracks
+            .iter()
+            .filter_map(|t| {
+                let s = t.status.as_ref()?;
+                self.loaded(s).then(|| self.load_refusal(t, s))
+            })
+            .collect();
+        if !refusals.is_empty() {
+            return Err(RigError::Refused(refusals));
+        }
+        Ok(self.run(&mut tracks, Goal::Home, start, before).await)
     }
 
     fn check_settings(&self, tracks: &[Track]) -> Result<(), RigError> {
@@ -260,10 +371,15 @@ impl RigClient {
         Ok(())
     }
 
-    async fn run(&mut self, tracks: &mut [Track], goal: Goal) -> Result<OpReport, RigError> {
-        let start = Instant::now();
-        let before = self.bus.stats();
-        self.survey(tracks).await?;
+    /// Drive surveyed `tracks` to `goal`; `start` and `before` are when the operation
+    /// began and the bus counters then.
+    async fn run(
+        &mut self,
+        tracks: &mut [Track],
+        goal: Goal,
+        start: Instant,
+        before: BusStats,
+    ) -> OpReport {
         let deadline = start + Duration::from_secs_f64(self.rig.client.operation_timeout_s);
         while tracks
             .iter()
@@ -292,7 +408,7 @@ impl RigClient {
             }
         }
         let after = self.bus.stats();
-        Ok(OpReport {
+        OpReport {
             devices: tracks.iter().map(Track::report).collect(),
             elapsed_s: start.elapsed().as_secs_f64(),
             bus: BusStats {
@@ -302,7 +418,7 @@ impl RigClient {
                 bad_replies: after.bad_replies - before.bad_replies,
                 exceptions: after.exceptions - before.exceptions,
             },
-        })
+        }
     }
 
     /// Stop every device: a broadcast Stop, then each device confirmed at rest (a

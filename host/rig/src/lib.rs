@@ -3,6 +3,7 @@
 
 #![forbid(unsafe_code)]
 
+pub mod applied;
 pub mod bus;
 pub mod client;
 pub mod description;

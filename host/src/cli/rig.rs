@@ -3,7 +3,8 @@
 use std::io::Write;
 use std::path::PathBuf;
 
-use formwork::rig::client::{OpReport, RigClient, RigError};
+use formwork::rig::applied::{plan_id_text, AppliedRecord};
+use formwork::rig::client::{ApplyOptions, OpReport, RigClient, RigError};
 use formwork::rig::description::RigDescription;
 use formwork::rig::layout::{layout, layout_table, LayoutDefaults};
 
@@ -37,12 +38,17 @@ struct BusArgs {
 
 #[derive(Clone, Debug, clap::Subcommand)]
 enum RigCommand {
-    /// Validate PLAN against the rig, then home, arm, move every device and verify.
+    /// Validate PLAN against the rig, then home, arm, move every device and verify;
+    /// devices that already hold PLAN are only verified.
     Apply {
         /// The rig plan (plan.json).
         plan: PathBuf,
         #[command(flatten)]
         bus: BusArgs,
+        /// Replace another plan the devices hold, or move loaded devices that are still
+        /// homed to this plan (never homing them); without it such a rig is refused.
+        #[arg(long)]
+        replace: bool,
     },
     /// Read every device's state, length and tension.
     Status {
@@ -99,7 +105,7 @@ enum RigCommand {
 pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
     match &args.command {
         RigCommand::Layout { plan, write } => run_layout(plan, write.as_ref(), ctx),
-        RigCommand::Apply { plan, bus } => {
+        RigCommand::Apply { plan, bus, replace } => {
             let plan = load_plan(plan)?;
             let rig = load_rig(bus)?;
             let assignments = validate(&plan, &rig).map_err(|violations| {
@@ -112,7 +118,21 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
                     ),
                 }
             })?;
-            block_on(run_apply(&plan, &rig, &assignments, &bus.port, ctx))
+            let record = AppliedRecord::path_for(&bus.rig);
+            let expected_boots = match AppliedRecord::load(&record) {
+                Ok(r) => r
+                    .map(|r| r.expected_boots(plan.plan_id()))
+                    .unwrap_or_default(),
+                Err(e) => {
+                    tracing::warn!("{e}; deciding by the plan ids the devices hold");
+                    Default::default()
+                }
+            };
+            let opts = ApplyOptions {
+                replace: *replace,
+                expected_boots,
+            };
+            block_on(run_apply(&plan, &rig, &assignments, bus, &opts, ctx))
         }
         RigCommand::Status { bus, plan } => {
             let rig = load_rig(bus)?;
@@ -232,6 +252,7 @@ fn write_report(w: &mut dyn Write, report: &OpReport) -> std::io::Result<()> {
             s.map_or("-", |s| s.state.as_str()),
             match (&d.failure, d.recoveries) {
                 (Some(f), _) => format!("FAILED: {f}"),
+                (None, _) if d.resumed => "ok (held the plan; not moved)".into(),
                 (None, 0) => "ok".into(),
                 (None, n) => format!("ok after {n} reboot recovery(ies)"),
             }
@@ -304,25 +325,39 @@ async fn run_apply(
     plan: &RigPlan,
     rig: &RigDescription,
     assignments: &[Assignment],
-    port: &str,
+    bus: &BusArgs,
+    opts: &ApplyOptions,
     ctx: &Ctx,
 ) -> Result<(), Failure> {
-    let mut client = open(rig, port)?;
+    let mut client = open(rig, &bus.port)?;
     let result = tokio::select! {
-        r = client.apply(assignments, plan.plan_id()) => Some(r),
+        r = client.apply(assignments, plan.plan_id(), opts) => Some(r),
         _ = tokio::signal::ctrl_c() => None,
     };
     let report = match result {
         Some(r) => r.map_err(|e| rig_failure("rig apply", e))?,
         None => return Err(interrupted(&mut client, rig, "rig apply").await),
     };
+    let record = AppliedRecord::from_report(plan.plan_id(), &report);
+    if !record.devices.is_empty() {
+        if let Err(e) = record.save(&AppliedRecord::path_for(&bus.rig)) {
+            tracing::warn!("{e}; the next apply decides by the plan ids the devices hold");
+        }
+    }
     let out = ApplyOutput {
-        plan_id: format!("{:#010x}", plan.plan_id()),
+        plan_id: plan_id_text(plan.plan_id()),
         report: &report,
     };
     emit(ctx, &out, |w| {
         writeln!(w, "plan {} ({})", out.plan_id, plan.model.name)?;
-        write_report(w, &report)
+        write_report(w, &report)?;
+        if report.devices.iter().all(|d| d.resumed) {
+            writeln!(
+                w,
+                "every device already held this plan: verified, nothing moved"
+            )?;
+        }
+        Ok(())
     })?;
     check_op("rig apply", &report)
 }

@@ -40,6 +40,10 @@ pub(super) struct Track {
     pub(super) recoveries: u32,
     pub(super) misses: u32,
     pub(super) tries: u32,
+    /// Loaded but homed at the start (`--replace`): configured and moved, never homed.
+    pub(super) keep_homing: bool,
+    /// Already held the plan: only verified.
+    pub(super) resumed: bool,
     pub(super) status: Option<DeviceStatus>,
     pub(super) failure: Option<String>,
 }
@@ -75,6 +79,7 @@ impl Track {
             status: self.status.clone(),
             error_m,
             recoveries: self.recoveries,
+            resumed: self.resumed,
             failure: self.failure.clone(),
         }
     }
@@ -114,6 +119,8 @@ impl RigClient {
             }
             t.recoveries += 1;
             tracing::warn!(device = %t.dev.id, boot = st.boot_count, "controller rebooted; re-homing and re-applying");
+            // The reboot lost the homing a loaded device was to keep.
+            t.keep_homing = false;
             t.enter(Stage::Configure);
         }
         t.tries += 1;
@@ -136,6 +143,9 @@ impl RigClient {
                 self.command(unit, Command::Stop).await;
             }
             (Stage::Configure, _) => match self.configure(t).await {
+                Ok(true) if t.keep_homing && st.homed() && goal == Goal::Apply => {
+                    t.enter(Stage::Arm)
+                }
                 Ok(true) => t.enter(Stage::StartHoming),
                 Ok(false) => {}
                 Err(e)
@@ -147,6 +157,12 @@ impl RigClient {
                 Err(e) => tracing::debug!(device = %t.dev.id, "configure: {e}"),
             },
             (Stage::StartHoming, Some(State::Homing)) => t.enter(Stage::Homing),
+            (Stage::StartHoming, _) if self.loaded(&st) => {
+                t.fail(format!(
+                    "loaded: {:.2} N on its cord, above the homing limit {:.2} N; not homed",
+                    st.tension_n, self.rig.motion.homing_tension_limit_n
+                ));
+            }
             (Stage::StartHoming, _) => {
                 if self.command(unit, Command::Home).await {
                     t.enter(Stage::Homing);
