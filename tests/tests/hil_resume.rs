@@ -69,10 +69,17 @@ fn reapplying_the_held_plan_mid_pour_verifies_without_motion() {
         assert_eq!(d["resumed"], true, "{d}");
     }
     assert_eq!(again.json["bus"]["exceptions"], 0);
-    assert_eq!(state_changes(&hil), before, "nothing moved, nothing disarmed");
+    assert_eq!(
+        state_changes(&hil),
+        before,
+        "nothing moved, nothing disarmed"
+    );
 
     // `rig home` on the loaded rig is refused before anything is sent.
-    refused(&hil.run("home", &[]), &["nothing moved", "device W1 is loaded"]);
+    refused(
+        &hil.run("home", &[]),
+        &["nothing moved", "device W1 is loaded"],
+    );
     assert_eq!(state_changes(&hil), before);
 }
 
@@ -104,7 +111,10 @@ fn another_plan_on_a_loaded_rig_is_refused_and_replace_never_homes() {
     }
     let after = state_changes(&hil);
     let new = &after[before.len()..];
-    assert!(new.iter().any(|e| e["to"] == "Moving"), "moved to the new plan");
+    assert!(
+        new.iter().any(|e| e["to"] == "Moving"),
+        "moved to the new plan"
+    );
     assert!(
         new.iter().all(|e| e["to"] != "Homing"),
         "--replace homed a loaded device: {new:?}"

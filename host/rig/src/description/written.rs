@@ -53,6 +53,10 @@ const COMMENTS: &[(&str, &str)] = &[
     ("motion.watchdog_s", "s, to the ms"),
     ("motion.arm_timeout_s", "s, to the ms"),
     ("motion.verify_tolerance_m", "m, to the µm"),
+    (
+        "motion.homing_tension_limit_n",
+        "N, to the mN; never homes a cord pulling more",
+    ),
     ("client.reply_timeout_s", "s, to the ms"),
     ("client.retries", "further attempts after a failed request"),
     (
@@ -107,6 +111,7 @@ impl MotionConfig {
             watchdog_s: to_step(self.watchdog_s, MS),
             arm_timeout_s: to_step(self.arm_timeout_s, MS),
             verify_tolerance_m: to_step(self.verify_tolerance_m, UM),
+            homing_tension_limit_n: to_step(self.homing_tension_limit_n, MN),
         }
     }
 }
