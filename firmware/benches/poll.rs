@@ -98,10 +98,10 @@ impl hal::EStop for Board {
     }
 }
 impl hal::Persist for Board {
-    fn load(&mut self, _: &mut [u8; RECORD_LEN]) -> bool {
+    fn load(&mut self, _: usize, _: &mut [u8; RECORD_LEN]) -> bool {
         false
     }
-    fn store(&mut self, _: &[u8; RECORD_LEN]) {}
+    fn store(&mut self, _: usize, _: &[u8; RECORD_LEN]) {}
 }
 impl hal::Hal for Board {
     type Uart = Uart;

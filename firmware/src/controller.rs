@@ -8,9 +8,9 @@
 //! Poll period: the framing resolution and every stop deadline are one poll period, so
 //! poll at least once per character time (≤ 1 ms at 9600 baud, ≤ 100 µs at 115 200).
 
-use crate::hal::{Hal, RECORD_LEN};
+use crate::hal::Hal;
 use crate::machine::{Machine, Sensors};
-use crate::persist::Record;
+use crate::persist::Slots;
 use crate::rtu::{Counters, Received, Receiver, Timing};
 use crate::server;
 use crate::settings::Settings;
@@ -51,6 +51,7 @@ pub struct Controller<H: Hal> {
     config: Config,
     rx: Receiver,
     machine: Machine,
+    slots: Slots,
     counters: Counters,
     tx: [u8; MAX_ADU],
     tx_len: usize,
@@ -75,12 +76,7 @@ impl<H: Hal> Controller<H> {
         }
         let cord_um = libm::round(config.drive.spool.cord_length() * 1e6) as i64;
         let settings = Settings::for_cord(cord_um).ok_or(ConfigError::CordTooShort)?;
-        let mut bytes = [0u8; RECORD_LEN];
-        let record = if hal.load(&mut bytes) {
-            Record::from_bytes(&bytes).unwrap_or_default()
-        } else {
-            Record::default()
-        };
+        let (record, slots) = Slots::load(&mut hal);
         let now = hal.now_us();
         hal.set_enabled(false);
         Ok(Controller {
@@ -91,6 +87,7 @@ impl<H: Hal> Controller<H> {
                 record,
                 now,
             ),
+            slots,
             rx: Receiver::new(Timing::for_baud(config.baud)),
             config,
             hal,
@@ -117,7 +114,7 @@ impl<H: Hal> Controller<H> {
         self.hal.set_enabled(out.enabled);
         self.hal.move_to(out.steps);
         if self.machine.record != before {
-            self.hal.store(&self.machine.record.to_bytes());
+            self.slots.store(&mut self.hal, &self.machine.record);
         }
         self.transmit();
     }

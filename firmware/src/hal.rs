@@ -51,15 +51,23 @@ pub trait EStop {
     fn estop_active(&mut self) -> bool;
 }
 
-/// Length of the persistent record in bytes.
-pub const RECORD_LEN: usize = 20;
+/// Length of one persistent record slot in bytes.
+pub const RECORD_LEN: usize = 22;
 
-/// Non-volatile storage for the boot counter and fault history (a flash page or EEPROM).
+/// Number of record slots: the controller writes the older one and switches to it only
+/// once it reads back whole, so a power cut during a write loses at most that write
+/// (see [`persist`](crate::persist)).
+pub const RECORD_SLOTS: usize = 2;
+
+/// Non-volatile storage for the boot counter and fault history (two flash pages or
+/// EEPROM areas, `slot` 0 and 1, each [`RECORD_LEN`] bytes).
 pub trait Persist {
-    /// Fill `record` with what was last stored; false when nothing was stored yet.
-    fn load(&mut self, record: &mut [u8; RECORD_LEN]) -> bool;
-    /// Store `record` (called at boot and when a fault is latched, so rarely).
-    fn store(&mut self, record: &[u8; RECORD_LEN]);
+    /// Fill `record` with slot `slot` as stored; false when it holds nothing (blank).
+    /// A torn write may leave any bytes: the controller checks them.
+    fn load(&mut self, slot: usize, record: &mut [u8; RECORD_LEN]) -> bool;
+    /// Store `record` in slot `slot` (called at boot and when a fault is latched, so
+    /// rarely). A power cut may stop it after any bit.
+    fn store(&mut self, slot: usize, record: &[u8; RECORD_LEN]);
 }
 
 /// A half-duplex RS-485 UART (the transceiver's direction pin is the implementation's

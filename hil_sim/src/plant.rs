@@ -22,7 +22,7 @@
 use std::collections::VecDeque;
 use std::convert::Infallible;
 
-use formwork_firmware::hal::{self, RECORD_LEN};
+use formwork_firmware::hal::{self, RECORD_LEN, RECORD_SLOTS};
 use formwork_shared::spool::Drive;
 
 /// A small, seeded generator (xorshift64*), so that runs repeat exactly.
@@ -164,7 +164,7 @@ pub struct SimHal {
     load: LoadModel,
     noise_n: f64,
     rng: Rng,
-    persist: Option<[u8; RECORD_LEN]>,
+    persist: [Option<[u8; RECORD_LEN]>; RECORD_SLOTS],
 }
 
 impl SimHal {
@@ -200,7 +200,7 @@ impl SimHal {
             load,
             noise_n,
             rng: Rng::new(seed),
-            persist: None,
+            persist: [None; RECORD_SLOTS],
         }
     }
 
@@ -270,8 +270,8 @@ impl hal::EStop for SimHal {
 }
 
 impl hal::Persist for SimHal {
-    fn load(&mut self, record: &mut [u8; RECORD_LEN]) -> bool {
-        match self.persist {
+    fn load(&mut self, slot: usize, record: &mut [u8; RECORD_LEN]) -> bool {
+        match self.persist[slot] {
             Some(r) => {
                 *record = r;
                 true
@@ -280,8 +280,8 @@ impl hal::Persist for SimHal {
         }
     }
 
-    fn store(&mut self, record: &[u8; RECORD_LEN]) {
-        self.persist = Some(*record);
+    fn store(&mut self, slot: usize, record: &[u8; RECORD_LEN]) {
+        self.persist[slot] = Some(*record);
     }
 }
 

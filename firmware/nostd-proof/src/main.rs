@@ -84,10 +84,10 @@ impl hal::EStop for Board {
 }
 
 impl hal::Persist for Board {
-    fn load(&mut self, _record: &mut [u8; RECORD_LEN]) -> bool {
+    fn load(&mut self, _slot: usize, _record: &mut [u8; RECORD_LEN]) -> bool {
         false
     }
-    fn store(&mut self, _record: &[u8; RECORD_LEN]) {}
+    fn store(&mut self, _slot: usize, _record: &[u8; RECORD_LEN]) {}
 }
 
 impl hal::Hal for Board {

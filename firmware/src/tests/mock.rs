@@ -2,7 +2,7 @@
 //! position follows its command (unless stalled), an encoder on it, a home switch at a
 //! physical cord length, a load cell, an e-stop and a persistent record.
 
-use crate::hal::{self, RECORD_LEN};
+use crate::hal::{self, RECORD_LEN, RECORD_SLOTS};
 use crate::{Config, Controller};
 use formwork_shared::frame::{parse_adu, Request, MAX_ADU};
 use formwork_shared::registers::{self as reg, i32_to_words, words_to_i32, Kind, Register};
@@ -77,7 +77,7 @@ pub struct MockHal {
     pub switch_forced_closed: bool,
     pub tension_n: f64,
     pub estop: bool,
-    pub flash: Option<[u8; RECORD_LEN]>,
+    pub flash: [Option<[u8; RECORD_LEN]>; RECORD_SLOTS],
     pub stores: usize,
 }
 
@@ -98,7 +98,7 @@ impl MockHal {
             switch_forced_closed: false,
             tension_n: UNLOADED_N,
             estop: false,
-            flash: None,
+            flash: [None; RECORD_SLOTS],
             stores: 0,
         }
     }
@@ -181,8 +181,8 @@ impl hal::EStop for MockHal {
 }
 
 impl hal::Persist for MockHal {
-    fn load(&mut self, record: &mut [u8; RECORD_LEN]) -> bool {
-        match self.flash {
+    fn load(&mut self, slot: usize, record: &mut [u8; RECORD_LEN]) -> bool {
+        match self.flash[slot] {
             Some(bytes) => {
                 *record = bytes;
                 true
@@ -191,8 +191,8 @@ impl hal::Persist for MockHal {
         }
     }
 
-    fn store(&mut self, record: &[u8; RECORD_LEN]) {
-        self.flash = Some(*record);
+    fn store(&mut self, slot: usize, record: &[u8; RECORD_LEN]) {
+        self.flash[slot] = Some(*record);
         self.stores += 1;
     }
 }
