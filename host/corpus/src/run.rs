@@ -1,0 +1,339 @@
+//! The corpus run: plan every shape with `formwork --json plan` and tabulate.
+//!
+//! Each shape is planned by the `formwork` binary in its own process (so a hang is
+//! ended by the per-shape timeout and a crash is a row, not the end of the run),
+//! with the defaults plus `--open-top` for a vessel and any extra arguments. A row
+//! holds the exit code (none on a timeout), the reason (the `formwork:` error line,
+//! else the first warning), panels, orientation, the written design's deviation
+//! (max and mean, % of the bounding-box diagonal), the supports kept, the wrinkle-
+//! prone area fraction and the seconds of each stage. Rows are appended to
+//! `rows.jsonl` as they finish, so a run stopped part-way keeps what it did and
+//! `--resume` goes on from there.
+
+use crate::Entry;
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
+use std::collections::BTreeMap;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// How to run the corpus.
+#[derive(Clone, Debug)]
+pub struct RunOptions {
+    /// The `formwork` binary.
+    pub formwork: PathBuf,
+    /// Directory for the rows, the table and each shape's plan output.
+    pub out: PathBuf,
+    /// Longest a plan may take before it is ended.
+    pub timeout: Duration,
+    /// Arguments added after the defaults (e.g. a coarse budget).
+    pub extra: Vec<String>,
+    /// Skip shapes that already have a row in `rows.jsonl`.
+    pub resume: bool,
+}
+
+/// One planned shape.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct Row {
+    /// The corpus file stem.
+    pub name: String,
+    /// Family name.
+    pub family: String,
+    /// Longest side, m.
+    pub size_m: f64,
+    /// Process exit code; `None` when the timeout ended it.
+    pub exit: Option<i32>,
+    /// The error line, or the first warning.
+    pub reason: String,
+    /// Panels of the written design.
+    pub panels: Option<u64>,
+    /// Orientation: polar and azimuth angles of the up direction, degrees.
+    pub orientation_deg: Option<(f64, f64)>,
+    /// Written design's maximum deviation, fraction of the diagonal.
+    pub max_rel_diag: Option<f64>,
+    /// Written design's mean deviation, fraction of the diagonal.
+    pub mean_rel_diag: Option<f64>,
+    /// Supports kept: strings, plates, cables.
+    pub supports: Option<(usize, usize, usize)>,
+    /// Wrinkle-prone area fraction (§8.6) of the written design.
+    pub wrinkle_area_fraction: Option<f64>,
+    /// Seconds per stage as the plan reports them.
+    pub seconds: BTreeMap<String, f64>,
+    /// Wall-clock seconds of the whole process.
+    pub wall_s: f64,
+}
+
+/// Why the run could not go on.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// File or process I/O.
+    #[error("{what}: {source}")]
+    Io {
+        /// What was being done.
+        what: String,
+        /// The cause.
+        source: std::io::Error,
+    },
+}
+
+fn io(what: impl Into<String>) -> impl FnOnce(std::io::Error) -> RunError {
+    let what = what.into();
+    move |source| RunError::Io { what, source }
+}
+
+/// Plan every entry of the corpus in `dir` (files named by `entries`), appending a
+/// row each to `rows.jsonl` and calling `progress` after each; returns all rows of
+/// the file (earlier ones kept with `resume`).
+pub fn run(
+    dir: &Path,
+    entries: &[Entry],
+    opts: &RunOptions,
+    mut progress: impl FnMut(&Row),
+) -> Result<Vec<Row>, RunError> {
+    std::fs::create_dir_all(&opts.out).map_err(io(format!("creating {}", opts.out.display())))?;
+    let rows_path = opts.out.join("rows.jsonl");
+    let mut rows = if opts.resume {
+        read_rows(&rows_path)
+    } else {
+        Vec::new()
+    };
+    if !opts.resume {
+        std::fs::write(&rows_path, b"").map_err(io(format!("creating {}", rows_path.display())))?;
+    }
+    for e in entries {
+        if rows.iter().any(|r| r.name == e.name) {
+            continue;
+        }
+        let row = plan_one(&dir.join(&e.file), e, opts)?;
+        let mut f = std::fs::OpenOptions::new()
+            .append(true)
+            .open(&rows_path)
+            .map_err(io(format!("opening {}", rows_path.display())))?;
+        let line = serde_json::to_string(&row).expect("rows serialize");
+        writeln!(f, "{line}").map_err(io(format!("writing {}", rows_path.display())))?;
+        progress(&row);
+        rows.push(row);
+    }
+    Ok(rows)
+}
+
+/// The rows already in a `rows.jsonl` (none when it is missing; bad lines skipped).
+pub fn read_rows(path: &Path) -> Vec<Row> {
+    std::fs::read_to_string(path)
+        .unwrap_or_default()
+        .lines()
+        .filter_map(|l| serde_json::from_str(l).ok())
+        .collect()
+}
+
+/// Plan one shape and read its row from the JSON and the log.
+fn plan_one(file: &Path, e: &Entry, opts: &RunOptions) -> Result<Row, RunError> {
+    let out = opts.out.join(&e.name);
+    let stdout_path = opts.out.join(format!("{}.json", e.name));
+    let stderr_path = opts.out.join(format!("{}.log", e.name));
+    let stdout = std::fs::File::create(&stdout_path)
+        .map_err(io(format!("creating {}", stdout_path.display())))?;
+    let stderr = std::fs::File::create(&stderr_path)
+        .map_err(io(format!("creating {}", stderr_path.display())))?;
+    let mut cmd = Command::new(&opts.formwork);
+    cmd.arg("--json")
+        .arg("plan")
+        .arg(file)
+        .arg("--out")
+        .arg(&out);
+    if e.open_top {
+        cmd.arg("--open-top");
+    }
+    cmd.args(&opts.extra)
+        .stdin(Stdio::null())
+        .stdout(stdout)
+        .stderr(stderr);
+    let start = Instant::now();
+    let mut child = cmd
+        .spawn()
+        .map_err(io(format!("starting {}", opts.formwork.display())))?;
+    let status = loop {
+        if let Some(s) = child.try_wait().map_err(io("waiting for formwork"))? {
+            break Some(s);
+        }
+        if start.elapsed() > opts.timeout {
+            // Our own child, by its handle.
+            child.kill().map_err(io("ending formwork"))?;
+            child.wait().map_err(io("waiting for formwork"))?;
+            break None;
+        }
+        std::thread::sleep(Duration::from_millis(200));
+    };
+    let wall_s = start.elapsed().as_secs_f64();
+    let json: Value = std::fs::read(&stdout_path)
+        .ok()
+        .and_then(|b| serde_json::from_slice(&b).ok())
+        .unwrap_or(Value::Null);
+    let log = std::fs::read_to_string(&stderr_path).unwrap_or_default();
+    let mut row = row_of(&json, &log);
+    row.name = e.name.clone();
+    row.family = e.family.name().to_string();
+    row.size_m = e.size_m;
+    row.exit = status.and_then(|s| s.code());
+    row.wall_s = wall_s;
+    if status.is_none() {
+        row.reason = format!("timed out after {:.0} s", opts.timeout.as_secs_f64());
+    }
+    Ok(row)
+}
+
+/// The row's figures from a plan's `--json` object and its log.
+pub fn row_of(json: &Value, log: &str) -> Row {
+    let f = |v: &Value| v.as_f64();
+    let count = |v: &Value| v.as_array().map_or(0, Vec::len);
+    let reason = log
+        .lines()
+        .find(|l| l.starts_with("formwork:"))
+        .or_else(|| log.lines().find(|l| l.contains(" WARN ")))
+        .map(|l| {
+            l.split_once(" WARN ")
+                .map_or(l, |(_, w)| w)
+                .trim()
+                .to_string()
+        })
+        .unwrap_or_default();
+    let supports = &json["supports"]["figures"];
+    Row {
+        reason,
+        panels: json["panels"]
+            .as_u64()
+            .or_else(|| json["panels"].as_array().map(|a| a.len() as u64)),
+        orientation_deg: f(&json["orientation"]["polar_deg"])
+            .zip(f(&json["orientation"]["azimuth_deg"])),
+        max_rel_diag: f(&json["deviation"]["final"]["max_rel_diag"]),
+        mean_rel_diag: f(&json["deviation"]["final"]["mean_rel_diag"]),
+        supports: (!json["supports"].is_null()).then(|| {
+            (
+                count(&supports["strings"]),
+                count(&supports["planes"]),
+                count(&supports["cables"]),
+            )
+        }),
+        wrinkle_area_fraction: f(&json["wrinkle_area_fraction"]),
+        seconds: json["seconds"]
+            .as_object()
+            .map(|o| {
+                o.iter()
+                    .filter_map(|(k, v)| Some((k.clone(), v.as_f64()?)))
+                    .collect()
+            })
+            .unwrap_or_default(),
+        ..Row::default()
+    }
+}
+
+fn pct(x: Option<f64>) -> String {
+    x.map_or("–".into(), |x| format!("{:.2}", 100.0 * x))
+}
+
+/// The table of rows as Markdown, one line per shape.
+pub fn table(rows: &[Row]) -> String {
+    let mut s = String::from(
+        "| shape | size m | exit | panels | up (polar°, azimuth°) | max % | mean % | supports s/p/c | wrinkle % | seconds (stages) | wall s | reason |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    for r in rows {
+        let stages: Vec<String> = r
+            .seconds
+            .iter()
+            .filter(|(_, v)| **v >= 0.5)
+            .map(|(k, v)| format!("{k} {v:.0}"))
+            .collect();
+        s.push_str(&format!(
+            "| {} | {:.2} | {} | {} | {} | {} | {} | {} | {} | {} | {:.0} | {} |\n",
+            r.name,
+            r.size_m,
+            r.exit.map_or("timeout".into(), |c| c.to_string()),
+            r.panels.map_or("–".into(), |p| p.to_string()),
+            r.orientation_deg
+                .map_or("–".into(), |(p, a)| format!("{p:.0}, {a:.0}")),
+            pct(r.max_rel_diag),
+            pct(r.mean_rel_diag),
+            r.supports
+                .map_or("–".into(), |(a, b, c)| format!("{a}/{b}/{c}")),
+            pct(r.wrinkle_area_fraction),
+            stages.join(", "),
+            r.wall_s,
+            r.reason.replace('|', "/"),
+        ));
+    }
+    s
+}
+
+/// The summary: shapes per exit code, per family, deviation and time quantiles.
+pub fn summary(rows: &[Row]) -> String {
+    let mut by_exit: BTreeMap<String, usize> = BTreeMap::new();
+    for r in rows {
+        *by_exit
+            .entry(r.exit.map_or("timeout".into(), |c| format!("exit {c}")))
+            .or_default() += 1;
+    }
+    let mut s = format!("{} shapes planned: ", rows.len());
+    s.push_str(
+        &by_exit
+            .iter()
+            .map(|(k, n)| format!("{n} {k}"))
+            .collect::<Vec<_>>()
+            .join(", "),
+    );
+    s.push_str(".\n\n| family | shapes | exit 0 | max % (median, worst) | mean % (median) | wall s (median, worst) |\n|---|---|---|---|---|---|\n");
+    let mut families: Vec<&str> = rows.iter().map(|r| r.family.as_str()).collect();
+    families.dedup();
+    let quant = |mut v: Vec<f64>| -> (Option<f64>, Option<f64>) {
+        v.sort_by(f64::total_cmp);
+        (v.get(v.len() / 2).copied(), v.last().copied())
+    };
+    for fam in families.iter().chain(std::iter::once(&"all")) {
+        let rs: Vec<&Row> = rows
+            .iter()
+            .filter(|r| *fam == "all" || r.family == *fam)
+            .collect();
+        let ok = rs.iter().filter(|r| r.exit == Some(0)).count();
+        let (max_med, max_worst) = quant(rs.iter().filter_map(|r| r.max_rel_diag).collect());
+        let (mean_med, _) = quant(rs.iter().filter_map(|r| r.mean_rel_diag).collect());
+        let (t_med, t_worst) = quant(rs.iter().map(|r| r.wall_s).collect());
+        s.push_str(&format!(
+            "| {fam} | {} | {ok} | {}, {} | {} | {}, {} |\n",
+            rs.len(),
+            pct(max_med),
+            pct(max_worst),
+            pct(mean_med),
+            t_med.map_or("–".into(), |t| format!("{t:.0}")),
+            t_worst.map_or("–".into(), |t| format!("{t:.0}")),
+        ));
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_row_reads_the_plan_json_and_the_error_line() {
+        let json: Value = serde_json::from_str(
+            r#"{"panels": 9, "orientation": {"polar_deg": 12.0, "azimuth_deg": 90.0},
+                "deviation": {"final": {"max_rel_diag": 0.02, "mean_rel_diag": 0.004}},
+                "supports": {"figures": {"strings": [{}, {}], "planes": [], "cables": [{}]}},
+                "wrinkle_area_fraction": 0.3, "seconds": {"optimize": 12.5, "intake": 0.1}}"#,
+        )
+        .unwrap();
+        let log = "2026-01-01T00:00:00Z  WARN requested 8 panels; raised to 9\nformwork: solver: no orientation\n";
+        let r = row_of(&json, log);
+        assert_eq!(r.panels, Some(9));
+        assert_eq!(r.orientation_deg, Some((12.0, 90.0)));
+        assert_eq!((r.max_rel_diag, r.mean_rel_diag), (Some(0.02), Some(0.004)));
+        assert_eq!(r.supports, Some((2, 0, 1)));
+        assert_eq!(r.seconds["optimize"], 12.5);
+        assert_eq!(r.reason, "formwork: solver: no orientation");
+        let warned = row_of(&Value::Null, log.lines().next().unwrap());
+        assert_eq!(warned.reason, "requested 8 panels; raised to 9");
+        assert_eq!(warned.panels, None);
+    }
+}
