@@ -76,8 +76,10 @@ fn torus_in_one_panel_is_raised_with_a_message() {
         .unwrap();
     assert!(run.status.success());
     let stderr = String::from_utf8_lossy(&run.stderr);
-    assert!(stderr.contains("requested 1 panels; raised to"), "{stderr}");
+    assert!(stderr.contains("requested 1 panels; made"), "{stderr}");
     let json: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
+    assert_eq!(json["genus"], 1);
+    assert!(json["notes"][0].as_str().unwrap().contains("genus 1"));
     assert!(json["panels"].as_array().unwrap().len() > 1);
     assert!(json["panels"]
         .as_array()

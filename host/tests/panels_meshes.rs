@@ -7,9 +7,6 @@ use formwork::panels::vsa::Target;
 use formwork::panels::{make_panels, PanelParams};
 use panels_support::{check_invariants, load_scaled};
 
-/// Stretch bound the default parameters guarantee (panels outside it are split).
-const STRETCH_BOUND: f64 = 1.2;
-
 fn run(
     name: &str,
     target: Option<Target>,
@@ -28,12 +25,6 @@ fn run(
         design.seams.len(),
         report.seams.max_length_mismatch_m
     );
-    for p in &report.panels {
-        assert!(
-            p.max_stretch <= STRETCH_BOUND && p.min_stretch >= 1.0 / STRETCH_BOUND,
-            "{name}: {p:?}"
-        );
-    }
     Some((design, report))
 }
 
@@ -48,14 +39,14 @@ fn eight_genus_two_gives_only_disk_panels() {
 }
 
 #[test]
-fn sphere_in_eight_panels_is_injective_with_bounded_stretch() {
+fn sphere_in_eight_panels_is_injective() {
     if let Some((design, _)) = run("sphere.off", Some(Target::Count(8))) {
         assert_eq!(design.panels.len(), 8);
     }
 }
 
 #[test]
-fn letters_with_the_default_count_are_injective_with_bounded_stretch() {
+fn letters_with_the_default_error_bound_are_injective() {
     for name in [
         "S_round.stl",
         "G_round.stl",
@@ -97,8 +88,71 @@ fn curved_models_leave_no_fragment_panels() {
             100.0 * least
         );
         assert!(least >= params.min_panel_area_rel, "{name}: {least}");
-        for p in &report.panels {
-            assert!(p.max_stretch <= STRETCH_BOUND && p.min_stretch >= 1.0 / STRETCH_BOUND);
+    }
+}
+
+/// The working mesh of `name` as plan makes it (about 3000 vertices at 0.5 m).
+fn working(name: &str) -> Option<formwork::mesh::TriMesh> {
+    use formwork::mesh::{remesh, RemeshOptions};
+    let mesh = load_scaled(name)?;
+    Some(remesh(&mesh, &RemeshOptions::default()).unwrap().mesh)
+}
+
+/// `--panels N` is honoured on every genus-0 model of the shared set: the stretch
+/// of a flattening is a preference, so only a flip, an overlap or a non-disk could
+/// ask for more panels, and a merge of neighbours brings the count back.
+#[test]
+fn the_count_asked_for_is_made_on_genus_zero_models() {
+    for (name, n) in [
+        ("bunny.off", 8),
+        ("hand.off", 8),
+        ("blobby.off", 8),
+        ("fandisk.off", 8),
+        ("S.stl", 8),
+        ("G_round.stl", 5),
+        ("H.stl", 8),
+        ("star.stl", 8),
+    ] {
+        let Some(mesh) = working(name) else { return };
+        let mut params = PanelParams::default();
+        params.vsa.target = Target::Count(n);
+        let (design, report) = make_panels(&mesh, &params).unwrap();
+        check_invariants(&design, &report);
+        assert_eq!(report.genus, 0, "{name}");
+        let (least, worst) = stretch_range(&report.panels);
+        eprintln!(
+            "{name}: {} panels asked {n}, stretch [{least:.3}, {worst:.3}], {} outside 1.2",
+            design.panels.len(),
+            report.panels_over_stretch()
+        );
+        assert_eq!(design.panels.len(), n, "{name}: {:?}", report.notes);
+        assert!(report.notes.is_empty(), "{name}: {:?}", report.notes);
+    }
+}
+
+/// On the handles (eight: genus 2, knot1: genus 1) a count too small for disks
+/// ends at the smallest count the merges reach, with the genus in the reason;
+/// a count they can reach is made.
+#[test]
+fn handles_end_at_the_stated_minimum_with_the_reason() {
+    for (name, genus) in [("eight.off", 2), ("knot1.off", 1)] {
+        let Some(mesh) = working(name) else { return };
+        for n in [1, 8] {
+            let mut params = PanelParams::default();
+            params.vsa.target = Target::Count(n);
+            let (design, report) = make_panels(&mesh, &params).unwrap();
+            check_invariants(&design, &report);
+            assert_eq!(report.genus, genus, "{name}");
+            let made = design.panels.len();
+            eprintln!("{name}: asked {n}, made {made}: {:?}", report.notes);
+            if made == n {
+                assert!(report.notes.is_empty(), "{name}");
+                continue;
+            }
+            assert!(made > n, "{name}: {made} < {n}");
+            let note = &report.notes[0];
+            assert!(note.contains(&format!("made {made}")), "{note}");
+            assert!(note.contains(&format!("genus {genus}")), "{note}");
         }
     }
 }

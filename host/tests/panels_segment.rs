@@ -51,14 +51,14 @@ fn torus_in_one_panel_is_raised_to_disks_with_a_note() {
         report
             .notes
             .iter()
-            .any(|n| n.contains("requested 1 panels; raised to")),
+            .any(|n| n.contains("requested 1 panels; made") && n.contains("genus 1")),
         "{:?}",
         report.notes
     );
 }
 
 #[test]
-fn sphere_in_eight_panels_has_bounded_stretch_and_smooth_seams() {
+fn sphere_in_eight_panels_has_smooth_seams() {
     let mesh = primitives::icosphere(0.25, 4);
     let (design, report) = make_panels(&mesh, &params(Target::Count(8))).unwrap();
     check_invariants(&design, &report);
@@ -70,12 +70,6 @@ fn sphere_in_eight_panels_has_bounded_stretch_and_smooth_seams() {
         report.seam_turning_after_rad
     );
     assert_eq!(design.panels.len(), 8);
-    for info in &report.panels {
-        assert!(
-            info.max_stretch < 1.2 && info.min_stretch > 1.0 / 1.2,
-            "{info:?}"
-        );
-    }
     assert!(report.seam_turning_after_rad < 0.5 * report.seam_turning_before_rad);
 }
 
@@ -89,18 +83,13 @@ fn segmentation_is_deterministic() {
 }
 
 #[test]
-fn hemispheres_that_flatten_beyond_the_stretch_bound_are_split() {
-    // Two hemispheres are disks, but no flattening keeps a hemisphere within ±20 %:
-    // the stage must split them rather than emit them.
+fn hemispheres_beyond_the_stretch_preference_stay_two_panels() {
+    // Two hemispheres are disks that flatten without a flip, but no flattening
+    // keeps a hemisphere within ±20 %: the stretch is reported, not split away.
     let mesh = primitives::icosphere(0.25, 3);
     let (design, report) = make_panels(&mesh, &params(Target::Count(2))).unwrap();
     check_invariants(&design, &report);
-    assert!(design.panels.len() > 2, "{} panels", design.panels.len());
-    for info in &report.panels {
-        assert!(
-            info.max_stretch <= 1.2 && info.min_stretch >= 1.0 / 1.2,
-            "{info:?}"
-        );
-    }
-    assert!(!report.notes.is_empty());
+    assert_eq!(design.panels.len(), 2);
+    assert_eq!(report.panels_over_stretch(), 2, "{:?}", report.panels);
+    assert!(report.notes.is_empty(), "{:?}", report.notes);
 }

@@ -7,7 +7,7 @@ use super::output::emit;
 use super::Ctx;
 use formwork::atomic::write_set;
 use formwork::model::Design;
-use formwork::panels::equalize::{equalize_seams, EqualizeError, EqualizeParams, EqualizeReport};
+use formwork::panels::equalize::{equalize_seams, measure_seams, EqualizeParams, EqualizeReport};
 use formwork::panels::report::stretch_range;
 use formwork::panels::vsa::Target;
 use formwork::panels::{make_panels, svg, PanelError, PanelInfo, PanelParams, SeamSummary};
@@ -23,8 +23,9 @@ use std::time::Instant;
 pub struct Args {
     #[command(flatten)]
     pub intake: IntakeArgs,
-    /// Number of panels to aim for. Raised (with a message) when that many cannot all
-    /// be disks that flatten without flips within the stretch bound.
+    /// Number of panels. A different count only where that many cannot all be
+    /// disks that flatten without a flipped triangle or an overlapping outline (the
+    /// notes say why).
     #[arg(long, value_name = "N", conflicts_with = "panel_error",
           value_parser = clap::value_parser!(u32).range(1..=100_000))]
     pub panels: Option<u32>,
@@ -58,9 +59,13 @@ struct Report<'a> {
     panel_error: Option<f64>,
     vsa_error: f64,
     stretch_bound: f64,
+    genus: usize,
+    panels_over_stretch: usize,
     panels: &'a [PanelInfo],
     seams: &'a SeamSummary,
     equalization: &'a EqualizeReport,
+    /// Why the seams could not be equalized (null when they were).
+    equalization_failed: Option<String>,
     notes: &'a [String],
     design: String,
     svg: String,
@@ -85,7 +90,10 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
         PanelError::Mesh(m) => Failure::from(m.in_file(&loaded.file)),
         other => Failure::new(Exit::Invalid, &loaded.file, other),
     })?;
-    let equalization = equalize(&mut design)?;
+    for note in &report.notes {
+        tracing::warn!("{note}");
+    }
+    let (equalization, equalization_failed) = equalize(&mut design);
     report.seams = SeamSummary::of(&design);
     // Both files are rendered before either is written, and written as one set.
     let files = [
@@ -109,9 +117,12 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
         },
         vsa_error: report.vsa_error,
         stretch_bound: params.max_stretch,
+        genus: report.genus,
+        panels_over_stretch: report.panels_over_stretch(),
         panels: &report.panels,
         seams: &report.seams,
         equalization: &equalization,
+        equalization_failed,
         notes: &report.notes,
         design: design_path.display().to_string(),
         svg: svg_path.display().to_string(),
@@ -128,9 +139,12 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
         )?;
         writeln!(
             w,
-            "  principal stretch  [{least:.4}, {worst:.4}] (bound 1/{0} .. {0})",
-            out.stretch_bound
+            "  principal stretch  [{least:.4}, {worst:.4}] ({} panels outside the preferred 1/{1} .. {1})",
+            out.panels_over_stretch, out.stretch_bound
         )?;
+        for note in out.notes {
+            writeln!(w, "  note               {note}")?;
+        }
         writeln!(w, "  seams paired       {}", out.seams.all_paired)?;
         writeln!(
             w,
@@ -145,20 +159,28 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
 }
 
 /// Equalizes the seam lengths of a finished design ([`equalize_seams`] with default
-/// parameters); a failure exits 4 when the iteration did not converge, else 3.
-pub fn equalize(design: &mut Design) -> Result<EqualizeReport, Failure> {
-    let report = equalize_seams(design, &EqualizeParams::default()).map_err(|e| {
-        let exit = match e {
-            EqualizeError::NotConverged { .. } => Exit::NotConverged,
-            _ => Exit::Invalid,
-        };
-        Failure::new(exit, "equalizing seam lengths", e)
-    })?;
-    tracing::info!(
-        before_m = report.mismatch_before_m,
-        after_m = report.mismatch_after_m,
-        max_move_m = report.max_move_m,
-        "seam lengths equalized"
-    );
-    Ok(report)
+/// parameters), or, when it cannot (a triangle beside a seam would collapse or
+/// flip, no convergence; the design is then left as it is), keeps the seams as
+/// flattened: a pattern that still sews, its seam sides off by the mismatch the
+/// report gives. Returns the report and why equalization failed.
+pub fn equalize(design: &mut Design) -> (EqualizeReport, Option<String>) {
+    match equalize_seams(design, &EqualizeParams::default()) {
+        Ok(report) => {
+            tracing::info!(
+                before_m = report.mismatch_before_m,
+                after_m = report.mismatch_after_m,
+                max_move_m = report.max_move_m,
+                "seam lengths equalized"
+            );
+            (report, None)
+        }
+        Err(e) => {
+            let report = measure_seams(design);
+            tracing::warn!(
+                "the seam lengths could not be equalized ({e}): the seams are written as flattened, the two sides of one differing by up to {:.2} mm",
+                report.mismatch_before_m * 1e3
+            );
+            (report, Some(e.to_string()))
+        }
+    }
 }

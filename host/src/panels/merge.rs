@@ -13,7 +13,8 @@
 //! visited smallest first, one merge at a time, so the result does not depend on
 //! the order of the labels. A fragment that no neighbour can take stays.
 
-use super::disk::{region_topology, RegionTopology};
+use super::count::union_of;
+use super::disk::RegionTopology;
 use crate::mesh::{Topology, TriMesh};
 
 /// Region `from` merged into region `into`; their union has faces `faces`.
@@ -34,7 +35,7 @@ fn area(mesh: &TriMesh, top: &RegionTopology) -> f64 {
 
 /// The neighbours of a region with the length of seam each shares with it (m),
 /// longest first, ties by label.
-fn neighbours(mesh: &TriMesh, top: &RegionTopology) -> Vec<(usize, f64)> {
+pub fn neighbours(mesh: &TriMesh, top: &RegionTopology) -> Vec<(usize, f64)> {
     let mut shared: Vec<(usize, f64)> = Vec::new();
     for e in top.loops.iter().flatten() {
         let Some(n) = e.across else { continue };
@@ -69,18 +70,7 @@ pub fn find_merge(
     small.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
     for (_, from) in small {
         for (into, _) in neighbours(mesh, &tops[from]) {
-            let mut merged_labels = labels.to_vec();
-            for &f in &tops[from].faces {
-                merged_labels[f] = into;
-            }
-            let mut faces: Vec<usize> = tops[from]
-                .faces
-                .iter()
-                .chain(&tops[into].faces)
-                .copied()
-                .collect();
-            faces.sort_unstable();
-            let union = region_topology(mesh, topo, &merged_labels, faces);
+            let union = union_of(mesh, topo, labels, tops, from, into);
             if union.is_disk() && fits(&union) {
                 return Some(Merge {
                     from,

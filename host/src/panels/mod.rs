@@ -4,12 +4,15 @@
 //!
 //! [`make_panels`] runs the whole stage: VSA ([`vsa`]) to a count or an error bound,
 //! label clean-up and disk enforcement ([`disk`]), seam straightening ([`smooth`]),
-//! flattening ([`flatten`]) with every panel checked for flips, boundary overlap and
-//! stretch ([`metrics`]) — a panel that fails is split and flattened again, and a
-//! fragment too small to cut is merged into a neighbour that can take it
-//! ([`merge`]) — and seam extraction ([`seams`]). The result is a [`Design`] and a [`PanelReport`].
+//! flattening ([`flatten`]) with every panel checked for flips and boundary overlap
+//! and its stretch measured ([`metrics`]) — a panel that flips or overlaps is split
+//! and flattened again, a fragment too small to cut is merged into a neighbour that
+//! can take it ([`merge`]), and the count is brought to the one asked for
+//! ([`count`]) — and seam extraction ([`seams`]). The result is a [`Design`] and a
+//! [`PanelReport`].
 //! [`equalize`] is applied where a design is finished (after optimization), not here.
 
+pub mod count;
 pub mod disk;
 pub mod equalize;
 pub mod flatten;
@@ -30,7 +33,7 @@ use flatten::{FlattenError, FlattenParams, Patch};
 use metrics::FlatMetrics;
 pub use report::{PanelInfo, PanelReport, SeamSummary};
 use smooth::SmoothParams;
-use std::collections::{HashMap, HashSet};
+use std::collections::HashMap;
 use vsa::{Target, VsaParams};
 
 /// Every tunable of the panel stage.
@@ -42,7 +45,10 @@ pub struct PanelParams {
     pub flatten: FlattenParams,
     /// Boundary smoothing.
     pub smooth: SmoothParams,
-    /// A panel whose principal stretches leave [1/s, s] is split (default 1.2).
+    /// The stretch s a flattening should stay within ([1/s, s] for its principal
+    /// stretches; default 1.2): a preference and a reported figure, never a reason
+    /// to add panels — merges toward a count prefer the least stretched union, and
+    /// the report counts the panels outside it.
     pub max_stretch: f64,
     /// A panel smaller than this fraction of the surface area is merged into a
     /// neighbour where the union passes the checks ([`merge`]; default 0.005:
@@ -98,79 +104,134 @@ fn patch_of(mesh: &TriMesh, top: &RegionTopology) -> Patch {
     }
 }
 
-/// True when a flattening is acceptable: no flips, no overlap, stretch in bounds.
-fn acceptable(m: &FlatMetrics, max_stretch: f64) -> bool {
-    m.flipped_triangles == 0
-        && !m.boundary_overlap
-        && m.max_stretch <= max_stretch
-        && m.min_stretch >= 1.0 / max_stretch
+/// True when a flattening keeps the hard rules of a cuttable panel: no flipped
+/// triangle and a simple outline. The stretch is measured, not ruled on.
+fn acceptable(m: &FlatMetrics) -> bool {
+    m.flipped_triangles == 0 && !m.boundary_overlap
 }
 
-/// Flattens every region, splitting those that fail until all pass, then merges
-/// fragments ([`merge`]) one at a time while one can be merged. Flattenings are
-/// cached by face set, so only the regions a split or a merge touched are redone.
+/// Flattenings by face set: None where the region breaks a hard rule.
+type Cache = HashMap<Vec<usize>, Option<Flat>>;
+
+/// The stretch score ([`count::stretch_score`]) of a flattening.
+fn score_of(flat: &Flat) -> f64 {
+    count::stretch_score(flat.1.min_stretch, flat.1.max_stretch)
+}
+
+/// The stretch score of `union`'s flattening (flattened and cached on first use),
+/// None when it breaks a hard rule or cannot be flattened.
+fn union_score(
+    cache: &mut Cache,
+    mesh: &TriMesh,
+    union: &RegionTopology,
+    params: &PanelParams,
+) -> Option<f64> {
+    cache
+        .entry(union.faces.clone())
+        .or_insert_with(|| flatten_region(mesh, union, params).ok().flatten())
+        .as_ref()
+        .map(score_of)
+}
+
+/// The regions after flattening, and how the count ended against a target.
+struct Flattened {
+    count: usize,
+    flats: Vec<Flat>,
+    /// True when the splits toward the target used up their budget.
+    steps_spent: bool,
+}
+
+/// Flattens every region, splitting those that break a hard rule until all keep
+/// them, merges fragments ([`merge`]) one at a time while one can be merged, and
+/// with a `target` count brings the count to it ([`count`]) with at most
+/// 2·target + 8 splits toward it (a split whose half breaks a rule is cut again,
+/// which later merges may undo; the bound ends such a cycle, and since merges
+/// only lower the count and their unions keep every rule, the loop ends).
+/// Flattenings are cached by face set, so only the regions a split or a merge
+/// touched are redone.
 fn flatten_all(
     mesh: &TriMesh,
     topo: &Topology,
     labels: &mut [usize],
     mut count: usize,
+    target: Option<usize>,
     params: &PanelParams,
-) -> Result<(usize, Vec<RegionTopology>, Vec<Flat>), PanelError> {
-    let mut cache: HashMap<Vec<usize>, Flat> = HashMap::new();
-    let mut unmergeable: HashSet<Vec<usize>> = HashSet::new();
+) -> Result<Flattened, PanelError> {
+    let mut cache = Cache::new();
     let min_area = params.min_panel_area_rel * mesh.area();
+    let budget = 2 * target.unwrap_or(0) + 8;
+    let mut steps = 0;
     loop {
         let tops = region_topologies(mesh, topo, labels, count);
         let mut failed = Vec::new();
         for (r, top) in tops.iter().enumerate() {
-            if cache.contains_key(&top.faces) {
-                continue;
+            if !cache.contains_key(&top.faces) {
+                let flat = flatten_region(mesh, top, params)?;
+                cache.insert(top.faces.clone(), flat);
             }
-            match flatten_region(mesh, top, params)? {
-                Some(flat) => {
-                    cache.insert(top.faces.clone(), flat);
-                }
-                None => failed.push(r),
+            if cache[&top.faces].is_none() {
+                failed.push(r);
             }
         }
-        if failed.is_empty() {
-            let merge = merge::find_merge(mesh, topo, labels, &tops, min_area, |union| {
-                if unmergeable.contains(&union.faces) {
-                    return false;
+        if !failed.is_empty() {
+            for r in failed {
+                tracing::debug!(
+                    region = r,
+                    "panel flips or overlaps when flattened; splitting it"
+                );
+                if split_region(mesh, topo, labels, r, count) {
+                    count += 1;
                 }
-                match flatten_region(mesh, union, params) {
-                    Ok(Some(flat)) => {
-                        cache.insert(union.faces.clone(), flat);
-                        true
+            }
+            count = enforce_disks(mesh, topo, labels, count);
+            continue;
+        }
+        let fragment = merge::find_merge(mesh, topo, labels, &tops, min_area, |union| {
+            union_score(&mut cache, mesh, union, params).is_some()
+        });
+        if let Some(m) = fragment {
+            tracing::debug!(from = m.from, into = m.into, "merging a small panel");
+            count = merge::apply(labels, &m, count);
+            continue;
+        }
+        if let Some(n) = target {
+            if count > n {
+                let m = count::best_merge(mesh, topo, labels, &tops, |union| {
+                    union_score(&mut cache, mesh, union, params)
+                });
+                if let Some(m) = m {
+                    tracing::debug!(from = m.from, into = m.into, "merging toward the count");
+                    count = merge::apply(labels, &m, count);
+                    continue;
+                }
+            } else if count < n && steps < budget {
+                let scores: Vec<f64> = tops
+                    .iter()
+                    .map(|t| cache[&t.faces].as_ref().map_or(1.0, score_of))
+                    .collect();
+                if let Some(r) = count::worst_panel(mesh, &tops, &scores, 4.0 * min_area) {
+                    if split_region(mesh, topo, labels, r, count) {
+                        tracing::debug!(region = r, "splitting toward the count");
+                        count = enforce_disks(mesh, topo, labels, count + 1);
+                        steps += 1;
+                        continue;
                     }
-                    _ => {
-                        unmergeable.insert(union.faces.clone());
-                        false
-                    }
                 }
-            });
-            if let Some(m) = merge {
-                tracing::debug!(from = m.from, into = m.into, "merging a small panel");
-                count = merge::apply(labels, &m, count);
-                continue;
-            }
-            let flats = tops.iter().map(|t| cache[&t.faces].clone()).collect();
-            return Ok((count, tops, flats));
-        }
-        for r in failed {
-            tracing::debug!(
-                region = r,
-                "panel fails the flattening checks; splitting it"
-            );
-            if split_region(mesh, topo, labels, r, count) {
-                count += 1;
             }
         }
-        count = enforce_disks(mesh, topo, labels, count);
+        let flats = tops
+            .iter()
+            .map(|t| cache[&t.faces].clone().expect("every region passed"))
+            .collect();
+        return Ok(Flattened {
+            count,
+            flats,
+            steps_spent: steps >= budget && target.is_some_and(|n| count < n),
+        });
     }
 }
 
-/// Flattens one region and checks it: None when it fails the checks (or its
+/// Flattens one region and checks it: None when it breaks a hard rule (or its
 /// flattening fails) and has more than one face, which can be split.
 fn flatten_region(
     mesh: &TriMesh,
@@ -189,7 +250,7 @@ fn flatten_region(
         Err(_) => return Ok(None),
     };
     let m = metrics::measure(&patch, &uv);
-    let ok = acceptable(&m, params.max_stretch) || top.faces.len() == 1;
+    let ok = acceptable(&m) || top.faces.len() == 1;
     Ok(ok.then(|| (uv.iter().map(|p| [p.x, p.y]).collect(), m)))
 }
 
@@ -222,9 +283,16 @@ struct Built {
     vsa_error: f64,
     turning_before: f64,
     turning_after: f64,
+    steps_spent: bool,
 }
 
-fn build(mesh: &TriMesh, topo: &Topology, params: &PanelParams) -> Result<Built, PanelError> {
+/// One run of the stage; `straighten` slides the seam vertices ([`smooth`]).
+fn build(
+    mesh: &TriMesh,
+    topo: &Topology,
+    params: &PanelParams,
+    straighten: bool,
+) -> Result<Built, PanelError> {
     let partition = vsa::segment(mesh, topo, &params.vsa);
     let vsa_error = vsa::normalized_error(mesh, &partition);
     let segmented = partition.proxies.len();
@@ -233,11 +301,20 @@ fn build(mesh: &TriMesh, topo: &Topology, params: &PanelParams) -> Result<Built,
     smooth::smooth_labels(topo, &mut labels, count, params.smooth.label_passes);
     count = enforce_disks(mesh, topo, &mut labels, count);
     let turning_before = smooth::mean_seam_turning(mesh, topo, &labels);
-    let sewn = smooth::straighten_seams(mesh, topo, &labels, &params.smooth);
-    let (count, _, flats) = flatten_all(&sewn, topo, &mut labels, count, params)?;
+    let sewn = if straighten {
+        smooth::straighten_seams(mesh, topo, &labels, &params.smooth)
+    } else {
+        mesh.clone()
+    };
+    let target = match params.vsa.target {
+        Target::Count(n) => Some(n),
+        Target::Error(_) => None,
+    };
+    let flattened = flatten_all(&sewn, topo, &mut labels, count, target, params)?;
+    let count = flattened.count;
     let rank = canonical_labels(&mut labels, count);
     let mut flats_by_rank = vec![None; count];
-    for (r, flat) in flats.into_iter().enumerate() {
+    for (r, flat) in flattened.flats.into_iter().enumerate() {
         flats_by_rank[rank[r]] = Some(flat);
     }
     let flats: Vec<Flat> = flats_by_rank.into_iter().flatten().collect();
@@ -252,10 +329,59 @@ fn build(mesh: &TriMesh, topo: &Topology, params: &PanelParams) -> Result<Built,
         vsa_error,
         turning_before,
         turning_after,
+        steps_spent: flattened.steps_spent,
     })
 }
 
+/// Why a design has `count` panels where `n` were asked for (None when it has
+/// `n`): the hard rule that stopped the merges or the splits.
+fn count_reason(
+    n: usize,
+    count: usize,
+    genus: usize,
+    closed: bool,
+    steps_spent: bool,
+    max_stretch: f64,
+) -> Option<String> {
+    let why = if count == n {
+        return None;
+    } else if steps_spent {
+        "the splits toward the count used up their budget (halves that flip or overlap are cut again, and merging them back undoes the split)".to_string()
+    } else if count < n {
+        "no panel is large enough to cut in two without leaving a fragment too small to sew"
+            .to_string()
+    } else {
+        let closed = if closed && n == 1 {
+            "; a closed surface is never one disk"
+        } else {
+            ""
+        };
+        let handles = if genus > 0 {
+            format!(
+                "; the surface has genus {genus}, so the seams must cut through its {genus} handle{s} and a union that closes around a handle is a ring, not a disk",
+                s = if genus == 1 { "" } else { "s" }
+            )
+        } else {
+            String::new()
+        };
+        format!("every panel must be a topological disk that flattens without a flipped triangle or a self-overlapping outline, and no two neighbouring panels' union is one{closed}{handles}")
+    };
+    let stretch = if count > n {
+        format!(" (the stretch bound {max_stretch} is a preference and raised nothing)")
+    } else {
+        String::new()
+    };
+    Some(format!(
+        "requested {n} panels; made {count}: {why}{stretch}"
+    ))
+}
+
 /// Segments, flattens and sews `mesh` (a closed or open oriented 2-manifold, m).
+///
+/// With [`Target::Count`] the design has that many panels unless the hard rules
+/// of a cuttable panel (a disk, no flipped triangle, a simple outline) stop the
+/// merges or splits that reach it ([`count`]); the report's notes then say why.
+/// The stretch of every flattening is reported, never ruled on.
 ///
 /// The returned design's sewn mesh has the faces of `mesh` in the same order and its
 /// vertices with seam vertices slid along the surface (see [`smooth`]).
@@ -267,41 +393,6 @@ pub fn make_panels(
         return Err(PanelError::Empty);
     }
     let topo = Topology::new(mesh)?;
-    let mut built = build(mesh, &topo, params)?;
-    let mut searched = false;
-    if let Target::Count(n) = params.vsa.target {
-        // The split cascade is valid but may overshoot; a VSA asked for more panels
-        // directly gives flatter ones. Bisect for the smallest count that needs no
-        // raise (treating "needs no raise" as monotone in the count), keeping the
-        // smallest valid result seen.
-        let (mut lo, mut hi) = (n + 1, built.count);
-        while lo < hi {
-            searched = true;
-            let mid = lo + (hi - lo) / 2;
-            let mut p = params.clone();
-            p.vsa.target = Target::Count(mid);
-            // A count whose cascade cuts a region down to one triangle that
-            // cannot be flattened (a seam slid flat across it) is one that
-            // needs a raise; the result in hand stays valid.
-            let trial = match build(mesh, &topo, &p) {
-                Ok(trial) => trial,
-                Err(e @ PanelError::Unflattenable { .. }) => {
-                    tracing::debug!(count = mid, %e, "panel count skipped");
-                    lo = mid + 1;
-                    continue;
-                }
-                Err(e) => return Err(e),
-            };
-            if trial.count <= mid {
-                hi = mid;
-            } else {
-                lo = mid + 1;
-            }
-            if trial.count < built.count {
-                built = trial;
-            }
-        }
-    }
     let Built {
         count,
         sewn,
@@ -311,7 +402,17 @@ pub fn make_panels(
         vsa_error,
         turning_before,
         turning_after,
-    } = built;
+        steps_spent,
+    } = match build(mesh, &topo, params, true) {
+        // A seam slid flat across a triangle that the cascade then cut out on
+        // its own: the triangles of `mesh` itself all have an area, so the
+        // stage runs again with its seams where the segmentation put them.
+        Err(e @ PanelError::Unflattenable { .. }) => {
+            tracing::debug!(%e, "panels again without sliding the seams");
+            build(mesh, &topo, params, false)?
+        }
+        built => built?,
+    };
 
     let panels: Vec<Panel> = tops
         .iter()
@@ -339,19 +440,18 @@ pub fn make_panels(
         orientation: None,
         supports: Default::default(),
     };
+    let genus = topo.genus();
     let mut notes = Vec::new();
     if let Target::Count(n) = params.vsa.target {
-        if count > n {
-            let how = if searched {
-                "the smallest count found"
-            } else {
-                "the count"
-            };
-            let note = format!(
-                "requested {n} panels; raised to {count}, {how} for which every panel is a disk that flattens without flips within stretch {}",
-                params.max_stretch
-            );
-            tracing::warn!("{note}");
+        if let Some(note) = count_reason(
+            n,
+            count,
+            genus,
+            topo.is_closed(),
+            steps_spent,
+            params.max_stretch,
+        ) {
+            tracing::debug!("{note}");
             notes.push(note);
         }
     }
@@ -372,6 +472,8 @@ pub fn make_panels(
         seam_turning_after_rad: turning_after,
         panels: infos,
         seams: SeamSummary::of(&design),
+        genus,
+        stretch_preference: params.max_stretch,
         notes,
     };
     Ok((design, report))

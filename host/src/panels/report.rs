@@ -166,6 +166,23 @@ pub struct PanelReport {
     pub panels: Vec<PanelInfo>,
     /// Seam figures.
     pub seams: SeamSummary,
-    /// Messages for the user (for example a raised panel count).
+    /// Genus of the surface (its number of handles).
+    pub genus: usize,
+    /// The stretch bound s the flattenings should stay within ([1/s, s]; a
+    /// preference, see [`super::PanelParams::max_stretch`]).
+    pub stretch_preference: f64,
+    /// Messages for the user (for example why the count differs from the one asked
+    /// for).
     pub notes: Vec<String>,
+}
+
+impl PanelReport {
+    /// Panels whose principal stretches leave [1/s, s] for the stretch preference s.
+    pub fn panels_over_stretch(&self) -> usize {
+        let s = self.stretch_preference;
+        self.panels
+            .iter()
+            .filter(|p| p.max_stretch > s || p.min_stretch < 1.0 / s)
+            .count()
+    }
 }

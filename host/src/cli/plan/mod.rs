@@ -37,7 +37,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
     // The working mesh: the intake mesh remeshed to --resolution/--edge (about 3000
     // vertices by default), so coarse CAD exports get usable triangles.
     let (working, working_s) = timed(|| Ok(args.intake.working(&loaded)?.mesh))?;
-    let (panelled, panels_s) = timed(|| panels(args, &working, file))?;
+    let ((panelled, panel_report), panels_s) = timed(|| panels(args, &working, file))?;
     let options = args.optimize_options(working.diag());
     let ((sewn, map), orientation_s) = timed(|| stability_map(&panelled, &options, file))?;
     let (found, optimization_s) =
@@ -48,6 +48,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
         map,
         found,
         supported,
+        panel_report,
     };
     let (written, equalization_s) = timed(|| equalize_and_settle(&designed, &options))?;
     let checks = check_written(args, &written, &options)?;

@@ -242,6 +242,44 @@ pub(super) struct SupportsOut {
     pub wrinkled_faces: Vec<usize>,
 }
 
+/// The panel stage: the count asked for and made, and the stretch of the
+/// initial flattenings (a preference, never a reason for more panels).
+#[derive(Serialize)]
+pub(super) struct PanelCountOut {
+    /// `--panels`.
+    pub requested: Option<usize>,
+    /// Panels the panel stage made.
+    pub made: usize,
+    /// Genus of the working mesh (its handles).
+    pub genus: usize,
+    /// Why `made` differs from `requested` (null when it does not).
+    pub reason: Option<String>,
+    /// The preferred stretch bound s ([1/s, s]).
+    pub stretch_preference: f64,
+    /// Largest principal stretch of an initial flattening.
+    pub max_stretch: f64,
+    /// Smallest principal stretch of an initial flattening.
+    pub min_stretch: f64,
+    /// Initial flattenings outside [1/s, s].
+    pub panels_over_stretch: usize,
+}
+
+impl PanelCountOut {
+    pub fn new(r: &formwork::panels::PanelReport) -> Self {
+        let (least, worst) = formwork::panels::report::stretch_range(&r.panels);
+        Self {
+            requested: r.requested_panels,
+            made: r.panels.len(),
+            genus: r.genus,
+            reason: r.notes.first().cloned(),
+            stretch_preference: r.stretch_preference,
+            max_stretch: worst,
+            min_stretch: least,
+            panels_over_stretch: r.panels_over_stretch(),
+        }
+    }
+}
+
 #[derive(Serialize)]
 pub(super) struct Seconds {
     pub load: f64,
@@ -269,6 +307,7 @@ pub(super) struct Report {
     pub faces: usize,
     pub diag_m: f64,
     pub panels: usize,
+    pub panel_count: PanelCountOut,
     pub orientation: OrientationOut,
     pub stability: StabilityOut,
     pub physics: PhysicsOut,

@@ -12,7 +12,7 @@ use formwork::design::optimize::{OptimizeOptions, Optimized};
 use formwork::design::stability_map::{MapParams, StabilityMap};
 use formwork::mesh::TriMesh;
 use formwork::model::Design;
-use formwork::panels::{make_panels, vsa::Target, PanelParams};
+use formwork::panels::{make_panels, vsa::Target, PanelParams, PanelReport};
 use formwork::supports::{place_and_optimize, SupportError, Supported};
 use nalgebra::Point3;
 
@@ -28,6 +28,9 @@ pub(super) struct Designed {
     /// The supports placed on the search's best design and re-optimized; None
     /// with `--no-supports`.
     pub supported: Option<Supported>,
+    /// The panel stage's figures: the count asked for and made, and why they
+    /// differ.
+    pub panel_report: PanelReport,
 }
 
 impl Designed {
@@ -41,16 +44,20 @@ impl Designed {
     }
 }
 
-/// The panels of the working mesh (`--panels` of them, more when one would not
-/// flatten): the design every later stage starts from.
-pub(super) fn panels(args: &Args, working: &TriMesh, file: &str) -> Result<Design, Failure> {
+/// The panels of the working mesh (`--panels` of them, more only where the hard
+/// rules of a cuttable panel need more; the report says why): the design every
+/// later stage starts from, and the panel stage's report.
+pub(super) fn panels(
+    args: &Args,
+    working: &TriMesh,
+    file: &str,
+) -> Result<(Design, PanelReport), Failure> {
     let spin = spinner("panels");
     let mut pp = PanelParams::default();
     pp.vsa.target = Target::Count(args.panels as usize);
-    let (design, _report) =
-        make_panels(working, &pp).map_err(|e| Failure::new(Exit::Invalid, file, e))?;
+    let made = make_panels(working, &pp).map_err(|e| Failure::new(Exit::Invalid, file, e))?;
     spin.finish_and_clear();
-    Ok(design)
+    Ok(made)
 }
 
 /// The sewn target of `design` and its stability map (at the optimizer's

@@ -3,8 +3,8 @@
 //! after.
 
 use super::{
-    supports_out, DeviationOut, EqualizationOut, ObjectiveOut, OrientationOut, PhysicsOut, Report,
-    Seconds, StabilityOut,
+    supports_out, DeviationOut, EqualizationOut, ObjectiveOut, OrientationOut, PanelCountOut,
+    PhysicsOut, Report, Seconds, StabilityOut,
 };
 use crate::cli::plan::stages::Designed;
 use crate::cli::plan::written::{Checks, Written};
@@ -40,6 +40,7 @@ impl Report {
             faces: working.faces.len(),
             diag_m: working.diag(),
             panels: written.design.panels.len(),
+            panel_count: PanelCountOut::new(&designed.panel_report),
             orientation: OrientationOut {
                 up: [up.x, up.y, up.z],
                 polar_rad: theta,

@@ -1,5 +1,6 @@
 //! The warnings of a plan, read off its report in the order they are given:
-//! the orientation's stability, the optimizer's robustness check and its
+//! the panel count when it differs from the one asked for, the orientation's
+//! stability, the optimizer's robustness check and its
 //! walk-back, a closer start, the written design's deviation, then the written
 //! design's robustness and pour checks.
 
@@ -15,6 +16,7 @@ pub(in crate::cli::plan) fn warnings(
     predicted: &[nalgebra::Point3<f64>],
 ) -> Vec<String> {
     let mut warnings = Vec::new();
+    warnings.extend(r.panel_count.reason.clone());
     if !r.stability.any_stable_orientation {
         warnings.push(format!(
             "no stable orientation passes the compactness filter: the centre of mass hangs outside the suspension polygon of every orientation whose suspension region has compactness ≤ {:.2}; supports are needed",
