@@ -1,8 +1,11 @@
 //! The rig plan's table of string tensions through the pour
 //! ([`formwork::export::plan::tension_by_fill`]) with its partial fill levels
 //! held to several relative residuals in the same run, on the same settled
-//! design: CPU seconds (and their ratio to the first setting's) and the
-//! largest relative difference of any tension from the first setting's.
+//! design: CPU seconds, their ratio to the first setting's and to one cold
+//! full-fill forward solve of the same model measured in the same run (from the
+//! target shape, as the optimizer's first solve starts: a machine-independent
+//! unit), and the largest relative difference of any tension from the first
+//! setting's and from the table the plan wrote into DIR/plan.json.
 //!
 //! `cargo bench -p formwork --bench rig_table -- [TOLERANCE...] DIR...` with
 //! DIRs written by `formwork plan MODEL --out DIR` (default options: supports
@@ -18,7 +21,9 @@ use std::path::PathBuf;
 
 use formwork::export::plan::{tension_by_fill, PlanParams};
 use formwork::physics::MembraneModel;
+use formwork::rig::plan::RigPlan;
 use formwork::solve::Solver;
+use nalgebra::Point3;
 use support::{plan_models, process_cpu_seconds, settled_plan};
 
 fn main() {
@@ -51,8 +56,35 @@ fn main() {
         "level tolerances {settings:?}; CPU s (ratio to the first); largest tension difference from the first's"
     );
     for dir in dirs {
-        let (_, settled, options) = settled_plan(&dir, MembraneModel::TensionField);
-        println!("{}: {} strings", dir.display(), settled.model.strings.len());
+        let (design, settled, options) = settled_plan(&dir, MembraneModel::TensionField);
+        let target: Vec<Point3<f64>> = design
+            .mesh
+            .positions
+            .iter()
+            .map(|&p| Point3::from(p))
+            .collect();
+        let written: Vec<[Option<f64>; 10]> = RigPlan::load(&dir.join("plan.json"))
+            .unwrap()
+            .strings
+            .iter()
+            .map(|s| s.tension_by_fill_n)
+            .collect();
+        let mut cold_solver = Solver::new(&settled.model).unwrap();
+        let c0 = process_cpu_seconds();
+        let cold = cold_solver
+            .solve(&settled.model, &target, &options.newton)
+            .unwrap();
+        let cold_seconds = process_cpu_seconds() - c0;
+        assert!(
+            cold.converged,
+            "cold solve residual {:.2e}",
+            cold.residual_rel
+        );
+        println!(
+            "{}: {} strings; one cold forward solve {cold_seconds:.2} CPU s",
+            dir.display(),
+            settled.model.strings.len()
+        );
         let mut first: Option<(f64, Vec<[Option<f64>; 10]>)> = None;
         for &level_tolerance in &settings {
             let mut solver = Solver::new(&settled.model).unwrap();
@@ -77,11 +109,19 @@ fn main() {
                 .zip(reference.iter().flatten())
                 .filter_map(|(a, b)| Some((a.as_ref()? - b.as_ref()?).abs() / b.as_ref()?.abs()))
                 .fold(0.0, f64::max);
+            let from_plan = table
+                .iter()
+                .zip(&written)
+                .flat_map(|(a, b)| a.iter().zip(b))
+                .filter_map(|(a, b)| Some((a.as_ref()? - b.as_ref()?).abs() / b.as_ref()?.abs()))
+                .fold(0.0, f64::max);
             let missing = table.iter().flatten().filter(|t| t.is_none()).count();
             println!(
-                "  {level_tolerance:>8.0e}: {seconds:7.2} s ({:.2}) tensions within {:.3} % ({missing} not computed)",
+                "  {level_tolerance:>8.0e}: {seconds:7.2} s ({:.2}; {:.1} cold solves) tensions within {:.3} % of the first's, {:.3} % of plan.json's ({missing} not computed)",
                 seconds / *base,
-                100.0 * differs
+                seconds / cold_seconds,
+                100.0 * differs,
+                100.0 * from_plan
             );
         }
     }

@@ -225,30 +225,44 @@ fn the_plan_table_of_the_mushroom_has_every_level() {
 }
 
 /// The table's partial levels are held to [`PlanParams::level_tolerance`]
-/// (1e-4), looser than the Newton tolerance: on the mushroom under the tension
-/// field, whose fabric above the liquid goes slack, every tension agrees with
-/// the table held to 1e-6 (the Newton tolerance) within 0.1 %, far inside the rig monitor's ±25 %.
+/// (1e-4), looser than the Newton tolerance, and their volumes to
+/// [`PlanParams::volume_tolerance`]: on the mushroom under the tension field,
+/// whose fabric above the liquid goes slack, every tension agrees with the table
+/// held to 1e-6 (the Newton tolerance) within 0.1 %, and with one whose levels
+/// also hold their volumes to 1e-5 of the full one within 1 %, far inside the rig
+/// monitor's ±25 %.
 #[test]
 fn the_plan_table_at_its_level_tolerance_agrees_with_a_tight_one() {
     let (m, x0) = model(MembraneModel::TensionField);
     let mut solver = Solver::new(&m).unwrap();
     let full = full_fill(&m, &x0, &mut solver);
-    let table = |level_tolerance: f64| {
+    let table = |level_tolerance: f64, volume_tolerance: f64| {
         let params = PlanParams {
             level_tolerance,
+            volume_tolerance,
+            max_level_corrections: 12,
             ..PlanParams::default()
         };
         let mut solver = Solver::new(&m).unwrap();
         tension_by_fill(&m, &full, &mut solver, &NewtonParams::default(), &params).unwrap()[0]
             .map(|t| t.expect("every level computed"))
     };
-    let (loose, tight) = (table(PlanParams::default().level_tolerance), table(1e-6));
-    eprintln!("tension by fill at 1e-4 {loose:?} N, at 1e-6 {tight:?} N");
-    assert_eq!(PlanParams::default().level_tolerance, 1e-4);
-    for (a, b) in loose.iter().zip(&tight) {
+    let defaults = PlanParams::default();
+    let loose = table(defaults.level_tolerance, defaults.volume_tolerance);
+    let tight = table(1e-6, defaults.volume_tolerance);
+    let exact = table(1e-6, 1e-5);
+    eprintln!(
+        "tension by fill at 1e-4 {loose:?} N, at 1e-6 {tight:?} N, exact volumes {exact:?} N"
+    );
+    assert_eq!(defaults.level_tolerance, 1e-4);
+    for ((a, b), c) in loose.iter().zip(&tight).zip(&exact) {
         assert!(
             (a - b).abs() <= 1e-3 * b.abs(),
             "{loose:?} against {tight:?}"
+        );
+        assert!(
+            (a - c).abs() <= 1e-2 * c.abs(),
+            "{loose:?} against {exact:?}"
         );
     }
 }

@@ -11,16 +11,30 @@ use formwork::model::Design;
 use formwork::physics::MembraneModel;
 use nalgebra::{Point3, Unit, Vector3};
 
-/// User + system CPU seconds of this process so far (from /proc/self/stat).
-pub fn process_cpu_seconds() -> f64 {
+/// The numeric fields of /proc/self/stat after the parenthesized command name
+/// (field 3 of proc(5) first).
+fn stat_fields() -> Vec<f64> {
     let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
-    // Fields after the parenthesized command name; utime and stime are 14 and 15.
     let rest = stat.rsplit_once(')').map_or("", |(_, r)| r);
-    let f: Vec<f64> = rest
-        .split_whitespace()
+    rest.split_whitespace()
         .map(|x| x.parse().unwrap_or(f64::NAN))
-        .collect();
+        .collect()
+}
+
+/// User + system CPU seconds of this process so far (utime and stime, fields 14
+/// and 15 of /proc/self/stat, in clock ticks of 1/100 s).
+#[allow(dead_code)]
+pub fn process_cpu_seconds() -> f64 {
+    let f = stat_fields();
     (f[11] + f[12]) / 100.0
+}
+
+/// User + system CPU seconds of this process's children that it has waited for
+/// (cutime and cstime, fields 16 and 17).
+#[allow(dead_code)]
+pub fn children_cpu_seconds() -> f64 {
+    let f = stat_fields();
+    (f[13] + f[14]) / 100.0
 }
 
 /// The vertices of the predicted.obj in the plan output `dir`, m.

@@ -34,7 +34,12 @@ pub struct PlanParams {
     pub contact_distance_m: f64,
     /// Margin added around a plane's contact region, m (default 0.02).
     pub plane_margin_m: f64,
-    /// Relative volume error accepted at a partial fill level (default 0.005).
+    /// Relative volume error accepted at a partial fill level, as a fraction of the
+    /// full volume (default 0.002). A level off by δ·V reports the tension of fill
+    /// f + δ instead of f, off by (dT/df)·δ; near empty, where T itself is small
+    /// and dT/df is largest relative to it, 0.2 % keeps that within about 1 % of
+    /// the tension, and the secant search of [`tension_by_fill`] gets there in one
+    /// or two solves per level.
     pub volume_tolerance: f64,
     /// Secant corrections of a partial fill level (default 4).
     pub max_level_corrections: usize,
@@ -45,9 +50,9 @@ pub struct PlanParams {
     /// full level's Newton tolerance is looser (default 1e-4). A level's only
     /// product is each string's tension, which the rig monitor compares within
     /// ±25 % (at least 2 N); slack fabric above the liquid makes the last
-    /// decades of residual the slowest. On the supported plans of S and bunny
-    /// at 0.5 m the tensions held to 1e-4 differ from those held to 1e-6 by at
-    /// most 0.1 % (`cargo bench -p formwork --bench rig_table -- DIR…`).
+    /// decades of residual the slowest, while the tensions they would change
+    /// move far less than the monitor's band (`docs/benchmarks.md`, "The rig
+    /// plan's tension table").
     pub level_tolerance: f64,
     /// The pour rate the plan assumes, m³/s (default [`DEFAULT_POUR_RATE_M3_S`]):
     /// written as `fill.pour_rate_m3_s`, the pour monitor's prior on how fast the
@@ -65,7 +70,7 @@ impl Default for PlanParams {
             base_clearance_m: 0.1,
             contact_distance_m: 0.002,
             plane_margin_m: 0.02,
-            volume_tolerance: 0.005,
+            volume_tolerance: 0.002,
             max_level_corrections: 4,
             relax_iterations: 2000,
             level_tolerance: 1e-4,

@@ -1,16 +1,28 @@
 //! The strings' expected tensions through the pour ([`FILL_FRACTIONS`]).
 //!
-//! Partial fill (fraction f of the full plaster volume V): the level h_f where the
-//! liquid below it holds f·V is first found on the full-fill shape
-//! ([`crate::export::fill::level_for_volume`]); the forward solve at h_f (pressure only
-//! below h_f) is warm-started from the previous level, going down from full;
-//! its own wet volume is then measured and h_f corrected by the secant
-//! Δh = (f·V − V(h_f))/A(h_f), A the wet cross-section dV/dh, until the volume is
-//! within `volume_tolerance`·V (at most `max_level_corrections` times), each
-//! solve held to [`PlanParams::level_tolerance`]. Where
-//! Newton stalls (slack fabric above a low fill) the level is relaxed instead
-//! ([`crate::solve::relax`]); a level neither converges at has no tensions
-//! (`None`: "not computed") rather than failing the whole plan.
+//! Partial fill (fraction f of the full plaster volume V): the level h_f at which the
+//! container, in its own equilibrium at h_f (pressure only below h_f), holds f·V.
+//! That volume W(h) = V(x̄(h), h) depends on the level twice: through the plane that
+//! bounds the liquid and through the shape, which bulges more as the head grows, so
+//! dW/dh exceeds the wet cross-section of any fixed shape and a correction by that
+//! cross-section overshoots. The levels are found instead by the secant method on W
+//! itself, from the points (h, W(h)) the solves have measured:
+//!
+//! - first guess: the level at which the shape of the level above holds f·V − b
+//!   ([`crate::export::fill::level_for_volume`]), b the bulge of the level above: how
+//!   much more its first solve held than the shape it was guessed on (0 for the first
+//!   level). From one level to the next the shape changes alike, so b carries over
+//!   and the guess lands near f·V;
+//! - each correction: h ← h + (f·V − W(h))·(h − h′)/(W(h) − W(h′)), h′ the previous
+//!   attempt at this level, else the level above (the full fill (h₀, V) for the
+//!   first);
+//!
+//! until W is within `volume_tolerance`·V (at most `max_level_corrections`
+//! corrections). Each solve is warm-started from the last equilibrium, going down from
+//! full, and held to [`PlanParams::level_tolerance`]. Where Newton stalls (slack
+//! fabric above a low fill) the level is relaxed instead ([`crate::solve::relax`]); a
+//! level neither converges at has no tensions (`None`: "not computed") rather than
+//! failing the whole plan.
 
 use super::{PlanBuildError, PlanParams};
 use crate::export::fill::{level_for_volume, volume_below};
@@ -64,25 +76,33 @@ pub fn tension_by_fill(
     let mut x = full.to_vec();
     let mut partial = model.clone();
     let mut slack = false;
+    // The last level solved and its volume, and its bulge b, m³.
+    let mut above = (hy.fill_level, v_full);
+    let mut bulge = 0.0;
     for k in (0..FILL_FRACTIONS.len() - 1).rev() {
         let f = FILL_FRACTIONS[k];
         let percent = 100.0 * f;
         let target = f * v_full;
+        let guessed_on = target - bulge;
         let mut level = level_for_volume(
-            full,
+            &x,
             &model.faces,
             &up,
-            target,
+            guessed_on,
             hy.fill_level,
             1e-9 * v_full,
         );
-        let mut solved = None;
+        let mut previous = above;
+        let mut solved: Option<(Vec<Point3<f64>>, LevelVolume)> = None;
         for attempt in 0..=params.max_level_corrections {
             partial.load = Load::Hydrostatic(Hydrostatic {
                 fill_level: level,
                 ..hy
             });
-            let start: &[Point3<f64>] = solved.as_deref().unwrap_or(&x);
+            let start: &[Point3<f64>] = match &solved {
+                Some((y, _)) => y,
+                None => &x,
+            };
             let mut eq = None;
             if !slack {
                 let e = solver
@@ -113,28 +133,40 @@ pub fn tension_by_fill(
                 solved = None;
                 break;
             }
-            let v = volume_below(&eq.positions, &model.faces, &up, level);
-            let y = solved.insert(eq.positions);
-            if (v - target).abs() <= params.volume_tolerance * v_full
+            let w = volume_below(&eq.positions, &model.faces, &up, level);
+            if attempt == 0 {
+                bulge = w - guessed_on;
+            }
+            solved = Some((eq.positions, (level, w)));
+            if (w - target).abs() <= params.volume_tolerance * v_full
                 || attempt == params.max_level_corrections
             {
                 break;
             }
-            let dh = 1e-4 * (hy.fill_level - level).abs().max(1e-3);
-            let area = (volume_below(y, &model.faces, &up, level + dh)
-                - volume_below(y, &model.faces, &up, level - dh))
-                / (2.0 * dh);
-            if area <= 0.0 {
+            let next = secant(previous, (level, w), target);
+            if !next.is_finite() {
                 break;
             }
-            level = (level + (target - v) / area).min(hy.fill_level);
+            previous = (level, w);
+            level = next.min(hy.fill_level);
         }
-        if let Some(y) = solved {
+        if let Some((y, point)) = solved {
             for (s, row) in model.strings.iter().zip(table.iter_mut()) {
                 row[k] = Some(s.tension(&y));
             }
             x = y;
+            above = point;
         }
     }
     Ok(table)
+}
+
+/// A partial fill level (m along up) and the volume its equilibrium holds below
+/// it (m³).
+type LevelVolume = (f64, f64);
+
+/// The level at which the line through the (level, volume) points `a` and `b`
+/// reaches `target` (m³): the secant step; not finite when the two volumes agree.
+fn secant(a: LevelVolume, b: LevelVolume, target: f64) -> f64 {
+    b.0 + (target - b.1) * (b.0 - a.0) / (b.1 - a.1)
 }
