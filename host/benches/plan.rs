@@ -16,9 +16,7 @@ use std::process::Command;
 use std::time::Instant;
 
 use formwork::physics::MembraneModel;
-use formwork::solve::Solver;
-use nalgebra::Point3;
-use support::{children_cpu_seconds, meshes, settled_plan};
+use support::{children_cpu_seconds, cold_solve_seconds, meshes, settled_plan};
 
 /// A plan of the bench: its name, the model (None: the built-in bean) and extra flags.
 const PLANS: [(&str, Option<&str>, &[&str]); 3] = [
@@ -64,34 +62,17 @@ fn main() {
         let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
 
         let (design, settled, options) = settled_plan(&dir, MembraneModel::TensionField);
-        let target: Vec<Point3<f64>> = design
-            .mesh
-            .positions
-            .iter()
-            .map(|&p| Point3::from(p))
-            .collect();
-        let mut solver = Solver::new(&settled.model).unwrap();
-        let t1 = Instant::now();
-        let cold = solver
-            .solve(&settled.model, &target, &options.newton)
-            .unwrap();
-        let unit = t1.elapsed().as_secs_f64();
-        assert!(
-            cold.converged,
-            "cold solve residual {:.2e}",
-            cold.residual_rel
-        );
-
+        let unit = cold_solve_seconds(&design, &settled, &options);
         println!(
-            "{name}: {} vertices, {} panels; wall {wall:.1} s, CPU {cpu:.1} s; one cold forward solve {unit:.3} s: the plan costs {:.0} of them",
+            "{name}: {} vertices, {} panels; wall {wall:.1} s, CPU {cpu:.1} s; one cold forward solve {unit:.3} CPU s: the plan costs {:.0} of them in CPU",
             report["vertices"],
             report["panels"],
-            wall / unit
+            cpu / unit
         );
         if let Some(stages) = report["seconds"].as_object() {
             for (stage, seconds) in stages {
                 let s = seconds.as_f64().unwrap_or(f64::NAN);
-                println!("  {stage:>14}: {s:8.2} s  {:8.0} cold solves", s / unit);
+                println!("  {stage:>14}: {s:8.2} s wall  {:8.0} cold solves", s / unit);
             }
         }
     }

@@ -23,8 +23,7 @@ use formwork::export::plan::{tension_by_fill, PlanParams};
 use formwork::physics::MembraneModel;
 use formwork::rig::plan::RigPlan;
 use formwork::solve::Solver;
-use nalgebra::Point3;
-use support::{plan_models, process_cpu_seconds, settled_plan};
+use support::{cold_solve_seconds, plan_models, process_cpu_seconds, settled_plan};
 
 fn main() {
     let args: Vec<String> = std::env::args()
@@ -57,29 +56,13 @@ fn main() {
     );
     for dir in dirs {
         let (design, settled, options) = settled_plan(&dir, MembraneModel::TensionField);
-        let target: Vec<Point3<f64>> = design
-            .mesh
-            .positions
-            .iter()
-            .map(|&p| Point3::from(p))
-            .collect();
         let written: Vec<[Option<f64>; 10]> = RigPlan::load(&dir.join("plan.json"))
             .unwrap()
             .strings
             .iter()
             .map(|s| s.tension_by_fill_n)
             .collect();
-        let mut cold_solver = Solver::new(&settled.model).unwrap();
-        let c0 = process_cpu_seconds();
-        let cold = cold_solver
-            .solve(&settled.model, &target, &options.newton)
-            .unwrap();
-        let cold_seconds = process_cpu_seconds() - c0;
-        assert!(
-            cold.converged,
-            "cold solve residual {:.2e}",
-            cold.residual_rel
-        );
+        let cold_seconds = cold_solve_seconds(&design, &settled, &options);
         println!(
             "{}: {} strings; one cold forward solve {cold_seconds:.2} CPU s",
             dir.display(),

@@ -100,6 +100,31 @@ pub fn settled_plan(dir: &Path, membrane: MembraneModel) -> (Design, Settled, Op
     (design, settled, options)
 }
 
+/// Seconds of one cold full-fill forward solve of `settled`'s model from the
+/// target shape of `design` (as the optimizer's first solve starts), with
+/// `options`' Newton parameters: the unit the benches express plan costs in.
+#[allow(dead_code)]
+pub fn cold_solve_seconds(design: &Design, settled: &Settled, options: &OptimizeOptions) -> f64 {
+    let target: Vec<Point3<f64>> = design
+        .mesh
+        .positions
+        .iter()
+        .map(|&p| Point3::from(p))
+        .collect();
+    let mut solver = formwork::solve::Solver::new(&settled.model).unwrap();
+    let c0 = process_cpu_seconds();
+    let cold = solver
+        .solve(&settled.model, &target, &options.newton)
+        .unwrap();
+    let seconds = process_cpu_seconds() - c0;
+    assert!(
+        cold.converged,
+        "cold solve residual {:.2e}",
+        cold.residual_rel
+    );
+    seconds
+}
+
 /// `FORMWORK_MESHES`, else `<workspace>/../shared/meshes`.
 pub fn meshes() -> PathBuf {
     std::env::var_os("FORMWORK_MESHES").map_or_else(
