@@ -262,7 +262,8 @@ def check_report(path, chromium):
     with tempfile.TemporaryDirectory() as tmp:
         shot = Path(tmp) / "report.png"
         proc = subprocess.run(
-            [chromium, "--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",
+            [chromium, "--headless", "--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
+             "--no-first-run",
              "--disable-background-networking", "--enable-logging=stderr", "--v=0",
              f"--user-data-dir={tmp}/profile", "--window-size=1280,2000",
              f"--screenshot={shot}", path.resolve().as_uri()],

@@ -139,6 +139,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
             up: design.orientation.as_ref().map(|o| o.up),
             metrics: &metrics,
             plan: None,
+            design: Some(&design),
         },
         &params,
     )

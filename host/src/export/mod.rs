@@ -4,7 +4,9 @@
 pub mod drawing;
 pub mod dxf;
 pub mod fill;
+pub mod frame;
 pub mod from_design;
+pub mod gltf;
 pub mod layout;
 pub mod notches;
 pub mod outline;

@@ -175,6 +175,16 @@ fn attachment(
     })
 }
 
+/// The rig frame's x axis for the hanging direction `z` (unit, design frame):
+/// the design's x axis made orthogonal to `z`, or its y axis when `z` is along x.
+pub(super) fn rig_x_axis(z: &Vector3<f64>) -> Vector3<f64> {
+    [Vector3::x(), Vector3::y()]
+        .into_iter()
+        .map(|a| a - z * a.dot(z))
+        .find(|a| a.norm() > 1e-6)
+        .map_or_else(Vector3::x, |a| a.normalize())
+}
+
 /// Builds and checks the rig plan (unsealed: saving or `to_json` seals it).
 pub fn build_plan(
     src: &PlanSource,
@@ -194,11 +204,7 @@ pub fn build_plan(
     let z = hy.up.normalize();
     let centre: Vector3<f64> =
         held.iter().map(|&v| x[v].coords).sum::<Vector3<f64>>() / held.len() as f64;
-    let x_axis = [Vector3::x(), Vector3::y()]
-        .into_iter()
-        .map(|a| a - z * a.dot(&z))
-        .find(|a| a.norm() > 1e-6)
-        .map_or_else(Vector3::x, |a| a.normalize());
+    let x_axis = rig_x_axis(&z);
     let frame = Frame {
         o: centre,
         x: x_axis,

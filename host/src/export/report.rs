@@ -1,16 +1,51 @@
-//! `report.html`: one self-contained page (no scripts, no external resources,
-//! opens offline) with the metrics, the panels, the stability map, a deviation
-//! histogram and views of the target and predicted shapes coloured by deviation,
-//! all drawn by this crate as inline SVG.
+//! `report.html`: one self-contained page (no external resources, opens
+//! offline): an interactive 3-D view of the target and predicted shapes
+//! ([`viewer`]: WebGL, inline script) with the static renders beside it as the
+//! page without JavaScript shows them, the metrics, every panel at a readable
+//! scale in the 3-D view's colours ([`panels`]), the marker, the rig drawn
+//! from its plan ([`rig`]), the stability map, a deviation histogram and the
+//! deviation by height ([`height`]), all drawn by this crate as inline SVG.
+
+pub mod height;
+pub mod panels;
+pub mod rig;
+pub mod viewer;
 
 use super::drawing::{draw_pattern, Primitive, MM_PER_M};
+use super::frame::ShapeFrame;
 use super::pattern::Pattern;
 use super::render::{render_mesh_svg, View};
 use super::svg::{pieces_fragment, xml_escape};
 use crate::design::render::ramp;
 use crate::design::stability_map::StabilityMap;
 use crate::mesh::TriMesh;
+use crate::rig::plan::RigPlan;
 use std::fmt::Write;
+use viewer::{viewer_data, viewer_html, Field, Per, SeamLine, Which};
+
+/// Panel colours, by panel index (cycled): the panel figures' fills and the
+/// 3-D view's panel colouring.
+pub const PANEL_COLOURS: [&str; 12] = [
+    "#4e79a7", "#f28e2b", "#e15759", "#76b7b2", "#59a14f", "#edc948", "#b07aa1", "#ff9da7",
+    "#9c755f", "#bab0ac", "#86bcb6", "#d37295",
+];
+
+/// Seam (and string) colours, by index (cycled): the panel figures' sew
+/// lines, the 3-D view's seam lines and the rig drawing's cords.
+pub const SEAM_COLOURS: [&str; 10] = [
+    "#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#8c564b", "#e377c2", "#17becf", "#bcbd22",
+    "#ff7f0e", "#393b79",
+];
+
+/// The colour of panel `i`.
+pub fn panel_colour(i: usize) -> &'static str {
+    PANEL_COLOURS[i % PANEL_COLOURS.len()]
+}
+
+/// The colour of seam (or string) `k`.
+pub fn seam_colour(k: usize) -> &'static str {
+    SEAM_COLOURS[k % SEAM_COLOURS.len()]
+}
 
 /// One row of the metrics table.
 #[derive(Clone, Debug, PartialEq)]
@@ -79,6 +114,16 @@ pub struct ReportInput<'a> {
     pub target_deviation: Option<&'a [f64]>,
     /// The predicted shape, if a forward solve was run.
     pub predicted: Option<ColouredShape<'a>>,
+    /// The rig frame (z = d) the 3-D view, the height plot and the rig
+    /// drawing are in.
+    pub frame: ShapeFrame,
+    /// The 3-D view's colourings besides the deviation, which the report
+    /// adds itself (panels, wrinkle-prone faces, principal tension, statics …).
+    pub fields: &'a [Field],
+    /// Seams drawn in the 3-D view.
+    pub seams: &'a [SeamLine],
+    /// The rig plan, drawn when given.
+    pub plan: Option<&'a RigPlan>,
 }
 
 const STYLE: &str = "body{font-family:sans-serif;margin:24px;color:#222;max-width:1200px}\
@@ -86,7 +131,18 @@ h1{font-size:22px}h2{font-size:17px;margin-top:28px;border-bottom:1px solid #ccc
 table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:3px 8px;text-align:left}\
 td.n{text-align:right;font-variant-numeric:tabular-nums}.views{display:flex;flex-wrap:wrap;gap:12px}\
 figure{margin:0}figcaption{font-size:13px;color:#555}.note{color:#777;font-style:italic}\
-svg.pattern{border:1px solid #bbb;background:#fff}";
+svg.pattern,svg.piece{border:1px solid #bbb;background:#fff}\
+#fw-canvas{border:1px solid #bbb;touch-action:none;max-width:100%;cursor:grab}\
+.controls{margin:6px 0;font-size:14px}.controls .hint{color:#777;font-size:12px}\
+#fw-legend{font-size:13px;margin:4px 0}#fw-legend .bar{display:inline-block;width:200px;height:12px;vertical-align:middle}\
+#fw-legend .swatch{display:inline-block;padding:1px 5px;margin:0 2px;color:#fff;font-size:12px}\
+#fw-errors{color:#b00}";
+
+/// Collects script errors into `<pre id="fw-errors">` (read by the tests
+/// through the DOM, visible to a reader).
+const ERROR_COLLECTOR: &str = "<script>addEventListener('error',function(e){\
+var p=document.getElementById('fw-errors');if(!p){p=document.createElement('pre');p.id='fw-errors';\
+document.body.appendChild(p);}p.textContent+=(e.message||'script error')+'\\n';});</script>";
 
 /// A horizontal colour ramp legend labelled `lo` … `hi`.
 fn colour_bar(lo: &str, hi: &str) -> String {
@@ -234,16 +290,73 @@ fn views(shape: &TriMesh, deviation: Option<&[f64]>, vmax: f64, name: &str) -> S
     s
 }
 
+/// The 3-D view's deviation fields (mm) on the shapes that have one.
+fn deviation_fields(input: &ReportInput) -> Vec<Field> {
+    let field = |shape, values: &[f64]| Field {
+        key: "deviation".into(),
+        label: "deviation from the other shape".into(),
+        unit: "mm".into(),
+        scale: MM_PER_M,
+        shape,
+        per: Per::Vertex,
+        categorical: false,
+        values: values.to_vec(),
+    };
+    let mut out = Vec::new();
+    if let Some(d) = input.target_deviation {
+        out.push(field(Which::Target, d));
+    }
+    if let Some(p) = input.predicted {
+        out.push(field(Which::Predicted, p.deviation));
+    }
+    out
+}
+
 /// The report as one HTML document.
 pub fn report_html(input: &ReportInput) -> String {
     let pattern = input.pattern;
     let mut s = String::new();
     let title = xml_escape(input.title);
+    let drawings = draw_pattern(pattern);
     let _ = write!(
         s,
-        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>formwork report: {title}</title>\
-<link rel=\"icon\" href=\"data:,\"><style>{STYLE}</style></head><body>\n<h1>formwork report: {title}</h1>\n"
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><meta name=\"viewport\" content=\"width=device-width\"><title>formwork report: {title}</title>\
+<link rel=\"icon\" href=\"data:,\"><style>{STYLE}{}</style>{ERROR_COLLECTOR}</head><body>\n<h1>formwork report: {title}</h1>\n",
+        panels::panel_css(pattern)
     );
+
+    s.push_str("<h2>Shape</h2>\n");
+    let mut fields = deviation_fields(input);
+    fields.extend(input.fields.iter().cloned());
+    let data = viewer_data(
+        [Some(input.target), input.predicted.map(|p| p.mesh)],
+        &input.frame,
+        &fields,
+        input.seams,
+    );
+    s.push_str(&viewer_html(&data));
+    let pred_dev = input.predicted.map(|p| p.deviation);
+    let vmax = pred_dev
+        .into_iter()
+        .chain(input.target_deviation)
+        .flat_map(|d| d.iter().copied())
+        .fold(0.0, f64::max);
+    s.push_str("<div class=\"static\">");
+    s.push_str(&colour_bar("0 mm", &format!("{:.1} mm", vmax * MM_PER_M)));
+    let _ = writeln!(
+        s,
+        "<div class=\"views\">{}</div>",
+        views(input.target, input.target_deviation, vmax, "target")
+    );
+    if let Some(p) = input.predicted {
+        let _ = writeln!(
+            s,
+            "<div class=\"views\">{}</div>",
+            views(p.mesh, Some(p.deviation), vmax, "predicted")
+        );
+    }
+    s.push_str("</div>\n");
+
     s.push_str("<h2>Metrics</h2>\n<table><tr><th>metric</th><th>value</th></tr>\n");
     let lay = &pattern.layout;
     let mismatch = pattern
@@ -289,8 +402,25 @@ pub fn report_html(input: &ReportInput) -> String {
     }
     s.push_str("</table>\n");
 
-    // Show only the part of the roll in use, scaled to fit the page.
-    let drawings = draw_pattern(pattern);
+    s.push_str("<h2>Panels</h2>\n");
+    s.push_str(&panels::panel_figures(pattern, &drawings));
+    s.push_str(
+        "<table><tr><th>seam</th><th>side 1</th><th>side 2</th><th>notches per side</th></tr>\n",
+    );
+    for (k, m) in pattern.seams.iter().enumerate() {
+        let _ = writeln!(
+            s,
+            "<tr><td><span style=\"color:{}\">■</span> {}</td><td class=\"n\">{:.1} mm</td><td class=\"n\">{:.1} mm</td><td class=\"n\">{}</td></tr>",
+            seam_colour(k),
+            m.label,
+            m.lengths[0] * MM_PER_M,
+            m.lengths[1] * MM_PER_M,
+            m.notches
+        );
+    }
+    s.push_str("</table>\n");
+
+    // The marker: the part of the roll in use, scaled to fit the page.
     let width = lay.length * MM_PER_M;
     let height = lay.fabric_width * MM_PER_M;
     let used = drawings
@@ -307,26 +437,31 @@ pub fn report_html(input: &ReportInput) -> String {
     let px = (1100.0 / width).min(520.0 / used);
     let _ = write!(
         s,
-        "<h2>Panels</h2>\n<svg class=\"pattern\" xmlns=\"http://www.w3.org/2000/svg\" width=\"{:.0}\" height=\"{:.0}\" viewBox=\"0 {:.3} {width:.3} {used:.3}\">\n{}</svg>\n",
+        "<h2>Marker</h2>\n<svg class=\"pattern\" xmlns=\"http://www.w3.org/2000/svg\" width=\"{:.0}\" height=\"{:.0}\" viewBox=\"0 {:.3} {width:.3} {used:.3}\">\n{}</svg>\n",
         width * px,
         used * px,
         height - used,
         pieces_fragment(&drawings, height)
     );
-    s.push_str(
-        "<table><tr><th>seam</th><th>side 1</th><th>side 2</th><th>notches per side</th></tr>\n",
-    );
-    for m in &pattern.seams {
-        let _ = writeln!(
-            s,
-            "<tr><td>{}</td><td class=\"n\">{:.1} mm</td><td class=\"n\">{:.1} mm</td><td class=\"n\">{}</td></tr>",
-            m.label,
-            m.lengths[0] * MM_PER_M,
-            m.lengths[1] * MM_PER_M,
-            m.notches
-        );
+
+    s.push_str("<h2>Rig</h2>\n");
+    match input.plan {
+        Some(plan) => {
+            let fabric: Vec<[f64; 3]> = input
+                .predicted
+                .map_or(input.target, |p| p.mesh)
+                .positions
+                .iter()
+                .map(|p| input.frame.point(p))
+                .collect();
+            s.push_str(&rig::rig_drawing(plan, &fabric));
+        }
+        None => s.push_str(
+            "<p class=\"note\">No rig plan in this run (`formwork plan` writes one).</p>\n",
+        ),
     }
-    s.push_str("</table>\n<h2>Stability map</h2>\n");
+
+    s.push_str("<h2>Stability map</h2>\n");
     if input.stability.is_empty() {
         s.push_str("<p class=\"note\">The stability map was not computed for this run.</p>\n");
     } else {
@@ -337,46 +472,34 @@ pub fn report_html(input: &ReportInput) -> String {
         s.push_str("</div>\n");
     }
     s.push_str("<h2>Deviation</h2>\n");
-    let pred_dev = input.predicted.map(|p| p.deviation);
-    let vmax = pred_dev
-        .into_iter()
-        .chain(input.target_deviation)
-        .flat_map(|d| d.iter().copied())
-        .fold(0.0, f64::max);
-    match pred_dev {
-        Some(dev) if !dev.is_empty() => {
+    match input.predicted {
+        Some(p) if !p.deviation.is_empty() => {
+            let dev = p.deviation;
             let n = dev.len() as f64;
             let mean = dev.iter().sum::<f64>() / n;
             let rms = (dev.iter().map(|d| d * d).sum::<f64>() / n).sqrt();
             let mut sorted = dev.to_vec();
             sorted.sort_by(f64::total_cmp);
             let p95 = sorted[((0.95 * (n - 1.0)).round() as usize).min(sorted.len() - 1)];
+            let heights: Vec<f64> = p
+                .mesh
+                .positions
+                .iter()
+                .map(|q| input.frame.point(q)[2])
+                .collect();
             let _ = write!(
                 s,
-                "<p>Predicted surface to target: mean {:.2} mm, RMS {:.2} mm, 95th percentile {:.2} mm, max {:.2} mm over {} vertices.</p>\n{}",
+                "<p>Predicted surface to target: mean {:.2} mm, RMS {:.2} mm, 95th percentile {:.2} mm, max {:.2} mm over {} vertices.</p>\n{}\n<h3>By height</h3>\n{}",
                 mean * MM_PER_M,
                 rms * MM_PER_M,
                 p95 * MM_PER_M,
                 sorted[sorted.len() - 1] * MM_PER_M,
                 dev.len(),
-                histogram(dev)
+                histogram(dev),
+                height::height_plot(&heights, dev)
             );
         }
         _ => s.push_str("<p class=\"note\">No predicted shape in this run (no forward solve): no deviation to show.</p>\n"),
-    }
-    s.push_str("<h2>Target and predicted shape</h2>\n");
-    s.push_str(&colour_bar("0 mm", &format!("{:.1} mm", vmax * MM_PER_M)));
-    let _ = writeln!(
-        s,
-        "<div class=\"views\">{}</div>",
-        views(input.target, input.target_deviation, vmax, "target")
-    );
-    if let Some(p) = input.predicted {
-        let _ = writeln!(
-            s,
-            "<div class=\"views\">{}</div>",
-            views(p.mesh, Some(p.deviation), vmax, "predicted")
-        );
     }
     s.push_str("</body></html>\n");
     s

@@ -5,16 +5,21 @@
 //! files are complete.
 //!
 //! Files, in the output directory: `patterns.svg`, `patterns.dxf`,
-//! `report.html`, and with a predicted shape `predicted.ply` and
-//! `predicted.obj`, and with a plan `plan.json`.
+//! `report.html`, and with a predicted shape `predicted.ply`,
+//! `predicted.obj` and `predicted.glb` (target and predicted shape, y-up: see
+//! [`super::gltf`]), and with a plan `plan.json`.
 
 use super::dxf::pattern_dxf;
+use super::frame::ShapeFrame;
+use super::gltf::{shapes_glb, GltfShape};
 use super::pattern::{build_pattern, PatternError, PatternInput, PatternParams};
+use super::report::viewer::{Field, Per, SeamLine, Which};
 use super::report::{report_html, ColouredShape, Metric, ReportInput, StabilitySample};
 use super::shape::{shape_obj, shape_ply, surface_deviation, ShapeError};
 use super::svg::pattern_svg;
 use crate::atomic::{write_set, WriteError};
 use crate::mesh::TriMesh;
+use crate::model::Design;
 use crate::physics::wrinkles::is_wrinkled;
 use crate::rig::plan::{PlanIssue, RigPlan};
 use serde::Serialize;
@@ -27,6 +32,8 @@ pub struct Predicted<'a> {
     pub mesh: &'a TriMesh,
     /// Principal stretches `[λ₁ ≥ λ₂]` per face.
     pub stretches: &'a [[f64; 2]],
+    /// The larger principal membrane tension per face, N/m.
+    pub tensions: &'a [f64],
 }
 
 /// Everything one export run draws from.
@@ -48,6 +55,9 @@ pub struct ExportInput<'a> {
     pub metrics: &'a [Metric],
     /// The rig plan to write beside the patterns.
     pub plan: Option<&'a RigPlan>,
+    /// The design the pattern was made from: the report's 3-D view colours its
+    /// panels and draws its seams on the shape with its topology.
+    pub design: Option<&'a Design>,
 }
 
 /// Export tunables.
@@ -137,6 +147,8 @@ pub struct Rendered {
 /// Builds every output in memory.
 pub fn render(input: &ExportInput, params: &ExportParams) -> Result<Rendered, ExportError> {
     let pattern = build_pattern(input.pattern, &params.pattern)?;
+    let frame = ShapeFrame::of(input.plan, input.up);
+    let mut fields = Vec::new();
     let mut files: Vec<(&'static str, Vec<u8>)> = vec![
         ("patterns.svg", pattern_svg(&pattern).into_bytes()),
         ("patterns.dxf", pattern_dxf(&pattern).into_bytes()),
@@ -147,14 +159,19 @@ pub fn render(input: &ExportInput, params: &ExportParams) -> Result<Rendered, Ex
     let mut target_dev = None;
     let shape_data;
     if let Some(p) = input.predicted {
-        if p.stretches.len() != p.mesh.faces.len() {
-            return Err(ShapeError::Length {
-                what: "principal stretches",
-                found: p.stretches.len(),
-                expected: p.mesh.faces.len(),
-                of: "faces",
+        for (what, found) in [
+            ("principal stretches", p.stretches.len()),
+            ("principal tensions", p.tensions.len()),
+        ] {
+            if found != p.mesh.faces.len() {
+                return Err(ShapeError::Length {
+                    what,
+                    found,
+                    expected: p.mesh.faces.len(),
+                    of: "faces",
+                }
+                .into());
             }
-            .into());
         }
         let dev = surface_deviation(p.mesh, input.target);
         // The paper's §8.6 rule, the one the supports stage places against.
@@ -164,16 +181,59 @@ pub fn render(input: &ExportInput, params: &ExportParams) -> Result<Rendered, Ex
             shape_ply(p.mesh, &dev, &wrinkles)?.into_bytes(),
         ));
         files.push(("predicted.obj", shape_obj(p.mesh, input.name)?.into_bytes()));
+        let dev_target = surface_deviation(input.target, p.mesh);
+        files.push((
+            "predicted.glb",
+            shapes_glb(
+                &[
+                    GltfShape {
+                        name: "target",
+                        mesh: input.target,
+                        deviation: &dev_target,
+                    },
+                    GltfShape {
+                        name: "predicted",
+                        mesh: p.mesh,
+                        deviation: &dev,
+                    },
+                ],
+                &frame,
+            )?,
+        ));
         let mean = dev.iter().sum::<f64>() / dev.len().max(1) as f64;
         deviation_m = Some([mean, dev.iter().cloned().fold(0.0, f64::max)]);
         wrinkled_faces = Some(wrinkles.iter().filter(|w| **w).count());
-        shape_data = (dev, surface_deviation(input.target, p.mesh));
+        fields.push(Field {
+            key: "wrinkle".into(),
+            label: "wrinkle-prone faces".into(),
+            unit: "(1: wrinkle-prone)".into(),
+            scale: 1.0,
+            shape: Which::Predicted,
+            per: Per::Face,
+            categorical: false,
+            values: wrinkles.iter().map(|&w| f64::from(u8::from(w))).collect(),
+        });
+        fields.push(Field {
+            key: "tension".into(),
+            label: "principal tension".into(),
+            unit: "N/m".into(),
+            scale: 1.0,
+            shape: Which::Predicted,
+            per: Per::Face,
+            categorical: false,
+            values: p.tensions.to_vec(),
+        });
+        shape_data = (dev, dev_target);
         report_pred = Some(ColouredShape {
             mesh: p.mesh,
             deviation: &shape_data.0,
         });
         target_dev = Some(shape_data.1.as_slice());
     }
+    let seams = match input.design {
+        Some(design) => design_overlay(design, input, &pattern, &mut fields),
+        None => Vec::new(),
+    };
     let html = report_html(&ReportInput {
         title: input.name,
         metrics: input.metrics,
@@ -183,6 +243,10 @@ pub fn render(input: &ExportInput, params: &ExportParams) -> Result<Rendered, Ex
         target: input.target,
         target_deviation: target_dev,
         predicted: report_pred,
+        frame,
+        fields: &fields,
+        seams: &seams,
+        plan: input.plan,
     });
     files.push(("report.html", html.into_bytes()));
     if let Some(plan) = input.plan {
@@ -218,6 +282,58 @@ pub fn render(input: &ExportInput, params: &ExportParams) -> Result<Rendered, Ex
         files: Vec::new(),
     };
     Ok(Rendered { files, summary })
+}
+
+/// The design's panels as a 3-D colouring and its seams as lines, on the
+/// shape with the design's topology (the predicted one when there is one);
+/// none when neither shape has it.
+fn design_overlay(
+    design: &Design,
+    input: &ExportInput,
+    pattern: &super::pattern::Pattern,
+    fields: &mut Vec<Field>,
+) -> Vec<SeamLine> {
+    let faces = design.mesh.faces.len();
+    let vertices = design.mesh.positions.len();
+    let fits = |m: &TriMesh| m.faces.len() == faces && m.positions.len() == vertices;
+    let shape = match input.predicted {
+        Some(p) if fits(p.mesh) => Which::Predicted,
+        _ if fits(input.target) => Which::Target,
+        _ => return Vec::new(),
+    };
+    let mut panel = vec![0.0; faces];
+    for p in &design.panels {
+        for &f in &p.sewn_faces {
+            if let Some(slot) = panel.get_mut(f) {
+                *slot = p.id as f64;
+            }
+        }
+    }
+    fields.push(Field {
+        key: "panels".into(),
+        label: "panels".into(),
+        unit: String::new(),
+        scale: 1.0,
+        shape,
+        per: Per::Face,
+        categorical: true,
+        values: panel,
+    });
+    design
+        .seams
+        .iter()
+        .enumerate()
+        .map(|(k, m)| SeamLine {
+            label: pattern
+                .seams
+                .get(k)
+                .map_or_else(|| k.to_string(), |s| s.label.clone()),
+            colour: k,
+            shape,
+            vertices: m.sewn_vertices.clone(),
+            closed: m.closed,
+        })
+        .collect()
 }
 
 /// Writes rendered outputs into `dir` (created if missing), each atomically,
@@ -261,6 +377,7 @@ mod tests {
             up: None,
             metrics: &[],
             plan: None,
+            design: None,
         }
     }
 
@@ -272,9 +389,11 @@ mod tests {
         let mut pred = target.clone();
         pred.positions.iter_mut().for_each(|p| p.z *= 1.1);
         let stretches = vec![[1.05, 0.9]; pred.faces.len()];
+        let tensions = vec![10.0; pred.faces.len()];
         let predicted = Predicted {
             mesh: &pred,
             stretches: &stretches,
+            tensions: &tensions,
         };
         let summary = export_to_dir(
             dir.path(),
@@ -294,6 +413,7 @@ mod tests {
                 "patterns.dxf",
                 "predicted.ply",
                 "predicted.obj",
+                "predicted.glb",
                 "report.html"
             ]
         );
@@ -305,7 +425,7 @@ mod tests {
         );
         assert_eq!(
             std::fs::read_dir(dir.path()).unwrap().count(),
-            5,
+            6,
             "no temporary files left"
         );
     }
@@ -327,9 +447,11 @@ mod tests {
 
         let pat = pillow();
         let short = vec![[1.0, 1.0]; 3];
+        let tensions = vec![1.0; target.faces.len()];
         let predicted = Predicted {
             mesh: &target,
             stretches: &short,
+            tensions: &tensions,
         };
         let err = export_to_dir(
             dir.path(),

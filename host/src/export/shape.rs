@@ -34,6 +34,12 @@ pub enum ShapeError {
         /// Where.
         index: usize,
     },
+    /// A mesh without a triangle.
+    #[error("{what} has no triangle")]
+    Empty {
+        /// Which mesh.
+        what: String,
+    },
     /// A face refers to a vertex that does not exist.
     #[error("face {face} refers to vertex {vertex}, but there are {count} vertices")]
     BadFace {
@@ -46,7 +52,8 @@ pub enum ShapeError {
     },
 }
 
-fn check_mesh(mesh: &TriMesh) -> Result<(), ShapeError> {
+/// Every position finite and every face on existing vertices.
+pub(super) fn check_mesh(mesh: &TriMesh) -> Result<(), ShapeError> {
     if let Some(i) = mesh
         .positions
         .iter()

@@ -176,6 +176,32 @@ impl MembraneElement {
         self.law.regime(&self.kinematics(x).eps)
     }
 
+    /// The larger principal membrane tension, N/m (force per unit deformed
+    /// length): h times the larger eigenvalue of the Cauchy stress
+    /// σ = F S Fᵀ / J, J = |f₁ × f₂| the area stretch and S the law's second
+    /// Piola–Kirchhoff stress. The nonzero eigenvalues of F S Fᵀ are those of
+    /// the 2×2 product S·FᵀF, so λ = t/2 + √(t²/4 − det) with t its trace and
+    /// det = det S · det FᵀF; h = volume / rest area, the rest area
+    /// 1 / (2 |det Dm⁻¹|) from the shape gradients.
+    pub fn principal_tension(&self, x: &[Vector3<f64>; 3]) -> f64 {
+        let k = self.kinematics(x);
+        let sig = self.law.density(&k.eps).stress;
+        let s = Matrix2::new(sig.x, sig.z, sig.z, sig.y);
+        let (a, d, b) = (k.f1.dot(&k.f1), k.f2.dot(&k.f2), k.f1.dot(&k.f2));
+        let c = Matrix2::new(a, b, b, d);
+        let sc = s * c;
+        let (t, det) = (sc.trace(), sc.determinant());
+        let lambda = 0.5 * t + (0.25 * t * t - det).max(0.0).sqrt();
+        let j = k.f1.cross(&k.f2).norm();
+        let (g2, g3) = (self.grads[1], self.grads[2]);
+        let h = self.volume * 2.0 * (g2.x * g3.y - g2.y * g3.x).abs();
+        if j > 0.0 {
+            h * lambda / j
+        } else {
+            0.0
+        }
+    }
+
     /// Principal stretches λ₁ ≥ λ₂ (dimensionless): square roots of the
     /// eigenvalues of the right Cauchy–Green tensor FᵀF. Paper §8.6 predicts
     /// wrinkles where λ₁ ≥ 1 and λ₂ < 1/√λ₁.
@@ -245,5 +271,46 @@ mod tests {
             positive_part(&Matrix2::new(2.0, 0.0, 0.0, -2.0)),
             Matrix2::new(2.0, 0.0, 0.0, 0.0)
         );
+    }
+
+    /// Principal tension against the closed forms of an isotropic StVK sheet
+    /// (E, ν, thickness h) on a rest right triangle turned in space:
+    /// equibiaxial stretch λ gives σ = S = E e / (1 − ν), e = (λ² − 1)/2;
+    /// uniaxial stretch λ (no lateral strain) σ₁₁ = λ C₁₁ e with
+    /// C₁₁ = E / (1 − ν²).
+    #[test]
+    fn principal_tension_matches_stvk_closed_forms() {
+        let (e_mod, nu, h) = (2.0e8, 0.3, 4.0e-4);
+        let c11 = e_mod / (1.0 - nu * nu);
+        let c = Matrix3::new(
+            c11,
+            nu * c11,
+            0.0,
+            nu * c11,
+            c11,
+            0.0,
+            0.0,
+            0.0,
+            0.5 * (1.0 - nu) * c11,
+        );
+        let law = Law::new(MembraneModel::StVK, c);
+        let rest = [
+            Vector2::new(0.0, 0.0),
+            Vector2::new(0.03, 0.0),
+            Vector2::new(0.0, 0.02),
+        ];
+        let el = MembraneElement::new(0, rest, law, h).unwrap();
+        let rot = nalgebra::Rotation3::from_euler_angles(0.3, -0.7, 1.1);
+        let place = |sx: f64, sy: f64| {
+            rest.map(|r| rot * Vector3::new(sx * r.x, sy * r.y, 0.0) + Vector3::new(1.0, 2.0, 3.0))
+        };
+        let lam: f64 = 1.02;
+        let e = 0.5 * (lam * lam - 1.0);
+        let equi = el.principal_tension(&place(lam, lam));
+        let want = h * e_mod * e / (1.0 - nu);
+        assert!((equi - want).abs() < 1e-9 * want, "{equi} vs {want}");
+        let uni = el.principal_tension(&place(lam, 1.0));
+        let want = h * lam * c11 * e;
+        assert!((uni - want).abs() < 1e-9 * want, "{uni} vs {want}");
     }
 }

@@ -329,6 +329,16 @@ impl Model {
         }
     }
 
+    /// The larger principal membrane tension of every triangle, N/m
+    /// ([`MembraneElement::principal_tension`]).
+    pub fn principal_tensions(&self, x: &[Point3<f64>]) -> Vec<f64> {
+        self.faces
+            .iter()
+            .zip(&self.membrane)
+            .map(|(f, e)| e.principal_tension(&f.map(|v| x[v].coords)))
+            .collect()
+    }
+
     /// Principal stretches (λ₁ ≥ λ₂) of every triangle, dimensionless.
     pub fn principal_stretches(&self, x: &[Point3<f64>]) -> Vec<[f64; 2]> {
         self.faces

@@ -49,8 +49,8 @@ pub fn missing(peer: &str) {
     eprintln!("SKIP: {peer} not available");
 }
 
-/// A Python that can import ezdxf: the CI venv first, then python3.
-pub fn python_with_ezdxf() -> Option<PathBuf> {
+/// A Python that can import `module`: the CI venv first, then python3.
+pub fn python_with(module: &str) -> Option<PathBuf> {
     [
         workspace().join(".ci/venv/bin/python"),
         PathBuf::from("python3"),
@@ -58,10 +58,15 @@ pub fn python_with_ezdxf() -> Option<PathBuf> {
     .into_iter()
     .find(|py| {
         Command::new(py)
-            .args(["-c", "import ezdxf"])
+            .args(["-c", &format!("import {module}")])
             .output()
             .is_ok_and(|o| o.status.success())
     })
+}
+
+/// A Python that can import ezdxf.
+pub fn python_with_ezdxf() -> Option<PathBuf> {
+    python_with("ezdxf")
 }
 
 /// A headless-capable Chromium on PATH.

@@ -23,9 +23,10 @@ pub struct Args {
     #[arg(long, value_name = "N", default_value_t = 8,
           value_parser = clap::value_parser!(u32).range(1..=500))]
     pub panels: u32,
-    /// Output directory; created if missing.
-    #[arg(long, value_name = "DIR", default_value = ".")]
-    pub out: PathBuf,
+    /// Output directory, created if missing (default: a folder named after the
+    /// model in the current directory, `./bean/` for the built-in one).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
     /// Largest acceptable deviation of the predicted shape from the target, m; exit
     /// code 5 when the best design does not meet it.
     #[arg(long, value_name = "M", value_parser = parse_positive)]
@@ -176,6 +177,24 @@ impl Term {
 }
 
 impl Args {
+    /// The output directory: `--out`, or `./<model file stem>/` (`./bean/`
+    /// without a model), so a plan never writes into the current directory's
+    /// top level.
+    pub(super) fn out_dir(&self) -> PathBuf {
+        if let Some(out) = &self.out {
+            return out.clone();
+        }
+        let stem = self
+            .intake
+            .model
+            .as_ref()
+            .and_then(|m| m.file_stem())
+            .map(|s| s.to_string_lossy().into_owned())
+            .filter(|s| !s.is_empty() && s != "." && s != "..")
+            .unwrap_or_else(|| "bean".to_string());
+        PathBuf::from(".").join(stem)
+    }
+
     /// The optimizer's settings for a working mesh of diagonal `diag_m` (m): the
     /// compensated defaults with this command line's budgets, physics and
     /// deviation goal (1.5 % of the diagonal, less when `--max-deviation` asks

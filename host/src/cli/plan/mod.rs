@@ -82,7 +82,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
     let (rendered, outputs_s) =
         timed(|| render_outputs(args, &report, &designed, &written, &options))?;
     report.seconds.outputs = outputs_s;
-    let (summary, write_s) = timed(|| write_outputs(&args.out, rendered))?;
+    let (summary, write_s) = timed(|| write_outputs(&args.out_dir(), rendered))?;
     report.seconds.write = write_s;
     report.seconds.total = t_all.elapsed().as_secs_f64();
     report.files = summary
@@ -115,7 +115,7 @@ fn deviation_bound(args: &Args, last: &Deviation) -> Result<(), Failure> {
                 "the best design deviates up to {:.2} mm, more than --max-deviation {:.2} mm (design written to {})",
                 last.max_m * 1e3,
                 m * 1e3,
-                args.out.display()
+                args.out_dir().display()
             ),
         )),
         _ => Ok(()),

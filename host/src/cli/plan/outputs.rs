@@ -10,6 +10,7 @@ use crate::cli::exit::{Exit, Failure};
 use crate::cli::progress::spinner;
 use formwork::design::optimize::OptimizeOptions;
 use formwork::export::from_design::pattern_input;
+use formwork::export::report::stability_samples;
 use formwork::export::run::{
     render, write_rendered, ExportInput, ExportParams, ExportSummary, Predicted, Rendered,
 };
@@ -45,6 +46,7 @@ pub(super) fn render_outputs(
         faces: design.mesh.faces.clone(),
     };
     let stretches = model.principal_stretches(predicted);
+    let tensions = model.principal_tensions(predicted);
     let input = pattern_input(design).map_err(|e| Failure::new(Exit::Io, "patterns", e))?;
     let metrics = metrics(report);
     let mut rendered = render(
@@ -55,11 +57,13 @@ pub(super) fn render_outputs(
             predicted: Some(Predicted {
                 mesh: &predicted_mesh,
                 stretches: &stretches,
+                tensions: &tensions,
             }),
-            stability: &[],
+            stability: &stability_samples(&designed.map),
             up: Some([up.x, up.y, up.z]),
             metrics: &metrics,
             plan: Some(&rig_plan),
+            design: Some(design),
         },
         &ExportParams::default(),
     )

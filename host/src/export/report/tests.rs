@@ -2,6 +2,7 @@
 
 use super::super::pattern::{build_pattern, tests::pillow, PatternParams};
 use super::*;
+use crate::export::frame::ShapeFrame;
 use crate::mesh::primitives::icosphere;
 
 #[test]
@@ -25,6 +26,9 @@ fn report_has_every_section_and_no_external_reference() {
             }
         })
         .collect();
+    let plan = crate::rig::fixtures::with_cable(crate::rig::fixtures::with_plane(
+        crate::rig::fixtures::ring_plan(3),
+    ));
     let html = report_html(&ReportInput {
         title: "sphere <test>",
         metrics: &[Metric::new("objective", "1.0e-3")],
@@ -37,23 +41,51 @@ fn report_has_every_section_and_no_external_reference() {
             mesh: &predicted,
             deviation: &dev,
         }),
+        frame: ShapeFrame::design(),
+        fields: &[Field {
+            key: "statics".into(),
+            label: "unbalanced load".into(),
+            unit: "N".into(),
+            scale: 1.0,
+            shape: Which::Predicted,
+            per: Per::Vertex,
+            categorical: false,
+            values: vec![0.5; predicted.positions.len()],
+        }],
+        seams: &[],
+        plan: Some(&plan),
     });
     for needle in [
         "<h2>Metrics</h2>",
         "<h2>Panels</h2>",
         "<h2>Stability map</h2>",
         "<h2>Deviation</h2>",
+        "<h2>Shape</h2>",
+        "<h2>Rig</h2>",
+        "<h3>By height</h3>",
         "chosen d",
         "objective",
+        // The rig drawing labels each string with its length and tension.
+        "S3 380.0 mm, 30.0 N",
+        "side view",
+        "top view",
+        // An extra field joins the 3-D view's colourings as data.
+        "\"key\":\"statics\"",
+        "\"key\":\"deviation\"",
+        "id=\"fw-canvas\"",
     ] {
         assert!(html.contains(needle), "{needle}");
     }
     assert!(html.contains("sphere &lt;test&gt;"));
-    assert_eq!(html.matches("<figure>").count(), 6);
-    assert!(
-        !html.contains("http://")
-            || html.matches("http://").count()
-                == html.matches("http://www.w3.org/2000/svg").count()
+    // Six static renders (the page without JavaScript), a figure per panel
+    // and the rig's two views.
+    assert_eq!(html.matches("<figure>").count(), 6 + pat.pieces.len() + 2);
+    assert_eq!(
+        html.matches("http://").count(),
+        html.matches("http://www.w3.org/2000/svg").count(),
+        "no external reference"
     );
-    assert!(!html.contains("<script"));
+    assert!(!html.contains("https://") && !html.contains(" src="));
+    // The viewer's block is hidden until its script finds WebGL.
+    assert!(html.contains("<div id=\"fw-viewer\" hidden>"));
 }
