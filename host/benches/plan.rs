@@ -62,17 +62,23 @@ fn main() {
         let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
 
         let (design, settled, options) = settled_plan(&dir, MembraneModel::TensionField);
+        let t1 = Instant::now();
         let unit = cold_solve_seconds(&design, &settled, &options);
+        let unit_wall = t1.elapsed().as_secs_f64();
         println!(
-            "{name}: {} vertices, {} panels; wall {wall:.1} s, CPU {cpu:.1} s; one cold forward solve {unit:.3} CPU s: the plan costs {:.0} of them in CPU",
+            "{name}: {} vertices, {} panels; wall {wall:.1} s, CPU {cpu:.1} s; one cold forward solve {unit:.3} CPU s, {unit_wall:.3} s wall: the plan costs {:.0} of them in CPU, {:.0} in wall time",
             report["vertices"],
             report["panels"],
-            cpu / unit
+            cpu / unit,
+            wall / unit_wall
         );
         if let Some(stages) = report["seconds"].as_object() {
             for (stage, seconds) in stages {
                 let s = seconds.as_f64().unwrap_or(f64::NAN);
-                println!("  {stage:>14}: {s:8.2} s wall  {:8.0} cold solves", s / unit);
+                println!(
+                    "  {stage:>14}: {s:8.2} s wall  {:8.0} cold solves",
+                    s / unit_wall
+                );
             }
         }
     }
