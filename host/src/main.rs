@@ -30,6 +30,7 @@ enum Command {
     Rig(cli::rig::Args),
     Export(cli::export::Args),
     Simulate(cli::simulate::Args),
+    Statics(cli::statics::Args),
     Plan(cli::plan::Args),
 }
 
@@ -50,6 +51,7 @@ fn main() -> ExitCode {
         Command::Rig(a) => cli::rig::run(a, &ctx),
         Command::Export(a) => cli::export::run(a, &ctx),
         Command::Simulate(a) => cli::simulate::run(a, &ctx),
+        Command::Statics(a) => cli::statics::run(a, &ctx),
         Command::Plan(a) => cli::plan::run(a, &ctx),
     };
     cli::exit::finish(result)

@@ -12,6 +12,7 @@ pub mod plan;
 pub mod progress;
 pub mod rig;
 pub mod simulate;
+pub mod statics;
 
 /// What every subcommand gets besides its own arguments.
 #[derive(Clone, Copy, Debug)]

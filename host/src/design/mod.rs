@@ -30,5 +30,6 @@ pub mod settle;
 pub mod sphere;
 pub mod stability;
 pub mod stability_map;
+pub mod statics;
 
 pub use optimize::{optimize, OptimizeOptions, Optimized};

@@ -89,7 +89,7 @@ pub enum StaticsError {
     /// The solver's answer does not satisfy the equilibrium it was given.
     #[error("statics: the solution misses equilibrium by {relative:e} of the largest load")]
     Inaccurate {
-        /// max |rᵢ − Σ F − fᵢ| / max |fᵢ|.
+        /// max |sᵢ − (fᵢ + Σ F)| / max |fᵢ|.
         relative: f64,
     },
 }
@@ -98,7 +98,8 @@ pub enum StaticsError {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StaticsParams {
     /// ε, the weight of the stress term ε/(p̂D²)·Σ A_t‖N_t‖² beside Σ|rᵢ|
-    /// (dimensionless; default 1e-6).
+    /// (dimensionless; default 1e-4: small beside Σ|rᵢ|, large enough to keep the
+    /// interior-point iterations few).
     pub regularization: f64,
     /// A vertex is unbalanced when |rᵢ|/aᵢ exceeds this share of its pressure
     /// (dimensionless; default 0.05).
@@ -107,14 +108,18 @@ pub struct StaticsParams {
     /// largest pressure on the surface, so that vertices near the liquid surface
     /// (p → 0) are not called unbalanced by noise (dimensionless; default 0.05).
     pub pressure_floor_share: f64,
+    /// The interior-point method's gap and feasibility tolerances (scaled problem;
+    /// default 1e-7).
+    pub tolerance: f64,
 }
 
 impl Default for StaticsParams {
     fn default() -> Self {
         Self {
-            regularization: 1e-6,
+            regularization: 1e-4,
             unbalanced_share: 0.05,
             pressure_floor_share: 0.05,
+            tolerance: 1e-7,
         }
     }
 }
@@ -145,6 +150,12 @@ impl StaticsParams {
             self.pressure_floor_share,
             (0.0..=1.0).contains(&self.pressure_floor_share),
             "must lie in [0, 1]",
+        )?;
+        check(
+            "tolerance",
+            self.tolerance,
+            self.tolerance > 0.0 && self.tolerance < 1e-2,
+            "must lie in (0, 0.01)",
         )
     }
 }
@@ -160,7 +171,8 @@ pub struct SolverReport {
     pub primal_residual: f64,
     /// clarabel's dual residual (scaled problem).
     pub dual_residual: f64,
-    /// max |rᵢ − Σ F − fᵢ| / max |fᵢ| recomputed from the solution.
+    /// max |sᵢ − (fᵢ + Σ F)| / max |fᵢ|: the solver's residual slack against the
+    /// residual recomputed from its resultants.
     pub equilibrium_residual: f64,
     /// The most negative principal resultant over max |N| (≥ −tolerance: tension only).
     pub cone_violation: f64,
@@ -435,6 +447,9 @@ pub fn solve_statics(
 type ConicSolution = (Vec<Matrix2<f64>>, Vec<Vector3<f64>>, SolverReport);
 
 /// Builds and solves the scaled conic program (module doc), and checks its answer.
+///
+/// The residual is not a variable: each free vertex's cone row block is
+/// (tᵢ, fᵢ + Σ F_{t,i}(N_t)) ∈ Q⁴ itself, which keeps the KKT system small.
 #[allow(clippy::too_many_arguments)]
 fn solve_conic(
     mesh: &TriMesh,
@@ -452,9 +467,8 @@ fn solve_conic(
     // The operator columns scale like A·∇φ, i.e. by D; in scaled units divide by D.
     let col_unit = diag;
 
-    // Columns: 3·nf resultants, 3·n_free residuals, n_free bounds tᵢ ≥ |rᵢ|.
-    let n_bound = n_res + 3 * n_free;
-    let n = n_bound + n_free;
+    // Columns: 3·nf resultants, then n_free bounds tᵢ ≥ |rᵢ|.
+    let n = n_res + n_free;
     // P: 2ε·Ã_t·(1, 1, 2) on (a, b, c); q: 1 on every tᵢ.
     let (mut pi, mut pj, mut pv) = (Vec::new(), Vec::new(), Vec::new());
     for (t, (_, area)) in faces.iter().enumerate() {
@@ -467,28 +481,20 @@ fn solve_conic(
     }
     let p_mat = CscMatrix::new_from_triplets(n, n, pi, pj, pv);
     let mut q = vec![0.0; n];
-    q[n_bound..].fill(1.0);
+    q[n_res..].fill(1.0);
 
-    // Rows: 3·n_free equalities r − Σ F = f, 4 per free vertex for (tᵢ, rᵢ) ∈ Q⁴,
-    // then 3 per face for N_t ⪰ 0.
-    let bound_row = 3 * n_free;
-    let cone_row = bound_row + 4 * n_free;
+    // Rows: 4 per free vertex for (tᵢ, rᵢ) ∈ Q⁴, then 3 per face for N_t ⪰ 0.
+    let cone_row = 4 * n_free;
     let m = cone_row + 3 * nf;
     let (mut ai, mut aj, mut av) = (Vec::new(), Vec::new(), Vec::new());
     let mut b = vec![0.0; m];
     for (v, &r) in row_of.iter().enumerate() {
         if r != usize::MAX {
-            ai.push(bound_row + 4 * r);
-            aj.push(n_bound + r);
+            ai.push(4 * r);
+            aj.push(n_res + r);
             av.push(-1.0);
             for k in 0..3 {
-                ai.push(3 * r + k);
-                aj.push(n_res + 3 * r + k);
-                av.push(1.0);
-                b[3 * r + k] = f[v][k] / force_unit;
-                ai.push(bound_row + 4 * r + 1 + k);
-                aj.push(n_res + 3 * r + k);
-                av.push(-1.0);
+                b[4 * r + 1 + k] = f[v][k] / force_unit;
             }
         }
     }
@@ -500,7 +506,7 @@ fn solve_conic(
             }
             for (k, col) in cols[corner].iter().enumerate() {
                 for d in 0..3 {
-                    ai.push(3 * r + d);
+                    ai.push(4 * r + 1 + d);
                     aj.push(3 * t + k);
                     av.push(-col[d] / col_unit);
                 }
@@ -513,14 +519,13 @@ fn solve_conic(
         }
     }
     let a_mat = CscMatrix::new_from_triplets(m, n, ai, aj, av);
-    let mut cones = vec![SupportedConeT::ZeroConeT(3 * n_free)];
-    cones.extend(std::iter::repeat_n(
-        SupportedConeT::SecondOrderConeT(4),
-        n_free,
-    ));
+    let mut cones = vec![SupportedConeT::SecondOrderConeT(4); n_free];
     cones.extend(std::iter::repeat_n(SupportedConeT::SecondOrderConeT(3), nf));
     let settings = DefaultSettings {
         verbose: false,
+        tol_gap_abs: params.tolerance,
+        tol_gap_rel: params.tolerance,
+        tol_feas: params.tolerance,
         ..DefaultSettings::default()
     };
     let mut solver = DefaultSolver::new(&p_mat, &q, &a_mat, &b, &cones, settings).map_err(|e| {
@@ -547,15 +552,12 @@ fn solve_conic(
             Matrix2::new(a, c, c, bb) * res_unit
         })
         .collect();
-    let residual: Vec<Vector3<f64>> = (0..n_free)
-        .map(|r| Vector3::from_fn(|k, _| sol.x[n_res + 3 * r + k] * force_unit))
-        .collect();
 
-    // Equilibrium recomputed in SI from the solution.
-    let mut balance: Vec<Vector3<f64>> = residual.clone();
+    // The residual recomputed in SI from the resultants, against the solver's slack.
+    let mut residual = vec![Vector3::zeros(); n_free];
     for (v, &r) in row_of.iter().enumerate() {
         if r != usize::MAX {
-            balance[r] -= f[v];
+            residual[r] = f[v];
         }
     }
     for (t, (cols, _)) in faces.iter().enumerate() {
@@ -564,7 +566,7 @@ fn solve_conic(
             let r = row_of[v];
             if r != usize::MAX {
                 let c = &cols[corner];
-                balance[r] -= c[0] * nt[(0, 0)] + c[1] * nt[(1, 1)] + c[2] * nt[(0, 1)];
+                residual[r] += c[0] * nt[(0, 0)] + c[1] * nt[(1, 1)] + c[2] * nt[(0, 1)];
             }
         }
     }
@@ -573,7 +575,13 @@ fn solve_conic(
         .map(|v| v.norm())
         .fold(0.0, f64::max)
         .max(f64::MIN_POSITIVE);
-    let equilibrium_residual = balance.iter().map(|v| v.norm()).fold(0.0, f64::max) / f_max;
+    let equilibrium_residual = (0..n_free)
+        .map(|r| {
+            let slack = Vector3::from_fn(|k, _| sol.s[4 * r + 1 + k] * force_unit);
+            (slack - residual[r]).norm()
+        })
+        .fold(0.0, f64::max)
+        / f_max;
     let n_max = (resultants.iter())
         .map(|n| principal(n)[0].abs().max(principal(n)[1].abs()))
         .fold(0.0, f64::max)
