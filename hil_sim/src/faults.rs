@@ -106,6 +106,61 @@ impl FromStr for UnitFault {
     }
 }
 
+/// A fault on one unit with nothing but a time: `UNIT@WHEN`.
+pub fn unit_at(s: &str) -> Result<UnitFault, String> {
+    let f: UnitFault = s.parse()?;
+    if s.contains(':') {
+        return Err(format!("{s:?}: expected UNIT@TIME"));
+    }
+    Ok(f)
+}
+
+/// A pause of the pour: `WHEN[:SECONDS]` (without SECONDS it never resumes).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PourStall {
+    /// When the fill stops rising.
+    pub when: When,
+    /// How long it stays, µs (`None`: for ever).
+    pub duration_us: Option<u64>,
+}
+
+impl FromStr for PourStall {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        let (when, duration) = match s.split_once(':') {
+            Some((w, d)) => (w, Some(d)),
+            None => (s, None),
+        };
+        let duration_us = duration
+            .map(|d| match d.parse::<f64>() {
+                Ok(v) if v.is_finite() && v > 0.0 => Ok((v * 1e6) as u64),
+                _ => Err(format!(
+                    "{s:?}: {d:?} is not a positive duration in seconds"
+                )),
+            })
+            .transpose()?;
+        Ok(Self {
+            when: when.parse()?,
+            duration_us,
+        })
+    }
+}
+
+impl PourStall {
+    /// How long the pour has stood still by `t` (µs), once `start` (µs, when it
+    /// stopped) is known.
+    pub fn stood_us(&self, start: Option<u64>, t: u64) -> u64 {
+        let Some(start) = start else {
+            return 0;
+        };
+        let end = self
+            .duration_us
+            .map_or(u64::MAX, |d| start.saturating_add(d));
+        t.min(end).saturating_sub(start)
+    }
+}
+
 /// Parse a probability in [0, 1].
 pub fn probability(s: &str) -> Result<f64, String> {
     let p: f64 = s.parse().map_err(|_| format!("{s:?} is not a number"))?;
@@ -136,6 +191,10 @@ pub struct FaultPlan {
     pub stalls: Vec<UnitFault>,
     /// Tension spikes.
     pub spikes: Vec<UnitFault>,
+    /// Cut cords (from then on).
+    pub cuts: Vec<UnitFault>,
+    /// A pause of the pour.
+    pub pour_stall: Option<PourStall>,
     /// E-stop (all devices, from then on).
     pub estop: Option<When>,
 }
@@ -180,5 +239,22 @@ mod tests {
         assert_eq!(When::AfterMove(1.0).resolve(Some(5), None), Some(1_000_005));
         assert_eq!(When::AfterPour(1.0).resolve(Some(5), None), None);
         assert_eq!(When::AfterPour(1.0).resolve(None, Some(7)), Some(1_000_007));
+        assert_eq!(unit_at("2@pour+3").unwrap().when, When::AfterPour(3.0));
+        assert!(unit_at("2@pour+3:5").is_err());
+        let p: PourStall = "pour+5:2.5".parse().unwrap();
+        assert_eq!(
+            p,
+            PourStall {
+                when: When::AfterPour(5.0),
+                duration_us: Some(2_500_000)
+            }
+        );
+        assert_eq!(p.stood_us(None, 9), 0);
+        assert_eq!(p.stood_us(Some(10), 1_000_010), 1_000_000);
+        assert_eq!(p.stood_us(Some(10), 9_000_000), 2_500_000);
+        let forever: PourStall = "pour+5".parse().unwrap();
+        assert_eq!(forever.stood_us(Some(10), 9_000_010), 9_000_000);
+        assert!("pour+5:0".parse::<PourStall>().is_err());
+        assert!("pour+5:x".parse::<PourStall>().is_err());
     }
 }

@@ -26,7 +26,7 @@ use formwork_firmware::{Config, Controller};
 use formwork_rig::description::RigDescription;
 use formwork_rig::plan::RigPlan;
 
-use faults::{probability, FaultPlan, UnitFault, When};
+use faults::{probability, unit_at, FaultPlan, PourStall, UnitFault, When};
 use plant::{LoadModel, SimHal};
 use sim::{Node, Sim, SimOptions};
 
@@ -100,6 +100,13 @@ struct Args {
     #[allow(rustdoc::broken_intra_doc_links)]
     #[arg(long, value_name = "UNIT@TIME[:N[:S]]")]
     tension_spike: Vec<UnitFault>,
+    /// Cut a device's cord from then on (its tension drops to 0): UNIT@T, UNIT@move+T
+    /// or UNIT@pour+T (repeatable).
+    #[arg(long, value_name = "UNIT@TIME", value_parser = unit_at)]
+    cut: Vec<UnitFault>,
+    /// Pause the pour at T, move+T or pour+T for S seconds (default: for ever).
+    #[arg(long, value_name = "TIME[:S]")]
+    stall_pour: Option<PourStall>,
     /// Open the e-stop chain of every device at T, move+T or pour+T.
     #[arg(long, value_name = "TIME")]
     estop: Option<When>,
@@ -248,6 +255,8 @@ fn run(args: Args) -> Result<(), String> {
             reboots: args.reboot.clone(),
             stalls: args.stall.clone(),
             spikes: args.tension_spike.clone(),
+            cuts: args.cut.clone(),
+            pour_stall: args.stall_pour,
             estop: args.estop,
         },
         seed: args.seed,

@@ -17,7 +17,7 @@
 //! ```
 //!
 //! so an empty bag pulls nothing, and a string reeled in shorter than planned pulls
-//! harder. Noise is Gaussian with standard deviation σ (N).
+//! harder; a cut cord pulls nothing. Noise is Gaussian with standard deviation σ (N).
 
 use std::collections::VecDeque;
 use std::convert::Infallible;
@@ -153,6 +153,8 @@ pub struct SimHal {
     pub stalled: bool,
     /// Extra tension now (a spike), N.
     pub spike_n: f64,
+    /// The cord is cut: it carries nothing from then on.
+    pub cut: bool,
     drive: Drive,
     encoder_per_step: f64,
     home_length_m: f64,
@@ -189,6 +191,7 @@ impl SimHal {
             estop: false,
             stalled: false,
             spike_n: 0.0,
+            cut: false,
             drive,
             encoder_per_step: f64::from(encoder_counts_per_rev) / drive.microsteps_per_rev,
             home_length_m,
@@ -217,9 +220,13 @@ impl SimHal {
         self.drive.steps_to_length(self.wound_steps)
     }
 
-    /// Noise-free tension now, N.
+    /// Noise-free tension now, N (0 once the cord is cut).
     pub fn true_tension_n(&self) -> f64 {
-        self.load.tension(self.fill, self.length_m()) + self.spike_n
+        if self.cut {
+            0.0
+        } else {
+            self.load.tension(self.fill, self.length_m()) + self.spike_n
+        }
     }
 }
 

@@ -98,7 +98,8 @@ pub struct Sim {
 impl Sim {
     /// A simulation of `nodes`.
     pub fn new(nodes: Vec<Node>, opts: SimOptions, events: EventLog) -> Self {
-        let n_faults = opts.faults.reboots.len() + opts.faults.stalls.len() + 1;
+        let n_faults =
+            opts.faults.reboots.len() + opts.faults.stalls.len() + opts.faults.cuts.len() + 1;
         Self {
             nodes,
             wire: Wire::new(opts.char_s),

@@ -121,6 +121,15 @@ impl Outcome {
         &self.json
     }
 
+    /// The JSON objects of a stream, one a line (`rig monitor --json`); lines that are
+    /// not JSON are left out.
+    pub fn json_lines(&self) -> Vec<serde_json::Value> {
+        self.stdout
+            .lines()
+            .filter_map(|l| serde_json::from_str(l).ok())
+            .collect()
+    }
+
     /// The JSON report's `devices` array.
     pub fn devices(&self) -> &[serde_json::Value] {
         self.json["devices"]
@@ -149,7 +158,12 @@ impl Hil {
     /// [`ring_plan`]`(strings)` on its [`fast_rig`], changed by `tune`, with `hil_sim`
     /// started with `sim_args` besides `--rig` and `--plan`.
     pub fn ring(strings: usize, tune: impl FnOnce(&mut RigDescription), sim_args: &[&str]) -> Hil {
-        let plan = ring_plan(strings);
+        Hil::of(ring_plan(strings), tune, sim_args)
+    }
+
+    /// `plan` on its [`fast_rig`], changed by `tune`, with `hil_sim` started with
+    /// `sim_args` besides `--rig` and `--plan`.
+    pub fn of(plan: RigPlan, tune: impl FnOnce(&mut RigDescription), sim_args: &[&str]) -> Hil {
         let mut rig = fast_rig(&plan);
         tune(&mut rig);
         let dir = tempfile::tempdir().expect("temp dir");

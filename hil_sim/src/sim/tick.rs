@@ -1,6 +1,7 @@
 //! The periodic control tick of the simulation: the scheduled faults (reboots,
-//! stalls, e-stop, tension spikes) injected when they fall due, and the pour's fill
-//! level, started once every planned device holds.
+//! stalls, cut cords, e-stop, tension spikes) injected when they fall due, and the
+//! pour's fill level, started once every planned device holds and held still during
+//! an injected pause.
 
 use formwork_firmware::Controller;
 use formwork_shared::state::State;
@@ -23,12 +24,16 @@ impl Sim {
     }
 
     /// Fill fraction at `t`: the initial fill f₀, then during the pour
-    /// f₀ + (1 − f₀)·min(1, elapsed / duration).
-    fn fill(&self, t: u64) -> f64 {
+    /// f₀ + (1 − f₀)·min(1, poured / duration), where the time poured is the time
+    /// since the pour started less any injected pause.
+    fn fill(&self, t: u64, any_move: Option<u64>) -> f64 {
         let f0 = self.opts.initial_fill;
         let progress = match (self.opts.fill_seconds, self.fill_start_us) {
             (Some(secs), Some(start)) if secs > 0.0 => {
-                ((t.saturating_sub(start)) as f64 * 1e-6 / secs).min(1.0)
+                let stood = self.opts.faults.pour_stall.map_or(0, |p| {
+                    p.stood_us(p.when.resolve(any_move, self.fill_start_us), t)
+                });
+                ((t.saturating_sub(start).saturating_sub(stood)) as f64 * 1e-6 / secs).min(1.0)
             }
             (Some(_), Some(_)) => 1.0,
             _ => 0.0,
@@ -52,6 +57,14 @@ impl Sim {
                 self.events
                     .log(t, Some(&self.nodes[i]), "stall_injected", &[]);
                 self.hal(i, |h| h.stalled = true);
+            }
+            slot += 1;
+        }
+        for f in &faults.cuts {
+            if let Some(i) = self.take_due(f, slot, t) {
+                self.events
+                    .log(t, Some(&self.nodes[i]), "cut_injected", &[]);
+                self.hal(i, |h| h.cut = true);
             }
             slot += 1;
         }
@@ -94,7 +107,7 @@ impl Sim {
             self.fill_start_us = Some(t);
             self.events.log(t, None, "pour_started", &[]);
         }
-        let fill = self.fill(t);
+        let fill = self.fill(t, any_move);
         for i in 0..self.nodes.len() {
             self.hal(i, |h| h.fill = fill);
         }

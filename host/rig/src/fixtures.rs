@@ -64,6 +64,29 @@ pub fn ring_plan(n: usize) -> RigPlan {
     .seal()
 }
 
+/// The expected tensions of [`peaked_plan`]'s string at 10 %, 20 %, … 100 % fill, N:
+/// rising to 15.2 N at 70 % and falling to 11.6 N at full fill, the tension it also
+/// has at 44 %.
+pub const PEAKED_TENSIONS_N: [f64; 10] = [1.8, 4.0, 6.6, 10.8, 12.6, 14.4, 15.2, 14.6, 13.2, 11.6];
+
+/// [`ring_plan`]`(1)` whose one string's table is [`PEAKED_TENSIONS_N`]: a
+/// non-monotone table, from which one reading cannot tell 44 % from full. Sealed.
+pub fn peaked_plan() -> RigPlan {
+    let mut plan = ring_plan(1);
+    plan.model.name = "peaked".into();
+    let s = &mut plan.strings[0];
+    s.tension_by_fill_n = PEAKED_TENSIONS_N.map(Some);
+    s.tension_full_n = PEAKED_TENSIONS_N[9];
+    plan.seal()
+}
+
+/// `plan` assuming a pour of `seconds` s (`fill.pour_rate_m3_s` = volume / seconds).
+/// Resealed.
+pub fn with_pour_seconds(mut plan: RigPlan, seconds: f64) -> RigPlan {
+    plan.fill.pour_rate_m3_s = plan.fill.volume_m3 / seconds;
+    plan.seal()
+}
+
 /// `plan` with plane `P1` added under the ring's centre: a 0.2 m square 0.4 m above
 /// the base (z = −0.6 m), carrying 50 N at full fill. Resealed.
 pub fn with_plane(mut plan: RigPlan) -> RigPlan {

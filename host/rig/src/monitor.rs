@@ -1,38 +1,39 @@
-//! Watching the pour: measured tension per string against the plan's expectation at
-//! the moment it was read, the fill progress inferred from the tensions, and alarms.
+//! Watching the pour: the fill tracked through the pour from every string's tension
+//! ([`track`], a grid Bayes filter over fill and pour rate), each string's measured
+//! tension against the plan's expectation at the tracked fill of the instant it was
+//! read, and alarms.
 //!
-//! The host cannot see the plaster, but every string's expected tension `E_i(f)` rises
-//! with the fill fraction `f` in a known way. One poll reads the devices one after
-//! another, tens of milliseconds apart, while the fill keeps rising, so reading `i`
-//! (tension `T_i`, sampled at `t_i` s) is compared with the fill at its own time,
-//! taken as linear in time across the poll about the poll's mean reading time `t̄`:
+//! One poll reads the devices one after another, tens of milliseconds apart, while the
+//! fill keeps rising, so reading `i` (tension `T_i`, read at `t_i` s) is compared with
+//! the expectation at `f(t_i) = clamp(f̂ + ṙ·(t_i − t̄), 0, 1)`, where `f̂` is the
+//! tracked fill at the poll's mean reading time `t̄` and `ṙ` the tracked rate.
 //!
-//! ```text
-//! f(t) = clamp(f̂ + ḟ·(t − t̄), 0, 1)
-//! f̂    = argmin_f Σ_i ρ(T_i − E_i(clamp(f + ḟ·(t_i − t̄), 0, 1))),  f ∈ {0, 0.005, …, 1}
-//! ρ(r) = r²/2 for |r| ≤ δ, δ·(|r| − δ/2) beyond  (Huber, δ = HUBER_N)
-//! ```
+//! Alarms, each named by [`AlarmKind`]:
+//! - a device in Fault, or one that did not answer;
+//! - a tension at [`RATING_ALARM`] of its device's rating or more;
+//! - a tension off its expectation by more than [`ALARM_FRACTION`] of it and more
+//!   than [`ALARM_FLOOR_N`] (none next to a fill level the plan did not compute, where
+//!   `expected_n` is `None`; the tracker bridges such a level);
+//! - the fill stalled: under way (5 % quantile ≥ [`UNDER_WAY`]), not full (95 %
+//!   quantile ≤ 1 − [`UNDER_WAY`]), the tracker at least [`ALARM_PROBABILITY`] sure that
+//!   it rises slower than [`track::SLOW_FACTOR`] times the plan's rate, and so for at
+//!   least the time the plan takes to pour [`STALL_VOLUME`] of the volume;
+//! - the fill ahead of the plan: under way and not full, and the tracker at least
+//!   [`ALARM_PROBABILITY`] sure that it rises faster than [`track::FAST_FACTOR`] times
+//!   the plan's rate.
 //!
-//! The Huber loss is least squares among the strings that agree, but one string off
-//! its expectation — the fault the monitor is there to catch — pulls on the estimate
-//! with a bounded force instead of dragging it (and the healthy strings' expectations)
-//! along. The fill rate `ḟ` (1/s) comes from the estimates of successive polls,
-//! `ḟ = max(0, (f̂_k − f̂_{k−1}) / (t̄_k − t̄_{k−1}))` (plaster does not flow out): a
-//! poll is estimated with the previous rate, the rate is updated from that estimate,
-//! and the poll is estimated once more with it ([`Pour::update`]). The first poll,
-//! which may come in mid-pour, fits `f̂` and `ḟ` together from its own spread of
-//! reading times ([`estimate_fill_and_rate`]).
-//!
-//! E_i bridges a fill level the plan could not compute
-//! ([`super::plan::StringSupport::bridged_tension_n`]), so the estimate stays
-//! continuous across it; but no deviation alarm is raised next to such a level,
-//! where the plan has no expectation (`expected_n` is `None`).
+//! Neither fill alarm is raised while the belief is ambiguous (the readings fit
+//! several fills), which the snapshot says instead.
 
 use serde::Serialize;
 
-use super::plan::{RigPlan, StringSupport};
+use super::plan::RigPlan;
 use super::status::DeviceStatus;
 use super::validate::Assignment;
+
+pub mod track;
+
+pub use track::{FillBelief, FillMode, FillTracker, Observation};
 
 /// Deviation from the expected tension that raises an alarm: this fraction of the
 /// expectation, but never less than [`ALARM_FLOOR_N`].
@@ -41,9 +42,17 @@ pub const ALARM_FRACTION: f64 = 0.25;
 pub const ALARM_FLOOR_N: f64 = 2.0;
 /// Fraction of a device's rating at which its tension raises an alarm.
 pub const RATING_ALARM: f64 = 0.9;
-/// δ of the fill estimate's Huber loss, N: residuals within it count as squares,
-/// beyond it linearly (half the alarm floor, well above load-cell noise).
-pub const HUBER_N: f64 = 0.5 * ALARM_FLOOR_N;
+/// How sure the tracker must be of a slow or fast pour to raise its alarm.
+pub const ALARM_PROBABILITY: f64 = 0.9;
+/// A pour is under way once the fill's 5 % quantile reaches this fraction, and not yet
+/// full while its 95 % quantile stays this far below 1.
+pub const UNDER_WAY: f64 = 0.05;
+/// A stall is alarmed once it lasted as long as the plan takes to pour this fraction
+/// of the volume.
+pub const STALL_VOLUME: f64 = 0.05;
+/// The fill rate assumed for a plan without a fill volume, fraction per s (one volume
+/// a minute); such a plan raises no fill-rate alarm.
+pub const FALLBACK_RATE_PER_S: f64 = 1.0 / 60.0;
 
 /// One device's status read and when it was sampled.
 #[derive(Clone, Debug)]
@@ -54,32 +63,38 @@ pub struct Reading {
     pub at_s: f64,
 }
 
-/// One string's measured tension and when it was read.
-#[derive(Clone, Copy, Debug)]
-pub struct Sample<'a> {
-    /// String id.
-    pub string: &'a str,
-    /// Measured tension, N (`None`: not read).
-    pub tension_n: Option<f64>,
-    /// When it was read, s.
-    pub at_s: f64,
+/// What an alarm is about.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AlarmKind {
+    /// A device is in Fault.
+    Fault,
+    /// A device did not answer.
+    NoReply,
+    /// A tension near its device's rating.
+    Rating,
+    /// A tension off its expectation at the tracked fill.
+    Deviation,
+    /// The fill stopped rising mid-pour.
+    Stalled,
+    /// The fill rises faster than the plan assumes.
+    Ahead,
 }
 
-/// The fill as one poll sees it: `fill` at `at_s`, rising at `rate_per_s`.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct FillEstimate {
-    /// Fill fraction at `at_s`, 0..=1.
-    pub fill: f64,
-    /// Fill rate, fraction per s (≥ 0).
-    pub rate_per_s: f64,
-    /// The poll's mean reading time, s.
-    pub at_s: f64,
+/// One alarm.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Alarm {
+    /// What it is about.
+    pub kind: AlarmKind,
+    /// The device it concerns (`None` for the fill alarms).
+    pub device: Option<String>,
+    /// What to tell the crew, e.g. `W2 (S2): tension 14.1 N, expected 3.2 N at 40 % fill`.
+    pub message: String,
 }
 
-impl FillEstimate {
-    /// Fill fraction at time `t_s` (s), 0..=1.
-    pub fn at(&self, t_s: f64) -> f64 {
-        (self.fill + self.rate_per_s * (t_s - self.at_s)).clamp(0.0, 1.0)
+impl std::fmt::Display for Alarm {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.message)
     }
 }
 
@@ -94,7 +109,7 @@ pub struct StringReading {
     pub tension_n: Option<f64>,
     /// When it was read, s since the monitor started.
     pub at_s: f64,
-    /// Estimated fill fraction when it was read, 0..=1.
+    /// Tracked fill fraction when it was read, 0..=1.
     pub fill: f64,
     /// Expected tension at that fill, N (`None` next to a fill level the plan did
     /// not compute).
@@ -106,175 +121,105 @@ pub struct StringReading {
 /// One snapshot of the pour.
 #[derive(Clone, Debug, Serialize)]
 pub struct Snapshot {
-    /// Estimated fill fraction at the poll's mean reading time, 0..=1.
-    pub fill: f64,
-    /// Estimated fill rate, fraction per s.
-    pub fill_rate_per_s: f64,
     /// The poll's mean reading time, s since the monitor started.
     pub at_s: f64,
+    /// Tracked fill fraction at `at_s` (the most probable mode's median), 0..=1.
+    pub fill: f64,
+    /// 5 % quantile of the fill fraction.
+    pub fill_low: f64,
+    /// 95 % quantile of the fill fraction.
+    pub fill_high: f64,
+    /// Tracked fill rate, fraction per s.
+    pub fill_rate_per_s: f64,
+    /// The readings fit several fills (listed in `modes`) and cannot tell them apart.
+    pub ambiguous: bool,
+    /// The fills the readings support, most probable first.
+    pub modes: Vec<FillMode>,
     /// Per string.
     pub strings: Vec<StringReading>,
     /// What needs attention now.
-    pub alarms: Vec<String>,
+    pub alarms: Vec<Alarm>,
 }
 
-fn huber(r: f64) -> f64 {
-    let a = r.abs();
-    if a <= HUBER_N {
-        0.5 * r * r
-    } else {
-        HUBER_N * (a - 0.5 * HUBER_N)
-    }
-}
-
-/// The fill at the samples' mean time that best explains their tensions (the
-/// module's `f̂`), the fill rising at `rate_per_s` across them; `None` when no
-/// sample of a planned string has a tension.
-pub fn estimate_fill(plan: &RigPlan, samples: &[Sample], rate_per_s: f64) -> Option<FillEstimate> {
-    Fit::new(plan, samples).map(|f| f.best_fill(rate_per_s.max(0.0)).0)
-}
-
-/// Fill and rate together from one poll alone, when no earlier poll gives the rate:
-/// the pair `(f̂, ḟ)`, `ḟ ∈ {0, 0.02, …, MAX_RATE_PER_S}`, of least Huber cost (the
-/// smaller rate on a tie, so that readings that cannot tell — one string, a full
-/// pour — give rate 0); `None` when no sample of a planned string has a tension.
-pub fn estimate_fill_and_rate(plan: &RigPlan, samples: &[Sample]) -> Option<FillEstimate> {
-    let fit = Fit::new(plan, samples)?;
-    let steps = (MAX_RATE_PER_S / 0.02).round() as u32;
-    let best = (1..=steps)
-        .map(|k| fit.best_fill(f64::from(k) * 0.02))
-        .fold(fit.best_fill(0.0), first_least);
-    Some(best.0)
-}
-
-/// Of two (estimate, cost) pairs the one of less cost, the first on a tie.
-fn first_least(best: (FillEstimate, f64), e: (FillEstimate, f64)) -> (FillEstimate, f64) {
-    if e.1 < best.1 {
-        e
-    } else {
-        best
-    }
-}
-
-/// The fastest pour [`estimate_fill_and_rate`] considers, fill fraction per s (a
-/// cast fills in minutes; the simulator's fastest test pours in a second).
-pub const MAX_RATE_PER_S: f64 = 4.0;
-
-/// The planned strings that were read, with their tensions and times.
-struct Fit<'a> {
-    read: Vec<(&'a StringSupport, f64, f64)>,
-    at_s: f64,
-}
-
-impl<'a> Fit<'a> {
-    fn new(plan: &'a RigPlan, samples: &[Sample]) -> Option<Self> {
-        let read: Vec<_> = samples
-            .iter()
-            .filter_map(|s| Some((plan.string(s.string)?, s.tension_n?, s.at_s)))
-            .collect();
-        if read.is_empty() {
-            return None;
-        }
-        let at_s = read.iter().map(|r| r.2).sum::<f64>() / read.len() as f64;
-        Some(Self { read, at_s })
-    }
-
-    /// The grid fill of least Huber cost at `rate_per_s`, and that cost.
-    fn best_fill(&self, rate_per_s: f64) -> (FillEstimate, f64) {
-        let at = |k: u32| {
-            let e = FillEstimate {
-                fill: f64::from(k) / 200.0,
-                rate_per_s,
-                at_s: self.at_s,
-            };
-            let cost = self
-                .read
-                .iter()
-                .map(|(s, t, at)| huber(t - s.bridged_tension_n(e.at(*at))))
-                .sum::<f64>();
-            (e, cost)
-        };
-        (1..=200).map(at).fold(at(0), first_least)
-    }
-}
-
-/// The pour as the monitor follows it from poll to poll: the last estimate.
-#[derive(Clone, Debug, Default)]
+/// The pour as the monitor follows it from poll to poll.
+#[derive(Clone, Debug)]
 pub struct Pour {
-    last: Option<FillEstimate>,
+    tracker: FillTracker,
+    /// The plan's fill rate, fraction per s (`None`: no fill volume).
+    planned_per_s: Option<f64>,
+    /// Since when (s) the fill has been rising slower than the plan.
+    slow_since: Option<f64>,
 }
 
 impl Pour {
-    /// Nothing seen yet.
-    pub fn new() -> Self {
-        Self::default()
+    /// Nothing seen yet of the pour `plan` describes.
+    pub fn new(plan: &RigPlan) -> Self {
+        let planned_per_s = plan
+            .fill
+            .planned_fill_rate_per_s()
+            .filter(|r| r.is_finite() && *r > 0.0);
+        Self {
+            tracker: FillTracker::new(planned_per_s.unwrap_or(FALLBACK_RATE_PER_S)),
+            planned_per_s,
+            slow_since: None,
+        }
     }
 
-    /// This poll's fill estimate (the module's two passes), remembered for the next
-    /// poll. Without a single tension the fill stays where it was last seen.
-    pub fn update(&mut self, plan: &RigPlan, samples: &[Sample]) -> FillEstimate {
-        let Some(prev) = self.last else {
-            return match estimate_fill_and_rate(plan, samples) {
-                Some(e) => *self.last.insert(e),
-                None => FillEstimate {
-                    fill: 0.0,
-                    rate_per_s: 0.0,
-                    at_s: mean_time(samples),
-                },
-            };
-        };
-        let Some(first) = estimate_fill(plan, samples, prev.rate_per_s) else {
-            return FillEstimate {
-                fill: prev.fill,
-                rate_per_s: 0.0,
-                at_s: mean_time(samples),
-            };
-        };
-        let dt = first.at_s - prev.at_s;
-        let rate = if dt > 0.0 {
-            ((first.fill - prev.fill) / dt).max(0.0)
-        } else {
-            prev.rate_per_s
-        };
-        let e = estimate_fill(plan, samples, rate).unwrap_or(first);
-        *self.last.insert(e)
-    }
-
-    /// A snapshot from the readings of the assigned devices (same order), each
-    /// string's tension compared with its expectation at the fill when it was read.
+    /// A snapshot from the readings of the assigned devices (same order): the tracker
+    /// updated with every planned string's tension, each compared with its
+    /// expectation at the tracked fill of its own instant, and the alarms.
     pub fn snapshot(
         &mut self,
         plan: &RigPlan,
         assignments: &[Assignment],
         readings: &[Reading],
     ) -> Snapshot {
-        let strings: Vec<(&Assignment, &Reading)> = assignments
+        let strings: Vec<_> = assignments
             .iter()
             .zip(readings)
-            .filter(|(a, _)| plan.string(&a.support).is_some())
+            .filter_map(|(a, r)| Some((a, r, plan.string(&a.support)?)))
             .collect();
-        let samples: Vec<Sample> = strings
+        let observations: Vec<Observation> = strings
             .iter()
-            .map(|(a, r)| Sample {
-                string: &a.support,
-                tension_n: r.status.as_ref().map(|s| s.tension_n),
-                at_s: r.at_s,
+            .filter_map(|(_, r, s)| {
+                Some(Observation {
+                    string: s,
+                    tension_n: r.status.as_ref()?.tension_n,
+                    at_s: r.at_s,
+                })
             })
             .collect();
-        let fill = self.update(plan, &samples);
+        let at_s = if observations.is_empty() {
+            mean(readings.iter().map(|r| r.at_s))
+        } else {
+            mean(observations.iter().map(|o| o.at_s))
+        };
+        let belief = self.tracker.update(at_s, &observations);
         let mut alarms = Vec::new();
         for (a, r) in assignments.iter().zip(readings) {
+            let device = |kind, message| Alarm {
+                kind,
+                device: Some(a.device.id.clone()),
+                message,
+            };
             match &r.status {
-                None => alarms.push(format!("{}: no reply", a.device.id)),
-                Some(s) if s.is_faulted() => {
-                    alarms.push(format!("{}: Fault {}", a.device.id, s.fault))
-                }
+                None => alarms.push(device(
+                    AlarmKind::NoReply,
+                    format!("{}: no reply", a.device.id),
+                )),
+                Some(s) if s.is_faulted() => alarms.push(device(
+                    AlarmKind::Fault,
+                    format!("{}: Fault {}", a.device.id, s.fault),
+                )),
                 Some(s) if s.tension_n >= RATING_ALARM * a.device.tension_rating_n => {
-                    alarms.push(format!(
-                        "{}: tension {:.1} N is {:.0} % of its rating",
-                        a.device.id,
-                        s.tension_n,
-                        100.0 * s.tension_n / a.device.tension_rating_n
+                    alarms.push(device(
+                        AlarmKind::Rating,
+                        format!(
+                            "{}: tension {:.1} N is {:.0} % of its rating",
+                            a.device.id,
+                            s.tension_n,
+                            100.0 * s.tension_n / a.device.tension_rating_n
+                        ),
                     ))
                 }
                 Some(_) => {}
@@ -282,20 +227,22 @@ impl Pour {
         }
         let readings = strings
             .iter()
-            .map(|(a, r)| {
-                let f = fill.at(r.at_s);
-                let expected = plan
-                    .string(&a.support)
-                    .and_then(|st| st.expected_tension_n(f));
+            .map(|(a, r, st)| {
+                let f = self.tracker.fill_at(r.at_s);
+                let expected = st.expected_tension_n(f);
                 let tension = r.status.as_ref().map(|s| s.tension_n);
                 if let (Some(t), Some(expected)) = (tension, expected) {
                     if (t - expected).abs() > (ALARM_FRACTION * expected).max(ALARM_FLOOR_N) {
-                        alarms.push(format!(
-                            "{} ({}): tension {t:.1} N, expected {expected:.1} N at {:.0} % fill",
-                            a.device.id,
-                            a.support,
-                            f * 100.0
-                        ));
+                        alarms.push(Alarm {
+                            kind: AlarmKind::Deviation,
+                            device: Some(a.device.id.clone()),
+                            message: format!(
+                                "{} ({}): tension {t:.1} N, expected {expected:.1} N at {:.0} % fill",
+                                a.device.id,
+                                a.support,
+                                f * 100.0
+                            ),
+                        });
                     }
                 }
                 StringReading {
@@ -309,21 +256,70 @@ impl Pour {
                 }
             })
             .collect();
+        alarms.extend(self.fill_alarms(&belief));
         Snapshot {
-            fill: fill.fill,
-            fill_rate_per_s: fill.rate_per_s,
-            at_s: fill.at_s,
+            at_s: belief.at_s,
+            fill: belief.fill,
+            fill_low: belief.low,
+            fill_high: belief.high,
+            fill_rate_per_s: belief.rate_per_s,
+            ambiguous: belief.ambiguous,
+            modes: belief.modes,
             strings: readings,
             alarms,
         }
     }
+
+    /// The stalled and ahead alarms of `belief` (the module's rules).
+    fn fill_alarms(&mut self, belief: &FillBelief) -> Option<Alarm> {
+        let planned = self.planned_per_s?;
+        let pouring =
+            !belief.ambiguous && belief.low >= UNDER_WAY && belief.high <= 1.0 - UNDER_WAY;
+        let slow = pouring && belief.p_slow >= ALARM_PROBABILITY;
+        self.slow_since = match self.slow_since {
+            Some(since) if slow => Some(since),
+            _ => slow.then_some(belief.at_s),
+        };
+        let stalled_s = self.slow_since.map_or(0.0, |since| belief.at_s - since);
+        let message = if slow && stalled_s >= STALL_VOLUME / planned {
+            (
+                AlarmKind::Stalled,
+                format!(
+                    "fill stalled at {:.0} % for {:.1} s (rising {:.2} %/s, the plan pours {:.2} %/s)",
+                    belief.fill * 100.0,
+                    stalled_s,
+                    belief.rate_per_s * 100.0,
+                    planned * 100.0
+                ),
+            )
+        } else if pouring && belief.p_fast >= ALARM_PROBABILITY {
+            (
+                AlarmKind::Ahead,
+                format!(
+                    "fill ahead of the plan at {:.0} %: rising {:.2} %/s, the plan assumes {:.2} %/s",
+                    belief.fill * 100.0,
+                    belief.rate_per_s * 100.0,
+                    planned * 100.0
+                ),
+            )
+        } else {
+            return None;
+        };
+        Some(Alarm {
+            kind: message.0,
+            device: None,
+            message: message.1,
+        })
+    }
 }
 
-fn mean_time(samples: &[Sample]) -> f64 {
-    if samples.is_empty() {
+/// The mean of `xs` (0 when there are none).
+fn mean(xs: impl Iterator<Item = f64>) -> f64 {
+    let (n, sum) = xs.fold((0usize, 0.0), |(n, s), x| (n + 1, s + x));
+    if n == 0 {
         0.0
     } else {
-        samples.iter().map(|s| s.at_s).sum::<f64>() / samples.len() as f64
+        sum / n as f64
     }
 }
 

@@ -2,7 +2,7 @@ use formwork_shared::registers as reg;
 use formwork_shared::state::State;
 
 use super::*;
-use crate::fixtures::ring_plan;
+use crate::fixtures::{ring_plan, with_pour_seconds};
 use crate::layout::{layout, LayoutDefaults};
 use crate::plan::StringSupport;
 use crate::status::{STATUS_FIRST, STATUS_LAST};
@@ -20,10 +20,10 @@ fn holding(t: f64) -> DeviceStatus {
 }
 
 /// A pour of `pour_s` s starting at 0.2 s (ending more than 0.2 s before the last
-/// poll), polled from `from_s` on as `rig monitor` does: every `period_s` a poll
-/// reads the devices in turn, `gap_s` apart, each seeing its string's expected
-/// tension at the fill of its own instant plus `offset(unit, t)`. The plan, its
-/// assignments and every poll's readings.
+/// poll) on [`ring_plan`]`(4)`, polled from `from_s` on as `rig monitor` does: every
+/// `period_s` a poll reads the devices in turn, `gap_s` apart, each seeing its
+/// string's expected tension at the fill of its own instant plus `offset(unit, t)`.
+/// The plan, its assignments and every poll's readings.
 fn a_pour(
     from_s: f64,
     gap_s: f64,
@@ -31,12 +31,31 @@ fn a_pour(
     pour_s: f64,
     offset: impl Fn(usize, f64) -> f64,
 ) -> (RigPlan, Vec<Assignment>, Vec<Vec<Reading>>) {
-    let plan = ring_plan(4);
+    a_pour_of(
+        ring_plan(4),
+        from_s,
+        gap_s,
+        period_s,
+        |t| ((t - 0.2) / pour_s).clamp(0.0, 1.0),
+        0.6 + pour_s,
+        offset,
+    )
+}
+
+/// [`a_pour`] of `plan` with the fill `fill(t)`, polled until `to_s`.
+fn a_pour_of(
+    plan: RigPlan,
+    from_s: f64,
+    gap_s: f64,
+    period_s: f64,
+    fill: impl Fn(f64) -> f64,
+    to_s: f64,
+    offset: impl Fn(usize, f64) -> f64,
+) -> (RigPlan, Vec<Assignment>, Vec<Vec<Reading>>) {
     let assignments = validate(&plan, &layout(&plan, &LayoutDefaults::default())).unwrap();
-    let fill = |t: f64| ((t - 0.2) / pour_s).clamp(0.0, 1.0);
     let mut polls = Vec::new();
     let mut t = from_s;
-    while t < 0.6 + pour_s {
+    while t < to_s {
         polls.push(
             assignments
                 .iter()
@@ -65,10 +84,15 @@ fn poll_a_pour(
     offset: impl Fn(usize, f64) -> f64,
 ) -> Vec<Snapshot> {
     let (plan, assignments, polls) = a_pour(from_s, gap_s, period_s, pour_s, offset);
-    let mut pour = Pour::new();
+    watch(&plan, &assignments, &polls)
+}
+
+/// Every snapshot of `polls` as the monitor takes them.
+fn watch(plan: &RigPlan, assignments: &[Assignment], polls: &[Vec<Reading>]) -> Vec<Snapshot> {
+    let mut pour = Pour::new(plan);
     polls
         .iter()
-        .map(|readings| pour.snapshot(&plan, &assignments, readings))
+        .map(|readings| pour.snapshot(plan, assignments, readings))
         .collect()
 }
 
@@ -112,87 +136,8 @@ fn off_at_one_fill_per_poll(gap_s: f64, period_s: f64, pour_s: f64) -> usize {
 fn alarms(snaps: &[Snapshot]) -> Vec<&str> {
     snaps
         .iter()
-        .flat_map(|s| s.alarms.iter().map(String::as_str))
+        .flat_map(|s| s.alarms.iter().map(|a| a.message.as_str()))
         .collect()
-}
-
-#[test]
-fn fill_is_recovered_from_consistent_tensions() {
-    let plan = ring_plan(4);
-    let samples = |f: f64| -> Vec<Sample> {
-        plan.strings
-            .iter()
-            .map(|s| Sample {
-                string: &s.id,
-                tension_n: Some(s.bridged_tension_n(f)),
-                at_s: 1.0,
-            })
-            .collect()
-    };
-    for f in [0.0, 0.13, 0.5, 0.77, 1.0] {
-        let e = estimate_fill(&plan, &samples(f), 0.0).unwrap();
-        assert!((e.fill - f).abs() <= 0.0025, "{f}: {e:?}");
-        assert_eq!(e.at_s, 1.0);
-    }
-    let one_missing = [
-        Sample {
-            string: "S1",
-            tension_n: None,
-            at_s: 0.0,
-        },
-        Sample {
-            string: "S2",
-            tension_n: Some(plan.strings[1].bridged_tension_n(0.6)),
-            at_s: 0.5,
-        },
-    ];
-    let e = estimate_fill(&plan, &one_missing, 0.0).unwrap();
-    assert!((e.fill - 0.6).abs() <= 0.0025);
-    assert_eq!(e.at_s, 0.5, "only the strings read count for the time");
-    assert_eq!(estimate_fill(&plan, &one_missing[..1], 0.0), None);
-}
-
-#[test]
-fn readings_spread_over_a_rising_fill_are_each_read_at_their_own_fill() {
-    let plan = ring_plan(4);
-    // Fill 0.3 + 0.8/s·(t − 2), S1..S4 read at 1.85, 1.95, 2.05, 2.15 s.
-    let truth = |t: f64| 0.3 + 0.8 * (t - 2.0);
-    let samples: Vec<Sample> = plan
-        .strings
-        .iter()
-        .enumerate()
-        .map(|(i, s)| {
-            let at_s = 1.85 + 0.1 * i as f64;
-            Sample {
-                string: &s.id,
-                tension_n: Some(s.bridged_tension_n(truth(at_s))),
-                at_s,
-            }
-        })
-        .collect();
-    let e = estimate_fill(&plan, &samples, 0.8).unwrap();
-    assert!((e.at_s - 2.0).abs() < 1e-12);
-    assert!((e.fill - 0.3).abs() <= 0.0025, "{e:?}");
-    for s in &samples {
-        assert!((e.at(s.at_s) - truth(s.at_s)).abs() <= 0.0025);
-    }
-}
-
-#[test]
-fn one_string_off_its_expectation_does_not_drag_the_fill() {
-    // Least squares would move the fill by 15·25 / Σ(2·T_full·f)² ≈ 0.12 at half fill.
-    let plan = ring_plan(4);
-    let samples: Vec<Sample> = plan
-        .strings
-        .iter()
-        .map(|s| Sample {
-            string: &s.id,
-            tension_n: Some(s.bridged_tension_n(0.5) + if s.id == "S2" { 15.0 } else { 0.0 }),
-            at_s: 0.0,
-        })
-        .collect();
-    let e = estimate_fill(&plan, &samples, 0.0).unwrap();
-    assert!((e.fill - 0.5).abs() <= 0.02, "{e:?}");
 }
 
 #[test]
@@ -201,14 +146,13 @@ fn a_fast_pour_read_slowly_raises_no_alarm_and_ends_full() {
     let snaps = poll_a_pour(0.0, 0.1, 0.1, 1.0, |_, _| 0.0);
     assert_eq!(alarms(&snaps), Vec::<&str>::new());
     let last = snaps.last().unwrap();
-    assert!(last.fill >= 0.995, "{last:?}");
-    let mid = snaps.iter().find(|s| s.fill > 0.3 && s.fill < 0.7).unwrap();
+    assert!(last.fill >= 0.99, "{last:?}");
+    let mid = snaps.iter().find(|s| s.fill > 0.4 && s.fill < 0.7).unwrap();
     assert!(
-        (mid.fill_rate_per_s - 1.0).abs() <= 0.1,
+        (mid.fill_rate_per_s - 1.0).abs() <= 0.25,
         "mid-pour rate {}",
         mid.fill_rate_per_s
     );
-    // The rate of the first poll into the pour averages over the time before it.
     for r in &mid.strings {
         assert!((r.fill - (r.at_s - 0.2)).abs() <= 0.03, "{r:?}");
     }
@@ -236,50 +180,121 @@ fn a_string_off_its_expectation_mid_pour_alarms_alone() {
             "{value:+} N on {id}: {all:?}"
         );
         assert!(all.iter().all(|a| a.starts_with(&id)), "only {id}: {all:?}");
+        assert!(snaps
+            .iter()
+            .flat_map(|s| &s.alarms)
+            .all(|a| a.kind == AlarmKind::Deviation && a.device.as_deref() == Some(&id)));
     }
 }
 
 #[test]
-fn the_first_poll_mid_pour_fits_its_own_rate() {
-    // The monitor starts once the pour is half done; no earlier poll gives a rate.
+fn a_monitor_started_mid_pour_follows_it_without_alarms() {
+    // The monitor starts once the pour is half done.
     let snaps = poll_a_pour(0.65, 0.1, 0.1, 1.0, |_, _| 0.0);
     assert_eq!(alarms(&snaps), Vec::<&str>::new());
-    let first = &snaps[0];
-    assert!((first.fill_rate_per_s - 1.0).abs() <= 0.05, "{first:?}");
-    assert!((first.fill - (first.at_s - 0.2)).abs() <= 0.01, "{first:?}");
-    // A single string cannot tell a rate: 0.
-    let plan = ring_plan(4);
-    let one = [Sample {
-        string: "S3",
-        tension_n: Some(plan.strings[2].bridged_tension_n(0.4)),
-        at_s: 3.0,
-    }];
-    let e = estimate_fill_and_rate(&plan, &one).unwrap();
-    assert_eq!(e.rate_per_s, 0.0);
-    assert!((e.fill - 0.4).abs() <= 0.0025, "{e:?}");
+    for s in &snaps {
+        let truth = (s.at_s - 0.2).clamp(0.0, 1.0);
+        assert!((s.fill - truth).abs() <= 0.03, "{s:?}");
+        assert!(!s.ambiguous, "{s:?}");
+    }
 }
 
 #[test]
-fn fill_is_estimated_across_a_level_not_computed() {
+fn a_stalled_pour_alarms_once_the_stall_lasts() {
+    // A 15 s pour stalled from 6.2 s (40 %) to 12.2 s, polled every 0.25 s.
+    let pour = |t: f64| ((t.min(6.2) + (t - 12.2).max(0.0) - 0.2) / 15.0).clamp(0.0, 1.0);
+    let (plan, assignments, polls) = a_pour_of(
+        with_pour_seconds(ring_plan(4), 15.0),
+        0.0,
+        0.02,
+        0.25,
+        pour,
+        22.0,
+        |_, _| 0.0,
+    );
+    let snaps = watch(&plan, &assignments, &polls);
+    let stalled: Vec<&Snapshot> = snaps
+        .iter()
+        .filter(|s| s.alarms.iter().any(|a| a.kind == AlarmKind::Stalled))
+        .collect();
+    assert!(!stalled.is_empty(), "{:?}", alarms(&snaps));
+    // Raised once the stall lasted the 0.75 s the plan takes for 5 % of the volume,
+    // and only during it.
+    assert!(
+        stalled.iter().all(|s| (7.0..12.6).contains(&s.at_s)),
+        "{stalled:?}"
+    );
+    assert!(stalled.iter().any(|s| s.at_s < 8.5), "{stalled:?}");
+    let message = &stalled[0].alarms[0].message;
+    assert!(message.starts_with("fill stalled at 40 %"), "{message}");
+    assert!(alarms(&snaps).iter().all(|a| a.starts_with("fill stalled")));
+}
+
+#[test]
+fn a_pour_faster_than_the_plan_alarms_ahead() {
+    // Poured in 5 s where the plan assumes 15 s.
+    let (plan, assignments, polls) = a_pour_of(
+        with_pour_seconds(ring_plan(4), 15.0),
+        0.0,
+        0.02,
+        0.25,
+        |t| ((t - 0.2) / 5.0).clamp(0.0, 1.0),
+        8.0,
+        |_, _| 0.0,
+    );
+    let snaps = watch(&plan, &assignments, &polls);
+    let ahead: Vec<&Snapshot> = snaps
+        .iter()
+        .filter(|s| s.alarms.iter().any(|a| a.kind == AlarmKind::Ahead))
+        .collect();
+    assert!(!ahead.is_empty(), "{:?}", alarms(&snaps));
+    assert!(
+        ahead.iter().all(|s| s.fill < 0.96),
+        "not once full: {ahead:?}"
+    );
+    assert!(alarms(&snaps).iter().all(|a| a.starts_with("fill ahead")));
+    // At the planned rate: no fill alarm.
+    let (plan, assignments, polls) = a_pour_of(
+        with_pour_seconds(ring_plan(4), 5.0),
+        0.0,
+        0.02,
+        0.25,
+        |t| ((t - 0.2) / 5.0).clamp(0.0, 1.0),
+        8.0,
+        |_, _| 0.0,
+    );
+    assert_eq!(
+        alarms(&watch(&plan, &assignments, &polls)),
+        Vec::<&str>::new()
+    );
+}
+
+#[test]
+fn no_deviation_alarm_next_to_a_level_not_computed() {
     let mut plan = ring_plan(3);
     for s in &mut plan.strings {
         s.tension_by_fill_n[1] = None;
     }
-    for f in [0.12, 0.2, 0.27] {
-        let samples: Vec<Sample> = plan
-            .strings
-            .iter()
-            .map(|s| Sample {
-                string: &s.id,
-                tension_n: Some(s.bridged_tension_n(f)),
-                at_s: 0.0,
-            })
-            .collect();
-        let e = estimate_fill(&plan, &samples, 0.0).unwrap();
-        assert!((e.fill - f).abs() <= 0.0025, "{f}: {e:?}");
-        assert!(plan
-            .strings
-            .iter()
-            .all(|s| s.expected_tension_n(f).is_none()));
-    }
+    let (plan, assignments, polls) = a_pour_of(
+        plan.seal(),
+        0.0,
+        0.02,
+        0.05,
+        |t| ((t - 0.2) / 1.0).clamp(0.0, 1.0),
+        1.6,
+        |_, _| 0.0,
+    );
+    let snaps = watch(&plan, &assignments, &polls);
+    assert_eq!(alarms(&snaps), Vec::<&str>::new());
+    let between: Vec<&StringReading> = snaps
+        .iter()
+        .flat_map(|s| &s.strings)
+        .filter(|r| r.fill > 0.11 && r.fill < 0.29)
+        .collect();
+    assert!(!between.is_empty());
+    assert!(
+        between.iter().all(|r| r.expected_n.is_none()),
+        "{between:?}"
+    );
+    assert!(snaps.last().unwrap().fill >= 0.99);
 }

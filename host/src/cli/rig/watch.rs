@@ -1,9 +1,10 @@
 //! `rig status`, `rig clear` and `rig monitor`: reading the rig while it holds.
 
+use std::io::Write;
 use std::time::{Duration, Instant};
 
 use formwork::rig::description::RigDescription;
-use formwork::rig::monitor::{Pour, Reading, Snapshot};
+use formwork::rig::monitor::{AlarmKind, Pour, Reading, Snapshot};
 use formwork::rig::plan::RigPlan;
 use formwork::rig::validate::Assignment;
 use serde::Serialize;
@@ -169,6 +170,8 @@ pub(super) async fn run_clear(rig: &RigDescription, port: &str, ctx: &Ctx) -> Re
     }
 }
 
+/// `rig monitor`: a snapshot every `interval` s until `duration` s or Ctrl-C; with
+/// `--json` each snapshot is one JSON object on its own line of stdout (a stream).
 pub(super) async fn run_monitor(
     plan: &RigPlan,
     rig: &RigDescription,
@@ -184,7 +187,7 @@ pub(super) async fn run_monitor(
     let mut alarms_seen: Vec<String> = Vec::new();
     let ctrl_c = tokio::signal::ctrl_c();
     tokio::pin!(ctrl_c);
-    let mut pour = Pour::new();
+    let mut pour = Pour::new(plan);
     let last: Snapshot = loop {
         let mut readings = Vec::new();
         for a in assignments {
@@ -195,35 +198,11 @@ pub(super) async fn run_monitor(
             });
         }
         let snap = pour.snapshot(plan, assignments, &readings);
-        if !ctx.json {
-            let strings: Vec<String> = snap
-                .strings
-                .iter()
-                .map(|s| {
-                    format!(
-                        "{} {}/{} N",
-                        s.string,
-                        s.tension_n.map_or("-".into(), |t| format!("{t:.1}")),
-                        s.expected_n.map_or("-".into(), |t| format!("{t:.1}"))
-                    )
-                })
-                .collect();
-            println!(
-                "t={:>6.1} s  fill {:>5.1} %  {}{}",
-                start.elapsed().as_secs_f64(),
-                snap.fill * 100.0,
-                strings.join("  "),
-                if snap.alarms.is_empty() {
-                    String::new()
-                } else {
-                    format!("  ALARM: {}", snap.alarms.join("; "))
-                }
-            );
-        }
+        emit(ctx, &snap, |w| write_snapshot(w, &snap))?;
         for a in &snap.alarms {
-            if !alarms_seen.contains(a) {
+            if !alarms_seen.contains(&a.message) {
                 tracing::warn!("{a}");
-                alarms_seen.push(a.clone());
+                alarms_seen.push(a.message.clone());
             }
         }
         if duration.is_some_and(|d| start.elapsed().as_secs_f64() >= d) {
@@ -234,27 +213,10 @@ pub(super) async fn run_monitor(
             _ = &mut ctrl_c => break snap,
         }
     };
-    if ctx.json {
-        #[derive(Serialize)]
-        struct Out<'a> {
-            elapsed_s: f64,
-            last: &'a Snapshot,
-            alarms: &'a [String],
-        }
-        emit(
-            ctx,
-            &Out {
-                elapsed_s: start.elapsed().as_secs_f64(),
-                last: &last,
-                alarms: &alarms_seen,
-            },
-            |_| Ok(()),
-        )?;
-    }
     let faulted = last
         .alarms
         .iter()
-        .any(|a| a.contains("Fault") || a.contains("no reply"));
+        .any(|a| matches!(a.kind, AlarmKind::Fault | AlarmKind::NoReply));
     if faulted {
         Err(Failure::new(
             Exit::RigFault,
@@ -264,4 +226,49 @@ pub(super) async fn run_monitor(
     } else {
         Ok(())
     }
+}
+
+/// One line per snapshot: time, fill with its 5–95 % bounds (or the fills it cannot
+/// tell apart), rate, each string's measured / expected tension, alarms.
+fn write_snapshot(w: &mut dyn Write, snap: &Snapshot) -> std::io::Result<()> {
+    let strings: Vec<String> = snap
+        .strings
+        .iter()
+        .map(|s| {
+            format!(
+                "{} {}/{} N",
+                s.string,
+                s.tension_n.map_or("-".into(), |t| format!("{t:.1}")),
+                s.expected_n.map_or("-".into(), |t| format!("{t:.1}"))
+            )
+        })
+        .collect();
+    let fill = if snap.ambiguous {
+        let modes: Vec<String> = snap
+            .modes
+            .iter()
+            .map(|m| format!("{:.0} % ({:.0} %)", m.fill * 100.0, m.probability * 100.0))
+            .collect();
+        format!("fill AMBIGUOUS: {}", modes.join(" or "))
+    } else {
+        format!(
+            "fill {:>5.1} % ({:.0}–{:.0} %)",
+            snap.fill * 100.0,
+            snap.fill_low * 100.0,
+            snap.fill_high * 100.0
+        )
+    };
+    let alarms: Vec<&str> = snap.alarms.iter().map(|a| a.message.as_str()).collect();
+    writeln!(
+        w,
+        "t={:>6.1} s  {fill}  {:+.2} %/s  {}{}",
+        snap.at_s,
+        snap.fill_rate_per_s * 100.0,
+        strings.join("  "),
+        if alarms.is_empty() {
+            String::new()
+        } else {
+            format!("  ALARM: {}", alarms.join("; "))
+        }
+    )
 }
