@@ -42,6 +42,12 @@ fn monitor_after_apply(
     (hil, snaps)
 }
 
+/// [`monitor_after_apply`] of [`ring_plan`]`(4)` assuming a 6 s pour, at 115200 baud.
+fn monitor_a_ring_assuming_6_s(sim_args: &[&str], duration: &str, interval: &str) -> Vec<Value> {
+    let plan = with_pour_seconds(ring_plan(4), 6.0);
+    monitor_after_apply(plan, 115_200, sim_args, duration, interval).1
+}
+
 fn num(v: &Value, key: &str) -> f64 {
     v[key].as_f64().unwrap_or_else(|| panic!("{key} in {v:#}"))
 }
@@ -276,13 +282,8 @@ fn monitor_raises_an_alarm_when_a_tension_leaves_its_expectation() {
 fn monitor_alarms_on_a_cut_string_and_keeps_tracking_the_fill() {
     // S3's cord is cut 3 s into a 6 s pour: its tension drops to nothing while the
     // other three strings carry on.
-    let (_hil, snaps) = monitor_after_apply(
-        with_pour_seconds(ring_plan(4), 6.0),
-        115_200,
-        &["--fill-seconds", "6", "--cut", "3@pour+3"],
-        "7",
-        "0.25",
-    );
+    let snaps =
+        monitor_a_ring_assuming_6_s(&["--fill-seconds", "6", "--cut", "3@pour+3"], "7", "0.25");
     let all = alarms(&snaps);
     assert!(
         all.iter()
@@ -301,9 +302,7 @@ fn monitor_alarms_on_a_cut_string_and_keeps_tracking_the_fill() {
 #[test]
 fn monitor_alarms_on_a_stalled_pour_and_not_once_it_resumes() {
     // A 6 s pour paused 2 s in (a third full) for 2.5 s.
-    let (_hil, snaps) = monitor_after_apply(
-        with_pour_seconds(ring_plan(4), 6.0),
-        115_200,
+    let snaps = monitor_a_ring_assuming_6_s(
         &["--fill-seconds", "6", "--stall-pour", "pour+2:2.5"],
         "10",
         "0.25",
@@ -337,13 +336,7 @@ fn monitor_alarms_on_a_stalled_pour_and_not_once_it_resumes() {
 #[test]
 fn monitor_alarms_on_a_pour_ahead_of_the_plan() {
     // Poured in 2 s where the plan assumes 6 s.
-    let (_hil, snaps) = monitor_after_apply(
-        with_pour_seconds(ring_plan(4), 6.0),
-        115_200,
-        &["--fill-seconds", "2"],
-        "3",
-        "0.1",
-    );
+    let snaps = monitor_a_ring_assuming_6_s(&["--fill-seconds", "2"], "3", "0.1");
     let all = alarms(&snaps);
     assert!(all.iter().any(|a| a["kind"] == "ahead"), "{all:?}");
     assert!(all.iter().all(|a| a["kind"] == "ahead"), "{all:?}");

@@ -10,6 +10,9 @@ use super::Sim;
 use crate::faults::UnitFault;
 use crate::plant::SimHal;
 
+/// Sets a fault that stays once injected on a device's board.
+type Latch = fn(&mut SimHal);
+
 impl Sim {
     /// The node of unit fault `f` (in `slot` of the applied list) when it falls
     /// due at `t` and has not been applied yet; it counts as applied from then on.
@@ -52,21 +55,19 @@ impl Sim {
             }
             slot += 1;
         }
-        for f in &faults.stalls {
-            if let Some(i) = self.take_due(f, slot, t) {
-                self.events
-                    .log(t, Some(&self.nodes[i]), "stall_injected", &[]);
-                self.hal(i, |h| h.stalled = true);
+        // Faults that stay once injected: a stalled motor, a cut cord.
+        let latched: [(&[UnitFault], &str, Latch); 2] = [
+            (&faults.stalls, "stall_injected", |h| h.stalled = true),
+            (&faults.cuts, "cut_injected", |h| h.cut = true),
+        ];
+        for (list, event, set) in latched {
+            for f in list {
+                if let Some(i) = self.take_due(f, slot, t) {
+                    self.events.log(t, Some(&self.nodes[i]), event, &[]);
+                    self.hal(i, set);
+                }
+                slot += 1;
             }
-            slot += 1;
-        }
-        for f in &faults.cuts {
-            if let Some(i) = self.take_due(f, slot, t) {
-                self.events
-                    .log(t, Some(&self.nodes[i]), "cut_injected", &[]);
-                self.hal(i, |h| h.cut = true);
-            }
-            slot += 1;
         }
         if let Some(w) = faults.estop {
             if !self.applied[slot]

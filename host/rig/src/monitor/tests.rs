@@ -133,6 +133,22 @@ fn off_at_one_fill_per_poll(gap_s: f64, period_s: f64, pour_s: f64) -> usize {
     off
 }
 
+/// Every snapshot of a pour `fill(t)` on [`ring_plan`]`(4)` assuming a 15 s pour,
+/// polled every 0.25 s until `to_s`, the strings read 20 ms apart.
+fn watch_a_ring_assuming_15_s(fill: impl Fn(f64) -> f64, to_s: f64) -> Vec<Snapshot> {
+    let plan = with_pour_seconds(ring_plan(4), 15.0);
+    let (plan, assignments, polls) = a_pour_of(plan, 0.0, 0.02, 0.25, fill, to_s, |_, _| 0.0);
+    watch(&plan, &assignments, &polls)
+}
+
+/// The snapshots with an alarm of `kind`.
+fn with_alarm(snaps: &[Snapshot], kind: AlarmKind) -> Vec<&Snapshot> {
+    snaps
+        .iter()
+        .filter(|s| s.alarms.iter().any(|a| a.kind == kind))
+        .collect()
+}
+
 fn alarms(snaps: &[Snapshot]) -> Vec<&str> {
     snaps
         .iter()
@@ -203,20 +219,8 @@ fn a_monitor_started_mid_pour_follows_it_without_alarms() {
 fn a_stalled_pour_alarms_once_the_stall_lasts() {
     // A 15 s pour stalled from 6.2 s (40 %) to 12.2 s, polled every 0.25 s.
     let pour = |t: f64| ((t.min(6.2) + (t - 12.2).max(0.0) - 0.2) / 15.0).clamp(0.0, 1.0);
-    let (plan, assignments, polls) = a_pour_of(
-        with_pour_seconds(ring_plan(4), 15.0),
-        0.0,
-        0.02,
-        0.25,
-        pour,
-        22.0,
-        |_, _| 0.0,
-    );
-    let snaps = watch(&plan, &assignments, &polls);
-    let stalled: Vec<&Snapshot> = snaps
-        .iter()
-        .filter(|s| s.alarms.iter().any(|a| a.kind == AlarmKind::Stalled))
-        .collect();
+    let snaps = watch_a_ring_assuming_15_s(pour, 22.0);
+    let stalled = with_alarm(&snaps, AlarmKind::Stalled);
     assert!(!stalled.is_empty(), "{:?}", alarms(&snaps));
     // Raised once the stall lasted the 0.75 s the plan takes for 5 % of the volume,
     // and only during it.
@@ -233,20 +237,8 @@ fn a_stalled_pour_alarms_once_the_stall_lasts() {
 #[test]
 fn a_pour_faster_than_the_plan_alarms_ahead() {
     // Poured in 5 s where the plan assumes 15 s.
-    let (plan, assignments, polls) = a_pour_of(
-        with_pour_seconds(ring_plan(4), 15.0),
-        0.0,
-        0.02,
-        0.25,
-        |t| ((t - 0.2) / 5.0).clamp(0.0, 1.0),
-        8.0,
-        |_, _| 0.0,
-    );
-    let snaps = watch(&plan, &assignments, &polls);
-    let ahead: Vec<&Snapshot> = snaps
-        .iter()
-        .filter(|s| s.alarms.iter().any(|a| a.kind == AlarmKind::Ahead))
-        .collect();
+    let snaps = watch_a_ring_assuming_15_s(|t| ((t - 0.2) / 5.0).clamp(0.0, 1.0), 8.0);
+    let ahead = with_alarm(&snaps, AlarmKind::Ahead);
     assert!(!ahead.is_empty(), "{:?}", alarms(&snaps));
     assert!(
         ahead.iter().all(|s| s.fill < 0.96),
