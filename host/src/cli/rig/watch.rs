@@ -184,7 +184,9 @@ pub(super) async fn run_monitor(
     let mut client = open(rig, port)?;
     let start = Instant::now();
     let period = Duration::from_secs_f64(interval.max(0.05));
-    let mut alarms_seen: Vec<String> = Vec::new();
+    // The alarms (kind, device) of the last snapshot: one is logged when it is raised,
+    // not again at every snapshot while it lasts.
+    let mut active: Vec<(AlarmKind, Option<String>)> = Vec::new();
     let ctrl_c = tokio::signal::ctrl_c();
     tokio::pin!(ctrl_c);
     let mut pour = Pour::new(plan);
@@ -199,12 +201,17 @@ pub(super) async fn run_monitor(
         }
         let snap = pour.snapshot(plan, assignments, &readings);
         emit(ctx, &snap, |w| write_snapshot(w, &snap))?;
-        for a in &snap.alarms {
-            if !alarms_seen.contains(&a.message) {
+        let now: Vec<(AlarmKind, Option<String>)> = snap
+            .alarms
+            .iter()
+            .map(|a| (a.kind, a.device.clone()))
+            .collect();
+        for (a, key) in snap.alarms.iter().zip(&now) {
+            if !active.contains(key) {
                 tracing::warn!("{a}");
-                alarms_seen.push(a.message.clone());
             }
         }
+        active = now;
         if duration.is_some_and(|d| start.elapsed().as_secs_f64() >= d) {
             break snap;
         }
