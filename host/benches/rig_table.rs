@@ -21,7 +21,6 @@ use std::path::PathBuf;
 
 use formwork::export::plan::{tension_by_fill, PlanParams};
 use formwork::physics::MembraneModel;
-use formwork::rig::plan::RigPlan;
 use formwork::solve::Solver;
 use support::{cold_solve_seconds, plan_models, process_cpu_seconds, settled_plan};
 
@@ -56,11 +55,21 @@ fn main() {
     );
     for dir in dirs {
         let (design, settled, options) = settled_plan(&dir, MembraneModel::TensionField);
-        let written: Vec<[Option<f64>; 10]> = RigPlan::load(&dir.join("plan.json"))
+        // Read as plain JSON, so that a plan of an older schema compares too.
+        let plan: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("plan.json")).unwrap()).unwrap();
+        let written: Vec<Vec<Option<f64>>> = plan["strings"]
+            .as_array()
             .unwrap()
-            .strings
             .iter()
-            .map(|s| s.tension_by_fill_n)
+            .map(|s| {
+                s["tension_by_fill_n"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .map(serde_json::Value::as_f64)
+                    .collect()
+            })
             .collect();
         let cold_seconds = cold_solve_seconds(&design, &settled, &options);
         println!(
