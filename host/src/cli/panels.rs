@@ -8,6 +8,7 @@ use super::Ctx;
 use formwork::atomic::write_set;
 use formwork::model::Design;
 use formwork::panels::equalize::{equalize_seams, measure_seams, EqualizeParams, EqualizeReport};
+use formwork::panels::fair::{fair_seams, FairParams, FairReport};
 use formwork::panels::report::stretch_range;
 use formwork::panels::vsa::Target;
 use formwork::panels::{make_panels, svg, PanelError, PanelInfo, PanelParams, SeamSummary};
@@ -63,6 +64,7 @@ struct Report<'a> {
     panels_over_stretch: usize,
     panels: &'a [PanelInfo],
     seams: &'a SeamSummary,
+    fairing: FairReport,
     equalization: &'a EqualizeReport,
     /// Why the seams could not be equalized (null when they were).
     equalization_failed: Option<String>,
@@ -93,6 +95,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
     for note in &report.notes {
         tracing::warn!("{note}");
     }
+    let fairing = fair_seams(&mut design, &FairParams::default());
     let (equalization, equalization_failed) = equalize(&mut design);
     report.seams = SeamSummary::of(&design);
     // Both files are rendered before either is written, and written as one set.
@@ -121,6 +124,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
         panels_over_stretch: report.panels_over_stretch(),
         panels: &report.panels,
         seams: &report.seams,
+        fairing,
         equalization: &equalization,
         equalization_failed,
         notes: &report.notes,
@@ -146,6 +150,12 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
             writeln!(w, "  note               {note}")?;
         }
         writeln!(w, "  seams paired       {}", out.seams.all_paired)?;
+        writeln!(
+            w,
+            "  sew-line fairness  {:.3} mm → {:.3} mm from a smooth curve",
+            out.fairing.max_error_before_m * 1e3,
+            out.seams.max_fairness_error_m * 1e3
+        )?;
         writeln!(
             w,
             "  seam mismatch      {:.3} mm → {:.6} mm (sew-line vertices moved ≤ {:.3} mm)",

@@ -15,6 +15,7 @@
 pub mod count;
 pub mod disk;
 pub mod equalize;
+pub mod fair;
 pub mod flatten;
 pub mod merge;
 pub mod metrics;

@@ -1,6 +1,7 @@
 //! Figures of the panel stage, as `formwork panels --json` prints them.
 
 use super::disk::panel_topology;
+use super::fair::fairness_error;
 use super::metrics::FlatMetrics;
 use super::seams::max_length_mismatch;
 use crate::model::Design;
@@ -74,6 +75,11 @@ pub struct SeamSummary {
     pub all_paired: bool,
     /// Largest |flat length of side 0 − flat length of side 1| over the seams, m.
     pub max_length_mismatch_m: f64,
+    /// Total length of the seams on the sewn surface, m (what is sewn).
+    pub total_length_m: f64,
+    /// Largest distance of a sew-line vertex from the smooth curve through its
+    /// neighbours ([`super::fair::fairness_error`]), m.
+    pub max_fairness_error_m: f64,
 }
 
 /// Undirected edge key.
@@ -93,6 +99,24 @@ fn panel_boundary(design: &Design, p: usize) -> Option<Vec<(usize, usize)>> {
         }
     }
     Some(edges)
+}
+
+/// Total 3-D length of `design`'s seams on its sewn mesh, m.
+pub fn total_length(design: &Design) -> f64 {
+    let p = &design.mesh.positions;
+    let d = |a: usize, b: usize| {
+        let (x, y) = (p[a], p[b]);
+        ((x[0] - y[0]).powi(2) + (x[1] - y[1]).powi(2) + (x[2] - y[2]).powi(2)).sqrt()
+    };
+    design
+        .seams
+        .iter()
+        .map(|s| {
+            let v = &s.sewn_vertices;
+            let n = if s.closed { v.len() } else { v.len() - 1 };
+            (0..n).map(|i| d(v[i], v[(i + 1) % v.len()])).sum::<f64>()
+        })
+        .sum()
 }
 
 impl SeamSummary {
@@ -145,6 +169,8 @@ impl SeamSummary {
             count: design.seams.len(),
             all_paired,
             max_length_mismatch_m: max_length_mismatch(design),
+            total_length_m: total_length(design),
+            max_fairness_error_m: fairness_error(design),
         }
     }
 }

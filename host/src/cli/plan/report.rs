@@ -314,6 +314,11 @@ pub(super) struct Report {
     pub objective: ObjectiveOut,
     pub deviation: DeviationOut,
     pub seam_mismatch_max_m: f64,
+    /// The written design's seams: count, total length, length mismatch and
+    /// fairness (the largest distance of a sew-line vertex from a smooth curve).
+    pub seams: formwork::panels::SeamSummary,
+    /// Seam fairing before equalization.
+    pub fairing: formwork::panels::fair::FairReport,
     pub equalization: EqualizationOut,
     /// Of the written design.
     pub wrinkle_area_fraction: f64,

@@ -1,4 +1,5 @@
-//! The stages `formwork plan` runs on the design it writes: seam equalization
+//! The stages `formwork plan` runs on the design it writes: seam fairing and
+//! equalization
 //! (or the seams measured as optimized: the walk-back's fallback, or where
 //! equalization fails) and the solve of the
 //! equalized design, the robustness and pour checks, and the rig plan.
@@ -14,6 +15,7 @@ use formwork::design::settle::{settle, SettleError, Settled};
 use formwork::export::plan::{build_plan, PlanBuildError, PlanParams, PlanSource};
 use formwork::model::Design;
 use formwork::panels::equalize::{equalize_seams, measure_seams, EqualizeParams, EqualizeReport};
+use formwork::panels::fair::{fair_seams, fairness_error, FairParams, FairReport};
 use formwork::physics::Model;
 use formwork::solve::{Method, NewtonParams, Solver};
 use std::time::Instant;
@@ -24,6 +26,9 @@ pub(super) struct Written {
     /// The last design before equalization with its seams equalized (or, with
     /// `seams_fallback`, as optimized).
     pub design: Design,
+    /// What seam fairing did before equalization (nothing moved with
+    /// `seams_fallback`).
+    pub fairing: FairReport,
     /// What equalization did (nothing moved with `seams_fallback`).
     pub equalization: EqualizeReport,
     /// Whether the seams were left as optimized
@@ -52,10 +57,17 @@ pub(super) fn equalize_and_settle(
     // with the seams as optimized) holds for the design it checked: the one
     // written without supports.
     let seams_fallback = designed.supported.is_none() && best.walk_back.seams_fallback;
-    let (equalization, equalize_failed) = if seams_fallback {
-        (measure_seams(&design), None)
+    let (fairing, (equalization, equalize_failed)) = if seams_fallback {
+        let error = fairness_error(&design);
+        let kept = FairReport {
+            max_error_before_m: error,
+            max_error_after_m: error,
+            ..FairReport::default()
+        };
+        (kept, (measure_seams(&design), None))
     } else {
-        equalize_or_keep(&mut design)
+        let fairing = fair_seams(&mut design, &FairParams::default());
+        (fairing, equalize_or_keep(&mut design))
     };
     let settled = settle(&design, best.params.up, last_predicted, options).map_err(|e| {
         let exit = match e {
@@ -67,6 +79,7 @@ pub(super) fn equalize_and_settle(
     spin.finish_and_clear();
     Ok(Written {
         design,
+        fairing,
         equalization,
         seams_fallback,
         equalize_failed,

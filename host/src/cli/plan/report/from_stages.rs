@@ -68,6 +68,8 @@ impl Report {
                 final_: settled.deviation,
             },
             seam_mismatch_max_m: written.equalization.mismatch_after_m,
+            seams: formwork::panels::SeamSummary::of(&written.design),
+            fairing: written.fairing.clone(),
             equalization: EqualizationOut {
                 report: written.equalization.clone(),
                 fallback: written.seams_fallback,
