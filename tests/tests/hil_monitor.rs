@@ -4,7 +4,7 @@
 
 use formwork_rig::fixtures::{peaked_plan, ring_plan, with_pour_seconds};
 use formwork_rig::plan::RigPlan;
-use formwork_tests::Hil;
+use formwork_tests::{fast_rig, save_fixture, Hil};
 use serde_json::Value;
 
 /// `plan` on a bus of `baud` applied with `hil_sim SIM_ARGS`, then `formwork rig
@@ -341,4 +341,36 @@ fn monitor_alarms_on_a_pour_ahead_of_the_plan() {
     assert!(all.iter().any(|a| a["kind"] == "ahead"), "{all:?}");
     assert!(all.iter().all(|a| a["kind"] == "ahead"), "{all:?}");
     assert!(num(snaps.last().unwrap(), "fill") >= 0.95);
+}
+
+#[test]
+fn monitor_refuses_a_version_2_plan_naming_both_versions() {
+    // A plan written before the pour rate was part of it: refused before the bus is
+    // opened, exit 3.
+    let plan = ring_plan(2);
+    let dir = tempfile::tempdir().unwrap();
+    let (plan_path, rig_path) = save_fixture(dir.path(), &plan, &fast_rig(&plan));
+    let mut old: Value = serde_json::from_str(&plan.to_json()).unwrap();
+    old["schema_version"] = 2.into();
+    old["fill"]
+        .as_object_mut()
+        .unwrap()
+        .remove("pour_rate_m3_s");
+    std::fs::write(&plan_path, old.to_string()).unwrap();
+    let out = formwork_tests::formwork(&[
+        "rig",
+        "monitor",
+        "--plan",
+        plan_path.to_str().unwrap(),
+        "--rig",
+        rig_path.to_str().unwrap(),
+        "--port",
+        "/nonexistent/port",
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(3), "{stderr}");
+    assert!(
+        stderr.contains("schema version 2") && stderr.contains("reads version 3"),
+        "{stderr}"
+    );
 }
