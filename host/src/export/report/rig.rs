@@ -2,9 +2,10 @@
 //! view (x across, y up the page) of the plan at one scale — the frame from
 //! its base to the highest anchor, the suspension region, the fabric's
 //! outline at full fill, every winch at its anchor with its cord to the sewn
-//! point (labelled with the string, the unloaded length the winch pays out
-//! and the tension expected at full fill), every plane support's plate on its
-//! actuator, every cable loop — and a table of the same figures.
+//! point (labelled with the string and, in the top view, the unloaded length
+//! the winch pays out and the tension expected at full fill), every plane
+//! support's plate on its actuator, every cable loop — and a table of the
+//! strings' figures.
 
 use super::super::svg::xml_escape;
 use super::seam_colour;
@@ -36,6 +37,40 @@ fn extent(points: &[[f64; 2]]) -> [f64; 4] {
             ]
         },
     )
+}
+
+/// Text height and width of one character at the drawing's 11 px font, px
+/// (an estimate: the labels need not fit exactly, only not overlap).
+const LINE_PX: f64 = 13.0;
+const CHAR_PX: f64 = 6.3;
+
+/// The labels placed so far in one view, as boxes (x₀, y₀, x₁, y₁), px.
+#[derive(Default)]
+struct Labels(Vec<[f64; 4]>);
+
+impl Labels {
+    /// Where a label of `chars` characters goes beside the point (x, y): to
+    /// its right, or ending at its left when it would leave the view, moved
+    /// down a line at a time until it overlaps no label placed before.
+    /// Returns the text position and its `text-anchor`.
+    fn place(&mut self, x: f64, y: f64, chars: usize) -> (f64, f64, &'static str) {
+        let w = chars as f64 * CHAR_PX;
+        let (x0, tx, anchor) = if x + 9.0 + w <= VIEW_PX {
+            (x + 9.0, x + 9.0, "start")
+        } else {
+            (x - 9.0 - w, x - 9.0, "end")
+        };
+        let mut y = y;
+        while self
+            .0
+            .iter()
+            .any(|b| x0 < b[2] && x0 + w > b[0] && y - LINE_PX < b[3] && y > b[1])
+        {
+            y += LINE_PX;
+        }
+        self.0.push([x0, y - LINE_PX, x0 + w, y]);
+        (tx, y, anchor)
+    }
 }
 
 /// One view: what to draw, projected to its two axes (m).
@@ -221,23 +256,43 @@ pub fn rig_drawing(plan: &RigPlan, fabric: &[[f64; 3]]) -> String {
                 p.load_full_n
             );
         }
+        // The winches' boxes first, so no label covers one.
+        let mut labels = Labels(
+            plan.strings
+                .iter()
+                .map(|st| {
+                    let (ax, ay) = px(proj(&st.anchor_m));
+                    [ax - 6.0, ay - 6.0, ax + 6.0, ay + 6.0]
+                })
+                .collect(),
+        );
         for (k, st) in plan.strings.iter().enumerate() {
             let (ax, ay) = px(proj(&st.anchor_m));
             let (sx, sy) = px(proj(&st.attachment.point_m));
             let colour = seam_colour(k);
+            // The side view names the string (anchors crowd its top edge);
+            // the top view, where they spread out, gives its figures too.
+            let text = if v.axes[1] == 2 {
+                st.id.clone()
+            } else {
+                format!(
+                    "{} {:.1} mm, {:.1} N",
+                    st.id,
+                    st.unloaded_length_m * 1e3,
+                    st.tension_full_n
+                )
+            };
+            let (tx, ty, anchor) = labels.place(ax, ay - 7.0, text.chars().count());
             let _ = write!(
                 s,
                 "<g class=\"string\"><line x1=\"{ax:.1}\" y1=\"{ay:.1}\" x2=\"{sx:.1}\" y2=\"{sy:.1}\" stroke=\"{colour}\" stroke-width=\"2\"/>\
 <rect x=\"{:.1}\" y=\"{:.1}\" width=\"12\" height=\"12\" fill=\"#333\"><title>winch for {id}</title></rect>\
 <circle cx=\"{sx:.1}\" cy=\"{sy:.1}\" r=\"4\" fill=\"{colour}\"><title>{id} sewn on panel P{}</title></circle>\
-<text x=\"{:.1}\" y=\"{:.1}\">{id} {:.1} mm, {:.1} N</text></g>",
+<text x=\"{tx:.1}\" y=\"{ty:.1}\" text-anchor=\"{anchor}\" fill=\"{colour}\" stroke=\"#fff\" stroke-width=\"3\" paint-order=\"stroke\">{}</text></g>",
                 ax - 6.0,
                 ay - 6.0,
                 st.attachment.panel + 1,
-                ax + 9.0,
-                ay - 8.0,
-                st.unloaded_length_m * 1e3,
-                st.tension_full_n,
+                xml_escape(&text),
                 id = xml_escape(&st.id),
             );
         }
