@@ -50,6 +50,10 @@ struct Args {
     /// once); without it there is no pour.
     #[arg(long, value_name = "T")]
     fill_seconds: Option<f64>,
+    /// Seconds a full cast stays before it is emptied (default: it stays); the next
+    /// pour starts once every planned device was set again.
+    #[arg(long, value_name = "S")]
+    pour_hold: Option<f64>,
     /// Fill fraction of the cast at start, 0..=1 (a host restarted mid-pour); the pour
     /// of --fill-seconds goes on from it to full.
     #[arg(long, value_parser = probability, default_value_t = 0.0)]
@@ -89,8 +93,8 @@ struct Args {
     /// Power-cycle a device: UNIT@T, UNIT@move+T or UNIT@pour+T (repeatable).
     #[arg(long, value_name = "UNIT@TIME")]
     reboot: Vec<UnitFault>,
-    /// Stall a device's motor from then on: UNIT@T, UNIT@move+T or UNIT@pour+T
-    /// (repeatable).
+    /// Stall a device's motor: UNIT@T, UNIT@move+T or UNIT@pour+T, from then on or,
+    /// with :SECONDS, for that long (repeatable).
     #[arg(long, value_name = "UNIT@TIME")]
     stall: Vec<UnitFault>,
     /// Tension added for SECONDS (default 0.2): UNIT@TIME[:NEWTONS[:SECONDS]], NEWTONS
@@ -180,6 +184,7 @@ fn nodes(args: &Args, rig: &RigDescription, plan: Option<&RigPlan>) -> Result<Ve
             ctl,
             string.is_some() || plane.is_some(),
             d.tension_rating_n,
+            (d.home_length_m, d.travel_m),
         ));
     }
     Ok(nodes)
@@ -246,6 +251,7 @@ fn run(args: Args) -> Result<(), String> {
         tick_us: args.tick_us.max(50),
         fill_seconds: args.fill_seconds.filter(|t| t.is_finite() && *t >= 0.0),
         initial_fill: args.initial_fill,
+        pour_hold_s: args.pour_hold.filter(|t| t.is_finite() && *t >= 0.0),
         faults: FaultPlan {
             corrupt_rate: args.corrupt_rate,
             drop_rate: args.drop_rate,
@@ -264,6 +270,7 @@ fn run(args: Args) -> Result<(), String> {
     let mut sim = Sim::new(nodes, opts, events);
     println!("{path}");
     let result = sim.run(start, &rx, &mut writer, &stop);
+    sim.log_summary();
     drop(slave);
     if let Some(link) = &args.link {
         let _ = std::fs::remove_file(link);

@@ -36,14 +36,28 @@ pub struct Node {
     ctl: Option<Controller<SimHal>>,
     state: State,
     first_move_us: Option<u64>,
+    /// When it last entered Holding.
+    held_since_us: Option<u64>,
+    /// Travel of its rig description (home end stop, longest length), m.
+    travel_m: (f64, f64),
+    /// Shortest and longest paid-out length the plant reached, m.
+    reached_m: (f64, f64),
     last_frame_us: u64,
     frames_seen: u16,
     fault_us: Option<u64>,
 }
 
 impl Node {
-    /// A device running `ctl`.
-    pub fn new(id: String, ctl: Controller<SimHal>, in_plan: bool, rating_n: f64) -> Self {
+    /// A device running `ctl`, whose travel is `travel_m` (home end stop, longest
+    /// length; m).
+    pub fn new(
+        id: String,
+        ctl: Controller<SimHal>,
+        in_plan: bool,
+        rating_n: f64,
+        travel_m: (f64, f64),
+    ) -> Self {
+        let l = ctl.hal().length_m();
         Self {
             id,
             config: *ctl.config(),
@@ -52,6 +66,9 @@ impl Node {
             ctl: Some(ctl),
             state: State::Boot,
             first_move_us: None,
+            held_since_us: None,
+            travel_m,
+            reached_m: (l, l),
             last_frame_us: 0,
             frames_seen: 0,
             fault_us: None,
@@ -71,6 +88,8 @@ pub struct SimOptions {
     pub fill_seconds: Option<f64>,
     /// Fill fraction before the pour starts (a cast already partly filled), 0..=1.
     pub initial_fill: f64,
+    /// How long a full cast stays before it is emptied, s (`None`: it stays).
+    pub pour_hold_s: Option<f64>,
     /// What to inject.
     pub faults: FaultPlan,
     /// Seed of the fault generator.
@@ -89,6 +108,10 @@ pub struct Sim {
     held: Vec<(u64, usize, Vec<u8>)>,
     applied: Vec<bool>,
     fill_start_us: Option<u64>,
+    pour_end_us: Option<u64>,
+    /// Injected faults that end: (when, node, name, what undoes it).
+    fault_ends: Vec<(u64, usize, &'static str, fn(&mut SimHal))>,
+    next_clock_us: u64,
     to_host: Vec<u8>,
     events: EventLog,
     /// Whether the reply [`FaultPlan::drop_command_reply`] names was lost.
@@ -110,6 +133,9 @@ impl Sim {
             held: Vec::new(),
             applied: vec![false; n_faults],
             fill_start_us: None,
+            pour_end_us: None,
+            fault_ends: Vec::new(),
+            next_clock_us: 0,
             to_host: Vec::new(),
             events,
             command_reply_dropped: false,
@@ -241,6 +267,7 @@ impl Sim {
             let length = ctl.hal().length_m();
             let tension = ctl.hal().true_tension_n();
             let node = &mut self.nodes[i];
+            node.reached_m = (node.reached_m.0.min(length), node.reached_m.1.max(length));
             if frames != node.frames_seen {
                 node.frames_seen = frames;
                 node.last_frame_us = t;
@@ -250,6 +277,9 @@ impl Sim {
                 node.state = state;
                 if state == State::Moving && node.first_move_us.is_none() {
                     node.first_move_us = Some(t);
+                }
+                if state == State::Holding {
+                    node.held_since_us = Some(t);
                 }
                 node.fault_us = (state == State::Fault).then_some(t);
                 let last_frame = node.last_frame_us as f64 * 1e-6;
@@ -299,6 +329,26 @@ impl Sim {
                     self.wire.send(Source::Node(i), t, tx);
                 }
             }
+        }
+    }
+
+    /// Log one `summary` event per device at `t_us`: its travel and the shortest and
+    /// longest length the plant reached.
+    pub fn log_summary(&mut self) {
+        let t = self.clock_us;
+        for n in &self.nodes {
+            self.events.log(
+                t,
+                Some(n),
+                "summary",
+                &[
+                    ("state", n.state.name().into()),
+                    ("home_length_m", n.travel_m.0.into()),
+                    ("travel_m", n.travel_m.1.into()),
+                    ("min_length_m", n.reached_m.0.into()),
+                    ("max_length_m", n.reached_m.1.into()),
+                ],
+            );
         }
     }
 

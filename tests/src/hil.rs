@@ -13,9 +13,14 @@ use formwork_rig::plan::RigPlan;
 
 use crate::{bin, fast_rig, save_fixture};
 
+/// How long [`HilSim::wait_event`] waits on a simulator that logs nothing at all (not
+/// even its `clock` event every simulated second): a hung process, not a slow one.
+pub const HANG_GUARD: Duration = Duration::from_secs(300);
+
 /// `hil_sim` running as a child process.
 pub struct HilSim {
-    child: Child,
+    /// In a cell so that a wait (which takes `&self`) can ask whether it exited.
+    child: std::cell::RefCell<Child>,
     /// The pseudo-terminal to open.
     pub port: String,
     /// Its JSON-lines event log.
@@ -44,7 +49,7 @@ impl HilSim {
         let port = line.trim().to_string();
         assert!(port.starts_with("/dev/"), "hil_sim printed {line:?}");
         HilSim {
-            child,
+            child: child.into(),
             port,
             events,
         }
@@ -59,33 +64,58 @@ impl HilSim {
             .collect()
     }
 
-    /// Wait up to `timeout` for an event matching `pred`.
+    /// The first event matching `pred`, waiting for it up to `within` of *simulated*
+    /// time — read from the events' own stamps, the simulator's `clock` event every
+    /// simulated second included — so that a loaded machine, which slows the simulator
+    /// against the wall clock, does not shorten the wait. `None` when the simulator's
+    /// time passed `within` since the call without it, or its process ended; a
+    /// simulator that stops logging altogether is given up after [`HANG_GUARD`].
     pub fn wait_event(
         &self,
-        timeout: Duration,
+        within: Duration,
         pred: impl Fn(&serde_json::Value) -> bool,
     ) -> Option<serde_json::Value> {
-        let start = Instant::now();
-        while start.elapsed() < timeout {
-            if let Some(e) = self.events().into_iter().find(&pred) {
-                return Some(e);
+        self.wait_event_from(0, within, pred)
+    }
+
+    /// [`HilSim::wait_event`] among the events after the first `skip` (those logged
+    /// since a moment the caller counted them).
+    pub fn wait_event_from(
+        &self,
+        skip: usize,
+        within: Duration,
+        pred: impl Fn(&serde_json::Value) -> bool,
+    ) -> Option<serde_json::Value> {
+        let wall = Instant::now();
+        let mut from = None;
+        loop {
+            let events = self.events();
+            if let Some(e) = events.iter().skip(skip).find(|e| pred(e)) {
+                return Some(e.clone());
+            }
+            let now_s = events.last().and_then(|e| e["t_s"].as_f64()).unwrap_or(0.0);
+            let from_s = *from.get_or_insert(now_s);
+            let exited = !matches!(self.child.borrow_mut().try_wait(), Ok(None));
+            if now_s - from_s > within.as_secs_f64() || exited || wall.elapsed() > HANG_GUARD {
+                return None;
             }
             std::thread::sleep(Duration::from_millis(10));
         }
-        None
     }
 
     /// SIGTERM, then wait for the exit.
     pub fn terminate(mut self) -> ExitStatus {
-        crate::signal(self.child.id(), "TERM");
-        self.child.wait().expect("wait for hil_sim")
+        let child = self.child.get_mut();
+        crate::signal(child.id(), "TERM");
+        child.wait().expect("wait for hil_sim")
     }
 }
 
 impl Drop for HilSim {
     fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
+        let child = self.child.get_mut();
+        let _ = child.kill();
+        let _ = child.wait();
     }
 }
 
@@ -221,7 +251,7 @@ impl Hil {
             .stderr(Stdio::piped())
             .spawn()
             .expect("start formwork rig apply");
-        let moving = self.sim.wait_event(Duration::from_secs(20), |e| {
+        let moving = self.sim.wait_event(Duration::from_secs(60), |e| {
             crate::is_state(e, unit, "Moving")
         });
         assert!(moving.is_some(), "unit {unit} started moving");

@@ -1,7 +1,9 @@
 //! The periodic control tick of the simulation: the scheduled faults (reboots,
-//! stalls, cut cords, e-stop, tension spikes) injected when they fall due, and the
-//! pour's fill level, started once every planned device holds and held still during
-//! an injected pause.
+//! stalls, cut cords, e-stop, tension spikes) injected when they fall due, the pour's
+//! fill level, started once every planned device holds and held still during an
+//! injected pause (with a hold time, emptied after it, the next pour starting once
+//! every planned device was set again), and a `clock` event every simulated second,
+//! which tests wait on instead of the wall clock.
 
 use formwork_firmware::Controller;
 use formwork_shared::state::State;
@@ -10,7 +12,7 @@ use super::Sim;
 use crate::faults::UnitFault;
 use crate::plant::SimHal;
 
-/// Sets a fault that stays once injected on a device's board.
+/// Sets (or undoes) a fault injected on a device's board.
 type Latch = fn(&mut SimHal);
 
 impl Sim {
@@ -30,6 +32,9 @@ impl Sim {
     /// f₀ + (1 − f₀)·min(1, poured / duration), where the time poured is the time
     /// since the pour started less any injected pause.
     fn fill(&self, t: u64, any_move: Option<u64>) -> f64 {
+        if self.pour_over() {
+            return 0.0;
+        }
         let f0 = self.opts.initial_fill;
         let progress = match (self.opts.fill_seconds, self.fill_start_us) {
             (Some(secs), Some(start)) if secs > 0.0 => {
@@ -44,8 +49,29 @@ impl Sim {
         f0 + (1.0 - f0) * progress
     }
 
+    /// Whether the last pour was emptied (and no new one started since).
+    fn pour_over(&self) -> bool {
+        self.pour_end_us
+            .is_some_and(|e| self.fill_start_us.is_some_and(|s| e >= s))
+    }
+
+    /// Whether every planned device holds and was set since the last pour ended.
+    fn ready_to_pour(&self) -> bool {
+        let since = self.pour_end_us;
+        self.nodes.iter().any(|n| n.in_plan)
+            && self
+                .nodes
+                .iter()
+                .filter(|n| n.in_plan)
+                .all(|n| n.state == State::Holding && n.held_since_us > since)
+    }
+
     /// Faults and the pour, at the control tick.
     pub(super) fn tick(&mut self, t: u64) {
+        if t >= self.next_clock_us {
+            self.events.log(t, None, "clock", &[]);
+            self.next_clock_us = t - t % 1_000_000 + 1_000_000;
+        }
         let any_move = self.nodes.iter().filter_map(|n| n.first_move_us).min();
         let faults = self.opts.faults.clone();
         let mut slot = 0;
@@ -55,19 +81,39 @@ impl Sim {
             }
             slot += 1;
         }
-        // Faults that stay once injected: a stalled motor, a cut cord.
-        let latched: [(&[UnitFault], &str, Latch); 2] = [
-            (&faults.stalls, "stall_injected", |h| h.stalled = true),
-            (&faults.cuts, "cut_injected", |h| h.cut = true),
+        // Faults on a board: a stalled motor (for its value in s, if given, then freed)
+        // and a cut cord (for good).
+        let injected: [(&[UnitFault], &str, Latch, Option<Latch>); 2] = [
+            (
+                &faults.stalls,
+                "stall",
+                |h| h.stalled = true,
+                Some(|h| h.stalled = false),
+            ),
+            (&faults.cuts, "cut", |h| h.cut = true, None),
         ];
-        for (list, event, set) in latched {
+        for (list, name, set, undo) in injected {
             for f in list {
                 if let Some(i) = self.take_due(f, slot, t) {
-                    self.events.log(t, Some(&self.nodes[i]), event, &[]);
+                    let event = format!("{name}_injected");
+                    self.events.log(t, Some(&self.nodes[i]), &event, &[]);
                     self.hal(i, set);
+                    if let (Some(undo), Some(s)) = (undo, f.value) {
+                        let end = t + (s.max(0.0) * 1e6) as u64;
+                        self.fault_ends.push((end, i, name, undo));
+                    }
                 }
                 slot += 1;
             }
+        }
+        let (ended, running): (Vec<_>, Vec<_>) = std::mem::take(&mut self.fault_ends)
+            .into_iter()
+            .partition(|(at, ..)| *at <= t);
+        self.fault_ends = running;
+        for (_, i, name, undo) in ended {
+            let event = format!("{name}_cleared");
+            self.events.log(t, Some(&self.nodes[i]), &event, &[]);
+            self.hal(i, undo);
         }
         if let Some(w) = faults.estop {
             if !self.applied[slot]
@@ -96,17 +142,23 @@ impl Sim {
                 .sum();
             self.hal(i, |h| h.spike_n = spike);
         }
-        if self.fill_start_us.is_none()
+        if (self.fill_start_us.is_none() || self.pour_over())
             && self.opts.fill_seconds.is_some()
-            && self.nodes.iter().any(|n| n.in_plan)
-            && self
-                .nodes
-                .iter()
-                .filter(|n| n.in_plan)
-                .all(|n| n.state == State::Holding)
+            && self.ready_to_pour()
         {
             self.fill_start_us = Some(t);
             self.events.log(t, None, "pour_started", &[]);
+        }
+        if let (Some(start), Some(fill_s), Some(hold_s)) = (
+            self.fill_start_us,
+            self.opts.fill_seconds,
+            self.opts.pour_hold_s,
+        ) {
+            let end = start + ((fill_s + hold_s) * 1e6) as u64;
+            if !self.pour_over() && t >= end {
+                self.pour_end_us = Some(t);
+                self.events.log(t, None, "pour_ended", &[]);
+            }
         }
         let fill = self.fill(t, any_move);
         for i in 0..self.nodes.len() {
