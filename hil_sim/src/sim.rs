@@ -96,6 +96,9 @@ pub struct SimOptions {
     pub seed: u64,
 }
 
+/// An injected fault that ends: when (µs), on which node, its name, what undoes it.
+pub(crate) type FaultEnd = (u64, usize, &'static str, fn(&mut SimHal));
+
 /// The running simulation.
 pub struct Sim {
     nodes: Vec<Node>,
@@ -109,8 +112,8 @@ pub struct Sim {
     applied: Vec<bool>,
     fill_start_us: Option<u64>,
     pour_end_us: Option<u64>,
-    /// Injected faults that end: (when, node, name, what undoes it).
-    fault_ends: Vec<(u64, usize, &'static str, fn(&mut SimHal))>,
+    /// Injected faults that end.
+    fault_ends: Vec<FaultEnd>,
     next_clock_us: u64,
     to_host: Vec<u8>,
     events: EventLog,
