@@ -97,6 +97,27 @@ fn full_fill(model: &Model, x0: &[Point3<f64>], solver: &mut Solver) -> Vec<Poin
     eq.positions
 }
 
+/// The load of filled model `m` at the level where the liquid below it in the
+/// full-fill shape `full` holds fraction `f` of the full volume.
+fn partial_load(m: &Model, full: &[Point3<f64>], f: f64) -> Load {
+    let Load::Hydrostatic(hy) = m.load else {
+        unreachable!("the model is filled")
+    };
+    let v_full = volume_below(full, &m.faces, &hy.up, hy.fill_level);
+    let level = level_for_volume(
+        full,
+        &m.faces,
+        &hy.up,
+        f * v_full,
+        hy.fill_level,
+        1e-9 * v_full,
+    );
+    Load::Hydrostatic(Hydrostatic {
+        fill_level: level,
+        ..hy
+    })
+}
+
 /// Newton and relaxation from the same warm starts at each partial level
 /// from 90 % down to `lowest` (the relaxed state warm-starts the next);
 /// returns per level (Newton converged, Newton tension, relaxed tension), N,
@@ -105,10 +126,6 @@ fn descend(m: &Model, lowest: f64) -> Vec<(bool, f64, f64)> {
     let mut solver = Solver::new(m).unwrap();
     let (_, x0) = model(m.membrane_model);
     let full = full_fill(m, &x0, &mut solver);
-    let Load::Hydrostatic(hy) = m.load else {
-        unreachable!("the model is filled")
-    };
-    let v_full = volume_below(&full, &m.faces, &hy.up, hy.fill_level);
     let mut x = full.clone();
     let mut partial = m.clone();
     let mut out = Vec::new();
@@ -118,18 +135,7 @@ fn descend(m: &Model, lowest: f64) -> Vec<(bool, f64, f64)> {
         .skip(1)
         .filter(|&&f| f >= lowest)
     {
-        let level = level_for_volume(
-            &full,
-            &m.faces,
-            &hy.up,
-            f * v_full,
-            hy.fill_level,
-            1e-9 * v_full,
-        );
-        partial.load = Load::Hydrostatic(Hydrostatic {
-            fill_level: level,
-            ..hy
-        });
+        partial.load = partial_load(m, &full, *f);
         let newton = solver
             .solve(&partial, &x, &NewtonParams::default())
             .unwrap();
@@ -265,4 +271,50 @@ fn the_plan_table_at_its_level_tolerance_agrees_with_a_tight_one() {
             "{loose:?} against {exact:?}"
         );
     }
+}
+
+/// [`Solver::solve_or_relax`] reaches every partial level from the level above,
+/// to Newton's residual bound, including the levels where Newton alone stalls
+/// (the forward solve the optimizer's starting design gets).
+#[test]
+fn newton_hands_over_to_relaxation_where_it_stalls() {
+    let (m, x0) = model(MembraneModel::TensionField);
+    let mut solver = Solver::new(&m).unwrap();
+    let full = full_fill(&m, &x0, &mut solver);
+    let (mut x, mut partial, mut stalled) = (full.clone(), m.clone(), 0);
+    for &f in FILL_FRACTIONS.iter().rev().skip(1).filter(|&&f| f >= 0.2) {
+        partial.load = partial_load(&m, &full, f);
+        let newton = solver
+            .solve(&partial, &x, &NewtonParams::default())
+            .unwrap();
+        let eq = solver
+            .solve_or_relax(
+                &partial,
+                &x,
+                &NewtonParams::default(),
+                &RelaxParams::default(),
+            )
+            .unwrap();
+        eprintln!(
+            "{:.0} %: newton {} {:.2e}, solve_or_relax {} {:.2e} ({} iterations)",
+            100.0 * f,
+            newton.converged,
+            newton.residual_rel,
+            eq.converged,
+            eq.residual_rel,
+            eq.stats.iterations
+        );
+        assert!(
+            eq.converged && eq.residual_rel <= TOL,
+            "{:.0} %: {:.2e}",
+            100.0 * f,
+            eq.residual_rel
+        );
+        stalled += usize::from(!newton.converged);
+        x = eq.positions;
+    }
+    assert!(
+        stalled > 0,
+        "Newton converged at every level: the test lost its point"
+    );
 }

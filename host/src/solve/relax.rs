@@ -43,6 +43,7 @@ use nalgebra::Point3;
 
 use super::equilibrium::Equilibrium;
 use super::newton::{bbox_diagonal, dot, residual_rel, SolveStats, Solver};
+use super::params::NewtonParams;
 use super::step::cap_step;
 use super::SolveError;
 use crate::physics::{HessianKind, MembraneModel, Model};
@@ -164,6 +165,47 @@ impl Solver {
         }
         let ev = self.assembler.evaluate(model, &x, 1.0, None);
         self.finish(model, x, ev, 1.0, false, stats)
+    }
+
+    /// Equilibrium of `model` from `x0` that does not give up where Newton does:
+    /// [`Solver::solve`] (Newton with load continuation), and when that does not
+    /// converge, relaxation at full load ([`Solver::relax`]) from the state Newton
+    /// returned — its closest to equilibrium against the full load. Load
+    /// continuation fails all the way down to load factor 0 where the start has
+    /// slack or compressed fabric: a small load leaves those modes without
+    /// stiffness, so each Newton step flings them and its line search cuts the step
+    /// to nothing, at every load; the drag keeps them damped instead. Returns the
+    /// relaxed state when it converged or ended closer to equilibrium, else
+    /// Newton's; `stats` count both solves.
+    pub fn solve_or_relax(
+        &mut self,
+        model: &Model,
+        x0: &[Point3<f64>],
+        newton: &NewtonParams,
+        relax: &RelaxParams,
+    ) -> Result<Equilibrium, SolveError> {
+        let eq = self.solve(model, x0, newton)?;
+        if eq.converged {
+            return Ok(eq);
+        }
+        let mut relaxed = self.relax(model, &eq.positions, relax)?;
+        tracing::debug!(
+            newton_residual = eq.residual_rel,
+            load_factor = eq.load_factor,
+            relaxed_residual = relaxed.residual_rel,
+            converged = relaxed.converged,
+            "Newton did not converge: relaxed"
+        );
+        if relaxed.converged || relaxed.residual_rel < eq.residual_rel {
+            relaxed.stats.iterations += eq.stats.iterations;
+            relaxed.stats.factorizations += eq.stats.factorizations;
+            relaxed.stats.failed_factorizations += eq.stats.failed_factorizations;
+            relaxed.stats.load_levels += eq.stats.load_levels;
+            relaxed.stats.max_shift = relaxed.stats.max_shift.max(eq.stats.max_shift);
+            Ok(relaxed)
+        } else {
+            Ok(eq)
+        }
     }
 
     /// The step −(H + μI)⁻¹g at `x`, with the exact Hessian when `try_exact`

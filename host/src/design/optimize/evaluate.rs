@@ -14,7 +14,7 @@ use crate::design::adjoint::{self, Gradient};
 use crate::design::objective::{Evaluation, ObjectiveError};
 use crate::physics::{HessianKind, Model, PhysicsError};
 use crate::solve::{
-    Equilibrium, Factor, FactorError, NewtonParams, SolveError, Solver, SymbolicFactor,
+    Equilibrium, Factor, FactorError, NewtonParams, RelaxParams, SolveError, Solver, SymbolicFactor,
 };
 
 /// Why one evaluation failed (the optimizer treats every one as "step too long").
@@ -101,7 +101,24 @@ impl<'a> Evaluator<'a> {
         suspended: Option<&[usize]>,
     ) -> Result<Point, EvalError> {
         let newton = self.newton.clone();
-        self.solve_point(params, warm, suspended, &newton)
+        self.solve_point(params, warm, suspended, &newton, None)
+    }
+
+    /// [`Evaluator::point`] for the starting design of an optimization, which
+    /// must reach an equilibrium for anything to follow: where Newton with load
+    /// continuation does not converge, relaxation takes over
+    /// ([`Solver::solve_or_relax`], to the same residual tolerance).
+    pub fn start(
+        &mut self,
+        params: &Params,
+        warm: Option<&[Point3<f64>]>,
+    ) -> Result<Point, EvalError> {
+        let newton = self.newton.clone();
+        let relax = RelaxParams {
+            tolerance: newton.tolerance,
+            ..RelaxParams::default()
+        };
+        self.solve_point(params, warm, None, &newton, Some(&relax))
     }
 
     /// [`Evaluator::point`] for a line-search trial, which the caller may refuse:
@@ -121,7 +138,7 @@ impl<'a> Evaluator<'a> {
             stage_iterations: max_iterations,
             ..self.newton.clone()
         };
-        self.solve_point(params, Some(warm), None, &newton)
+        self.solve_point(params, Some(warm), None, &newton, None)
     }
 
     fn solve_point(
@@ -130,6 +147,7 @@ impl<'a> Evaluator<'a> {
         warm: Option<&[Point3<f64>]>,
         suspended: Option<&[usize]>,
         newton: &NewtonParams,
+        relax: Option<&RelaxParams>,
     ) -> Result<Point, EvalError> {
         let problem = self.problem;
         let sus = suspended.map_or_else(|| problem.suspended(&params.up), <[usize]>::to_vec);
@@ -149,7 +167,10 @@ impl<'a> Evaluator<'a> {
         }
         self.forward_solves += 1;
         let t = std::time::Instant::now();
-        let eq = piece.solver.solve(&model, &x0, newton)?;
+        let eq = match relax {
+            Some(r) => piece.solver.solve_or_relax(&model, &x0, newton, r)?,
+            None => piece.solver.solve(&model, &x0, newton)?,
+        };
         tracing::debug!(
             newton_iterations = eq.stats.iterations,
             factorizations = eq.stats.factorizations,

@@ -214,7 +214,7 @@ fn optimize_with(
     let layout = Layout::new(&problem, &base, options);
     let mut ev = Evaluator::new(&problem, options.newton.clone());
     let warm = warm.filter(|w| w.len() == problem.target.positions.len());
-    let start = ev.point(&base, warm, None)?;
+    let start = ev.start(&base, warm)?;
     let bvh = Bvh::new(&problem.target);
     let naive_deviation = Deviation::measure(&problem.target, &bvh, &start.equilibrium.positions);
     let initial = (start.eval.value, start.eval.terms);
