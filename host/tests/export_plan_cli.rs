@@ -8,27 +8,12 @@
 
 mod export_support;
 
-use export_support::{chromium, egg, missing, peer_check, python_with_ezdxf};
+use export_support::{chromium, egg, missing, obj_vertices, peer_check, python_with_ezdxf};
 use formwork::design::optimize::figures::Deviation;
 use formwork::mesh::Bvh;
 use formwork::model::Design;
 use formwork::rig::plan::RigPlan;
-use nalgebra::Point3;
-use std::path::Path;
 use std::process::Command;
-
-/// The vertices of an OBJ file that formwork wrote, m.
-fn obj_vertices(path: &Path) -> Vec<Point3<f64>> {
-    std::fs::read_to_string(path)
-        .unwrap()
-        .lines()
-        .filter_map(|l| l.strip_prefix("v "))
-        .map(|l| {
-            let c: Vec<f64> = l.split_whitespace().map(|x| x.parse().unwrap()).collect();
-            Point3::new(c[0], c[1], c[2])
-        })
-        .collect()
-}
 
 #[test]
 fn plan_writes_plan_json_patterns_shape_and_report_into_out() {

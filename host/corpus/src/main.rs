@@ -1,7 +1,8 @@
 //! `formwork-corpus`: write the generated corpus, plan it, tabulate the rows.
 //!
 //! - `formwork-corpus generate --out DIR [--seed S] [--coarse] [--only I,J…]`
-//! - `formwork-corpus run --corpus DIR --out DIR [--formwork BIN] [--timeout S]
+//! - `formwork-corpus run --corpus DIR --out DIR [--formwork BIN] [--cpu-timeout S]
+//!   [--wall-timeout S]
 //!   [--only I,J…] [--resume] [-- EXTRA PLAN ARGS…]`
 //! - `formwork-corpus table --out DIR`: table.md and summary.md from rows.jsonl.
 
@@ -50,9 +51,12 @@ enum Cmd {
         /// The formwork binary (default: beside this one).
         #[arg(long)]
         formwork: Option<PathBuf>,
-        /// Seconds a plan may take before it is ended.
-        #[arg(long, default_value_t = 600.0)]
-        timeout: f64,
+        /// CPU seconds (all threads) a plan may use before it is ended.
+        #[arg(long, default_value_t = 360.0)]
+        cpu_timeout: f64,
+        /// Wall seconds a plan may take before it is ended.
+        #[arg(long, default_value_t = 3600.0)]
+        wall_timeout: f64,
         /// Only these corpus indices (comma-separated), planned in this order.
         #[arg(long, value_delimiter = ',')]
         only: Vec<usize>,
@@ -128,7 +132,8 @@ fn execute(cmd: Cmd) -> Result<(), Box<dyn std::error::Error>> {
             corpus,
             out,
             formwork,
-            timeout,
+            cpu_timeout,
+            wall_timeout,
             only,
             resume,
             extra,
@@ -155,7 +160,8 @@ fn execute(cmd: Cmd) -> Result<(), Box<dyn std::error::Error>> {
             let opts = RunOptions {
                 formwork,
                 out: out.clone(),
-                timeout: Duration::from_secs_f64(timeout),
+                cpu_timeout: Duration::from_secs_f64(cpu_timeout),
+                wall_timeout: Duration::from_secs_f64(wall_timeout),
                 extra,
                 resume,
             };

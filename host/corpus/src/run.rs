@@ -2,13 +2,16 @@
 //!
 //! Each shape is planned by the `formwork` binary in its own process (so a hang is
 //! ended by the per-shape timeout and a crash is a row, not the end of the run),
-//! with the defaults plus `--open-top` for a vessel and any extra arguments. A row
-//! holds the exit code (none on a timeout), the reason (the `formwork:` error line,
+//! with the defaults plus `--open-top` for a vessel and any extra arguments, and
+//! ended when it has used more CPU time than `cpu_timeout` (or more wall time than
+//! `wall_timeout`). A row holds the exit code (none when ended), the reason (the `formwork:` error line,
 //! else the first warning), panels, orientation, the written design's deviation
 //! (max and mean, % of the bounding-box diagonal), the supports kept, the wrinkle-
 //! prone area fraction and the seconds of each stage. Rows are appended to
 //! `rows.jsonl` as they finish, so a run stopped part-way keeps what it did and
-//! `--resume` goes on from there.
+//! `--resume` goes on from there. The plans log at `RUST_LOG=warn,formwork=info`
+//! (unless RUST_LOG is set), which names each stage as it starts, so a timed-out
+//! row says which stage it was in.
 
 use crate::Entry;
 use serde::{Deserialize, Serialize};
@@ -26,8 +29,12 @@ pub struct RunOptions {
     pub formwork: PathBuf,
     /// Directory for the rows, the table and each shape's plan output.
     pub out: PathBuf,
-    /// Longest a plan may take before it is ended.
-    pub timeout: Duration,
+    /// CPU time (user + system, all threads) a plan may use before it is ended:
+    /// on a shared machine wall time says more about the other load than about the
+    /// plan.
+    pub cpu_timeout: Duration,
+    /// Wall-clock time a plan may take before it is ended whatever its CPU time.
+    pub wall_timeout: Duration,
     /// Arguments added after the defaults (e.g. a coarse budget).
     pub extra: Vec<String>,
     /// Skip shapes that already have a row in `rows.jsonl`.
@@ -63,6 +70,21 @@ pub struct Row {
     pub seconds: BTreeMap<String, f64>,
     /// Wall-clock seconds of the whole process.
     pub wall_s: f64,
+    /// CPU seconds (user + system, all threads) the process had used at its last
+    /// sample, 0.2 s before it ended; `None` where /proc is not readable.
+    #[serde(default)]
+    pub cpu_s: Option<f64>,
+}
+
+/// CPU seconds (user + system) process `pid` has used: fields 14 and 15 of
+/// /proc/PID/stat, in clock ticks of 1/100 s (Linux's USER_HZ).
+fn cpu_seconds(pid: u32) -> Option<f64> {
+    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
+    // The command name (field 2) may hold spaces; the fields after it are plain.
+    let rest = stat.rsplit_once(')')?.1;
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let ticks = f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
 }
 
 /// Why the run could not go on.
@@ -150,15 +172,22 @@ fn plan_one(file: &Path, e: &Entry, opts: &RunOptions) -> Result<Row, RunError> 
         .stdin(Stdio::null())
         .stdout(stdout)
         .stderr(stderr);
+    if std::env::var_os("RUST_LOG").is_none() {
+        // Each stage's start is logged at info: where a timed-out plan was.
+        cmd.env("RUST_LOG", "warn,formwork=info");
+    }
     let start = Instant::now();
     let mut child = cmd
         .spawn()
         .map_err(io(format!("starting {}", opts.formwork.display())))?;
+    let mut cpu_s = None;
     let status = loop {
         if let Some(s) = child.try_wait().map_err(io("waiting for formwork"))? {
             break Some(s);
         }
-        if start.elapsed() > opts.timeout {
+        cpu_s = cpu_seconds(child.id()).or(cpu_s);
+        let over_cpu = cpu_s.is_some_and(|c| c > opts.cpu_timeout.as_secs_f64());
+        if over_cpu || start.elapsed() > opts.wall_timeout {
             // Our own child, by its handle.
             child.kill().map_err(io("ending formwork"))?;
             child.wait().map_err(io("waiting for formwork"))?;
@@ -178,8 +207,20 @@ fn plan_one(file: &Path, e: &Entry, opts: &RunOptions) -> Result<Row, RunError> 
     row.size_m = e.size_m;
     row.exit = status.and_then(|s| s.code());
     row.wall_s = wall_s;
+    row.cpu_s = cpu_s;
     if status.is_none() {
-        row.reason = format!("timed out after {:.0} s", opts.timeout.as_secs_f64());
+        let stage = log
+            .lines()
+            .rev()
+            .find_map(|l| {
+                l.split_once("stage=\"")
+                    .and_then(|(_, s)| s.split_once('"'))
+            })
+            .map_or("", |(s, _)| s);
+        row.reason = format!(
+            "ended after {:.0} CPU s ({wall_s:.0} s wall) in stage \"{stage}\"",
+            cpu_s.unwrap_or(f64::NAN)
+        );
     }
     Ok(row)
 }
@@ -236,7 +277,7 @@ fn pct(x: Option<f64>) -> String {
 /// The table of rows as Markdown, one line per shape.
 pub fn table(rows: &[Row]) -> String {
     let mut s = String::from(
-        "| shape | size m | exit | panels | up (polar°, azimuth°) | max % | mean % | supports s/p/c | wrinkle % | seconds (stages) | wall s | reason |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+        "| shape | size m | exit | panels | up (polar°, azimuth°) | max % | mean % | supports s/p/c | wrinkle % | seconds (stages) | wall s | CPU s | reason |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for r in rows {
         let stages: Vec<String> = r
@@ -246,7 +287,7 @@ pub fn table(rows: &[Row]) -> String {
             .map(|(k, v)| format!("{k} {v:.0}"))
             .collect();
         s.push_str(&format!(
-            "| {} | {:.2} | {} | {} | {} | {} | {} | {} | {} | {} | {:.0} | {} |\n",
+            "| {} | {:.2} | {} | {} | {} | {} | {} | {} | {} | {} | {:.0} | {} | {} |\n",
             r.name,
             r.size_m,
             r.exit.map_or("timeout".into(), |c| c.to_string()),
@@ -260,6 +301,7 @@ pub fn table(rows: &[Row]) -> String {
             pct(r.wrinkle_area_fraction),
             stages.join(", "),
             r.wall_s,
+            r.cpu_s.map_or("–".into(), |c| format!("{c:.0}")),
             r.reason.replace('|', "/"),
         ));
     }
@@ -282,7 +324,7 @@ pub fn summary(rows: &[Row]) -> String {
             .collect::<Vec<_>>()
             .join(", "),
     );
-    s.push_str(".\n\n| family | shapes | exit 0 | max % (median, worst) | mean % (median) | wall s (median, worst) |\n|---|---|---|---|---|---|\n");
+    s.push_str(".\n\n| family | shapes | exit 0 | max % (median, worst) | mean % (median) | wall s (median, worst) | CPU s (median, worst) |\n|---|---|---|---|---|---|---|\n");
     let mut families: Vec<&str> = rows.iter().map(|r| r.family.as_str()).collect();
     families.dedup();
     let quant = |mut v: Vec<f64>| -> (Option<f64>, Option<f64>) {
@@ -298,14 +340,18 @@ pub fn summary(rows: &[Row]) -> String {
         let (max_med, max_worst) = quant(rs.iter().filter_map(|r| r.max_rel_diag).collect());
         let (mean_med, _) = quant(rs.iter().filter_map(|r| r.mean_rel_diag).collect());
         let (t_med, t_worst) = quant(rs.iter().map(|r| r.wall_s).collect());
+        let (c_med, c_worst) = quant(rs.iter().filter_map(|r| r.cpu_s).collect());
+        let secs = |t: Option<f64>| t.map_or("–".into(), |t| format!("{t:.0}"));
         s.push_str(&format!(
-            "| {fam} | {} | {ok} | {}, {} | {} | {}, {} |\n",
+            "| {fam} | {} | {ok} | {}, {} | {} | {}, {} | {}, {} |\n",
             rs.len(),
             pct(max_med),
             pct(max_worst),
             pct(mean_med),
-            t_med.map_or("–".into(), |t| format!("{t:.0}")),
-            t_worst.map_or("–".into(), |t| format!("{t:.0}")),
+            secs(t_med),
+            secs(t_worst),
+            secs(c_med),
+            secs(c_worst),
         ));
     }
     s

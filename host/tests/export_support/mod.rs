@@ -36,6 +36,19 @@ pub fn plan_small(model: &Path, out: &Path, extra: &[&str]) -> std::process::Out
         .unwrap()
 }
 
+/// The vertices of an OBJ file that formwork wrote, m.
+pub fn obj_vertices(path: &Path) -> Vec<nalgebra::Point3<f64>> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .filter_map(|l| l.strip_prefix("v "))
+        .map(|l| {
+            let c: Vec<f64> = l.split_whitespace().map(|x| x.parse().unwrap()).collect();
+            nalgebra::Point3::new(c[0], c[1], c[2])
+        })
+        .collect()
+}
+
 /// The workspace root.
 pub fn workspace() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
