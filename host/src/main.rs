@@ -31,7 +31,7 @@ enum Command {
     Export(cli::export::Args),
     Simulate(cli::simulate::Args),
     Statics(cli::statics::Args),
-    Plan(cli::plan::Args),
+    Plan(Box<cli::plan::Args>),
 }
 
 fn main() -> ExitCode {

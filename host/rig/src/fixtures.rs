@@ -56,6 +56,7 @@ pub fn ring_plan(n: usize) -> RigPlan {
             density_kg_m3: 1500.0,
             mass_kg: 30.0,
             pour_rate_m3_s: 0.02 / RING_POUR_S,
+            fill_head_m: 0.0,
         },
         strings,
         planes: vec![],

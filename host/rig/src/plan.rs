@@ -116,6 +116,12 @@ pub struct Fill {
     /// how fast the fill rises (`pour_rate_m3_s / volume_m3` of the volume per
     /// second) and the rate its "ahead of the plan" alarm is measured against.
     pub pour_rate_m3_s: f64,
+    /// Height of the liquid surface above the top of the suspension, m (≥ 0): the
+    /// funnel or standpipe the crew builds so that the whole surface is under
+    /// pressure; `level_m` includes it. 0 (the default when absent) fills to the
+    /// top of the suspension.
+    #[serde(default)]
+    pub fill_head_m: f64,
 }
 
 impl Fill {

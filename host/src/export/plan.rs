@@ -340,6 +340,12 @@ pub fn build_plan(
             density_kg_m3: hy.density,
             mass_kg: hy.density * volume,
             pour_rate_m3_s: params.pour_rate_m3_s,
+            fill_head_m: (hy.fill_level
+                - held
+                    .iter()
+                    .map(|&v| x[v].coords.dot(&z))
+                    .fold(f64::NEG_INFINITY, f64::max))
+            .max(0.0),
         },
         strings,
         planes,

@@ -28,6 +28,7 @@ impl RigPlan {
         c.positive("fill.density_kg_m3", self.fill.density_kg_m3);
         c.non_negative("fill.mass_kg", self.fill.mass_kg);
         c.positive("fill.pour_rate_m3_s", self.fill.pour_rate_m3_s);
+        c.non_negative("fill.fill_head_m", self.fill.fill_head_m);
         let mut ids = BTreeSet::new();
         for (i, s) in self.strings.iter().enumerate() {
             let at = format!("strings[{i}]");

@@ -141,6 +141,18 @@ pub struct Args {
     /// alarms when the fill rises faster.
     #[arg(long, value_name = "L/MIN", default_value_t = DEFAULT_POUR_RATE_M3_S * 60e3, value_parser = parse_rate)]
     pub pour_rate_l_min: f64,
+    /// Fill head: the liquid surface stands M metres above the top of the
+    /// suspension (a funnel or standpipe), p = ρg(h₀ + M − x·d); default 0.
+    #[arg(long, value_name = "M", value_parser = crate::cli::statics::parse_head,
+          allow_hyphen_values = true, conflicts_with = "max_fill_head")]
+    pub fill_head: Option<f64>,
+    /// Let the plan choose the fill head within [0, M] metres from the statics of
+    /// the target at the orientation the search starts from: the smallest of
+    /// 0, M/4, …, M that leaves less than 10 % of the surface unbalanced, else the
+    /// one that leaves the least.
+    #[arg(long, value_name = "M", value_parser = crate::cli::statics::parse_head,
+          allow_hyphen_values = true)]
+    pub max_fill_head: Option<f64>,
     #[command(flatten)]
     pub supports: SupportArgs,
 }
@@ -218,6 +230,7 @@ impl Args {
         options.physical.membrane = self.membrane;
         forward_method(&mut options.newton, self.membrane);
         options.physical.bending = self.bending;
+        options.physical.fill_head_m = self.fill_head.unwrap_or(0.0);
         if let Some(r) = options.robustness.as_mut() {
             r.iteration_cap =
                 (self.walk_back_iterations > 0).then_some(self.walk_back_iterations as usize);

@@ -23,7 +23,9 @@ use super::Ctx;
 use formwork::design::optimize::figures::Deviation;
 use outputs::{render_outputs, write_outputs};
 use report::{warnings, write_human, Report, Seconds};
-use stages::{panels, search_orientation, stability_map, supports, Designed};
+use stages::{
+    fill_head as choose_head, panels, search_orientation, stability_map, supports, Designed,
+};
 use std::time::Instant;
 use written::{check_written, equalize_and_settle};
 
@@ -38,8 +40,9 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
     // vertices by default), so coarse CAD exports get usable triangles.
     let (working, working_s) = timed(|| Ok(args.intake.working(&loaded)?.mesh))?;
     let ((panelled, panel_report), panels_s) = timed(|| panels(args, &working, file))?;
-    let options = args.optimize_options(working.diag());
+    let mut options = args.optimize_options(working.diag());
     let ((sewn, map), orientation_s) = timed(|| stability_map(&panelled, &options, file))?;
+    let (fill_head, head_s) = timed(|| choose_head(args, &sewn, &map, &mut options, file))?;
     let (found, optimization_s) =
         timed(|| search_orientation(args, &panelled, &map, &options, file))?;
     let (supported, supports_s) = timed(|| supports(args, &found.best, &options, file))?;
@@ -49,9 +52,10 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
         found,
         supported,
         panel_report,
+        fill_head,
     };
     let (written, equalization_s) = timed(|| equalize_and_settle(&designed, &options))?;
-    let checks = check_written(args, &written, &options)?;
+    let checks = check_written(args, &working, &designed, &written, &options)?;
 
     let seconds = Seconds {
         load: load_s,
@@ -63,6 +67,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
         equalization: equalization_s,
         robustness: checks.robustness_s,
         pour: checks.pour_s,
+        statics: head_s + checks.statics_s,
         outputs: 0.0,
         write: 0.0,
         total: 0.0,

@@ -18,6 +18,7 @@ use formwork::design::optimize::search::{RunSummary, TwinSummary};
 use formwork::design::settle::Settled;
 use formwork::design::stability_map::{MapSample, StabilityMap};
 use formwork::mesh::TriMesh;
+use formwork::physics::StaticsFigures;
 use formwork::supports::{support_figures, Attempt, ReoptimizeStats, SupportFigures, Supported};
 use serde::Serialize;
 
@@ -99,6 +100,9 @@ pub(super) struct PhysicsOut {
     pub bending: &'static str,
     /// The bending stiffness D the solves used, N·m (0 when off).
     pub bending_stiffness_n_m: f64,
+    /// The fill head H above the top of the suspension, m (`--fill-head`, or
+    /// chosen with `--max-fill-head`).
+    pub fill_head_m: f64,
 }
 
 impl PhysicsOut {
@@ -112,6 +116,7 @@ impl PhysicsOut {
                 BendingStiffness::Value(_) => "given",
             },
             bending_stiffness_n_m: physical.bending.resolve(&physical.material).unwrap_or(0.0),
+            fill_head_m: physical.fill_head_m,
         }
     }
 
@@ -294,6 +299,8 @@ pub(super) struct Seconds {
     pub robustness: f64,
     /// The pour check's level solves.
     pub pour: f64,
+    /// The fill head's choice (`--max-fill-head`) and the written target's statics.
+    pub statics: f64,
     /// Rendering every output in memory and the rig plan's partial fills.
     pub outputs: f64,
     pub write: f64,
@@ -352,6 +359,11 @@ pub(super) struct Report {
     pub robustness: formwork::design::robustness::Robustness,
     /// The written design filled level by level (null with --pour-steps 0).
     pub pour: Option<formwork::design::pour::Pour>,
+    /// The statics of the working mesh at the design's orientation and fill head
+    /// (the figures `formwork statics` prints for them).
+    pub statics: StaticsFigures,
+    /// The heads `--max-fill-head` tried and the one it took (null without it).
+    pub fill_head_choice: Option<formwork::design::statics::HeadChoice>,
     pub warnings: Vec<String>,
     pub files: Vec<String>,
     pub seconds: Seconds,

@@ -10,9 +10,11 @@ use crate::cli::progress::spinner;
 use formwork::design::optimize::search::{search, SearchResult};
 use formwork::design::optimize::{OptimizeOptions, Optimized};
 use formwork::design::stability_map::{MapParams, StabilityMap};
+use formwork::design::statics::{choose_fill_head, first_start_on, hang_statics, HeadChoice};
 use formwork::mesh::TriMesh;
 use formwork::model::Design;
 use formwork::panels::{make_panels, vsa::Target, PanelParams, PanelReport};
+use formwork::physics::{StaticsFigures, StaticsParams};
 use formwork::supports::{place_and_optimize, SupportError, Supported};
 use nalgebra::Point3;
 
@@ -31,6 +33,8 @@ pub(super) struct Designed {
     /// The panel stage's figures: the count asked for and made, and why they
     /// differ.
     pub panel_report: PanelReport,
+    /// The fill head `--max-fill-head` chose; None without it.
+    pub fill_head: Option<HeadChoice>,
 }
 
 impl Designed {
@@ -77,6 +81,59 @@ pub(super) fn stability_map(
         .map_err(|e| Failure::new(Exit::Invalid, file, e))?;
     spin.finish_and_clear();
     Ok((sewn, map))
+}
+
+/// The unbalanced area fraction `--max-fill-head` aims below.
+pub(super) const HEAD_AREA_THRESHOLD: f64 = 0.1;
+
+/// With `--max-fill-head M`, the fill head chosen from the statics of `sewn` at
+/// the first start `map` suggests (see [`choose_fill_head`]), set into `options`;
+/// None without it.
+pub(super) fn fill_head(
+    args: &Args,
+    sewn: &TriMesh,
+    map: &StabilityMap,
+    options: &mut OptimizeOptions,
+    file: &str,
+) -> Result<Option<HeadChoice>, Failure> {
+    let Some(max) = args.max_fill_head else {
+        return Ok(None);
+    };
+    let spin = spinner("choosing the fill head");
+    let up = first_start_on(map);
+    let p = &options.physical;
+    let choice = choose_fill_head(
+        sewn,
+        &up,
+        p.epsilon_rel,
+        p.density,
+        max,
+        4,
+        HEAD_AREA_THRESHOLD,
+        &StaticsParams::default(),
+    )
+    .map_err(|e| Failure::new(Exit::NotConverged, file, e))?;
+    spin.finish_and_clear();
+    options.physical.fill_head_m = choice.fill_head_m;
+    Ok(Some(choice))
+}
+
+/// The statics of the written target `sewn` hung along `up` at the plan's band,
+/// density and fill head: the figures `formwork statics` prints for it.
+pub(super) fn written_statics(
+    sewn: &TriMesh,
+    up: &[f64; 3],
+    options: &OptimizeOptions,
+    file: &str,
+) -> Result<StaticsFigures, Failure> {
+    let spin = spinner("statics");
+    let up = nalgebra::Unit::new_normalize(nalgebra::Vector3::from(*up));
+    let p = &options.physical;
+    let params = StaticsParams::default();
+    let s = hang_statics(sewn, &up, p.epsilon_rel, p.density, p.fill_head_m, &params)
+        .map_err(|e| Failure::new(Exit::NotConverged, file, e))?;
+    spin.finish_and_clear();
+    Ok(s.figures(&params))
 }
 
 /// The orientation search: `design` optimized from the starts `map` suggests,

@@ -4,6 +4,7 @@
 //! equalization fails) and the solve of the
 //! equalized design, the robustness and pour checks, and the rig plan.
 
+use super::stages::written_statics;
 use super::stages::Designed;
 use super::Args;
 use crate::cli::exit::{Exit, Failure};
@@ -13,10 +14,12 @@ use formwork::design::pour::{pour, Pour, PourOptions};
 use formwork::design::robustness::{check, Robustness, RobustnessOptions};
 use formwork::design::settle::{settle, SettleError, Settled};
 use formwork::export::plan::{build_plan, PlanBuildError, PlanParams, PlanSource};
+use formwork::mesh::TriMesh;
 use formwork::model::Design;
 use formwork::panels::equalize::{equalize_seams, measure_seams, EqualizeParams, EqualizeReport};
 use formwork::panels::fair::{fair_seams, fairness_error, FairParams, FairReport};
 use formwork::physics::Model;
+use formwork::physics::StaticsFigures;
 use formwork::solve::{Method, NewtonParams, Solver};
 use std::time::Instant;
 
@@ -95,14 +98,21 @@ pub(super) struct Checks {
     pub pour: Option<Pour>,
     pub robustness_s: f64,
     pub pour_s: f64,
+    /// The statics of the written target at its orientation and fill head.
+    pub statics: StaticsFigures,
+    pub statics_s: f64,
 }
 
 /// The written design against a slightly different plaster density or fill
 /// level (three warm solves from its equilibrium), and filled level by level as
 /// the cast will be (whether it ends on the predicted equilibrium): two
-/// independent checks, run side by side.
+/// independent checks, run side by side; then the statics of the `working` mesh
+/// (the target the panels were cut from, as `formwork statics` reads it) at the
+/// design's orientation and fill head.
 pub(super) fn check_written(
     args: &Args,
+    working: &TriMesh,
+    designed: &Designed,
     written: &Written,
     options: &OptimizeOptions,
 ) -> Result<Checks, Failure> {
@@ -121,11 +131,16 @@ pub(super) fn check_written(
     );
     let ((robustness, robustness_s), (pour, pour_s)) = (robustness?, pour?);
     spin.finish_and_clear();
+    let t = Instant::now();
+    let up = designed.found.best.params.up;
+    let statics = written_statics(working, &[up.x, up.y, up.z], options, "statics")?;
     Ok(Checks {
         robustness,
         pour,
         robustness_s,
         pour_s,
+        statics,
+        statics_s: t.elapsed().as_secs_f64(),
     })
 }
 

@@ -9,7 +9,8 @@
 //! given (vertex i of the deformed shape should land on it). For an orientation d the
 //! suspension set Ψ is the band of target vertices within ε·D of the top along d
 //! (D = bounding-box diagonal), held at their target positions, and the fill level
-//! h₀ = max over Ψ of x̂·d is the top of that rim.
+//! h₀ = max over Ψ of x̂·d is the top of that rim, raised by the fill head H
+//! ([`Physical::fill_head_m`]) when the pour stands in a funnel or standpipe.
 
 use nalgebra::{Point2, Unit, Vector2, Vector3};
 
@@ -76,6 +77,9 @@ pub struct Physical {
     /// Bending stiffness of the fabric ([`crate::physics::bending`], N·m; off by
     /// default), frozen at the target's sewn mesh.
     pub bending: BendingStiffness,
+    /// Fill head H: the liquid surface stands H above the top of the suspension set
+    /// (a funnel or standpipe), m, ≥ 0; 0 by default.
+    pub fill_head_m: f64,
 }
 
 impl Default for Physical {
@@ -86,6 +90,7 @@ impl Default for Physical {
             epsilon_rel: 0.02,
             membrane: MembraneModel::default(),
             bending: BendingStiffness::Off,
+            fill_head_m: 0.0,
         }
     }
 }
@@ -314,7 +319,8 @@ impl Problem {
             density: self.physical.density,
             gravity: STANDARD_GRAVITY,
             up: params.up.into_inner(),
-            fill_level: self.target.positions[rim].coords.dot(&params.up),
+            fill_level: self.target.positions[rim].coords.dot(&params.up)
+                + self.physical.fill_head_m,
         }))?;
         for (t, &l) in self.strings.iter().zip(&params.rest_lengths) {
             model.add_string(StringSupport {

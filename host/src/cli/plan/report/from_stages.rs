@@ -97,6 +97,8 @@ impl Report {
                 .map(|s| supports_out(s, settled, sewn, &sewn_bvh)),
             robustness: checks.robustness,
             pour: checks.pour,
+            statics: checks.statics,
+            fill_head_choice: designed.fill_head.clone(),
             warnings: Vec::new(),
             files: Vec::new(),
             seconds,
