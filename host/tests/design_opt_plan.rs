@@ -135,7 +135,7 @@ fn plan_reports_the_issue_fields_and_writes_the_design() {
     );
     assert_eq!(
         v["physics"],
-        serde_json::json!({"membrane": "tension_field", "bending": "off", "bending_stiffness_n_m": 0.0})
+        serde_json::json!({"membrane": "tension_field", "bending": "off", "bending_stiffness_n_m": 0.0, "fill_head_m": 0.0})
     );
     // The robustness check of the written design: ±2 % density and a 1 % lower
     // fill, each solved from the design's equilibrium with finite figures.
