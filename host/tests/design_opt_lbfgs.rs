@@ -6,7 +6,7 @@
 
 mod design_support;
 
-use design_support::egg_in_four_panels;
+use design_support::{egg_in_four_panels, egg_in_panels};
 use formwork::design::optimize::{optimize, OptimizeOptions, StopReason};
 use nalgebra::{Unit, Vector3};
 
@@ -22,7 +22,9 @@ fn options() -> OptimizeOptions {
 
 #[test]
 fn objective_decreases_and_shape_improves_deterministically() {
-    let design = egg_in_four_panels(true);
+    // Five panels: the count whose first steps from this tilted start cross the
+    // suspension band's edge (in four the optimizer's path stays clear of it).
+    let design = egg_in_panels(true, 5);
     let up = Unit::new_normalize(Vector3::new(0.1, -0.05, 1.0));
     let a = optimize(&design, up, &options()).expect("optimize");
     eprintln!(

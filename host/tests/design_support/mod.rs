@@ -14,6 +14,11 @@ use formwork::solve::NewtonParams;
 /// An icosphere of radius 0.1 m stretched 1.2× along z (and, when `lopsided`, bulging
 /// on its +x side by the factor 1 + 2x), cut into four panels.
 pub fn egg_in_four_panels(lopsided: bool) -> Design {
+    egg_in_panels(lopsided, 4)
+}
+
+/// The egg of [`egg_in_four_panels`] cut into `count` panels.
+pub fn egg_in_panels(lopsided: bool, count: usize) -> Design {
     let mut mesh = primitives::icosphere(0.1, 2);
     for p in &mut mesh.positions {
         if lopsided && p.x > 0.0 {
@@ -22,7 +27,7 @@ pub fn egg_in_four_panels(lopsided: bool) -> Design {
         p.z *= 1.2;
     }
     let mut params = PanelParams::default();
-    params.vsa.target = Target::Count(4);
+    params.vsa.target = Target::Count(count);
     make_panels(&mesh, &params).expect("panels").0
 }
 
