@@ -149,3 +149,41 @@ fn a_slice_of_the_corpus_plans_and_writes_consistent_files() {
     });
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
+
+/// The coarse tray (corpus 41: a box with a pocket from the top) has a panel whose
+/// boundary runs into a concave corner and back, so its flattened outline touches
+/// itself from the start; the outline check must not hold that panel, or every
+/// optimizer step and compensation pass is refused and the naive panels are written.
+#[test]
+fn a_panel_whose_outline_starts_touching_itself_does_not_stop_the_optimizer() {
+    let dir = tempfile::tempdir().unwrap();
+    let tray = shape(1, 41, Quality::coarse()).unwrap();
+    let entries = write(&[tray], dir.path()).unwrap();
+    let o = plan_small(
+        &dir.path().join(&entries[0].file),
+        &dir.path().join("out"),
+        &[],
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let (naive, optimized) = (
+        v["deviation"]["naive"]["max_rel_diag"].as_f64().unwrap(),
+        v["deviation"]["optimized"]["max_rel_diag"]
+            .as_f64()
+            .unwrap(),
+    );
+    eprintln!(
+        "tray: {} iterations ({}), {} compensation passes kept, max deviation {:.2} % → {:.2} %",
+        v["iterations"],
+        v["stop"],
+        v["compensation"]["accepted"],
+        100.0 * naive,
+        100.0 * optimized
+    );
+    assert!(
+        v["iterations"].as_u64().unwrap() > 0,
+        "stopped with {}",
+        v["stop"]
+    );
+    assert!(optimized < naive, "{optimized} not below the naive {naive}");
+}

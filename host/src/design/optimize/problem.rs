@@ -130,6 +130,12 @@ pub struct Problem {
     /// Each panel's boundary loop, counter-clockwise, as indices into
     /// [`Params::panel`] (empty for a panel that is not a disk).
     pub boundaries: Vec<Vec<usize>>,
+    /// Per panel, whether [`Problem::outlines_simple`] holds its outline: true
+    /// unless the outline is already not simple in the design the problem was
+    /// built from (a slit into a concave corner of a flat-faced part, whose two
+    /// sides flatten onto each other, touches itself from the start; holding it
+    /// would refuse every step that moves that panel).
+    pub outline_held: Vec<bool>,
     strings: Vec<StringTemplate>,
     cables: Vec<CableTemplate>,
     /// Planes at offset 0.
@@ -156,13 +162,18 @@ impl Problem {
             .map(|(p, t)| design.panels[p].triangles[t].map(|k| layout.index(p, k)))
             .collect();
         let seams = layout.seams(design);
-        let boundaries = (design.panels.iter().enumerate())
+        let boundaries: Vec<Vec<usize>> = (design.panels.iter().enumerate())
             .map(|(p, panel)| {
                 crate::panels::remesh::boundary_loop(panel).map_or_else(
                     |_| Vec::new(),
                     |l| l.into_iter().map(|k| layout.index(p, k)).collect(),
                 )
             })
+            .collect();
+        let start = layout.coordinates(design);
+        let outline_held = boundaries
+            .iter()
+            .map(|b| outline_simple(b, &start))
             .collect();
         let strings = design
             .supports
@@ -203,6 +214,7 @@ impl Problem {
             face_rest,
             seams,
             boundaries,
+            outline_held,
             strings,
             cables,
             planes,
@@ -364,11 +376,14 @@ impl Problem {
     /// polygon: no triangle flips (see [`Problem::worst_aspect`]) and yet two far
     /// parts of a panel can come to overlap in the plane, a pattern that cannot be
     /// cut from one piece of fabric.
+    /// Panels whose outline is not simple in the starting design are not held
+    /// ([`Problem::outline_held`]).
     pub fn outlines_simple(&self, params: &Params) -> bool {
-        self.boundaries.iter().filter(|b| !b.is_empty()).all(|b| {
-            let poly: Vec<Vector2<f64>> = b.iter().map(|&k| params.panel[k].coords).collect();
-            crate::panels::metrics::is_simple_ccw_polygon(&poly)
-        })
+        self.boundaries
+            .iter()
+            .zip(&self.outline_held)
+            .filter(|(b, held)| **held && !b.is_empty())
+            .all(|(b, _)| outline_simple(b, &params.panel))
     }
 
     /// Largest aspect ratio ([`aspect`], 1 for equilateral)
@@ -376,6 +391,13 @@ impl Problem {
     pub fn worst_aspect(&self, params: &Params) -> f64 {
         self.rest(params).iter().map(aspect).fold(1.0, f64::max)
     }
+}
+
+/// Whether the loop `b` of panel coordinates `panel` is a simple counter-clockwise
+/// polygon.
+fn outline_simple(b: &[usize], panel: &[Point2<f64>]) -> bool {
+    let poly: Vec<Vector2<f64>> = b.iter().map(|&k| panel[k].coords).collect();
+    crate::panels::metrics::is_simple_ccw_polygon(&poly)
 }
 
 /// Aspect ratio of a 2-D triangle ([`crate::panels::metrics::aspect_ratio`]: 1 for
