@@ -325,8 +325,11 @@ pub fn summary(rows: &[Row]) -> String {
             .join(", "),
     );
     s.push_str(".\n\n| family | shapes | exit 0 | max % (median, worst) | mean % (median) | wall s (median, worst) | CPU s (median, worst) |\n|---|---|---|---|---|---|---|\n");
-    let mut families: Vec<&str> = rows.iter().map(|r| r.family.as_str()).collect();
-    families.dedup();
+    let families: Vec<&str> = crate::Family::ALL
+        .iter()
+        .map(|f| f.name())
+        .filter(|f| rows.iter().any(|r| r.family == *f))
+        .collect();
     let quant = |mut v: Vec<f64>| -> (Option<f64>, Option<f64>) {
         v.sort_by(f64::total_cmp);
         (v.get(v.len() / 2).copied(), v.last().copied())
@@ -360,6 +363,32 @@ pub fn summary(rows: &[Row]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_summary_has_one_line_per_family_in_corpus_order() {
+        let row = |family: &str, exit: Option<i32>, max: f64| Row {
+            family: family.into(),
+            exit,
+            max_rel_diag: Some(max),
+            ..Row::default()
+        };
+        let rows = [
+            row("handle", Some(0), 0.04),
+            row("blob", Some(0), 0.03),
+            row("handle", None, 0.0),
+            row("blob", Some(4), 0.05),
+        ];
+        let s = summary(&rows);
+        assert!(
+            s.starts_with("4 shapes planned: 2 exit 0, 1 exit 4, 1 timeout."),
+            "{s}"
+        );
+        let lines: Vec<&str> = s.lines().filter(|l| l.starts_with("| ")).skip(1).collect();
+        assert_eq!(lines.len(), 3, "{s}");
+        assert!(lines[0].starts_with("| blob | 2 | 1 | 5.00, 5.00 |"), "{s}");
+        assert!(lines[1].starts_with("| handle | 2 | 1 |"), "{s}");
+        assert!(lines[2].starts_with("| all | 4 | 2 |"), "{s}");
+    }
 
     #[test]
     fn a_row_reads_the_plan_json_and_the_error_line() {
