@@ -19,10 +19,20 @@ use std::path::PathBuf;
 pub struct Args {
     #[command(flatten)]
     pub intake: IntakeArgs,
-    /// Number of panels requested (raised when a panel would not flatten).
+    /// Number of panels (more only where that many cannot all be disks that
+    /// flatten without a flipped triangle or an overlapping outline; the report
+    /// says why).
     #[arg(long, value_name = "N", default_value_t = 8,
           value_parser = clap::value_parser!(u32).range(1..=500))]
     pub panels: u32,
+    /// Panel study: the plan's design stages run again at each of these counts
+    /// (comma-separated, e.g. 4,6,8,12,16), and per count the panels, seams,
+    /// total seam length, deviation and wrinkle-prone area of the design a plan
+    /// with that `--panels` writes (`panel_study` in --json). The plan itself
+    /// is still made at `--panels`.
+    #[arg(long, value_name = "N,M,…", value_delimiter = ',',
+          value_parser = clap::value_parser!(u32).range(1..=500))]
+    pub panel_study: Vec<u32>,
     /// Output directory, created if missing (default: a folder named after the
     /// model in the current directory, `./bean/` for the built-in one).
     #[arg(long, value_name = "DIR")]

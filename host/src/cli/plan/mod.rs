@@ -13,6 +13,7 @@ mod checks;
 mod outputs;
 mod report;
 mod stages;
+mod study;
 mod written;
 
 pub use args::Args;
@@ -41,6 +42,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
     let (working, working_s) = timed(|| Ok(args.intake.working(&loaded)?.mesh))?;
     let ((panelled, panel_report), panels_s) = timed(|| panels(args, &working, file))?;
     let mut options = args.optimize_options(working.diag());
+    let (study, study_s) = timed(|| study::panel_study(args, &working, &options, file))?;
     let ((sewn, map), orientation_s) = timed(|| stability_map(&panelled, &options, file))?;
     let (fill_head, head_s) = timed(|| choose_head(args, &sewn, &map, &mut options, file))?;
     let (found, optimization_s) =
@@ -58,6 +60,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
     let checks = check_written(args, &working, &designed, &written, &options)?;
 
     let seconds = Seconds {
+        panel_study: 0.0,
         load: load_s,
         working_mesh: working_s,
         panels: panels_s,
@@ -75,6 +78,8 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
     let mut report = Report::new(
         file, &working, &options, &designed, &written, checks, seconds,
     );
+    report.seconds.panel_study = study_s;
+    report.panel_study = (!args.panel_study.is_empty()).then_some(study);
     report.warnings = warnings(
         &report,
         &designed.sewn,

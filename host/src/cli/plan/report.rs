@@ -287,6 +287,8 @@ impl PanelCountOut {
 
 #[derive(Serialize)]
 pub(super) struct Seconds {
+    /// The panel study's stages at every count (`--panel-study`).
+    pub panel_study: f64,
     pub load: f64,
     pub working_mesh: f64,
     pub panels: f64,
@@ -364,6 +366,9 @@ pub(super) struct Report {
     pub statics: StaticsFigures,
     /// The heads `--max-fill-head` tried and the one it took (null without it).
     pub fill_head_choice: Option<formwork::design::statics::HeadChoice>,
+    /// `--panel-study`: per count, the figures of the design a plan with that
+    /// `--panels` writes (null without the study).
+    pub panel_study: Option<Vec<super::study::StudyRow>>,
     pub warnings: Vec<String>,
     pub files: Vec<String>,
     pub seconds: Seconds,

@@ -99,6 +99,7 @@ impl Report {
             pour: checks.pour,
             statics: checks.statics,
             fill_head_choice: designed.fill_head.clone(),
+            panel_study: None,
             warnings: Vec::new(),
             files: Vec::new(),
             seconds,

@@ -1,0 +1,89 @@
+//! `formwork plan --panel-study` through the real binary: each row is the
+//! design a plain plan at that `--panels` writes.
+
+use formwork::mesh::primitives;
+use formwork::mesh::write::{encode, Encoding};
+use serde_json::Value;
+use std::path::Path;
+use std::process::Command;
+
+/// `formwork plan MODEL --json` on a small budget with `extra` flags.
+fn plan(model: &Path, out: &Path, extra: &[&str]) -> Value {
+    let o = Command::new(env!("CARGO_BIN_EXE_formwork"))
+        .arg("plan")
+        .arg(model)
+        .args([
+            "--no-supports",
+            "--starts",
+            "1",
+            "--rescue-starts",
+            "0",
+            "--iterations",
+            "3",
+            "--resolution",
+            "500",
+            "--pour-steps",
+            "0",
+            "--robustness-density",
+            "0",
+            "--robustness-level",
+            "0",
+            "--json",
+            "--out",
+        ])
+        .arg(out)
+        .args(extra)
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "stderr: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    serde_json::from_slice(&o.stdout).expect("one JSON object")
+}
+
+#[test]
+fn each_study_row_is_the_plain_plan_at_its_count() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = dir.path().join("egg.obj");
+    let mut egg = primitives::icosphere(0.15, 3);
+    for p in &mut egg.positions {
+        p.z *= 1.4;
+    }
+    std::fs::write(&model, encode(&egg, Encoding::Obj)).unwrap();
+    let study = plan(
+        &model,
+        &dir.path().join("study"),
+        &["--panels", "4", "--panel-study", "3,6"],
+    );
+    let rows = study["panel_study"].as_array().expect("panel_study rows");
+    assert_eq!(rows.len(), 2);
+    let plain = plan(&model, &dir.path().join("plain"), &["--panels", "6"]);
+    let row = &rows[1];
+    eprintln!("{row}");
+    assert_eq!(row["requested"], 6);
+    assert_eq!(row["panels"], plain["panels"]);
+    assert_eq!(row["panels"], 6);
+    assert_eq!(row["seams"], plain["seams"]["count"]);
+    assert_eq!(row["seam_length_m"], plain["seams"]["total_length_m"]);
+    assert_eq!(
+        row["max_fairness_error_m"],
+        plain["seams"]["max_fairness_error_m"]
+    );
+    assert_eq!(row["deviation"], plain["deviation"]["final"]);
+    assert_eq!(row["wrinkle_area_fraction"], plain["wrinkle_area_fraction"]);
+    // The plan itself is still made at --panels.
+    assert_eq!(study["panels"], 4);
+    assert_eq!(rows[0]["requested"], 3);
+    assert!(rows[0]["seam_length_m"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn a_study_count_out_of_range_is_a_usage_error() {
+    let o = Command::new(env!("CARGO_BIN_EXE_formwork"))
+        .args(["plan", "--panel-study", "4,0", "x.obj"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+}
