@@ -243,18 +243,21 @@ impl Hil {
     }
 
     /// `formwork rig apply PLAN …` in the background (stdout discarded, stderr piped),
-    /// returned once unit `unit` moves.
-    pub fn apply_until_moving(&self, unit: u8) -> Child {
+    /// returned once every unit `1..=last` moves (each waited for on the event log: the
+    /// host writes targets as each device gets there, in no fixed order).
+    pub fn apply_until_moving(&self, last: u8) -> Child {
         let host = self
             .command("apply", &[self.plan_arg()])
             .stdout(Stdio::null())
             .stderr(Stdio::piped())
             .spawn()
             .expect("start formwork rig apply");
-        let moving = self.sim.wait_event(Duration::from_secs(60), |e| {
-            crate::is_state(e, unit, "Moving")
-        });
-        assert!(moving.is_some(), "unit {unit} started moving");
+        for unit in 1..=last {
+            let moving = self.sim.wait_event(Duration::from_secs(60), |e| {
+                crate::is_state(e, unit, "Moving")
+            });
+            assert!(moving.is_some(), "unit {unit} started moving");
+        }
         host
     }
 

@@ -20,7 +20,6 @@ fn slow_ring(watchdog_s: f64) -> Hil {
 #[test]
 fn killing_the_host_mid_move_stops_the_firmware_within_its_watchdog() {
     let hil = slow_ring(0.3);
-    // Targets are written in unit order: once unit 4 moves, all do.
     let mut host = hil.apply_until_moving(4);
     host.kill().unwrap();
     host.wait().unwrap();
