@@ -376,14 +376,24 @@ impl Problem {
     /// polygon: no triangle flips (see [`Problem::worst_aspect`]) and yet two far
     /// parts of a panel can come to overlap in the plane, a pattern that cannot be
     /// cut from one piece of fabric.
-    /// Panels whose outline is not simple in the starting design are not held
-    /// ([`Problem::outline_held`]).
+    /// A panel whose outline is not simple in the starting design
+    /// ([`Problem::outline_held`]) may keep touching itself but not cross: its
+    /// outline must still pass the cutting pattern's own test
+    /// ([`crate::export::polygon::is_simple`] after merging coincident points).
     pub fn outlines_simple(&self, params: &Params) -> bool {
         self.boundaries
             .iter()
             .zip(&self.outline_held)
-            .filter(|(b, held)| **held && !b.is_empty())
-            .all(|(b, _)| outline_simple(b, &params.panel))
+            .filter(|(b, _)| !b.is_empty())
+            .all(|(b, held)| {
+                if *held {
+                    return outline_simple(b, &params.panel);
+                }
+                let poly: Vec<Point2<f64>> = b.iter().map(|&k| params.panel[k]).collect();
+                let scale = poly.iter().map(|p| p.coords.amax()).fold(0.0, f64::max);
+                let merged = crate::export::outline::dedup_loop(&poly, 1e-12 * scale);
+                merged.len() >= 3 && crate::export::polygon::is_simple(&merged)
+            })
     }
 
     /// Largest aspect ratio ([`aspect`], 1 for equilateral)
