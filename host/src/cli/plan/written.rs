@@ -1,5 +1,4 @@
-//! The stages `formwork plan` runs on the design it writes: seam fairing and
-//! equalization
+//! The stages `formwork plan` runs on the design it writes: seam equalization
 //! (or the seams measured as optimized: the walk-back's fallback, or where
 //! equalization fails) and the solve of the
 //! equalized design, the robustness and pour checks, and the rig plan.
@@ -17,7 +16,7 @@ use formwork::export::plan::{build_plan, PlanBuildError, PlanParams, PlanSource}
 use formwork::mesh::TriMesh;
 use formwork::model::Design;
 use formwork::panels::equalize::{equalize_seams, measure_seams, EqualizeParams, EqualizeReport};
-use formwork::panels::fair::{fair_seams, fairness_error, FairParams, FairReport};
+use formwork::panels::fair::{fairness_error, FairReport};
 use formwork::physics::Model;
 use formwork::physics::StaticsFigures;
 use formwork::solve::{Method, NewtonParams, Solver};
@@ -29,8 +28,8 @@ pub(super) struct Written {
     /// The last design before equalization with its seams equalized (or, with
     /// `seams_fallback`, as optimized).
     pub design: Design,
-    /// What seam fairing did before equalization (nothing moved with
-    /// `seams_fallback`).
+    /// The written design's seam fairness before equalization (measured:
+    /// nothing is moved by fairing here).
     pub fairing: FairReport,
     /// What equalization did (nothing moved with `seams_fallback`).
     pub equalization: EqualizeReport,
@@ -60,17 +59,20 @@ pub(super) fn equalize_and_settle(
     // with the seams as optimized) holds for the design it checked: the one
     // written without supports.
     let seams_fallback = designed.supported.is_none() && best.walk_back.seams_fallback;
-    let (fairing, (equalization, equalize_failed)) = if seams_fallback {
-        let error = fairness_error(&design);
-        let kept = FairReport {
-            max_error_before_m: error,
-            max_error_after_m: error,
-            ..FairReport::default()
-        };
-        (kept, (measure_seams(&design), None))
+    // Fairing moves sew-line vertices after the last optimization, and nothing
+    // re-optimizes after it: on curved models its moves changed the predicted
+    // shape by more than the deviation the optimizer had reached, so the
+    // written design's seams are measured, not faired.
+    let error = fairness_error(&design);
+    let fairing = FairReport {
+        max_error_before_m: error,
+        max_error_after_m: error,
+        ..FairReport::default()
+    };
+    let (equalization, equalize_failed) = if seams_fallback {
+        (measure_seams(&design), None)
     } else {
-        let fairing = fair_seams(&mut design, &FairParams::default());
-        (fairing, equalize_or_keep(&mut design))
+        equalize_or_keep(&mut design)
     };
     let settled = settle(&design, best.params.up, last_predicted, options).map_err(|e| {
         let exit = match e {
