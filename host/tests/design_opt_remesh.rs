@@ -6,7 +6,7 @@
 
 mod design_support;
 
-use design_support::sheared_egg;
+use design_support::{egg_in_panels, shear_panel_0, sheared_egg};
 use formwork::design::optimize::problem::aspect;
 use formwork::design::optimize::{optimize, OptimizeOptions, Optimized};
 use formwork::model::Design;
@@ -127,7 +127,8 @@ fn sheared_panel_is_remeshed_and_the_optimization_goes_on() {
 /// still says a remesh was tried.
 #[test]
 fn a_remeshed_leg_that_ends_worse_returns_the_design_before_it() {
-    let design = sheared_egg(4.0);
+    // Five panels: in four the remesh's first step already moves the shape closer.
+    let design = shear_panel_0(egg_in_panels(true, 5), 4.0);
     let full = run(&design, 2);
     // Accepted iterations before the first remesh (no compensation passes: the
     // history starts with the start alone).

@@ -116,7 +116,7 @@ fn one_pass_assembles_the_exact_and_the_projected_hessian() {
 /// iteration (its tries of the exact Hessian fail the Cholesky).
 #[test]
 fn optimizer_solves_of_a_compressed_membrane_reuse_their_factorization() {
-    let design = naive_egg(3, 6);
+    let design = naive_egg(2, 6);
     let problem = Problem::new(&design, Physical::default(), Weights::default());
     let up = Unit::new_normalize(Vector3::z());
     let params = problem.params_of(&design, up);

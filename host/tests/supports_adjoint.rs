@@ -5,7 +5,7 @@
 
 mod design_support;
 
-use design_support::{assert_agrees, central_difference, egg_in_four_panels, newton};
+use design_support::{assert_agrees, central_difference, egg_in_panels, newton};
 use formwork::design::objective::Weights;
 use formwork::design::optimize::evaluate::Evaluator;
 use formwork::design::optimize::{Physical, Problem};
@@ -13,10 +13,10 @@ use formwork::model::{CableSupport, Design, PlaneSupport};
 use formwork::physics::assembly::Assembler;
 use nalgebra::{Point3, Unit, Vector3};
 
-/// An egg in four panels hung from a tilted top band, with a cable cinched 15 %
+/// An egg in six panels hung from a tilted top band, with a cable cinched 15 %
 /// around its waist and a plate 22 mm above its bottom (the naive panels lift it about 18 mm).
 fn design() -> (Design, Unit<Vector3<f64>>) {
-    let mut design = egg_in_four_panels(false);
+    let mut design = egg_in_panels(false, 6);
     let x = &design.mesh.positions;
     let mut waist: Vec<usize> = (0..x.len()).filter(|&v| x[v][2].abs() < 1e-9).collect();
     waist.sort_by(|&a, &b| x[a][1].atan2(x[a][0]).total_cmp(&x[b][1].atan2(x[b][0])));

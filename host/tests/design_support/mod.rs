@@ -35,7 +35,11 @@ pub fn egg_in_panels(lopsided: bool, count: usize) -> Design {
 /// its centroid (k = 4: worst aspect ratio 39.4, so an optimizer at the default
 /// limit of 40 may go to 1.25 × that, 49, and remeshes on the way).
 pub fn sheared_egg(k: f64) -> Design {
-    let mut design = egg_in_four_panels(true);
+    shear_panel_0(egg_in_four_panels(true), k)
+}
+
+/// `design` with panel 0's flat coordinates sheared by x += k·y about its centroid.
+pub fn shear_panel_0(mut design: Design, k: f64) -> Design {
     let panel = &mut design.panels[0];
     let n = panel.vertices_2d.len() as f64;
     let cy = panel.vertices_2d.iter().map(|q| q[1]).sum::<f64>() / n;
