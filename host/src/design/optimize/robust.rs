@@ -74,8 +74,25 @@ use super::OptimizeOptions;
 use crate::design::robustness::{self, Robustness, RobustnessError, RobustnessOptions};
 use crate::mesh::{Bvh, TriMesh};
 use crate::physics::Model;
-use crate::solve::{Equilibrium, NewtonParams, Solver};
+use crate::solve::{Equilibrium, NewtonParams, SolveError, Solver};
 use written::written_check;
+
+/// Why the robustness check of a walk-back candidate could not run (the
+/// candidate's verdict is then unknown: the private module `selection`).
+#[derive(Debug, thiserror::Error)]
+pub enum CheckError {
+    /// The candidate's solver could not be set up (its Hessian pattern).
+    #[error(transparent)]
+    Solver(#[from] SolveError),
+    /// The check refused the candidate ([`RobustnessError`]: no fill, not an
+    /// equilibrium).
+    #[error(transparent)]
+    Robustness(#[from] RobustnessError),
+    /// The check of the candidate as `formwork plan` writes it (seams
+    /// equalized and solved again) failed; the message names the step.
+    #[error("{0}")]
+    Written(String),
+}
 
 /// An accepted iterate kept for the walk-back.
 #[derive(Clone, Debug)]
@@ -202,18 +219,18 @@ pub(super) fn walk_back(
         let r = match (seams, &options.equalize) {
             (Seams::Equalized, Some(params)) => {
                 written_check(design, problem, p, params, &robust, options)
+                    .map_err(CheckError::Written)
             }
             _ => Solver::new(&p.model)
-                .map_err(|e| e.to_string())
+                .map_err(CheckError::from)
                 .and_then(|mut solver| {
-                    staged_check(
+                    Ok(staged_check(
                         &p.model,
                         &p.equilibrium,
                         &mut solver,
                         &options.newton,
                         &robust,
-                    )
-                    .map_err(|e| e.to_string())
+                    )?)
                 }),
         };
         tracing::debug!(
@@ -226,7 +243,7 @@ pub(super) fn walk_back(
         );
         r
     };
-    let verdict = |r: &Result<Robustness, String>| match r {
+    let verdict = |r: &Result<Robustness, CheckError>| match r {
         Ok(r) if r.near_fold => Verdict::Flagged,
         Ok(_) => Verdict::Passes,
         Err(_) => Verdict::Unknown,
@@ -241,12 +258,12 @@ pub(super) fn walk_back(
     };
     let seams_fallback = chosen.passes && chosen.seams != written;
     let equalized_check = seams_fallback
-        .then(|| chosen.check_of(chosen.index, Seams::Equalized).cloned())
+        .then(|| chosen.check_of(chosen.index, Seams::Equalized))
         .flatten()
-        .and_then(Result::ok);
-    let (robustness, error) = match chosen.check_of(chosen.index, chosen.seams).cloned() {
-        Some(Ok(r)) => (Some(r), None),
-        Some(Err(e)) => (None, Some(e)),
+        .and_then(|r| r.as_ref().ok().cloned());
+    let (robustness, error) = match chosen.check_of(chosen.index, chosen.seams) {
+        Some(Ok(r)) => (Some(r.clone()), None),
+        Some(Err(e)) => (None, Some(e.to_string())),
         None => (None, None),
     };
     let seams = robustness.as_ref().map(|_| chosen.seams);
@@ -275,7 +292,7 @@ pub(super) fn walk_back(
         };
         return (done, walk);
     }
-    let last_check = chosen.checks[0].result.clone().ok();
+    let last_check = chosen.checks[0].result.as_ref().ok().cloned();
     let chosen_point = trail
         .remove(trail.len() - chosen.index)
         .expect("candidate i > 0 is the trail's i-th from the back");

@@ -32,7 +32,7 @@
 use nalgebra::{Matrix3, Unit, Vector3};
 
 use super::figures::Deviation;
-use super::{optimize_in_race, OptimizeOptions, Optimized, StopReason};
+use super::{optimize_in_race, OptimizeError, OptimizeOptions, Optimized, StopReason};
 use crate::design::race::Lane;
 use crate::design::sampling::{sample, LocalRun, LocalSearch, SamplingParams};
 use crate::design::stability_map::{MapSample, StabilityMap};
@@ -114,7 +114,14 @@ pub enum SearchError {
         /// Runs tried.
         runs: usize,
         /// The first run's error.
-        first: String,
+        first: OptimizeError,
+    },
+    /// No start was tried: no orientation of the stability map lies above the
+    /// sampling's threshold τ.
+    #[error("no orientation could be simulated ({runs} tried): no start above τ")]
+    NoStart {
+        /// Runs tried (0).
+        runs: usize,
     },
 }
 
@@ -153,7 +160,7 @@ impl Symmetry {
 }
 
 impl LocalSearch for Local<'_> {
-    type Outcome = Result<Optimized, String>;
+    type Outcome = Result<Optimized, OptimizeError>;
 
     fn run(&self, start: &Vector3<f64>, lane: &Lane<'_>) -> LocalRun<Self::Outcome> {
         let up = Unit::new_normalize(*start);
@@ -172,7 +179,7 @@ impl LocalSearch for Local<'_> {
             Err(e) => LocalRun {
                 visited: vec![*start],
                 objective: f64::INFINITY,
-                outcome: Err(e.to_string()),
+                outcome: Err(e),
             },
         }
     }
@@ -269,7 +276,7 @@ pub fn search(
                 Some(&o.walk_back),
                 Some(o.stop),
             ),
-            Err(e) => (start, None, Some(e.clone()), None, None),
+            Err(e) => (start, None, Some(e.to_string()), None, None),
         };
         runs.push(RunSummary {
             start: start.into(),
@@ -291,9 +298,10 @@ pub fn search(
         }
     }
     let Some(mut best) = best else {
-        return Err(SearchError::AllFailed {
-            runs: runs.len(),
-            first: first_error.unwrap_or_else(|| "no start above τ".into()),
+        let runs = runs.len();
+        return Err(match first_error {
+            Some(first) => SearchError::AllFailed { runs, first },
+            None => SearchError::NoStart { runs },
         });
     };
     let s = map.at(&best.params.up).clone();
