@@ -10,12 +10,10 @@
 #![forbid(unsafe_code)]
 
 pub use formwork_atomic as atomic;
-pub mod design;
-pub mod export;
-pub mod mesh;
-pub mod model;
-pub mod panels;
-pub mod physics;
+pub use formwork_design as design;
+pub use formwork_design::{model, panels, supports};
+pub use formwork_export as export;
+pub use formwork_mesh as mesh;
+pub use formwork_physics as physics;
+pub use formwork_physics::solve;
 pub use formwork_rig as rig;
-pub mod solve;
-pub mod supports;

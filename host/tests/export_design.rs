@@ -3,7 +3,7 @@
 
 use formwork::export::from_design::{boundary_loop, pattern_input};
 use formwork::export::pattern::{build_pattern, PatternParams};
-use formwork::export::polygon::{polyline_length, signed_area};
+use formwork::mesh::polygon::{polyline_length, signed_area};
 use formwork::mesh::primitives::icosphere;
 use formwork::panels::{make_panels, PanelParams};
 

@@ -4,8 +4,8 @@
 //! exactly 2a, the degenerate cases that once broke the clean-up walk
 //! ("walk did not return to its start").
 
-use formwork::export::outline::offset_outward;
-use formwork::export::polygon::{contains, distance_to_boundary, is_simple};
+use formwork::mesh::outline::offset_outward;
+use formwork::mesh::polygon::{contains, distance_to_boundary, is_simple};
 use nalgebra::Point2;
 
 const A: f64 = 0.01;

@@ -13,6 +13,7 @@ pub mod progress;
 pub mod rig;
 pub mod simulate;
 pub mod statics;
+pub mod support_args;
 
 /// What every subcommand gets besides its own arguments.
 #[derive(Clone, Copy, Debug)]

@@ -3,13 +3,13 @@
 //! search's settings they make.
 
 use crate::cli::intake_args::IntakeArgs;
+use crate::cli::support_args::SupportArgs;
 use formwork::design::objective::Weights;
 use formwork::design::optimize::{forward_method, OptimizeOptions};
 use formwork::design::race::RaceParams;
 use formwork::design::sampling::SamplingParams;
 use formwork::export::plan::DEFAULT_POUR_RATE_M3_S;
 use formwork::physics::{BendingStiffness, MembraneModel};
-use formwork::supports::SupportArgs;
 use std::path::PathBuf;
 
 /// Compute panels, hanging orientation and optimized panel shapes for a model, and
