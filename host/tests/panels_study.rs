@@ -77,6 +77,14 @@ fn each_study_row_is_the_plain_plan_at_its_count() {
     assert_eq!(study["panels"], 4);
     assert_eq!(rows[0]["requested"], 3);
     assert!(rows[0]["seam_length_m"].as_f64().unwrap() > 0.0);
+    // The report shows the study: its table has a row per count, and the plot
+    // a point per count.
+    let html = std::fs::read_to_string(dir.path().join("study/report.html")).unwrap();
+    let start = html.find("<h2>Panel count</h2>").expect("study section") + 4;
+    let rest = &html[start..];
+    let section = &rest[..rest.find("<h2>").unwrap_or(rest.len())];
+    assert_eq!(section.matches("<tr").count(), 1 + rows.len(), "{section}");
+    assert!(section.contains("<svg class=\"study\""));
 }
 
 #[test]

@@ -9,6 +9,7 @@
 pub mod height;
 pub mod panels;
 pub mod rig;
+pub mod study;
 pub mod viewer;
 
 use super::drawing::{draw_pattern, Primitive, MM_PER_M};
@@ -124,6 +125,8 @@ pub struct ReportInput<'a> {
     pub seams: &'a [SeamLine],
     /// The rig plan, drawn when given.
     pub plan: Option<&'a RigPlan>,
+    /// The panel-count study's rows (empty: none was run).
+    pub panel_study: &'a [study::StudyRow],
 }
 
 const STYLE: &str = "body{font-family:sans-serif;margin:24px;color:#222;max-width:1200px}\
@@ -444,6 +447,10 @@ pub fn report_html(input: &ReportInput) -> String {
         pieces_fragment(&drawings, height)
     );
 
+    s.push_str(&study::study_section(
+        input.panel_study,
+        Some(pattern.pieces.len()),
+    ));
     s.push_str("<h2>Rig</h2>\n");
     match input.plan {
         Some(plan) => {

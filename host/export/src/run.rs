@@ -13,6 +13,7 @@ use super::dxf::pattern_dxf;
 use super::frame::ShapeFrame;
 use super::gltf::{shapes_glb, GltfShape};
 use super::pattern::{build_pattern, PatternError, PatternInput, PatternParams};
+use super::report::study::StudyRow;
 use super::report::viewer::{Field, Per, SeamLine, Which};
 use super::report::{report_html, ColouredShape, Metric, ReportInput, StabilitySample};
 use super::shape::{shape_obj, shape_ply, surface_deviation, ShapeError};
@@ -58,6 +59,8 @@ pub struct ExportInput<'a> {
     /// The design the pattern was made from: the report's 3-D view colours its
     /// panels and draws its seams on the shape with its topology.
     pub design: Option<&'a Design>,
+    /// The panel-count study's rows for the report (empty: none was run).
+    pub panel_study: &'a [StudyRow],
 }
 
 /// Export tunables.
@@ -247,6 +250,7 @@ pub fn render(input: &ExportInput, params: &ExportParams) -> Result<Rendered, Ex
         fields: &fields,
         seams: &seams,
         plan: input.plan,
+        panel_study: input.panel_study,
     });
     files.push(("report.html", html.into_bytes()));
     if let Some(plan) = input.plan {
@@ -378,6 +382,7 @@ mod tests {
             metrics: &[],
             plan: None,
             design: None,
+            panel_study: &[],
         }
     }
 

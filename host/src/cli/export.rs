@@ -140,6 +140,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
             metrics: &metrics,
             plan: None,
             design: Some(&design),
+            panel_study: &[],
         },
         &params,
     )

@@ -42,6 +42,7 @@ fn report_has_every_section_and_no_external_reference() {
             deviation: &dev,
         }),
         frame: ShapeFrame::design(),
+        panel_study: &[],
         fields: &[Field {
             key: "statics".into(),
             label: "unbalanced load".into(),

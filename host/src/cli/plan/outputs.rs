@@ -64,6 +64,7 @@ pub(super) fn render_outputs(
             metrics: &metrics,
             plan: Some(&rig_plan),
             design: Some(design),
+            panel_study: report.panel_study.as_deref().unwrap_or_default(),
         },
         &ExportParams::default(),
     )

@@ -368,7 +368,7 @@ pub(super) struct Report {
     pub fill_head_choice: Option<formwork::design::statics::HeadChoice>,
     /// `--panel-study`: per count, the figures of the design a plan with that
     /// `--panels` writes (null without the study).
-    pub panel_study: Option<Vec<super::study::StudyRow>>,
+    pub panel_study: Option<Vec<formwork::export::report::study::StudyRow>>,
     pub warnings: Vec<String>,
     pub files: Vec<String>,
     pub seconds: Seconds,

@@ -9,35 +9,11 @@ use super::stages::{fill_head, panels, search_orientation, stability_map, suppor
 use super::written::equalize_and_settle;
 use super::Args;
 use crate::cli::exit::Failure;
-use formwork::design::optimize::figures::Deviation;
 use formwork::design::optimize::OptimizeOptions;
+use formwork::export::report::study::StudyRow;
 use formwork::mesh::TriMesh;
 use formwork::panels::SeamSummary;
-use serde::Serialize;
 use std::time::Instant;
-
-/// One count of the study: the design `formwork plan --panels N` writes.
-#[derive(Clone, Debug, Serialize)]
-pub(super) struct StudyRow {
-    /// The count asked for (`--panels`).
-    pub requested: usize,
-    /// Panels of the written design.
-    pub panels: usize,
-    /// Why `panels` differs from `requested` (null when it does not).
-    pub reason: Option<String>,
-    /// Seams of the written design.
-    pub seams: usize,
-    /// Total seam length on the sewn surface, m.
-    pub seam_length_m: f64,
-    /// Largest distance of a sew-line vertex from a smooth curve, m.
-    pub max_fairness_error_m: f64,
-    /// Deviation of the written design's predicted shape from the target.
-    pub deviation: Deviation,
-    /// Wrinkle-prone share of the written design's deformed area (§8.6).
-    pub wrinkle_area_fraction: f64,
-    /// Wall time of the count's stages, s.
-    pub seconds: f64,
-}
 
 /// The design stages of `args` at `count` panels on `working` (the plan's own,
 /// in its order) and the figures of the written design.
