@@ -48,7 +48,7 @@ fn run(file: &str, units: Units, on: BendingStiffness) {
         target_max_rel: Some(0.015),
         ..OptimizeOptions::compensated()
     };
-    let (design, map) = plan_design(&meshes().join(file), units, base.physical.epsilon_rel);
+    let (design, map) = plan_design(&meshes().join(file), units);
     let sampling = SamplingParams {
         max_runs: 1,
         ..SamplingParams::default()

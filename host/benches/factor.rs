@@ -148,7 +148,7 @@ fn main() {
         return;
     }
     let options = OptimizeOptions::compensated();
-    let (design, map) = plan_design(&mesh, Units::Mm, options.physical.epsilon_rel);
+    let (design, map) = plan_design(&mesh, Units::Mm);
     let up = peak_up(&map);
     let problem = Problem::new(&design, options.physical.clone(), options.weights);
     let params = problem.params_of(&design, up);

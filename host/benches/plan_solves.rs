@@ -37,7 +37,7 @@ fn run_case(mesh: &Path, method: Method, exact_below: f64, out: &Path) {
     };
     options.newton.method = method;
     options.newton.exact_below = exact_below;
-    let (design, map) = plan_design(mesh, Units::Mm, options.physical.epsilon_rel);
+    let (design, map) = plan_design(mesh, Units::Mm);
     let up = peak_up(&map);
     let problem = Problem::new(&design, options.physical.clone(), options.weights);
     let params = problem.params_of(&design, up);

@@ -21,7 +21,9 @@ mod support;
 use std::path::PathBuf;
 
 use formwork::design::pour::{pour, Pour, PourOptions};
+use formwork::mesh::intake::Units;
 use formwork::physics::MembraneModel;
+use formwork::plan::PlanOptions;
 use formwork::solve::Solver;
 use support::{plan_models, process_cpu_seconds, settled_plan};
 
@@ -80,12 +82,16 @@ fn main() {
         match plan_models(
             scratch.path(),
             &[
-                ("S.stl", Some("mm")),
-                ("bunny.off", None),
-                ("hand.off", None),
-                ("H_round.stl", Some("mm")),
+                ("S.stl", Units::Mm),
+                ("bunny.off", Units::M),
+                ("hand.off", Units::M),
+                ("H_round.stl", Units::Mm),
             ],
-            &["--no-supports", "--membrane", membrane.name()],
+            &PlanOptions {
+                supports: None,
+                membrane,
+                ..PlanOptions::default()
+            },
         ) {
             Some(d) => d,
             None => return,

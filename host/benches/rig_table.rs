@@ -20,7 +20,9 @@ mod support;
 use std::path::PathBuf;
 
 use formwork::export::plan::{tension_by_fill, PlanParams};
+use formwork::mesh::intake::Units;
 use formwork::physics::MembraneModel;
+use formwork::plan::PlanOptions;
 use formwork::solve::Solver;
 use support::{cold_solve_seconds, plan_models, process_cpu_seconds, settled_plan};
 
@@ -41,8 +43,8 @@ fn main() {
     let dirs = if args.is_empty() {
         match plan_models(
             scratch.path(),
-            &[("S.stl", Some("mm")), ("bunny.off", None)],
-            &[],
+            &[("S.stl", Units::Mm), ("bunny.off", Units::M)],
+            &PlanOptions::default(),
         ) {
             Some(d) => d,
             None => return,

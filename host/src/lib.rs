@@ -3,7 +3,8 @@
 //!
 //! Data flows one way (see docs/architecture.md §1):
 //! `mesh` → `panels` → `physics` → `solve` → `design` → `supports` → `export`, and
-//! `rig` drives the support rig from the exported plan.
+//! `rig` drives the support rig from the exported plan; `plan` runs every stage
+//! of one model's inverse design, as `formwork plan` does.
 //!
 //! All quantities are SI (m, N, Pa, kg, s) unless a name says otherwise.
 
@@ -16,4 +17,5 @@ pub use formwork_export as export;
 pub use formwork_mesh as mesh;
 pub use formwork_physics as physics;
 pub use formwork_physics::solve;
+pub mod plan;
 pub use formwork_rig as rig;

@@ -1,14 +1,17 @@
 //! Helpers shared by the bench binaries: the process's CPU time, the test
-//! meshes' folder, plan's first stages and the orientation they start from,
-//! and the predicted shape a plan wrote.
+//! meshes' folder, whole plans and plan's first stages through the library
+//! ([`formwork::plan`]), the orientation they start from, and the predicted
+//! shape a plan wrote.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use formwork::design::optimize::OptimizeOptions;
 use formwork::design::settle::{settle, Settled};
+use formwork::design::stability_map::StabilityMap;
+use formwork::mesh::intake::{self, LoadOptions, Loaded, Units};
 use formwork::model::Design;
 use formwork::physics::MembraneModel;
+use formwork::plan::{plan, start, PlanOptions, Quiet};
 use nalgebra::{Point3, Unit, Vector3};
 
 /// The numeric fields of /proc/self/stat after the parenthesized command name
@@ -51,14 +54,15 @@ pub fn predicted(dir: &Path) -> Vec<Point3<f64>> {
         .collect()
 }
 
-/// Runs `formwork plan MESH --size 0.5 --json --out ROOT/MESH EXTRA…` on each
-/// of `models` (file in ../shared/meshes, its `--units` if any) and returns the
-/// output folders; None (after a `SKIP`) when a mesh is missing.
+/// Plans each of `models` (file in ../shared/meshes, its units) scaled to
+/// 0.5 m with `options` through [`formwork::plan::plan`], writes its outputs
+/// into ROOT/MESH and returns the output folders; None (after a `SKIP`) when a
+/// mesh is missing.
 #[allow(dead_code)]
 pub fn plan_models(
     root: &Path,
-    models: &[(&str, Option<&str>)],
-    extra: &[&str],
+    models: &[(&str, Units)],
+    options: &PlanOptions,
 ) -> Option<Vec<PathBuf>> {
     let mut dirs = Vec::new();
     for &(file, units) in models {
@@ -68,16 +72,15 @@ pub fn plan_models(
             return None;
         }
         let dir = root.join(file);
-        let mut cmd = Command::new(env!("CARGO_BIN_EXE_formwork"));
-        cmd.arg("plan").arg(&mesh);
-        if let Some(u) = units {
-            cmd.args(["--units", u]);
-        }
-        cmd.args(["--size", "0.5", "--json", "--out"])
-            .arg(&dir)
-            .args(extra);
-        let out = cmd.output().unwrap();
-        assert!(out.status.success(), "plan {file}: {:?}", out.status);
+        let options = PlanOptions {
+            source_units: units,
+            ..options.clone()
+        };
+        let outcome = plan(&load_scaled(&mesh, units), &options, &Quiet)
+            .unwrap_or_else(|e| panic!("plan {file}: {e}"));
+        outcome
+            .write(&dir, &Quiet)
+            .unwrap_or_else(|e| panic!("plan {file}: {e}"));
         dirs.push(dir);
     }
     Some(dirs)
@@ -133,23 +136,9 @@ pub fn meshes() -> PathBuf {
     )
 }
 
-/// `formwork plan`'s first stages on the mesh at `path` in `units`: scaled to
-/// 0.5 m, the default working mesh, 8 panels, and the stability map of the sewn
-/// panels with suspension band `epsilon_rel`.
-#[allow(dead_code)]
-pub fn plan_design(
-    path: &std::path::Path,
-    units: formwork::mesh::intake::Units,
-    epsilon_rel: f64,
-) -> (
-    formwork::model::Design,
-    formwork::design::stability_map::StabilityMap,
-) {
-    use formwork::design::stability_map::{MapParams, StabilityMap};
-    use formwork::mesh::intake::{self, LoadOptions};
-    use formwork::mesh::{remesh, RemeshOptions};
-    use formwork::panels::{make_panels, vsa::Target, PanelParams};
-    let loaded = intake::load(
+/// The mesh at `path` in `units`, scaled so its longest side is 0.5 m.
+fn load_scaled(path: &Path, units: Units) -> Loaded {
+    intake::load(
         path,
         &LoadOptions {
             units,
@@ -157,35 +146,27 @@ pub fn plan_design(
             open_top: false,
         },
     )
-    .unwrap();
-    let working = remesh(&loaded.mesh, &RemeshOptions::default())
-        .unwrap()
-        .mesh;
-    let mut pp = PanelParams::default();
-    pp.vsa.target = Target::Count(8);
-    let (design, _) = make_panels(&working, &pp).unwrap();
-    let map = StabilityMap::compute(
-        &design.mesh.to_trimesh(),
-        &MapParams {
-            epsilon_rel,
-            ..MapParams::default()
-        },
-    )
-    .unwrap();
-    (design, map)
+    .unwrap()
+}
+
+/// `formwork plan`'s first stages ([`formwork::plan::start`], default options)
+/// on the mesh at `path` in `units` scaled to 0.5 m: the naive design in 8
+/// panels and the stability map of its sewn target.
+#[allow(dead_code)]
+pub fn plan_design(path: &Path, units: Units) -> (Design, StabilityMap) {
+    let s = start(&load_scaled(path, units), &PlanOptions::default(), &Quiet).unwrap();
+    (s.design, s.map)
 }
 
 /// The map's highest peak of Φ̂ as an up vector (the orientation plan's first
 /// start hangs from).
 #[allow(dead_code)]
-pub fn peak_up(
-    map: &formwork::design::stability_map::StabilityMap,
-) -> nalgebra::Unit<nalgebra::Vector3<f64>> {
+pub fn peak_up(map: &StabilityMap) -> Unit<Vector3<f64>> {
     let phi_hat = map.phi_hat();
     let peak = map
         .peaks()
         .into_iter()
         .max_by(|&a, &b| phi_hat[a].total_cmp(&phi_hat[b]))
         .unwrap();
-    nalgebra::Unit::new_normalize(map.sphere().directions()[peak])
+    Unit::new_normalize(map.sphere().directions()[peak])
 }

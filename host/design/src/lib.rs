@@ -17,6 +17,7 @@
 //! - [`adjoint`]: the total derivative of solve-then-evaluate (adjoint method).
 //! - [`mod@optimize`]: L-BFGS on panels, orientation and string lengths; the orientation search.
 //! - [`settle`]: the equilibrium and figures of a finished design as it is written.
+//! - [`written`]: its seams equalized (or kept) and settled: the design `formwork plan` writes.
 //! - [`robustness`]: its response to a slightly different plaster density or fill level.
 //! - [`pour`]: the equilibrium it reaches when filled level by level, as a cast is.
 
@@ -40,5 +41,6 @@ pub mod stability;
 pub mod stability_map;
 pub mod statics;
 pub mod supports;
+pub mod written;
 
 pub use optimize::{optimize, OptimizeOptions, Optimized};

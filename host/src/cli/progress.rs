@@ -17,3 +17,22 @@ pub fn spinner(msg: &'static str) -> ProgressBar {
     pb.enable_steady_tick(Duration::from_millis(120));
     pb
 }
+
+/// The stages of a [`formwork::plan`] as spinners: one for each stage while it
+/// runs.
+#[derive(Default)]
+pub struct Spinners(std::sync::Mutex<Vec<ProgressBar>>);
+
+impl formwork::plan::Progress for Spinners {
+    fn begin(&self, stage: formwork::plan::Stage) {
+        let pb = spinner(stage.label());
+        self.0.lock().unwrap_or_else(|e| e.into_inner()).push(pb);
+    }
+
+    fn end(&self, _: formwork::plan::Stage) {
+        let pb = self.0.lock().unwrap_or_else(|e| e.into_inner()).pop();
+        if let Some(pb) = pb {
+            pb.finish_and_clear();
+        }
+    }
+}

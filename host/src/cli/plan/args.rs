@@ -1,15 +1,12 @@
 //! The command line of `formwork plan`: its options, their defaults and units, the
-//! parsers that check their ranges, and the optimizer's and the orientation
-//! search's settings they make.
+//! parsers that check their ranges, and the library's [`PlanOptions`] they make.
 
 use crate::cli::intake_args::IntakeArgs;
 use crate::cli::support_args::SupportArgs;
 use formwork::design::objective::Weights;
-use formwork::design::optimize::{forward_method, OptimizeOptions};
-use formwork::design::race::RaceParams;
-use formwork::design::sampling::SamplingParams;
 use formwork::export::plan::DEFAULT_POUR_RATE_M3_S;
 use formwork::physics::{BendingStiffness, MembraneModel};
+use formwork::plan::{FillHead, PlanOptions, Waypoints};
 use std::path::PathBuf;
 
 /// Compute panels, hanging orientation and optimized panel shapes for a model, and
@@ -217,59 +214,48 @@ impl Args {
         PathBuf::from(".").join(stem)
     }
 
-    /// The optimizer's settings for a working mesh of diagonal `diag_m` (m): the
-    /// compensated defaults with this command line's budgets, physics and
-    /// deviation goal (1.5 % of the diagonal, less when `--max-deviation` asks
-    /// for less).
-    pub(super) fn optimize_options(&self, diag_m: f64) -> OptimizeOptions {
-        let mut options = OptimizeOptions {
-            max_iterations: self.iterations as usize,
-            max_forward_solves: self.forward_solves as usize,
-            max_aspect: self.max_aspect,
-            walk_back: self.walk_back as usize,
-            target_max_rel: Some(
-                self.max_deviation
-                    .map_or(0.015, |m| (m / diag_m).min(0.015)),
-            ),
-            ..OptimizeOptions::compensated()
-        };
+    /// The library's options these flags select (the defaults of
+    /// [`PlanOptions`] without flags).
+    pub(super) fn options(&self) -> PlanOptions {
+        let mut weights = PlanOptions::default().weights;
         for &(term, w) in &self.weights {
-            *term.weight(&mut options.weights) = w;
+            *term.weight(&mut weights) = w;
         }
-        options.weights.deviation_power = self.deviation_power;
-        options.physical.membrane = self.membrane;
-        forward_method(&mut options.newton, self.membrane);
-        options.physical.bending = self.bending;
-        options.physical.fill_head_m = self.fill_head.unwrap_or(0.0);
-        if let Some(r) = options.robustness.as_mut() {
-            r.iteration_cap =
-                (self.walk_back_iterations > 0).then_some(self.walk_back_iterations as usize);
-        }
-        // With supports the written design is the supports' re-optimization of
-        // the optimizer's result, equalized: the walk-back's candidates are never
-        // written equalized as they are, so they are checked as optimized.
-        if !self.supports.no_supports {
-            options.equalize = None;
-        }
-        options
-    }
-
-    /// The orientation search's starts, rescue starts and race (`--race-ratio 0`
-    /// is no race: an infinite ratio).
-    pub(super) fn sampling(&self) -> SamplingParams {
-        SamplingParams {
-            max_runs: self.starts as usize,
-            rescue_runs: self.rescue_starts as usize,
-            skip_twins: !self.run_twins,
-            race: RaceParams {
-                after: self.race_after as usize,
-                ratio: if self.race_ratio == 0.0 {
-                    f64::INFINITY
-                } else {
-                    self.race_ratio
-                },
+        weights.deviation_power = self.deviation_power;
+        PlanOptions {
+            working: self.intake.remesh_options(),
+            source_units: self.intake.units,
+            panels: self.panels as usize,
+            panel_study: self.panel_study.iter().map(|&n| n as usize).collect(),
+            max_deviation_m: self.max_deviation,
+            starts: self.starts as usize,
+            rescue_starts: self.rescue_starts as usize,
+            race_ratio: (self.race_ratio != 0.0).then_some(self.race_ratio),
+            race_after: self.race_after as usize,
+            run_twins: self.run_twins,
+            iterations: self.iterations as usize,
+            forward_solves: self.forward_solves as usize,
+            membrane: self.membrane,
+            bending: self.bending,
+            max_aspect: self.max_aspect,
+            robustness_density: self.robustness_density,
+            robustness_level: self.robustness_level,
+            pour_steps: self.pour_steps as usize,
+            pour_waypoints: match self.pour_waypoint_iterations {
+                None => Waypoints::LawDefault,
+                Some(0) => Waypoints::Full,
+                Some(n) => Waypoints::Capped(n as usize),
             },
-            ..SamplingParams::default()
+            walk_back: self.walk_back as usize,
+            walk_back_iterations: (self.walk_back_iterations > 0)
+                .then_some(self.walk_back_iterations as usize),
+            weights,
+            pour_rate_m3_s: self.pour_rate_l_min * 1e-3 / 60.0,
+            fill_head: match self.max_fill_head {
+                Some(max_m) => FillHead::Choose { max_m },
+                None => FillHead::Given(self.fill_head.unwrap_or(0.0)),
+            },
+            supports: (!self.supports.no_supports).then(|| self.supports.options()),
         }
     }
 }

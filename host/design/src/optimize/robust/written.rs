@@ -6,9 +6,10 @@ use super::staged_check;
 use crate::model::Design;
 use crate::optimize::evaluate::{EvalError, Point};
 use crate::optimize::{OptimizeOptions, Problem};
-use crate::panels::equalize::{equalize_seams, EqualizeParams};
+use crate::panels::equalize::EqualizeParams;
 use crate::robustness::{Case, Robustness, RobustnessOptions};
-use crate::settle::{settle, settle_within, SettleError};
+use crate::settle::SettleError;
+use crate::written::{equalize_and_settle, WrittenError, WrittenSeams};
 use formwork_physics::solve::Solver;
 use formwork_physics::{Hydrostatic, Load};
 
@@ -39,9 +40,9 @@ fn unsettled(cap: usize, residual: f64, fill: &Hydrostatic) -> Robustness {
 
 /// The check of `p` as `formwork plan` writes it: `design` with `p`'s
 /// variables, its seams equalized, solved again from `p`'s equilibrium
-/// ([`settle`]), and checked on a fresh solver, as the written design's own
-/// check is. With the screening cap of `robust` the solve of the equalized
-/// design gets the cap too ([`settle_within`]): one that needs more counts as
+/// ([`equalize_and_settle`], the plan's own step), and checked on a fresh
+/// solver, as the written design's own check is. With the screening cap of
+/// `robust` the solve of the equalized design gets the cap too: one that needs more counts as
 /// flagged ([`unsettled`]), and one that settles within it is exactly plan's.
 pub(super) fn written_check(
     design: &Design,
@@ -54,15 +55,20 @@ pub(super) fn written_check(
     let t = std::time::Instant::now();
     let mut d = design.clone();
     problem.store(&p.params, &mut d, None);
-    equalize_seams(&mut d, equalize).map_err(|e| format!("seam equalization: {e}"))?;
-    let warm = &p.equilibrium.positions;
-    let settled = match robust.iteration_cap {
-        Some(n) => settle_within(&d, p.params.up, warm, options, n),
-        None => settle(&d, p.params.up, warm, options),
-    };
-    let s = match settled {
-        Ok(s) => s,
-        Err(SettleError::Solve(EvalError::NotConverged { residual, .. })) => {
+    let written = equalize_and_settle(
+        d,
+        WrittenSeams::Equalized(equalize),
+        p.params.up,
+        &p.equilibrium.positions,
+        options,
+        robust.iteration_cap,
+    );
+    let s = match written {
+        Ok(w) => w.settled,
+        Err(e @ WrittenError::Equalize(_)) => return Err(e.to_string()),
+        Err(WrittenError::Settle(SettleError::Solve(EvalError::NotConverged {
+            residual, ..
+        }))) => {
             if let (Some(n), Load::Hydrostatic(fill)) = (robust.iteration_cap, &p.model.load) {
                 return Ok(unsettled(n, residual, fill));
             }
@@ -70,7 +76,7 @@ pub(super) fn written_check(
                 "the equalized design did not converge (relative residual {residual:e})"
             ));
         }
-        Err(e) => return Err(format!("the equalized design: {e}")),
+        Err(WrittenError::Settle(e)) => return Err(format!("the equalized design: {e}")),
     };
     tracing::debug!(
         newton_iterations = s.equilibrium.stats.iterations,

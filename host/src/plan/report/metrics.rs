@@ -1,15 +1,15 @@
-//! `formwork plan`'s figures as text: the human summary on stdout and the report's
-//! metric rows, with the lines they share (supports, starts, deviations in mm).
+//! A plan's figures as text: the report's metric rows, and the lines they share
+//! with the command line's summary (supports, starts, twins).
 
 use super::super::checks::{pour_line, robustness_lines, walk_back_line};
-use super::{Report, SupportsOut};
-use formwork::design::optimize::figures::Deviation;
-use formwork::design::optimize::search::{RunSummary, TwinSummary};
-use formwork::design::optimize::StopReason;
-use formwork::export::report::Metric;
-use std::io::Write;
+use super::{PlanReport, SupportsOut};
+use crate::design::optimize::figures::Deviation;
+use crate::design::optimize::search::{RunSummary, TwinSummary};
+use crate::design::optimize::StopReason;
+use crate::export::report::Metric;
 
-fn support_lines(s: &SupportsOut) -> Vec<(String, String)> {
+/// One row per support of the written design: its name and its figures.
+pub fn support_lines(s: &SupportsOut) -> Vec<(String, String)> {
     let mut out = Vec::new();
     for (k, q) in s.figures.strings.iter().enumerate() {
         out.push((
@@ -59,7 +59,7 @@ fn mm(d: &Deviation) -> String {
 
 /// One clause per start of the orientation search: where it began, its final
 /// objective and the deviation it reached (or why it failed).
-fn starts(runs: &[RunSummary]) -> String {
+pub fn starts(runs: &[RunSummary]) -> String {
     runs.iter()
         .map(|run| {
             let [x, y, z] = run.start;
@@ -90,7 +90,7 @@ fn starts(runs: &[RunSummary]) -> String {
 
 /// One clause per start skipped as a symmetric twin: where it is and whose
 /// image it is.
-fn twins(twins: &[TwinSummary]) -> String {
+pub fn twins(twins: &[TwinSummary]) -> String {
     twins
         .iter()
         .map(|t| {
@@ -102,7 +102,7 @@ fn twins(twins: &[TwinSummary]) -> String {
 }
 
 /// The report's metric rows.
-pub(in crate::cli::plan) fn metrics(r: &Report) -> Vec<Metric> {
+pub fn metrics(r: &PlanReport) -> Vec<Metric> {
     let mut out = vec![
         Metric::new(
             "objective",
@@ -149,113 +149,4 @@ pub(in crate::cli::plan) fn metrics(r: &Report) -> Vec<Metric> {
     );
     out.extend(r.pour.as_ref().map(|p| Metric::new("pour", pour_line(p))));
     out
-}
-
-pub(in crate::cli::plan) fn write_human(w: &mut dyn Write, r: &Report) -> std::io::Result<()> {
-    writeln!(
-        w,
-        "{}: {} vertices, {} panels, diagonal {:.3} m",
-        r.file, r.vertices, r.panels, r.diag_m
-    )?;
-    writeln!(
-        w,
-        "orientation   d = ({:+.3}, {:+.3}, {:+.3})  θ {:.1}°  φ {:.1}°  Φ {:+.3}  Φ̂ {}",
-        r.orientation.up[0],
-        r.orientation.up[1],
-        r.orientation.up[2],
-        r.orientation.polar_deg,
-        r.orientation.azimuth_deg,
-        r.stability.phi,
-        r.stability.describe()
-    )?;
-    writeln!(w, "physics       {}", r.physics.describe())?;
-    let dev = |d: &Deviation| {
-        format!(
-            "max {:.2} mm ({:.2} %), mean {:.2} mm ({:.3} %), rms {:.2} mm",
-            d.max_m * 1e3,
-            100.0 * d.max_rel_diag,
-            d.mean_m * 1e3,
-            100.0 * d.mean_rel_diag,
-            d.rms_m * 1e3
-        )
-    };
-    writeln!(w, "naive panels  {}", dev(&r.deviation.naive))?;
-    writeln!(
-        w,
-        "compensated   {} ({} of {} passes kept)",
-        dev(&r.deviation.compensated),
-        r.compensation.accepted,
-        r.compensation.passes.len()
-    )?;
-    writeln!(w, "optimized     {}", dev(&r.deviation.optimized))?;
-    if let Some(line) = walk_back_line(&r.walk_back) {
-        writeln!(w, "robust (opt.) {line}")?;
-    }
-    if let Some(s) = &r.supports {
-        writeln!(w, "unsupported   {}", dev(&s.without))?;
-        writeln!(w, "supported     {}", dev(&s.with_before_equalization))?;
-    }
-    writeln!(w, "written       {}", dev(&r.deviation.final_))?;
-    if let Some(s) = &r.supports {
-        for (k, v) in support_lines(s) {
-            writeln!(w, "{k:<13} {v}")?;
-        }
-    }
-    writeln!(
-        w,
-        "objective     {:.4e} → {:.4e} in {} iterations, {} forward solves ({:?}); written design {:.4e}",
-        r.objective.initial,
-        r.objective.final_,
-        r.iterations,
-        r.forward_solves,
-        r.stop,
-        r.objective.written
-    )?;
-    if r.equalization.fallback {
-        writeln!(
-            w,
-            "seams         mismatch {:.3} mm, left as optimized (equalized, the design lies near a snap-through); wrinkle-prone area {:.1} %",
-            r.seam_mismatch_max_m * 1e3,
-            100.0 * r.wrinkle_area_fraction
-        )?;
-    } else {
-        writeln!(
-        w,
-        "seams         mismatch {:.3} → {:.2e} mm (sew lines moved ≤ {:.3} mm, shape ≤ {:.3} mm); wrinkle-prone area {:.1} %",
-        r.equalization.report.mismatch_before_m * 1e3,
-        r.seam_mismatch_max_m * 1e3,
-        r.equalization.report.max_move_m * 1e3,
-        r.equalization.shape_moved_m * 1e3,
-        100.0 * r.wrinkle_area_fraction
-    )?;
-    }
-    for (k, v) in robustness_lines(&r.robustness) {
-        writeln!(w, "{k:<13} {v}")?;
-    }
-    if let Some(p) = &r.pour {
-        writeln!(w, "pour          {}", pour_line(p))?;
-    }
-    let s = &r.seconds;
-    writeln!(
-        w,
-        "seconds       load {:.2}, panels {:.2}, orientation {:.2}, optimization {:.2}, supports {:.2}, equalization {:.2}, robustness {:.2}, pour {:.2}, outputs {:.2}, write {:.2}, total {:.2}",
-        s.load,
-        s.panels,
-        s.orientation,
-        s.optimization,
-        s.supports,
-        s.equalization,
-        s.robustness,
-        s.pour,
-        s.outputs,
-        s.write,
-        s.total
-    )?;
-    for warning in &r.warnings {
-        writeln!(w, "warning: {warning}")?;
-    }
-    for f in &r.files {
-        writeln!(w, "wrote {f}")?;
-    }
-    Ok(())
 }

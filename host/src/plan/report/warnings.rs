@@ -5,13 +5,13 @@
 //! design's robustness and pour checks.
 
 use super::super::checks::{closer_start_warning, seams_fallback_warning, walk_back_warning};
-use super::{worst_spot, Report};
-use formwork::mesh::TriMesh;
+use super::{worst_spot, PlanReport};
+use crate::mesh::TriMesh;
 
 /// Every warning `r`'s figures call for; `sewn` is the target and `predicted`
 /// (m) the written design's equilibrium, for where the deviation is worst.
-pub(in crate::cli::plan) fn warnings(
-    r: &Report,
+pub fn warnings(
+    r: &PlanReport,
     sewn: &TriMesh,
     predicted: &[nalgebra::Point3<f64>],
 ) -> Vec<String> {

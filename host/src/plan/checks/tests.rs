@@ -9,7 +9,7 @@ fn run(max: f64, objective: f64) -> RunSummary {
         end: [0.0, 0.0, 1.0],
         start_phi_hat: 1.0,
         objective,
-        stop: Some(formwork::design::optimize::StopReason::MaxIterations),
+        stop: Some(crate::design::optimize::StopReason::MaxIterations),
         deviation: Some(Deviation {
             max_rel_diag: max,
             mean_rel_diag: max / 5.0,
@@ -23,8 +23,8 @@ fn run(max: f64, objective: f64) -> RunSummary {
     }
 }
 
-fn checked(near_fold: bool) -> formwork::design::robustness::Robustness {
-    use formwork::design::robustness::{Case, Response, Robustness};
+fn checked(near_fold: bool) -> crate::design::robustness::Robustness {
+    use crate::design::robustness::{Case, Response, Robustness};
     let moved = if near_fold { 0.0058 } else { 0.0004 };
     Robustness {
         cases: vec![Case {
@@ -66,7 +66,7 @@ fn deviation(max_rel: f64, mean_rel: f64) -> Deviation {
 
 #[test]
 fn the_walk_back_is_reported_and_warned_about() {
-    use formwork::design::optimize::robust::Dropped;
+    use crate::design::optimize::robust::Dropped;
     let kept = deviation(0.0352, 0.0068);
     let off = WalkBack::default();
     assert_eq!(
@@ -158,7 +158,7 @@ fn the_walk_back_is_reported_and_warned_about() {
 
 #[test]
 fn the_seams_fallback_is_reported_and_warned_about() {
-    use formwork::design::optimize::robust::Seams;
+    use crate::design::optimize::robust::Seams;
     let kept = WalkBack {
         robustness: Some(checked(false)),
         checked: 4,
@@ -189,7 +189,7 @@ fn the_seams_fallback_is_reported_and_warned_about() {
     );
     let walked = WalkBack {
         walked_back: 2,
-        dropped: Some(formwork::design::optimize::robust::Dropped {
+        dropped: Some(crate::design::optimize::robust::Dropped {
             objective: 1e-3,
             deviation: deviation(0.0334, 0.0068),
             robustness: checked(true),

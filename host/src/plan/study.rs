@@ -1,38 +1,42 @@
-//! `plan --panel-study N,M,…`: the plan's own design stages — panels,
+//! The panel study ([`super::PlanOptions::panel_study`]): the plan's own design stages — panels,
 //! stability map, fill head (`--max-fill-head`), orientation search and
 //! optimization, supports, seam fairing
 //! and equalization and the solve of the written design — run once per panel
 //! count, and the figures of each written design: the trade-off between panel
 //! count (the cost of cutting and sewing) and deviation.
 
+use super::error::PlanError;
+use super::options::PlanOptions;
+use super::progress::Progress;
 use super::stages::{fill_head, panels, search_orientation, stability_map, supports, Designed};
 use super::written::equalize_and_settle;
-use super::Args;
-use crate::cli::exit::Failure;
-use formwork::design::optimize::OptimizeOptions;
-use formwork::export::report::study::StudyRow;
-use formwork::mesh::TriMesh;
-use formwork::panels::SeamSummary;
+use crate::design::optimize::OptimizeOptions;
+use crate::export::report::study::StudyRow;
+use crate::mesh::TriMesh;
+use crate::panels::SeamSummary;
 use std::time::Instant;
 
-/// The design stages of `args` at `count` panels on `working` (the plan's own,
+/// The design stages of `plan` at `count` panels on `working` (the plan's own,
 /// in its order) and the figures of the written design.
 fn row(
-    args: &Args,
-    count: u32,
+    plan: &PlanOptions,
+    count: usize,
     working: &TriMesh,
     options: &OptimizeOptions,
     file: &str,
-) -> Result<StudyRow, Failure> {
+    progress: &dyn Progress,
+) -> Result<StudyRow, PlanError> {
     let t = Instant::now();
-    let mut args = args.clone();
-    args.panels = count;
+    let plan = PlanOptions {
+        panels: count,
+        ..plan.clone()
+    };
     let mut options = options.clone();
-    let (panelled, panel_report) = panels(&args, working, file)?;
-    let (sewn, map) = stability_map(&panelled, &options, file)?;
-    let fill_head = fill_head(&args, &sewn, &map, &mut options, file)?;
-    let found = search_orientation(&args, &panelled, &map, &options, file)?;
-    let supported = supports(&args, &found.best, &options, file)?;
+    let (panelled, panel_report) = panels(&plan, working, file, progress)?;
+    let (sewn, map) = stability_map(&panelled, &options, file, progress)?;
+    let fill_head = fill_head(&plan, &sewn, &map, &mut options, file, progress)?;
+    let found = search_orientation(&plan, &panelled, &map, &options, file, progress)?;
+    let supported = supports(&plan, &found.best, &options, file, progress)?;
     let designed = Designed {
         sewn,
         map,
@@ -41,10 +45,10 @@ fn row(
         panel_report,
         fill_head,
     };
-    let written = equalize_and_settle(&designed, &options)?;
+    let written = equalize_and_settle(&designed, &options, progress)?;
     let seams = SeamSummary::of(&written.design);
     Ok(StudyRow {
-        requested: count as usize,
+        requested: count,
         panels: written.design.panels.len(),
         reason: designed.panel_report.notes.first().cloned(),
         seams: seams.count,
@@ -56,21 +60,22 @@ fn row(
     })
 }
 
-/// The study over `args.panel_study` (empty: none), one row per count in the
+/// The study over `plan.panel_study` (empty: none), one row per count in the
 /// order given.
 pub(super) fn panel_study(
-    args: &Args,
+    plan: &PlanOptions,
     working: &TriMesh,
     options: &OptimizeOptions,
     file: &str,
-) -> Result<Vec<StudyRow>, Failure> {
-    let n = args.panel_study.len();
-    args.panel_study
+    progress: &dyn Progress,
+) -> Result<Vec<StudyRow>, PlanError> {
+    let n = plan.panel_study.len();
+    plan.panel_study
         .iter()
         .enumerate()
         .map(|(i, &count)| {
             tracing::info!("panel study: {count} panels ({}/{n})", i + 1);
-            row(args, count, working, options, file)
+            row(plan, count, working, options, file, progress)
         })
         .collect()
 }

@@ -4,20 +4,20 @@
 
 use super::{
     supports_out, DeviationOut, EqualizationOut, ObjectiveOut, OrientationOut, PanelCountOut,
-    PhysicsOut, Report, Seconds, StabilityOut,
+    PhysicsOut, PlanReport, Seconds, StabilityOut,
 };
-use crate::cli::plan::stages::Designed;
-use crate::cli::plan::written::{Checks, Written};
-use formwork::design::optimize::figures::Deviation;
-use formwork::design::optimize::OptimizeOptions;
-use formwork::design::sphere::to_angles;
-use formwork::mesh::TriMesh;
+use crate::design::optimize::figures::Deviation;
+use crate::design::optimize::OptimizeOptions;
+use crate::design::sphere::to_angles;
+use crate::mesh::TriMesh;
+use crate::plan::stages::Designed;
+use crate::plan::written::{Checks, Written};
 
-impl Report {
+impl PlanReport {
     /// The report of the plan of `file` on the working mesh `working`: the
     /// optimizer's figures from `designed`, every final one from the design as
     /// `written` and its `checks`; `seconds` (s) holds the stages run so far.
-    pub(in crate::cli::plan) fn new(
+    pub(in crate::plan) fn new(
         file: &str,
         working: &TriMesh,
         options: &OptimizeOptions,
@@ -32,7 +32,7 @@ impl Report {
         let (theta, phi) = to_angles(&up);
         let settled = &written.settled;
         let sewn = &designed.sewn;
-        let sewn_bvh = formwork::mesh::Bvh::new(sewn);
+        let sewn_bvh = crate::mesh::Bvh::new(sewn);
         let (_, last_predicted) = designed.last();
         Self {
             file: file.to_string(),
@@ -68,7 +68,7 @@ impl Report {
                 final_: settled.deviation,
             },
             seam_mismatch_max_m: written.equalization.mismatch_after_m,
-            seams: formwork::panels::SeamSummary::of(&written.design),
+            seams: crate::panels::SeamSummary::of(&written.design),
             fairing: written.fairing.clone(),
             equalization: EqualizationOut {
                 report: written.equalization.clone(),

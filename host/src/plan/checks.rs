@@ -2,15 +2,15 @@
 //! warnings of the robustness check and its walk-back, of the pour check, and of a
 //! start that ended closer to the target than the chosen one.
 
-use formwork::design::optimize::figures::Deviation;
-use formwork::design::optimize::robust::WalkBack;
-use formwork::design::optimize::search::RunSummary;
+use crate::design::optimize::figures::Deviation;
+use crate::design::optimize::robust::WalkBack;
+use crate::design::optimize::search::RunSummary;
 
 /// A warning when a start other than the chosen one (the first, best by the
 /// objective) ended with a smaller largest deviation: the objective also weighs
 /// suspension stability, seams and spans, so the user should know the closer
 /// match exists and what it costs.
-pub(super) fn closer_start_warning(runs: &[RunSummary]) -> Option<String> {
+pub fn closer_start_warning(runs: &[RunSummary]) -> Option<String> {
     let chosen = runs.first()?.deviation?;
     let (run, d) = runs[1..]
         .iter()
@@ -40,11 +40,11 @@ pub(super) fn closer_start_warning(runs: &[RunSummary]) -> Option<String> {
 }
 
 /// A case whose capped solve did not settle, as a clause: its move is unknown.
-fn unsettled(c: &formwork::design::robustness::Case) -> String {
+fn unsettled(c: &crate::design::robustness::Case) -> String {
     format!(
         "{} does not settle within {} (it snaps; its move was not solved)",
         c.description,
-        formwork::design::robustness::newton_iterations(
+        crate::design::robustness::newton_iterations(
             c.iteration_cap.unwrap_or(c.newton_iterations)
         )
     )
@@ -52,7 +52,7 @@ fn unsettled(c: &formwork::design::robustness::Case) -> String {
 
 /// The first flagged case of `r` as a clause: what moves the fabric how far
 /// against the linear prediction.
-fn flagged_move(r: &formwork::design::robustness::Robustness) -> String {
+fn flagged_move(r: &crate::design::robustness::Robustness) -> String {
     r.cases
         .iter()
         .find_map(|c| {
@@ -80,7 +80,7 @@ fn flagged_move(r: &formwork::design::robustness::Robustness) -> String {
 }
 
 /// The optimizer's robustness check as one report row (None when it did not run).
-pub(super) fn walk_back_line(w: &WalkBack) -> Option<String> {
+pub fn walk_back_line(w: &WalkBack) -> Option<String> {
     if let Some(e) = &w.error {
         return Some(format!("not checked: {e}"));
     }
@@ -115,7 +115,7 @@ pub(super) fn walk_back_line(w: &WalkBack) -> Option<String> {
 
 /// The warning due when the optimizer had to walk back, or found no iterate
 /// that passes its robustness check.
-pub(super) fn walk_back_warning(w: &WalkBack, optimized: &Deviation) -> Option<String> {
+pub fn walk_back_warning(w: &WalkBack, optimized: &Deviation) -> Option<String> {
     if let Some(e) = &w.error {
         return Some(format!(
             "the robustness check of the optimized design could not run ({e}): whether it lies near a snap-through is unknown"
@@ -151,7 +151,7 @@ pub(super) fn walk_back_warning(w: &WalkBack, optimized: &Deviation) -> Option<S
 /// The warning due when the walk-back's fallback leaves the seams as
 /// optimized ([`WalkBack::seams_fallback`]); `mismatch_m` is the largest seam
 /// mismatch written, m.
-pub(super) fn seams_fallback_warning(w: &WalkBack, mismatch_m: f64) -> String {
+pub fn seams_fallback_warning(w: &WalkBack, mismatch_m: f64) -> String {
     let cause = w
         .equalized_check
         .as_ref()
@@ -165,7 +165,7 @@ pub(super) fn seams_fallback_warning(w: &WalkBack, mismatch_m: f64) -> String {
 
 /// The pour check in one line: where the poured shape ends against the
 /// prediction, and how it misses the target.
-pub(super) fn pour_line(p: &formwork::design::pour::Pour) -> String {
+pub fn pour_line(p: &crate::design::pour::Pour) -> String {
     match &p.poured {
         Some(e) => format!(
             "{} levels: ends {:.2} mm from the prediction at vertex {} ({:.0} % of the height), mean {:.2} mm; deviation max {:.2} %, mean {:.3} %{}",
@@ -183,9 +183,7 @@ pub(super) fn pour_line(p: &formwork::design::pour::Pour) -> String {
 }
 
 /// One row per robustness case: the move, its linear prediction and where.
-pub(super) fn robustness_lines(
-    r: &formwork::design::robustness::Robustness,
-) -> Vec<(String, String)> {
+pub fn robustness_lines(r: &crate::design::robustness::Robustness) -> Vec<(String, String)> {
     r.cases
         .iter()
         .map(|c| {

@@ -1,33 +1,45 @@
-//! The files `formwork plan` writes: design.json, the predicted shape, the
-//! patterns, the report and plan.json, every one rendered in memory first and
-//! then all written together, so a failure of any leaves no new file behind.
+//! The files a plan writes: design.json, the predicted shape, the patterns,
+//! the report and plan.json, every one rendered in memory first and then all
+//! written together, so a failure of any leaves no new file behind.
 
-use super::report::{metrics, Report};
+use super::error::PlanError;
+use super::options::PlanOptions;
+use super::progress::{in_stage, Progress, Stage};
+use super::report::{metrics, PlanReport};
 use super::stages::Designed;
 use super::written::{rig_plan, Written};
-use super::Args;
-use crate::cli::exit::{Exit, Failure};
-use crate::cli::progress::spinner;
-use formwork::design::optimize::OptimizeOptions;
-use formwork::export::from_design::pattern_input;
-use formwork::export::report::stability_samples;
-use formwork::export::run::{
+use crate::design::optimize::OptimizeOptions;
+use crate::export::from_design::pattern_input;
+use crate::export::report::stability_samples;
+use crate::export::run::{
     render, write_rendered, ExportInput, ExportParams, ExportSummary, Predicted, Rendered,
 };
-use formwork::mesh::TriMesh;
+use crate::mesh::TriMesh;
 use std::path::Path;
 
 /// Every output of the written design rendered in memory, design.json first,
 /// with `report`'s figures in the HTML report; the rig plan's partial-fill
 /// solves run here.
 pub(super) fn render_outputs(
-    args: &Args,
-    report: &Report,
+    plan: &PlanOptions,
+    report: &PlanReport,
     designed: &Designed,
     written: &Written,
     options: &OptimizeOptions,
-) -> Result<Rendered, Failure> {
-    let spin = spinner("rendering outputs");
+    progress: &dyn Progress,
+) -> Result<Rendered, PlanError> {
+    in_stage(progress, Stage::Outputs, || {
+        render_in_memory(plan, report, designed, written, options)
+    })
+}
+
+fn render_in_memory(
+    plan: &PlanOptions,
+    report: &PlanReport,
+    designed: &Designed,
+    written: &Written,
+    options: &OptimizeOptions,
+) -> Result<Rendered, PlanError> {
     let name = report
         .file
         .rsplit('/')
@@ -38,7 +50,7 @@ pub(super) fn render_outputs(
     let model = &written.settled.model;
     let predicted = &written.settled.equilibrium.positions;
     let up = designed.found.best.params.up;
-    let rig_plan = rig_plan(&name, args, design, model, predicted, options)?;
+    let rig_plan = rig_plan(&name, plan, design, model, predicted, options)?;
     // The written design's own faces: an optimizer remesh gives it more than the
     // target has.
     let predicted_mesh = TriMesh {
@@ -47,7 +59,7 @@ pub(super) fn render_outputs(
     };
     let stretches = model.principal_stretches(predicted);
     let tensions = model.principal_tensions(predicted);
-    let input = pattern_input(design).map_err(|e| Failure::new(Exit::Io, "patterns", e))?;
+    let input = pattern_input(design).map_err(PlanError::Patterns)?;
     let metrics = metrics(report);
     let mut rendered = render(
         &ExportInput {
@@ -68,20 +80,21 @@ pub(super) fn render_outputs(
         },
         &ExportParams::default(),
     )
-    .map_err(|e| Failure::new(Exit::Io, "export", e))?;
+    .map_err(PlanError::Export)?;
     rendered
         .files
         .insert(0, ("design.json", design.to_json().into_bytes()));
-    spin.finish_and_clear();
     Ok(rendered)
 }
 
 /// The rendered outputs written into `out` (created if missing), each checked
 /// first and written atomically.
-pub(super) fn write_outputs(out: &Path, rendered: Rendered) -> Result<ExportSummary, Failure> {
-    let spin = spinner("writing");
-    let summary =
-        write_rendered(out, rendered).map_err(|e| Failure::new(Exit::Io, "writing", e))?;
-    spin.finish_and_clear();
-    Ok(summary)
+pub(super) fn write_outputs(
+    out: &Path,
+    rendered: Rendered,
+    progress: &dyn Progress,
+) -> Result<ExportSummary, PlanError> {
+    in_stage(progress, Stage::Write, || {
+        write_rendered(out, rendered).map_err(PlanError::Write)
+    })
 }

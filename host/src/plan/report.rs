@@ -1,29 +1,30 @@
-//! What `formwork plan` reports: the `--json` object (assembled from the stages'
-//! results in [`from_stages`]), the caster's description of the worst spot, the
-//! warnings (in [`warnings`]), and (in [`summary`]) the human summary on stdout
-//! and the report's metric rows (the checks' texts are [`super::checks`]). Every
-//! "final" figure describes the design as written (after seam equalization,
-//! solved again); the figures before equalization sit beside them.
+//! What a plan reports: the object `formwork plan --json` prints (assembled
+//! from the stages' results in `from_stages`), the caster's description of the
+//! worst spot, the warnings (in `warnings`), and the report's metric rows (in
+//! `metrics`; the checks' texts are `super::checks`). Every "final" figure
+//! describes the design as written (after seam equalization, solved again); the
+//! figures before equalization sit beside them.
 
 mod from_stages;
-mod summary;
+mod metrics;
 mod warnings;
 
-pub(super) use summary::{metrics, write_human};
+pub use super::checks::{pour_line, robustness_lines, walk_back_line};
+pub use metrics::{metrics, starts, support_lines, twins};
 pub(super) use warnings::warnings;
 
-use formwork::design::optimize::figures::Deviation;
-use formwork::design::optimize::robust::WalkBack;
-use formwork::design::optimize::search::{RunSummary, TwinSummary};
-use formwork::design::settle::Settled;
-use formwork::design::stability_map::{MapSample, StabilityMap};
-use formwork::mesh::TriMesh;
-use formwork::physics::StaticsFigures;
-use formwork::supports::{support_figures, Attempt, ReoptimizeStats, SupportFigures, Supported};
+use crate::design::optimize::figures::Deviation;
+use crate::design::optimize::robust::WalkBack;
+use crate::design::optimize::search::{RunSummary, TwinSummary};
+use crate::design::settle::Settled;
+use crate::design::stability_map::{MapSample, StabilityMap};
+use crate::mesh::TriMesh;
+use crate::physics::StaticsFigures;
+use crate::supports::{support_figures, Attempt, ReoptimizeStats, SupportFigures, Supported};
 use serde::Serialize;
 
 #[derive(Serialize)]
-pub(super) struct OrientationOut {
+pub struct OrientationOut {
     pub up: [f64; 3],
     pub polar_rad: f64,
     pub azimuth_rad: f64,
@@ -33,7 +34,7 @@ pub(super) struct OrientationOut {
 
 /// The stability map at the final orientation d (its nearest sample).
 #[derive(Serialize)]
-pub(super) struct StabilityOut {
+pub struct StabilityOut {
     pub phi: f64,
     /// Φ̂(d) of the filtered, normalized map: 0 both where d is unstable and
     /// where the compactness filter removed d, which `filtered` tells apart.
@@ -92,7 +93,7 @@ impl StabilityOut {
 
 /// The physics every forward solve of the plan used.
 #[derive(Serialize)]
-pub(super) struct PhysicsOut {
+pub struct PhysicsOut {
     /// `stvk` or `tension_field` (`--membrane`).
     pub membrane: &'static str,
     /// `off`, `material` (`--bending on`: the fabric's plate stiffness) or
@@ -106,8 +107,8 @@ pub(super) struct PhysicsOut {
 }
 
 impl PhysicsOut {
-    pub fn new(physical: &formwork::design::optimize::problem::Physical) -> Self {
-        use formwork::physics::BendingStiffness;
+    pub fn new(physical: &crate::design::optimize::problem::Physical) -> Self {
+        use crate::physics::BendingStiffness;
         Self {
             membrane: physical.membrane.name(),
             bending: match physical.bending {
@@ -120,7 +121,8 @@ impl PhysicsOut {
         }
     }
 
-    fn describe(&self) -> String {
+    /// The physics in words: the membrane law and the bending stiffness.
+    pub fn describe(&self) -> String {
         let bending = match self.bending {
             "off" => "bending off".to_string(),
             mode => format!(
@@ -140,7 +142,7 @@ impl PhysicsOut {
 /// The five objective terms (normalized, unweighted) or their weights;
 /// dimensionless.
 #[derive(Serialize)]
-pub(super) struct TermsOut {
+pub struct TermsOut {
     deviation: f64,
     stability: f64,
     seam_length: f64,
@@ -148,8 +150,8 @@ pub(super) struct TermsOut {
     span: f64,
 }
 
-impl From<formwork::design::objective::Weights> for TermsOut {
-    fn from(w: formwork::design::objective::Weights) -> Self {
+impl From<crate::design::objective::Weights> for TermsOut {
+    fn from(w: crate::design::objective::Weights) -> Self {
         Self {
             deviation: w.deviation,
             stability: w.stability,
@@ -160,8 +162,8 @@ impl From<formwork::design::objective::Weights> for TermsOut {
     }
 }
 
-impl From<formwork::design::objective::Terms> for TermsOut {
-    fn from(t: formwork::design::objective::Terms) -> Self {
+impl From<crate::design::objective::Terms> for TermsOut {
+    fn from(t: crate::design::objective::Terms) -> Self {
         Self {
             deviation: t.deviation,
             stability: t.stability,
@@ -173,7 +175,7 @@ impl From<formwork::design::objective::Terms> for TermsOut {
 }
 
 #[derive(Serialize)]
-pub(super) struct ObjectiveOut {
+pub struct ObjectiveOut {
     pub initial: f64,
     /// At the optimizer's result.
     #[serde(rename = "final")]
@@ -190,7 +192,7 @@ pub(super) struct ObjectiveOut {
 }
 
 #[derive(Serialize)]
-pub(super) struct DeviationOut {
+pub struct DeviationOut {
     pub naive: Deviation,
     pub compensated: Deviation,
     pub optimized: Deviation,
@@ -204,9 +206,9 @@ pub(super) struct DeviationOut {
 
 /// Seam equalization and the forward solve of the equalized design.
 #[derive(Serialize)]
-pub(super) struct EqualizationOut {
+pub struct EqualizationOut {
     #[serde(flatten)]
-    pub report: formwork::panels::equalize::EqualizeReport,
+    pub report: crate::panels::equalize::EqualizeReport,
     /// Whether the seams were left as optimized (the walk-back's fallback,
     /// [`WalkBack::seams_fallback`]: with them equalized, every iterate it
     /// checked lies near a snap-through); the report then says nothing moved,
@@ -228,7 +230,7 @@ pub(super) struct EqualizationOut {
 /// The supports stage: the design re-optimized with and without supports under
 /// the same per-support budget, and the supports placed.
 #[derive(Serialize)]
-pub(super) struct SupportsOut {
+pub struct SupportsOut {
     /// Deviation of the design without supports after one re-optimization.
     pub without: Deviation,
     /// Deviation of the design with the supports, before seam equalization.
@@ -250,7 +252,7 @@ pub(super) struct SupportsOut {
 /// The panel stage: the count asked for and made, and the stretch of the
 /// initial flattenings (a preference, never a reason for more panels).
 #[derive(Serialize)]
-pub(super) struct PanelCountOut {
+pub struct PanelCountOut {
     /// `--panels`.
     pub requested: Option<usize>,
     /// Panels the panel stage made.
@@ -270,8 +272,8 @@ pub(super) struct PanelCountOut {
 }
 
 impl PanelCountOut {
-    pub fn new(r: &formwork::panels::PanelReport) -> Self {
-        let (least, worst) = formwork::panels::report::stretch_range(&r.panels);
+    pub fn new(r: &crate::panels::PanelReport) -> Self {
+        let (least, worst) = crate::panels::report::stretch_range(&r.panels);
         Self {
             requested: r.requested_panels,
             made: r.panels.len(),
@@ -286,7 +288,7 @@ impl PanelCountOut {
 }
 
 #[derive(Serialize)]
-pub(super) struct Seconds {
+pub struct Seconds {
     /// The panel study's stages at every count (`--panel-study`).
     pub panel_study: f64,
     pub load: f64,
@@ -310,7 +312,7 @@ pub(super) struct Seconds {
 }
 
 #[derive(Serialize)]
-pub(super) struct Report {
+pub struct PlanReport {
     pub file: String,
     pub vertices: usize,
     pub faces: usize,
@@ -325,9 +327,9 @@ pub(super) struct Report {
     pub seam_mismatch_max_m: f64,
     /// The written design's seams: count, total length, length mismatch and
     /// fairness (the largest distance of a sew-line vertex from a smooth curve).
-    pub seams: formwork::panels::SeamSummary,
+    pub seams: crate::panels::SeamSummary,
     /// Seam fairing before equalization.
-    pub fairing: formwork::panels::fair::FairReport,
+    pub fairing: crate::panels::fair::FairReport,
     pub equalization: EqualizationOut,
     /// Of the written design.
     pub wrinkle_area_fraction: f64,
@@ -338,7 +340,7 @@ pub(super) struct Report {
     pub wrinkle_area_fraction_optimized: f64,
     pub iterations: usize,
     pub forward_solves: usize,
-    pub stop: formwork::design::optimize::StopReason,
+    pub stop: crate::design::optimize::StopReason,
     /// Panel remeshes tried during the optimization of the best start.
     pub remeshes: usize,
     /// Of those, the ones the returned design carries (fewer when a remeshed
@@ -347,7 +349,7 @@ pub(super) struct Report {
     /// Line searches of the best start that held the orientation because a
     /// trial moved the suspension set.
     pub orientation_holds: usize,
-    pub compensation: formwork::design::optimize::compensate::Compensation,
+    pub compensation: crate::design::optimize::compensate::Compensation,
     /// The robustness check of the best start's optimized design (before
     /// supports and equalization) and the iterations it walked back.
     pub walk_back: WalkBack,
@@ -358,17 +360,17 @@ pub(super) struct Report {
     /// Null with --no-supports.
     pub supports: Option<SupportsOut>,
     /// The written design under a slightly different density or fill level.
-    pub robustness: formwork::design::robustness::Robustness,
+    pub robustness: crate::design::robustness::Robustness,
     /// The written design filled level by level (null with --pour-steps 0).
-    pub pour: Option<formwork::design::pour::Pour>,
+    pub pour: Option<crate::design::pour::Pour>,
     /// The statics of the working mesh at the design's orientation and fill head
     /// (the figures `formwork statics` prints for them).
     pub statics: StaticsFigures,
     /// The heads `--max-fill-head` tried and the one it took (null without it).
-    pub fill_head_choice: Option<formwork::design::statics::HeadChoice>,
+    pub fill_head_choice: Option<crate::design::statics::HeadChoice>,
     /// `--panel-study`: per count, the figures of the design a plan with that
     /// `--panels` writes (null without the study).
-    pub panel_study: Option<Vec<formwork::export::report::study::StudyRow>>,
+    pub panel_study: Option<Vec<crate::export::report::study::StudyRow>>,
     pub warnings: Vec<String>,
     pub files: Vec<String>,
     pub seconds: Seconds,
@@ -376,12 +378,8 @@ pub(super) struct Report {
 
 /// Where the deviation is worst, said the way a caster would: how far and which way
 /// (sag below the target along gravity, or bulge) and where on the model.
-pub(super) fn worst_spot(
-    target: &TriMesh,
-    predicted: &[nalgebra::Point3<f64>],
-    up: &[f64; 3],
-) -> String {
-    let bvh = formwork::mesh::Bvh::new(target);
+pub fn worst_spot(target: &TriMesh, predicted: &[nalgebra::Point3<f64>], up: &[f64; 3]) -> String {
+    let bvh = crate::mesh::Bvh::new(target);
     let up = nalgebra::Vector3::from(*up);
     // The predicted vertices need not be the target's (a remeshed design has
     // more), so the spot is named by the closest target point, not by index.
@@ -426,11 +424,11 @@ pub(super) fn worst_spot(
 }
 
 /// The supports stage's figures, measured on the written design `settled`.
-pub(super) fn supports_out(
+pub fn supports_out(
     s: &Supported,
     settled: &Settled,
     sewn: &TriMesh,
-    bvh: &formwork::mesh::Bvh,
+    bvh: &crate::mesh::Bvh,
 ) -> SupportsOut {
     let p = &s.placement;
     let x = &settled.equilibrium.positions;

@@ -1,0 +1,241 @@
+//! The plan: the whole inverse design of one model, as `formwork plan` runs it
+//! and as tests and benches call it.
+//!
+//! [`plan`] takes the intake mesh and [`PlanOptions`] through every stage —
+//! working mesh → panels → stability map → fill head → orientation search and
+//! optimization → supports (each followed by re-optimization) → seam
+//! equalization and the solve of the written design
+//! ([`crate::design::written`]) → the robustness, pour and statics checks of
+//! the written design → the outputs (design.json, the predicted shape, the
+//! patterns, the report, plan.json with the rig plan) rendered in memory — and
+//! returns a [`PlanOutcome`]: the report and the rendered files.
+//! [`PlanOutcome::write`] then writes every file together (each checked first
+//! and written atomically), so a failure of any stage leaves no new file
+//! behind. The library never prints: stages are announced through
+//! [`Progress`], and the caller renders the report.
+
+mod checks;
+mod error;
+mod options;
+mod outputs;
+mod progress;
+mod report;
+mod stages;
+mod study;
+mod written;
+
+pub use error::{ErrorKind, PlanError};
+pub use options::{FillHead, PlanOptions, Waypoints};
+pub use progress::{Progress, Quiet, Stage};
+pub use report::{
+    metrics, pour_line, robustness_lines, starts, support_lines, twins, walk_back_line,
+    DeviationOut, EqualizationOut, ObjectiveOut, OrientationOut, PanelCountOut, PhysicsOut,
+    PlanReport, Seconds, StabilityOut, SupportsOut, TermsOut,
+};
+pub use stages::HEAD_AREA_THRESHOLD;
+
+use crate::design::stability_map::StabilityMap;
+use crate::export::run::Rendered;
+use crate::mesh::intake::Loaded;
+use crate::mesh::{remesh, TriMesh};
+use crate::model::Design;
+use crate::panels::PanelReport;
+use outputs::{render_outputs, write_outputs};
+use progress::in_stage;
+use report::warnings;
+use stages::{fill_head, panels, search_orientation, stability_map, supports, Designed};
+use std::path::Path;
+use std::time::Instant;
+use written::{check_written, equalize_and_settle};
+
+/// Why a finished plan falls short of what it was asked for; its files are
+/// written all the same.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Shortfall {
+    /// The written design deviates more than
+    /// [`PlanOptions::max_deviation_m`] (exit code 5).
+    DeviationBound {
+        /// Its largest deviation, m.
+        max_m: f64,
+        /// The bound, m.
+        bound_m: f64,
+    },
+}
+
+/// What a plan made: its report and every output rendered in memory.
+pub struct PlanOutcome {
+    /// The report (`formwork plan --json`); `files` and the last timings are
+    /// filled in by [`PlanOutcome::write`].
+    pub report: PlanReport,
+    /// Every output, design.json first.
+    pub rendered: Rendered,
+    /// Why the plan falls short, if it does.
+    pub shortfall: Option<Shortfall>,
+    started: Instant,
+}
+
+impl PlanOutcome {
+    /// Writes every output into `out` (created if missing), each checked first
+    /// and written atomically, and returns the report with the files written
+    /// and the write and total seconds filled in.
+    pub fn write(self, out: &Path, progress: &dyn Progress) -> Result<PlanReport, PlanError> {
+        let mut report = self.report;
+        let (summary, write_s) = timed(|| write_outputs(out, self.rendered, progress))?;
+        report.seconds.write = write_s;
+        report.seconds.total = self.started.elapsed().as_secs_f64();
+        report.files = summary
+            .files
+            .iter()
+            .map(|p| p.display().to_string())
+            .collect();
+        Ok(report)
+    }
+}
+
+/// The plan's first stages on a model: its working mesh, its panels (the
+/// naive design every later stage starts from), the sewn target and the
+/// stability map the orientation search samples its starts from.
+pub struct Start {
+    /// The intake mesh remeshed to the working resolution, m.
+    pub working: TriMesh,
+    /// The panels of the working mesh, flattened (the naive design).
+    pub design: Design,
+    /// The panel stage's figures.
+    pub panel_report: PanelReport,
+    /// The panelled target as sewn: every deviation's target.
+    pub sewn: TriMesh,
+    /// The stability map of `sewn` at the plan's suspension band.
+    pub map: StabilityMap,
+    /// Wall seconds of the working mesh, the panels and the map.
+    seconds: [f64; 3],
+}
+
+/// The first stages of [`plan`] on `model` with `options`: the working mesh,
+/// the panels and the stability map.
+pub fn start(
+    model: &Loaded,
+    options: &PlanOptions,
+    progress: &dyn Progress,
+) -> Result<Start, PlanError> {
+    let file = &model.file;
+    // The working mesh: the intake mesh remeshed to the working resolution
+    // (about 3000 vertices by default), so coarse CAD exports get usable
+    // triangles.
+    let (working, working_s) = timed(|| {
+        in_stage(progress, Stage::WorkingMesh, || {
+            let r = remesh(&model.mesh, &options.working).map_err(|e| e.in_file(file))?;
+            tracing::info!(
+                vertices = r.mesh.positions.len(),
+                target_edge_m = r.target_edge,
+                hausdorff_m = r.hausdorff,
+                "working mesh"
+            );
+            Ok(r.mesh)
+        })
+    })?;
+    let ((design, panel_report), panels_s) = timed(|| panels(options, &working, file, progress))?;
+    let optimize = options.optimize_options(working.diag());
+    let ((sewn, map), map_s) = timed(|| stability_map(&design, &optimize, file, progress))?;
+    Ok(Start {
+        working,
+        design,
+        panel_report,
+        sewn,
+        map,
+        seconds: [working_s, panels_s, map_s],
+    })
+}
+
+/// Plans `model` (the intake mesh, in metres) with `options`: every stage and
+/// every output in memory (module doc), stages announced to `progress`. The
+/// report's `seconds.load` is left 0 for the caller that loaded the model.
+pub fn plan(
+    model: &Loaded,
+    options: &PlanOptions,
+    progress: &dyn Progress,
+) -> Result<PlanOutcome, PlanError> {
+    let started = Instant::now();
+    let file = &model.file;
+    let Start {
+        working,
+        design: panelled,
+        panel_report,
+        sewn,
+        map,
+        seconds: [working_s, panels_s, orientation_s],
+    } = start(model, options, progress)?;
+    let mut optimize = options.optimize_options(working.diag());
+    let (study, study_s) =
+        timed(|| study::panel_study(options, &working, &optimize, file, progress))?;
+    let (fill_head, head_s) =
+        timed(|| fill_head(options, &sewn, &map, &mut optimize, file, progress))?;
+    let (found, optimization_s) =
+        timed(|| search_orientation(options, &panelled, &map, &optimize, file, progress))?;
+    let (supported, supports_s) =
+        timed(|| supports(options, &found.best, &optimize, file, progress))?;
+    let designed = Designed {
+        sewn,
+        map,
+        found,
+        supported,
+        panel_report,
+        fill_head,
+    };
+    let (written, equalization_s) = timed(|| equalize_and_settle(&designed, &optimize, progress))?;
+    let checks = check_written(options, &working, &designed, &written, &optimize, progress)?;
+
+    let seconds = Seconds {
+        panel_study: study_s,
+        load: 0.0,
+        working_mesh: working_s,
+        panels: panels_s,
+        orientation: orientation_s,
+        optimization: optimization_s,
+        supports: supports_s,
+        equalization: equalization_s,
+        robustness: checks.robustness_s,
+        pour: checks.pour_s,
+        statics: head_s + checks.statics_s,
+        outputs: 0.0,
+        write: 0.0,
+        total: 0.0,
+    };
+    let mut report = PlanReport::new(
+        file, &working, &optimize, &designed, &written, checks, seconds,
+    );
+    report.panel_study = (!options.panel_study.is_empty()).then_some(study);
+    report.warnings = warnings(
+        &report,
+        &designed.sewn,
+        &written.settled.equilibrium.positions,
+    );
+    for w in &report.warnings {
+        tracing::warn!("{w}");
+    }
+    let (rendered, outputs_s) =
+        timed(|| render_outputs(options, &report, &designed, &written, &optimize, progress))?;
+    report.seconds.outputs = outputs_s;
+    let last = &report.deviation.final_;
+    let shortfall = match options.max_deviation_m {
+        Some(bound_m) if last.max_m > bound_m => Some(Shortfall::DeviationBound {
+            max_m: last.max_m,
+            bound_m,
+        }),
+        _ => None,
+    };
+    Ok(PlanOutcome {
+        report,
+        rendered,
+        shortfall,
+        started,
+    })
+}
+
+/// One stage run and timed: its result and its wall time, s (the report's
+/// `seconds`).
+fn timed<T>(stage: impl FnOnce() -> Result<T, PlanError>) -> Result<(T, f64), PlanError> {
+    let t = Instant::now();
+    let out = stage()?;
+    Ok((out, t.elapsed().as_secs_f64()))
+}

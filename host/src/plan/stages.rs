@@ -1,0 +1,195 @@
+//! The stages of a plan that make the design, in the order it runs them:
+//! panels on the working mesh, the stability map of the sewn target, the
+//! orientation search and the supports. Each is one [`Stage`] of the caller's
+//! progress and is timed by the caller; the stages on the design that is
+//! written are [`super::written`].
+
+use super::error::PlanError;
+use super::options::{FillHead, PlanOptions};
+use super::progress::{in_stage, Progress, Stage};
+use crate::design::optimize::search::{search, SearchResult};
+use crate::design::optimize::{OptimizeOptions, Optimized};
+use crate::design::stability_map::{MapParams, StabilityMap};
+use crate::design::statics::{choose_fill_head, first_start_on, hang_statics, HeadChoice};
+use crate::mesh::TriMesh;
+use crate::model::Design;
+use crate::panels::{make_panels, vsa::Target, PanelParams, PanelReport};
+use crate::physics::{StaticsFigures, StaticsParams};
+use crate::supports::{place_and_optimize, Supported};
+use nalgebra::Point3;
+
+/// What the stages here produced, as the stages after them and the report read it.
+pub struct Designed {
+    /// The panelled target as sewn: the stability map's and every deviation's
+    /// target.
+    pub sewn: TriMesh,
+    /// The stability map of `sewn`, which the search sampled its starts from.
+    pub map: StabilityMap,
+    /// The orientation search: the best local optimum and every run.
+    pub found: SearchResult,
+    /// The supports placed on the search's best design and re-optimized; None
+    /// without supports.
+    pub supported: Option<Supported>,
+    /// The panel stage's figures: the count asked for and made, and why they
+    /// differ.
+    pub panel_report: PanelReport,
+    /// The fill head the plan chose ([`FillHead::Choose`]); None with a given one.
+    pub fill_head: Option<HeadChoice>,
+}
+
+impl Designed {
+    /// The last design before seam equalization and its equilibrium (m): the
+    /// supports' re-optimization, or the optimizer's result without supports.
+    pub fn last(&self) -> (&Design, &[Point3<f64>]) {
+        match &self.supported {
+            Some(s) => (&s.design, &s.placement.supported.equilibrium.positions),
+            None => (&self.found.best.design, &self.found.best.predicted),
+        }
+    }
+}
+
+/// The panels of the working mesh (`panels` of them, more only where the hard
+/// rules of a cuttable panel need more; the report says why): the design every
+/// later stage starts from, and the panel stage's report.
+pub(super) fn panels(
+    plan: &PlanOptions,
+    working: &TriMesh,
+    file: &str,
+    progress: &dyn Progress,
+) -> Result<(Design, PanelReport), PlanError> {
+    in_stage(progress, Stage::Panels, || {
+        let mut pp = PanelParams::default();
+        pp.vsa.target = Target::Count(plan.panels);
+        make_panels(working, &pp).map_err(|source| PlanError::Panels {
+            file: file.to_string(),
+            source,
+        })
+    })
+}
+
+/// The sewn target of `design` and its stability map (at the optimizer's
+/// contact tolerance): the orientations the search samples its starts from.
+pub(super) fn stability_map(
+    design: &Design,
+    options: &OptimizeOptions,
+    file: &str,
+    progress: &dyn Progress,
+) -> Result<(TriMesh, StabilityMap), PlanError> {
+    in_stage(progress, Stage::StabilityMap, || {
+        let map_params = MapParams {
+            epsilon_rel: options.physical.epsilon_rel,
+            ..MapParams::default()
+        };
+        let sewn = design.mesh.to_trimesh();
+        let map = StabilityMap::compute(&sewn, &map_params).map_err(|source| {
+            PlanError::StabilityMap {
+                file: file.to_string(),
+                source,
+            }
+        })?;
+        Ok((sewn, map))
+    })
+}
+
+/// The unbalanced area fraction [`FillHead::Choose`] aims below.
+pub const HEAD_AREA_THRESHOLD: f64 = 0.1;
+
+/// With [`FillHead::Choose`], the fill head chosen from the statics of `sewn`
+/// at the first start `map` suggests (see [`choose_fill_head`]), set into
+/// `options`; None with a given head.
+pub(super) fn fill_head(
+    plan: &PlanOptions,
+    sewn: &TriMesh,
+    map: &StabilityMap,
+    options: &mut OptimizeOptions,
+    file: &str,
+    progress: &dyn Progress,
+) -> Result<Option<HeadChoice>, PlanError> {
+    let FillHead::Choose { max_m } = plan.fill_head else {
+        return Ok(None);
+    };
+    let choice = in_stage(progress, Stage::FillHead, || {
+        let up = first_start_on(map);
+        let p = &options.physical;
+        choose_fill_head(
+            sewn,
+            &up,
+            p.epsilon_rel,
+            p.density,
+            max_m,
+            4,
+            HEAD_AREA_THRESHOLD,
+            &StaticsParams::default(),
+        )
+        .map_err(|source| PlanError::FillHead {
+            file: file.to_string(),
+            source,
+        })
+    })?;
+    options.physical.fill_head_m = choice.fill_head_m;
+    Ok(Some(choice))
+}
+
+/// The statics of the written target `sewn` hung along `up` at the plan's band,
+/// density and fill head: the figures `formwork statics` prints for it.
+pub(super) fn written_statics(
+    sewn: &TriMesh,
+    up: &[f64; 3],
+    options: &OptimizeOptions,
+    progress: &dyn Progress,
+) -> Result<StaticsFigures, PlanError> {
+    in_stage(progress, Stage::Statics, || {
+        let up = nalgebra::Unit::new_normalize(nalgebra::Vector3::from(*up));
+        let p = &options.physical;
+        let params = StaticsParams::default();
+        let s = hang_statics(sewn, &up, p.epsilon_rel, p.density, p.fill_head_m, &params)
+            .map_err(PlanError::Statics)?;
+        Ok(s.figures(&params))
+    })
+}
+
+/// The orientation search: `design` optimized from the starts `map` suggests,
+/// the best local optimum and every run.
+pub(super) fn search_orientation(
+    plan: &PlanOptions,
+    design: &Design,
+    map: &StabilityMap,
+    options: &OptimizeOptions,
+    file: &str,
+    progress: &dyn Progress,
+) -> Result<SearchResult, PlanError> {
+    in_stage(progress, Stage::Optimization, || {
+        search(design, map, &plan.sampling(), options).map_err(|source| PlanError::Search {
+            file: file.to_string(),
+            source,
+        })
+    })
+}
+
+/// The supports placed on the optimizer's result `best` (warm started from its
+/// predicted shape), each followed by re-optimization; None without supports.
+pub(super) fn supports(
+    plan: &PlanOptions,
+    best: &Optimized,
+    options: &OptimizeOptions,
+    file: &str,
+    progress: &dyn Progress,
+) -> Result<Option<Supported>, PlanError> {
+    let Some(support_options) = &plan.supports else {
+        return Ok(None);
+    };
+    in_stage(progress, Stage::Supports, || {
+        place_and_optimize(
+            &best.design,
+            best.params.up,
+            Some(&best.predicted),
+            options,
+            support_options,
+        )
+        .map(Some)
+        .map_err(|source| PlanError::Supports {
+            file: file.to_string(),
+            source,
+        })
+    })
+}
