@@ -78,8 +78,8 @@ pub fn equalize_and_settle(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use formwork_mesh::primitives::icosphere;
     use crate::panels::{make_panels, vsa::Target, PanelParams};
+    use formwork_mesh::primitives::icosphere;
 
     /// A seam side with a zero-length edge cannot be equalized (its direction
     /// is undefined): the step stops with the reason before solving anything.
