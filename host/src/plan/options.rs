@@ -103,6 +103,9 @@ pub struct PlanOptions {
     /// the design counts as near a snap-through; None runs full solves
     /// (default [`SCREEN_ITERATIONS`]).
     pub walk_back_iterations: Option<usize>,
+    /// Each panel's grain angle on the roll as a variable of the optimizer
+    /// (default false).
+    pub grain_angle: bool,
     /// The objective's weights and deviation exponent (default the paper's).
     pub weights: Weights,
     /// The pour rate the rig plan assumes, m³/s (default
@@ -139,6 +142,7 @@ impl Default for PlanOptions {
             pour_waypoints: Waypoints::LawDefault,
             walk_back: 8,
             walk_back_iterations: Some(SCREEN_ITERATIONS),
+            grain_angle: false,
             weights: OptimizeOptions::compensated().weights,
             pour_rate_m3_s: DEFAULT_POUR_RATE_M3_S,
             fill_head: FillHead::Given(0.0),
@@ -167,6 +171,7 @@ impl PlanOptions {
         options.physical.membrane = self.membrane;
         forward_method(&mut options.newton, self.membrane);
         options.physical.bending = self.bending;
+        options.optimize_grain = self.grain_angle;
         options.physical.fill_head_m = match self.fill_head {
             FillHead::Given(h) => h,
             FillHead::Choose { .. } => 0.0,

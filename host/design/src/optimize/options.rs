@@ -38,6 +38,9 @@ pub struct OptimizeOptions {
     /// Whether the support variables (string and cable rest lengths, plane
     /// offsets) are variables. Default true.
     pub optimize_rest_lengths: bool,
+    /// Whether each panel's grain angle on the roll is a variable (the
+    /// `variables` module doc: a turn about the panel's centroid). Default false.
+    pub optimize_grain: bool,
     /// Largest panel-triangle aspect ratio a step may create. Default 40.
     pub max_aspect: f64,
     /// Remeshes of the panels at most when the aspect limit holds the optimizer
@@ -98,6 +101,7 @@ impl Default for OptimizeOptions {
             max_step: 0.02,
             optimize_orientation: true,
             optimize_rest_lengths: true,
+            optimize_grain: false,
             max_aspect: 40.0,
             max_remeshes: 2,
             remesh_aspect: 0.8,

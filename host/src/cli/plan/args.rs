@@ -131,6 +131,11 @@ pub struct Args {
           default_value_t = formwork::design::optimize::SCREEN_ITERATIONS as u32,
           value_parser = clap::value_parser!(u32).range(0..=10000))]
     pub walk_back_iterations: u32,
+    /// Make each panel's grain angle on the roll a variable of the optimizer
+    /// (without it a panel keeps the grain it was flattened with, turned only
+    /// as far as its vertex steps turn it).
+    #[arg(long)]
+    pub grain_angle: bool,
     /// Objective weight of one term, `TERM=W` (repeatable): deviation (default
     /// 0.005), stability (0.05), seam_length (1), seam_smoothness (0.03) or
     /// span (0.005), the paper's. The terms are scale-free, so a weight means
@@ -249,6 +254,7 @@ impl Args {
             walk_back: self.walk_back as usize,
             walk_back_iterations: (self.walk_back_iterations > 0)
                 .then_some(self.walk_back_iterations as usize),
+            grain_angle: self.grain_angle,
             weights,
             pour_rate_m3_s: self.pour_rate_l_min * 1e-3 / 60.0,
             fill_head: match self.max_fill_head {
