@@ -1,4 +1,4 @@
-//! Remesh and restart ([`formwork::design::optimize::restart`]): an egg with one
+//! Remesh and restart ([`formwork::design::optimize::driver`]): an egg with one
 //! panel sheared so that its triangles start near the aspect limit. Held at the
 //! limit, the optimizer remeshes and goes on; the design stays valid, the
 //! objective decreases strictly between baselines, the result is in equilibrium,

@@ -17,6 +17,12 @@ use formwork_physics::solve::{
 };
 use formwork_physics::{HessianKind, Model, PhysicsError};
 
+/// Relative residual the optimizer's adjoint solves must reach: that of the forward
+/// solves themselves ([`super::forward_defaults`]), since a gradient more exact than the
+/// equilibrium it linearizes gains nothing, and a tighter bound stops runs whose
+/// iterative refinement cannot reach it.
+pub(super) const ADJOINT_TOLERANCE: f64 = 1e-6;
+
 /// Why one evaluation failed (the optimizer treats every one as "step too long").
 #[derive(Debug, thiserror::Error)]
 pub enum EvalError {

@@ -24,34 +24,54 @@ use nalgebra::Point3;
 
 use super::evaluate::{Evaluator, Point};
 use super::lbfgs::Memory;
+use super::options::OptimizeOptions;
 use super::smooth::Smoother;
 use super::variables::Layout;
-use super::OptimizeOptions;
 
-/// What one line search found: the accepted variables, point and whether the
-/// first trial was taken whole (None: nothing acceptable), whether a trial
-/// was refused for the aspect limit and whether the orientation was held because
-/// a trial moved Ψ.
-pub(super) struct Found {
-    pub(super) step: Option<(Vec<f64>, Point, bool)>,
-    pub(super) aspect_refused: bool,
-    pub(super) orientation_held: bool,
+/// Where a line search starts: the current point, its variables `z` and
+/// gradient `g` in `layout`, the curvature memory and the gradient smoother.
+pub(super) struct Origin<'s> {
+    pub layout: &'s Layout,
+    pub point: &'s Point,
+    pub z: &'s [f64],
+    pub g: &'s [f64],
+    pub memory: &'s Memory,
+    pub smoother: Option<&'s Smoother>,
 }
 
-/// One backtracking line search from `cur` (variables `z`, gradient `g`), its
-/// first panel move at most `move_cap` × D when given.
-#[allow(clippy::too_many_arguments)]
+/// An accepted step: its variables, its point and whether the first trial
+/// was taken whole (not shortened).
+pub(super) struct Step {
+    pub z: Vec<f64>,
+    pub point: Point,
+    pub whole: bool,
+}
+
+/// What one line search found: the accepted step (None: nothing acceptable),
+/// whether a trial was refused for the aspect limit and whether the
+/// orientation was held because a trial moved Ψ.
+pub(super) struct Found {
+    pub step: Option<Step>,
+    pub aspect_refused: bool,
+    pub orientation_held: bool,
+}
+
+/// One backtracking line search from `origin`, its first panel move at most
+/// `move_cap` × D when given.
 pub(super) fn line_search(
-    layout: &Layout,
     ev: &mut Evaluator<'_>,
-    cur: &Point,
-    z: &[f64],
-    g: &[f64],
-    memory: &Memory,
-    smoother: Option<&Smoother>,
+    origin: &Origin<'_>,
     move_cap: Option<f64>,
     options: &OptimizeOptions,
 ) -> Found {
+    let Origin {
+        layout,
+        point: cur,
+        z,
+        g,
+        memory,
+        smoother,
+    } = *origin;
     let none = |aspect_refused, orientation_held| Found {
         step: None,
         aspect_refused,
@@ -135,7 +155,11 @@ pub(super) fn line_search(
         match result {
             Ok(p) if p.eval.value <= bound => {
                 return Found {
-                    step: Some((zt, p, alpha == alpha0)),
+                    step: Some(Step {
+                        z: zt,
+                        point: p,
+                        whole: alpha == alpha0,
+                    }),
                     aspect_refused,
                     orientation_held,
                 };

@@ -44,7 +44,7 @@ pub struct OptimizeOptions {
     /// Largest panel-triangle aspect ratio a step may create. Default 40.
     pub max_aspect: f64,
     /// Remeshes of the panels at most when the aspect limit holds the optimizer
-    /// back ([`super::restart`]); 0 turns remeshing off. Default 2.
+    /// back ([`super::driver`]); 0 turns remeshing off. Default 2.
     pub max_remeshes: usize,
     /// A panel is worn (remeshed) once a triangle's aspect ratio exceeds this
     /// fraction of the limit. Default 0.8.

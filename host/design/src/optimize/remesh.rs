@@ -1,15 +1,25 @@
-//! The remesh of a leg's end ([`super::restart`]): the worn panels of the
-//! current design re-triangulated, the supports renumbered to the new sewn
-//! vertices (or the remesh refused), and positions carried from the old sewn
-//! vertices to the new ones.
+//! The remesh of a leg's end (paper §6.5; when and why: [`super::driver`]):
+//! the worn panels of the current design re-triangulated, the supports
+//! renumbered to the new sewn vertices (or the remesh refused), and positions
+//! carried from the old sewn vertices to the new ones.
+//!
+//! The current variables are stored into the design; every panel with a
+//! triangle above the worn threshold (none above it: the single worst panel) is
+//! remeshed by [`remesh_panels`] (spade's refined constrained Delaunay
+//! triangulation; partner panels of split seam edges follow). New sewn vertices
+//! take their 3-D target position and their warm start by the [`Transfer`]'s
+//! barycentric weights in the old panel triangles, so the new target lies on
+//! the old one and the warm start on the old equilibrium. Supports
+//! are renumbered: strings and cables must sit on kept vertices (a remesh that
+//! would drop one is refused); a plane's contact region keeps the new vertices
+//! whose heaviest source was in it. A remesh that leaves a triangle at least as
+//! thin as before is refused too.
 
 use nalgebra::Point3;
+use serde::Serialize;
 
-use super::descent::Leg;
 use super::figures::Deviation;
-use super::problem::Problem;
-use super::restart::Remeshing;
-use super::OptimizeOptions;
+use super::problem::{Params, Problem};
 use crate::model::{Design, ModelError};
 use crate::panels::remesh::{max_aspect, remesh_panels, RemeshError, RemeshParams, Transfer};
 
@@ -42,20 +52,55 @@ pub enum RestartError {
     },
 }
 
-/// The remeshed design of `leg`'s last point, with its transfer and record.
+/// One remesh during an optimization.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Remeshing {
+    /// Index in [`super::Optimized::history`] of the remeshed design's objective
+    /// (the new baseline).
+    pub history_index: usize,
+    /// Panels re-triangulated (the worn ones and their seam partners).
+    pub panels: Vec<usize>,
+    /// Largest triangle aspect ratio over those panels before (1: equilateral).
+    pub aspect_before: f64,
+    /// ... and after.
+    pub aspect_after: f64,
+    /// Sewn vertices before.
+    pub vertices_before: usize,
+    /// Sewn vertices after.
+    pub vertices_after: usize,
+    /// Deviation from the starting design's target of the design handed over
+    /// to this remesh (the end of the leg before it).
+    pub deviation_before: Deviation,
+    /// ... and of the end of the leg on the remeshed design.
+    pub deviation_after: Deviation,
+    /// Whether the returned design carries this remesh (false: an earlier
+    /// design deviated less and was returned instead).
+    pub kept: bool,
+}
+
+/// A remeshed design, the transfer from the old sewn vertices and the
+/// record (its history index and deviations for the driver to fill in).
+pub(super) struct Remeshed {
+    pub design: Design,
+    pub transfer: Transfer,
+    pub record: Remeshing,
+}
+
+/// The remesh of `design` (its problem `problem`) at the variables `params`:
+/// the panels with a triangle whose aspect ratio is above `worn_above`, or
+/// the worst panel when none is (module doc).
 pub(super) fn remesh(
     design: &Design,
     problem: &Problem,
-    leg: &Leg,
-    options: &OptimizeOptions,
-) -> Result<(Design, Transfer, Remeshing), RestartError> {
+    params: &Params,
+    worn_above: f64,
+) -> Result<Remeshed, RestartError> {
     let mut stored = design.clone();
     let stability = design.orientation.as_ref().and_then(|o| o.stability);
-    problem.store(&leg.point.params, &mut stored, stability);
+    problem.store(params, &mut stored, stability);
     let aspects: Vec<f64> = stored.panels.iter().map(max_aspect).collect();
-    let threshold = options.remesh_aspect * leg.max_aspect;
     let mut chosen: Vec<usize> = (0..aspects.len())
-        .filter(|&p| aspects[p] > threshold)
+        .filter(|&p| aspects[p] > worn_above)
         .collect();
     if chosen.is_empty() {
         let worst = (0..aspects.len()).fold(0, |w, p| if aspects[p] > aspects[w] { p } else { w });
@@ -85,7 +130,11 @@ pub(super) fn remesh(
         deviation_after: Deviation::default(),
         kept: true,
     };
-    Ok((new, transfer, record))
+    Ok(Remeshed {
+        design: new,
+        transfer,
+        record,
+    })
 }
 
 /// `positions` (m, old sewn vertices) carried to the new ones.

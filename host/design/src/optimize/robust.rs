@@ -10,7 +10,7 @@
 //! 14 and 20 iterations), so the check has to look at the iterates themselves.
 //!
 //! **What.** When [`OptimizeOptions::robustness`] is set, the returned leg's last
-//! point is checked by [`robustness::check`]. If it is flagged, its earlier
+//! point is checked by [`crate::robustness::check`]. If it is flagged, its earlier
 //! accepted iterates (the leg's start included) are checked newest first, at
 //! most [`OptimizeOptions::walk_back`] of them, and the newest that passes is
 //! returned; every figure of [`super::Optimized`] then describes it, and its
@@ -59,22 +59,22 @@
 //! accepted points (model, equilibrium with its factorization, evaluation)
 //! and nothing when the check is off.
 
+mod staged;
 mod written;
-
-use std::collections::VecDeque;
 
 use serde::Serialize;
 
 use super::evaluate::Point;
 use super::figures::Deviation;
-use super::restart::Done;
+use super::options::OptimizeOptions;
+use super::problem::Problem;
+use super::record::Path;
 pub use super::selection::Seams;
 use super::selection::{select, Verdict};
-use super::OptimizeOptions;
-use crate::robustness::{self, Robustness, RobustnessError, RobustnessOptions};
-use formwork_mesh::{Bvh, TriMesh};
-use formwork_physics::solve::{Equilibrium, NewtonParams, SolveError, Solver};
-use formwork_physics::Model;
+use crate::model::Design;
+use crate::robustness::{Robustness, RobustnessError};
+use formwork_physics::solve::{SolveError, Solver};
+pub use staged::staged_check;
 use written::written_check;
 
 /// Why the robustness check of a walk-back candidate could not run (the
@@ -92,28 +92,6 @@ pub enum CheckError {
     /// equalized and solved again) failed; the message names the step.
     #[error("{0}")]
     Written(String),
-}
-
-/// An accepted iterate kept for the walk-back.
-#[derive(Clone, Debug)]
-pub(super) struct Trailed {
-    pub point: Point,
-    /// Index of its objective in the history.
-    pub history_index: usize,
-}
-
-/// The accepted iterates of a leg before its current point, oldest first.
-pub(super) type Trail = VecDeque<Trailed>;
-
-/// Keeps `item` as the newest of at most `cap` earlier iterates in `trail`.
-pub(super) fn remember<T>(trail: &mut VecDeque<T>, item: T, cap: usize) {
-    if cap == 0 {
-        return;
-    }
-    trail.push_back(item);
-    while trail.len() > cap {
-        trail.pop_front();
-    }
 }
 
 /// The leg's last point, when it was flagged and an earlier iterate returned.
@@ -167,53 +145,31 @@ impl WalkBack {
     }
 }
 
-/// [`robustness::check`] with the density cases first and the fill-level case
-/// only when neither of them is flagged (module doc: cost).
-pub fn staged_check(
-    model: &Model,
-    eq: &Equilibrium,
-    solver: &mut Solver,
-    newton: &NewtonParams,
-    options: &RobustnessOptions,
-) -> Result<Robustness, RobustnessError> {
-    if options.density_rel == 0.0 || options.level_rel == 0.0 {
-        return robustness::check(model, eq, solver, newton, options);
-    }
-    let density = RobustnessOptions {
-        level_rel: 0.0,
-        ..*options
-    };
-    let mut r = robustness::check(model, eq, solver, newton, &density)?;
-    if r.near_fold {
-        return Ok(r);
-    }
-    let level = RobustnessOptions {
-        density_rel: 0.0,
-        ..*options
-    };
-    let l = robustness::check(model, eq, solver, newton, &level)?;
-    r.near_fold = l.near_fold;
-    r.cases.extend(l.cases);
-    Ok(r)
+/// What the walk-back chose: the candidate (0: the path's point, i > 0: its
+/// trail's i-th from the back), the record of its checks (the walk-back's
+/// length and the dropped point left for the caller, who moves to the chosen
+/// iterate) and the check of the path's point.
+pub(super) struct Walk {
+    pub index: usize,
+    pub record: WalkBack,
+    pub last_check: Option<Robustness>,
 }
 
-/// Checks `done`'s point and walks back over its trail as the module doc says;
-/// deviations are measured from `target` (through `bvh`), the starting design's.
+/// Checks `path`'s point (its objective at `history_index` in the history)
+/// and walks back over its trail as the module doc says; `design` and
+/// `problem` are the path's. None when the check is off.
 pub(super) fn walk_back(
-    mut done: Done,
-    target: &TriMesh,
-    bvh: &Bvh,
+    path: &Path,
+    history_index: usize,
+    design: &Design,
+    problem: &Problem,
     options: &OptimizeOptions,
-) -> (Done, WalkBack) {
-    let Some(robust) = options.robustness else {
-        return (done, WalkBack::default());
-    };
-    let mut trail = std::mem::take(&mut done.trail);
-    // Newest first: the leg's last point, then its trail backwards.
-    let candidates: Vec<(&Point, usize)> = std::iter::once((&done.point, done.history_index))
-        .chain(trail.iter().rev().map(|t| (&t.point, t.history_index)))
+) -> Option<Walk> {
+    let robust = options.robustness?;
+    // Newest first: the path's point, then its trail backwards.
+    let candidates: Vec<(&Point, usize)> = std::iter::once((&path.point, history_index))
+        .chain(path.trail.iter().rev().map(|t| (&t.point, t.history_index)))
         .collect();
-    let (design, problem) = (&done.design, &done.problem);
     let check = |&(p, history_index): &(&Point, usize), seams: Seams| {
         let t = std::time::Instant::now();
         let r = match (seams, &options.equalize) {
@@ -280,65 +236,23 @@ pub(super) fn walk_back(
                 "the optimized design is near a snap-through with its seams equalized and not with them as optimized; they are kept as optimized"
             );
         }
-        let walk = WalkBack {
-            robustness,
-            error,
-            walked_back: 0,
-            checked,
-            dropped: None,
-            seams,
-            seams_fallback,
-            equalized_check,
-        };
-        return (done, walk);
     }
-    let last_check = chosen.checks[0].result.as_ref().ok().cloned();
-    let chosen_point = trail
-        .remove(trail.len() - chosen.index)
-        .expect("candidate i > 0 is the trail's i-th from the back");
-    let last = std::mem::replace(&mut done.point, chosen_point.point);
-    let walked_back = done.history_index - chosen_point.history_index;
-    let dropped = last_check.map(|robustness| Dropped {
-        objective: last.eval.value,
-        deviation: done.deviation,
-        robustness,
-    });
-    done.deviation = Deviation::measure(target, bvh, &done.point.equilibrium.positions);
-    done.history_index = chosen_point.history_index;
-    tracing::info!(
-        walked_back,
-        checked,
-        seams_fallback,
-        dropped_max_m = dropped.as_ref().map(|d| d.deviation.max_m),
-        returned_max_m = done.deviation.max_m,
-        "the optimized design is near a snap-through; returning the newest earlier iterate that is not"
-    );
-    let walk = WalkBack {
+    let last_check = (chosen.index > 0)
+        .then(|| chosen.checks[0].result.as_ref().ok().cloned())
+        .flatten();
+    let record = WalkBack {
         robustness,
         error,
-        walked_back,
+        walked_back: 0,
         checked,
-        dropped,
+        dropped: None,
         seams,
         seams_fallback,
         equalized_check,
     };
-    (done, walk)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_trail_keeps_the_newest_within_its_cap() {
-        let mut trail = VecDeque::new();
-        for k in 0..5 {
-            remember(&mut trail, k, 3);
-        }
-        assert_eq!(trail, [2, 3, 4]);
-        let mut off = VecDeque::new();
-        remember(&mut off, 0, 0);
-        assert!(off.is_empty());
-    }
+    Some(Walk {
+        index: chosen.index,
+        record,
+        last_check,
+    })
 }

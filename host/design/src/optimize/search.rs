@@ -31,8 +31,10 @@
 
 use nalgebra::{Matrix3, Unit, Vector3};
 
+use super::descent::StopReason;
+use super::driver::{self, OptimizeError, Optimized};
 use super::figures::Deviation;
-use super::{optimize_in_race, OptimizeError, OptimizeOptions, Optimized, StopReason};
+use super::options::OptimizeOptions;
 use crate::model::{Design, Orientation};
 use crate::race::Lane;
 use crate::sampling::{sample, LocalRun, LocalSearch, SamplingParams};
@@ -170,7 +172,7 @@ impl LocalSearch for Local<'_> {
             stability: None,
             filtered: None,
         });
-        match optimize_in_race(&d, up, lane, self.options) {
+        match driver::optimize(&d, up, None, Some(lane), self.options) {
             Ok(o) => LocalRun {
                 visited: o.visited.clone(),
                 objective: o.final_objective,

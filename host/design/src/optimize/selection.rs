@@ -1,8 +1,14 @@
-//! Which iterate the walk-back of [`super::robust`] returns, and with which
-//! seams: the order its candidates are checked in and the rule that picks one,
-//! apart from the checks themselves.
+//! Which design the optimization returns, apart from the checks that decide
+//! it: first which leg end ([`returned_leg`]), then which iterate of it the
+//! walk-back of [`super::robust`] returns, and with which seams ([`select`]).
 //!
-//! Candidates come newest first (index 0 the leg's last point). A candidate is
+//! **Leg ends** ([`super::driver`], which design is returned): the end of
+//! every leg that handed over to a remesh, then the last leg's. The one with
+//! the smallest largest deviation from the starting design's target is
+//! returned: among the handed-over ends the latest on a tie, and the last
+//! leg's unless one of them deviates strictly less.
+//!
+//! **Walk-back.** Candidates come newest first (index 0 the leg's last point). A candidate is
 //! checked as `formwork plan` writes it: with its seams equalized and solved
 //! again ([`Seams::Equalized`]) when the options equalize, as optimized
 //! ([`Seams::AsOptimized`]) otherwise. The equalization moves sew-line vertices
@@ -80,6 +86,25 @@ impl<R> Selection<R> {
             .iter()
             .find(|c| c.candidate == candidate && c.seams == seams)
             .map(|c| &c.result)
+    }
+}
+
+/// The leg end to return (module doc) among `max_deviations` (m, the largest
+/// deviation of each leg end in order, the last leg's last); 0 for none.
+pub(super) fn returned_leg(max_deviations: &[f64]) -> usize {
+    let Some((&last, handed_over)) = max_deviations.split_last() else {
+        return 0;
+    };
+    let best = (0..handed_over.len()).reduce(|best, i| {
+        if handed_over[i] <= handed_over[best] {
+            i
+        } else {
+            best
+        }
+    });
+    match best {
+        Some(b) if handed_over[b] < last => b,
+        _ => handed_over.len(),
     }
 }
 
@@ -171,6 +196,18 @@ mod tests {
         let s = select(&idx, cap, false, |&k, _| flags[k], verdict);
         assert!(s.checks.iter().all(|c| c.seams == Seams::AsOptimized));
         (s.index, s.checks.iter().map(|c| c.candidate).collect())
+    }
+
+    #[test]
+    fn the_leg_end_deviating_least_is_returned_the_latest_on_a_tie() {
+        assert_eq!(returned_leg(&[]), 0);
+        assert_eq!(returned_leg(&[0.02]), 0);
+        assert_eq!(returned_leg(&[0.01, 0.02]), 0);
+        assert_eq!(returned_leg(&[0.03, 0.01, 0.02]), 1);
+        // Ties go to the later end, the last leg's included.
+        assert_eq!(returned_leg(&[0.01, 0.01, 0.02]), 1);
+        assert_eq!(returned_leg(&[0.01, 0.02, 0.01]), 2);
+        assert_eq!(returned_leg(&[0.03, 0.02, 0.01]), 2);
     }
 
     #[test]

@@ -20,8 +20,8 @@
 use nalgebra::{Point2, Rotation2, Unit, Vector2, Vector3};
 use std::ops::Range;
 
+use super::options::OptimizeOptions;
 use super::problem::{Params, Problem};
-use super::OptimizeOptions;
 use crate::adjoint::{chart, Gradient};
 
 /// The variable vector of the optimizer and its mapping to [`Params`].

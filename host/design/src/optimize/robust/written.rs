@@ -2,10 +2,11 @@
 //! equalized and the design solved again from the candidate's equilibrium
 //! ([`super`] module doc).
 
-use super::staged_check;
+use super::staged::staged_check;
 use crate::model::Design;
 use crate::optimize::evaluate::{EvalError, Point};
-use crate::optimize::{OptimizeOptions, Problem};
+use crate::optimize::options::OptimizeOptions;
+use crate::optimize::problem::Problem;
 use crate::panels::equalize::EqualizeParams;
 use crate::robustness::{Case, Robustness, RobustnessOptions};
 use crate::settle::SettleError;
