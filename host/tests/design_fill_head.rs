@@ -1,6 +1,7 @@
 //! `formwork plan --fill-head M` and `--max-fill-head M`: the head reaches the forward
 //! model's load, plan.json and the report; the plan's `statics` figures are the ones
-//! `formwork statics` prints for the same target, orientation and head.
+//! `formwork statics` prints for the same target, orientation and head, and its map
+//! is in the report.
 
 mod export_support;
 
@@ -37,6 +38,12 @@ fn a_given_head_reaches_plan_json_and_the_statics_agree_with_formwork_statics() 
         .fold(f64::NEG_INFINITY, f64::max);
     let level = rig["fill"]["level_m"].as_f64().unwrap();
     assert!((level - top - 0.2).abs() < 1e-6, "level {level}, top {top}");
+    // The report colours the target with the statics map.
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(
+        html.contains("\"key\":\"statics\""),
+        "no statics map in report.html"
+    );
 
     let up = &v["orientation"]["up"];
     let up = format!("{},{},{}", up[0], up[1], up[2]);

@@ -61,6 +61,11 @@ pub struct ExportInput<'a> {
     pub design: Option<&'a Design>,
     /// The panel-count study's rows for the report (empty: none was run).
     pub panel_study: &'a [StudyRow],
+    /// The statics map of the target: per target vertex the load no tension-only
+    /// membrane on the target can carry, |rᵢ|/aᵢ in Pa
+    /// ([`crate::physics::statics::Statics::unbalanced_pa`]); the report colours
+    /// the target with it.
+    pub statics: Option<&'a [f64]>,
 }
 
 /// Export tunables.
@@ -233,6 +238,27 @@ pub fn render(input: &ExportInput, params: &ExportParams) -> Result<Rendered, Ex
         });
         target_dev = Some(shape_data.1.as_slice());
     }
+    if let Some(unbalanced) = input.statics {
+        if unbalanced.len() != input.target.positions.len() {
+            return Err(ShapeError::Length {
+                what: "statics map",
+                found: unbalanced.len(),
+                expected: input.target.positions.len(),
+                of: "target vertices",
+            }
+            .into());
+        }
+        fields.push(Field {
+            key: "statics".into(),
+            label: "unbalanced load (statics)".into(),
+            unit: "Pa".into(),
+            scale: 1.0,
+            shape: Which::Target,
+            per: Per::Vertex,
+            categorical: false,
+            values: unbalanced.to_vec(),
+        });
+    }
     let seams = match input.design {
         Some(design) => design_overlay(design, input, &pattern, &mut fields),
         None => Vec::new(),
@@ -383,6 +409,7 @@ mod tests {
             plan: None,
             design: None,
             panel_study: &[],
+            statics: None,
         }
     }
 
@@ -432,6 +459,48 @@ mod tests {
             std::fs::read_dir(dir.path()).unwrap().count(),
             6,
             "no temporary files left"
+        );
+    }
+
+    #[test]
+    fn the_statics_map_colours_the_target_in_the_report() {
+        let pat = pillow();
+        let target = icosphere(0.1, 1);
+        let unbalanced: Vec<f64> = (0..target.positions.len()).map(|v| v as f64).collect();
+        let rendered = render(
+            &ExportInput {
+                statics: Some(&unbalanced),
+                ..input(&pat, &target, None)
+            },
+            &ExportParams::default(),
+        )
+        .unwrap();
+        let html = rendered
+            .files
+            .iter()
+            .find(|(name, _)| *name == "report.html")
+            .map(|(_, html)| String::from_utf8_lossy(html).into_owned())
+            .unwrap();
+        assert!(html.contains("\"key\":\"statics\""), "no statics field");
+        assert!(html.contains("unbalanced load (statics)"));
+        let without = render(&input(&pat, &target, None), &ExportParams::default()).unwrap();
+        let html_without = String::from_utf8_lossy(&without.files.last().unwrap().1).into_owned();
+        assert!(!html_without.contains("\"key\":\"statics\""));
+
+        let short = vec![1.0; 3];
+        let err = render(
+            &ExportInput {
+                statics: Some(&short),
+                ..input(&pat, &target, None)
+            },
+            &ExportParams::default(),
+        )
+        .err()
+        .unwrap();
+        assert!(err.is_invalid_input());
+        assert!(
+            err.to_string().contains("statics map has 3 entries"),
+            "{err}"
         );
     }
 

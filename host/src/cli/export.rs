@@ -141,6 +141,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
             plan: None,
             design: Some(&design),
             panel_study: &[],
+            statics: None,
         },
         &params,
     )

@@ -183,7 +183,8 @@ pub fn plan(
         fill_head,
     };
     let (written, equalization_s) = timed(|| equalize_and_settle(&designed, &optimize, progress))?;
-    let checks = check_written(options, &working, &designed, &written, &optimize, progress)?;
+    let mut checks = check_written(options, &working, &designed, &written, &optimize, progress)?;
+    let statics_map = std::mem::take(&mut checks.statics_map);
 
     let seconds = Seconds {
         panel_study: study_s,
@@ -213,8 +214,17 @@ pub fn plan(
     for w in &report.warnings {
         tracing::warn!("{w}");
     }
-    let (rendered, outputs_s) =
-        timed(|| render_outputs(options, &report, &designed, &written, &optimize, progress))?;
+    let (rendered, outputs_s) = timed(|| {
+        render_outputs(
+            options,
+            &report,
+            &designed,
+            &written,
+            &statics_map,
+            &optimize,
+            progress,
+        )
+    })?;
     report.seconds.outputs = outputs_s;
     let last = &report.deviation.final_;
     let shortfall = match options.max_deviation_m {

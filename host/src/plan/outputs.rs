@@ -18,18 +18,20 @@ use crate::mesh::TriMesh;
 use std::path::Path;
 
 /// Every output of the written design rendered in memory, design.json first,
-/// with `report`'s figures in the HTML report; the rig plan's partial-fill
-/// solves run here.
+/// with `report`'s figures in the HTML report and the statics map (per vertex of
+/// the working mesh, Pa) on the sewn target, which has the working mesh's vertices;
+/// the rig plan's partial-fill solves run here.
 pub(super) fn render_outputs(
     plan: &PlanOptions,
     report: &PlanReport,
     designed: &Designed,
     written: &Written,
+    statics_map: &[f64],
     options: &OptimizeOptions,
     progress: &dyn Progress,
 ) -> Result<Rendered, PlanError> {
     in_stage(progress, Stage::Outputs, || {
-        render_in_memory(plan, report, designed, written, options)
+        render_in_memory(plan, report, designed, written, statics_map, options)
     })
 }
 
@@ -38,6 +40,7 @@ fn render_in_memory(
     report: &PlanReport,
     designed: &Designed,
     written: &Written,
+    statics_map: &[f64],
     options: &OptimizeOptions,
 ) -> Result<Rendered, PlanError> {
     let name = report
@@ -77,6 +80,7 @@ fn render_in_memory(
             plan: Some(&rig_plan),
             design: Some(design),
             panel_study: report.panel_study.as_deref().unwrap_or_default(),
+            statics: Some(statics_map),
         },
         &ExportParams::default(),
     )

@@ -131,20 +131,21 @@ pub(super) fn fill_head(
 }
 
 /// The statics of the written target `sewn` hung along `up` at the plan's band,
-/// density and fill head: the figures `formwork statics` prints for it.
+/// density and fill head: the figures `formwork statics` prints for it, and per
+/// vertex its unbalanced load, Pa.
 pub(super) fn written_statics(
     sewn: &TriMesh,
     up: &[f64; 3],
     options: &OptimizeOptions,
     progress: &dyn Progress,
-) -> Result<StaticsFigures, PlanError> {
+) -> Result<(StaticsFigures, Vec<f64>), PlanError> {
     in_stage(progress, Stage::Statics, || {
         let up = nalgebra::Unit::new_normalize(nalgebra::Vector3::from(*up));
         let p = &options.physical;
         let params = StaticsParams::default();
         let s = hang_statics(sewn, &up, p.epsilon_rel, p.density, p.fill_head_m, &params)
             .map_err(PlanError::Statics)?;
-        Ok(s.figures(&params))
+        Ok((s.figures(&params), s.unbalanced_pa()))
     })
 }
 

@@ -122,6 +122,8 @@ pub(super) struct Checks {
     pub pour_s: f64,
     /// The statics of the written target at its orientation and fill head.
     pub statics: StaticsFigures,
+    /// Per vertex of the working mesh its unbalanced load, Pa.
+    pub statics_map: Vec<f64>,
     /// Its wall time, s.
     pub statics_s: f64,
 }
@@ -157,13 +159,14 @@ pub(super) fn check_written(
     let ((robustness, robustness_s), (pour, pour_s)) = (robustness?, pour?);
     let t = Instant::now();
     let up = designed.found.best.params.up;
-    let statics = written_statics(working, &[up.x, up.y, up.z], options, progress)?;
+    let (statics, statics_map) = written_statics(working, &[up.x, up.y, up.z], options, progress)?;
     Ok(Checks {
         robustness,
         pour,
         robustness_s,
         pour_s,
         statics,
+        statics_map,
         statics_s: t.elapsed().as_secs_f64(),
     })
 }
