@@ -2,7 +2,7 @@
 //! (`#[command(flatten)] supports: SupportArgs`); defaults are those of
 //! [`SupportOptions`].
 
-use formwork::supports::SupportOptions;
+use formwork::supports::{Aim, SupportOptions};
 
 /// Support placement flags.
 #[derive(Clone, Debug, PartialEq, clap::Args)]
@@ -38,6 +38,12 @@ pub struct SupportArgs {
     #[arg(long, value_name = "N", default_value_t = SupportOptions::default().reoptimize_forward_solves,
           value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..))]
     pub support_forward_solves: usize,
+    /// What ranks the candidate supports: `statics` puts first, in each round, the
+    /// plate, string or cable where the load no tension-only membrane on the target
+    /// can carry points the way it acts, then the deviation's own candidate;
+    /// `deviation` ranks by the deviation alone.
+    #[arg(long, value_name = "statics|deviation", default_value_t = SupportOptions::default().aim)]
+    pub support_aim: Aim,
 }
 
 impl SupportArgs {
@@ -56,6 +62,7 @@ impl SupportArgs {
             cable_min_improvement: self.cable_min_improvement,
             reoptimize_iterations: self.support_iterations,
             reoptimize_forward_solves: self.support_forward_solves,
+            aim: self.support_aim,
             ..SupportOptions::default()
         }
     }
@@ -91,5 +98,8 @@ mod tests {
         assert!(Cli::try_parse_from(["x", "--support-forward-solves", "0"]).is_err());
         let cli = Cli::try_parse_from(["x", "--support-iterations", "0"]).unwrap();
         assert_eq!(cli.supports.options().reoptimize_iterations, 0);
+        let cli = Cli::try_parse_from(["x", "--support-aim", "deviation"]).unwrap();
+        assert_eq!(cli.supports.options().aim, Aim::Deviation);
+        assert!(Cli::try_parse_from(["x", "--support-aim", "luck"]).is_err());
     }
 }

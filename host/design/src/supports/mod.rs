@@ -10,6 +10,10 @@
 //! 3. [`cables`]: necks of the target (level-set loops of minimal length,
 //!    [`levelset`]) ranked by mean positive stretch get a tension-only loop.
 //!
+//! With [`Aim::Statics`] the statics of the target ([`aim`]) puts
+//! first, in each of the three, the candidate where the load no tension can carry
+//! points the way that support acts.
+//!
 //! A support is kept only when the re-optimized equilibrium converges and M_d
 //! (Eq. 4) drops by the option's fraction below the reference: the
 //! configuration before it re-optimized once more without it (so a support is
@@ -21,6 +25,7 @@
 //! the plain numbers the exporter writes (unloaded string lengths, tensions,
 //! plate poses and loads).
 
+pub mod aim;
 pub mod cables;
 pub mod cast;
 pub mod figures;
@@ -33,7 +38,7 @@ pub mod strings;
 
 pub use cast::{Cast, Deviation, EquilibriumOnly, Outcome, Reoptimize};
 pub use figures::{support_figures, SupportFigures};
-pub use options::{Cord, SupportOptions};
+pub use options::{Aim, Cord, SupportOptions};
 pub use placement::place_supports;
 pub use reoptimize::{DesignReoptimizer, ReoptimizeStats};
 
@@ -99,6 +104,8 @@ pub struct Attempt {
     /// Where: a vertex (string), the first loop vertex (cable) or the region's
     /// first vertex (plane).
     pub at_vertex: usize,
+    /// What proposed it: the statics or the deviation.
+    pub aimed_by: options::Aim,
     /// Kept or dropped.
     pub kept: bool,
     /// Whether the re-optimized equilibrium converged.

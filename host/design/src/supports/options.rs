@@ -94,9 +94,54 @@ pub struct SupportOptions {
     /// Accepted optimizer iterations of the re-optimization after each support
     /// (default 4).
     pub reoptimize_iterations: usize,
+    /// What ranks the candidate supports (default [`Aim::Deviation`]).
+    pub aim: Aim,
+    /// A candidate is aimed at by the statics only when the unbalanced load it
+    /// would serve reaches this share of the total load (dimensionless, default
+    /// 0.01; [`super::aim`]).
+    pub statics_min_share: f64,
+
     /// Forward solves of the re-optimization after each support, trials included
     /// (default 12).
     pub reoptimize_forward_solves: usize,
+}
+
+/// What ranks the candidate supports of [`super::place_supports`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Aim {
+    /// The deviation of the shape alone (the paper's heuristics).
+    Deviation,
+    /// The statics of the target first ([`super::aim`]): each round tries the
+    /// candidate where the unbalanced load says, then the deviation's own.
+    Statics,
+}
+
+impl Aim {
+    /// Its name on the command line and in JSON.
+    pub fn name(self) -> &'static str {
+        match self {
+            Aim::Deviation => "deviation",
+            Aim::Statics => "statics",
+        }
+    }
+}
+
+impl std::fmt::Display for Aim {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for Aim {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        [Aim::Deviation, Aim::Statics]
+            .into_iter()
+            .find(|a| a.name() == s)
+            .ok_or_else(|| format!("unknown support aim {s:?} (deviation or statics)"))
+    }
 }
 
 impl Default for SupportOptions {
@@ -125,6 +170,8 @@ impl Default for SupportOptions {
             cable_cord: Cord::polyester_1_5mm(),
             reoptimize_iterations: 4,
             reoptimize_forward_solves: 12,
+            aim: Aim::Deviation,
+            statics_min_share: 0.01,
         }
     }
 }
@@ -161,6 +208,7 @@ impl SupportOptions {
             ("cable_neck_depth", self.cable_neck_depth),
             ("cable_min_stretch", self.cable_min_stretch),
             ("cable_min_improvement", self.cable_min_improvement),
+            ("statics_min_share", self.statics_min_share),
         ];
         positive
             .into_iter()

@@ -1,7 +1,14 @@
 //! The placement loop of [`place_supports`]: planes, then strings, then cables,
 //! each candidate support run through the re-optimization and kept only when it
-//! beats the reference configuration by the option's fraction.
+//! beats the reference configuration by the option's fraction. With
+//! [`Aim::Statics`] the statics of the target ([`super::aim`]) proposes each
+//! round's first candidate — the region, attachment or loop where the load no
+//! tension can carry points the way that support pushes or pulls — and the
+//! deviation's own candidate follows when that one is not kept; the same rule
+//! keeps or drops both.
 
+use super::aim::StaticsAim;
+use super::options::Aim;
 use super::{cables, planes, strings};
 use super::{Attempt, Cast, Kind, Outcome, Placement, Reoptimize, SupportError, SupportOptions};
 use formwork_mesh::{Bvh, Topology};
@@ -21,6 +28,8 @@ struct Placer<'a> {
     continued: Option<Outcome>,
     attempts: Vec<Attempt>,
     chain_runs: usize,
+    /// The statics of the target, with [`Aim::Statics`] and when it solved.
+    aim: Option<StaticsAim>,
 }
 
 impl Placer<'_> {
@@ -50,6 +59,7 @@ impl Placer<'_> {
         &mut self,
         kind: Kind,
         at_vertex: usize,
+        aimed_by: Aim,
         model: formwork_physics::Model,
         min_improvement: f64,
     ) -> Result<bool, SupportError> {
@@ -60,6 +70,7 @@ impl Placer<'_> {
         self.attempts.push(Attempt {
             kind,
             at_vertex,
+            aimed_by,
             kept,
             converged: after.equilibrium.converged,
             rms_before_m: reference.deviation.rms_m,
@@ -68,6 +79,7 @@ impl Placer<'_> {
         tracing::info!(
             ?kind,
             at_vertex,
+            ?aimed_by,
             kept,
             rms_mm = after.deviation.rms_m * 1e3,
             "support tried"
@@ -88,34 +100,49 @@ impl Placer<'_> {
 
     /// One plate at a time, worst region first, each kept when it lowers M_d by
     /// `plane_min_improvement`; the candidates are re-ranked on the new shape.
+    /// With the statics, the untried region (of at least τ_A) with the largest
+    /// bulging load it serves comes first while one reaches the share.
     fn planes(&mut self, opts: &SupportOptions) -> Result<(), SupportError> {
         let topo = Topology::new(&self.cast.target)?;
         let regions = planes::planar_regions(&self.cast.target, &topo, opts);
+        let min_area = opts.plane_min_area * self.cast.target.area();
         let mut tried: Vec<usize> = Vec::new();
         while self.current.model.planes.len() < opts.max_planes {
-            let open = regions
-                .iter()
-                .enumerate()
-                .filter(|(i, _)| !tried.contains(i))
-                .map(|(_, r)| r.clone())
-                .collect();
-            let found = planes::plane_candidates(self.cast, open, &self.current.residuals, opts);
-            let Some(best) = found.into_iter().next() else {
+            let open = || (0..regions.len()).filter(|i| !tried.contains(i));
+            let aimed = self.aim.as_ref().and_then(|aim| {
+                open()
+                    .filter(|&i| regions[i].area_m2 >= min_area)
+                    .map(|i| (i, aim.bulging_over(&regions[i].vertices)))
+                    .filter(|&(_, score)| aim.aims(score, opts.statics_min_share))
+                    .max_by(|a, b| a.1.total_cmp(&b.1).then(b.0.cmp(&a.0)))
+                    .map(|(i, _)| i)
+            });
+            let (index, aimed_by) = match aimed {
+                Some(i) => (i, Aim::Statics),
+                None => {
+                    let found = planes::plane_candidates(
+                        self.cast,
+                        open().map(|i| regions[i].clone()).collect(),
+                        &self.current.residuals,
+                        opts,
+                    );
+                    let Some(best) = found.into_iter().next() else {
+                        break;
+                    };
+                    let i = regions.iter().position(|r| *r == best.region);
+                    (i.unwrap_or(usize::MAX), Aim::Deviation)
+                }
+            };
+            tried.push(index);
+            let Some(region) = regions.get(index) else {
                 break;
             };
-            let index = regions
-                .iter()
-                .position(|r| *r == best.region)
-                .unwrap_or(usize::MAX);
-            tried.push(index);
             let mut model = self.current.model.clone();
-            model.add_plane(planes::plane_support(
-                &best.region,
-                opts.plane_stiffness_n_per_m,
-            ))?;
+            model.add_plane(planes::plane_support(region, opts.plane_stiffness_n_per_m))?;
             self.attempt(
                 Kind::Plane,
-                best.region.vertices[0],
+                region.vertices[0],
+                aimed_by,
                 model,
                 opts.plane_min_improvement,
             )?;
@@ -123,8 +150,12 @@ impl Placer<'_> {
         Ok(())
     }
 
+    /// Strings one at a time while each is kept: per round the statics' attachment
+    /// (the most falling load within the spacing), then, when that one is not kept
+    /// or there is none, the one of the largest heuristic error.
     fn strings(&mut self, opts: &SupportOptions) -> Result<(), SupportError> {
         let bvh = Bvh::new(&self.cast.target);
+        let radius = opts.string_min_spacing * self.cast.diagonal();
         let mut taken: Vec<usize> = self
             .current
             .model
@@ -132,18 +163,39 @@ impl Placer<'_> {
             .iter()
             .map(|s| s.attachment[0].0)
             .collect();
-        while self.current.model.strings.len() < opts.max_strings {
+        'round: while self.current.model.strings.len() < opts.max_strings {
             let errors = strings::heuristic_errors(self.cast, &self.current.equilibrium.positions);
             let candidates = strings::string_candidates(self.cast, &bvh, &taken, opts);
-            let Some(v) = strings::best_attachment(&errors, &candidates) else {
-                break;
-            };
-            let mut model = self.current.model.clone();
-            model.add_string(strings::string_at(self.cast, v, &opts.string_cord))?;
-            taken.push(v);
-            if !self.attempt(Kind::String, v, model, opts.string_min_improvement)? {
-                break;
+            let aimed = self.aim.as_ref().and_then(|aim| {
+                aim.best_string(
+                    self.cast,
+                    &candidates,
+                    &taken,
+                    radius,
+                    opts.statics_min_share,
+                )
+            });
+            let by_deviation =
+                strings::best_attachment(&errors, &candidates).filter(|&v| Some(v) != aimed);
+            let tries = [
+                aimed.map(|v| (v, Aim::Statics)),
+                by_deviation.map(|v| (v, Aim::Deviation)),
+            ];
+            for (v, aimed_by) in tries.into_iter().flatten() {
+                let mut model = self.current.model.clone();
+                model.add_string(strings::string_at(self.cast, v, &opts.string_cord))?;
+                taken.push(v);
+                if self.attempt(
+                    Kind::String,
+                    v,
+                    aimed_by,
+                    model,
+                    opts.string_min_improvement,
+                )? {
+                    continue 'round;
+                }
             }
+            break;
         }
         self.drop_slack_strings()
     }
@@ -173,6 +225,8 @@ impl Placer<'_> {
         Ok(())
     }
 
+    /// Cables along the necks: with the statics, the loops whose bulging load
+    /// reaches the share first (most first), then the rest by stretch.
     fn cables(&mut self, opts: &SupportOptions) -> Result<(), SupportError> {
         let candidates = cables::neck_candidates(&self.cast.target, opts);
         let ranked = cables::ranked_cables(
@@ -181,7 +235,23 @@ impl Placer<'_> {
             &self.current.equilibrium.positions,
             opts,
         );
-        for (_, c) in ranked.into_iter().take(opts.max_cables + 2) {
+        let mut order: Vec<(Aim, cables::LoopCandidate)> = Vec::new();
+        if let Some(aim) = &self.aim {
+            let mut aimed: Vec<(f64, &cables::LoopCandidate)> = candidates
+                .iter()
+                .filter(|c| c.vertices.iter().any(|&v| !self.cast.model.fixed[v]))
+                .map(|c| (aim.bulging_over(&c.vertices), c))
+                .filter(|(score, _)| aim.aims(*score, opts.statics_min_share))
+                .collect();
+            aimed.sort_by(|a, b| b.0.total_cmp(&a.0));
+            order.extend(aimed.into_iter().map(|(_, c)| (Aim::Statics, c.clone())));
+        }
+        for (_, c) in ranked {
+            if !order.iter().any(|(_, o)| o.vertices == c.vertices) {
+                order.push((Aim::Deviation, c));
+            }
+        }
+        for (aimed_by, c) in order.into_iter().take(opts.max_cables + 2) {
             if self.current.model.cables.len() >= opts.max_cables {
                 break;
             }
@@ -190,6 +260,7 @@ impl Placer<'_> {
             self.attempt(
                 Kind::Cable,
                 c.vertices[0],
+                aimed_by,
                 model,
                 opts.cable_min_improvement,
             )?;
@@ -216,6 +287,9 @@ pub fn place_supports(
         continued: None,
         attempts: Vec::new(),
         chain_runs: 0,
+        aim: (opts.aim == Aim::Statics && (opts.planes || opts.strings || opts.cables))
+            .then(|| StaticsAim::of(cast))
+            .flatten(),
     };
     if opts.planes && opts.max_planes > 0 {
         p.planes(opts)?;
