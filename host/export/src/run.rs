@@ -63,7 +63,7 @@ pub struct ExportInput<'a> {
     pub panel_study: &'a [StudyRow],
     /// The statics map of the target: per target vertex the load no tension-only
     /// membrane on the target can carry, |rᵢ|/aᵢ in Pa
-    /// ([`crate::physics::statics::Statics::unbalanced_pa`]); the report colours
+    /// ([`formwork_physics::statics::Statics::unbalanced_pa`]); the report colours
     /// the target with it.
     pub statics: Option<&'a [f64]>,
 }
