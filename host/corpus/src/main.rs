@@ -170,10 +170,11 @@ fn execute(cmd: Cmd) -> Result<(), Box<dyn std::error::Error>> {
             let rows = run(&corpus, &entries, &opts, |r| {
                 done += 1;
                 eprintln!(
-                    "[{done}/{total}] {}: exit {} in {:.0} s, max {} %{}",
+                    "[{done}/{total}] {}: exit {} in {:.0} s ({} CPU s), max {} %{}",
                     r.name,
                     r.exit.map_or("timeout".into(), |c| c.to_string()),
                     r.wall_s,
+                    r.cpu_s.map_or("–".into(), |c| format!("{c:.0}")),
                     r.max_rel_diag
                         .map_or("–".into(), |m| format!("{:.2}", 100.0 * m)),
                     if r.reason.is_empty() {

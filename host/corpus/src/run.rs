@@ -70,10 +70,55 @@ pub struct Row {
     pub seconds: BTreeMap<String, f64>,
     /// Wall-clock seconds of the whole process.
     pub wall_s: f64,
-    /// CPU seconds (user + system, all threads) the process had used at its last
-    /// sample, 0.2 s before it ended; `None` where /proc is not readable.
+    /// CPU seconds (user + system, all threads) of the process: the growth of
+    /// `getrusage(RUSAGE_CHILDREN)` over its run, which counts it once it has been
+    /// waited for; `None` when that could not be read.
     #[serde(default)]
     pub cpu_s: Option<f64>,
+    /// CPU seconds per stage, by the plan's own stage names (the keys of
+    /// [`Row::seconds`], see [`stage_key`]): the CPU time sampled from /proc every
+    /// 0.2 s while the log's last stage line named that stage. Empty where /proc
+    /// is not readable.
+    #[serde(default)]
+    pub cpu_stages: BTreeMap<String, f64>,
+}
+
+/// The key in the plan's `seconds` of a stage its log names (the spinner label
+/// `stage="…"` logged at info when the stage starts); unknown labels are kept.
+/// Statics is reported once for the fill head's choice and the written design's
+/// statics; the robustness and pour checks run under one label, so their CPU is
+/// reported under `robustness` and the `pour` wall seconds are added to it.
+pub fn stage_key(label: &str) -> &str {
+    match label {
+        "loading" => "load",
+        "remeshing" => "working_mesh",
+        "stability map" => "orientation",
+        "choosing the fill head" | "statics" => "statics",
+        "optimizing panels and orientation" => "optimization",
+        "placing supports" => "supports",
+        "equalizing seams" => "equalization",
+        "robustness and pour checks" => "robustness",
+        "rendering outputs" => "outputs",
+        "writing" => "write",
+        other => other,
+    }
+}
+
+/// CPU seconds (user + system) of this process's waited-for children so far.
+fn children_cpu_seconds() -> Option<f64> {
+    use nix::sys::resource::{getrusage, UsageWho};
+    let u = getrusage(UsageWho::RUSAGE_CHILDREN).ok()?;
+    let s = |t: nix::sys::time::TimeVal| t.tv_sec() as f64 + 1e-6 * t.tv_usec() as f64;
+    Some(s(u.user_time()) + s(u.system_time()))
+}
+
+/// The stage label of the last `stage="…"` line in `log`.
+fn last_stage(log: &str) -> Option<&str> {
+    log.lines().rev().find_map(|l| {
+        l.split_once("stage=\"")
+            .and_then(|(_, s)| s.split_once('"'))
+            .map(|(s, _)| s)
+    })
 }
 
 /// CPU seconds (user + system) process `pid` has used: fields 14 and 15 of
@@ -177,16 +222,26 @@ fn plan_one(file: &Path, e: &Entry, opts: &RunOptions) -> Result<Row, RunError> 
         cmd.env("RUST_LOG", "warn,formwork=info");
     }
     let start = Instant::now();
+    let cpu_before = children_cpu_seconds();
     let mut child = cmd
         .spawn()
         .map_err(io(format!("starting {}", opts.formwork.display())))?;
-    let mut cpu_s = None;
+    let mut sampled = None;
+    let mut cpu_stages: BTreeMap<String, f64> = BTreeMap::new();
+    let mut stage = String::from("load");
     let status = loop {
         if let Some(s) = child.try_wait().map_err(io("waiting for formwork"))? {
             break Some(s);
         }
-        cpu_s = cpu_seconds(child.id()).or(cpu_s);
-        let over_cpu = cpu_s.is_some_and(|c| c > opts.cpu_timeout.as_secs_f64());
+        if let Some(now) = cpu_seconds(child.id()) {
+            *cpu_stages.entry(stage.clone()).or_default() += now - sampled.unwrap_or(0.0);
+            sampled = Some(now);
+        }
+        let log = std::fs::read_to_string(&stderr_path).unwrap_or_default();
+        if let Some(label) = last_stage(&log) {
+            stage = stage_key(label).to_string();
+        }
+        let over_cpu = sampled.is_some_and(|c| c > opts.cpu_timeout.as_secs_f64());
         if over_cpu || start.elapsed() > opts.wall_timeout {
             // Our own child, by its handle.
             child.kill().map_err(io("ending formwork"))?;
@@ -196,6 +251,10 @@ fn plan_one(file: &Path, e: &Entry, opts: &RunOptions) -> Result<Row, RunError> 
         std::thread::sleep(Duration::from_millis(200));
     };
     let wall_s = start.elapsed().as_secs_f64();
+    let cpu_s = cpu_before
+        .zip(children_cpu_seconds())
+        .map(|(a, b)| b - a)
+        .or(sampled);
     let json: Value = std::fs::read(&stdout_path)
         .ok()
         .and_then(|b| serde_json::from_slice(&b).ok())
@@ -208,15 +267,9 @@ fn plan_one(file: &Path, e: &Entry, opts: &RunOptions) -> Result<Row, RunError> 
     row.exit = status.and_then(|s| s.code());
     row.wall_s = wall_s;
     row.cpu_s = cpu_s;
+    row.cpu_stages = cpu_stages;
     if status.is_none() {
-        let stage = log
-            .lines()
-            .rev()
-            .find_map(|l| {
-                l.split_once("stage=\"")
-                    .and_then(|(_, s)| s.split_once('"'))
-            })
-            .map_or("", |(s, _)| s);
+        let stage = last_stage(&log).unwrap_or("");
         row.reason = format!(
             "ended after {:.0} CPU s ({wall_s:.0} s wall) in stage \"{stage}\"",
             cpu_s.unwrap_or(f64::NAN)
@@ -277,17 +330,18 @@ fn pct(x: Option<f64>) -> String {
 /// The table of rows as Markdown, one line per shape.
 pub fn table(rows: &[Row]) -> String {
     let mut s = String::from(
-        "| shape | size m | exit | panels | up (polar°, azimuth°) | max % | mean % | supports s/p/c | wrinkle % | seconds (stages) | wall s | CPU s | reason |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+        "| shape | size m | exit | panels | up (polar°, azimuth°) | max % | mean % | supports s/p/c | wrinkle % | wall s (stages) | CPU s (stages) | wall s | CPU s | reason |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
-    for r in rows {
-        let stages: Vec<String> = r
-            .seconds
-            .iter()
-            .filter(|(_, v)| **v >= 0.5)
+    let listed = |m: &BTreeMap<String, f64>| {
+        m.iter()
+            .filter(|(k, v)| **v >= 0.5 && k.as_str() != "total")
             .map(|(k, v)| format!("{k} {v:.0}"))
-            .collect();
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    for r in rows {
         s.push_str(&format!(
-            "| {} | {:.2} | {} | {} | {} | {} | {} | {} | {} | {} | {:.0} | {} | {} |\n",
+            "| {} | {:.2} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.0} | {} | {} |\n",
             r.name,
             r.size_m,
             r.exit.map_or("timeout".into(), |c| c.to_string()),
@@ -299,7 +353,8 @@ pub fn table(rows: &[Row]) -> String {
             r.supports
                 .map_or("–".into(), |(a, b, c)| format!("{a}/{b}/{c}")),
             pct(r.wrinkle_area_fraction),
-            stages.join(", "),
+            listed(&r.seconds),
+            listed(&r.cpu_stages),
             r.wall_s,
             r.cpu_s.map_or("–".into(), |c| format!("{c:.0}")),
             r.reason.replace('|', "/"),
@@ -357,6 +412,60 @@ pub fn summary(rows: &[Row]) -> String {
             secs(c_worst),
         ));
     }
+    s.push_str(&stage_summary(rows));
+    s
+}
+
+/// Per stage over the rows (nothing when no row has stages): wall seconds as the plans report them (`pour` counted
+/// in `robustness`, the stage it shares a label with) and sampled CPU seconds,
+/// each as (median, worst) over the rows that have the stage.
+fn stage_summary(rows: &[Row]) -> String {
+    let mut wall: BTreeMap<&str, Vec<f64>> = BTreeMap::new();
+    let mut cpu: BTreeMap<&str, Vec<f64>> = BTreeMap::new();
+    for r in rows {
+        let mut w: BTreeMap<&str, f64> = BTreeMap::new();
+        for (k, v) in &r.seconds {
+            let k = if k == "pour" {
+                "robustness"
+            } else {
+                k.as_str()
+            };
+            *w.entry(k).or_default() += v;
+        }
+        for (k, v) in w {
+            wall.entry(k).or_default().push(v);
+        }
+        for (k, v) in &r.cpu_stages {
+            cpu.entry(k.as_str()).or_default().push(*v);
+        }
+    }
+    let stages: std::collections::BTreeSet<&str> = wall
+        .keys()
+        .chain(cpu.keys())
+        .copied()
+        .filter(|k| *k != "total")
+        .collect();
+    if stages.is_empty() {
+        return String::new();
+    }
+    let q = |v: Option<&Vec<f64>>| -> String {
+        let Some(v) = v.filter(|v| !v.is_empty()) else {
+            return "–".into();
+        };
+        let mut v = v.clone();
+        v.sort_by(f64::total_cmp);
+        format!("{:.0}, {:.0}", v[v.len() / 2], v[v.len() - 1])
+    };
+    let mut s = String::from(
+        "\n| stage | wall s (median, worst) | CPU s (median, worst) |\n|---|---|---|\n",
+    );
+    for k in stages {
+        s.push_str(&format!(
+            "| {k} | {} | {} |\n",
+            q(wall.get(k)),
+            q(cpu.get(k))
+        ));
+    }
     s
 }
 
@@ -388,6 +497,30 @@ mod tests {
         assert!(lines[0].starts_with("| blob | 2 | 1 | 5.00, 5.00 |"), "{s}");
         assert!(lines[1].starts_with("| handle | 2 | 1 |"), "{s}");
         assert!(lines[2].starts_with("| all | 4 | 2 |"), "{s}");
+    }
+
+    #[test]
+    fn stage_seconds_are_summarized_by_the_plan_s_stage_names() {
+        let row = |opt: f64, rob: f64, pour: f64, cpu_opt: f64| Row {
+            seconds: [("optimization", opt), ("robustness", rob), ("pour", pour)]
+                .into_iter()
+                .map(|(k, v)| (k.to_string(), v))
+                .collect(),
+            cpu_stages: [(stage_key("optimizing panels and orientation"), cpu_opt)]
+                .into_iter()
+                .map(|(k, v)| (k.to_string(), v))
+                .collect(),
+            ..Row::default()
+        };
+        let s = stage_summary(&[row(10.0, 1.0, 2.0, 4.0), row(30.0, 3.0, 4.0, 8.0)]);
+        assert!(s.contains("| optimization | 30, 30 | 8, 8 |"), "{s}");
+        assert!(s.contains("| robustness | 7, 7 | – |"), "{s}");
+        assert!(!s.contains("| pour |"), "{s}");
+        assert_eq!(
+            last_stage("a stage=\"panels\"\nb stage=\"placing supports\" x\n"),
+            Some("placing supports")
+        );
+        assert_eq!(stage_key("placing supports"), "supports");
     }
 
     #[test]
