@@ -178,3 +178,61 @@ fn plan_that_cannot_write_its_last_file_writes_none() {
     assert_eq!(left, ["plan.json"], "no new output");
     assert!(o.stdout.is_empty(), "no report on stdout");
 }
+
+#[test]
+fn a_plan_that_cannot_solve_its_design_still_writes_the_best_one_with_the_reason() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = egg(dir.path());
+    let out = dir.path().join("out");
+    // One Newton iteration per forward solve: no solve converges, so the plan
+    // stops at a solve after the panels and exits 4 with the best design it has.
+    let o = Command::new(env!("CARGO_BIN_EXE_formwork"))
+        .arg("--json")
+        .arg("plan")
+        .arg(&model)
+        .args(["--panels", "4", "--starts", "1", "--iterations", "2"])
+        .args([
+            "--resolution",
+            "200",
+            "--no-supports",
+            "--newton-iterations",
+            "1",
+        ])
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(4), "{stderr}");
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("one JSON object");
+    assert_eq!(v["failed"]["kind"], "not_converged", "{v}");
+    let reason = v["failed"]["reason"].as_str().unwrap();
+    assert!(reason.contains("did not converge"), "{reason}");
+    let written = v["written"].as_str().unwrap();
+    assert!(
+        ["naive", "optimized"].contains(&written),
+        "no supports were asked for: {written}"
+    );
+    assert!(
+        stderr.contains(reason) && stderr.contains("written to"),
+        "{stderr}"
+    );
+    let design = Design::load(&out.join("design.json")).expect("the best design is written");
+    assert_eq!(v["panels"], design.panels.len());
+    for name in ["patterns.svg", "patterns.dxf", "report.html"] {
+        assert!(out.join(name).is_file(), "{name} not written");
+    }
+    for name in [
+        "plan.json",
+        "predicted.obj",
+        "predicted.ply",
+        "predicted.glb",
+    ] {
+        assert!(
+            !out.join(name).exists(),
+            "{name}: nothing hangable is written"
+        );
+    }
+    let report = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(report.contains("plan stopped"), "the report says why");
+}

@@ -1,6 +1,7 @@
 //! Why a plan stopped, by stage, and the kind of each failure as the exit codes
 //! tell them apart (docs/exit-codes.md).
 
+use super::progress::Stage;
 use crate::design::optimize::search::SearchError;
 use crate::design::pour::PourError;
 use crate::design::robustness::RobustnessError;
@@ -112,6 +113,54 @@ pub enum PlanError {
 }
 
 impl PlanError {
+    /// The stage that failed.
+    pub fn stage(&self) -> Stage {
+        match self {
+            Self::WorkingMesh(_) => Stage::WorkingMesh,
+            Self::Panels { .. } => Stage::Panels,
+            Self::StabilityMap { .. } => Stage::StabilityMap,
+            Self::FillHead { .. } => Stage::FillHead,
+            Self::Search { .. } => Stage::Optimization,
+            Self::Supports { .. } => Stage::Supports,
+            Self::Written(_) => Stage::Equalization,
+            Self::Statics(_) => Stage::Statics,
+            Self::RobustnessSolver(_)
+            | Self::Robustness(_)
+            | Self::PourSolver(_)
+            | Self::Pour(_) => Stage::Checks,
+            Self::RigPlanSolver(_) | Self::RigPlan(_) | Self::Patterns(_) | Self::Export(_) => {
+                Stage::Outputs
+            }
+            Self::Write(_) => Stage::Write,
+        }
+    }
+
+    /// Whether the plan writes the best design it reached when this stops
+    /// it: a solve or a check after the panels failed. A rejected model, an
+    /// option out of range or an output that cannot be made is an error
+    /// without a fallback.
+    pub fn keeps_best(&self) -> bool {
+        match self {
+            Self::WorkingMesh(_)
+            | Self::Panels { .. }
+            | Self::StabilityMap { .. }
+            | Self::Patterns(_)
+            | Self::Export(_)
+            | Self::Write(_) => false,
+            Self::Supports { .. } => self.kind() != ErrorKind::Usage,
+            Self::FillHead { .. }
+            | Self::Search { .. }
+            | Self::Written(_)
+            | Self::Statics(_)
+            | Self::RobustnessSolver(_)
+            | Self::Robustness(_)
+            | Self::PourSolver(_)
+            | Self::Pour(_)
+            | Self::RigPlanSolver(_)
+            | Self::RigPlan(_) => true,
+        }
+    }
+
     /// The kind of this failure (its exit code).
     pub fn kind(&self) -> ErrorKind {
         match self {

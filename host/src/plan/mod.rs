@@ -16,6 +16,7 @@
 
 mod checks;
 mod error;
+mod fallback;
 mod options;
 mod outputs;
 mod progress;
@@ -25,6 +26,7 @@ mod study;
 mod written;
 
 pub use error::{ErrorKind, PlanError};
+pub use fallback::{BestDesign, Failed, FallbackReport};
 pub use options::{FillHead, PlanOptions, Waypoints};
 pub use progress::{Progress, Quiet, Stage};
 pub use report::{
@@ -40,18 +42,18 @@ use crate::mesh::intake::Loaded;
 use crate::mesh::{remesh, TriMesh};
 use crate::model::Design;
 use crate::panels::PanelReport;
+use fallback::Best;
 use outputs::{render_outputs, write_outputs};
 use progress::in_stage;
 use report::warnings;
-use stages::{fill_head, panels, search_orientation, stability_map, supports, Designed};
+use stages::{design, panels, stability_map};
 use std::path::Path;
 use std::time::Instant;
 use written::{check_written, equalize_and_settle};
 
-/// Why a finished plan falls short of what it was asked for; its files are
-/// written all the same.
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
-#[serde(tag = "kind", rename_all = "snake_case")]
+/// Why a plan falls short of what it was asked for; its files are written all
+/// the same.
+#[derive(Clone, Debug, PartialEq)]
 pub enum Shortfall {
     /// The written design deviates more than
     /// [`PlanOptions::max_deviation_m`] (exit code 5).
@@ -61,13 +63,44 @@ pub enum Shortfall {
         /// The bound, m.
         bound_m: f64,
     },
+    /// A stage failed and the best design reached was written instead
+    /// ([`FallbackReport`]; the exit code of `kind`).
+    Failed {
+        /// The kind of failure.
+        kind: ErrorKind,
+        /// The failure.
+        reason: String,
+        /// The design written instead.
+        written: BestDesign,
+    },
 }
 
-/// What a plan made: its report and every output rendered in memory.
+/// A plan's report: the full one, or the fallback's when a stage failed.
+/// Serialized as the object itself (`formwork plan --json`).
+#[derive(serde::Serialize)]
+#[serde(untagged)]
+pub enum Report {
+    /// Every stage ran.
+    Planned(Box<PlanReport>),
+    /// A stage failed; the best design reached was written instead.
+    Fallback(Box<FallbackReport>),
+}
+
+impl Report {
+    fn files_and_seconds(&mut self) -> (&mut Vec<String>, &mut Seconds) {
+        match self {
+            Self::Planned(r) => (&mut r.files, &mut r.seconds),
+            Self::Fallback(r) => (&mut r.files, &mut r.seconds),
+        }
+    }
+}
+
+/// What a plan made: its report and every output rendered in memory (of the
+/// best design reached, when a stage failed: [`Shortfall::Failed`]).
 pub struct PlanOutcome {
     /// The report (`formwork plan --json`); `files` and the last timings are
     /// filled in by [`PlanOutcome::write`].
-    pub report: PlanReport,
+    pub report: Report,
     /// Every output, design.json first.
     pub rendered: Rendered,
     /// Why the plan falls short, if it does.
@@ -79,12 +112,13 @@ impl PlanOutcome {
     /// Writes every output into `out` (created if missing), each checked first
     /// and written atomically, and returns the report with the files written
     /// and the write and total seconds filled in.
-    pub fn write(self, out: &Path, progress: &dyn Progress) -> Result<PlanReport, PlanError> {
+    pub fn write(self, out: &Path, progress: &dyn Progress) -> Result<Report, PlanError> {
         let mut report = self.report;
         let (summary, write_s) = timed(|| write_outputs(out, self.rendered, progress))?;
-        report.seconds.write = write_s;
-        report.seconds.total = self.started.elapsed().as_secs_f64();
-        report.files = summary
+        let (files, seconds) = report.files_and_seconds();
+        seconds.write = write_s;
+        seconds.total = self.started.elapsed().as_secs_f64();
+        *files = summary
             .files
             .iter()
             .map(|p| p.display().to_string())
@@ -150,60 +184,109 @@ pub fn start(
 /// Plans `model` (the intake mesh, in metres) with `options`: every stage and
 /// every output in memory (module doc), stages announced to `progress`. The
 /// report's `seconds.load` is left 0 for the caller that loaded the model.
+///
+/// When a stage after the panels fails on a solve or a check (the starting
+/// design cannot be solved, a support's re-optimization or the written
+/// design's solve does not converge, the rig plan fails its own checks), the
+/// outcome is the best design reached instead — the naive panels when nothing
+/// better was — with the reason in its report and
+/// [`Shortfall::Failed`] ([`fallback`]). Other failures (the model is
+/// rejected, an option is out of range, an output cannot be rendered) are
+/// errors.
 pub fn plan(
     model: &Loaded,
     options: &PlanOptions,
     progress: &dyn Progress,
 ) -> Result<PlanOutcome, PlanError> {
     let started = Instant::now();
+    let start = start(model, options, progress)?;
+    let [working_mesh, panels, orientation] = start.seconds;
+    let mut seconds = Seconds {
+        working_mesh,
+        panels,
+        orientation,
+        ..Seconds::default()
+    };
+    let mut best = Best::Naive;
+    match finish(model, options, &start, &mut best, &mut seconds, progress) {
+        Ok((report, rendered)) => {
+            let last = &report.deviation.final_;
+            let shortfall = match options.max_deviation_m {
+                Some(bound_m) if last.max_m > bound_m => Some(Shortfall::DeviationBound {
+                    max_m: last.max_m,
+                    bound_m,
+                }),
+                _ => None,
+            };
+            Ok(PlanOutcome {
+                report: Report::Planned(Box::new(report)),
+                rendered,
+                shortfall,
+                started,
+            })
+        }
+        Err(e) if e.keeps_best() => {
+            let (report, rendered) =
+                fallback::fallback(&model.file, &start, best, &e, seconds, progress)?;
+            let shortfall = Some(Shortfall::Failed {
+                kind: report.failed.kind,
+                reason: report.failed.reason.clone(),
+                written: report.written,
+            });
+            Ok(PlanOutcome {
+                report: Report::Fallback(Box::new(report)),
+                rendered,
+                shortfall,
+                started,
+            })
+        }
+        Err(e) => Err(e),
+    }
+}
+
+/// The stages of [`plan`] after [`start`], handing the best design reached to
+/// `best` and each stage's wall time to `seconds`.
+fn finish(
+    model: &Loaded,
+    options: &PlanOptions,
+    start: &Start,
+    best: &mut Best,
+    seconds: &mut Seconds,
+    progress: &dyn Progress,
+) -> Result<(PlanReport, Rendered), PlanError> {
     let file = &model.file;
-    let Start {
-        working,
-        design: panelled,
-        panel_report,
-        sewn,
-        map,
-        seconds: [working_s, panels_s, orientation_s],
-    } = start(model, options, progress)?;
+    let working = &start.working;
     let mut optimize = options.optimize_options(working.diag());
     let (study, study_s) =
-        timed(|| study::panel_study(options, &working, &optimize, file, progress))?;
-    let (fill_head, head_s) =
-        timed(|| fill_head(options, &sewn, &map, &mut optimize, file, progress))?;
-    let (found, optimization_s) =
-        timed(|| search_orientation(options, &panelled, &map, &optimize, file, progress))?;
-    let (supported, supports_s) =
-        timed(|| supports(options, &found.best, &optimize, file, progress))?;
-    let designed = Designed {
-        sewn,
-        map,
-        found,
-        supported,
-        panel_report,
-        fill_head,
-    };
+        timed(|| study::panel_study(options, working, &optimize, file, progress))?;
+    seconds.panel_study = study_s;
+    let (designed, stage_s) = design(
+        options,
+        start.design.clone(),
+        start.panel_report.clone(),
+        start.sewn.clone(),
+        start.map.clone(),
+        &mut optimize,
+        file,
+        progress,
+        best,
+    )?;
+    [seconds.statics, seconds.optimization, seconds.supports] = stage_s;
     let (written, equalization_s) = timed(|| equalize_and_settle(&designed, &optimize, progress))?;
-    let mut checks = check_written(options, &working, &designed, &written, &optimize, progress)?;
+    seconds.equalization = equalization_s;
+    let mut checks = check_written(options, working, &designed, &written, &optimize, progress)?;
     let statics_map = std::mem::take(&mut checks.statics_map);
-
-    let seconds = Seconds {
-        panel_study: study_s,
-        load: 0.0,
-        working_mesh: working_s,
-        panels: panels_s,
-        orientation: orientation_s,
-        optimization: optimization_s,
-        supports: supports_s,
-        equalization: equalization_s,
-        robustness: checks.robustness_s,
-        pour: checks.pour_s,
-        statics: head_s + checks.statics_s,
-        outputs: 0.0,
-        write: 0.0,
-        total: 0.0,
-    };
+    seconds.robustness = checks.robustness_s;
+    seconds.pour = checks.pour_s;
+    seconds.statics += checks.statics_s;
     let mut report = PlanReport::new(
-        file, &working, &optimize, &designed, &written, checks, seconds,
+        file,
+        working,
+        &optimize,
+        &designed,
+        &written,
+        checks,
+        seconds.clone(),
     );
     report.panel_study = (!options.panel_study.is_empty()).then_some(study);
     report.warnings = warnings(
@@ -226,20 +309,7 @@ pub fn plan(
         )
     })?;
     report.seconds.outputs = outputs_s;
-    let last = &report.deviation.final_;
-    let shortfall = match options.max_deviation_m {
-        Some(bound_m) if last.max_m > bound_m => Some(Shortfall::DeviationBound {
-            max_m: last.max_m,
-            bound_m,
-        }),
-        _ => None,
-    };
-    Ok(PlanOutcome {
-        report,
-        rendered,
-        shortfall,
-        started,
-    })
+    Ok((report, rendered))
 }
 
 /// One stage run and timed: its result and its wall time, s (the report's

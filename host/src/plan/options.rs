@@ -78,6 +78,9 @@ pub struct PlanOptions {
     pub iterations: usize,
     /// Forward solves per start at most (default 40).
     pub forward_solves: usize,
+    /// Newton iterations of each forward solve at most, over all its load
+    /// levels (default None: the optimizer's own budget).
+    pub newton_iterations: Option<usize>,
     /// Membrane law of every forward solve (default the tension field).
     pub membrane: MembraneModel,
     /// Fabric bending in every forward solve (default off).
@@ -133,6 +136,7 @@ impl Default for PlanOptions {
             run_twins: false,
             iterations: 20,
             forward_solves: 40,
+            newton_iterations: None,
             membrane: MembraneModel::TensionField,
             bending: BendingStiffness::Off,
             max_aspect: 40.0,
@@ -170,6 +174,9 @@ impl PlanOptions {
         options.weights = self.weights;
         options.physical.membrane = self.membrane;
         forward_method(&mut options.newton, self.membrane);
+        if let Some(n) = self.newton_iterations {
+            options.newton.max_iterations = n;
+        }
         options.physical.bending = self.bending;
         options.optimize_grain = self.grain_angle;
         options.physical.fill_head_m = match self.fill_head {

@@ -287,7 +287,8 @@ impl PanelCountOut {
     }
 }
 
-#[derive(Serialize)]
+/// Wall time of each stage, s.
+#[derive(Clone, Debug, Default, Serialize)]
 pub struct Seconds {
     /// The panel study's stages at every count (`--panel-study`).
     pub panel_study: f64,

@@ -5,6 +5,7 @@
 //! written are [`super::written`].
 
 use super::error::PlanError;
+use super::fallback::{Best, BestDesign};
 use super::options::{FillHead, PlanOptions};
 use super::progress::{in_stage, Progress, Stage};
 use crate::design::optimize::search::{search, SearchResult};
@@ -46,6 +47,61 @@ impl Designed {
             None => (&self.found.best.design, &self.found.best.predicted),
         }
     }
+}
+
+/// The design stages after the start — the fill head, the orientation search
+/// and the supports — on the naive `design` and the stability map `map` of its
+/// sewn target `sewn`, handing the best design reached to `best` as each
+/// finishes; with their wall seconds (fill head, optimization, supports).
+#[allow(clippy::too_many_arguments)]
+pub(super) fn design(
+    plan: &PlanOptions,
+    design: Design,
+    panel_report: PanelReport,
+    sewn: TriMesh,
+    map: StabilityMap,
+    options: &mut OptimizeOptions,
+    file: &str,
+    progress: &dyn Progress,
+    best: &mut Best,
+) -> Result<(Designed, [f64; 3]), PlanError> {
+    let t = std::time::Instant::now();
+    let fill_head = fill_head(plan, &sewn, &map, options, file, progress)?;
+    let head_s = t.elapsed().as_secs_f64();
+    let t = std::time::Instant::now();
+    let found = search_orientation(plan, &design, &map, options, file, progress)?;
+    let optimization_s = t.elapsed().as_secs_f64();
+    *best = Best::Solved {
+        which: BestDesign::Optimized,
+        design: Box::new(found.best.design.clone()),
+        up: found.best.params.up,
+        deviation: found.best.deviation,
+    };
+    let t = std::time::Instant::now();
+    let supported = supports(plan, &found.best, options, file, progress)?;
+    let supports_s = t.elapsed().as_secs_f64();
+    if let Some(s) = &supported {
+        let bvh = crate::mesh::Bvh::new(&sewn);
+        *best = Best::Solved {
+            which: BestDesign::Supported,
+            design: Box::new(s.design.clone()),
+            up: found.best.params.up,
+            deviation: crate::design::optimize::figures::Deviation::measure(
+                &sewn,
+                &bvh,
+                &s.placement.supported.equilibrium.positions,
+            ),
+        };
+    }
+    let designed = Designed {
+        sewn,
+        map,
+        found,
+        supported,
+        panel_report,
+        fill_head,
+    };
+    Ok((designed, [head_s, optimization_s, supports_s]))
 }
 
 /// The panels of the working mesh (`panels` of them, more only where the hard
@@ -97,7 +153,7 @@ pub const HEAD_AREA_THRESHOLD: f64 = 0.1;
 /// With [`FillHead::Choose`], the fill head chosen from the statics of `sewn`
 /// at the first start `map` suggests (see [`choose_fill_head`]), set into
 /// `options`; None with a given head.
-pub(super) fn fill_head(
+fn fill_head(
     plan: &PlanOptions,
     sewn: &TriMesh,
     map: &StabilityMap,
@@ -151,7 +207,7 @@ pub(super) fn written_statics(
 
 /// The orientation search: `design` optimized from the starts `map` suggests,
 /// the best local optimum and every run.
-pub(super) fn search_orientation(
+fn search_orientation(
     plan: &PlanOptions,
     design: &Design,
     map: &StabilityMap,
@@ -169,7 +225,7 @@ pub(super) fn search_orientation(
 
 /// The supports placed on the optimizer's result `best` (warm started from its
 /// predicted shape), each followed by re-optimization; None without supports.
-pub(super) fn supports(
+fn supports(
     plan: &PlanOptions,
     best: &Optimized,
     options: &OptimizeOptions,

@@ -6,9 +6,10 @@
 //! count (the cost of cutting and sewing) and deviation.
 
 use super::error::PlanError;
+use super::fallback::Best;
 use super::options::PlanOptions;
 use super::progress::Progress;
-use super::stages::{fill_head, panels, search_orientation, stability_map, supports, Designed};
+use super::stages::{design, panels, stability_map};
 use super::written::equalize_and_settle;
 use crate::design::optimize::OptimizeOptions;
 use crate::export::report::study::StudyRow;
@@ -34,17 +35,17 @@ fn row(
     let mut options = options.clone();
     let (panelled, panel_report) = panels(&plan, working, file, progress)?;
     let (sewn, map) = stability_map(&panelled, &options, file, progress)?;
-    let fill_head = fill_head(&plan, &sewn, &map, &mut options, file, progress)?;
-    let found = search_orientation(&plan, &panelled, &map, &options, file, progress)?;
-    let supported = supports(&plan, &found.best, &options, file, progress)?;
-    let designed = Designed {
+    let (designed, _) = design(
+        &plan,
+        panelled,
+        panel_report,
         sewn,
         map,
-        found,
-        supported,
-        panel_report,
-        fill_head,
-    };
+        &mut options,
+        file,
+        progress,
+        &mut Best::Naive,
+    )?;
     let written = equalize_and_settle(&designed, &options, progress)?;
     let seams = SeamSummary::of(&written.design);
     Ok(StudyRow {

@@ -87,6 +87,11 @@ pub struct Args {
     #[arg(long, value_name = "N", default_value_t = 40,
           value_parser = clap::value_parser!(u32).range(1..=100_000))]
     pub forward_solves: u32,
+    /// Newton iterations of each forward solve at most, over all its load
+    /// levels (default: the optimizer's own budget).
+    #[arg(long, value_name = "N",
+          value_parser = clap::value_parser!(u32).range(1..=100_000))]
+    pub newton_iterations: Option<u32>,
     /// Largest panel-triangle aspect ratio (longest edge over the height onto
     /// it, scaled to 1 for an equilateral triangle) an optimizer step may create;
     /// panels it holds back are remeshed. A start already past it may go a
@@ -240,6 +245,7 @@ impl Args {
             run_twins: self.run_twins,
             iterations: self.iterations as usize,
             forward_solves: self.forward_solves as usize,
+            newton_iterations: self.newton_iterations.map(|n| n as usize),
             membrane: self.membrane,
             bending: self.bending,
             max_aspect: self.max_aspect,

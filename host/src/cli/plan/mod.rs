@@ -13,9 +13,9 @@ use super::exit::{Exit, Failure};
 use super::output::emit;
 use super::progress::Spinners;
 use super::Ctx;
-use formwork::plan::{plan, ErrorKind, PlanError, Shortfall};
+use formwork::plan::{plan, ErrorKind, PlanError, Report, Shortfall};
 use std::time::Instant;
-use summary::write_human;
+use summary::write_report;
 
 /// Run `plan`: every stage and every output in memory first, then all files
 /// written together (checked first, each atomically), so a failure of any stage
@@ -28,11 +28,27 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
     let outcome = plan(&loaded, &args.options(), &progress).map_err(failure)?;
     let shortfall = outcome.shortfall.clone();
     let mut report = outcome.write(&args.out_dir(), &progress).map_err(failure)?;
-    report.seconds.load = load_s;
-    report.seconds.total += load_s;
-    emit(ctx, &report, |w| write_human(w, &report))?;
+    let seconds = match &mut report {
+        Report::Planned(r) => &mut r.seconds,
+        Report::Fallback(r) => &mut r.seconds,
+    };
+    seconds.load = load_s;
+    seconds.total += load_s;
+    emit(ctx, &report, |w| write_report(w, &report))?;
     match shortfall {
         None => Ok(()),
+        Some(Shortfall::Failed {
+            kind,
+            reason,
+            written,
+        }) => Err(Failure {
+            exit: exit_of(kind),
+            message: format!(
+                "{reason} (the {} written to {})",
+                written.describe(),
+                args.out_dir().display()
+            ),
+        }),
         Some(Shortfall::DeviationBound { max_m, bound_m }) => Err(Failure::new(
             Exit::BoundNotMet,
             "deviation",
@@ -46,16 +62,20 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
     }
 }
 
-/// The exit code of a plan error and its message.
-fn failure(e: PlanError) -> Failure {
-    let exit = match e.kind() {
+/// The exit code of a failure of `kind`.
+fn exit_of(kind: ErrorKind) -> Exit {
+    match kind {
         ErrorKind::Io => Exit::Io,
         ErrorKind::Usage => Exit::Usage,
         ErrorKind::Invalid => Exit::Invalid,
         ErrorKind::NotConverged => Exit::NotConverged,
-    };
+    }
+}
+
+/// The exit code of a plan error and its message.
+fn failure(e: PlanError) -> Failure {
     Failure {
-        exit,
+        exit: exit_of(e.kind()),
         message: e.to_string(),
     }
 }

@@ -2,11 +2,48 @@
 //! the supports and the checks as the report's metric rows give them.
 
 use formwork::design::optimize::figures::Deviation;
-use formwork::plan::{pour_line, robustness_lines, support_lines, walk_back_line, PlanReport};
+use formwork::plan::{
+    pour_line, robustness_lines, support_lines, walk_back_line, FallbackReport, PlanReport, Report,
+};
 use std::io::Write;
 
+/// The summary of `r`: the full plan's, or the fallback's.
+pub(super) fn write_report(w: &mut dyn Write, r: &Report) -> std::io::Result<()> {
+    match r {
+        Report::Planned(r) => write_human(w, r),
+        Report::Fallback(r) => write_fallback(w, r),
+    }
+}
+
+/// The summary of a plan that stopped: what failed, the design written
+/// instead, its warning and files.
+fn write_fallback(w: &mut dyn Write, r: &FallbackReport) -> std::io::Result<()> {
+    writeln!(
+        w,
+        "{}: {} vertices, {} panels, diagonal {:.3} m",
+        r.file, r.vertices, r.panels, r.diag_m
+    )?;
+    writeln!(w, "stopped       {}: {}", r.failed.stage, r.failed.reason)?;
+    writeln!(w, "written       the {}", r.written.describe())?;
+    if let Some(d) = &r.deviation {
+        writeln!(
+            w,
+            "deviation     max {:.2} mm, mean {:.2} mm",
+            d.max_m * 1e3,
+            d.mean_m * 1e3
+        )?;
+    }
+    for warning in &r.warnings {
+        writeln!(w, "warning: {warning}")?;
+    }
+    for f in &r.files {
+        writeln!(w, "wrote {f}")?;
+    }
+    Ok(())
+}
+
 /// The summary of `r`, one figure a line, then its warnings and files.
-pub(super) fn write_human(w: &mut dyn Write, r: &PlanReport) -> std::io::Result<()> {
+fn write_human(w: &mut dyn Write, r: &PlanReport) -> std::io::Result<()> {
     writeln!(
         w,
         "{}: {} vertices, {} panels, diagonal {:.3} m",
