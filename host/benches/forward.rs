@@ -11,9 +11,9 @@
 //! `cargo bench -p formwork --bench forward`. Each case runs in its own child
 //! process so its peak resident memory (VmHWM) is its own. Prints one table.
 
-#[path = "../tests/physics_support/calculix.rs"]
+#[path = "../tests/support/physics/calculix.rs"]
 mod calculix;
-#[path = "../tests/physics_support/naive.rs"]
+#[path = "../tests/support/physics/naive.rs"]
 mod naive;
 
 use std::process::Command;

@@ -1,0 +1,188 @@
+//! A fast slice of the generated corpus (formwork-corpus, seed 1, coarse meshes):
+//! one or two shapes of every family planned by the real `formwork plan` on a
+//! small budget (4 panels, 3 iterations, about 300 working vertices, no supports).
+//! Each must exit 0 and write consistent files: every listed file present and no
+//! temporary left, design.json with the reported panels, predicted.obj with the
+//! design's vertices and the reported final deviation measured from it against
+//! design.json's target, and plan.json reading back (checksum) with the hang's
+//! direction. The full corpus at the defaults is `formwork-corpus run`
+//! (docs/benchmarks.md).
+
+use formwork::design::optimize::figures::Deviation;
+use formwork::mesh::Bvh;
+use formwork::model::Design;
+use formwork::rig::plan::RigPlan;
+use formwork_corpus::{shape, write, Quality};
+use std::path::Path;
+
+use crate::support::export::{obj_vertices, plan_small};
+
+/// Corpus indices of the slice: blob, torus, bone, sharp T, rounded U, chair,
+/// open frame, horns, pocketed ellipsoid, pot.
+const SLICE: [usize; 10] = [0, 8, 12, 18, 27, 33, 38, 43, 50, 56];
+
+/// Plans one corpus file and checks what it wrote.
+fn plan_and_check(file: &Path, open_top: bool, out: &Path) -> Result<(), String> {
+    let name = file.file_name().unwrap().to_string_lossy().into_owned();
+    let o = plan_small(file, out, if open_top { &["--open-top"] } else { &[] });
+    if !o.status.success() {
+        return Err(format!(
+            "{name}: exit {:?}: {}",
+            o.status.code(),
+            String::from_utf8_lossy(&o.stderr)
+        ));
+    }
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout)
+        .map_err(|e| format!("{name}: stdout is not one JSON object: {e}"))?;
+    for f in v["files"]
+        .as_array()
+        .ok_or(format!("{name}: no files listed"))?
+    {
+        let f = Path::new(f.as_str().unwrap());
+        let written = out.join(f.file_name().unwrap());
+        if !written.is_file() {
+            return Err(format!("{name}: listed {} not written", f.display()));
+        }
+    }
+    for n in [
+        "design.json",
+        "predicted.obj",
+        "predicted.ply",
+        "plan.json",
+        "report.html",
+    ] {
+        if !out.join(n).is_file() {
+            return Err(format!("{name}: {n} not written"));
+        }
+    }
+    let leftovers = std::fs::read_dir(out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with('.') || n.ends_with(".tmp"))
+        .count();
+    if leftovers > 0 {
+        return Err(format!("{name}: {leftovers} temporary files left"));
+    }
+    let design =
+        Design::load(&out.join("design.json")).map_err(|e| format!("{name}: design.json: {e}"))?;
+    if Some(design.panels.len() as u64) != v["panels"].as_u64() {
+        return Err(format!(
+            "{name}: design.json has {} panels, --json says {}",
+            design.panels.len(),
+            v["panels"]
+        ));
+    }
+    let target = design.mesh.to_trimesh();
+    let predicted = obj_vertices(&out.join("predicted.obj"));
+    if predicted.len() != design.mesh.positions.len() {
+        return Err(format!(
+            "{name}: predicted.obj has {} vertices, the design {}",
+            predicted.len(),
+            design.mesh.positions.len()
+        ));
+    }
+    let measured = Deviation::measure(&target, &Bvh::new(&target), &predicted);
+    let reported = v["deviation"]["final"]["max_m"]
+        .as_f64()
+        .unwrap_or(f64::NAN);
+    if (reported - measured.max_m).abs() > 1e-9 * measured.max_m.max(1e-9) {
+        return Err(format!(
+            "{name}: final max deviation {reported} m, predicted.obj's {} m",
+            measured.max_m
+        ));
+    }
+    let plan =
+        RigPlan::load(&out.join("plan.json")).map_err(|e| format!("{name}: plan.json: {e}"))?;
+    let up: Vec<f64> = v["orientation"]["up"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    if plan
+        .frame
+        .d
+        .iter()
+        .zip(&up)
+        .any(|(d, u)| (d - u).abs() > 1e-9)
+    {
+        return Err(format!("{name}: plan.json's frame is not the hang {up:?}"));
+    }
+    eprintln!(
+        "{name}: {} panels, deviation max {:.2} % of the diagonal, mean {:.2} %",
+        design.panels.len(),
+        100.0 * v["deviation"]["final"]["max_rel_diag"].as_f64().unwrap(),
+        100.0 * v["deviation"]["final"]["mean_rel_diag"].as_f64().unwrap()
+    );
+    Ok(())
+}
+
+#[test]
+fn a_slice_of_the_corpus_plans_and_writes_consistent_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let shapes: Vec<_> = SLICE
+        .iter()
+        .map(|&i| shape(1, i, Quality::coarse()).unwrap())
+        .collect();
+    let entries = write(&shapes, dir.path()).unwrap();
+    // Two plans at a time: each is mostly sequential at this size.
+    let failures: Vec<String> = std::thread::scope(|s| {
+        let handles: Vec<_> = entries
+            .chunks(entries.len().div_ceil(2))
+            .map(|chunk| {
+                let dir = dir.path();
+                s.spawn(move || {
+                    chunk
+                        .iter()
+                        .filter_map(|e| {
+                            plan_and_check(&dir.join(&e.file), e.open_top, &dir.join(&e.name)).err()
+                        })
+                        .collect::<Vec<_>>()
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .flat_map(|h| h.join().unwrap())
+            .collect()
+    });
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// The coarse tray (corpus 41: a box with a pocket from the top) has a panel whose
+/// boundary runs into a concave corner and back, so its flattened outline touches
+/// itself from the start; the outline check must not hold that panel, or every
+/// optimizer step and compensation pass is refused and the naive panels are written.
+#[test]
+fn a_panel_whose_outline_starts_touching_itself_does_not_stop_the_optimizer() {
+    let dir = tempfile::tempdir().unwrap();
+    let tray = shape(1, 41, Quality::coarse()).unwrap();
+    let entries = write(&[tray], dir.path()).unwrap();
+    let o = plan_small(
+        &dir.path().join(&entries[0].file),
+        &dir.path().join("out"),
+        &[],
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let (naive, optimized) = (
+        v["deviation"]["naive"]["max_rel_diag"].as_f64().unwrap(),
+        v["deviation"]["optimized"]["max_rel_diag"]
+            .as_f64()
+            .unwrap(),
+    );
+    eprintln!(
+        "tray: {} iterations ({}), {} compensation passes kept, max deviation {:.2} % → {:.2} %",
+        v["iterations"],
+        v["stop"],
+        v["compensation"]["accepted"],
+        100.0 * naive,
+        100.0 * optimized
+    );
+    assert!(
+        v["iterations"].as_u64().unwrap() > 0,
+        "stopped with {}",
+        v["stop"]
+    );
+    assert!(optimized < naive, "{optimized} not below the naive {naive}");
+}
