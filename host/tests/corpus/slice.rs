@@ -1,7 +1,8 @@
 //! A fast slice of the generated corpus (formwork-corpus, seed 1, coarse meshes):
-//! one or two shapes of every family planned by the real `formwork plan` on a
-//! small budget (4 panels, 3 iterations, about 300 working vertices, no supports).
-//! Each must exit 0 and write consistent files: every listed file present and no
+//! one or two shapes of every family planned through `formwork::plan` as
+//! `formwork plan` plans them, on a small budget (4 panels, 3 iterations, about
+//! 300 working vertices, no supports). Each must plan without falling short
+//! (exit 0) and write consistent files: every listed file present and no
 //! temporary left, design.json with the reported panels, predicted.obj with the
 //! design's vertices and the reported final deviation measured from it against
 //! design.json's target, and plan.json reading back (checksum) with the hang's
@@ -15,7 +16,8 @@ use formwork::rig::plan::RigPlan;
 use formwork_corpus::{shape, write, Quality};
 use std::path::Path;
 
-use crate::support::export::{obj_vertices, plan_small};
+use crate::support::export::obj_vertices;
+use crate::support::plan::{plan, planned, small};
 
 /// Corpus indices of the slice: blob, torus, bone, sharp T, rounded U, chair,
 /// open frame, horns, pocketed ellipsoid, pot.
@@ -24,16 +26,11 @@ const SLICE: [usize; 10] = [0, 8, 12, 18, 27, 33, 38, 43, 50, 56];
 /// Plans one corpus file and checks what it wrote.
 fn plan_and_check(file: &Path, open_top: bool, out: &Path) -> Result<(), String> {
     let name = file.file_name().unwrap().to_string_lossy().into_owned();
-    let o = plan_small(file, out, if open_top { &["--open-top"] } else { &[] });
-    if !o.status.success() {
-        return Err(format!(
-            "{name}: exit {:?}: {}",
-            o.status.code(),
-            String::from_utf8_lossy(&o.stderr)
-        ));
+    let planned = plan(file, open_top, &small(), out).map_err(|e| format!("{name}: {e}"))?;
+    if let Some(s) = planned.shortfall {
+        return Err(format!("{name}: falls short: {s:?}"));
     }
-    let v: serde_json::Value = serde_json::from_slice(&o.stdout)
-        .map_err(|e| format!("{name}: stdout is not one JSON object: {e}"))?;
+    let v = planned.json;
     for f in v["files"]
         .as_array()
         .ok_or(format!("{name}: no files listed"))?
@@ -158,13 +155,11 @@ fn a_panel_whose_outline_starts_touching_itself_does_not_stop_the_optimizer() {
     let dir = tempfile::tempdir().unwrap();
     let tray = shape(1, 41, Quality::coarse()).unwrap();
     let entries = write(&[tray], dir.path()).unwrap();
-    let o = plan_small(
+    let v = planned(
         &dir.path().join(&entries[0].file),
+        &small(),
         &dir.path().join("out"),
-        &[],
     );
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let (naive, optimized) = (
         v["deviation"]["naive"]["max_rel_diag"].as_f64().unwrap(),
         v["deviation"]["optimized"]["max_rel_diag"]

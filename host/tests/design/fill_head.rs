@@ -4,16 +4,18 @@
 //! is in the report.
 
 use crate::support::export::{egg, plan_small};
+use crate::support::plan::{planned, small};
+use formwork::plan::{FillHead, PlanOptions};
 use std::process::Command;
 
-fn plan(model: &std::path::Path, out: &std::path::Path, extra: &[&str]) -> serde_json::Value {
-    let o = plan_small(model, out, &[&["--starts", "1"][..], extra].concat());
-    assert!(
-        o.status.success(),
-        "stderr: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    serde_json::from_slice(&o.stdout).expect("one JSON object")
+/// The small plan of one start with `fill_head`.
+fn plan(model: &std::path::Path, out: &std::path::Path, fill_head: FillHead) -> serde_json::Value {
+    let options = PlanOptions {
+        starts: 1,
+        fill_head,
+        ..small()
+    };
+    planned(model, &options, out)
 }
 
 #[test]
@@ -21,7 +23,7 @@ fn a_given_head_reaches_plan_json_and_the_statics_agree_with_formwork_statics() 
     let dir = tempfile::tempdir().unwrap();
     let model = egg(dir.path());
     let out = dir.path().join("plan");
-    let v = plan(&model, &out, &["--fill-head", "0.2"]);
+    let v = plan(&model, &out, FillHead::Given(0.2));
     assert_eq!(v["physics"]["fill_head_m"], 0.2);
     assert_eq!(v["statics"]["fill_head_m"], 0.2);
     assert!(v["fill_head_choice"].is_null());
@@ -88,7 +90,7 @@ fn max_fill_head_takes_the_smallest_head_that_balances_enough() {
     let v = plan(
         &model,
         &dir.path().join("plan"),
-        &["--max-fill-head", "0.4"],
+        FillHead::Choose { max_m: 0.4 },
     );
     let choice = &v["fill_head_choice"];
     let head = choice["fill_head_m"].as_f64().unwrap();

@@ -1,46 +1,32 @@
-//! `formwork plan --panel-study` through the real binary: each row is the
-//! design a plain plan at that `--panels` writes.
+//! The panel study of a plan (`formwork plan --panel-study`): each row is the
+//! design a plain plan at that panel count writes; a count out of range is the
+//! command line's usage error.
 
+use crate::support::plan::{at_resolution, planned};
 use formwork::mesh::primitives;
 use formwork::mesh::write::{encode, Encoding};
+use formwork::plan::PlanOptions;
 use serde_json::Value;
 use std::path::Path;
 use std::process::Command;
 
-/// `formwork plan MODEL --json` on a small budget with `extra` flags.
-fn plan(model: &Path, out: &Path, extra: &[&str]) -> Value {
-    let o = Command::new(env!("CARGO_BIN_EXE_formwork"))
-        .arg("plan")
-        .arg(model)
-        .args([
-            "--no-supports",
-            "--starts",
-            "1",
-            "--rescue-starts",
-            "0",
-            "--iterations",
-            "3",
-            "--resolution",
-            "500",
-            "--pour-steps",
-            "0",
-            "--robustness-density",
-            "0",
-            "--robustness-level",
-            "0",
-            "--json",
-            "--out",
-        ])
-        .arg(out)
-        .args(extra)
-        .output()
-        .unwrap();
-    assert!(
-        o.status.success(),
-        "stderr: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    serde_json::from_slice(&o.stdout).expect("one JSON object")
+/// A plan of `model` on a small budget (one start, 3 iterations, about 500
+/// working vertices, no supports, no pour or robustness check) at `panels`,
+/// with the study over `study`.
+fn plan(model: &Path, out: &Path, panels: usize, study: &[usize]) -> Value {
+    let options = PlanOptions {
+        supports: None,
+        starts: 1,
+        rescue_starts: 0,
+        iterations: 3,
+        pour_steps: 0,
+        robustness_density: 0.0,
+        robustness_level: 0.0,
+        panels,
+        panel_study: study.to_vec(),
+        ..PlanOptions::default()
+    };
+    planned(model, &at_resolution(500, options), out)
 }
 
 #[test]
@@ -52,14 +38,10 @@ fn each_study_row_is_the_plain_plan_at_its_count() {
         p.z *= 1.4;
     }
     std::fs::write(&model, encode(&egg, Encoding::Obj)).unwrap();
-    let study = plan(
-        &model,
-        &dir.path().join("study"),
-        &["--panels", "4", "--panel-study", "3,6"],
-    );
+    let study = plan(&model, &dir.path().join("study"), 4, &[3, 6]);
     let rows = study["panel_study"].as_array().expect("panel_study rows");
     assert_eq!(rows.len(), 2);
-    let plain = plan(&model, &dir.path().join("plain"), &["--panels", "6"]);
+    let plain = plan(&model, &dir.path().join("plain"), 6, &[]);
     let row = &rows[1];
     eprintln!("{row}");
     assert_eq!(row["requested"], 6);

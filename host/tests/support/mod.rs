@@ -9,4 +9,5 @@ pub mod export;
 pub mod meshes;
 pub mod panels;
 pub mod physics;
+pub mod plan;
 pub mod shapes;

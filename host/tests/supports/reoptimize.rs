@@ -6,22 +6,24 @@
 //! stated factors credit the supports and not the extra iterations.
 //! Deviations are those placement measures (Eq. 4 correspondences on the target).
 //!
-//! End to end, `formwork plan` on the slab: the JSON report carries the
-//! deviation with and without supports and every support's figures, design.json
-//! carries the supports, and `--no-supports` (on an egg) places none.
+//! End to end, the plan (`formwork::plan`, as `formwork plan` runs it) on the
+//! slab: its report carries the deviation with and without supports and every
+//! support's figures, design.json carries the supports, and a plan without
+//! supports (on an egg) places none.
 
 use crate::support::design::sheared_egg;
+use crate::support::plan::{at_resolution, planned};
 use crate::support::shapes::{hourglass, only, post_with_arm, slab_on_legs, summary, PLASTER};
 use formwork::design::optimize::{OptimizeOptions, Physical};
 use formwork::mesh::write::{encode, Encoding};
 use formwork::mesh::{primitives, Bvh, TriMesh};
 use formwork::model::Design;
 use formwork::panels::{make_panels, vsa::Target, PanelParams};
+use formwork::plan::PlanOptions;
 use formwork::supports::strings::string_candidates;
 use formwork::supports::SupportOptions;
 use formwork::supports::{place_and_optimize, Kind, SupportFigures, Supported};
 use nalgebra::{Unit, Vector3};
-use std::process::Command;
 
 /// `shape` in `panels` panels, hung along +z from its top, supports of `kind`
 /// placed with re-optimization.
@@ -158,33 +160,24 @@ fn hourglass_gets_a_taut_cable_around_its_neck_and_deviates_1_005x_less() {
     assert!(f.rms_supported_m < f.rms_unsupported_m / 1.005);
 }
 
-/// `formwork plan MODEL --json` with a small budget and `extra` flags.
-fn plan(model: &std::path::Path, out: &std::path::Path, extra: &[&str]) -> serde_json::Value {
-    let o = Command::new(env!("CARGO_BIN_EXE_formwork"))
-        .arg("plan")
-        .arg(model)
-        .args([
-            "--starts",
-            "1",
-            "--iterations",
-            "4",
-            // plan remeshes to a working resolution (default about 3000 vertices);
-            // a small one keeps the test in seconds.
-            "--resolution",
-            "600",
-            "--json",
-            "--out",
-        ])
-        .arg(out)
-        .args(extra)
-        .output()
-        .unwrap();
-    assert!(
-        o.status.success(),
-        "stderr: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    serde_json::from_slice(&o.stdout).expect("one JSON object")
+/// A plan of `model` in `panels` panels on a small budget (one start, 4
+/// iterations), with `supports` (None: none placed). Plan remeshes to a
+/// working resolution (default about 3000 vertices); a small one keeps the
+/// test in seconds.
+fn plan(
+    model: &std::path::Path,
+    out: &std::path::Path,
+    panels: usize,
+    supports: Option<SupportOptions>,
+) -> serde_json::Value {
+    let options = PlanOptions {
+        starts: 1,
+        iterations: 4,
+        panels,
+        supports,
+        ..PlanOptions::default()
+    };
+    planned(model, &at_resolution(600, options), out)
 }
 
 #[test]
@@ -194,7 +187,12 @@ fn plan_places_supports_reports_them_and_writes_them_into_the_design() {
     std::fs::write(&model, encode(&slab_on_legs(), Encoding::Obj)).unwrap();
     // In 8 panels at this resolution the optimizer leaves the outline of a
     // panel wrapped around a leg touching itself, which the pattern refuses.
-    let v = plan(&model, &dir.path().join("out"), &["--panels", "32"]);
+    let v = plan(
+        &model,
+        &dir.path().join("out"),
+        32,
+        Some(SupportOptions::default()),
+    );
     let s = &v["supports"];
     let rms = |w: &str| s[w]["rms_m"].as_f64().unwrap();
     eprintln!(
@@ -230,11 +228,7 @@ fn no_supports_places_none() {
         p.z *= 1.3;
     }
     std::fs::write(&model, encode(&egg, Encoding::Obj)).unwrap();
-    let v = plan(
-        &model,
-        &dir.path().join("out"),
-        &["--no-supports", "--panels", "8"],
-    );
+    let v = plan(&model, &dir.path().join("out"), 8, None);
     assert!(v["supports"].is_null());
     let design = Design::load(&dir.path().join("out/design.json")).unwrap();
     assert_eq!(design.supports, Default::default());
