@@ -5,6 +5,7 @@
 mod support;
 
 mod adjoint;
+mod aim;
 mod meshes;
 mod placement;
 mod reoptimize;

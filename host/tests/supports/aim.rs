@@ -3,11 +3,9 @@
 //! top falls in above ~58 % of its height, where a string belongs; a capped cylinder
 //! hung from its top balances its wall and not its flat bottom, where a plate belongs.
 
-mod supports_shapes;
-
+use crate::support::shapes::{hung_cast, PLASTER};
 use formwork::mesh::primitives::{cylinder, icosphere};
 use formwork::supports::aim::StaticsAim;
-use supports_shapes::{hung_cast, PLASTER};
 
 #[test]
 fn a_hung_sphere_aims_its_string_at_the_upper_part_that_falls_in() {
