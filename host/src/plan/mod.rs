@@ -190,7 +190,7 @@ pub fn start(
 /// design's solve does not converge, the rig plan fails its own checks), the
 /// outcome is the best design reached instead — the naive panels when nothing
 /// better was — with the reason in its report and
-/// [`Shortfall::Failed`] ([`fallback`]). Other failures (the model is
+/// [`Shortfall::Failed`] (the module `fallback`). Other failures (the model is
 /// rejected, an option is out of range, an output cannot be rendered) are
 /// errors.
 pub fn plan(
