@@ -5,8 +5,8 @@
 
 use std::path::{Path, PathBuf};
 
+use formwork::design::optimize::settle::{settle, Settled};
 use formwork::design::optimize::OptimizeOptions;
-use formwork::design::settle::{settle, Settled};
 use formwork::design::stability_map::StabilityMap;
 use formwork::mesh::intake::{self, LoadOptions, Loaded, Units};
 use formwork::model::Design;

@@ -16,8 +16,6 @@
 //! - [`objective`]: the terms of Eq. 9 with their gradients, scale-free weights.
 //! - [`adjoint`]: the total derivative of solve-then-evaluate (adjoint method).
 //! - [`mod@optimize`]: L-BFGS on panels, orientation and string lengths; the orientation search.
-//! - [`settle`]: the equilibrium and figures of a finished design as it is written.
-//! - [`written`]: its seams equalized (or kept) and settled: the design `formwork plan` writes.
 //! - [`robustness`]: its response to a slightly different plaster density or fill level.
 //! - [`pour`]: the equilibrium it reaches when filled level by level, as a cast is.
 
@@ -35,12 +33,10 @@ pub mod race;
 pub mod render;
 pub mod robustness;
 pub mod sampling;
-pub mod settle;
 pub mod sphere;
 pub mod stability;
 pub mod stability_map;
 pub mod statics;
 pub mod supports;
-pub mod written;
 
 pub use optimize::{optimize, OptimizeOptions, Optimized};

@@ -3,11 +3,11 @@
 
 use super::progress::Stage;
 use crate::design::optimize::search::SearchError;
+use crate::design::optimize::settle::SettleError;
+use crate::design::optimize::written::WrittenError;
 use crate::design::pour::PourError;
 use crate::design::robustness::RobustnessError;
-use crate::design::settle::SettleError;
 use crate::design::stability::StabilityError;
-use crate::design::written::WrittenError;
 use crate::export::from_design::DesignShapeError;
 use crate::export::plan::PlanBuildError;
 use crate::export::run::ExportError;

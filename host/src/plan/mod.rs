@@ -5,7 +5,7 @@
 //! working mesh → panels → stability map → fill head → orientation search and
 //! optimization → supports (each followed by re-optimization) → seam
 //! equalization and the solve of the written design
-//! ([`crate::design::written`]) → the robustness, pour and statics checks of
+//! ([`crate::design::optimize::written`]) → the robustness, pour and statics checks of
 //! the written design → the outputs (design.json, the predicted shape, the
 //! patterns, the report, plan.json with the rig plan) rendered in memory — and
 //! returns a [`PlanOutcome`]: the report and the rendered files.

@@ -16,7 +16,7 @@ pub(super) use warnings::warnings;
 use crate::design::optimize::figures::Deviation;
 use crate::design::optimize::robust::WalkBack;
 use crate::design::optimize::search::{RunSummary, TwinSummary};
-use crate::design::settle::Settled;
+use crate::design::optimize::settle::Settled;
 use crate::design::stability_map::{MapSample, StabilityMap};
 use crate::mesh::TriMesh;
 use crate::physics::StaticsFigures;

@@ -1,6 +1,6 @@
 //! The stages of a plan on the design it writes: its seams equalized (or
 //! measured as optimized: the walk-back's fallback, or where equalization
-//! fails) and the equalized design solved ([`crate::design::written`]), the
+//! fails) and the equalized design solved ([`crate::design::optimize::written`]), the
 //! robustness and pour checks, and the rig plan.
 
 use super::error::PlanError;
@@ -8,11 +8,13 @@ use super::options::{PlanOptions, Waypoints};
 use super::progress::{in_stage, Progress, Stage};
 use super::stages::written_statics;
 use super::stages::Designed;
+use crate::design::optimize::settle::Settled;
+use crate::design::optimize::written::{
+    equalize_and_settle as make_written, WrittenError, WrittenSeams,
+};
 use crate::design::optimize::OptimizeOptions;
 use crate::design::pour::{pour, Pour, PourOptions};
 use crate::design::robustness::{check, Robustness, RobustnessOptions};
-use crate::design::settle::Settled;
-use crate::design::written::{equalize_and_settle as make_written, WrittenError, WrittenSeams};
 use crate::export::plan::{build_plan, PlanParams, PlanSource};
 use crate::mesh::TriMesh;
 use crate::model::Design;

@@ -12,9 +12,9 @@
 
 use crate::support::design::egg_in_four_panels;
 use formwork::design::optimize::robust::{staged_check, Seams};
+use formwork::design::optimize::settle::{settle, Settled};
 use formwork::design::optimize::{optimize, OptimizeOptions, Optimized};
 use formwork::design::robustness::{check, Robustness, RobustnessOptions};
-use formwork::design::settle::{settle, Settled};
 use formwork::model::Design;
 use formwork::panels::equalize::{equalize_seams, EqualizeParams};
 use formwork::solve::Solver;

@@ -37,6 +37,11 @@
 //! **Walk-back** ([`robust`], its order in the private module `selection`): the
 //! newest iterate of the returned leg that is not near a snap-through.
 //!
+//! **The written design** ([`settle`], [`written`]): a finished design's seams
+//! equalized (or kept) and its equilibrium solved once more with the same
+//! evaluator — the design `formwork plan` writes, which the walk-back checks its
+//! candidates as.
+//!
 //! Everything is sequential and ordered, so a run is deterministic for given input
 //! and options.
 
@@ -54,8 +59,10 @@ pub mod remesh;
 pub mod robust;
 pub mod search;
 mod selection;
+pub mod settle;
 pub mod smooth;
 mod variables;
+pub mod written;
 
 use nalgebra::{Point3, Unit, Vector3};
 

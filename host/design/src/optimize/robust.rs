@@ -20,7 +20,7 @@
 //! iterate whose check cannot run is skipped. With
 //! [`OptimizeOptions::equalize`] each candidate is checked as it is written:
 //! seams equalized ([`crate::panels::equalize`]) and solved again from its
-//! equilibrium ([`crate::settle`]); when none passes that way, the
+//! equilibrium ([`super::settle`]); when none passes that way, the
 //! candidates are checked again with their seams as optimized, and the one
 //! returned is to be written so (the private module `selection` has the order).
 //! The figures of [`super::Optimized`] stay those of the optimizer's iterate,

@@ -7,10 +7,10 @@ use crate::model::Design;
 use crate::optimize::evaluate::{EvalError, Point};
 use crate::optimize::options::OptimizeOptions;
 use crate::optimize::problem::Problem;
+use crate::optimize::settle::SettleError;
+use crate::optimize::written::{equalize_and_settle, WrittenError, WrittenSeams};
 use crate::panels::equalize::EqualizeParams;
 use crate::robustness::{Case, Robustness, RobustnessOptions};
-use crate::settle::SettleError;
-use crate::written::{equalize_and_settle, WrittenError, WrittenSeams};
 use formwork_physics::solve::Solver;
 use formwork_physics::{Hydrostatic, Load};
 

@@ -10,7 +10,7 @@
 
 use nalgebra::{Point3, Unit, Vector3};
 
-use super::optimize::OptimizeOptions;
+use super::options::OptimizeOptions;
 use super::settle::{settle, settle_within, SettleError, Settled};
 use crate::model::Design;
 use crate::panels::equalize::{

@@ -12,11 +12,12 @@
 
 use nalgebra::{Point3, Unit, Vector3};
 
-use super::objective::Terms;
-use super::optimize::evaluate::{EvalError, Evaluator};
-use super::optimize::figures::Deviation;
-use super::optimize::{OptimizeOptions, Problem};
+use super::evaluate::{EvalError, Evaluator};
+use super::figures::Deviation;
+use super::options::OptimizeOptions;
+use super::problem::Problem;
 use crate::model::{Design, ModelError};
+use crate::objective::Terms;
 use formwork_mesh::Bvh;
 use formwork_physics::solve::Equilibrium;
 use formwork_physics::{predict_wrinkles, Model, WrinkleMap};
