@@ -27,7 +27,7 @@ mod written;
 
 pub use error::{ErrorKind, PlanError};
 pub use fallback::{BestDesign, Failed, FallbackReport};
-pub use options::{FillHead, PlanOptions, Waypoints};
+pub use options::{FillHead, PlanOptions, Waypoints, DEFAULT_MAX_FILL_HEAD_M};
 pub use progress::{Progress, Quiet, Stage};
 pub use report::{
     metrics, pour_line, robustness_lines, starts, support_lines, twins, walk_back_line,

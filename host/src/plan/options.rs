@@ -12,12 +12,18 @@ use crate::mesh::RemeshOptions;
 use crate::physics::{BendingStiffness, MembraneModel};
 use crate::supports::SupportOptions;
 
+/// The largest fill head a plan chooses by default, m: a standpipe a crew can
+/// build above any cast the rig hangs, and enough for the statics of the shared
+/// models to leave little of the surface unbalanced (docs/benchmarks.md, "Fill
+/// head as the default").
+pub const DEFAULT_MAX_FILL_HEAD_M: f64 = 0.25;
+
 /// The fill head of the cast: given, or chosen by the plan from the statics of
 /// the target.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum FillHead {
     /// The liquid surface stands this many metres above the top of the
-    /// suspension (a funnel or standpipe), p = ρg(h₀ + H − x·d); 0 by default.
+    /// suspension (a funnel or standpipe), p = ρg(h₀ + H − x·d).
     Given(f64),
     /// The plan chooses the head within [0, `max_m`] m from the statics of the
     /// target at the orientation the search starts from: the smallest of 0,
@@ -114,7 +120,8 @@ pub struct PlanOptions {
     /// The pour rate the rig plan assumes, m³/s (default
     /// [`DEFAULT_POUR_RATE_M3_S`]).
     pub pour_rate_m3_s: f64,
-    /// The fill head (default [`FillHead::Given`] 0 m).
+    /// The fill head (default [`FillHead::Choose`] up to
+    /// [`DEFAULT_MAX_FILL_HEAD_M`]).
     pub fill_head: FillHead,
     /// Support placement, each support followed by re-optimization; None
     /// places none (default [`SupportOptions::default`]).
@@ -149,7 +156,9 @@ impl Default for PlanOptions {
             grain_angle: false,
             weights: OptimizeOptions::compensated().weights,
             pour_rate_m3_s: DEFAULT_POUR_RATE_M3_S,
-            fill_head: FillHead::Given(0.0),
+            fill_head: FillHead::Choose {
+                max_m: DEFAULT_MAX_FILL_HEAD_M,
+            },
             supports: Some(SupportOptions::default()),
         }
     }

@@ -131,9 +131,13 @@ fn plan_reports_the_issue_fields_and_writes_the_design() {
         st["compactness"].as_f64().unwrap() > st["max_compactness"].as_f64().unwrap(),
         "{st}"
     );
+    // Without --fill-head the plan chooses the head from the statics, within
+    // [0, 0.25] m, and every solve uses the one chosen.
+    let head = v["fill_head_choice"]["fill_head_m"].as_f64().unwrap();
+    assert!((0.0..=0.25).contains(&head), "{head}");
     assert_eq!(
         v["physics"],
-        serde_json::json!({"membrane": "tension_field", "bending": "off", "bending_stiffness_n_m": 0.0, "fill_head_m": 0.0})
+        serde_json::json!({"membrane": "tension_field", "bending": "off", "bending_stiffness_n_m": 0.0, "fill_head_m": head})
     );
     // The robustness check of the written design: ±2 % density and a 1 % lower
     // fill, each solved from the design's equilibrium with finite figures.
@@ -329,6 +333,10 @@ fn an_orientation_the_filter_removed_is_reported_as_filtered() {
             "--no-supports",
             "--membrane",
             "stvk",
+            // The premise (the optimizer ends on a filtered sample) is that of
+            // the pour without a standpipe.
+            "--fill-head",
+            "0",
         ],
     );
     let stderr = String::from_utf8_lossy(&o.stderr);

@@ -6,7 +6,7 @@ use crate::cli::support_args::SupportArgs;
 use formwork::design::objective::Weights;
 use formwork::export::plan::DEFAULT_POUR_RATE_M3_S;
 use formwork::physics::{BendingStiffness, MembraneModel};
-use formwork::plan::{FillHead, PlanOptions, Waypoints};
+use formwork::plan::{FillHead, PlanOptions, Waypoints, DEFAULT_MAX_FILL_HEAD_M};
 use std::path::PathBuf;
 
 /// Compute panels, hanging orientation and optimized panel shapes for a model, and
@@ -159,14 +159,15 @@ pub struct Args {
     #[arg(long, value_name = "L/MIN", default_value_t = DEFAULT_POUR_RATE_M3_S * 60e3, value_parser = parse_rate)]
     pub pour_rate_l_min: f64,
     /// Fill head: the liquid surface stands M metres above the top of the
-    /// suspension (a funnel or standpipe), p = ρg(h₀ + M − x·d); default 0.
+    /// suspension (a funnel or standpipe), p = ρg(h₀ + M − x·d); `--fill-head 0`
+    /// pours without one. Without this flag the plan chooses the head (below).
     #[arg(long, value_name = "M", value_parser = crate::cli::statics::parse_head,
           allow_hyphen_values = true, conflicts_with = "max_fill_head")]
     pub fill_head: Option<f64>,
     /// Let the plan choose the fill head within [0, M] metres from the statics of
     /// the target at the orientation the search starts from: the smallest of
     /// 0, M/4, …, M that leaves less than 10 % of the surface unbalanced, else the
-    /// one that leaves the least.
+    /// one that leaves the least. Default 0.25 m.
     #[arg(long, value_name = "M", value_parser = crate::cli::statics::parse_head,
           allow_hyphen_values = true)]
     pub max_fill_head: Option<f64>,
@@ -263,9 +264,11 @@ impl Args {
             grain_angle: self.grain_angle,
             weights,
             pour_rate_m3_s: self.pour_rate_l_min * 1e-3 / 60.0,
-            fill_head: match self.max_fill_head {
-                Some(max_m) => FillHead::Choose { max_m },
-                None => FillHead::Given(self.fill_head.unwrap_or(0.0)),
+            fill_head: match (self.fill_head, self.max_fill_head) {
+                (Some(h), _) => FillHead::Given(h),
+                (None, max_m) => FillHead::Choose {
+                    max_m: max_m.unwrap_or(DEFAULT_MAX_FILL_HEAD_M),
+                },
             },
             supports: (!self.supports.no_supports).then(|| self.supports.options()),
         }
