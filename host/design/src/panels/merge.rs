@@ -3,10 +3,8 @@
 //! The split cascade of the panel stage cuts a region that fails its flattening
 //! checks along a bisector, and the disk enforcement cuts a region at a pinch or
 //! into its components; on strongly curved models that leaves fragments of a few
-//! triangles beside panels of hundreds (at 0.5 m and 8 panels asked: the hand
-//! 51 panels, 15 of them under 20 triangles; the bunny 33, two of one triangle):
-//! pieces a few centimetres across that nobody would cut, and each a seam loop to
-//! sew. A panel whose area is below a fraction of the surface area is merged into
+//! triangles beside panels of hundreds: pieces a few centimetres across that
+//! nobody would cut, and each a seam loop to sew. A panel whose area is below a fraction of the surface area is merged into
 //! a neighbour when their union is still a disk that passes the same flattening
 //! checks as every panel; neighbours are tried by the length of the seam they
 //! share, longest first (the union's boundary is then shortest). Regions are

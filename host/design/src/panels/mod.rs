@@ -52,8 +52,8 @@ pub struct PanelParams {
     /// the report counts the panels outside it.
     pub max_stretch: f64,
     /// A panel smaller than this fraction of the surface area is merged into a
-    /// neighbour where the union passes the checks ([`merge`]; default 0.005:
-    /// 28 cm² of the 0.55 m² of the bunny at 0.5 m). Dimensionless; 0 merges nothing.
+    /// neighbour where the union passes the checks ([`merge`]; default 0.005, a
+    /// few centimetres across on a half-metre cast). Dimensionless; 0 merges nothing.
     pub min_panel_area_rel: f64,
 }
 

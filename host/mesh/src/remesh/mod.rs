@@ -77,9 +77,8 @@ pub struct Remeshed {
 /// The target edge length L that gives about `n` vertices on a surface of area
 /// `area` (m²), m: F ≈ 2V equilateral triangles of area √3/4·L² give
 /// L₀ = √(2·area / (√3·n)). Edges settle between 4/5·L and 4/3·L, mostly below L,
-/// and feature lines add vertices, so L₀ gives about 20 % too many vertices
-/// (measured on the letters, the knot and the mushroom); the factor 1.1 = √1.2
-/// corrects for that.
+/// and feature lines add vertices, so L₀ gives about 20 % too many vertices; the
+/// factor 1.1 = √1.2 corrects for that.
 pub fn edge_for_vertices(area: f64, n: usize) -> f64 {
     1.1 * (2.0 * area / (3f64.sqrt() * n as f64)).sqrt()
 }
