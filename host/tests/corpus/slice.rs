@@ -181,3 +181,44 @@ fn a_panel_whose_outline_starts_touching_itself_does_not_stop_the_optimizer() {
     );
     assert!(optimized < naive, "{optimized} not below the naive {naive}");
 }
+
+/// Flat-faced shapes whose panels wrapped a concave corner flattened with their
+/// outline running into the corner and back along itself (the sharp letter T at
+/// 600 working vertices, the box with crossing openings at 1000, 8 panels each:
+/// outline vertices 1e-14 m from the other side); the panel stage opens such slits,
+/// so no outline vertex of the design is within `MIN_CLEARANCE` of its edge length
+/// of another part of its outline.
+#[test]
+fn flat_faced_panels_have_no_slits() {
+    use formwork::mesh::intake::{load, LoadOptions};
+    use formwork::mesh::remesh::{remesh, RemeshOptions};
+    use formwork::panels::remesh::boundary_loop;
+    use formwork::panels::slits::slit_vertices;
+    use formwork::panels::{make_panels, vsa::Target, PanelParams};
+    let dir = tempfile::tempdir().unwrap();
+    for (index, resolution) in [(18, 600), (40, 1000)] {
+        let entries = write(&[shape(1, index, Quality::coarse()).unwrap()], dir.path()).unwrap();
+        let loaded = load(&dir.path().join(&entries[0].file), &LoadOptions::default()).unwrap();
+        let opts = RemeshOptions {
+            target_vertices: Some(resolution),
+            ..RemeshOptions::default()
+        };
+        let working = remesh(&loaded.mesh, &opts).unwrap().mesh;
+        let mut params = PanelParams::default();
+        params.vsa.target = Target::Count(8);
+        let (design, _) = make_panels(&working, &params).unwrap();
+        for panel in &design.panels {
+            let outline: Vec<[f64; 2]> = boundary_loop(panel)
+                .unwrap()
+                .into_iter()
+                .map(|k| panel.vertices_2d[k])
+                .collect();
+            let slits = slit_vertices(&outline).into_iter().filter(|&s| s).count();
+            assert_eq!(
+                slits, 0,
+                "{}: panel {} has {slits} slit vertices",
+                entries[0].file, panel.id
+            );
+        }
+    }
+}

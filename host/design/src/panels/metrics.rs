@@ -30,6 +30,10 @@ pub struct FlatMetrics {
     pub flipped_triangles: usize,
     /// True when two non-adjacent boundary segments of the flat panel intersect.
     pub boundary_overlap: bool,
+    /// Outline vertices closer to another part of the outline than
+    /// [`super::slits::MIN_CLEARANCE`] of their edge length: a slit, the outline
+    /// running into a corner and back along itself ([`super::slits`]).
+    pub slit_vertices: usize,
 }
 
 /// Principal stretches (σ₁, σ₂) and det of a 2×2 Jacobian.
@@ -51,6 +55,7 @@ pub fn measure(patch: &Patch, uv: &[Vector2<f64>]) -> FlatMetrics {
         boundary_length_error_rel: 0.0,
         flipped_triangles: 0,
         boundary_overlap: false,
+        slit_vertices: 0,
     };
     for f in &patch.faces {
         let p = &patch.positions;
@@ -79,6 +84,11 @@ pub fn measure(patch: &Patch, uv: &[Vector2<f64>]) -> FlatMetrics {
     m.boundary_length_error_rel = if l3 > 0.0 { (l2 - l3) / l3 } else { 0.0 };
     let polygon: Vec<Vector2<f64>> = b.iter().map(|&v| uv[v]).collect();
     m.boundary_overlap = !is_simple_ccw_polygon(&polygon);
+    let outline: Vec<[f64; 2]> = polygon.iter().map(|p| [p.x, p.y]).collect();
+    m.slit_vertices = super::slits::slit_vertices(&outline)
+        .into_iter()
+        .filter(|&s| s)
+        .count();
     m
 }
 

@@ -22,6 +22,7 @@ pub mod metrics;
 pub mod remesh;
 pub mod report;
 pub mod seams;
+pub mod slits;
 pub mod smooth;
 pub mod spd;
 pub mod svg;
@@ -131,6 +132,7 @@ fn union_score(
         .entry(union.faces.clone())
         .or_insert_with(|| flatten_region(mesh, union, params).ok().flatten())
         .as_ref()
+        .filter(|flat| flat.1.slit_vertices == 0)
         .map(score_of)
 }
 
@@ -143,11 +145,15 @@ struct Flattened {
 }
 
 /// Flattens every region, splitting those that break a hard rule until all keep
-/// them, merges fragments ([`merge`]) one at a time while one can be merged, and
+/// them, opens slits ([`slits`]: the triangles along a stretch of outline lying
+/// on another go to the neighbouring panels; no merge makes a union with a
+/// slit), merges fragments ([`merge`]) one at a time while one can be merged, and
 /// with a `target` count brings the count to it ([`count`]) with at most
 /// 2·target + 8 splits toward it (a split whose half breaks a rule is cut again,
 /// which later merges may undo; the bound ends such a cycle, and since merges
-/// only lower the count and their unions keep every rule, the loop ends).
+/// only lower the count and their unions keep every rule, the loop ends) and as
+/// many rounds of slit openings (one panel giving triangles to another may give
+/// the other a slit).
 /// Flattenings are cached by face set, so only the regions a split or a merge
 /// touched are redone.
 fn flatten_all(
@@ -162,6 +168,7 @@ fn flatten_all(
     let min_area = params.min_panel_area_rel * mesh.area();
     let budget = 2 * target.unwrap_or(0) + 8;
     let mut steps = 0;
+    let mut openings = 0;
     loop {
         let tops = region_topologies(mesh, topo, labels, count);
         let mut failed = Vec::new();
@@ -184,6 +191,11 @@ fn flatten_all(
                     count += 1;
                 }
             }
+            count = enforce_disks(mesh, topo, labels, count);
+            continue;
+        }
+        if openings < budget && open_slits(mesh, labels, &tops, &cache) {
+            openings += 1;
             count = enforce_disks(mesh, topo, labels, count);
             continue;
         }
@@ -230,6 +242,40 @@ fn flatten_all(
             steps_spent: steps >= budget && target.is_some_and(|n| count < n),
         });
     }
+}
+
+/// Moves the triangles [`slits::openings`] names for every region whose flattening
+/// has a slit, one region per neighbourhood in a round (a region giving or taking
+/// triangles is not opened again in the same round, since its flattening is then
+/// stale); true when any moved.
+fn open_slits(
+    mesh: &TriMesh,
+    labels: &mut [usize],
+    tops: &[RegionTopology],
+    cache: &Cache,
+) -> bool {
+    let mut touched = vec![false; tops.len()];
+    let mut moved = false;
+    for (r, top) in tops.iter().enumerate() {
+        let Some((uv, m)) = &cache[&top.faces] else {
+            continue;
+        };
+        if touched[r] || m.slit_vertices == 0 {
+            continue;
+        }
+        let moves = slits::openings(mesh, labels, r, top, uv);
+        if moves.iter().any(|&(_, q)| touched[q]) || moves.is_empty() {
+            continue;
+        }
+        tracing::debug!(region = r, faces = moves.len(), "opening a slit");
+        touched[r] = true;
+        for (f, q) in moves {
+            touched[q] = true;
+            labels[f] = q;
+        }
+        moved = true;
+    }
+    moved
 }
 
 /// Flattens one region and checks it: None when it breaks a hard rule (or its

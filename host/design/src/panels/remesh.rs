@@ -105,7 +105,7 @@ pub fn max_aspect(panel: &Panel) -> f64 {
 }
 
 /// The boundary loop of a panel (local indices, counter-clockwise).
-pub(crate) fn boundary_loop(panel: &Panel) -> Result<Vec<usize>, RemeshError> {
+pub fn boundary_loop(panel: &Panel) -> Result<Vec<usize>, RemeshError> {
     let topo = panel_topology(panel).map_err(|_| RemeshError::NotADisk(panel.id, 0))?;
     match topo.boundary_loops() {
         [one] => Ok(one.clone()),
