@@ -91,8 +91,9 @@ pub(super) fn equalize_and_settle(
             )
         };
         // When equalization cannot (a triangle beside a seam would collapse or
-        // flip, dependent seams, no convergence; the design is then left as it
-        // is), the seams are kept as optimized.
+        // flip, a panel outline would cross itself, dependent seams, no
+        // convergence; the design is then left as it is), the seams are kept as
+        // optimized.
         let (written, equalize_failed) = match make(seams) {
             Err(WrittenError::Equalize(e)) => {
                 (make(WrittenSeams::AsOptimized), Some(e.to_string()))

@@ -19,8 +19,9 @@
 //!
 //! solved for all seams at once (J Jᵀ couples seams that share a corner vertex), and
 //! iterated until max |c_s| ≤ tolerance. A step that would leave any triangle with
-//! less than `min_area_ratio` of its area before equalization (in particular flip it)
-//! is halved.
+//! less than `min_area_ratio` of its area before equalization (in particular flip it),
+//! or make a panel outline that was simple cross itself (sew-line vertices on the two
+//! sides of a narrow notch pushed past each other), is halved.
 //!
 //! The target is the equality itself, not a prescribed length (the 3-D seam length
 //! or the mean of the sides): one constraint per seam instead of two, so the move is
@@ -29,6 +30,8 @@
 //! sides are congruent polylines); the 3-D length is not a target because the flat
 //! lengths are deliberately what the flattening and the optimizer made them.
 
+use super::metrics::is_simple_ccw_polygon;
+use super::remesh::boundary_loop;
 use super::spd::{SpdError, SpdSolver};
 use crate::model::Design;
 use serde::Serialize;
@@ -100,6 +103,14 @@ pub enum EqualizeError {
         panel: usize,
         /// Panel-local triangle index.
         triangle: usize,
+    },
+    /// Even a tiny step would make a panel's outline cross itself (two sew-line
+    /// stretches of a narrow notch pushed across each other), a pattern the
+    /// export refuses.
+    #[error("panel {panel}: its outline would cross itself")]
+    Crossing {
+        /// Panel id.
+        panel: usize,
     },
     /// The iteration limit was reached before the tolerance.
     #[error("{iterations} iterations left a seam mismatch of {mismatch_m:.3e} m")]
@@ -241,6 +252,26 @@ fn projection_step(rows: &[Row], c: &[f64], n_vars: usize) -> Result<Vec<[f64; 2
     Ok(du)
 }
 
+/// Whether panel `p`'s outline `outline` (panel-local vertices) is a simple
+/// counter-clockwise polygon with the sew-line vertices at `u`.
+fn outline_simple(
+    design: &Design,
+    at: &HashMap<Var, usize>,
+    u: &[[f64; 2]],
+    p: usize,
+    outline: &[usize],
+) -> bool {
+    let panel = &design.panels[p];
+    let poly: Vec<nalgebra::Vector2<f64>> = outline
+        .iter()
+        .map(|&v| match at.get(&(p, v)) {
+            Some(&i) => u[i].into(),
+            None => panel.vertices_2d[v].into(),
+        })
+        .collect();
+    is_simple_ccw_polygon(&poly)
+}
+
 /// Signed flat area of triangle `t` of panel `p` with the unknowns `u` substituted, m².
 fn signed_area(
     design: &Design,
@@ -281,6 +312,11 @@ pub fn equalize_seams(
             }
         }
     }
+    // Outlines that are simple at the start, which no step may make cross.
+    let outlines: Vec<(usize, Vec<usize>)> = (0..design.panels.len())
+        .filter_map(|p| Some((p, boundary_loop(&design.panels[p]).ok()?)))
+        .filter(|(p, l)| outline_simple(design, &at, &start, *p, l))
+        .collect();
     let worst = |c: &[f64]| c.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
     let mut u = start.clone();
     let mut c = residuals(&u, &unk);
@@ -308,11 +344,26 @@ pub fn equalize_seams(
                 let a = signed_area(design, &at, &trial, p, t);
                 !(a >= params.min_area_ratio * a0 && a > 0.0)
             });
+            let crossing = || {
+                outlines
+                    .iter()
+                    .find(|(p, l)| !outline_simple(design, &at, &trial, *p, l))
+                    .map(|(p, _)| *p)
+            };
             match bad {
-                None => {
-                    u = trial;
-                    break;
-                }
+                None => match crossing() {
+                    None => {
+                        u = trial;
+                        break;
+                    }
+                    Some(panel) if halvings == params.max_halvings => {
+                        return Err(EqualizeError::Crossing { panel });
+                    }
+                    Some(_) => {
+                        alpha *= 0.5;
+                        halvings += 1;
+                    }
+                },
                 Some(&(panel, triangle, _)) if halvings == params.max_halvings => {
                     return Err(EqualizeError::Flip { panel, triangle });
                 }

@@ -1,7 +1,8 @@
 //! Seam equalization: the constraint gradient against finite differences, the residual
-//! and size of the move, quadratic convergence, and a collapsing step refused.
+//! and size of the move, quadratic convergence, a collapsing step and a crossing outline refused.
 
 use super::*;
+use crate::model::Panel;
 use crate::panels::seams::max_length_mismatch;
 use crate::panels::{make_panels, PanelParams};
 use formwork_mesh::primitives::{cuboid_subdivided, icosphere};
@@ -169,4 +170,100 @@ fn measured_seams_are_what_equalization_starts_from() {
     assert_eq!(m.mismatch_after_m, m.mismatch_before_m);
     assert_eq!((m.seams, m.vertices), (r.seams, r.vertices));
     assert_eq!((m.iterations, m.max_move_m, m.rms_move_m), (0, 0.0, 0.0));
+}
+
+/// A ring panel open by `gap` m between its two ends (an annular sector of radius
+/// 0.1–0.15 m), its outer arc sewn to a straight strip `extra` m longer: the ends
+/// of that arc are sew-line vertices whose lengthening moves them along the arc,
+/// into the gap.
+fn open_ring(gap: f64, extra: f64) -> Design {
+    let (r0, r1, n) = (0.1, 0.15, 24);
+    let span = 2.0 * std::f64::consts::PI - gap / r1;
+    let mut ring = Panel {
+        id: 0,
+        ..Panel::default()
+    };
+    for i in 0..=n {
+        let a = span * i as f64 / n as f64;
+        for r in [r0, r1] {
+            ring.vertices_2d.push([r * a.cos(), r * a.sin()]);
+        }
+    }
+    for i in 0..n {
+        let (a, b, c, d) = (2 * i, 2 * i + 1, 2 * i + 2, 2 * i + 3);
+        ring.triangles.extend([[a, b, d], [a, d, c]]);
+    }
+    let outer: Vec<usize> = (0..=n).map(|i| 2 * i + 1).collect();
+    let arc = r1 * 2.0 * (span / (2.0 * n as f64)).sin() * n as f64;
+    let mut strip = Panel {
+        id: 1,
+        ..Panel::default()
+    };
+    let step = (arc + extra) / n as f64;
+    for i in 0..=n {
+        strip.vertices_2d.push([step * i as f64, 0.0]);
+        strip.vertices_2d.push([step * i as f64, -0.05]);
+    }
+    for i in 0..n {
+        let (a, b, c, d) = (2 * i, 2 * i + 1, 2 * i + 2, 2 * i + 3);
+        strip.triangles.extend([[a, b, d], [a, d, c]]);
+    }
+    let side: Vec<usize> = (0..=n).map(|i| 2 * i).collect();
+    Design {
+        panels: vec![ring, strip],
+        seams: vec![crate::model::Seam {
+            id: 0,
+            panels: [0, 1],
+            sides: [outer, side],
+            sewn_vertices: (0..=n).collect(),
+            closed: false,
+        }],
+        ..Design::default()
+    }
+}
+
+/// Whether every panel's outline is a simple counter-clockwise polygon.
+fn outlines_simple(design: &Design) -> bool {
+    design.panels.iter().all(|p| {
+        let poly: Vec<nalgebra::Vector2<f64>> = boundary_loop(p)
+            .unwrap()
+            .into_iter()
+            .map(|k| p.vertices_2d[k].into())
+            .collect();
+        is_simple_ccw_polygon(&poly)
+    })
+}
+
+/// Two parts of a panel outline closer than the move that equalizes its seam
+/// (the ring's ends 10 µm apart, the arc 1 mm short): a full step would push
+/// one end across the other, an outline the export refuses. The step is
+/// shortened, and where no step keeps the outline simple the design is left
+/// as it was with the reason.
+#[test]
+fn a_step_that_would_make_an_outline_cross_itself_is_refused() {
+    let mut design = open_ring(1e-5, 1e-3);
+    let start = design.clone();
+    assert!(outlines_simple(&design));
+    assert!(max_length_mismatch(&design) > 9e-4);
+    match equalize_seams(&mut design, &EqualizeParams::default()) {
+        Ok(r) => {
+            assert!(outlines_simple(&design), "{r:?}");
+            assert!(max_length_mismatch(&design) <= 1e-7, "{r:?}");
+        }
+        Err(e) => {
+            assert!(
+                matches!(
+                    e,
+                    EqualizeError::Crossing { panel: 0 } | EqualizeError::NotConverged { .. }
+                ),
+                "{e}"
+            );
+            assert_eq!(design, start);
+        }
+    }
+    // With room to move, the same seam is equalized.
+    let mut wide = open_ring(0.02, 1e-3);
+    let r = equalize_seams(&mut wide, &EqualizeParams::default()).unwrap();
+    assert!(outlines_simple(&wide), "{r:?}");
+    assert!(max_length_mismatch(&wide) <= 1e-7, "{r:?}");
 }
