@@ -22,7 +22,7 @@ use formwork::panels::{make_panels, vsa::Target, PanelParams};
 use formwork::plan::PlanOptions;
 use formwork::supports::strings::string_candidates;
 use formwork::supports::SupportOptions;
-use formwork::supports::{place_and_optimize, Kind, SupportFigures, Supported};
+use formwork::supports::{place_and_optimize, DesignReoptimizer, Kind, SupportFigures, Supported};
 use nalgebra::{Unit, Vector3};
 
 /// `shape` in `panels` panels, hung along +z from its top, supports of `kind`
@@ -282,4 +282,55 @@ fn support_reoptimization_keeps_the_mesh_a_remesh_would_renumber() {
     }
     assert_eq!(s.placement.supported.equilibrium.positions.len(), n);
     assert!(s.stats.iterations > 0, "the optimizer must have moved");
+}
+
+/// The unsupported design is re-optimized as often as the supported one was
+/// on its way; the runs placement already made of it (the references of its
+/// attempts before a support was kept) are taken over, not run again: the
+/// result is the chain run from scratch, bit for bit, in fewer runs.
+#[test]
+fn the_unsupported_chain_reuses_placement_s_references_and_matches_a_fresh_chain() {
+    let design = sheared_egg(4.0);
+    let mut optimize = OptimizeOptions {
+        target_max_rel: None,
+        ..OptimizeOptions::default()
+    };
+    optimize.physical.epsilon_rel = 0.06;
+    let opts = SupportOptions {
+        reoptimize_iterations: 3,
+        ..only(Kind::String)
+    };
+    let up = Unit::new_normalize(Vector3::new(0.1, -0.05, 1.0));
+    let s = place_and_optimize(&design, up, None, &optimize, &opts).expect("placement");
+    let p = &s.placement;
+    eprintln!(
+        "chain runs {}, placement's unsupported runs {}, attempts {}, {:?}",
+        p.chain_runs,
+        p.unsupported_chain.len(),
+        p.attempts.len(),
+        s.stats
+    );
+    assert!(p.chain_runs > 0 && !p.unsupported_chain.is_empty());
+
+    let mut fresh = DesignReoptimizer::new(&design, up, &optimize, &opts).expect("reoptimizer");
+    let cast = fresh.cast().expect("cast");
+    let mut u = cast
+        .run(cast.model.clone(), &cast.start, &mut fresh)
+        .expect("first run");
+    for _ in 0..p.chain_runs {
+        let next = cast
+            .run(u.model.clone(), &u.equilibrium.positions, &mut fresh)
+            .expect("run");
+        if !next.equilibrium.converged {
+            break;
+        }
+        u = next;
+    }
+    assert_eq!(u.equilibrium.positions, p.unsupported.equilibrium.positions);
+    assert_eq!(u.model.rest, p.unsupported.model.rest);
+    // Placement's own runs: the first, one per attempt, one per reference;
+    // the chain's then adds only the runs it did not take over.
+    let references = p.attempts.len();
+    let reused = p.chain_runs.min(p.unsupported_chain.len());
+    assert!(s.stats.runs <= 1 + p.attempts.len() + references + p.chain_runs - reused);
 }

@@ -130,6 +130,14 @@ pub struct Placement {
     /// Re-optimization runs on the way from `unsupported` to `supported` (each
     /// run whose result became the current configuration).
     pub chain_runs: usize,
+    /// `unsupported` re-optimized again, run after run, without supports, as far
+    /// as placement computed it (the references of its attempts before the
+    /// first kept support): entry k is the configuration after k + 1 more runs.
+    /// Only converged runs; a rerun of the same model from the same equilibrium
+    /// gives the same configuration, so [`place_and_optimize`] continues from here.
+    pub unsupported_chain: Vec<Outcome>,
+    /// Whether the run after the last entry of `unsupported_chain` did not converge.
+    pub unsupported_chain_ended: bool,
 }
 
 impl Placement {
@@ -180,7 +188,19 @@ pub fn place_and_optimize(
         cast.start = x.to_vec();
     }
     let mut placement = place_supports(&cast, opts, &mut reopt)?;
-    for _ in 0..placement.chain_runs {
+    let reused = placement.chain_runs.min(placement.unsupported_chain.len());
+    if let Some(last) = reused
+        .checked_sub(1)
+        .and_then(|k| placement.unsupported_chain.get(k))
+    {
+        placement.unsupported = last.clone();
+    }
+    let remaining = if placement.unsupported_chain_ended {
+        0
+    } else {
+        placement.chain_runs - reused
+    };
+    for _ in 0..remaining {
         let u = &placement.unsupported;
         let after = cast.run(
             u.model.clone(),

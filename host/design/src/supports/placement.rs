@@ -28,6 +28,15 @@ struct Placer<'a> {
     continued: Option<Outcome>,
     attempts: Vec<Attempt>,
     chain_runs: usize,
+    /// Where `current` stands on the unsupported chain (the unsupported
+    /// configuration re-optimized again and again without a new support): its
+    /// number of runs after the first, while no support has been kept.
+    bare_runs: Option<usize>,
+    /// That chain's converged runs after the first, in order, as far as the
+    /// references computed them.
+    bare_chain: Vec<Outcome>,
+    /// Whether the run after the last of `bare_chain` did not converge.
+    bare_chain_ended: bool,
     /// The statics of the target, with [`Aim::Statics`] and when it solved.
     aim: Option<StaticsAim>,
 }
@@ -48,6 +57,13 @@ impl Placer<'_> {
         let c = self
             .cast
             .run(self.current.model.clone(), &previous, self.reopt)?;
+        if self.bare_runs == Some(self.bare_chain.len()) && !self.bare_chain_ended {
+            if c.equilibrium.converged {
+                self.bare_chain.push(c.clone());
+            } else {
+                self.bare_chain_ended = true;
+            }
+        }
         self.continued = Some(c.clone());
         Ok(c)
     }
@@ -85,17 +101,20 @@ impl Placer<'_> {
             "support tried"
         );
         if kept {
-            self.advance(after);
+            self.advance(after, false);
         } else if self.reopt.moves_design() && improves(&self.current, &reference, 0.0) {
-            self.advance(reference);
+            self.advance(reference, true);
         }
         Ok(kept)
     }
 
-    fn advance(&mut self, to: Outcome) {
+    /// Makes `to` the current configuration; `bare` when it is the current one
+    /// re-optimized without a new support.
+    fn advance(&mut self, to: Outcome, bare: bool) {
         self.current = to;
         self.continued = None;
         self.chain_runs += 1;
+        self.bare_runs = self.bare_runs.filter(|_| bare).map(|k| k + 1);
     }
 
     /// One plate at a time, worst region first, each kept when it lowers M_d by
@@ -220,7 +239,7 @@ impl Placer<'_> {
         let previous = self.current.equilibrium.positions.clone();
         let after = self.cast.run(model, &previous, self.reopt)?;
         if after.equilibrium.converged {
-            self.advance(after);
+            self.advance(after, false);
         }
         Ok(())
     }
@@ -287,6 +306,9 @@ pub fn place_supports(
         continued: None,
         attempts: Vec::new(),
         chain_runs: 0,
+        bare_runs: Some(0),
+        bare_chain: Vec::new(),
+        bare_chain_ended: false,
         aim: (opts.aim == Aim::Statics && (opts.planes || opts.strings || opts.cables))
             .then(|| StaticsAim::of(cast))
             .flatten(),
@@ -305,5 +327,7 @@ pub fn place_supports(
         supported: p.current,
         attempts: p.attempts,
         chain_runs: p.chain_runs,
+        unsupported_chain: p.bare_chain,
+        unsupported_chain_ended: p.bare_chain_ended,
     })
 }
