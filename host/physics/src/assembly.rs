@@ -181,10 +181,40 @@ impl Assembler {
 
     /// Energy terms only (for the line search), J.
     pub fn energy(&self, model: &Model, x: &[Point3<f64>], load: f64) -> EnergyTerms {
+        self.energy_terms(model, x, load, None)
+    }
+
+    /// [`Assembler::energy`], recording each triangle's tension angle (rad,
+    /// None unless wrinkled) into `angles` for [`Assembler::evaluate_at`] at
+    /// the same state.
+    pub fn energy_recording(
+        &self,
+        model: &Model,
+        x: &[Point3<f64>],
+        load: f64,
+        angles: &mut Vec<Option<f64>>,
+    ) -> EnergyTerms {
+        self.energy_terms(model, x, load, Some(angles))
+    }
+
+    fn energy_terms(
+        &self,
+        model: &Model,
+        x: &[Point3<f64>],
+        load: f64,
+        mut angles: Option<&mut Vec<Option<f64>>>,
+    ) -> EnergyTerms {
         let mut t = EnergyTerms::default();
+        if let Some(a) = angles.as_deref_mut() {
+            a.clear();
+        }
         for (f, e) in model.faces.iter().zip(&model.membrane) {
             let c = corners(x, f);
-            t.membrane += e.energy(&c);
+            let (w, angle) = e.energy_and_angle(&c);
+            t.membrane += w;
+            if let Some(a) = angles.as_deref_mut() {
+                a.push(angle);
+            }
             t.load += match &model.load {
                 Load::None => 0.0,
                 Load::Hydrostatic(h) => h.energy(&c, load),
@@ -219,16 +249,32 @@ impl Assembler {
         load: f64,
         hessian: Option<HessianKind>,
     ) -> Evaluation {
-        self.assemble(model, x, load, hessian, false)
+        self.assemble(model, x, load, hessian, false, &[])
+    }
+
+    /// [`Assembler::evaluate`] with the tension angles that
+    /// [`Assembler::energy_recording`] found at this very state `x` (one per
+    /// triangle; the same result without searching them again).
+    pub fn evaluate_at(
+        &mut self,
+        model: &Model,
+        x: &[Point3<f64>],
+        load: f64,
+        hessian: Option<HessianKind>,
+        angles: &[Option<f64>],
+    ) -> Evaluation {
+        self.assemble(model, x, load, hessian, false, angles)
     }
 
     /// Energy, gradient, the exact Hessian into `self.hessian` and the
     /// projected one into `self.projected`, in one pass: they differ only in
     /// the compressive geometric stiffness of StVK triangles.
     pub fn evaluate_pair(&mut self, model: &Model, x: &[Point3<f64>], load: f64) -> Evaluation {
-        self.assemble(model, x, load, Some(HessianKind::Exact), true)
+        self.assemble(model, x, load, Some(HessianKind::Exact), true, &[])
     }
 
+    /// The evaluation at `x`; `angles` (empty, or one per triangle) are the
+    /// tension angles known at `x`.
     fn assemble(
         &mut self,
         model: &Model,
@@ -236,6 +282,7 @@ impl Assembler {
         load: f64,
         hessian: Option<HessianKind>,
         pair: bool,
+        angles: &[Option<f64>],
     ) -> Evaluation {
         let n = model.n_vertices;
         let mut grad = vec![Vector3::zeros(); n];
@@ -247,7 +294,8 @@ impl Assembler {
         let mut corrections = Vec::new();
         for (t, (f, e)) in model.faces.iter().zip(&model.membrane).enumerate() {
             let c = corners(x, f);
-            let (we, g, mut h, compressive) = e.energy_gradient_hessian_split(&c);
+            let angle = angles.get(t).copied().flatten();
+            let (we, g, mut h, compressive) = e.energy_gradient_hessian_at(&c, angle);
             if let Some(gneg) = compressive {
                 if projected {
                     subtract_geometric(&mut h, &gneg);

@@ -103,8 +103,16 @@ impl MembraneElement {
 
     /// Elastic energy W, J.
     pub fn energy(&self, x: &[Vector3<f64>; 3]) -> f64 {
+        self.energy_and_angle(x).0
+    }
+
+    /// Elastic energy W (J) and the tension angle of a wrinkled triangle (rad,
+    /// [`Law::energy_and_angle`]), for [`MembraneElement::energy_gradient_hessian_at`]
+    /// at the same corners.
+    pub fn energy_and_angle(&self, x: &[Vector3<f64>; 3]) -> (f64, Option<f64>) {
         let k = self.kinematics(x);
-        self.volume * self.law.energy(&k.eps)
+        let (w, angle) = self.law.energy_and_angle(&k.eps);
+        (self.volume * w, angle)
     }
 
     /// Energy (J), gradient (N) and Hessian (N/m); `projected` selects the
@@ -130,8 +138,19 @@ impl MembraneElement {
         &self,
         x: &[Vector3<f64>; 3],
     ) -> (f64, Vec9, Mat9, Option<Matrix3<f64>>) {
+        self.energy_gradient_hessian_at(x, None)
+    }
+
+    /// [`MembraneElement::energy_gradient_hessian_split`] with the tension
+    /// angle [`MembraneElement::energy_and_angle`] found at these very corners,
+    /// if known (the same result without a second angle search).
+    pub fn energy_gradient_hessian_at(
+        &self,
+        x: &[Vector3<f64>; 3],
+        angle: Option<f64>,
+    ) -> (f64, Vec9, Mat9, Option<Matrix3<f64>>) {
         let k = self.kinematics(x);
-        let density = self.law.density(&k.eps);
+        let density = self.law.density_at(&k.eps, angle);
         let sig = density.stress * self.volume;
         let energy = density.energy * self.volume;
         let s = Matrix2::new(sig.x, sig.z, sig.z, sig.y);

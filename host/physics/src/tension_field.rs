@@ -177,22 +177,38 @@ impl Law {
 
     /// ψ, σ and ∂σ/∂ε at strain `eps` under this law.
     pub fn density(&self, eps: &Vector3<f64>) -> Density {
+        self.density_at(eps, None)
+    }
+
+    /// [`Law::density`], with the tension angle of a wrinkled `eps` given when
+    /// known: `angle` must be what [`Law::energy_and_angle`] returned for this
+    /// very strain (the search is deterministic, so the result is the same).
+    pub fn density_at(&self, eps: &Vector3<f64>, angle: Option<f64>) -> Density {
         match self.model {
             MembraneModel::StVK => self.stvk(eps),
-            MembraneModel::TensionField => self.relaxed(eps),
+            MembraneModel::TensionField => self.relaxed_at(eps, angle),
         }
     }
 
     /// ψ alone, J/m³ (the line search's energy).
     pub fn energy(&self, eps: &Vector3<f64>) -> f64 {
+        self.energy_and_angle(eps).0
+    }
+
+    /// ψ (J/m³) and, in the wrinkled regime, the tension angle θ* it found
+    /// (rad): [`Law::density_at`] takes it back at the same strain, so that a
+    /// state evaluated for its energy first (a line search's trial) is not
+    /// searched twice when it is assembled.
+    pub fn energy_and_angle(&self, eps: &Vector3<f64>) -> (f64, Option<f64>) {
         match self.model {
-            MembraneModel::StVK => 0.5 * eps.dot(&(self.c * eps)),
+            MembraneModel::StVK => (0.5 * eps.dot(&(self.c * eps)), None),
             MembraneModel::TensionField => match self.classify(eps) {
-                State::Taut(sig) => 0.5 * eps.dot(&sig),
-                State::Slack => 0.0,
+                State::Taut(sig) => (0.5 * eps.dot(&sig), None),
+                State::Slack => (0.0, None),
                 State::Wrinkled => {
-                    let a = self.angular(eps, self.tension_angle(eps));
-                    0.5 * a.u * a.u / a.w
+                    let theta = self.tension_angle(eps);
+                    let a = self.angular(eps, theta);
+                    (0.5 * a.u * a.u / a.w, Some(theta))
                 }
             },
         }
@@ -223,6 +239,12 @@ impl Law {
 
     /// The tension-field relaxed density (module doc).
     pub fn relaxed(&self, eps: &Vector3<f64>) -> Density {
+        self.relaxed_at(eps, None)
+    }
+
+    /// [`Law::relaxed`] with the tension angle of a wrinkled `eps` if known
+    /// (see [`Law::density_at`]).
+    fn relaxed_at(&self, eps: &Vector3<f64>, angle: Option<f64>) -> Density {
         match self.classify(eps) {
             State::Taut(_) => self.stvk(eps),
             State::Slack => Density {
@@ -232,7 +254,7 @@ impl Law {
                 regime: Regime::Slack,
             },
             State::Wrinkled => {
-                let theta = self.tension_angle(eps);
+                let theta = angle.unwrap_or_else(|| self.tension_angle(eps));
                 let a = self.angular(eps, theta);
                 let s = a.u / a.w;
                 let f_et = (a.p * a.du + a.dp * a.u) / a.w - a.p * (a.u * a.dw / (a.w * a.w));

@@ -333,3 +333,42 @@ fn stress_and_tangent_match_finite_differences_in_every_regime() {
         assert!(r.tangent.symmetric_eigenvalues().min() > -1e-9 * law.c.norm());
     }
 }
+
+/// The tension angle an energy evaluation found, handed to the density or the
+/// element's assembly at the same strain, gives the same result bit for bit as
+/// searching it again (the line search's trial is assembled that way); taut
+/// and slack strains carry no angle.
+#[test]
+fn the_angle_an_energy_evaluation_found_gives_the_same_density_and_element() {
+    let mut rng = Rng::new(27);
+    for m in materials() {
+        let law = Law::new(MembraneModel::TensionField, m.stiffness());
+        let e = element(&m, MembraneModel::TensionField);
+        for k in 0..24 {
+            let theta = k as f64 * std::f64::consts::PI / 24.0 + 0.01;
+            let eps = wrinkled_strain(
+                &law,
+                theta,
+                1e6 * (1.0 + k as f64),
+                1e-3 * (k % 5) as f64 + 1e-4,
+            );
+            let (w, angle) = law.energy_and_angle(&eps);
+            assert!(angle.is_some(), "{}: wrinkled at {theta}", m.name);
+            assert_eq!(w, law.energy(&eps));
+            assert_eq!(law.density_at(&eps, angle), law.density(&eps));
+            let x = with_strain(&mut rng, &eps);
+            let (we, angle) = e.energy_and_angle(&x);
+            assert_eq!(we, e.energy(&x));
+            assert_eq!(
+                e.energy_gradient_hessian_at(&x, angle),
+                e.energy_gradient_hessian_split(&x)
+            );
+        }
+        for eps in [
+            tensor_voigt(0.01, 0.02, 0.001),
+            tensor_voigt(-0.01, -0.02, 0.001),
+        ] {
+            assert_eq!(law.energy_and_angle(&eps).1, None);
+        }
+    }
+}

@@ -31,7 +31,9 @@ pub struct Solver {
 }
 
 pub(super) enum Stage {
-    Converged(Vec<Point3<f64>>, Evaluation),
+    /// The converged state, its evaluation, and whether the assembler's
+    /// `hessian` still holds the exact Hessian there (the stage's last assembly).
+    Converged(Vec<Point3<f64>>, Evaluation, bool),
     /// Stopped short of the tolerance: the last state the stage reached and its
     /// evaluation at the stage's load (None when that is not finite).
     Failed(Option<(Vec<Point3<f64>>, Evaluation)>),
@@ -47,10 +49,11 @@ pub(super) enum Stop {
 }
 
 impl Stop {
-    /// The stage's outcome, with the state `x` it reached and its evaluation.
-    pub(super) fn stage(self, x: Vec<Point3<f64>>, ev: Evaluation) -> Stage {
+    /// The stage's outcome, with the state `x` it reached and its evaluation;
+    /// `exact` when that evaluation assembled the exact Hessian.
+    pub(super) fn stage(self, x: Vec<Point3<f64>>, ev: Evaluation, exact: bool) -> Stage {
         match self {
-            Self::Converged => Stage::Converged(x, ev),
+            Self::Converged => Stage::Converged(x, ev, exact),
             Self::Exhausted => Stage::Failed(Some((x, ev))),
             Self::Diverged => Stage::Failed(None),
         }
@@ -172,7 +175,7 @@ impl Solver {
                 Method::TrustRegion if tol < params.exact_below => {
                     let until = params.exact_below;
                     match self.stage(model, &x, target, until, max_step, params, &mut stats) {
-                        Stage::Converged(xn, _) => {
+                        Stage::Converged(xn, _, _) => {
                             match self
                                 .stage_trust(model, &xn, target, tol, max_step, params, &mut stats)
                             {
@@ -187,10 +190,10 @@ impl Solver {
                 _ => self.stage(model, &x, target, tol, max_step, params, &mut stats),
             };
             match stage {
-                Stage::Converged(xn, ev) => {
+                Stage::Converged(xn, ev, exact) => {
                     x = xn;
                     if target >= 1.0 {
-                        return self.finish(model, x, ev, 1.0, true, stats);
+                        return self.finish(model, x, ev, 1.0, Some(exact), stats);
                     }
                     let inc = 2.0 * (target - done);
                     done = target;
@@ -214,7 +217,7 @@ impl Solver {
                             Some(c) => self.closer((x, ev), c),
                             None => (x, ev),
                         };
-                        return self.finish(model, x, ev, done, false, stats);
+                        return self.finish(model, x, ev, done, None, stats);
                     }
                     target = done + inc;
                 }
@@ -245,19 +248,25 @@ impl Solver {
         }
     }
 
+    /// The equilibrium of a finished solve at `x` (evaluation `ev` at `load`):
+    /// `converged` is `Some(assembled)` when it converged, `assembled` telling
+    /// whether the assembler's `hessian` already holds the exact Hessian at `x`
+    /// and `load` (then it is factorized as it is, else assembled first).
     pub(super) fn finish(
         &mut self,
         model: &Model,
         x: Vec<Point3<f64>>,
         ev: Evaluation,
         load: f64,
-        converged: bool,
+        converged: Option<bool>,
         mut stats: SolveStats,
     ) -> Result<Equilibrium, SolveError> {
         let residual = residual_rel(&self.assembler, &ev);
-        let factor = if converged {
-            self.assembler
-                .evaluate(model, &x, load, Some(HessianKind::Exact));
+        let factor = if let Some(assembled) = converged {
+            if !assembled {
+                self.assembler
+                    .evaluate(model, &x, load, Some(HessianKind::Exact));
+            }
             stats.factorizations += 1;
             self.symbolic.factor(&self.assembler.hessian, 0.0).ok()
         } else {
@@ -265,7 +274,7 @@ impl Solver {
         };
         Ok(Equilibrium {
             positions: x,
-            converged,
+            converged: converged.is_some(),
             residual_rel: residual,
             load_factor: load,
             terms: ev.terms,
@@ -291,12 +300,16 @@ impl Solver {
         let mut x = x0.to_vec();
         let mut kind = HessianKind::Projected;
         let mut stage_iters = 0;
+        // The tension angles at `x`, once a line search has found them.
+        let mut angles = Vec::new();
         loop {
-            let ev = self.assembler.evaluate(model, &x, load, Some(kind));
+            let ev = self
+                .assembler
+                .evaluate_at(model, &x, load, Some(kind), &angles);
             if let ControlFlow::Break(stop) =
                 self.stage_head(&ev, load, tol, &mut stage_iters, p, stats)
             {
-                return stop.stage(x, ev);
+                return stop.stage(x, ev, kind == HessianKind::Exact);
             }
             let g = self.assembler.gather(&ev.gradient);
             let Some(mut dx) = self.direction(&g, p, stats) else {
@@ -312,6 +325,7 @@ impl Solver {
                 load,
                 p.armijo,
                 p.max_backtracks,
+                &mut angles,
             ) else {
                 return Stage::Failed(Some((x, ev)));
             };

@@ -124,10 +124,11 @@ impl Solver {
             .mean_abs_diagonal()
             .max(f64::MIN_POSITIVE);
         let (mut mu, min_mu) = (params.initial_drag * base, params.min_drag * base);
+        let mut angles = Vec::new();
         while stats.iterations < params.max_iterations {
             let r = residual_rel(&self.assembler, &ev);
             if r <= params.tolerance {
-                return self.finish(model, x, ev, 1.0, true, stats);
+                return self.finish(model, x, ev, 1.0, Some(false), stats);
             }
             if !r.is_finite() {
                 break;
@@ -150,11 +151,12 @@ impl Solver {
                 1.0,
                 params.armijo,
                 params.backtracks,
+                &mut angles,
             );
             match accepted {
                 Some((xt, alpha)) => {
                     x = xt;
-                    ev = self.assembler.evaluate(model, &x, 1.0, None);
+                    ev = self.assembler.evaluate_at(model, &x, 1.0, None, &angles);
                     if alpha == 1.0 {
                         mu = (mu / params.drag_decrease).max(min_mu);
                     }
@@ -164,7 +166,7 @@ impl Solver {
             tracing::debug!(residual = r, drag = mu / base, "relax");
         }
         let ev = self.assembler.evaluate(model, &x, 1.0, None);
-        self.finish(model, x, ev, 1.0, false, stats)
+        self.finish(model, x, ev, 1.0, None, stats)
     }
 
     /// Equilibrium of `model` from `x0` that does not give up where Newton does:

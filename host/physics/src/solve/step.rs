@@ -37,6 +37,8 @@ impl Solver {
     /// (at most `backtracks` halvings) with a finite energy and
     /// Π(x + α·dx) − Π(x) ≤ c·α·gᵀdx + noise (c = `armijo`, noise
     /// [`energy_noise`]); returns the new state and α, or `None` when none passes.
+    /// `angles` receives the tension angles of the state returned
+    /// ([`crate::Assembler::energy_recording`]), for its assembly.
     #[allow(clippy::too_many_arguments)]
     pub(super) fn backtrack(
         &self,
@@ -48,6 +50,7 @@ impl Solver {
         load: f64,
         armijo: f64,
         backtracks: usize,
+        angles: &mut Vec<Option<f64>>,
     ) -> Option<(Vec<Point3<f64>>, f64)> {
         let slope = dot(g, dx);
         let e0 = terms.total();
@@ -55,7 +58,10 @@ impl Solver {
         let mut alpha = 1.0;
         for _ in 0..=backtracks {
             let xt = self.assembler.step(x, dx, alpha);
-            let e = self.assembler.energy(model, &xt, load).total();
+            let e = self
+                .assembler
+                .energy_recording(model, &xt, load, angles)
+                .total();
             if e.is_finite() && e - e0 <= armijo * alpha * slope + noise {
                 return Some((xt, alpha));
             }

@@ -86,7 +86,7 @@ impl Solver {
         loop {
             let r = match self.stage_head(&ev, load, tol, &mut stage_iters, p, stats) {
                 ControlFlow::Continue(r) => r,
-                ControlFlow::Break(stop) => return stop.stage(x, ev),
+                ControlFlow::Break(stop) => return stop.stage(x, ev, false),
             };
             let g = self.assembler.gather(&ev.gradient);
             if precond.is_none() {
