@@ -22,7 +22,9 @@ use formwork::panels::{make_panels, vsa::Target, PanelParams};
 use formwork::plan::PlanOptions;
 use formwork::supports::strings::string_candidates;
 use formwork::supports::SupportOptions;
-use formwork::supports::{place_and_optimize, DesignReoptimizer, Kind, SupportFigures, Supported};
+use formwork::supports::{
+    place_and_optimize, ChainEnd, DesignReoptimizer, Kind, SupportFigures, Supported,
+};
 use nalgebra::{Unit, Vector3};
 
 /// `shape` in `panels` panels, hung along +z from its top, supports of `kind`
@@ -333,4 +335,51 @@ fn the_unsupported_chain_reuses_placement_s_references_and_matches_a_fresh_chain
     let references = p.attempts.len();
     let reused = p.chain_runs.min(p.unsupported_chain.len());
     assert!(s.stats.runs <= 1 + p.attempts.len() + references + p.chain_runs - reused);
+}
+
+/// A re-optimization that cannot move the design (no iterations) gives the
+/// configuration back unchanged: placement then runs each configuration's
+/// reference once, knows the unsupported chain ends there ([`ChainEnd::Fixed`]),
+/// and makes no further run of it — one run more of the result still gives it
+/// back bit for bit.
+#[test]
+fn a_configuration_its_run_gives_back_is_not_run_again() {
+    let design = sheared_egg(4.0);
+    let mut optimize = OptimizeOptions {
+        target_max_rel: None,
+        ..OptimizeOptions::default()
+    };
+    optimize.physical.epsilon_rel = 0.06;
+    let opts = SupportOptions {
+        reoptimize_iterations: 0,
+        ..only(Kind::String)
+    };
+    let up = Unit::new_normalize(Vector3::new(0.1, -0.05, 1.0));
+    let s = place_and_optimize(&design, up, None, &optimize, &opts).expect("placement");
+    let p = &s.placement;
+    eprintln!(
+        "chain runs {}, attempts {}, end {:?}, {:?}",
+        p.chain_runs,
+        p.attempts.len(),
+        p.unsupported_chain_end,
+        s.stats
+    );
+    assert!(!p.attempts.is_empty());
+    assert_eq!(p.unsupported_chain_end, ChainEnd::Fixed);
+    // The first run, one per attempt, and one reference per configuration
+    // placement stood on (the unsupported one and one per kept support): none
+    // for the later attempts from the same configuration, none for the chain.
+    let kept = p.attempts.iter().filter(|a| a.kept).count();
+    assert_eq!(s.stats.runs, 1 + p.attempts.len() + 1 + kept);
+
+    let mut fresh = DesignReoptimizer::new(&design, up, &optimize, &opts).expect("reoptimizer");
+    let cast = fresh.cast().expect("cast");
+    let again = cast
+        .run(
+            p.unsupported.model.clone(),
+            &p.unsupported.equilibrium.positions,
+            &mut fresh,
+        )
+        .expect("run");
+    assert!(again.same_as(&p.unsupported));
 }

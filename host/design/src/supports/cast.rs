@@ -50,9 +50,28 @@ pub struct Outcome {
     pub deviation: Deviation,
 }
 
+impl Outcome {
+    /// Whether `other` is this very configuration, bit for bit: the same rest
+    /// shapes, supports and equilibrium positions. A re-optimization run is a
+    /// function of those ([`Reoptimize`]), so a configuration whose run gives
+    /// itself back gives itself back on every later run.
+    pub fn same_as(&self, other: &Outcome) -> bool {
+        let (a, b) = (&self.model, &other.model);
+        a.rest == b.rest
+            && a.strings == b.strings
+            && a.cables == b.cables
+            && a.planes == b.planes
+            && self.equilibrium.positions == other.equilibrium.positions
+    }
+}
+
 /// What runs after each support is added (paper §7: "each followed by
 /// re-optimization"): adjusts the design variables of `model` — panels, support
 /// rest lengths, plane offsets — and returns it with its equilibrium.
+///
+/// A run must be a deterministic function of the model's rest shapes and
+/// supports and of `previous` (placement reuses runs it has made, and stops
+/// re-running a configuration that a run gave back unchanged).
 pub trait Reoptimize {
     /// Re-optimizes `model` towards `cast`'s target; `previous` is the
     /// equilibrium of the configuration before the last support was added (a

@@ -136,8 +136,20 @@ pub struct Placement {
     /// Only converged runs; a rerun of the same model from the same equilibrium
     /// gives the same configuration, so [`place_and_optimize`] continues from here.
     pub unsupported_chain: Vec<Outcome>,
-    /// Whether the run after the last entry of `unsupported_chain` did not converge.
-    pub unsupported_chain_ended: bool,
+    /// What the run after the last entry of `unsupported_chain` is known to give.
+    pub unsupported_chain_end: ChainEnd,
+}
+
+/// How a chain of re-optimization runs goes on after its last computed run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ChainEnd {
+    /// Not known: the next run has not been made.
+    Open,
+    /// The next run did not converge (the chain stops).
+    Diverged,
+    /// The next run gave the same configuration ([`Outcome::same_as`]), and so
+    /// would every later one.
+    Fixed,
 }
 
 impl Placement {
@@ -195,10 +207,9 @@ pub fn place_and_optimize(
     {
         placement.unsupported = last.clone();
     }
-    let remaining = if placement.unsupported_chain_ended {
-        0
-    } else {
-        placement.chain_runs - reused
+    let remaining = match placement.unsupported_chain_end {
+        ChainEnd::Open => placement.chain_runs - reused,
+        ChainEnd::Diverged | ChainEnd::Fixed => 0,
     };
     for _ in 0..remaining {
         let u = &placement.unsupported;
@@ -210,7 +221,11 @@ pub fn place_and_optimize(
         if !after.equilibrium.converged {
             break;
         }
+        let fixed = after.same_as(u);
         placement.unsupported = after;
+        if fixed {
+            break;
+        }
     }
     Ok(Supported {
         design: reopt.design_of(&placement.supported.model),

@@ -10,7 +10,9 @@
 use super::aim::StaticsAim;
 use super::options::Aim;
 use super::{cables, planes, strings};
-use super::{Attempt, Cast, Kind, Outcome, Placement, Reoptimize, SupportError, SupportOptions};
+use super::{
+    Attempt, Cast, ChainEnd, Kind, Outcome, Placement, Reoptimize, SupportError, SupportOptions,
+};
 use formwork_mesh::{Bvh, Topology};
 
 /// Whether `after` is worth keeping over `before`.
@@ -35,8 +37,11 @@ struct Placer<'a> {
     /// That chain's converged runs after the first, in order, as far as the
     /// references computed them.
     bare_chain: Vec<Outcome>,
-    /// Whether the run after the last of `bare_chain` did not converge.
-    bare_chain_ended: bool,
+    /// What the run after the last of `bare_chain` is known to give.
+    bare_chain_end: ChainEnd,
+    /// `current` is its own re-optimization ([`Outcome::same_as`]): its
+    /// reference needs no run.
+    fixed: bool,
     /// The statics of the target, with [`Aim::Statics`] and when it solved.
     aim: Option<StaticsAim>,
 }
@@ -53,15 +58,21 @@ impl Placer<'_> {
         if let Some(c) = &self.continued {
             return Ok(c.clone());
         }
+        if self.fixed {
+            return Ok(self.current.clone());
+        }
         let previous = self.current.equilibrium.positions.clone();
         let c = self
             .cast
             .run(self.current.model.clone(), &previous, self.reopt)?;
-        if self.bare_runs == Some(self.bare_chain.len()) && !self.bare_chain_ended {
-            if c.equilibrium.converged {
+        self.fixed = c.equilibrium.converged && c.same_as(&self.current);
+        if self.bare_runs == Some(self.bare_chain.len()) && self.bare_chain_end == ChainEnd::Open {
+            if self.fixed {
+                self.bare_chain_end = ChainEnd::Fixed;
+            } else if c.equilibrium.converged {
                 self.bare_chain.push(c.clone());
             } else {
-                self.bare_chain_ended = true;
+                self.bare_chain_end = ChainEnd::Diverged;
             }
         }
         self.continued = Some(c.clone());
@@ -113,6 +124,7 @@ impl Placer<'_> {
     fn advance(&mut self, to: Outcome, bare: bool) {
         self.current = to;
         self.continued = None;
+        self.fixed &= bare;
         self.chain_runs += 1;
         self.bare_runs = self.bare_runs.filter(|_| bare).map(|k| k + 1);
     }
@@ -308,7 +320,8 @@ pub fn place_supports(
         chain_runs: 0,
         bare_runs: Some(0),
         bare_chain: Vec::new(),
-        bare_chain_ended: false,
+        bare_chain_end: ChainEnd::Open,
+        fixed: false,
         aim: (opts.aim == Aim::Statics && (opts.planes || opts.strings || opts.cables))
             .then(|| StaticsAim::of(cast))
             .flatten(),
@@ -328,6 +341,6 @@ pub fn place_supports(
         attempts: p.attempts,
         chain_runs: p.chain_runs,
         unsupported_chain: p.bare_chain,
-        unsupported_chain_ended: p.bare_chain_ended,
+        unsupported_chain_end: p.bare_chain_end,
     })
 }
