@@ -255,13 +255,18 @@ fn the_slab_s_default_panels_are_the_count_asked_for() {
         .all(|p| p.is_disk && p.flipped_triangles == 0 && !p.boundary_overlap));
 }
 
-/// Placement measures every configuration vertex by vertex against one target,
-/// so its re-optimizations keep the design's mesh: the sheared egg, which the
-/// optimizer alone remeshes (design_opt_remesh), keeps its vertices through
-/// placement and through the unsupported design's extra runs. (A remesh there
-/// renumbered the bunny's vertices at 0.5 m, and `plan` panicked.)
-#[test]
-fn support_reoptimization_keeps_the_mesh_a_remesh_would_renumber() {
+/// The sheared egg hung off vertical, strings placed with `iterations`
+/// optimizer iterations per re-optimization: the design, d, the options and
+/// the result.
+fn egg_with_strings(
+    iterations: usize,
+) -> (
+    Design,
+    Unit<Vector3<f64>>,
+    OptimizeOptions,
+    SupportOptions,
+    Supported,
+) {
     let design = sheared_egg(4.0);
     let mut optimize = OptimizeOptions {
         target_max_rel: None,
@@ -269,11 +274,22 @@ fn support_reoptimization_keeps_the_mesh_a_remesh_would_renumber() {
     };
     optimize.physical.epsilon_rel = 0.06;
     let opts = SupportOptions {
-        reoptimize_iterations: 12,
+        reoptimize_iterations: iterations,
         ..only(Kind::String)
     };
     let up = Unit::new_normalize(Vector3::new(0.1, -0.05, 1.0));
     let s = place_and_optimize(&design, up, None, &optimize, &opts).expect("placement");
+    (design, up, optimize, opts, s)
+}
+
+/// Placement measures every configuration vertex by vertex against one target,
+/// so its re-optimizations keep the design's mesh: the sheared egg, which the
+/// optimizer alone remeshes (design_opt_remesh), keeps its vertices through
+/// placement and through the unsupported design's extra runs. (A remesh there
+/// renumbered the bunny's vertices at 0.5 m, and `plan` panicked.)
+#[test]
+fn support_reoptimization_keeps_the_mesh_a_remesh_would_renumber() {
+    let (design, _, _, _, s) = egg_with_strings(12);
     let n = design.mesh.positions.len();
     for (what, d) in [
         ("supported", &s.design),
@@ -292,18 +308,7 @@ fn support_reoptimization_keeps_the_mesh_a_remesh_would_renumber() {
 /// result is the chain run from scratch, bit for bit, in fewer runs.
 #[test]
 fn the_unsupported_chain_reuses_placement_s_references_and_matches_a_fresh_chain() {
-    let design = sheared_egg(4.0);
-    let mut optimize = OptimizeOptions {
-        target_max_rel: None,
-        ..OptimizeOptions::default()
-    };
-    optimize.physical.epsilon_rel = 0.06;
-    let opts = SupportOptions {
-        reoptimize_iterations: 3,
-        ..only(Kind::String)
-    };
-    let up = Unit::new_normalize(Vector3::new(0.1, -0.05, 1.0));
-    let s = place_and_optimize(&design, up, None, &optimize, &opts).expect("placement");
+    let (design, up, optimize, opts, s) = egg_with_strings(3);
     let p = &s.placement;
     eprintln!(
         "chain runs {}, placement's unsupported runs {}, attempts {}, {:?}",
@@ -344,18 +349,7 @@ fn the_unsupported_chain_reuses_placement_s_references_and_matches_a_fresh_chain
 /// back bit for bit.
 #[test]
 fn a_configuration_its_run_gives_back_is_not_run_again() {
-    let design = sheared_egg(4.0);
-    let mut optimize = OptimizeOptions {
-        target_max_rel: None,
-        ..OptimizeOptions::default()
-    };
-    optimize.physical.epsilon_rel = 0.06;
-    let opts = SupportOptions {
-        reoptimize_iterations: 0,
-        ..only(Kind::String)
-    };
-    let up = Unit::new_normalize(Vector3::new(0.1, -0.05, 1.0));
-    let s = place_and_optimize(&design, up, None, &optimize, &opts).expect("placement");
+    let (design, up, optimize, opts, s) = egg_with_strings(0);
     let p = &s.placement;
     eprintln!(
         "chain runs {}, attempts {}, end {:?}, {:?}",
