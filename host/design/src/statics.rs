@@ -77,7 +77,7 @@ pub struct HeadChoice {
     pub threshold: f64,
     /// Whether some head within the bound brought the fraction below it.
     pub reached: bool,
-    /// The statics figures at every head tried, in the order tried.
+    /// The statics figures at every head tried, from no head up.
     pub tried: Vec<StaticsFigures>,
 }
 
@@ -85,6 +85,11 @@ pub struct HeadChoice {
 /// leaves less than `threshold` of the surface unbalanced; when none does, the
 /// head with the least unbalanced area (the smaller on a tie). `mesh` hangs along
 /// `up` with band `epsilon_rel`·D and liquid of `density` (kg/m³).
+///
+/// The heads are independent conic programs, each solved on one thread, so all
+/// of them are solved at once on the rayon pool and the rule is applied to the
+/// figures in order: the choice is the one a solve-and-stop loop from no head
+/// up would make.
 #[allow(clippy::too_many_arguments)]
 pub fn choose_fill_head(
     mesh: &TriMesh,
@@ -96,22 +101,27 @@ pub fn choose_fill_head(
     threshold: f64,
     params: &StaticsParams,
 ) -> Result<HeadChoice, StaticsError> {
+    use rayon::prelude::*;
     let steps = steps.max(1);
-    let mut tried: Vec<StaticsFigures> = Vec::new();
-    for k in 0..=steps {
-        let head = max_head_m * k as f64 / steps as f64;
-        let s = hang_statics(mesh, up, epsilon_rel, density, head, params)?;
-        let fig = s.figures(params);
-        tracing::info!(head, area = fig.unbalanced_area_fraction, "fill head tried");
-        tried.push(fig);
-        if fig.unbalanced_area_fraction < threshold {
-            return Ok(HeadChoice {
-                fill_head_m: head,
-                threshold,
-                reached: true,
-                tried,
-            });
-        }
+    let tried = (0..=steps)
+        .into_par_iter()
+        .map(|k| {
+            let head = max_head_m * k as f64 / steps as f64;
+            let fig = hang_statics(mesh, up, epsilon_rel, density, head, params)?.figures(params);
+            tracing::info!(head, area = fig.unbalanced_area_fraction, "fill head tried");
+            Ok(fig)
+        })
+        .collect::<Result<Vec<StaticsFigures>, StaticsError>>()?;
+    if let Some(f) = tried
+        .iter()
+        .find(|f| f.unbalanced_area_fraction < threshold)
+    {
+        return Ok(HeadChoice {
+            fill_head_m: f.fill_head_m,
+            threshold,
+            reached: true,
+            tried,
+        });
     }
     let best = tried
         .iter()

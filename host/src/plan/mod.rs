@@ -17,6 +17,7 @@
 mod checks;
 mod error;
 mod fallback;
+mod fill_head;
 mod options;
 mod outputs;
 mod progress;
@@ -27,6 +28,9 @@ mod written;
 
 pub use error::{ErrorKind, PlanError};
 pub use fallback::{BestDesign, Failed, FallbackReport};
+pub use fill_head::{
+    decisive, FillHeadChoice, HeadComparison, DECISIVE_SHARE, HEAD_AREA_THRESHOLD,
+};
 pub use options::{FillHead, PlanOptions, Waypoints, DEFAULT_MAX_FILL_HEAD_M};
 pub use progress::{Progress, Quiet, Stage};
 pub use report::{
@@ -34,7 +38,6 @@ pub use report::{
     DeviationOut, EqualizationOut, ObjectiveOut, OrientationOut, PanelCountOut, PhysicsOut,
     PlanReport, Seconds, StabilityOut, SupportsOut, TermsOut,
 };
-pub use stages::HEAD_AREA_THRESHOLD;
 
 use crate::design::stability_map::StabilityMap;
 use crate::export::run::Rendered;

@@ -25,14 +25,20 @@ pub enum FillHead {
     /// The liquid surface stands this many metres above the top of the
     /// suspension (a funnel or standpipe), p = ρg(h₀ + H − x·d).
     Given(f64),
-    /// The plan chooses the head within [0, `max_m`] m from the statics of the
-    /// target at the orientation the search starts from: the smallest of 0,
-    /// `max_m`/4, …, `max_m` that leaves less than
-    /// [`super::stages::HEAD_AREA_THRESHOLD`] of the surface unbalanced, else
-    /// the one that leaves the least.
+    /// The plan chooses the head within [0, `max_m`] m: the statics of the
+    /// target at the orientation the search starts from proposes the smallest
+    /// of 0, `max_m`/4, …, `max_m` that leaves less than
+    /// [`super::HEAD_AREA_THRESHOLD`] of the surface unbalanced, else the one
+    /// that leaves the least, and the plan keeps it only when the orientation
+    /// search under it does better than the search without a head
+    /// ([`super::FillHeadChoice`]).
     Choose {
         /// The largest head tried, m.
         max_m: f64,
+        /// A proposal whose unbalanced area is at most this share of the one
+        /// without a head is kept without comparing searches; 0 compares every
+        /// proposal (default [`super::DECISIVE_SHARE`]).
+        decisive_share: f64,
     },
 }
 
@@ -158,6 +164,7 @@ impl Default for PlanOptions {
             pour_rate_m3_s: DEFAULT_POUR_RATE_M3_S,
             fill_head: FillHead::Choose {
                 max_m: DEFAULT_MAX_FILL_HEAD_M,
+                decisive_share: super::DECISIVE_SHARE,
             },
             supports: Some(SupportOptions::default()),
         }
@@ -165,6 +172,14 @@ impl Default for PlanOptions {
 }
 
 impl PlanOptions {
+    /// The share below which a proposed head is decisive (0 with a given head).
+    pub(super) fn decisive_share(&self) -> f64 {
+        match self.fill_head {
+            FillHead::Choose { decisive_share, .. } => decisive_share,
+            FillHead::Given(_) => 0.0,
+        }
+    }
+
     /// The optimizer's settings for a working mesh of diagonal `diag_m` (m): the
     /// compensated defaults with these budgets, physics and deviation goal (1.5 %
     /// of the diagonal, less when `max_deviation_m` asks for less).

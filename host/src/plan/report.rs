@@ -367,8 +367,9 @@ pub struct PlanReport {
     /// The statics of the working mesh at the design's orientation and fill head
     /// (the figures `formwork statics` prints for them).
     pub statics: StaticsFigures,
-    /// The heads `--max-fill-head` tried and the one it took (null without it).
-    pub fill_head_choice: Option<crate::design::statics::HeadChoice>,
+    /// The head the plan chose, the statics' proposal and the searches with
+    /// and without it (null with `--fill-head`).
+    pub fill_head_choice: Option<crate::plan::FillHeadChoice>,
     /// `--panel-study`: per count, the figures of the design a plan with that
     /// `--panels` writes (null without the study).
     pub panel_study: Option<Vec<crate::export::report::study::StudyRow>>,

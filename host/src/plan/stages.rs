@@ -6,12 +6,13 @@
 
 use super::error::PlanError;
 use super::fallback::{Best, BestDesign};
-use super::options::{FillHead, PlanOptions};
+use super::fill_head::{self, FillHeadChoice};
+use super::options::PlanOptions;
 use super::progress::{in_stage, Progress, Stage};
 use crate::design::optimize::search::{search, SearchResult};
 use crate::design::optimize::{OptimizeOptions, Optimized};
 use crate::design::stability_map::{MapParams, StabilityMap};
-use crate::design::statics::{choose_fill_head, first_start_on, hang_statics, HeadChoice};
+use crate::design::statics::hang_statics;
 use crate::mesh::TriMesh;
 use crate::model::Design;
 use crate::panels::{make_panels, vsa::Target, PanelParams, PanelReport};
@@ -34,8 +35,9 @@ pub struct Designed {
     /// The panel stage's figures: the count asked for and made, and why they
     /// differ.
     pub panel_report: PanelReport,
-    /// The fill head the plan chose ([`FillHead::Choose`]); None with a given one.
-    pub fill_head: Option<HeadChoice>,
+    /// The fill head the plan chose ([`super::FillHead::Choose`]); None with
+    /// a given one.
+    pub fill_head: Option<FillHeadChoice>,
 }
 
 impl Designed {
@@ -66,10 +68,35 @@ pub(super) fn design(
     best: &mut Best,
 ) -> Result<(Designed, [f64; 3]), PlanError> {
     let t = std::time::Instant::now();
-    let fill_head = fill_head(plan, &sewn, &map, options, file, progress)?;
+    let proposal = fill_head::propose(plan, &sewn, &map, options, file, progress)?;
     let head_s = t.elapsed().as_secs_f64();
     let t = std::time::Instant::now();
-    let found = search_orientation(plan, &design, &map, options, file, progress)?;
+    let (found, fill_head) = match proposal {
+        Some(proposal)
+            if proposal.fill_head_m > 0.0
+                && !fill_head::decisive(&proposal, plan.decisive_share()) =>
+        {
+            let mut headed = options.clone();
+            headed.physical.fill_head_m = proposal.fill_head_m;
+            let with_head = search_orientation(plan, &design, &map, &headed, file, progress);
+            options.physical.fill_head_m = 0.0;
+            let without_head = search_orientation(plan, &design, &map, options, file, progress);
+            let (found, choice) = fill_head::keep(proposal, with_head, without_head, options)?;
+            (found, Some(choice))
+        }
+        proposal => {
+            if let Some(p) = &proposal {
+                options.physical.fill_head_m = p.fill_head_m;
+            }
+            let found = search_orientation(plan, &design, &map, options, file, progress)?;
+            let choice = proposal.map(|statics| FillHeadChoice {
+                fill_head_m: statics.fill_head_m,
+                statics,
+                compared: None,
+            });
+            (found, choice)
+        }
+    };
     let optimization_s = t.elapsed().as_secs_f64();
     *best = Best::Solved {
         which: BestDesign::Optimized,
@@ -145,45 +172,6 @@ pub(super) fn stability_map(
         })?;
         Ok((sewn, map))
     })
-}
-
-/// The unbalanced area fraction [`FillHead::Choose`] aims below.
-pub const HEAD_AREA_THRESHOLD: f64 = 0.1;
-
-/// With [`FillHead::Choose`], the fill head chosen from the statics of `sewn`
-/// at the first start `map` suggests (see [`choose_fill_head`]), set into
-/// `options`; None with a given head.
-fn fill_head(
-    plan: &PlanOptions,
-    sewn: &TriMesh,
-    map: &StabilityMap,
-    options: &mut OptimizeOptions,
-    file: &str,
-    progress: &dyn Progress,
-) -> Result<Option<HeadChoice>, PlanError> {
-    let FillHead::Choose { max_m } = plan.fill_head else {
-        return Ok(None);
-    };
-    let choice = in_stage(progress, Stage::FillHead, || {
-        let up = first_start_on(map);
-        let p = &options.physical;
-        choose_fill_head(
-            sewn,
-            &up,
-            p.epsilon_rel,
-            p.density,
-            max_m,
-            4,
-            HEAD_AREA_THRESHOLD,
-            &StaticsParams::default(),
-        )
-        .map_err(|source| PlanError::FillHead {
-            file: file.to_string(),
-            source,
-        })
-    })?;
-    options.physical.fill_head_m = choice.fill_head_m;
-    Ok(Some(choice))
 }
 
 /// The statics of the written target `sewn` hung along `up` at the plan's band,

@@ -5,7 +5,7 @@
 
 use crate::support::export::{egg, plan_small};
 use crate::support::plan::{planned, small};
-use formwork::plan::{FillHead, PlanOptions};
+use formwork::plan::{FillHead, PlanOptions, DECISIVE_SHARE};
 use std::process::Command;
 
 /// The small plan of one start with `fill_head`.
@@ -84,19 +84,38 @@ fn a_given_head_reaches_plan_json_and_the_statics_agree_with_formwork_statics() 
 }
 
 #[test]
-fn max_fill_head_takes_the_smallest_head_that_balances_enough() {
+fn max_fill_head_proposes_the_smallest_head_that_balances_enough_and_keeps_it_when_decisive() {
+    check_choice(DECISIVE_SHARE);
+}
+
+#[test]
+fn a_proposed_head_is_compared_with_none_and_kept_only_if_it_helps() {
+    check_choice(0.0);
+}
+
+/// A plan that chooses its head within 0.4 m, a proposal kept without
+/// comparing searches when its unbalanced area is at most `decisive_share` of
+/// no head's: the statics' rule, the comparison's rule and the head every solve
+/// used.
+fn check_choice(decisive_share: f64) {
     let dir = tempfile::tempdir().unwrap();
     let model = egg(dir.path());
     let v = plan(
         &model,
         &dir.path().join("plan"),
-        FillHead::Choose { max_m: 0.4 },
+        FillHead::Choose {
+            max_m: 0.4,
+            decisive_share,
+        },
     );
     let choice = &v["fill_head_choice"];
     let head = choice["fill_head_m"].as_f64().unwrap();
     assert_eq!(v["physics"]["fill_head_m"].as_f64().unwrap(), head);
-    let tried = choice["tried"].as_array().unwrap();
-    let threshold = choice["threshold"].as_f64().unwrap();
+    assert_eq!(v["statics"]["fill_head_m"].as_f64().unwrap(), head);
+    let statics = &choice["statics"];
+    let proposed = statics["fill_head_m"].as_f64().unwrap();
+    let tried = statics["tried"].as_array().unwrap();
+    let threshold = statics["threshold"].as_f64().unwrap();
     let area = |t: &serde_json::Value| t["unbalanced_area_fraction"].as_f64().unwrap();
     let heads: Vec<f64> = tried
         .iter()
@@ -107,20 +126,55 @@ fn max_fill_head_takes_the_smallest_head_that_balances_enough() {
         "{heads:?}"
     );
     assert!(heads.iter().all(|&h| h <= 0.4));
-    if choice["reached"].as_bool().unwrap() {
-        assert_eq!(*heads.last().unwrap(), head);
-        assert!(area(tried.last().unwrap()) < threshold);
-        assert!(tried[..tried.len() - 1]
-            .iter()
-            .all(|t| area(t) >= threshold));
+    assert_eq!(heads.len(), 5);
+    if statics["reached"].as_bool().unwrap() {
+        let first = tried.iter().position(|t| area(t) < threshold).unwrap();
+        assert_eq!(heads[first], proposed);
     } else {
-        assert_eq!(heads.len(), 5);
+        assert!(tried.iter().all(|t| area(t) >= threshold));
         let best = tried.iter().map(area).fold(f64::INFINITY, f64::min);
         let at = tried
             .iter()
-            .find(|t| t["fill_head_m"].as_f64().unwrap() == head)
+            .find(|t| t["fill_head_m"].as_f64().unwrap() == proposed)
             .unwrap();
         assert_eq!(area(at), best);
+    }
+    // A decisive proposal (most of the unbalanced area balanced) is kept as
+    // is; any other head is compared with none and kept only when its search
+    // wins; the written design is the kept search's.
+    let compared = &choice["compared"];
+    let area_at = |h: f64| {
+        area(
+            tried
+                .iter()
+                .find(|t| t["fill_head_m"].as_f64().unwrap() == h)
+                .unwrap(),
+        )
+    };
+    if proposed == 0.0 || area_at(proposed) <= decisive_share * area_at(0.0) {
+        assert!(compared.is_null(), "{choice}");
+        assert_eq!(head, proposed);
+        return;
+    }
+    assert_eq!(compared["head_m"].as_f64().unwrap(), proposed);
+    let kept = compared["kept"].as_bool().unwrap();
+    assert_eq!(head, if kept { proposed } else { 0.0 }, "{choice}");
+    let side = if kept {
+        "objective_with_head"
+    } else {
+        "objective_without_head"
+    };
+    assert_eq!(
+        v["objective"]["final"].as_f64().unwrap(),
+        compared[side].as_f64().unwrap(),
+        "{choice}"
+    );
+    let max = |k: &str| compared[k].as_f64().unwrap();
+    if kept {
+        assert!(
+            max("max_rel_with_head") <= max("max_rel_without_head"),
+            "{choice}"
+        );
     }
 }
 

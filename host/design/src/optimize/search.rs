@@ -96,6 +96,24 @@ pub struct SearchResult {
     pub twins: Vec<TwinSummary>,
 }
 
+impl SearchResult {
+    /// Whether this search's best design ranks before `other`'s by the rule
+    /// the search ranks its own runs by (module doc): first by robustness
+    /// group, then by final objective; on a tie neither outranks the other.
+    /// Two searches of one target compare this way whatever load they ran
+    /// under, because the objective measures the same deviation from it.
+    pub fn outranks(&self, other: &SearchResult) -> bool {
+        let key = |r: &SearchResult| {
+            (
+                group::<()>(Ok(Standing::of(&r.best))),
+                r.best.final_objective,
+            )
+        };
+        let (a, b) = (key(self), key(other));
+        a.0 < b.0 || (a.0 == b.0 && a.1 < b.1)
+    }
+}
+
 /// A start skipped as the twin of a run, for reports.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct TwinSummary {

@@ -6,7 +6,7 @@ use crate::cli::support_args::SupportArgs;
 use formwork::design::objective::Weights;
 use formwork::export::plan::DEFAULT_POUR_RATE_M3_S;
 use formwork::physics::{BendingStiffness, MembraneModel};
-use formwork::plan::{FillHead, PlanOptions, Waypoints, DEFAULT_MAX_FILL_HEAD_M};
+use formwork::plan::{FillHead, PlanOptions, Waypoints, DECISIVE_SHARE, DEFAULT_MAX_FILL_HEAD_M};
 use std::path::PathBuf;
 
 /// Compute panels, hanging orientation and optimized panel shapes for a model, and
@@ -268,6 +268,7 @@ impl Args {
                 (Some(h), _) => FillHead::Given(h),
                 (None, max_m) => FillHead::Choose {
                     max_m: max_m.unwrap_or(DEFAULT_MAX_FILL_HEAD_M),
+                    decisive_share: DECISIVE_SHARE,
                 },
             },
             supports: (!self.supports.no_supports).then(|| self.supports.options()),
