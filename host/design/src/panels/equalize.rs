@@ -19,9 +19,14 @@
 //!
 //! solved for all seams at once (J Jᵀ couples seams that share a corner vertex), and
 //! iterated until max |c_s| ≤ tolerance. A step that would leave any triangle with
-//! less than `min_area_ratio` of its area before equalization (in particular flip it),
-//! or make a panel outline that was simple cross itself (sew-line vertices on the two
-//! sides of a narrow notch pushed past each other), is halved.
+//! less than `min_area_ratio` of its area before equalization (in particular flip it)
+//! is halved. A step that would make a panel outline that was simple cross itself
+//! (two parts of the outline that touch — the optimizer stops a panel's outline
+//! where it would cross, so it can end touching itself — pushed past each other)
+//! first holds the sew-line vertices near the touch: those within twice the
+//! step's largest move of another part of the outline (vertex to edge, or edge to
+//! vertex) lose their columns of J, and the step is projected again with the others;
+//! a step that still crosses with no vertex left to hold is halved.
 //!
 //! The target is the equality itself, not a prescribed length (the 3-D seam length
 //! or the mean of the sides): one constraint per seam instead of two, so the move is
@@ -34,6 +39,7 @@ use super::metrics::is_simple_ccw_polygon;
 use super::remesh::boundary_loop;
 use super::spd::{SpdError, SpdSolver};
 use crate::model::Design;
+use formwork_mesh::polygon::distance_to_segment;
 use serde::Serialize;
 use std::collections::HashMap;
 
@@ -78,6 +84,8 @@ pub struct EqualizeReport {
     pub max_move_m: f64,
     /// Root-mean-square move over the sew-line vertices, m.
     pub rms_move_m: f64,
+    /// Sew-line vertices held where they were, at a near touch of their outline.
+    pub held: usize,
 }
 
 /// Why equalization failed; the design is left unchanged.
@@ -272,6 +280,64 @@ fn outline_simple(
     is_simple_ccw_polygon(&poly)
 }
 
+/// The rows of J without the columns of `held` unknowns: the projection then
+/// moves only the others.
+fn free_rows(rows: &[Row], held: &[bool]) -> Vec<Row> {
+    rows.iter()
+        .map(|row| row.iter().filter(|e| !held[e.0]).copied().collect())
+        .collect()
+}
+
+/// Holds the sew-line vertices of panel `p` near a touch of its outline
+/// `outline` when the step from `u` to `trial` would make it cross: every one
+/// whose clearance — the distance from it to the nearest outline edge not at
+/// it, or from its two edges to the nearest outline vertex not on them — is at
+/// most twice the largest move of the panel's vertices in the step. Two parts of
+/// the outline farther apart than that cannot be pushed across each other by
+/// the step. True when it holds a vertex that was not held.
+fn hold_near_touch(
+    design: &Design,
+    at: &HashMap<Var, usize>,
+    u: &[[f64; 2]],
+    trial: &[[f64; 2]],
+    p: usize,
+    outline: &[usize],
+    held: &mut [bool],
+) -> bool {
+    let panel = &design.panels[p];
+    let unknown: Vec<Option<usize>> = outline.iter().map(|&v| at.get(&(p, v)).copied()).collect();
+    let reach = 2.0
+        * unknown
+            .iter()
+            .flatten()
+            .map(|&i| (trial[i][0] - u[i][0]).hypot(trial[i][1] - u[i][1]))
+            .fold(0.0, f64::max);
+    let poly: Vec<nalgebra::Point2<f64>> = outline
+        .iter()
+        .zip(&unknown)
+        .map(|(&v, i)| i.map_or(panel.vertices_2d[v], |i| u[i]).into())
+        .collect();
+    let n = poly.len();
+    let mut vertex = vec![f64::INFINITY; n];
+    let mut edge = vec![f64::INFINITY; n];
+    for (i, q) in poly.iter().enumerate() {
+        for j in (0..n).filter(|&j| j != i && (j + 1) % n != i) {
+            let d = distance_to_segment(q, &poly[j], &poly[(j + 1) % n]);
+            vertex[i] = vertex[i].min(d);
+            edge[j] = edge[j].min(d);
+        }
+    }
+    let mut more = false;
+    for (k, i) in unknown.iter().enumerate() {
+        let clearance = vertex[k].min(edge[k]).min(edge[(k + n - 1) % n]);
+        if let Some(&i) = i.as_ref().filter(|&&i| !held[i] && clearance <= reach) {
+            held[i] = true;
+            more = true;
+        }
+    }
+    more
+}
+
 /// Signed flat area of triangle `t` of panel `p` with the unknowns `u` substituted, m².
 fn signed_area(
     design: &Design,
@@ -317,6 +383,9 @@ pub fn equalize_seams(
         .filter_map(|p| Some((p, boundary_loop(&design.panels[p]).ok()?)))
         .filter(|(p, l)| outline_simple(design, &at, &start, *p, l))
         .collect();
+    // Sew-line vertices held where they are: those at a near touch of their
+    // outline, found when a step would make it cross.
+    let mut held = vec![false; unk.vars.len()];
     let worst = |c: &[f64]| c.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
     let mut u = start.clone();
     let mut c = residuals(&u, &unk);
@@ -331,7 +400,7 @@ pub fn equalize_seams(
         }
         iterations += 1;
         let rows = jacobian(&u, &unk, design)?;
-        let du = projection_step(&rows, &c, unk.vars.len())?;
+        let mut du = projection_step(&free_rows(&rows, &held), &c, unk.vars.len())?;
         let mut alpha = 1.0;
         let mut halvings = 0;
         loop {
@@ -348,7 +417,6 @@ pub fn equalize_seams(
                 outlines
                     .iter()
                     .find(|(p, l)| !outline_simple(design, &at, &trial, *p, l))
-                    .map(|(p, _)| *p)
             };
             match bad {
                 None => match crossing() {
@@ -356,8 +424,13 @@ pub fn equalize_seams(
                         u = trial;
                         break;
                     }
-                    Some(panel) if halvings == params.max_halvings => {
-                        return Err(EqualizeError::Crossing { panel });
+                    Some((panel, outline))
+                        if hold_near_touch(design, &at, &u, &trial, *panel, outline, &mut held) =>
+                    {
+                        du = projection_step(&free_rows(&rows, &held), &c, unk.vars.len())?;
+                    }
+                    Some((panel, _)) if halvings == params.max_halvings => {
+                        return Err(EqualizeError::Crossing { panel: *panel });
                     }
                     Some(_) => {
                         alpha *= 0.5;
@@ -392,6 +465,7 @@ pub fn equalize_seams(
         mismatch_after_m: worst(&c),
         max_move_m: moves.iter().fold(0.0, |m, &x| m.max(x)),
         rms_move_m: (moves.iter().map(|x| x * x).sum::<f64>() / n).sqrt(),
+        held: held.iter().filter(|&&h| h).count(),
     })
 }
 
@@ -416,6 +490,7 @@ pub fn measure_seams(design: &Design) -> EqualizeReport {
         mismatch_after_m: mismatch,
         max_move_m: 0.0,
         rms_move_m: 0.0,
+        held: 0,
     }
 }
 

@@ -1,5 +1,5 @@
 //! Seam equalization: the constraint gradient against finite differences, the residual
-//! and size of the move, quadratic convergence, a collapsing step and a crossing outline refused.
+//! and size of the move, quadratic convergence, a collapsing step refused, vertices at a touch held.
 
 use super::*;
 use crate::model::Panel;
@@ -235,35 +235,29 @@ fn outlines_simple(design: &Design) -> bool {
 }
 
 /// Two parts of a panel outline closer than the move that equalizes its seam
-/// (the ring's ends 10 µm apart, the arc 1 mm short): a full step would push
-/// one end across the other, an outline the export refuses. The step is
-/// shortened, and where no step keeps the outline simple the design is left
-/// as it was with the reason.
+/// (the ring's ends 10 µm apart, the arc 1 mm short): the full step pushes one
+/// end across the other, an outline the export refuses. The ends are held and
+/// the rest of the arc lengthens; with room to move nothing is held.
 #[test]
-fn a_step_that_would_make_an_outline_cross_itself_is_refused() {
+fn a_step_that_would_make_an_outline_cross_itself_holds_the_touching_vertices() {
     let mut design = open_ring(1e-5, 1e-3);
     let start = design.clone();
     assert!(outlines_simple(&design));
     assert!(max_length_mismatch(&design) > 9e-4);
-    match equalize_seams(&mut design, &EqualizeParams::default()) {
-        Ok(r) => {
-            assert!(outlines_simple(&design), "{r:?}");
-            assert!(max_length_mismatch(&design) <= 1e-7, "{r:?}");
-        }
-        Err(e) => {
-            assert!(
-                matches!(
-                    e,
-                    EqualizeError::Crossing { panel: 0 } | EqualizeError::NotConverged { .. }
-                ),
-                "{e}"
-            );
-            assert_eq!(design, start);
-        }
+    let r = equalize_seams(&mut design, &EqualizeParams::default()).unwrap();
+    assert!(outlines_simple(&design), "{r:?}");
+    assert!(max_length_mismatch(&design) <= 1e-7, "{r:?}");
+    assert!(r.held > 0, "{r:?}");
+    let ends = [1, 2 * 24 + 1];
+    for v in ends {
+        assert_eq!(
+            design.panels[0].vertices_2d[v],
+            start.panels[0].vertices_2d[v]
+        );
     }
-    // With room to move, the same seam is equalized.
     let mut wide = open_ring(0.02, 1e-3);
     let r = equalize_seams(&mut wide, &EqualizeParams::default()).unwrap();
     assert!(outlines_simple(&wide), "{r:?}");
     assert!(max_length_mismatch(&wide) <= 1e-7, "{r:?}");
+    assert_eq!(r.held, 0, "{r:?}");
 }
