@@ -7,7 +7,12 @@
 
 use crate::support::shapes::{hourglass, hung_cast, only, post_with_arm, slab_on_legs, PLASTER};
 use formwork::mesh::Topology;
-use formwork::supports::{place_supports, EquilibriumOnly, Kind};
+use formwork::physics::solve::Equilibrium;
+use formwork::physics::Model;
+use formwork::supports::{
+    place_supports, Cast, EquilibriumOnly, Kind, Reoptimize, SupportError, SupportOptions,
+};
+use nalgebra::{Point3, Vector3};
 
 #[test]
 fn test_shapes_are_closed_genus_zero_manifolds() {
@@ -118,4 +123,61 @@ fn hourglass_gets_a_cable_around_its_neck_and_deviates_1_015x_less() {
     assert!(c.vertices.len() >= 16, "a ring around the neck");
     assert!(c.tension_full_n > 0.0 && c.loaded_length_m > c.rest_length_m);
     assert!(f.rms_supported_m < f.rms_unsupported_m / 1.015);
+}
+
+/// Runs [`EquilibriumOnly`], then reports the target drawn in horizontally
+/// by the fraction `shrink` towards its vertical axis as the equilibrium, so
+/// that every loop around it is shorter than on the target; counts its runs.
+struct DrawnIn {
+    shrink: f64,
+    runs: usize,
+}
+
+impl Reoptimize for DrawnIn {
+    fn moves_design(&self) -> bool {
+        false
+    }
+
+    fn reoptimize(
+        &mut self,
+        cast: &Cast,
+        model: Model,
+        previous: &[Point3<f64>],
+    ) -> Result<(Model, Equilibrium), SupportError> {
+        self.runs += 1;
+        let (model, mut eq) = EquilibriumOnly::default().reoptimize(cast, model, previous)?;
+        let t = &cast.target.positions;
+        let c = t.iter().map(|p| p.coords).sum::<Vector3<f64>>() / t.len() as f64;
+        eq.positions = t
+            .iter()
+            .map(|p| {
+                let r = Vector3::new(p.x - c.x, p.y - c.y, 0.0);
+                p - r * self.shrink
+            })
+            .collect();
+        Ok((model, eq))
+    }
+}
+
+/// Cables at their target lengths around a shape drawn in (every neck loop
+/// shorter than on the target) are slack where their runs would start and
+/// where the configuration without them ends: each is recorded as idle, not
+/// kept, and not run.
+#[test]
+fn a_cable_slack_where_its_run_starts_and_ends_is_not_run() {
+    let cast = hung_cast(hourglass(0.55), 1e-9, PLASTER);
+    let mut reopt = DrawnIn {
+        shrink: 0.01,
+        runs: 0,
+    };
+    let opts = SupportOptions {
+        cable_min_stretch: 0.0,
+        ..only(Kind::Cable)
+    };
+    let p = place_supports(&cast, &opts, &mut reopt).unwrap();
+    eprintln!("{:?}", p.attempts);
+    assert!(!p.attempts.is_empty());
+    assert!(p.attempts.iter().all(|a| a.idle && !a.kept));
+    assert_eq!(reopt.runs, 1, "only the unsupported configuration ran");
+    assert!(p.supported.model.cables.is_empty());
 }

@@ -18,7 +18,13 @@
 //! (Eq. 4) drops by the option's fraction below the reference: the
 //! configuration before it re-optimized once more without it (so a support is
 //! not credited with the iterations its re-optimization adds; a better
-//! reference becomes the current configuration). [`reoptimize`] is the re-optimization
+//! reference becomes the current configuration). A support idle at both ends
+//! of the reference's run — no force where its own run would start nor where
+//! the reference ends — is not run ([`Attempt::idle`]): taken to stay idle
+//! between them, it adds no force and no gradient for its own variables, so
+//! its run would end at the reference. A
+//! configuration whose run gives it back bit for bit ([`Outcome::same_as`]) is
+//! not run again. [`reoptimize`] is the re-optimization
 //! `formwork plan` runs (the local optimization of the design, supports' lengths
 //! and plane offsets free); [`EquilibriumOnly`] measures supports at their
 //! target lengths on fixed panels. [`figures`] turns the result into
@@ -108,6 +114,11 @@ pub struct Attempt {
     pub aimed_by: options::Aim,
     /// Kept or dropped.
     pub kept: bool,
+    /// Not run: the support exerted no force where its run would start nor
+    /// where the configuration before it ends when re-optimized without it (a
+    /// slack string or cable, a plate nothing touches), so its run could only
+    /// end there too; `rms_after_m` is then that configuration's.
+    pub idle: bool,
     /// Whether the re-optimized equilibrium converged.
     pub converged: bool,
     /// RMS deviation of what the support had to beat (the configuration

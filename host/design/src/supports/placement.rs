@@ -15,6 +15,21 @@ use super::{
 };
 use formwork_mesh::{Bvh, Topology};
 
+/// Whether the newest support of `kind` in `model` (the last of its list)
+/// exerts no force at `x`: a slack string or cable, a plate no vertex presses.
+fn idle(kind: Kind, model: &formwork_physics::Model, x: &[nalgebra::Point3<f64>]) -> bool {
+    match kind {
+        Kind::String => model.strings.last().is_some_and(|s| s.tension(x) == 0.0),
+        Kind::Cable => model.cables.last().is_some_and(|c| c.tension(x) == 0.0),
+        Kind::Plane => model.planes.last().is_some_and(|p| {
+            x.iter()
+                .enumerate()
+                .filter(|(v, _)| p.touches(*v))
+                .all(|(_, xv)| p.vertex(&xv.coords).0 == 0.0)
+        }),
+    }
+}
+
 /// Whether `after` is worth keeping over `before`.
 fn improves(before: &Outcome, after: &Outcome, min_improvement: f64) -> bool {
     after.equilibrium.converged
@@ -92,6 +107,32 @@ impl Placer<'_> {
     ) -> Result<bool, SupportError> {
         let reference = self.reference()?;
         let previous = self.current.equilibrium.positions.clone();
+        if idle(kind, &model, &previous) && idle(kind, &model, &reference.equilibrium.positions) {
+            // A support that pulls or pushes neither where its run starts nor
+            // where the run without it ends is taken to stay idle between
+            // them: no force and no gradient for its own variables, so its run
+            // would end where the reference does and cannot beat it.
+            self.attempts.push(Attempt {
+                kind,
+                at_vertex,
+                aimed_by,
+                kept: false,
+                idle: true,
+                converged: reference.equilibrium.converged,
+                rms_before_m: reference.deviation.rms_m,
+                rms_after_m: reference.deviation.rms_m,
+            });
+            tracing::info!(
+                ?kind,
+                at_vertex,
+                ?aimed_by,
+                "support idle: not run, not kept"
+            );
+            if self.reopt.moves_design() && improves(&self.current, &reference, 0.0) {
+                self.advance(reference, true);
+            }
+            return Ok(false);
+        }
         let after = self.cast.run(model, &previous, self.reopt)?;
         let kept = improves(&reference, &after, min_improvement);
         self.attempts.push(Attempt {
@@ -99,6 +140,7 @@ impl Placer<'_> {
             at_vertex,
             aimed_by,
             kept,
+            idle: false,
             converged: after.equilibrium.converged,
             rms_before_m: reference.deviation.rms_m,
             rms_after_m: after.deviation.rms_m,
