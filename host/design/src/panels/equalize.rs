@@ -114,7 +114,8 @@ pub enum EqualizeError {
     },
     /// Even a tiny step would make a panel's outline cross itself (two sew-line
     /// stretches of a narrow notch pushed across each other), a pattern the
-    /// export refuses.
+    /// export refuses, with no vertex left to hold at the touch, or a seam is
+    /// held at every vertex.
     #[error("panel {panel}: its outline would cross itself")]
     Crossing {
         /// Panel id.
@@ -427,7 +428,12 @@ pub fn equalize_seams(
                     Some((panel, outline))
                         if hold_near_touch(design, &at, &u, &trial, *panel, outline, &mut held) =>
                     {
-                        du = projection_step(&free_rows(&rows, &held), &c, unk.vars.len())?;
+                        // A seam held at every vertex cannot be equalized at all.
+                        let free = free_rows(&rows, &held);
+                        if free.iter().any(Vec::is_empty) {
+                            return Err(EqualizeError::Crossing { panel: *panel });
+                        }
+                        du = projection_step(&free, &c, unk.vars.len())?;
                     }
                     Some((panel, _)) if halvings == params.max_halvings => {
                         return Err(EqualizeError::Crossing { panel: *panel });
