@@ -6,6 +6,7 @@
 //! from its plan ([`rig`]), the stability map, a deviation histogram and the
 //! deviation by height ([`height`]), all drawn by this crate as inline SVG.
 
+pub mod axes;
 pub mod height;
 pub mod panels;
 pub mod rig;

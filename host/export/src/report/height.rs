@@ -3,6 +3,7 @@
 //! deviation in each bin — where on the cast the fabric departs, since the
 //! plaster's pressure grows with depth below the fill level.
 
+use super::axes::{Frame, Labels};
 use std::fmt::Write;
 
 /// Height bins.
@@ -10,7 +11,15 @@ const BINS: usize = 16;
 
 /// The plot (SVG) of `deviation_m` against `height_m` (same length, m).
 pub fn height_plot(height_m: &[f64], deviation_m: &[f64]) -> String {
-    let (w, h, left, bottom, top, right) = (640.0, 320.0, 64.0, 40.0, 14.0, 16.0);
+    let frame = Frame {
+        w: 640.0,
+        h: 320.0,
+        left: 64.0,
+        bottom: 40.0,
+        top: 14.0,
+        right: 16.0,
+    };
+    let (left, top) = (frame.left, frame.top);
     let (lo, hi) = height_m
         .iter()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &z| {
@@ -29,12 +38,10 @@ pub fn height_plot(height_m: &[f64], deviation_m: &[f64]) -> String {
     }
     let dmax = max.iter().copied().fold(0.0, f64::max) * 1e3;
     let dtop = if dmax > 0.0 { dmax } else { 1.0 };
-    let (pw, ph) = (w - left - right, h - top - bottom);
+    let (pw, ph) = frame.plot();
     let x = |mm: f64| left + pw * mm / dtop;
     let y = |z: f64| top + ph * (1.0 - (z - lo) / span);
-    let mut s = format!(
-        r##"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}" font-size="12"><rect x="{left}" y="{top}" width="{pw}" height="{ph}" fill="#fafafa" stroke="#ccc"/>"##
-    );
+    let mut s = frame.open(None);
     let bh = ph / BINS as f64;
     let mut max_line = Vec::new();
     for k in 0..BINS {
@@ -62,22 +69,17 @@ pub fn height_plot(height_m: &[f64], deviation_m: &[f64]) -> String {
         r##"<polyline points="{}" fill="none" stroke="#d62728" stroke-width="2"/>"##,
         max_line.join(" ")
     );
-    let _ = write!(
-        s,
-        r##"<text x="{left}" y="{:.1}">0</text><text x="{:.1}" y="{:.1}" text-anchor="end">{dtop:.2} mm</text><text x="{:.1}" y="{:.1}" text-anchor="middle">deviation (bars: mean, red: largest)</text><text x="{:.1}" y="{:.1}" text-anchor="end">{:.0} mm</text><text x="{:.1}" y="{:.1}" text-anchor="end">{:.0} mm</text><text x="12" y="{:.1}" transform="rotate(-90 12 {:.1})" text-anchor="middle">height along d (rig z)</text></svg>"##,
-        h - bottom + 16.0,
-        left + pw,
-        h - bottom + 16.0,
-        left + 0.5 * pw,
-        h - 6.0,
-        left - 4.0,
-        top + 10.0,
-        hi * 1e3,
-        left - 4.0,
-        top + ph,
-        lo * 1e3,
-        top + 0.5 * ph,
-        top + 0.5 * ph,
+    let (top_mm, hi_mm, lo_mm) = (
+        format!("{dtop:.2} mm"),
+        format!("{:.0} mm", hi * 1e3),
+        format!("{:.0} mm", lo * 1e3),
+    );
+    frame.close(
+        &mut s,
+        &Labels {
+            x: ("0", &top_mm, "deviation (bars: mean, red: largest)"),
+            y: (&lo_mm, &hi_mm, "height along d (rig z)"),
+        },
     );
     s
 }

@@ -5,6 +5,7 @@
 //! as a table and a plot of deviation (% of the bounding-box diagonal) against
 //! the number of panels.
 
+use super::axes::{Frame, Labels};
 use formwork_design::optimize::figures::Deviation;
 use serde::Serialize;
 use std::fmt::Write;
@@ -75,8 +76,16 @@ pub fn study_section(rows: &[StudyRow], chosen: Option<usize>) -> String {
 /// diagonal, against the panels of each row; x and y are linear from 0, the
 /// chosen count circled.
 fn study_plot(rows: &[StudyRow], chosen: Option<usize>) -> String {
-    let (w, h, left, bottom, top, right) = (480.0, 260.0, 56.0, 40.0, 14.0, 16.0);
-    let (pw, ph) = (w - left - right, h - top - bottom);
+    let frame = Frame {
+        w: 480.0,
+        h: 260.0,
+        left: 56.0,
+        bottom: 40.0,
+        top: 14.0,
+        right: 16.0,
+    };
+    let (left, top) = (frame.left, frame.top);
+    let (pw, ph) = frame.plot();
     let nmax = rows.iter().map(|r| r.panels).max().unwrap_or(1).max(1) as f64;
     let dmax = rows
         .iter()
@@ -96,8 +105,10 @@ fn study_plot(rows: &[StudyRow], chosen: Option<usize>) -> String {
     };
     let max_line = line(&|r| 100.0 * r.deviation.max_rel_diag);
     let mean_line = line(&|r| 100.0 * r.deviation.mean_rel_diag);
-    let mut s = format!(
-        r##"<svg class="study" xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}" font-size="12"><rect x="{left}" y="{top}" width="{pw}" height="{ph}" fill="#fafafa" stroke="#ccc"/><polyline points="{max_line}" fill="none" stroke="#d62728" stroke-width="2"/><polyline points="{mean_line}" fill="none" stroke="#3b7dbf" stroke-width="2" stroke-dasharray="5 3"/>"##
+    let mut s = frame.open(Some("study"));
+    let _ = write!(
+        s,
+        r##"<polyline points="{max_line}" fill="none" stroke="#d62728" stroke-width="2"/><polyline points="{mean_line}" fill="none" stroke="#3b7dbf" stroke-width="2" stroke-dasharray="5 3"/>"##
     );
     for r in &order {
         let (px, py) = (x(r.panels), y(100.0 * r.deviation.max_rel_diag));
@@ -117,20 +128,17 @@ fn study_plot(rows: &[StudyRow], chosen: Option<usize>) -> String {
             );
         }
     }
-    let _ = write!(
-        s,
-        r##"<text x="{left}" y="{:.1}">0</text><text x="{:.1}" y="{:.1}" text-anchor="end">{nmax:.0}</text><text x="{:.1}" y="{:.1}" text-anchor="middle">panels (red: max deviation, blue dashed: mean; circled: written)</text><text x="{:.1}" y="{:.1}" text-anchor="end">{dtop:.2} %</text><text x="{:.1}" y="{:.1}" text-anchor="end">0</text><text x="12" y="{:.1}" transform="rotate(-90 12 {:.1})" text-anchor="middle">% of diagonal</text></svg>"##,
-        h - bottom + 16.0,
-        left + pw,
-        h - bottom + 16.0,
-        left + 0.5 * pw,
-        h - 6.0,
-        left - 4.0,
-        top + 10.0,
-        left - 4.0,
-        top + ph,
-        top + 0.5 * ph,
-        top + 0.5 * ph,
+    let (nmax, dtop) = (format!("{nmax:.0}"), format!("{dtop:.2} %"));
+    frame.close(
+        &mut s,
+        &Labels {
+            x: (
+                "0",
+                &nmax,
+                "panels (red: max deviation, blue dashed: mean; circled: written)",
+            ),
+            y: ("0", &dtop, "% of diagonal"),
+        },
     );
     s
 }
