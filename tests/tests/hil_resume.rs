@@ -128,7 +128,7 @@ fn another_plan_on_a_loaded_rig_is_refused_and_replace_never_homes() {
 fn a_device_that_rebooted_under_load_is_not_homed_even_with_replace() {
     let hil = loaded_ring(&["--fill-seconds", "8", "--reboot", "2@pour+0.2"]);
     let out = hil.apply();
-    refused(&out, &["device W2 is loaded"]);
+    refused(&out, &["device W2 is loaded", "device W2 restarted"]);
     let replaced = hil.run("apply", &[hil.plan_arg(), "--replace"]);
     refused(&replaced, &["device W2 is loaded", "it is not homed"]);
     let homing = state_changes(&hil)

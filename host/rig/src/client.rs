@@ -255,8 +255,10 @@ impl RigClient {
     /// A device that already holds this plan — its `PLAN_ID` is `plan_id` (which a
     /// reboot resets to 0), its boot counter is the one `opts` expects (if known), it is
     /// homed and at rest within the verify tolerance of its target — is only verified:
-    /// nothing is written to it and it does not move. A device holding another plan, or
-    /// loaded beyond the homing limit, makes the whole apply refuse
+    /// nothing is written to it and it does not move. A device holding another plan,
+    /// loaded beyond the homing limit, or restarted since this plan was applied (its
+    /// boot counter is not the one `opts` expects: it lost its plan and its homing, and
+    /// the crew must look before it is homed again) makes the whole apply refuse
     /// ([`RigError::Refused`], nothing sent) unless `opts.replace`; even then a loaded
     /// device is never homed (one that lost its homing is refused).
     pub async fn apply(
@@ -297,6 +299,16 @@ impl RigClient {
                 continue;
             }
             let loaded = self.loaded(&s);
+            if let Some(expected) = opts.expected_boots.get(&t.dev.unit) {
+                if *expected != s.boot_count && !opts.replace {
+                    refusals.push(format!(
+                        "device {} restarted since this plan was applied (boot {} → {}): it \
+                         lost its plan and its homing; check its cord, then `--replace` homes \
+                         it (unloaded only) and applies the plan again",
+                        t.dev.id, expected, s.boot_count
+                    ));
+                }
+            }
             if held != 0 && held != t.plan_id && !opts.replace {
                 refusals.push(format!(
                     "device {} holds plan {:#010x}, not this plan {:#010x}; \
