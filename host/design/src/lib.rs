@@ -8,6 +8,7 @@
 //! - [`sphere`]: Fibonacci sampling of directions, spherical angles, tangent frames.
 //! - [`hull2d`]: planar convex hulls and support functions.
 //! - [`centroid`]: volume and centre of mass of the filled solid, with derivatives.
+//! - [`opening`]: an open-top target's pour opening, kept on top.
 //! - [`stability`]: suspension set, suspension polygon and Φ(d) of Eq. 10.
 //! - [`stability_map`]: Φ and Φ̂ on the sphere, the compactness filter, the peaks.
 //! - [`sampling`]: the sampling loop that turns the map into ranked orientations.
@@ -26,6 +27,7 @@ pub mod centroid;
 pub mod hull2d;
 pub mod model;
 pub mod objective;
+pub mod opening;
 pub mod optimize;
 pub mod panels;
 pub mod pour;

@@ -14,9 +14,16 @@ use std::f64::consts::PI;
 /// Sample i has z_i = 1 − (2i + 1)/n and azimuth i·π(3 − √5) (the golden angle), so the
 /// samples are sorted by decreasing z and each covers the same area 4π/n sr. The sorting
 /// is what [`FibonacciSphere::near`] exploits.
+///
+/// [`FibonacciSphere::snapped`] moves the sample nearest to a given direction onto
+/// it, so that direction is sampled exactly; the lattice keeps its index order and
+/// records the largest angle a sample moved, which [`FibonacciSphere::near`] adds to
+/// its index window.
 #[derive(Clone, Debug)]
 pub struct FibonacciSphere {
     directions: Vec<Vector3<f64>>,
+    /// Largest angle a sample was moved from its lattice place, rad.
+    slack: f64,
 }
 
 impl FibonacciSphere {
@@ -32,10 +39,24 @@ impl FibonacciSphere {
                 Vector3::new(r * phi.cos(), r * phi.sin(), z)
             })
             .collect();
-        Self { directions }
+        Self {
+            directions,
+            slack: 0.0,
+        }
     }
 
-    /// The sample directions (unit vectors), sorted by decreasing z.
+    /// The lattice with `n` samples whose sample nearest to the unit vector `d` is
+    /// moved onto `d` (by at most about half the spacing); with the index of that
+    /// sample.
+    pub fn snapped(n: usize, d: &Unit<Vector3<f64>>) -> (Self, usize) {
+        let mut sphere = Self::new(n);
+        let i = sphere.nearest(d);
+        sphere.slack = sphere.directions[i].dot(d).clamp(-1.0, 1.0).acos();
+        sphere.directions[i] = d.into_inner();
+        (sphere, i)
+    }
+
+    /// The sample directions (unit vectors), in lattice order (decreasing lattice z).
     pub fn directions(&self) -> &[Vector3<f64>] {
         &self.directions
     }
@@ -59,14 +80,16 @@ impl FibonacciSphere {
     /// in increasing order.
     ///
     /// An angle ≤ r implies |z_j − d_z| ≤ 2 sin(r/2) ≤ r, so only the index window
-    /// whose z lies in [d_z − r, d_z + r] is scanned.
+    /// whose lattice z lies in [d_z − r − σ, d_z + r + σ] is scanned, σ the largest
+    /// angle a sample was moved from its lattice place (0 unless snapped).
     pub fn near(&self, d: &Vector3<f64>, radius: f64) -> Vec<usize> {
         let n = self.len() as f64;
         let cos_r = radius.cos();
+        let window = radius + self.slack;
         let index_of_z = |z: f64| ((1.0 - z) * n - 1.0) / 2.0;
-        let lo = index_of_z((d.z + radius).min(1.0)).floor().max(0.0) as usize;
+        let lo = index_of_z((d.z + window).min(1.0)).floor().max(0.0) as usize;
         let hi =
-            (index_of_z((d.z - radius).max(-1.0)).ceil().max(0.0) as usize).min(self.len() - 1);
+            (index_of_z((d.z - window).max(-1.0)).ceil().max(0.0) as usize).min(self.len() - 1);
         (lo..=hi)
             .filter(|&j| self.directions[j].dot(d) >= cos_r)
             .collect()
@@ -201,14 +224,28 @@ mod tests {
 
     #[test]
     fn near_agrees_with_brute_force() {
-        let s = FibonacciSphere::new(2000);
-        for probe in [
-            Vector3::new(0.3, -0.2, 0.93).normalize(),
-            Vector3::z(),
-            -Vector3::z(),
-            Vector3::x(),
+        let axis = Unit::new_normalize(Vector3::new(0.31, -0.2, 0.93));
+        let (snapped, i) = FibonacciSphere::snapped(2000, &axis);
+        assert_eq!(snapped.directions()[i], axis.into_inner());
+        assert!(snapped.slack > 0.0 && snapped.slack < snapped.spacing());
+        for (s, probe, r) in [
+            (
+                FibonacciSphere::new(2000),
+                Vector3::new(0.3, -0.2, 0.93).normalize(),
+                0.2,
+            ),
+            (FibonacciSphere::new(2000), Vector3::z(), 0.2),
+            (FibonacciSphere::new(2000), -Vector3::z(), 0.2),
+            (FibonacciSphere::new(2000), Vector3::x(), 0.2),
+            (snapped.clone(), axis.into_inner(), 1e-9),
+            (
+                snapped.clone(),
+                Vector3::new(0.33, -0.2, 0.93).normalize(),
+                0.03,
+            ),
+            (snapped, Vector3::new(0.3, -0.2, 0.93).normalize(), 0.2),
         ] {
-            let r: f64 = 0.2;
+            let r: f64 = r;
             let brute: Vec<usize> = (0..s.len())
                 .filter(|&j| s.directions()[j].dot(&probe) >= r.cos())
                 .collect();

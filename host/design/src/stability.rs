@@ -19,6 +19,7 @@
 //! on a 0.5 m model), so the map of a model does not depend on its units or size.
 
 use super::hull2d::{area_perimeter, convex_hull, hull_candidates, ConvexPolygon};
+use super::opening::Opening;
 use super::sphere::{tangent_frame, FibonacciSphere};
 use formwork_mesh::{MeshError, Topology, TriMesh};
 use nalgebra::{Point2, Point3, Unit, Vector3};
@@ -46,6 +47,17 @@ pub enum StabilityError {
     NoVolume {
         /// The signed enclosed volume found, m³.
         volume: f64,
+    },
+    /// No sampled orientation of an open-top target holds its whole opening
+    /// within the suspension band ([`crate::opening`]).
+    #[error("no hanging orientation keeps the whole opening on top: along the opening's axis {axis:?} its lowest point is {drop_m:.4} m below the top, more than the suspension band {epsilon_m:.4} m (is the mesh open only at its rim, with nothing above it?)")]
+    OpeningOffTop {
+        /// The opening's axis (unit, model frame).
+        axis: [f64; 3],
+        /// The opening's drop below the top along the axis, m.
+        drop_m: f64,
+        /// The suspension band, m.
+        epsilon_m: f64,
     },
     /// A parameter is outside its documented range.
     #[error("parameter {name} = {value} is out of range ({range})")]
@@ -76,6 +88,9 @@ pub struct Stability {
     /// Unit vector in the suspension plane along which the model is least stable
     /// (the minimizing θ of Eq. 10).
     pub weakest: Vector3<f64>,
+    /// On an open-top target, the drop s(d) of its opening below the top, m
+    /// ([`crate::opening`]); None on a closed one.
+    pub opening_drop: Option<f64>,
 }
 
 /// A model prepared for stability evaluation: mesh, adjacency, centre of mass, ε and
@@ -87,10 +102,13 @@ pub struct StabilityModel<'a> {
     centroid: Point3<f64>,
     epsilon: f64,
     hull_vertices: Vec<usize>,
+    opening: Option<Opening>,
 }
 
 impl<'a> StabilityModel<'a> {
-    /// Prepares `mesh` (closed, outward, metres) with ε = `epsilon_rel` × bbox diagonal.
+    /// Prepares `mesh` (outward, metres; closed, or open-top with its opening as
+    /// the boundary, whose solid is then the surface closed there) with
+    /// ε = `epsilon_rel` × bbox diagonal.
     pub fn new(mesh: &'a TriMesh, epsilon_rel: f64) -> Result<Self, StabilityError> {
         if mesh.positions.is_empty() || mesh.faces.is_empty() {
             return Err(StabilityError::Empty {
@@ -113,7 +131,11 @@ impl<'a> StabilityModel<'a> {
             });
         }
         let topology = Topology::new(mesh)?;
-        let volume = mesh.volume();
+        let opening = Opening::of(mesh)?;
+        // An open-top target's solid is the surface closed at its opening.
+        let solid = opening.as_ref().map(|o| o.capped(mesh));
+        let solid = solid.as_ref().unwrap_or(mesh);
+        let volume = solid.volume();
         if volume.is_nan() || volume <= 1e-12 * mesh.diag().powi(3) {
             return Err(StabilityError::NoVolume { volume });
         }
@@ -126,10 +148,16 @@ impl<'a> StabilityModel<'a> {
         Ok(Self {
             mesh,
             topology,
-            centroid: mesh.centroid(),
+            centroid: solid.centroid(),
             epsilon: epsilon_rel * mesh.diag(),
             hull_vertices,
+            opening,
         })
+    }
+
+    /// The target's pour opening when it is open-top.
+    pub fn opening(&self) -> Option<&Opening> {
+        self.opening.as_ref()
     }
 
     /// The absolute suspension band ε, m.
@@ -200,6 +228,7 @@ impl<'a> StabilityModel<'a> {
             polygon_area: area_perimeter(polygon.vertices()).0,
             compactness: self.compactness(&suspended),
             weakest: frame.0 * weakest.x + frame.1 * weakest.y,
+            opening_drop: self.opening.as_ref().map(|o| o.drop(positions, d)),
         }
     }
 

@@ -10,7 +10,18 @@
 //! that is long, thin or branched needs a complicated frame) get Φ̂ = 0; the filter
 //! acts before normalization so the peak of a rejected region does not flatten the
 //! rest of the map.
+//!
+//! **Open-top targets** ([`crate::opening`]) are cast through their opening, so
+//! only orientations that hold the whole opening in the suspension band are
+//! kept: every other one is *off top* and gets Φ̂ = 0 (and normalization runs over
+//! the kept ones). The admissible orientations form a cap around the opening's
+//! axis that can be narrower than the lattice spacing (a rim of radius R tilted
+//! by θ drops 2R sin θ), so the lattice is snapped to sample the axis exactly.
+//! The compactness filter does not apply to them: their frame is the opening's
+//! ring whatever the band's shape. No kept orientation is an error
+//! ([`StabilityError::OpeningOffTop`]).
 
+use super::opening::Opening;
 use super::sphere::FibonacciSphere;
 use super::stability::{Stability, StabilityError, StabilityModel};
 use formwork_mesh::TriMesh;
@@ -51,6 +62,9 @@ pub struct MapSample {
     pub stability: Stability,
     /// Whether the compactness filter rejected this orientation.
     pub filtered: bool,
+    /// Whether the orientation leaves part of an open-top target's opening below
+    /// the suspension band (always false on a closed target).
+    pub off_top: bool,
     /// Normalized stability Φ̂ ∈ [0, 1].
     pub phi_hat: f64,
 }
@@ -64,6 +78,7 @@ pub struct StabilityMap {
     params: MapParams,
     stable: bool,
     epsilon: f64,
+    opening: Option<Opening>,
 }
 
 impl StabilityMap {
@@ -84,7 +99,10 @@ impl StabilityMap {
             });
         }
         let model = StabilityModel::new(mesh, params.epsilon_rel)?;
-        let sphere = FibonacciSphere::new(params.samples);
+        let sphere = match model.opening() {
+            Some(o) => FibonacciSphere::snapped(params.samples, &o.axis).0,
+            None => FibonacciSphere::new(params.samples),
+        };
         let stabilities: Vec<Stability> = sphere
             .directions()
             .par_iter()
@@ -103,15 +121,30 @@ impl StabilityMap {
                     .collect()
             })
             .collect();
+        let epsilon = model.epsilon();
+        let off_top: Vec<bool> = stabilities
+            .iter()
+            .map(|s| s.opening_drop.is_some_and(|drop| drop > epsilon))
+            .collect();
         let filtered: Vec<bool> = stabilities
             .iter()
-            .map(|s| s.compactness > params.max_compactness)
+            .map(|s| s.opening_drop.is_none() && s.compactness > params.max_compactness)
             .collect();
+        if let Some(o) = model.opening() {
+            if off_top.iter().all(|&off| off) {
+                let axis = model.evaluate(&o.axis);
+                return Err(StabilityError::OpeningOffTop {
+                    axis: o.axis.into_inner().into(),
+                    drop_m: axis.opening_drop.unwrap_or(f64::INFINITY),
+                    epsilon_m: epsilon,
+                });
+            }
+        }
         let kept = || {
             stabilities
                 .iter()
-                .zip(&filtered)
-                .filter(|(_, f)| !**f)
+                .zip(filtered.iter().zip(&off_top))
+                .filter(|(_, (f, o))| !**f && !**o)
                 .map(|(s, _)| s.phi)
         };
         let max = kept().fold(f64::NEG_INFINITY, f64::max);
@@ -130,16 +163,17 @@ impl StabilityMap {
             .directions()
             .iter()
             .zip(stabilities)
-            .zip(filtered)
-            .map(|((d, stability), filtered)| MapSample {
+            .zip(filtered.into_iter().zip(off_top))
+            .map(|((d, stability), (filtered, off_top))| MapSample {
                 direction: *d,
-                phi_hat: if filtered {
+                phi_hat: if filtered || off_top {
                     0.0
                 } else {
                     normalize(stability.phi)
                 },
                 stability,
                 filtered,
+                off_top,
             })
             .collect();
         Ok(Self {
@@ -148,7 +182,8 @@ impl StabilityMap {
             neighbours,
             params: params.clone(),
             stable,
-            epsilon: model.epsilon(),
+            epsilon,
+            opening: model.opening().cloned(),
         })
     }
 
@@ -188,6 +223,11 @@ impl StabilityMap {
     /// The absolute suspension band ε used, m.
     pub fn epsilon(&self) -> f64 {
         self.epsilon
+    }
+
+    /// The target's pour opening when it is open-top (module doc).
+    pub fn opening(&self) -> Option<&Opening> {
+        self.opening.as_ref()
     }
 
     /// Φ̂ of every sample, in lattice order.
@@ -302,6 +342,42 @@ mod tests {
         let s = loose.at(&up);
         assert!(!s.filtered);
         assert!(s.phi_hat > 0.9, "Φ̂ = {}", s.phi_hat);
+    }
+
+    #[test]
+    fn an_open_bowl_is_only_started_upright() {
+        let bowl = crate::opening::bowl();
+        let map = StabilityMap::compute(&bowl, &MapParams::default()).unwrap();
+        let axis = map.opening().expect("the bowl is open").axis;
+        let eps = map.epsilon();
+        // The axis is sampled exactly and is the peak.
+        let at = map.at(&axis);
+        assert_eq!(at.direction, axis.into_inner());
+        assert!(!at.off_top && at.phi_hat > 0.9, "{at:?}");
+        assert_eq!(map.samples()[map.peaks()[0]].direction, axis.into_inner());
+        let o = map.opening().unwrap();
+        for s in map.samples() {
+            let admits = o.admits(&bowl.positions, &s.direction, eps);
+            assert_eq!(s.off_top, !admits, "{:?}", s.direction);
+            if s.off_top {
+                assert_eq!(s.phi_hat, 0.0);
+            }
+            assert!(!s.filtered);
+        }
+        // The bowl's rim (radius 1) tilted by θ drops sin θ: only a cap of about
+        // ε = 2 % of the diagonal stays.
+        let kept = map.samples().iter().filter(|s| !s.off_top).count();
+        assert!((1..=10).contains(&kept), "{kept}");
+    }
+
+    #[test]
+    fn an_open_tube_has_no_orientation_to_pour_from() {
+        let tube = primitives::cylinder(0.5, 2.0, 16, 4, false);
+        let e = StabilityMap::compute(&tube, &MapParams::default()).unwrap_err();
+        assert!(
+            matches!(e, StabilityError::OpeningOffTop { drop_m, epsilon_m, .. } if drop_m > 1.0 && epsilon_m < 0.1),
+            "{e}"
+        );
     }
 
     #[test]

@@ -140,6 +140,11 @@ struct Report {
     /// Whether some orientation that passes the compactness filter is stable (Φ > 0).
     stable: bool,
     filtered_fraction: f64,
+    /// An open-top model's opening axis (unit, model frame); null when closed.
+    opening_axis: Option<[f64; 3]>,
+    /// Share of the orientations that leave part of the opening below the
+    /// suspension band (Φ̂ = 0; 0 on a closed model).
+    off_top_fraction: f64,
     peaks: Vec<Orientation>,
     candidates: Vec<Candidate>,
     image: String,
@@ -206,6 +211,9 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
         stable: map.stable(),
         filtered_fraction: samples.iter().filter(|s| s.filtered).count() as f64
             / samples.len() as f64,
+        opening_axis: map.opening().map(|o| o.axis.into_inner().into()),
+        off_top_fraction: samples.iter().filter(|s| s.off_top).count() as f64
+            / samples.len() as f64,
         peaks: peaks
             .iter()
             .map(|&i| Orientation::of(&samples[i]))
@@ -244,6 +252,16 @@ fn write_human(w: &mut dyn Write, r: &Report) -> std::io::Result<()> {
         100.0 * r.filtered_fraction,
         r.seconds.map
     )?;
+    if let Some(a) = r.opening_axis {
+        writeln!(
+            w,
+            "open-top: opening axis ({:+.3}, {:+.3}, {:+.3}); {:.1} % of orientations leave the opening below the band",
+            a[0],
+            a[1],
+            a[2],
+            100.0 * r.off_top_fraction
+        )?;
+    }
     if !r.stable {
         writeln!(
             w,

@@ -53,6 +53,15 @@ pub enum PlanError {
         /// The cause.
         source: StabilityError,
     },
+    /// A fill head was given for an open-top model, which is poured through
+    /// its opening: the liquid's surface cannot stand above it.
+    #[error("{file}: a fill head of {head_m} m was given, but the model is open-top: it is poured through its opening, whose free surface is the top of the liquid (leave out --fill-head)")]
+    HeadOnOpening {
+        /// The model's name.
+        file: String,
+        /// The head given, m.
+        head_m: f64,
+    },
     /// The statics that choose the fill head failed.
     #[error("{file}: {source}")]
     FillHead {
@@ -118,7 +127,7 @@ impl PlanError {
         match self {
             Self::WorkingMesh(_) => Stage::WorkingMesh,
             Self::Panels { .. } => Stage::Panels,
-            Self::StabilityMap { .. } => Stage::StabilityMap,
+            Self::StabilityMap { .. } | Self::HeadOnOpening { .. } => Stage::StabilityMap,
             Self::FillHead { .. } => Stage::FillHead,
             Self::Search { .. } => Stage::Optimization,
             Self::Supports { .. } => Stage::Supports,
@@ -144,6 +153,7 @@ impl PlanError {
             Self::WorkingMesh(_)
             | Self::Panels { .. }
             | Self::StabilityMap { .. }
+            | Self::HeadOnOpening { .. }
             | Self::Patterns(_)
             | Self::Export(_)
             | Self::Write(_) => false,
@@ -167,6 +177,7 @@ impl PlanError {
             Self::WorkingMesh(e) if e.is_invalid_input() => ErrorKind::Invalid,
             Self::WorkingMesh(_) => ErrorKind::Io,
             Self::Panels { .. } | Self::StabilityMap { .. } => ErrorKind::Invalid,
+            Self::HeadOnOpening { .. } => ErrorKind::Usage,
             Self::FillHead { .. } | Self::Search { .. } | Self::Statics(_) => {
                 ErrorKind::NotConverged
             }

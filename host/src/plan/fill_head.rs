@@ -111,6 +111,11 @@ pub(super) fn propose(
     let FillHead::Choose { max_m, .. } = plan.fill_head else {
         return Ok(None);
     };
+    // An open-top target is poured through its opening, which is the liquid's
+    // free surface: nothing can stand above it.
+    if map.opening().is_some() {
+        return Ok(None);
+    }
     in_stage(progress, Stage::FillHead, || {
         let up = first_start_on(map);
         let p = &options.physical;

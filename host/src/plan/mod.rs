@@ -174,6 +174,14 @@ pub fn start(
     let ((design, panel_report), panels_s) = timed(|| panels(options, &working, file, progress))?;
     let optimize = options.optimize_options(working.diag());
     let ((sewn, map), map_s) = timed(|| stability_map(&design, &optimize, file, progress))?;
+    if let (Some(_), FillHead::Given(head_m)) = (map.opening(), options.fill_head) {
+        if head_m > 0.0 {
+            return Err(PlanError::HeadOnOpening {
+                file: file.clone(),
+                head_m,
+            });
+        }
+    }
     Ok(Start {
         working,
         design,

@@ -43,6 +43,11 @@ pub struct StabilityOut {
     /// thin or branched (`compactness` > `max_compactness`) to hang from a simple
     /// frame, so Φ̂(d) = 0 whatever Φ(d) says.
     pub filtered: bool,
+    /// Whether d leaves part of an open-top model's opening below the
+    /// suspension band (never for a written orientation: such orientations have
+    /// Φ̂ = 0 and are no start, and the search holds an open-top model's
+    /// orientation where it started).
+    pub off_top: bool,
     /// L²/(4πA) of d's suspended region (1 for a disk).
     pub compactness: f64,
     /// The filter's limit.
@@ -57,6 +62,7 @@ impl StabilityOut {
             phi: s.stability.phi,
             phi_hat: s.phi_hat,
             filtered: s.filtered,
+            off_top: s.off_top,
             compactness: s.stability.compactness,
             max_compactness: map.params().max_compactness,
             any_stable_orientation: map.stable(),

@@ -5,15 +5,18 @@
 //! (exit 0) and write consistent files: every listed file present and no
 //! temporary left, design.json with the reported panels, predicted.obj with the
 //! design's vertices and the reported final deviation measured from it against
-//! design.json's target, and plan.json reading back (checksum) with the hang's
-//! direction. The full corpus at the defaults is `formwork-corpus run`
+//! design.json's target, plan.json reading back (checksum) with the hang's
+//! direction, and an open-top shape hung with its whole opening within the
+//! suspension band of the top. The full corpus at the defaults is `formwork-corpus run`
 //! (docs/benchmarks.md).
 
+use formwork::design::opening::Opening;
 use formwork::design::optimize::figures::Deviation;
 use formwork::mesh::Bvh;
 use formwork::model::Design;
 use formwork::rig::plan::RigPlan;
 use formwork_corpus::{shape, write, Quality};
+use nalgebra::Vector3;
 use std::path::Path;
 
 use crate::support::export::obj_vertices;
@@ -104,6 +107,19 @@ fn plan_and_check(file: &Path, open_top: bool, out: &Path) -> Result<(), String>
         .any(|(d, u)| (d - u).abs() > 1e-9)
     {
         return Err(format!("{name}: plan.json's frame is not the hang {up:?}"));
+    }
+    if open_top {
+        let opening = Opening::of(&target)
+            .map_err(|e| format!("{name}: target: {e}"))?
+            .ok_or(format!("{name}: an open-top target without an opening"))?;
+        let up = Vector3::new(up[0], up[1], up[2]);
+        let band = 0.02 * target.diag();
+        let drop = opening.drop(&target.positions, &up);
+        if drop > band {
+            return Err(format!(
+                "{name}: hung along {up:?}, its opening drops {drop} m below the top, more than the band {band} m"
+            ));
+        }
     }
     eprintln!(
         "{name}: {} panels, deviation max {:.2} % of the diagonal, mean {:.2} %",

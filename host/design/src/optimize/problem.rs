@@ -17,6 +17,7 @@ use nalgebra::{Point2, Unit, Vector2, Vector3};
 use crate::model::Design;
 use crate::objective::layout::PanelLayout;
 use crate::objective::{self, Objective, ObjectiveError, Orientation, Weights};
+use crate::opening::Opening;
 use crate::stability::suspension_set;
 use formwork_mesh::TriMesh;
 use formwork_physics::{BendingStiffness, MembraneModel, STANDARD_GRAVITY};
@@ -136,6 +137,10 @@ pub struct Problem {
     /// sides flatten onto each other, touches itself from the start; holding it
     /// would refuse every step that moves that panel).
     pub outline_held: Vec<bool>,
+    /// The target's pour opening when it is open-top ([`crate::opening`]): such a
+    /// target hangs from its opening's ring, so its orientation is held where
+    /// the search started it (on the opening's axis) and is no variable.
+    pub opening: Option<Opening>,
     strings: Vec<StringTemplate>,
     cables: Vec<CableTemplate>,
     /// Planes at offset 0.
@@ -146,6 +151,8 @@ impl Problem {
     /// The problem of `design` (assumed valid, see [`Design::validate`]).
     pub fn new(design: &Design, physical: Physical, weights: Weights) -> Self {
         let target = design.mesh.to_trimesh();
+        // A valid design's sewn mesh is a manifold, so its topology builds.
+        let opening = Opening::of(&target).ok().flatten();
         let layout = PanelLayout::of(design);
         let panel_ranges = design
             .panels
@@ -215,6 +222,7 @@ impl Problem {
             seams,
             boundaries,
             outline_held,
+            opening,
             strings,
             cables,
             planes,

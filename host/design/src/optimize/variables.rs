@@ -3,7 +3,8 @@
 //!
 //! z = [X̃ / D, a, b, s / D, φ] (s the support variables): lengths in units of the target
 //! diagonal D so that one step size fits every model size; (a, b) are the tangent-plane
-//! chart of orientations around the start d₀ (radians to first order). Panel
+//! chart of orientations around the start d₀ (radians to first order), absent on an
+//! open-top target (hung from its opening's ring, [`Problem::opening`]). Panel
 //! translation is a gauge freedom, removed from every gradient and so from every step.
 //!
 //! **Grain.** The membrane is orthotropic (warp along panel x), so turning a panel on
@@ -47,7 +48,7 @@ impl Layout {
     pub(super) fn new(problem: &Problem, base: &Params, options: &OptimizeOptions) -> Self {
         Self {
             n_panel: base.panel.len(),
-            orientation: options.optimize_orientation,
+            orientation: options.optimize_orientation && problem.opening.is_none(),
             rest: options.optimize_rest_lengths && !base.support_values().is_empty(),
             n_supports: base.support_values().len(),
             grain: if options.optimize_grain {
