@@ -10,7 +10,8 @@
 //! can take it ([`merge`]), and the count is brought to the one asked for
 //! ([`count`]) — and seam extraction ([`seams`]). The result is a [`Design`] and a
 //! [`PanelReport`].
-//! [`equalize`] is applied where a design is finished (after optimization), not here.
+//! [`equalize`] is applied where a design is finished (after optimization), not here,
+//! and so is [`split`], which cuts one panel of a finished design where its deviation is.
 
 pub mod count;
 pub mod disk;
@@ -25,6 +26,7 @@ pub mod seams;
 pub mod slits;
 pub mod smooth;
 pub mod spd;
+pub mod split;
 pub mod svg;
 pub mod vsa;
 
