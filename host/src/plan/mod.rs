@@ -38,6 +38,8 @@ pub use report::{
     DeviationOut, EqualizationOut, ObjectiveOut, OrientationOut, PanelCountOut, PhysicsOut,
     PlanReport, Seconds, StabilityOut, SupportsOut, TermsOut,
 };
+pub use study::{split_row, split_step, SplitOutcome, SplitStepError, WrittenDesign};
+pub use written::Written;
 
 use crate::design::stability_map::StabilityMap;
 use crate::export::run::Rendered;
@@ -108,6 +110,10 @@ pub struct PlanOutcome {
     pub rendered: Rendered,
     /// Why the plan falls short, if it does.
     pub shortfall: Option<Shortfall>,
+    /// The written design as the panel study's split step continues from it
+    /// ([`split_step`]); None when a stage failed and the best design reached
+    /// was written instead.
+    pub written: Option<WrittenDesign>,
     started: Instant,
 }
 
@@ -220,7 +226,7 @@ pub fn plan(
     };
     let mut best = Best::Naive;
     match finish(model, options, &start, &mut best, &mut seconds, progress) {
-        Ok((report, rendered)) => {
+        Ok((report, rendered, written)) => {
             let last = &report.deviation.final_;
             let shortfall = match options.max_deviation_m {
                 Some(bound_m) if last.max_m > bound_m => Some(Shortfall::DeviationBound {
@@ -233,6 +239,7 @@ pub fn plan(
                 report: Report::Planned(Box::new(report)),
                 rendered,
                 shortfall,
+                written: Some(written),
                 started,
             })
         }
@@ -248,6 +255,7 @@ pub fn plan(
                 report: Report::Fallback(Box::new(report)),
                 rendered,
                 shortfall,
+                written: None,
                 started,
             })
         }
@@ -256,7 +264,8 @@ pub fn plan(
 }
 
 /// The stages of [`plan`] after [`start`], handing the best design reached to
-/// `best` and each stage's wall time to `seconds`.
+/// `best` and each stage's wall time to `seconds`; with the written design as
+/// the split step continues from it.
 fn finish(
     model: &Loaded,
     options: &PlanOptions,
@@ -264,7 +273,7 @@ fn finish(
     best: &mut Best,
     seconds: &mut Seconds,
     progress: &dyn Progress,
-) -> Result<(PlanReport, Rendered), PlanError> {
+) -> Result<(PlanReport, Rendered, WrittenDesign), PlanError> {
     let file = &model.file;
     let working = &start.working;
     let mut optimize = options.optimize_options(working.diag());
@@ -320,7 +329,14 @@ fn finish(
         )
     })?;
     report.seconds.outputs = outputs_s;
-    Ok((report, rendered))
+    let written = WrittenDesign {
+        requested: options.panels,
+        design: written.design,
+        equilibrium: written.settled.equilibrium.positions,
+        up: designed.found.best.params.up,
+        options: optimize,
+    };
+    Ok((report, rendered, written))
 }
 
 /// One stage run and timed: its result and its wall time, s (the report's

@@ -66,7 +66,8 @@ pub struct PlanOptions {
     /// disks that flatten without a flipped triangle or an overlapping outline.
     pub panels: usize,
     /// Panel study: the design stages run again at each of these counts, one
-    /// row each in the report (empty: no study).
+    /// row each in the report (empty: no study), and a split row at each count
+    /// whose count below is in the study too ([`super::split_step`]).
     pub panel_study: Vec<usize>,
     /// Largest acceptable deviation of the written design from the target, m;
     /// the outcome falls short ([`super::Shortfall::DeviationBound`]) beyond

@@ -23,6 +23,7 @@ use crate::panels::fair::{fairness_error, FairReport};
 use crate::physics::Model;
 use crate::physics::StaticsFigures;
 use crate::solve::{Method, NewtonParams, Solver};
+use nalgebra::{Point3, Unit, Vector3};
 use std::time::Instant;
 
 /// The design as written and its equilibrium: what every figure and file after
@@ -56,13 +57,33 @@ pub(super) fn equalize_and_settle(
     options: &OptimizeOptions,
     progress: &dyn Progress,
 ) -> Result<Written, PlanError> {
+    let (last_design, last_predicted) = designed.last();
+    let best = &designed.found.best;
+    // The walk-back's fallback (its design passes the robustness check only
+    // with the seams as optimized) holds for the design it checked: the one
+    // written without supports.
+    let seams_fallback = designed.supported.is_none() && best.walk_back.seams_fallback;
+    write(
+        last_design,
+        last_predicted,
+        best.params.up,
+        seams_fallback,
+        options,
+        progress,
+    )
+}
+
+/// [`equalize_and_settle`] of `last_design` at its equilibrium `last_predicted`
+/// (m) hung along `up`, its seams left as optimized with `seams_fallback`.
+pub(super) fn write(
+    last_design: &Design,
+    last_predicted: &[Point3<f64>],
+    up: Unit<Vector3<f64>>,
+    seams_fallback: bool,
+    options: &OptimizeOptions,
+    progress: &dyn Progress,
+) -> Result<Written, PlanError> {
     in_stage(progress, Stage::Equalization, || {
-        let (last_design, last_predicted) = designed.last();
-        let best = &designed.found.best;
-        // The walk-back's fallback (its design passes the robustness check only
-        // with the seams as optimized) holds for the design it checked: the one
-        // written without supports.
-        let seams_fallback = designed.supported.is_none() && best.walk_back.seams_fallback;
         // Fairing moves sew-line vertices after the last optimization, and nothing
         // re-optimizes after it: on curved models its moves changed the predicted
         // shape by more than the deviation the optimizer had reached, so the
@@ -79,7 +100,6 @@ pub(super) fn equalize_and_settle(
         } else {
             WrittenSeams::Equalized(&params)
         };
-        let up = best.params.up;
         let make = |seams| {
             make_written(
                 last_design.clone(),

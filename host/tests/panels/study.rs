@@ -1,19 +1,20 @@
-//! The panel study of a plan (`formwork plan --panel-study`): each row is the
-//! design a plain plan at that panel count writes; a count out of range is the
-//! command line's usage error.
+//! The panel study of a plan (`formwork plan --panel-study`): each fresh row is
+//! the design a plain plan at that panel count writes, each split row the
+//! design the split step makes from a plain plan one count below; a count out
+//! of range is the command line's usage error.
 
-use crate::support::plan::{at_resolution, planned};
+use crate::support::plan::{at_resolution, plan as run, planned};
 use formwork::mesh::primitives;
 use formwork::mesh::write::{encode, Encoding};
-use formwork::plan::PlanOptions;
+use formwork::plan::{split_row, PlanOptions, Quiet};
 use serde_json::Value;
 use std::path::Path;
 use std::process::Command;
 
-/// A plan of `model` on a small budget (one start, 3 iterations, about 500
-/// working vertices, no supports, no pour or robustness check) at `panels`,
-/// with the study over `study`.
-fn plan(model: &Path, out: &Path, panels: usize, study: &[usize]) -> Value {
+/// The options of a plan of `model` on a small budget (one start, 3
+/// iterations, about 500 working vertices, no supports, no pour or robustness
+/// check) at `panels`, with the study over `study`.
+fn options(panels: usize, study: &[usize]) -> PlanOptions {
     let options = PlanOptions {
         supports: None,
         starts: 1,
@@ -26,7 +27,19 @@ fn plan(model: &Path, out: &Path, panels: usize, study: &[usize]) -> Value {
         panel_study: study.to_vec(),
         ..PlanOptions::default()
     };
-    planned(model, &at_resolution(500, options), out)
+    at_resolution(500, options)
+}
+
+/// [`options`] planned: the report.
+fn plan(model: &Path, out: &Path, panels: usize, study: &[usize]) -> Value {
+    planned(model, &options(panels, study), out)
+}
+
+/// The figures of a study row but its wall time.
+fn figures(row: &Value) -> Value {
+    let mut row = row.clone();
+    row.as_object_mut().unwrap().remove("seconds");
+    row
 }
 
 #[test]
@@ -38,15 +51,18 @@ fn each_study_row_is_the_plain_plan_at_its_count() {
         p.z *= 1.4;
     }
     std::fs::write(&model, encode(&egg, Encoding::Obj)).unwrap();
-    let study = plan(&model, &dir.path().join("study"), 4, &[3, 6]);
+    // 3 and 4: fresh rows at both, and 4 again by splitting the 3 design.
+    // The plan itself at 4 panels is the plain plan the row at 4 must equal.
+    let study = plan(&model, &dir.path().join("study"), 4, &[3, 4]);
     let rows = study["panel_study"].as_array().expect("panel_study rows");
-    assert_eq!(rows.len(), 2);
-    let plain = plan(&model, &dir.path().join("plain"), 6, &[]);
+    assert_eq!(rows.len(), 3, "{rows:?}");
+    let plain = &study;
     let row = &rows[1];
     eprintln!("{row}");
-    assert_eq!(row["requested"], 6);
+    assert_eq!(row["origin"]["kind"], "fresh");
+    assert_eq!(row["requested"], 4);
     assert_eq!(row["panels"], plain["panels"]);
-    assert_eq!(row["panels"], 6);
+    assert_eq!(row["panels"], 4);
     assert_eq!(row["seams"], plain["seams"]["count"]);
     assert_eq!(row["seam_length_m"], plain["seams"]["total_length_m"]);
     assert_eq!(
@@ -55,10 +71,26 @@ fn each_study_row_is_the_plain_plan_at_its_count() {
     );
     assert_eq!(row["deviation"], plain["deviation"]["final"]);
     assert_eq!(row["wrinkle_area_fraction"], plain["wrinkle_area_fraction"]);
-    // The plan itself is still made at --panels.
-    assert_eq!(study["panels"], 4);
     assert_eq!(rows[0]["requested"], 3);
     assert!(rows[0]["seam_length_m"].as_f64().unwrap() > 0.0);
+    // The split row is the design the split step makes from the plain plan
+    // at 3 panels: one panel more, the same figures.
+    let split = &rows[2];
+    eprintln!("{split}");
+    assert_eq!(split["origin"]["kind"], "split");
+    assert_eq!(split["origin"]["from"], 3);
+    assert_eq!(split["requested"], 4);
+    assert_eq!(split["panels"], 4);
+    let three = run(&model, false, &options(3, &[]), &dir.path().join("three")).unwrap();
+    assert_eq!(three.json["panels"], 3);
+    let parent = three.written.expect("the plain plan's written design");
+    let direct = split_row(&parent, &Quiet).unwrap();
+    assert_eq!(
+        figures(split),
+        figures(&serde_json::to_value(&direct).unwrap())
+    );
+    let share = split["origin"]["deviation_share"].as_f64().unwrap();
+    assert!(share > 0.0 && share <= 1.0, "{share}");
     // The report shows the study: its table has a row per count, and the plot
     // a point per count.
     let html = std::fs::read_to_string(dir.path().join("study/report.html")).unwrap();

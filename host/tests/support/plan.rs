@@ -5,7 +5,7 @@
 
 use formwork::mesh::intake::{self, LoadOptions, Units};
 use formwork::mesh::RemeshOptions;
-use formwork::plan::{PlanOptions, Quiet, Shortfall};
+use formwork::plan::{PlanOptions, Quiet, Shortfall, WrittenDesign};
 use std::path::Path;
 
 /// What a plan made, as the tests read it.
@@ -14,6 +14,8 @@ pub struct Planned {
     pub json: serde_json::Value,
     /// Why the plan falls short, if it does (a non-zero exit of the command).
     pub shortfall: Option<Shortfall>,
+    /// The written design as the panel study's split step continues from it.
+    pub written: Option<WrittenDesign>,
 }
 
 /// The small budget of most plan tests: 4 panels, 3 iterations, about 300
@@ -63,10 +65,12 @@ pub fn plan(
     .map_err(|e| e.to_string())?;
     let outcome = formwork::plan::plan(&loaded, options, &Quiet).map_err(|e| e.to_string())?;
     let shortfall = outcome.shortfall.clone();
+    let written = outcome.written.clone();
     let report = outcome.write(out, &Quiet).map_err(|e| e.to_string())?;
     Ok(Planned {
         json: serde_json::to_value(&report).map_err(|e| e.to_string())?,
         shortfall,
+        written,
     })
 }
 

@@ -25,8 +25,10 @@ pub struct Args {
     /// Panel study: the plan's design stages run again at each of these counts
     /// (comma-separated, e.g. 4,6,8,12,16), and per count the panels, seams,
     /// total seam length, deviation and wrinkle-prone area of the design a plan
-    /// with that `--panels` writes (`panel_study` in --json). The plan itself
-    /// is still made at `--panels`.
+    /// with that `--panels` writes (`panel_study` in --json). A count N whose
+    /// N − 1 is in the study too also gets a row made by splitting the worst
+    /// panel of the N − 1 design and re-optimizing. The plan itself is still
+    /// made at `--panels`.
     #[arg(long, value_name = "N,M,…", value_delimiter = ',',
           value_parser = clap::value_parser!(u32).range(1..=500))]
     pub panel_study: Vec<u32>,
