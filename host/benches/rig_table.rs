@@ -5,7 +5,9 @@
 //! full-fill forward solve of the same model measured in the same run (from the
 //! target shape, as the optimizer's first solve starts: a machine-independent
 //! unit), and the largest relative difference of any tension from the first
-//! setting's and from the table the plan wrote into DIR/plan.json.
+//! setting's (also in units of the rig monitor's alarm band around it,
+//! max(ALARM_FRACTION·T, ALARM_FLOOR_N)) and from the table the plan wrote
+//! into DIR/plan.json.
 //!
 //! `cargo bench -p formwork --bench rig_table -- [TOLERANCE...] DIR...` with
 //! DIRs written by `formwork plan MODEL --out DIR` (default options: supports
@@ -23,6 +25,7 @@ use formwork::export::plan::{tension_by_fill, PlanParams};
 use formwork::mesh::intake::Units;
 use formwork::physics::MembraneModel;
 use formwork::plan::PlanOptions;
+use formwork::rig::monitor::{ALARM_FLOOR_N, ALARM_FRACTION};
 use formwork::solve::Solver;
 use support::{cold_solve_seconds, plan_models, process_cpu_seconds, settled_plan};
 
@@ -109,12 +112,23 @@ fn main() {
                 .flat_map(|(a, b)| a.iter().zip(b))
                 .filter_map(|(a, b)| Some((a.as_ref()? - b.as_ref()?).abs() / b.as_ref()?.abs()))
                 .fold(0.0, f64::max);
+            // In units of the rig monitor's alarm band around the first setting's.
+            let of_band = table
+                .iter()
+                .flatten()
+                .zip(reference.iter().flatten())
+                .filter_map(|(a, b)| {
+                    let (a, b) = (a.as_ref()?, b.as_ref()?);
+                    Some((a - b).abs() / (ALARM_FRACTION * b.abs()).max(ALARM_FLOOR_N))
+                })
+                .fold(0.0, f64::max);
             let missing = table.iter().flatten().filter(|t| t.is_none()).count();
             println!(
-                "  {level_tolerance:>8.0e}: {seconds:7.2} s ({:.2}; {:.1} cold solves) tensions within {:.3} % of the first's, {:.3} % of plan.json's ({missing} not computed)",
+                "  {level_tolerance:>8.0e}: {seconds:7.2} s ({:.2}; {:.1} cold solves) tensions within {:.3} % of the first's ({:.4} of the alarm band), {:.3} % of plan.json's ({missing} not computed)",
                 seconds / *base,
                 seconds / cold_seconds,
                 100.0 * differs,
+                of_band,
                 100.0 * from_plan
             );
         }

@@ -10,7 +10,7 @@
 
 mod tension;
 
-pub use tension::tension_by_fill;
+pub use tension::{fill_levels, tension_by_fill, FillLevel};
 
 use super::fill::volume_below;
 use super::from_design::locate;
@@ -47,11 +47,15 @@ pub struct PlanParams {
     /// level (default 2000).
     pub relax_iterations: usize,
     /// Relative force residual a partial fill level is held to, unless the
-    /// full level's Newton tolerance is looser (default 1e-4). A level's only
+    /// full level's Newton tolerance is looser (default 1e-3). A level's only
     /// product is each string's tension, which the rig monitor compares within
-    /// ±25 % (at least 2 N); slack fabric above the liquid makes the last
-    /// decades of residual the slowest, while the tensions they would change
-    /// move far less than the monitor's band (`docs/benchmarks.md`, "The rig
+    /// [`ALARM_FRACTION`](formwork_rig::monitor::ALARM_FRACTION) of it (at least
+    /// [`ALARM_FLOOR_N`](formwork_rig::monitor::ALARM_FLOOR_N)). Below a full fill
+    /// the residual left is the wrinkled fabric above the liquid, held by
+    /// tension along one direction only and with no stiffness across it, whose
+    /// last decades Newton and the relaxation reach slowest while the tensions
+    /// they would change move by a small fraction of that band: 1e-3 keeps
+    /// every tension within a fiftieth of it (`docs/benchmarks.md`, "The rig
     /// plan's tension table").
     pub level_tolerance: f64,
     /// The pour rate the plan assumes, m³/s (default [`DEFAULT_POUR_RATE_M3_S`]):
@@ -73,7 +77,7 @@ impl Default for PlanParams {
             volume_tolerance: 0.002,
             max_level_corrections: 4,
             relax_iterations: 2000,
-            level_tolerance: 1e-4,
+            level_tolerance: 1e-3,
             pour_rate_m3_s: DEFAULT_POUR_RATE_M3_S,
         }
     }

@@ -2,14 +2,15 @@
 //! round-tripped through the rig code's types, refused when tampered with.
 
 use formwork::export::fill::volume_below;
-use formwork::export::plan::{build_plan, PlanParams, PlanSource};
+use formwork::export::plan::{build_plan, fill_levels, PlanParams, PlanSource};
 use formwork::mesh::primitives::icosphere;
 use formwork::panels::{make_panels, PanelParams};
 use formwork::physics::{
-    top_vertices, Hydrostatic, Load, Material, Model, StringSupport, STANDARD_GRAVITY,
+    top_vertices, Assembler, Hydrostatic, Load, Material, MembraneModel, Model, StringSupport,
+    STANDARD_GRAVITY,
 };
 use formwork::rig::plan::{PlanError, RigPlan, FILL_FRACTIONS};
-use formwork::solve::{NewtonParams, Solver};
+use formwork::solve::{residual_rel, NewtonParams, RelaxParams, Solver};
 use nalgebra::{Point3, Vector2, Vector3};
 
 /// The full-fill equilibrium of `model` from `x0` (residual asserted) and its plan.
@@ -43,8 +44,12 @@ fn solve_and_plan(
     (full, plan)
 }
 
-#[test]
-fn hung_sphere_plan_has_tensions_at_ten_fill_levels_and_round_trips() {
+/// A sphere of radius 0.08 m hung by its top, filled to the top, with a string
+/// pulling its side out towards an anchor beyond it (taut at rest), under
+/// `membrane`; its design and the target positions.
+fn hung_sphere_with_a_string(
+    membrane: MembraneModel,
+) -> (formwork::model::Design, Model, Vec<Point3<f64>>) {
     let mesh = icosphere(0.08, 2);
     let (design, _) = make_panels(&mesh, &PanelParams::default()).unwrap();
     let x0: Vec<Point3<f64>> = design
@@ -91,6 +96,17 @@ fn hung_sphere_plan_has_tensions_at_ten_fill_levels_and_round_trips() {
             ea_n: 2000.0,
         })
         .unwrap();
+    model.set_membrane_model(membrane);
+    (design, model, x0)
+}
+
+#[test]
+fn hung_sphere_plan_has_tensions_at_ten_fill_levels_and_round_trips() {
+    let (design, model, x0) = hung_sphere_with_a_string(MembraneModel::StVK);
+    let up = Vector3::z();
+    let held = top_vertices(&x0, &up, 0.01);
+    let top = x0.iter().map(|p| p.z).fold(f64::NEG_INFINITY, f64::max);
+    let side = model.strings[0].attachment[0].0;
     let (full, plan) = solve_and_plan("sphere", &design, &model, &x0);
     let s = &plan.strings[0];
     eprintln!("tension by fill: {:?} N", s.tension_by_fill_n);
@@ -247,4 +263,66 @@ fn plane_support_of_a_design_is_posed_in_the_rig_frame() {
     assert!(*load_full_n > 0.0 && *load_full_n < weight);
     let back = RigPlan::from_json(&plan.to_json()).unwrap();
     assert_eq!(back.planes, plan.clone().seal().planes);
+}
+
+/// Every partial fill level of the tension table is an equilibrium of its own
+/// fill to the level tolerance, checked by an assembly of its own, and holds
+/// its share of the full volume: on the tension-field sphere, whose string pulls
+/// at the equator, so below half full it holds dry fabric above the liquid (the
+/// levels where Newton hands over to the relaxation).
+#[test]
+fn every_partial_fill_level_is_an_equilibrium_holding_its_share() {
+    let (_, model, x0) = hung_sphere_with_a_string(MembraneModel::TensionField);
+    let Load::Hydrostatic(hy) = model.load else {
+        unreachable!("the sphere is filled")
+    };
+    let newton = NewtonParams::default();
+    let mut solver = Solver::new(&model).unwrap();
+    let full = solver
+        .solve_or_relax(&model, &x0, &newton, &RelaxParams::default())
+        .unwrap();
+    assert!(
+        full.converged && full.residual_rel <= newton.tolerance,
+        "full fill: residual {:.2e}",
+        full.residual_rel
+    );
+    let params = PlanParams::default();
+    let levels = fill_levels(&model, &full.positions, &mut solver, &newton, &params).unwrap();
+    assert_eq!(levels.len(), FILL_FRACTIONS.len() - 1);
+    let v_full = volume_below(&full.positions, &model.faces, &hy.up, hy.fill_level);
+    let mut assembler = Assembler::new(&model);
+    for (level, &f) in levels.iter().zip(&FILL_FRACTIONS) {
+        let level = level
+            .as_ref()
+            .unwrap_or_else(|| panic!("{:.0} % fill not computed", 100.0 * f));
+        assert_eq!(level.fraction, f);
+        let mut partial = model.clone();
+        partial.load = Load::Hydrostatic(Hydrostatic {
+            fill_level: level.level_m,
+            ..hy
+        });
+        let ev = assembler.evaluate(&partial, &level.positions, 1.0, None);
+        let r = residual_rel(&assembler, &ev);
+        eprintln!(
+            "{:.0} %: residual {r:.2e} (reported {:.2e}), volume {:.4} of full, tension {:.3} N",
+            100.0 * f,
+            level.residual_rel,
+            level.volume_m3 / v_full,
+            model.strings[0].tension(&level.positions)
+        );
+        assert!(
+            r <= params.level_tolerance && (r - level.residual_rel).abs() <= 1e-9 * r.max(1e-12),
+            "{:.0} %: residual {r:.2e}, reported {:.2e}",
+            100.0 * f,
+            level.residual_rel
+        );
+        let held = volume_below(&level.positions, &model.faces, &hy.up, level.level_m);
+        assert!((held - level.volume_m3).abs() <= 1e-12 * v_full);
+        assert!(
+            (held - f * v_full).abs() <= params.volume_tolerance * v_full,
+            "{:.0} %: holds {:.4} of the full volume",
+            100.0 * f,
+            held / v_full
+        );
+    }
 }

@@ -31,8 +31,51 @@ use formwork_physics::{Hydrostatic, Load, Model};
 use formwork_rig::plan::FILL_FRACTIONS;
 use nalgebra::Point3;
 
-/// Each string's tension at [`FILL_FRACTIONS`], N, by partial-fill forward solves;
-/// `None` at a level whose solve did not converge (logged as a warning).
+/// Each string's tension at [`FILL_FRACTIONS`], N, by partial-fill forward solves
+/// ([`fill_levels`]); `None` at a level whose solve did not converge (logged as a
+/// warning). Without strings the table is empty and nothing is solved.
+pub fn tension_by_fill(
+    model: &Model,
+    full: &[Point3<f64>],
+    solver: &mut Solver,
+    newton: &NewtonParams,
+    params: &PlanParams,
+) -> Result<Vec<[Option<f64>; 10]>, PlanBuildError> {
+    if !matches!(model.load, Load::Hydrostatic(_)) {
+        return Err(PlanBuildError::NotHydrostatic);
+    }
+    if model.strings.is_empty() {
+        return Ok(Vec::new());
+    }
+    let levels = fill_levels(model, full, solver, newton, params)?;
+    let mut table = vec![[None; 10]; model.strings.len()];
+    for (s, row) in model.strings.iter().zip(table.iter_mut()) {
+        row[9] = Some(s.tension(full));
+        for (cell, level) in row.iter_mut().zip(&levels) {
+            *cell = level.as_ref().map(|l| s.tension(&l.positions));
+        }
+    }
+    Ok(table)
+}
+
+/// One partial fill level of the table: its equilibrium and what it holds.
+#[derive(Clone, Debug)]
+pub struct FillLevel {
+    /// The fill fraction f of the full volume it stands for.
+    pub fraction: f64,
+    /// The fill level h_f, m along the up direction.
+    pub level_m: f64,
+    /// The volume the equilibrium holds below h_f, m³.
+    pub volume_m3: f64,
+    /// The equilibrium positions at h_f, m.
+    pub positions: Vec<Point3<f64>>,
+    /// Its relative force residual (at most the level tolerance).
+    pub residual_rel: f64,
+}
+
+/// The equilibria at the partial [`FILL_FRACTIONS`] (all but the full one, in
+/// the same order), each found by the secant search of the module doc; `None`
+/// at a level whose solve did not converge (logged as a warning).
 ///
 /// Each level is solved by Newton from the level above; where Newton stalls —
 /// low fills leave most of the fabric slack above the liquid — by implicit
@@ -41,20 +84,16 @@ use nalgebra::Point3;
 /// are all lower levels, which are slacker still. A level neither reaches is
 /// left out rather than filled with an unconverged state's tensions, and the
 /// next level down starts again from the last equilibrium.
-pub fn tension_by_fill(
+pub fn fill_levels(
     model: &Model,
     full: &[Point3<f64>],
     solver: &mut Solver,
     newton: &NewtonParams,
     params: &PlanParams,
-) -> Result<Vec<[Option<f64>; 10]>, PlanBuildError> {
+) -> Result<Vec<Option<FillLevel>>, PlanBuildError> {
     let Load::Hydrostatic(hy) = model.load else {
         return Err(PlanBuildError::NotHydrostatic);
     };
-    // Without strings the table is empty: no partial-fill solve is needed.
-    if model.strings.is_empty() {
-        return Ok(Vec::new());
-    }
     // One Newton stage and no load continuation: scaling the load of a warm
     // start taken from another fill level leads nowhere near an equilibrium.
     let newton = &NewtonParams {
@@ -69,10 +108,7 @@ pub fn tension_by_fill(
     };
     let up = hy.up;
     let v_full = volume_below(full, &model.faces, &up, hy.fill_level);
-    let mut table = vec![[None; 10]; model.strings.len()];
-    for (s, row) in model.strings.iter().zip(table.iter_mut()) {
-        row[9] = Some(s.tension(full));
-    }
+    let mut levels = vec![None; FILL_FRACTIONS.len() - 1];
     let mut x = full.to_vec();
     let mut partial = model.clone();
     let mut slack = false;
@@ -93,14 +129,14 @@ pub fn tension_by_fill(
             1e-9 * v_full,
         );
         let mut previous = above;
-        let mut solved: Option<(Vec<Point3<f64>>, LevelVolume)> = None;
+        let mut solved: Option<(Vec<Point3<f64>>, LevelVolume, f64)> = None;
         for attempt in 0..=params.max_level_corrections {
             partial.load = Load::Hydrostatic(Hydrostatic {
                 fill_level: level,
                 ..hy
             });
             let start: &[Point3<f64>] = match &solved {
-                Some((y, _)) => y,
+                Some((y, _, _)) => y,
                 None => &x,
             };
             let mut eq = None;
@@ -137,7 +173,7 @@ pub fn tension_by_fill(
             if attempt == 0 {
                 bulge = w - guessed_on;
             }
-            solved = Some((eq.positions, (level, w)));
+            solved = Some((eq.positions, (level, w), eq.residual_rel));
             if (w - target).abs() <= params.volume_tolerance * v_full
                 || attempt == params.max_level_corrections
             {
@@ -150,15 +186,19 @@ pub fn tension_by_fill(
             previous = (level, w);
             level = next.min(hy.fill_level);
         }
-        if let Some((y, point)) = solved {
-            for (s, row) in model.strings.iter().zip(table.iter_mut()) {
-                row[k] = Some(s.tension(&y));
-            }
+        if let Some((y, point, residual_rel)) = solved {
+            levels[k] = Some(FillLevel {
+                fraction: f,
+                level_m: point.0,
+                volume_m3: point.1,
+                positions: y.clone(),
+                residual_rel,
+            });
             x = y;
             above = point;
         }
     }
-    Ok(table)
+    Ok(levels)
 }
 
 /// A partial fill level (m along up) and the volume its equilibrium holds below
