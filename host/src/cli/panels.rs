@@ -35,6 +35,11 @@ pub struct Args {
     /// Default when neither is given: 0.1.
     #[arg(long, value_name = "E", value_parser = parse_error_bound)]
     pub panel_error: Option<f64>,
+    /// Cut the working mesh's triangles along smooth curves where the
+    /// segmentation's boundaries run (the triangles stay in their planes),
+    /// instead of sliding the seam vertices along the surface.
+    #[arg(long)]
+    pub recut_seams: bool,
     /// Output directory (created if missing; default: the current directory).
     #[arg(long, value_name = "DIR", default_value = ".")]
     pub out: PathBuf,
@@ -85,6 +90,9 @@ pub fn run(args: &Args, ctx: &Ctx) -> Result<(), Failure> {
         (None, Some(e)) => Target::Error(e),
         (None, None) => Target::Error(DEFAULT_PANEL_ERROR),
     };
+    if args.recut_seams {
+        params.smooth.recut = Some(formwork::panels::recut::RecutParams::default());
+    }
     let spin = super::progress::spinner("segmenting and flattening");
     let result = make_panels(&working.mesh, &params);
     spin.finish_and_clear();

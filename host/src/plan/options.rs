@@ -69,6 +69,10 @@ pub struct PlanOptions {
     /// row each in the report (empty: no study), and a split row at each count
     /// whose count below is in the study too ([`super::split_step`]).
     pub panel_study: Vec<usize>,
+    /// Cut the working mesh's triangles along smooth segmentation boundaries
+    /// before flattening (`panels::recut`) instead of sliding seam vertices
+    /// along the surface (default false).
+    pub recut_seams: bool,
     /// Largest acceptable deviation of the written design from the target, m;
     /// the outcome falls short ([`super::Shortfall::DeviationBound`]) beyond
     /// it. It also lowers the optimizer's goal below 1.5 % of the diagonal.
@@ -142,6 +146,7 @@ impl Default for PlanOptions {
             source_units: Units::M,
             panels: 8,
             panel_study: Vec::new(),
+            recut_seams: false,
             max_deviation_m: None,
             starts: 2,
             rescue_starts: 2,

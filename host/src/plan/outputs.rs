@@ -19,7 +19,7 @@ use std::path::Path;
 
 /// Every output of the written design rendered in memory, design.json first,
 /// with `report`'s figures in the HTML report and the statics map (per vertex of
-/// the working mesh, Pa) on the sewn target, which has the working mesh's vertices;
+/// the sewn target, Pa) on the sewn target;
 /// the rig plan's partial-fill solves run here.
 pub(super) fn render_outputs(
     plan: &PlanOptions,

@@ -15,7 +15,7 @@ use crate::design::stability_map::{MapParams, StabilityMap};
 use crate::design::statics::hang_statics;
 use crate::mesh::TriMesh;
 use crate::model::Design;
-use crate::panels::{make_panels, vsa::Target, PanelParams, PanelReport};
+use crate::panels::{make_panels, recut::RecutParams, vsa::Target, PanelParams, PanelReport};
 use crate::physics::{StaticsFigures, StaticsParams};
 use crate::supports::{place_and_optimize, Supported};
 use nalgebra::Point3;
@@ -143,6 +143,9 @@ pub(super) fn panels(
     in_stage(progress, Stage::Panels, || {
         let mut pp = PanelParams::default();
         pp.vsa.target = Target::Count(plan.panels);
+        if plan.recut_seams {
+            pp.smooth.recut = Some(RecutParams::default());
+        }
         make_panels(working, &pp).map_err(|source| PlanError::Panels {
             file: file.to_string(),
             source,

@@ -145,7 +145,8 @@ pub(super) struct Checks {
     pub pour_s: f64,
     /// The statics of the written target at its orientation and fill head.
     pub statics: StaticsFigures,
-    /// Per vertex of the working mesh its unbalanced load, Pa.
+    /// Per vertex of the sewn target its unbalanced load (the working mesh's,
+    /// interpolated onto a re-cut target's own vertices), Pa.
     pub statics_map: Vec<f64>,
     /// Its wall time, s.
     pub statics_s: f64,
@@ -183,6 +184,8 @@ pub(super) fn check_written(
     let t = Instant::now();
     let up = designed.found.best.params.up;
     let (statics, statics_map) = written_statics(working, &[up.x, up.y, up.z], options, progress)?;
+    // A re-cut target has the working mesh's vertices and then its own.
+    let statics_map = crate::panels::recut::carry_values(working, &designed.sewn, &statics_map);
     Ok(Checks {
         robustness,
         pour,

@@ -20,6 +20,7 @@ pub mod fair;
 pub mod flatten;
 pub mod merge;
 pub mod metrics;
+pub mod recut;
 pub mod remesh;
 pub mod report;
 pub mod seams;
@@ -81,6 +82,9 @@ pub enum PanelError {
     /// The mesh has no faces.
     #[error("the mesh has no faces")]
     Empty,
+    /// The smoothing solve of the boundary re-cut failed.
+    #[error("the seams could not be re-cut: {0}")]
+    Recut(String),
     /// A single triangle could not be flattened (it is degenerate).
     #[error("face {face} could not be flattened: {cause}")]
     Unflattenable {
@@ -335,12 +339,114 @@ struct Built {
     steps_spent: bool,
 }
 
-/// One run of the stage; `straighten` slides the seam vertices ([`smooth`]).
+/// Rounds of holding in [`recut_flattenable`] at most.
+const HOLD_ROUNDS: usize = 4;
+
+/// The regions of `labels` cut along smooth boundaries ([`recut`]), checked
+/// and cut again, for at most [`HOLD_ROUNDS`] rounds, with what broke a hard
+/// rule held ([`recut::Held`]): the old corners of every cut piece that flips
+/// when its region is flattened are pinned (the boundary then passes through
+/// the corner instead of cutting off a sliver beside it), and where no piece
+/// flips, a region that is no disk, overlaps itself or flips away from a cut
+/// keeps its faces and those around it as they were (its first outline passed
+/// the checks). What
+/// is left after the last round is for the caller's checks.
+fn recut_flattenable(
+    mesh: &TriMesh,
+    topo: &Topology,
+    labels: &[usize],
+    count: usize,
+    rp: &recut::RecutParams,
+    params: &PanelParams,
+) -> Result<recut::Recut, PanelError> {
+    let failed = |e: String| PanelError::Recut(e);
+    let mut held = recut::Held::default();
+    let mut round = 0;
+    loop {
+        let cut = recut::recut(mesh, topo, labels, count, rp, &held)
+            .map_err(|e| failed(e.to_string()))?;
+        round += 1;
+        if round > HOLD_ROUNDS {
+            return Ok(cut);
+        }
+        let cut_topo = Topology::new(&cut.mesh).map_err(|e| failed(e.to_string()))?;
+        let old = mesh.positions.len();
+        let (mut pins, mut regions) = (Vec::new(), Vec::new());
+        for (r, top) in region_topologies(&cut.mesh, &cut_topo, &cut.labels, cut.count)
+            .iter()
+            .enumerate()
+        {
+            if top.components > 1 {
+                // A piece cut off beside a snapped crossing: a fragment the
+                // caller's merge gives to a neighbour.
+                continue;
+            }
+            let flat = top
+                .is_disk()
+                .then(|| flatten::flatten(&patch_of(&cut.mesh, top), &params.flatten).ok())
+                .flatten();
+            let Some(uv) = flat else {
+                regions.push(cut.region_of[r]);
+                continue;
+            };
+            let patch = patch_of(&cut.mesh, top);
+            let mut away = false;
+            for (k, f) in patch.faces.iter().enumerate() {
+                let [a, b, c] = f.map(|v| uv[v]);
+                let face = cut.mesh.faces[top.faces[k]];
+                if (b - a).perp(&(c - a)) <= 0.0 {
+                    if face.iter().any(|&v| v >= old) {
+                        pins.extend(face.iter().copied().filter(|&v| v < old));
+                    } else {
+                        away = true;
+                    }
+                }
+            }
+            if away || metrics::measure(&patch, &uv).boundary_overlap {
+                regions.push(cut.region_of[r]);
+            }
+        }
+        let before = (held.vertices.len(), held.faces.len());
+        held.vertices.extend(pins);
+        // Pins first: a sliver's flip can make its region's outline overlap.
+        if held.vertices.len() > before.0 {
+            regions.clear();
+        }
+        for (f, &l) in labels.iter().enumerate() {
+            if regions.contains(&l) {
+                for &v in &mesh.faces[f] {
+                    held.faces.extend(topo.vertex_faces(v).iter().copied());
+                }
+            }
+        }
+        if (held.vertices.len(), held.faces.len()) == before {
+            return Ok(cut);
+        }
+        tracing::debug!(
+            vertices = held.vertices.len(),
+            faces = held.faces.len(),
+            "re-cut regions break a rule; holding"
+        );
+    }
+}
+
+/// How a run of the stage treats the segmentation's boundaries.
+#[derive(Clone, Copy, PartialEq)]
+enum Seams {
+    /// Slide the seam vertices along the surface ([`smooth`]).
+    Slide,
+    /// Cut the mesh along smooth boundaries ([`recut`]) and flatten again.
+    Recut,
+    /// Leave them where the segmentation put them.
+    Keep,
+}
+
+/// One run of the stage with its boundaries treated as `seams` says.
 fn build(
     mesh: &TriMesh,
     topo: &Topology,
     params: &PanelParams,
-    straighten: bool,
+    seams: Seams,
 ) -> Result<Built, PanelError> {
     let partition = vsa::segment(mesh, topo, &params.vsa);
     let vsa_error = vsa::normalized_error(mesh, &partition);
@@ -350,7 +456,7 @@ fn build(
     smooth::smooth_labels(topo, &mut labels, count, params.smooth.label_passes);
     count = enforce_disks(mesh, topo, &mut labels, count);
     let turning_before = smooth::mean_seam_turning(mesh, topo, &labels);
-    let sewn = if straighten {
+    let sewn = if seams == Seams::Slide {
         smooth::straighten_seams(mesh, topo, &labels, &params.smooth)
     } else {
         mesh.clone()
@@ -359,7 +465,25 @@ fn build(
         Target::Count(n) => Some(n),
         Target::Error(_) => None,
     };
-    let flattened = flatten_all(&sewn, topo, &mut labels, count, target, params)?;
+    let mut flattened = flatten_all(&sewn, topo, &mut labels, count, target, params)?;
+    let (sewn, cut_topo) = match (&params.smooth.recut, seams) {
+        (Some(rp), Seams::Recut) => {
+            // The final labels, cut along smooth curves; the cut regions are
+            // checked and flattened again (a flip or an overlap is split as
+            // before, a fragment merged).
+            let cut = recut_flattenable(&sewn, topo, &labels, flattened.count, rp, params)?;
+            let cut_topo =
+                Topology::new(&cut.mesh).map_err(|e| PanelError::Recut(e.to_string()))?;
+            labels = cut.labels;
+            let count = enforce_disks(&cut.mesh, &cut_topo, &mut labels, cut.count);
+            let steps_spent = flattened.steps_spent;
+            flattened = flatten_all(&cut.mesh, &cut_topo, &mut labels, count, target, params)?;
+            flattened.steps_spent |= steps_spent;
+            (cut.mesh, Some(cut_topo))
+        }
+        _ => (sewn, None),
+    };
+    let topo = cut_topo.as_ref().unwrap_or(topo);
     let count = flattened.count;
     let rank = canonical_labels(&mut labels, count);
     let mut flats_by_rank = vec![None; count];
@@ -432,8 +556,11 @@ fn count_reason(
 /// merges or splits that reach it ([`count`]); the report's notes then say why.
 /// The stretch of every flattening is reported, never ruled on.
 ///
-/// The returned design's sewn mesh has the faces of `mesh` in the same order and its
-/// vertices with seam vertices slid along the surface (see [`smooth`]).
+/// The returned design's sewn mesh has the vertices of `mesh` first, in their order.
+/// By default its faces are those of `mesh` in the same order, with seam vertices
+/// slid along the surface (see [`smooth`]); with [`SmoothParams::recut`] the seam
+/// vertices stay and the triangles the smooth boundaries cross are cut, the pieces
+/// in their triangles' planes, the new vertices after the old ones ([`recut`]).
 pub fn make_panels(
     mesh: &TriMesh,
     params: &PanelParams,
@@ -452,15 +579,29 @@ pub fn make_panels(
         turning_before,
         turning_after,
         steps_spent,
-    } = match build(mesh, &topo, params, true) {
-        // A seam slid flat across a triangle that the cascade then cut out on
-        // its own: the triangles of `mesh` itself all have an area, so the
-        // stage runs again with its seams where the segmentation put them.
-        Err(e @ PanelError::Unflattenable { .. }) => {
-            tracing::debug!(%e, "panels again without sliding the seams");
-            build(mesh, &topo, params, false)?
+    } = {
+        let mut tries = if params.smooth.recut.is_some() {
+            vec![Seams::Recut, Seams::Slide, Seams::Keep]
+        } else {
+            vec![Seams::Slide, Seams::Keep]
         }
-        built => built?,
+        .into_iter()
+        .peekable();
+        loop {
+            let seams = tries.next().unwrap_or(Seams::Keep);
+            match build(mesh, &topo, params, seams) {
+                // A seam slid flat across a triangle that the cascade then cut
+                // out on its own, or a re-cut that failed: the triangles of
+                // `mesh` itself all have an area, so the stage runs again the
+                // next way, last with its seams where the segmentation put them.
+                Err(e @ (PanelError::Unflattenable { .. } | PanelError::Recut(_)))
+                    if tries.peek().is_some() =>
+                {
+                    tracing::debug!(%e, "panels again with the seams treated the next way");
+                }
+                built => break built?,
+            }
+        }
     };
 
     let panels: Vec<Panel> = tops

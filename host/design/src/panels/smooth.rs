@@ -24,6 +24,9 @@ pub struct SmoothParams {
     pub slide_iterations: usize,
     /// Fraction of the way to the neighbours' midpoint per iteration (default 0.5).
     pub slide_step: f64,
+    /// Cut the mesh along smooth region boundaries ([`super::recut`]) instead of
+    /// sliding seam vertices; None slides (default).
+    pub recut: Option<super::recut::RecutParams>,
 }
 
 impl Default for SmoothParams {
@@ -32,6 +35,7 @@ impl Default for SmoothParams {
             label_passes: 8,
             slide_iterations: 12,
             slide_step: 0.5,
+            recut: None,
         }
     }
 }

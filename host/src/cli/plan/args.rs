@@ -100,6 +100,12 @@ pub struct Args {
     /// quarter above its worst.
     #[arg(long, value_name = "A", default_value_t = 40.0, value_parser = parse_aspect)]
     pub max_aspect: f64,
+    /// Cut the working mesh's triangles along smooth curves where the
+    /// segmentation's boundaries run, before flattening (the triangles stay in
+    /// their planes, so the target surface does not move), instead of sliding
+    /// the seam vertices along the surface.
+    #[arg(long)]
+    pub recut_seams: bool,
     /// Robustness check of the written design: relative plaster density change
     /// tried both ways (0 skips it).
     #[arg(long, value_name = "F", default_value_t = 0.02, value_parser = parse_fraction)]
@@ -252,6 +258,7 @@ impl Args {
             membrane: self.membrane,
             bending: self.bending,
             max_aspect: self.max_aspect,
+            recut_seams: self.recut_seams,
             robustness_density: self.robustness_density,
             robustness_level: self.robustness_level,
             pour_steps: self.pour_steps as usize,
