@@ -68,6 +68,23 @@ fn assert_same_surface(mesh: &TriMesh, cut: &Recut) {
     );
 }
 
+/// [`recut`] with the defaults and nothing held, checked to be the same surface
+/// with all `count` regions.
+fn checked_recut(mesh: &TriMesh, topo: &Topology, labels: &[usize], count: usize) -> Recut {
+    let cut = recut(
+        mesh,
+        topo,
+        labels,
+        count,
+        &RecutParams::default(),
+        &Held::default(),
+    )
+    .unwrap();
+    assert_same_surface(mesh, &cut);
+    assert_eq!(cut.count, count);
+    cut
+}
+
 #[test]
 fn a_staircase_on_a_flat_grid_becomes_a_straight_cut_on_the_same_surface() {
     // A 0.2 m square of 20×20 cells cut by the line 0.35·x − y = −0.02 (a
@@ -77,17 +94,7 @@ fn a_staircase_on_a_flat_grid_becomes_a_straight_cut_on_the_same_surface() {
     let n = Vector3::new(0.35, -1.0, 0.0).normalize();
     let c = n.dot(&Vector3::new(0.0, 0.02, 0.0));
     let labels = halves(&mesh, n, c);
-    let cut = recut(
-        &mesh,
-        &topo,
-        &labels,
-        2,
-        &RecutParams::default(),
-        &Held::default(),
-    )
-    .unwrap();
-    assert_same_surface(&mesh, &cut);
-    assert_eq!(cut.count, 2);
+    let cut = checked_recut(&mesh, &topo, &labels, 2);
     // Distance of the boundary from its least-squares line, away from the
     // grid's border (where the smoothing has neighbours on one side only).
     let off = |m: &TriMesh, labels: &[usize]| {
@@ -126,20 +133,15 @@ fn a_staircase_on_a_sphere_is_cut_on_the_same_surface_into_disks() {
         .zip(&b)
         .map(|(&x, &y)| if y == 1 { 2 } else { x })
         .collect();
-    let cut = recut(
-        &mesh,
-        &topo,
-        &labels,
-        3,
-        &RecutParams::default(),
-        &Held::default(),
-    )
-    .unwrap();
-    assert_same_surface(&mesh, &cut);
-    assert_eq!(cut.count, 3);
+    let cut = checked_recut(&mesh, &topo, &labels, 3);
     // A linear function carried onto the cut mesh is the function there.
     let x: Vec<f64> = mesh.positions.iter().map(|p| p.x).collect();
-    for (p, v) in cut.mesh.positions.iter().zip(carry_values(&mesh, &cut.mesh, &x)) {
+    for (p, v) in cut
+        .mesh
+        .positions
+        .iter()
+        .zip(carry_values(&mesh, &cut.mesh, &x))
+    {
         assert!((p.x - v).abs() < 1e-12, "{} {v}", p.x);
     }
     let cut_topo = Topology::new(&cut.mesh).unwrap();
