@@ -414,7 +414,14 @@ impl<'a> Driver<'a> {
         let posed: &'a Posed = self.problems.alloc(Posed::new(&design, self.options));
         let params = posed.problem.params_of(&design, self.path.point.params.up);
         let warm = carry(&transfer, &self.path.point.equilibrium.positions);
-        let (ev, solved) = solve(&mut self.ev, &posed.problem, &params, &warm, self.options);
+        let (ev, solved) = solve(
+            &mut self.ev,
+            &posed.problem,
+            &params,
+            &warm,
+            true,
+            self.options,
+        );
         let (point, grad) = solved?;
         let layout = Layout::new(&posed.problem, &point.params, self.options);
         // The old design's leg end, carrying the remeshes so far.
@@ -465,6 +472,7 @@ impl<'a> Driver<'a> {
             problem,
             &at.params,
             &at.equilibrium.positions,
+            false,
             options,
         );
         match solved {
@@ -621,17 +629,30 @@ impl<'a> Driver<'a> {
 /// evaluator (a fresh solver: one keeps its last diagonal shift from one
 /// solve to the next) that goes on with `current`'s counts, and takes the
 /// gradient there. On an error `current` takes the counts.
+///
+/// A `carried` start (the old equilibrium carried onto a remeshed design) is
+/// solved as a starting design is ([`Evaluator::start`]: relaxation where
+/// Newton with load continuation stalls): the carried positions put the new
+/// triangles, flattened afresh, at strains the old ones did not have, some
+/// slack or compressed, and from such a start load continuation fails down to
+/// load factor 0 (`formwork_physics::solve::relax`).
 fn solve<'a>(
     current: &mut Evaluator<'a>,
     problem: &'a Problem,
     params: &Params,
     warm: &[Point3<f64>],
+    carried: bool,
     options: &OptimizeOptions,
 ) -> (Evaluator<'a>, Result<(Point, Gradient), EvalError>) {
     let mut ev = Evaluator::new(problem, options.newton.clone());
     ev.forward_solves = current.forward_solves;
     ev.projected_adjoints = current.projected_adjoints;
-    let solved = ev.point(params, Some(warm), None).and_then(|p| {
+    let point = if carried {
+        ev.start(params, Some(warm))
+    } else {
+        ev.point(params, Some(warm), None)
+    };
+    let solved = point.and_then(|p| {
         let grad = ev.gradient(&p, ADJOINT_TOLERANCE)?;
         Ok((p, grad))
     });
