@@ -73,22 +73,27 @@ pub struct SplitOutcome {
 }
 
 /// The split step on `parent`: its worst panel cut in two (the panel keeps
-/// its optimized flat coordinates, and so does every other panel), the split
-/// design optimized from its orientation with the first solve warm started
-/// from its equilibrium (the split design's rest shapes are the parent's, so
-/// that is its equilibrium too), and the result written as the plan writes
-/// its own design.
+/// its optimized flat coordinates but along the straightened cut, and every
+/// other panel keeps its own), the split design optimized from its
+/// orientation without strain compensation (its panels are optimized
+/// already), the first solve warm started from the parent's equilibrium (the
+/// split design's rest shapes are the parent's but at the cut), and the
+/// result written as the plan writes its own design.
 pub fn split_step(
     parent: &WrittenDesign,
     progress: &dyn Progress,
 ) -> Result<SplitOutcome, SplitStepError> {
     let split = split_worst(&parent.design, &parent.equilibrium, &SplitParams::default())?;
+    // Strain compensation is the start of an optimization from naive panels;
+    // these are optimized already.
+    let mut options = parent.options.clone();
+    options.compensate.passes = 0;
     let optimized = in_stage(progress, Stage::Optimization, || {
         optimize_from(
             &split.design,
             parent.up,
             Some(&parent.equilibrium),
-            &parent.options,
+            &options,
         )
     })?;
     let written = write(

@@ -30,10 +30,17 @@
 //! **The new design.** Both parts keep the panel's own flat coordinates (the
 //! optimized ones): cut from one planar embedding with no flipped triangle and
 //! a simple outline, each part is embedded too, and sewn back together along
-//! the cut the two parts are the uncut panel, so the split design has the
-//! parent's equilibrium and an optimizer started from it continues from where
-//! the parent ended, with the cut's freedom added. A fresh flattening of the
-//! parts would throw the optimized shape of the panel away. The first part
+//! the cut the two parts are the uncut panel, so the split design starts at
+//! the parent's equilibrium and an optimizer started from it continues from
+//! where the parent ended, with the cut's freedom added. A fresh flattening
+//! of the parts would throw the optimized shape of the panel away. Only the
+//! cut's own vertices (those not on the panel's outline) move, in the flat
+//! frame and in both parts alike: each onto the cut line, or as far toward
+//! it as leaves every triangle beside it a quarter of its signed area, so the
+//! new sew line is the straight line of the cut, not a stair-step along mesh
+//! edges (the 3-D seam, the sewn vertices, is unchanged); that moves the
+//! start off the parent's equilibrium by the stair-step's teeth. When the
+//! moved parts would break a hard rule, the cut is left as it was. The first part
 //! keeps the panel's id, the second is appended as the last panel; every
 //! other panel, its faces and flat coordinates, and every seam between two
 //! other panels are kept; the seams of the cut panel are rebuilt from the new
@@ -140,6 +147,9 @@ pub struct Split {
     /// Direction of the cut line in the panel's flat coordinates, rad from x
     /// (the warp).
     pub cut_angle_rad: f64,
+    /// The point of the panel's flat coordinates the cut line passes through
+    /// (its deviation centre), m.
+    pub cut_centre: Vector2<f64>,
     /// The two parts' flat figures (measured against the target).
     pub parts: [FlatMetrics; 2],
 }
@@ -276,6 +286,7 @@ struct Cut {
     parts: [FlatMetrics; 2],
     length_m: f64,
     angle_rad: f64,
+    centre: Vector2<f64>,
 }
 
 /// The cut of panel `k` along the line through `c` at `angle` (flat
@@ -340,6 +351,7 @@ fn try_cut(
         parts,
         length_m,
         angle_rad: angle,
+        centre: c,
     })
 }
 
@@ -423,9 +435,21 @@ pub fn split_worst(
     for &f in &cut.faces[1] {
         labels[f] = new;
     }
+    let outline = region_outline(&mesh, &topo, design, k);
+    let straight = straighten(p, &cut, &outline, new);
+    let parts = [k, new].map(|id| part_of(&straight, id, |f| labels[f] == id));
+    let metrics = [0, 1].map(|i| part_metrics(&mesh, &parts[i], &cut.tops[i]));
+    let kept = metrics
+        .iter()
+        .all(|m| m.flipped_triangles == 0 && !m.boundary_overlap && m.slit_vertices == 0);
+    let [a, b] = if kept {
+        parts
+    } else {
+        [k, new].map(|id| part_of(p, id, |f| labels[f] == id))
+    };
     let mut out = design.clone();
-    out.panels[k] = part_of(p, k, |f| labels[f] == k);
-    out.panels.push(part_of(p, new, |f| labels[f] == new));
+    out.panels[k] = a;
+    out.panels.push(b);
     out.seams = rebuild_seams(&mesh, &topo, &labels, &out, &design.seams, k, &cut.tops)?;
     out.validate()?;
     Ok(Split {
@@ -435,8 +459,80 @@ pub fn split_worst(
         shares,
         cut_length_m: cut.length_m,
         cut_angle_rad: cut.angle_rad,
-        parts: cut.parts,
+        cut_centre: cut.centre,
+        parts: if kept { metrics } else { cut.parts },
     })
+}
+
+/// The sewn vertices on the outline of panel `k` of `design`.
+fn region_outline(mesh: &TriMesh, topo: &Topology, design: &Design, k: usize) -> Vec<bool> {
+    let mut labels = vec![usize::MAX; mesh.faces.len()];
+    for &f in &design.panels[k].sewn_faces {
+        labels[f] = k;
+    }
+    let mut faces = design.panels[k].sewn_faces.clone();
+    faces.sort_unstable();
+    let top = region_topology(mesh, topo, &labels, faces);
+    let mut on = vec![false; mesh.positions.len()];
+    for e in top.loops.iter().flatten() {
+        on[e.from] = true;
+        on[e.to] = true;
+    }
+    on
+}
+
+/// `panel` with the vertices of `cut` (the edges between its two parts, the
+/// second labelled `new`) that are not on its outline moved toward the cut
+/// line in its flat coordinates (module doc): each to its projection on the
+/// line, or a half, a quarter or an eighth of the way when the whole move
+/// would leave a triangle beside it with less than a quarter of its signed
+/// area (or flipped); four passes, one vertex after the other.
+fn straighten(panel: &Panel, cut: &Cut, outline: &[bool], new: usize) -> Panel {
+    let local: HashMap<usize, usize> = (panel.sewn_vertices.iter().enumerate())
+        .map(|(q, &v)| (v, q))
+        .collect();
+    let mut moving: Vec<usize> = cut.tops[0].loops[0]
+        .iter()
+        .filter(|e| e.across == Some(new))
+        .flat_map(|e| [e.from, e.to])
+        .filter(|&v| !outline[v])
+        .map(|v| local[&v])
+        .collect();
+    moving.sort_unstable();
+    moving.dedup();
+    let mut around = vec![Vec::new(); panel.vertices_2d.len()];
+    for (t, tri) in panel.triangles.iter().enumerate() {
+        for &q in tri {
+            around[q].push(t);
+        }
+    }
+    let area2 = |uv: &[[f64; 2]], t: &[usize; 3]| {
+        let [a, b, c] = t.map(|q| Vector2::from(uv[q]));
+        (b - a).perp(&(c - a))
+    };
+    let before: Vec<f64> = (panel.triangles.iter())
+        .map(|t| area2(&panel.vertices_2d, t))
+        .collect();
+    let n = Vector2::new(-cut.angle_rad.sin(), cut.angle_rad.cos());
+    let mut out = panel.clone();
+    for _ in 0..4 {
+        for &q in &moving {
+            let u = Vector2::from(out.vertices_2d[q]);
+            let step = -n.dot(&(u - cut.centre)) * n;
+            for share in [1.0, 0.5, 0.25, 0.125] {
+                let old = out.vertices_2d[q];
+                out.vertices_2d[q] = (u + share * step).into();
+                let fine = around[q]
+                    .iter()
+                    .all(|&t| area2(&out.vertices_2d, &out.triangles[t]) >= 0.25 * before[t]);
+                if fine {
+                    break;
+                }
+                out.vertices_2d[q] = old;
+            }
+        }
+    }
+    out
 }
 
 /// The seams of the split design `out`: those of `old` between two panels

@@ -83,6 +83,12 @@ fn the_panel_with_the_deviation_is_cut_into_two_disks_and_the_rest_is_kept() {
         }
     }
     let parent = &design.panels[k];
+    let on_cut: Vec<usize> = (out.seams.iter())
+        .filter(|s| s.panels == [k, n])
+        .flat_map(|s| s.sewn_vertices.clone())
+        .collect();
+    let centre = split.cut_centre;
+    let mut moved = 0;
     let mut faces = Vec::new();
     for (i, id) in [k, n].into_iter().enumerate() {
         let part = &out.panels[id];
@@ -94,12 +100,24 @@ fn the_panel_with_the_deviation_is_cut_into_two_disks_and_the_rest_is_kept() {
         );
         assert_eq!(split.parts[i].flipped_triangles, 0);
         assert!(!split.parts[i].boundary_overlap);
+        // Its flat coordinates are the panel's but on the cut, where they
+        // come nearer the cut line.
+        let line = Vector2::new(-split.cut_angle_rad.sin(), split.cut_angle_rad.cos());
         for (q, &v) in part.sewn_vertices.iter().enumerate() {
             let at = parent.sewn_vertices.iter().position(|&w| w == v).unwrap();
-            assert_eq!(part.vertices_2d[q], parent.vertices_2d[at]);
+            if on_cut.contains(&v) {
+                let was = Vector2::from(parent.vertices_2d[at]);
+                let now = Vector2::from(part.vertices_2d[q]);
+                let off = |x: Vector2<f64>| line.dot(&(x - centre)).abs();
+                assert!(off(now) <= off(was) + 1e-15, "cut vertex {v}");
+                moved += usize::from(now != was);
+            } else {
+                assert_eq!(part.vertices_2d[q], parent.vertices_2d[at], "vertex {v}");
+            }
         }
         faces.extend(part.sewn_faces.iter().copied());
     }
+    assert!(moved > 0, "the stair-step of the cut is straightened");
     faces.sort_unstable();
     let mut whole = parent.sewn_faces.clone();
     whole.sort_unstable();
