@@ -277,7 +277,7 @@ fn finish(
     let file = &model.file;
     let working = &start.working;
     let mut optimize = options.optimize_options(working.diag());
-    let (study, study_s) =
+    let ((study, unsplit), study_s) =
         timed(|| study::panel_study(options, working, &optimize, file, progress))?;
     seconds.panel_study = study_s;
     let (designed, stage_s) = design(
@@ -314,6 +314,7 @@ fn finish(
         &designed.sewn,
         &written.settled.equilibrium.positions,
     );
+    report.warnings.extend(unsplit);
     for w in &report.warnings {
         tracing::warn!("{w}");
     }

@@ -12,7 +12,8 @@
 //! between two counts that keeps every other panel, against a fresh
 //! segmentation at the same count. A split that cannot be made (no straight
 //! cut of any panel keeps the hard rules, or the split design cannot be
-//! solved) gives no row and a warning; the study goes on.
+//! solved) gives no row and a warning in the plan's report; the study goes
+//! on.
 
 use super::error::PlanError;
 use super::fallback::Best;
@@ -209,14 +210,15 @@ fn row(
 
 /// The study over `plan.panel_study` (empty: none), one fresh row per count
 /// in the order given, each followed by its split row when the count below
-/// it is in the study too (module doc).
+/// it is in the study too (module doc); with the warning of each split that
+/// could not be made.
 pub(super) fn panel_study(
     plan: &PlanOptions,
     working: &TriMesh,
     options: &OptimizeOptions,
     file: &str,
     progress: &dyn Progress,
-) -> Result<Vec<StudyRow>, PlanError> {
+) -> Result<(Vec<StudyRow>, Vec<String>), PlanError> {
     let counts = &plan.panel_study;
     let n = counts.len();
     let mut fresh = Vec::with_capacity(n);
@@ -225,6 +227,7 @@ pub(super) fn panel_study(
         fresh.push(row(plan, count, working, options, file, progress)?);
     }
     let mut rows = Vec::with_capacity(2 * n);
+    let mut unsplit = Vec::new();
     for (row, _) in &fresh {
         rows.push(row.clone());
         let count = row.requested;
@@ -237,8 +240,11 @@ pub(super) fn panel_study(
         );
         match split_row(parent, progress) {
             Ok(split) => rows.push(split),
-            Err(e) => tracing::warn!("panel study: no split row at {count} panels: {e}"),
+            Err(e) => unsplit.push(format!(
+                "panel study: no split row at {count} panels (from the {} panel design): {e}",
+                count - 1
+            )),
         }
     }
-    Ok(rows)
+    Ok((rows, unsplit))
 }
