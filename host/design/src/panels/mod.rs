@@ -349,7 +349,8 @@ const HOLD_ROUNDS: usize = 4;
 /// the corner instead of cutting off a sliver beside it), and where no piece
 /// flips, a region that is no disk, overlaps itself or flips away from a cut
 /// keeps its faces and those around it as they were (its first outline passed
-/// the checks). What
+/// the checks); a region in more than one piece is left to the caller's merge
+/// of fragments. What
 /// is left after the last round is for the caller's checks.
 fn recut_flattenable(
     mesh: &TriMesh,
