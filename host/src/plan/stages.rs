@@ -13,8 +13,11 @@ use crate::design::optimize::search::{search, SearchResult};
 use crate::design::optimize::{OptimizeOptions, Optimized};
 use crate::design::stability_map::{MapParams, StabilityMap};
 use crate::design::statics::hang_statics;
+use crate::export::layout::LayoutParams;
 use crate::mesh::TriMesh;
 use crate::model::Design;
+use crate::panels::report::PanelInfo;
+use crate::panels::split::{split_widest, warp_width, SplitParams};
 use crate::panels::{make_panels, recut::RecutParams, vsa::Target, PanelParams, PanelReport};
 use crate::physics::{StaticsFigures, StaticsParams};
 use crate::supports::{place_and_optimize, Supported};
@@ -146,11 +149,65 @@ pub(super) fn panels(
         if plan.recut_seams {
             pp.smooth.recut = Some(RecutParams::default());
         }
-        make_panels(working, &pp).map_err(|source| PlanError::Panels {
-            file: file.to_string(),
-            source,
-        })
+        let (design, mut report) =
+            make_panels(working, &pp).map_err(|source| PlanError::Panels {
+                file: file.to_string(),
+                source,
+            })?;
+        let design = fit_roll(design, &mut report);
+        Ok((design, report))
     })
+}
+
+/// Share of the roll's usable width a panel may span across the warp at the
+/// panel stage: the strain compensation and the optimizer move an outline by a
+/// few per cent of the panel's size, and the layout needs the whole panel on
+/// the roll.
+pub const ROLL_SHARE: f64 = 0.9;
+
+/// `design` with every panel wider across the warp than [`ROLL_SHARE`] of the
+/// fabric roll (the export's usable width) cut along the warp
+/// ([`crate::panels::split::split_widest`]), each cut a note of `report` and
+/// its two parts' figures in place of the panel's; a panel no cut can narrow is
+/// left as it is, with a note (the export then names it).
+fn fit_roll(mut design: Design, report: &mut PanelReport) -> Design {
+    let roll_m = LayoutParams::default().fabric_width;
+    let width_m = ROLL_SHARE * roll_m;
+    // Each cut leaves the panel in two parts narrower than it; bounded all the
+    // same.
+    for _ in 0..4 * design.panels.len().max(1) {
+        match split_widest(&design, width_m, &SplitParams::default()) {
+            Ok(None) => break,
+            Ok(Some(s)) => {
+                let wide = warp_width(&design.panels[s.panel]);
+                report.notes.push(format!(
+                    "panel {} was {:.0} mm across the warp, wider than {:.0} % of the {:.0} mm fabric roll: cut in two along the warp (panels {} and {})",
+                    s.panel,
+                    wide * 1e3,
+                    100.0 * ROLL_SHARE,
+                    roll_m * 1e3,
+                    s.panel,
+                    s.new_panel
+                ));
+                for (id, m) in [s.panel, s.new_panel].into_iter().zip(&s.parts) {
+                    let info = PanelInfo::new(id, s.design.panels[id].triangles.len(), true, m);
+                    match report.panels.get_mut(id) {
+                        Some(slot) => *slot = info,
+                        None => report.panels.push(info),
+                    }
+                }
+                design = s.design;
+            }
+            Err(e) => {
+                report.notes.push(format!(
+                    "a panel wider than {:.0} % of the fabric roll could not be cut: {e}",
+                    100.0 * ROLL_SHARE
+                ));
+                break;
+            }
+        }
+    }
+    design
 }
 
 /// The sewn target of `design` and its stability map (at the optimizer's

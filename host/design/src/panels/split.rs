@@ -46,6 +46,11 @@
 //! other panels are kept; the seams of the cut panel are rebuilt from the new
 //! labelling ([`super::seams::extract_seams`]) and all seams renumbered in
 //! their usual order (by panels, then first sewn vertex).
+//!
+//! **Too wide for the roll.** The same cut, made by [`split_widest`] for a
+//! panel whose extent across the warp is wider than the fabric roll: through
+//! the middle of that extent, along the warp or within 30° of it, the line
+//! whose wider part is narrowest winning.
 
 use super::disk::{region_topology, RegionTopology};
 use super::flatten::Patch;
@@ -56,6 +61,7 @@ use formwork_mesh::{Bvh, MeshError, Topology, TriMesh};
 use nalgebra::{Point3, Vector2};
 use serde::Serialize;
 use std::collections::HashMap;
+use std::f64::consts::PI;
 
 /// Tunables of the split.
 #[derive(Clone, Debug)]
@@ -386,7 +392,7 @@ fn best_cut(
     let m = params.directions.max(1);
     (0..m)
         .filter_map(|i| {
-            let angle = std::f64::consts::PI * i as f64 / m as f64;
+            let angle = PI * i as f64 / m as f64;
             try_cut(mesh, topo, labels, design, k, c, angle, min_area)
         })
         .fold(None::<Cut>, |best, cut| match best {
@@ -430,15 +436,120 @@ pub fn split_worst(
         .iter()
         .find_map(|&k| best_cut(&mesh, &topo, &labels, design, k, &d, params).map(|c| (k, c)))
         .ok_or_else(|| uncuttable(order.first().copied().unwrap_or(0)))?;
+    apply_cut(design, &mesh, &topo, labels, k, cut, shares)
+}
+
+/// Across-warp extent of panel `p`'s flat coordinates (m): the width of the
+/// roll it needs, its grain along the warp (x).
+pub fn warp_width(p: &Panel) -> f64 {
+    let (lo, hi) = p
+        .vertices_2d
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), q| {
+            (lo.min(q[1]), hi.max(q[1]))
+        });
+    (hi - lo).max(0.0)
+}
+
+/// Cut directions [`split_widest`] tries, rad from the warp: lines within 30°
+/// of it narrow a panel across the warp the most.
+const WIDE_CUT_ANGLES: [f64; 5] = [0.0, PI / 12.0, -PI / 12.0, PI / 6.0, -PI / 6.0];
+
+/// Cuts the panel of `design` widest across the warp in two when it is wider
+/// than `width_m` (m), None when every panel fits. Fabric comes on a roll of
+/// fixed width and a panel keeps its grain along the warp (it may turn on the
+/// roll by 180° only), so a panel wider across the warp than the roll cannot be
+/// cut from it. The cut is a straight line in its flat coordinates through the
+/// middle of its across-warp extent, along the warp or within 30° of it; of the
+/// lines that keep the rules of the module doc (two disks of at least
+/// `params.min_part_share` of its area each, no flip, overlap or slit) the one
+/// whose wider part is narrowest across the warp wins, ties by the shorter cut.
+/// Both parts keep the panel's flat coordinates, so the parts fit where the
+/// narrower bound says. `shares` of the result is empty (no deviation is
+/// involved).
+pub fn split_widest(
+    design: &Design,
+    width_m: f64,
+    params: &SplitParams,
+) -> Result<Option<Split>, SplitError> {
+    let Some(k) = (0..design.panels.len())
+        .filter(|&k| warp_width(&design.panels[k]) > width_m)
+        .max_by(|&a, &b| warp_width(&design.panels[a]).total_cmp(&warp_width(&design.panels[b])))
+    else {
+        return Ok(None);
+    };
+    let mesh = design.mesh.to_trimesh();
+    let topo = Topology::new(&mesh)?;
+    let mut labels = vec![usize::MAX; mesh.faces.len()];
+    for (j, p) in design.panels.iter().enumerate() {
+        for &f in &p.sewn_faces {
+            labels[f] = j;
+        }
+    }
+    let p = &design.panels[k];
+    local_map(p)?;
+    let (lo, hi) = p.vertices_2d.iter().fold(
+        (
+            Vector2::repeat(f64::INFINITY),
+            Vector2::repeat(f64::NEG_INFINITY),
+        ),
+        |(lo, hi), q| {
+            let q = Vector2::new(q[0], q[1]);
+            (lo.inf(&q), hi.sup(&q))
+        },
+    );
+    let c = 0.5 * (lo + hi);
+    let panel_area: f64 = p.sewn_faces.iter().map(|&f| mesh.face_area(f)).sum();
+    let min_area = (params.min_part_share * panel_area).max(params.min_part_area_rel * mesh.area());
+    let wider_part = |cut: &Cut| {
+        cut.faces
+            .iter()
+            .map(|fs| {
+                let (lo, hi) = (p.triangles.iter().zip(&p.sewn_faces))
+                    .filter(|(_, f)| fs.binary_search(f).is_ok())
+                    .flat_map(|(t, _)| t.iter().map(|&q| p.vertices_2d[q][1]))
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), y| {
+                        (lo.min(y), hi.max(y))
+                    });
+                hi - lo
+            })
+            .fold(0.0, f64::max)
+    };
+    let cut = WIDE_CUT_ANGLES
+        .iter()
+        .filter_map(|&angle| try_cut(&mesh, &topo, &labels, design, k, c, angle, min_area))
+        .map(|cut| (wider_part(&cut), cut))
+        .min_by(|(wa, a), (wb, b)| wa.total_cmp(wb).then(a.length_m.total_cmp(&b.length_m)))
+        .map(|(_, cut)| cut)
+        .ok_or(SplitError::Uncuttable {
+            panel: k,
+            directions: WIDE_CUT_ANGLES.len(),
+            min_share: params.min_part_share,
+        })?;
+    apply_cut(design, &mesh, &topo, labels, k, cut, Vec::new()).map(Some)
+}
+
+/// `design` with panel `k` cut along `cut` (faces labelled by panel in
+/// `labels`): the parts' cut vertices straightened where that keeps the hard
+/// rules, the seams rebuilt, validated.
+fn apply_cut(
+    design: &Design,
+    mesh: &TriMesh,
+    topo: &Topology,
+    mut labels: Vec<usize>,
+    k: usize,
+    cut: Cut,
+    shares: Vec<PanelShare>,
+) -> Result<Split, SplitError> {
     let p = &design.panels[k];
     let new = design.panels.len();
     for &f in &cut.faces[1] {
         labels[f] = new;
     }
-    let outline = region_outline(&mesh, &topo, design, k);
+    let outline = region_outline(mesh, topo, design, k);
     let straight = straighten(p, &cut, &outline, new);
     let parts = [k, new].map(|id| part_of(&straight, id, |f| labels[f] == id));
-    let metrics = [0, 1].map(|i| part_metrics(&mesh, &parts[i], &cut.tops[i]));
+    let metrics = [0, 1].map(|i| part_metrics(mesh, &parts[i], &cut.tops[i]));
     let kept = metrics
         .iter()
         .all(|m| m.flipped_triangles == 0 && !m.boundary_overlap && m.slit_vertices == 0);
@@ -450,7 +561,7 @@ pub fn split_worst(
     let mut out = design.clone();
     out.panels[k] = a;
     out.panels.push(b);
-    out.seams = rebuild_seams(&mesh, &topo, &labels, &out, &design.seams, k, &cut.tops)?;
+    out.seams = rebuild_seams(mesh, topo, &labels, &out, &design.seams, k, &cut.tops)?;
     out.validate()?;
     Ok(Split {
         design: out,

@@ -173,3 +173,42 @@ fn a_panel_too_small_to_halve_is_not_cut() {
     let e = split_worst(&design, &bumped(&design, 1), &params).unwrap_err();
     assert!(matches!(e, SplitError::Uncuttable { panel: 1, .. }), "{e}");
 }
+
+#[test]
+fn a_panel_wider_than_the_roll_is_cut_along_the_warp_into_narrower_disks() {
+    let design = egg();
+    let widths: Vec<f64> = design.panels.iter().map(warp_width).collect();
+    let widest = (0..widths.len())
+        .max_by(|&a, &b| widths[a].total_cmp(&widths[b]))
+        .unwrap();
+    // Every panel fits a roll as wide as the widest: nothing to cut.
+    let roll = widths[widest];
+    assert!(split_widest(&design, roll, &SplitParams::default())
+        .unwrap()
+        .is_none());
+    // A roll a little narrower than the widest panel cuts that panel, and only it.
+    let split = split_widest(&design, 0.95 * roll, &SplitParams::default())
+        .unwrap()
+        .expect("the widest panel is cut");
+    assert_eq!(split.panel, widest);
+    assert!(split.shares.is_empty());
+    assert!(split.cut_angle_rad.abs() <= PI / 6.0 + 1e-12);
+    let out = &split.design;
+    assert_eq!(out.panels.len(), design.panels.len() + 1);
+    for (j, p) in design.panels.iter().enumerate() {
+        if j != widest {
+            assert_eq!(&out.panels[j], p, "panel {j} changed");
+        }
+    }
+    for id in [split.panel, split.new_panel] {
+        let w = warp_width(&out.panels[id]);
+        assert!(
+            w < roll,
+            "part {id} is {w} m across the warp, the panel {roll} m"
+        );
+    }
+    for m in &split.parts {
+        assert_eq!(m.flipped_triangles, 0);
+        assert!(!m.boundary_overlap);
+    }
+}
