@@ -231,7 +231,7 @@ fn the_plan_table_of_the_mushroom_has_every_level() {
 }
 
 /// The table's partial levels are held to [`PlanParams::level_tolerance`]
-/// (1e-4), looser than the Newton tolerance, and their volumes to
+/// (1e-3), looser than the Newton tolerance, and their volumes to
 /// [`PlanParams::volume_tolerance`]: on the mushroom under the tension field,
 /// whose fabric above the liquid goes slack, every tension agrees with the table
 /// held to 1e-6 (the Newton tolerance) within 0.1 %, and with one whose levels
@@ -258,9 +258,9 @@ fn the_plan_table_at_its_level_tolerance_agrees_with_a_tight_one() {
     let tight = table(1e-6, defaults.volume_tolerance);
     let exact = table(1e-6, 1e-5);
     eprintln!(
-        "tension by fill at 1e-4 {loose:?} N, at 1e-6 {tight:?} N, exact volumes {exact:?} N"
+        "tension by fill at 1e-3 {loose:?} N, at 1e-6 {tight:?} N, exact volumes {exact:?} N"
     );
-    assert_eq!(defaults.level_tolerance, 1e-4);
+    assert_eq!(defaults.level_tolerance, 1e-3);
     for ((a, b), c) in loose.iter().zip(&tight).zip(&exact) {
         assert!(
             (a - b).abs() <= 1e-3 * b.abs(),
