@@ -1,4 +1,4 @@
-//! One panel cut in two where the deviation of a design is (issue 26 item 5):
+//! One panel cut in two where the deviation of a design is:
 //! the step between two panel counts that keeps every other panel as it is.
 //!
 //! **Which panel.** With dᵥ the distance of sewn vertex v's predicted position
